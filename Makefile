@@ -1,0 +1,41 @@
+# Two-command set-up: `make demo` and `make test` create .venv with the machine's python3,
+# install the pinned dependencies and this package, then run.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.stamp-deps
+PKG_STAMP := $(VENV)/.stamp-pkg
+PKG_SOURCES := $(shell find mobile_robot_control -name '*.py') setup.py setup.cfg
+# Keep ROS nodes of concurrent runs apart; tests choose their own domain ids on top of this.
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+export PYTHONDONTWRITEBYTECODE := 1
+
+.PHONY: venv test demo bench lint clean
+
+venv: $(PKG_STAMP)
+
+$(STAMP): requirements.txt requirements-test.txt requirements-lock.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check \
+		-r requirements.txt -r requirements-test.txt -c requirements-lock.txt
+	touch $@
+
+$(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $@
+
+test: $(PKG_STAMP)
+	$(PY) -m pytest -q test
+
+demo: $(PKG_STAMP)
+	$(PY) -m mobile_robot_control.cli demo
+
+bench: $(PKG_STAMP)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r benchmarks/requirements.txt
+	$(PY) benchmarks/run_all.py
+
+lint: $(PKG_STAMP)
+	$(PY) -m pytest -q test/test_flake8.py test/test_pep257.py test/test_copyright.py
+
+clean:
+	rm -rf $(VENV) build install log runs *.egg-info

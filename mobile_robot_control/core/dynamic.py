@@ -1,0 +1,233 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Robust adaptive torque-level controller (paper eqs. 17-20) and its baselines.
+
+Velocity error ``e = v_c - v``; control in the ``taubar = (F, N)`` space::
+
+    taubar  = K4 e + Vbar_o(w) v_c + Mbar_o vdot_c + rho_hat e / chi(||e||)       (17-19)
+    rho_hat = mu_hat^T psi,  psi = (1, ||qdot||, ||qdot|| ||a||, |w|)
+    mu_hat' = Gamma (psi ||e||^2 / chi(||e||) - sigma mu_hat),  chi(s) = s + eps     (20)
+
+Deviations from the printed paper (see README, "Corrections to the paper"):
+
+* Sign of the robust term: (18)-(19) print ``- rho_hat e / chi``; the proof's eq. (25) needs
+  ``Mbar_o e' = -K4 e + eta - (robust term)``, i.e. ``+ rho_hat e / chi`` here.
+  ``law='printed'`` keeps the printed sign for comparison (test_dynamic.py shows it is worse).
+* Adaptation law: (20) prints ``psi ||psi||^2 / chi(||psi||)``; the proof (26) uses
+  ``psi ||e||^2 / chi(||e||)``. ``law='printed'`` uses the printed form.
+* Sampled-loop safeguards the paper does not discuss: the boundary layer is widened to
+  ``eps_eff = max(eps, boundary_layer_factor * dt * rho_hat / min(Mbar_o))`` so that the
+  robust term's small-error gain ``rho_hat / eps_eff`` cannot destabilise the sampled loop,
+  and ``mu_hat`` is projected onto ``[0, mu_max]`` after each Euler step of eq. 20.
+* ``psi_3`` needs an acceleration ``a``: the commanded ``vdot_c`` by default
+  (``psi3_source='commanded'``); the low-pass filtered derivative of the measured velocity
+  closes a fast algebraic loop and is offered as ``'measured'``.
+
+The law is written over plain floats or numpy arrays (``xp``), so that the batch simulator
+uses the very same function.
+"""
+
+from dataclasses import dataclass, field, replace
+import math
+
+from .errors import (
+    check_choice, check_nonnegative, check_positive, check_vector, ParameterError,
+)
+
+CONTROLLERS = ('robust_adaptive', 'computed_torque', 'oracle', 'kinematic')
+LAWS = ('proof', 'printed')
+PSI3_SOURCES = ('commanded', 'measured')
+
+
+@dataclass(frozen=True)
+class NominalParams:
+    """The controller's belief about the robot: ``m_o, I_o, d_o`` (no friction, no disturbance)."""
+
+    mass: float = 50.0
+    inertia: float = 6.0
+    com_offset: float = 0.1
+
+    def __post_init__(self):
+        object.__setattr__(self, 'mass', check_positive('nominal.mass', self.mass))
+        object.__setattr__(self, 'inertia', check_positive('nominal.inertia', self.inertia))
+        object.__setattr__(self, 'com_offset',
+                           check_nonnegative('nominal.com_offset', self.com_offset))
+
+    @property
+    def mbar_diag(self):
+        """Diagonal of ``Mbar_o``."""
+        return (self.mass, self.inertia + self.mass * self.com_offset ** 2)
+
+
+@dataclass(frozen=True)
+class DynamicGains:
+    """Tunables of eqs. 17-20 and the sampled-loop safeguards.
+
+    Defaults: the paper's ``K4 = 60``; ``Gamma``, ``sigma``, ``eps`` tuned for a 100 Hz control
+    rate (the paper's ``Gamma = 5 I, sigma = 0.1`` barely helps: see README).
+    """
+
+    k4: tuple = (60.0, 60.0)
+    gamma: tuple = (500.0, 500.0, 500.0, 500.0)
+    sigma: float = 1e-4
+    eps: float = 1e-3
+    mu_max: tuple = (1000.0, 1000.0, 1000.0, 1000.0)
+    mu_init: tuple = (0.0, 0.0, 0.0, 0.0)
+    boundary_layer_factor: float = 1.0
+    psi3_source: str = 'commanded'
+    accel_filter_hz: float = 10.0
+    law: str = 'proof'
+
+    def __post_init__(self):
+        object.__setattr__(self, 'k4', check_vector('k4', self.k4, 2, nonnegative=True))
+        object.__setattr__(self, 'gamma', check_vector('gamma', self.gamma, 4, nonnegative=True))
+        object.__setattr__(self, 'sigma', check_nonnegative('sigma', self.sigma))
+        object.__setattr__(self, 'eps', check_positive('eps', self.eps))
+        mu_max = check_vector('mu_max', self.mu_max, 4, nonnegative=True)
+        mu_init = check_vector('mu_init', self.mu_init, 4, nonnegative=True)
+        for i, (a, b) in enumerate(zip(mu_init, mu_max)):
+            if a > b:
+                raise ParameterError('mu_init', f'component {i} ({a}) exceeds mu_max ({b})')
+        object.__setattr__(self, 'mu_max', mu_max)
+        object.__setattr__(self, 'mu_init', mu_init)
+        object.__setattr__(self, 'boundary_layer_factor',
+                           check_nonnegative('boundary_layer_factor', self.boundary_layer_factor))
+        check_choice('psi3_source', self.psi3_source, PSI3_SOURCES)
+        object.__setattr__(self, 'accel_filter_hz',
+                           check_positive('accel_filter_hz', self.accel_filter_hz))
+        check_choice('law', self.law, LAWS)
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Which controller, with which nominal model and gains.
+
+    ``oracle`` is computed torque whose nominal parameters equal the plant's true ones: the
+    offline simulator and the bringup substitute them; a standalone node uses ``nominal``.
+    """
+
+    kind: str = 'robust_adaptive'
+    nominal: NominalParams = field(default_factory=NominalParams)
+    gains: DynamicGains = field(default_factory=DynamicGains)
+
+    def __post_init__(self):
+        check_choice('controller', self.kind, CONTROLLERS)
+
+    @property
+    def robust(self):
+        """Whether the robust adaptive term is active."""
+        return self.kind == 'robust_adaptive'
+
+    def with_true_model(self, robot):
+        """Return the oracle's configuration: nominal parameters set to ``robot``'s."""
+        return replace(self, nominal=NominalParams(robot.mass, robot.inertia, robot.com_offset))
+
+
+def _clip(x, lo, hi, xp):
+    if xp is math:
+        return min(max(x, lo), hi)
+    return xp.clip(x, lo, hi)
+
+
+def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, robust,
+                xp=math):
+    """Evaluate eqs. 17-20 once; return ``(F, N, mu_next, rho_hat, eps_eff)``.
+
+    ``mu`` is the 4-tuple ``mu_hat`` (floats or arrays); ``a_norm`` the ``||a||`` of ``psi_3``.
+    Without ``robust`` this is computed torque (Fierro-Lewis backstepping, nominal model).
+    """
+    m_o, d_o = nominal.mass, nominal.com_offset
+    mi_o = nominal.inertia + m_o * d_o * d_o
+    ev, ew = v_c - v, w_c - w
+    # K4 e + Vbar_o(w) v_c + Mbar_o vdot_c
+    force = gains.k4[0] * ev - m_o * d_o * w * w_c + m_o * vdot_c
+    torque = gains.k4[1] * ew + m_o * d_o * w * v_c + mi_o * wdot_c
+    if not robust:
+        return force, torque, mu, 0.0 * ev, gains.eps + 0.0 * ev
+    e_norm = xp.sqrt(ev * ev + ew * ew)
+    q_norm = xp.sqrt(v * v + (d_o * w) ** 2 + w * w)
+    psi = (1.0 + 0.0 * ev, q_norm, q_norm * a_norm, abs(w))
+    rho = mu[0] * psi[0] + mu[1] * psi[1] + mu[2] * psi[2] + mu[3] * psi[3]
+    # Sampled-loop safeguard: keep rho/eps_eff below ~min(Mbar_o)/dt.
+    m_min = min(m_o, mi_o)
+    eps_eff = gains.eps
+    if gains.boundary_layer_factor > 0.0:
+        layer = gains.boundary_layer_factor * dt * rho / m_min
+        eps_eff = max(eps_eff, layer) if xp is math else xp.maximum(eps_eff, layer)
+    if gains.law == 'proof':
+        chi = e_norm + eps_eff
+        k = rho / chi
+        force = force + k * ev
+        torque = torque + k * ew
+        drive = e_norm * e_norm / chi
+        rates = [gains.gamma[i] * (psi[i] * drive - gains.sigma * mu[i]) for i in range(4)]
+    else:
+        chi = e_norm + eps_eff
+        k = rho / chi
+        force = force - k * ev
+        torque = torque - k * ew
+        p_norm = xp.sqrt(sum(p * p for p in psi))
+        drive = p_norm * p_norm / (p_norm + eps_eff)
+        rates = [gains.gamma[i] * (psi[i] * drive - gains.sigma * mu[i]) for i in range(4)]
+    mu_next = tuple(_clip(mu[i] + dt * rates[i], 0.0, gains.mu_max[i], xp) for i in range(4))
+    return force, torque, mu_next, rho, eps_eff
+
+
+@dataclass
+class ControlOutput:
+    """One sample of the controller."""
+
+    wrench: tuple
+    e: tuple
+    mu_hat: tuple
+    rho_hat: float
+    eps_eff: float
+
+
+class DynamicController:
+    """The dynamic controller with explicit state (``mu_hat``, the acceleration filter).
+
+    ``step(v_c, vdot_c, twist, dt)`` returns a :class:`ControlOutput` with the wrench
+    ``(F, N)`` to hold over the next ``dt`` and advances ``mu_hat`` (Euler, projected).
+    """
+
+    def __init__(self, config):
+        self.config = config
+        self.reset()
+
+    def reset(self):
+        """Return to the initial adaptive state."""
+        self.mu_hat = tuple(self.config.gains.mu_init)
+        self._prev_twist = None
+        self._accel = (0.0, 0.0)
+
+    def set_config(self, config):
+        """Change gains or model, keeping the adaptive state (clipped to the new bounds)."""
+        self.config = config
+        g = config.gains
+        self.mu_hat = tuple(min(max(m, 0.0), hi) for m, hi in zip(self.mu_hat, g.mu_max))
+
+    def _measured_accel(self, twist, dt):
+        if self._prev_twist is None or dt <= 0.0:
+            self._prev_twist = twist
+            return self._accel
+        raw = ((twist[0] - self._prev_twist[0]) / dt, (twist[1] - self._prev_twist[1]) / dt)
+        alpha = 1.0 - math.exp(-2.0 * math.pi * self.config.gains.accel_filter_hz * dt)
+        self._accel = tuple(a + alpha * (r - a) for a, r in zip(self._accel, raw))
+        self._prev_twist = twist
+        return self._accel
+
+    def step(self, v_c, vdot_c, twist, dt):
+        """Compute the wrench for one control period of length ``dt`` [s]."""
+        cfg = self.config
+        g = cfg.gains
+        measured = self._measured_accel(twist, dt)
+        a = vdot_c if g.psi3_source == 'commanded' else measured
+        a_norm = math.hypot(a[0], a[1])
+        force, torque, mu_next, rho, eps_eff = control_law(
+            v_c[0], v_c[1], vdot_c[0], vdot_c[1], twist[0], twist[1], a_norm, self.mu_hat,
+            cfg.nominal, g, dt, cfg.robust)
+        out = ControlOutput(wrench=(force, torque), e=(v_c[0] - twist[0], v_c[1] - twist[1]),
+                            mu_hat=self.mu_hat, rho_hat=rho, eps_eff=eps_eff)
+        self.mu_hat = mu_next
+        return out

@@ -1,0 +1,112 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Kinematic tracking law: the velocity command ``v_c`` (paper eqs. 8-9) and its derivative.
+
+Both poses are of ``base_link`` (the axle midpoint), which moves as a unicycle; the
+reference cart is a unicycle too.
+"""
+
+from dataclasses import dataclass
+import math
+
+from .errors import check_nonnegative, check_positive
+
+
+@dataclass(frozen=True)
+class KinematicGains:
+    """Gains and limits of eqs. 8-9; defaults are the paper's values."""
+
+    k1: float = 10.0
+    k2: float = 8.0
+    k3: float = 20.0
+    v_max: float = 10.0
+    w_max: float = 5.0
+
+    def __post_init__(self):
+        for name in ('k1', 'k2', 'k3'):
+            object.__setattr__(self, name, check_nonnegative(name, getattr(self, name)))
+        for name in ('v_max', 'w_max'):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+
+
+def tracking_error(pose, ref_pose):
+    """Return the robot-frame error ``(e1, e2, e3)`` of ``ref_pose`` relative to ``pose`` (eq. 8).
+
+    ``e1 = cos th dx + sin th dy``, ``e2 = -sin th dx + cos th dy``, ``e3 = wrap(th_r - th)``.
+
+    >>> tracking_error((0.0, 0.0, 0.0), (1.0, 2.0, 0.5))
+    (1.0, 2.0, 0.5)
+    """
+    x, y, th = pose
+    xr, yr, thr = ref_pose
+    c, s = math.cos(th), math.sin(th)
+    dx, dy = xr - x, yr - y
+    e3 = math.atan2(math.sin(thr - th), math.cos(thr - th))
+    return c * dx + s * dy, -s * dx + c * dy, e3
+
+
+def error_rates(e, v, w, v_r, w_r):
+    """Return ``(e1', e2', e3')``: ``(w e2 - v + v_r cos e3, -w e1 + v_r sin e3, w_r - w)``."""
+    e1, e2, e3 = e
+    return (w * e2 - v + v_r * math.cos(e3), -w * e1 + v_r * math.sin(e3), w_r - w)
+
+
+def _clip(x, limit):
+    if x > limit:
+        return limit, True
+    if x < -limit:
+        return -limit, True
+    return x, False
+
+
+def velocity_command(e, v_r, w_r, gains):
+    """Return the saturated command ``(v_c, w_c)`` of eq. 9 and the saturation flags.
+
+    ``v_c = v_r cos e3 + k1 e1``, ``w_c = w_r + k2 v_r e2 + k3 v_r sin e3``, then
+    ``|v_c| <= v_max``, ``|w_c| <= w_max``.
+    """
+    e1, e2, e3 = e
+    vc = v_r * math.cos(e3) + gains.k1 * e1
+    wc = w_r + gains.k2 * v_r * e2 + gains.k3 * v_r * math.sin(e3)
+    vc, sat_v = _clip(vc, gains.v_max)
+    wc, sat_w = _clip(wc, gains.w_max)
+    return (vc, wc), (sat_v, sat_w)
+
+
+def command_derivative(e, v, w, v_r, w_r, vdot_r, wdot_r, gains, saturated=(False, False)):
+    """Return ``(vdot_c, wdot_c)``, the analytic time derivative of eq. 9.
+
+    Uses the error dynamics with the robot's measured ``(v, w)`` and the reference
+    accelerations ``(vdot_r, wdot_r)``; a saturated component has zero derivative.
+    """
+    e1, e2, e3 = e
+    de1, de2, de3 = error_rates(e, v, w, v_r, w_r)
+    c3, s3 = math.cos(e3), math.sin(e3)
+    dvc = 0.0 if saturated[0] else vdot_r * c3 - v_r * s3 * de3 + gains.k1 * de1
+    dwc = 0.0 if saturated[1] else (wdot_r + gains.k2 * (vdot_r * e2 + v_r * de2)
+                                    + gains.k3 * (vdot_r * s3 + v_r * c3 * de3))
+    return dvc, dwc
+
+
+@dataclass(frozen=True)
+class CommanderOutput:
+    """What the commander computes at one sample."""
+
+    e: tuple
+    v_c: tuple
+    vdot_c: tuple
+    saturated: tuple
+
+
+def commander_step(pose, twist, ref_pose, ref_twist, ref_accel, gains):
+    """Compute eqs. 8-9 and ``vdot_c`` for one sample.
+
+    ``pose = (x, y, th)`` and ``twist = (v, w)`` of the robot, ``ref_pose``, ``ref_twist =
+    (v_r, w_r)``, ``ref_accel = (vdot_r, wdot_r)`` of the reference cart.
+    """
+    e = tracking_error(pose, ref_pose)
+    v_r, w_r = ref_twist
+    v_c, sat = velocity_command(e, v_r, w_r, gains)
+    vdot_c = command_derivative(e, twist[0], twist[1], v_r, w_r, ref_accel[0], ref_accel[1],
+                                gains, sat)
+    return CommanderOutput(e=e, v_c=v_c, vdot_c=vdot_c, saturated=sat)

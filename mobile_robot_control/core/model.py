@@ -1,0 +1,346 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Differential-drive robot dynamics (paper eqs. 1-12).
+
+Configuration ``q = (x_c, y_c, theta)`` of the paper's point C, a distance ``d`` ahead of the
+axle midpoint (``base_link``), where the mass ``m`` sits; ``I`` is the inertia about C. With
+``v = (v, w)`` the forward speed and yaw rate, ``qdot = S(q) v`` (eq. 4) and the reduced
+dynamics (eq. 12) are::
+
+    Mbar vdot + Vbar(w) v + Fbar(v) + taubar_d = taubar,   taubar = Bbar tau
+
+The functions below take plain floats (``xp=math``) or numpy arrays of any shape
+(``xp=numpy``), so that one set of equations serves the scalar simulator, the nodes and the
+vectorised batch simulator.
+"""
+
+from dataclasses import dataclass, field, replace
+import math
+
+import numpy as np
+
+from .errors import (
+    check_choice, check_finite, check_nonnegative, check_positive, check_vector, ParameterError,
+)
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """Physical parameters of the robot (SI units).
+
+    Defaults describe a mid-size outdoor platform (about a Clearpath Husky: 50 kg, 1 m long);
+    the paper gives no numbers. ``com_offset`` is the paper's ``d``, ``half_axle_length`` its
+    ``R``, ``inertia`` is about C.
+    """
+
+    mass: float = 50.0
+    inertia: float = 6.0
+    com_offset: float = 0.1
+    wheel_radius: float = 0.165
+    half_axle_length: float = 0.28
+
+    def __post_init__(self):
+        for name in ('mass', 'inertia', 'wheel_radius', 'half_axle_length'):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        object.__setattr__(self, 'com_offset', check_nonnegative('com_offset', self.com_offset))
+
+    @property
+    def mbar_diag(self):
+        """Diagonal of ``Mbar = diag(m, I + m d^2)`` (eq. 12)."""
+        return (self.mass, self.inertia + self.mass * self.com_offset ** 2)
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Viscous plus smooth Coulomb friction, per channel of ``taubar = (F, N)``.
+
+    ``Fbar_i(v_i) = viscous_i v_i + coulomb_i tanh(v_i / coulomb_speed)``: [N s/m, N m s] and
+    [N, N m]; ``coulomb_speed`` [m/s or rad/s] smooths the sign function.
+    """
+
+    viscous: tuple = (0.0, 0.0)
+    coulomb: tuple = (0.0, 0.0)
+    coulomb_speed: float = 0.01
+
+    def __post_init__(self):
+        object.__setattr__(self, 'viscous', check_vector('friction.viscous', self.viscous, 2,
+                                                         nonnegative=True))
+        object.__setattr__(self, 'coulomb', check_vector('friction.coulomb', self.coulomb, 2,
+                                                         nonnegative=True))
+        object.__setattr__(self, 'coulomb_speed',
+                           check_positive('friction.coulomb_speed', self.coulomb_speed))
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """Additive disturbance ``taubar_d(t) = (F_d, N_d)`` [N, N m] of eq. 12.
+
+    Sum of a constant, a sinusoid ``amplitude sin(2 pi frequency_hz t)``, a step of ``step``
+    from ``step_time_s`` on, and uniform noise in ``[-noise_bound, noise_bound]`` drawn once
+    per physics step from ``numpy.random.default_rng(seed)``.
+    """
+
+    constant: tuple = (0.0, 0.0)
+    amplitude: tuple = (0.0, 0.0)
+    frequency_hz: float = 0.0
+    step: tuple = (0.0, 0.0)
+    step_time_s: float = 0.0
+    noise_bound: tuple = (0.0, 0.0)
+    seed: int = 0
+
+    def __post_init__(self):
+        for name in ('constant', 'amplitude', 'step'):
+            object.__setattr__(self, name, check_vector('disturbance.' + name,
+                                                        getattr(self, name), 2))
+        object.__setattr__(self, 'noise_bound', check_vector(
+            'disturbance.noise_bound', self.noise_bound, 2, nonnegative=True))
+        object.__setattr__(self, 'frequency_hz',
+                           check_nonnegative('disturbance.frequency_hz', self.frequency_hz))
+        object.__setattr__(self, 'step_time_s',
+                           check_nonnegative('disturbance.step_time_s', self.step_time_s))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
+                or self.seed < 0:
+            raise ParameterError('disturbance.seed', f'must be an integer >= 0, got {self.seed!r}')
+
+    @property
+    def has_noise(self):
+        """Whether the noise term is active."""
+        return self.noise_bound[0] > 0.0 or self.noise_bound[1] > 0.0
+
+    def deterministic(self, t):
+        """Return the noise-free part ``(F_d, N_d)`` at time ``t`` [s]."""
+        s = math.sin(2.0 * math.pi * self.frequency_hz * t) if self.frequency_hz > 0 else 0.0
+        on = 1.0 if (t >= self.step_time_s and (self.step[0] or self.step[1])) else 0.0
+        return (self.constant[0] + self.amplitude[0] * s + on * self.step[0],
+                self.constant[1] + self.amplitude[1] * s + on * self.step[1])
+
+
+PLANT_MODES = ('dynamic', 'kinematic')
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """Everything the plant simulator needs; none of it is known to the controller.
+
+    ``mode='kinematic'`` is the ideal velocity plant (the "perfect velocity tracking"
+    assumption): the input is ``v_c`` and the robot moves at exactly that velocity.
+    ``wheel_torque_limit`` [N m] saturates each wheel (0 = no limit).
+    """
+
+    robot: RobotParams = field(default_factory=RobotParams)
+    friction: Friction = field(default_factory=Friction)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    wheel_torque_limit: float = 0.0
+    physics_rate_hz: float = 1000.0
+    mode: str = 'dynamic'
+
+    def __post_init__(self):
+        object.__setattr__(self, 'wheel_torque_limit',
+                           check_nonnegative('wheel_torque_limit', self.wheel_torque_limit))
+        rate = check_positive('physics_rate_hz', self.physics_rate_hz)
+        if rate > 1e6:
+            raise ParameterError('physics_rate_hz', f'must be <= 1e6, got {rate}')
+        object.__setattr__(self, 'physics_rate_hz', rate)
+        check_choice('mode', self.mode, PLANT_MODES)
+
+    def with_robot(self, **changes):
+        """Return a copy with some robot parameters changed."""
+        return replace(self, robot=replace(self.robot, **changes))
+
+
+# --- matrices of eq. 12 ------------------------------------------------------------------
+
+def mbar(m, inertia, d):
+    """Return ``Mbar = diag(m, I + m d^2)`` (eq. 12), symmetric positive definite."""
+    return np.array([[m, 0.0], [0.0, inertia + m * d * d]])
+
+
+def vbar(m, d, w):
+    """Return ``Vbar(w) = [[0, -m d w], [m d w, 0]]`` (eq. 12); ``Mbar_dot - 2 Vbar`` is skew."""
+    return np.array([[0.0, -m * d * w], [m * d * w, 0.0]])
+
+
+def bbar(r, half_axle):
+    """Return ``Bbar = (1/r) [[1, 1], [R, -R]]``, mapping ``(tau_right, tau_left)`` to (F, N)."""
+    return np.array([[1.0, 1.0], [half_axle, -half_axle]]) / r
+
+
+def bbar_inv(r, half_axle):
+    """Return ``Bbar^-1 = (r/2) [[1, 1/R], [1, -1/R]]``."""
+    return 0.5 * r * np.array([[1.0, 1.0 / half_axle], [1.0, -1.0 / half_axle]])
+
+
+def wheel_torques(force, torque, r, half_axle):
+    """Return wheel torques ``(tau_right, tau_left) = Bbar^-1 (F, N)`` [N m]."""
+    a = 0.5 * r * force
+    b = 0.5 * r * torque / half_axle
+    return a + b, a - b
+
+
+def generalized_force(tau_right, tau_left, r, half_axle):
+    """Return ``(F, N) = Bbar (tau_right, tau_left)``."""
+    return (tau_right + tau_left) / r, half_axle * (tau_right - tau_left) / r
+
+
+def saturate_wrench(force, torque, r, half_axle, limit, xp=math):
+    """Clip each wheel torque of ``(F, N)`` to ``[-limit, limit]`` (0 = no limit)."""
+    if not limit:
+        return force, torque
+    tr, tl = wheel_torques(force, torque, r, half_axle)
+    if xp is math:
+        tr, tl = min(max(tr, -limit), limit), min(max(tl, -limit), limit)
+    else:
+        tr, tl = xp.clip(tr, -limit, limit), xp.clip(tl, -limit, limit)
+    return generalized_force(tr, tl, r, half_axle)
+
+
+def friction_force(v, w, viscous, coulomb, speed, xp=math):
+    """Return ``Fbar(v) = (b_v v + c_v tanh(v/s), b_w w + c_w tanh(w/s))``."""
+    return (viscous[0] * v + coulomb[0] * xp.tanh(v / speed),
+            viscous[1] * w + coulomb[1] * xp.tanh(w / speed))
+
+
+def kinetic_energy(v, w, m, inertia, d):
+    """Return ``0.5 v^T Mbar v`` [J]."""
+    return 0.5 * (m * v * v + (inertia + m * d * d) * w * w)
+
+
+def derivative(state, force, torque, m, inertia_c, d, xp=math):
+    """Right-hand side of eqs. 4 and 12 for ``state = (x_c, y_c, theta, v, w)``.
+
+    ``force, torque`` is the net generalised force (input minus friction and disturbance).
+    ``m (vdot - d w^2) = F`` and ``(I + m d^2) wdot + m d v w = N``.
+    """
+    x, y, th, v, w = state
+    c, s = xp.cos(th), xp.sin(th)
+    return (v * c - d * w * s,
+            v * s + d * w * c,
+            w,
+            force / m + d * w * w,
+            (torque - m * d * v * w) / inertia_c)
+
+
+def base_link_pose(x_c, y_c, th, d, xp=math):
+    """Return the ``base_link`` (axle midpoint) pose from point C: ``C - d (cos, sin)``."""
+    return x_c - d * xp.cos(th), y_c - d * xp.sin(th), th
+
+
+def point_c(x, y, th, d, xp=math):
+    """Return point C from the ``base_link`` pose: ``base_link + d (cos, sin)``."""
+    return x + d * xp.cos(th), y + d * xp.sin(th), th
+
+
+def wrap_angle(a):
+    """Wrap an angle to ``(-pi, pi]``."""
+    return math.pi - (math.pi - a) % (2.0 * math.pi)
+
+
+class Plant:
+    """RK4 simulator of the robot with the input held between control updates (eq. 12).
+
+    State is of point C internally; :meth:`odometry` reports the ``base_link`` pose and the
+    body twist ``(v, w)``. ``step(F, N, duration)`` integrates over ``duration`` seconds in
+    ``ceil(duration * physics_rate_hz)`` equal RK4 steps. Friction and the deterministic
+    disturbance are evaluated at every RK4 stage; noise is held over a physics step.
+    """
+
+    def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
+        self.config = config
+        self._rng = np.random.default_rng(config.disturbance.seed)
+        self.reset(pose, twist, t)
+
+    def reset(self, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
+        """Place the ``base_link`` at ``pose = (x, y, yaw)`` moving at ``twist = (v, w)``."""
+        d = self.config.robot.com_offset
+        xc, yc, th = point_c(float(pose[0]), float(pose[1]), float(pose[2]), d)
+        self.state = (xc, yc, th, float(twist[0]), float(twist[1]))
+        self.t = float(t)
+        self.applied = (0.0, 0.0)
+
+    def odometry(self):
+        """Return ``(x, y, yaw, v, w)`` of ``base_link`` (yaw wrapped to (-pi, pi])."""
+        xc, yc, th, v, w = self.state
+        x, y, _ = base_link_pose(xc, yc, th, self.config.robot.com_offset)
+        return x, y, wrap_angle(th), v, w
+
+    def _net_wrench(self, t, v, w, force, torque, noise):
+        cfg = self.config
+        fr = cfg.friction
+        ff, fn = friction_force(v, w, fr.viscous, fr.coulomb, fr.coulomb_speed)
+        df, dn = cfg.disturbance.deterministic(t)
+        return force - ff - df - noise[0], torque - fn - dn - noise[1]
+
+    def step(self, command, duration):
+        """Advance ``duration`` seconds holding ``command``; return the new odometry.
+
+        ``command`` is ``(F, N)`` [N, N m] in ``dynamic`` mode, ``(v_c, w_c)`` in
+        ``kinematic`` mode.
+        """
+        cfg = self.config
+        rob = cfg.robot
+        n = max(1, int(math.ceil(duration * cfg.physics_rate_hz - 1e-9)))
+        h = duration / n
+        if cfg.mode == 'kinematic':
+            self._step_kinematic(float(command[0]), float(command[1]), h, n)
+            return self.odometry()
+        force, torque = saturate_wrench(float(command[0]), float(command[1]), rob.wheel_radius,
+                                        rob.half_axle_length, cfg.wheel_torque_limit)
+        self.applied = (force, torque)
+        m, d = rob.mass, rob.com_offset
+        ic = rob.inertia + m * d * d
+        dist = cfg.disturbance
+        noisy = dist.has_noise
+        x = self.state
+        t = self.t
+        for k in range(n):
+            if noisy:
+                u = self._rng.uniform(-1.0, 1.0, 2)
+                noise = (u[0] * dist.noise_bound[0], u[1] * dist.noise_bound[1])
+            else:
+                noise = (0.0, 0.0)
+            t0 = self.t + k * h
+            x = self._rk4(x, t0, h, force, torque, noise, m, ic, d)
+        self.state = x
+        self.t = t + duration
+        return self.odometry()
+
+    def _rk4(self, x, t0, h, force, torque, noise, m, ic, d):
+        def f(t, s):
+            fn, nn = self._net_wrench(t, s[3], s[4], force, torque, noise)
+            return derivative(s, fn, nn, m, ic, d)
+
+        k1 = f(t0, x)
+        x2 = tuple(a + 0.5 * h * b for a, b in zip(x, k1))
+        k2 = f(t0 + 0.5 * h, x2)
+        x3 = tuple(a + 0.5 * h * b for a, b in zip(x, k2))
+        k3 = f(t0 + 0.5 * h, x3)
+        x4 = tuple(a + h * b for a, b in zip(x, k3))
+        k4 = f(t0 + h, x4)
+        return tuple(a + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+                     for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))
+
+    def _step_kinematic(self, v, w, h, n):
+        d = self.config.robot.com_offset
+        xc, yc, th, _, _ = self.state
+        x = (xc, yc, th)
+
+        def f(s):
+            c, sn = math.cos(s[2]), math.sin(s[2])
+            return (v * c - d * w * sn, v * sn + d * w * c, w)
+
+        for _ in range(n):
+            k1 = f(x)
+            k2 = f(tuple(a + 0.5 * h * b for a, b in zip(x, k1)))
+            k3 = f(tuple(a + 0.5 * h * b for a, b in zip(x, k2)))
+            k4 = f(tuple(a + h * b for a, b in zip(x, k3)))
+            x = tuple(a + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+                      for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))
+        self.state = (x[0], x[1], x[2], v, w)
+        self.applied = (0.0, 0.0)
+        self.t += n * h
+
+
+def check_state_finite(values, name='state'):
+    """Raise :class:`ParameterError` unless every value is finite."""
+    for v in values:
+        check_finite(name, v)

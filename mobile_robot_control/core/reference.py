@@ -1,0 +1,184 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The reference cart: a unicycle ``x' = v_r cos th, y' = v_r sin th, th' = w_r(t)``.
+
+Every shape is a velocity profile ``t -> (v_r, w_r, vdot_r, wdot_r)``; the pose is integrated
+with RK4 in sub-steps no longer than ``max_step_s``, so that the reference node and the
+offline simulator, advancing by the same control periods, produce identical poses.
+
+Shapes:
+
+* ``circle``: constant ``v_r, w_r`` (radius ``v_r / w_r``, 4 m with the paper's values),
+* ``spiral``: the paper's literal ``th' = w_r t`` (``w_r(t) = w_r t``),
+* ``line``: ``w_r = 0``,
+* ``figure_eight``: ``th(t) = th0 + A sin(2 pi t / P)`` with ``A = j_{0,1} = 2.4048``, the
+  first zero of the Bessel function ``J0``, which makes the path close on itself after one
+  period ``P`` (a figure eight whose lobes are crossed in opposite senses),
+* ``waypoints``: drive straight at ``v_r`` between points, turning in place at ``turn_rate``,
+* ``teleop``: ``v_r, w_r`` come from outside (:meth:`ReferenceCart.set_command`).
+"""
+
+from dataclasses import dataclass
+import math
+
+from .errors import check_choice, check_finite, check_positive, check_vector, ParameterError
+
+SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'waypoints', 'teleop')
+BESSEL_J0_FIRST_ZERO = 2.404825557695773
+
+
+@dataclass(frozen=True)
+class ReferenceConfig:
+    """Shape and parameters of the reference cart (SI units).
+
+    ``waypoints`` is a flat list ``[x0, y0, x1, y1, ...]`` (base of a ``waypoints`` shape; the
+    node can read it from a file). ``initial_pose = (x, y, yaw)``.
+    """
+
+    shape: str = 'circle'
+    v_r: float = 0.5
+    w_r: float = 0.125
+    initial_pose: tuple = (0.0, 0.0, 0.0)
+    period_s: float = 60.0
+    waypoints: tuple = ()
+    turn_rate: float = 0.5
+    max_step_s: float = 0.01
+
+    def __post_init__(self):
+        check_choice('shape', self.shape, SHAPES)
+        object.__setattr__(self, 'v_r', check_finite('v_r', self.v_r))
+        object.__setattr__(self, 'w_r', check_finite('w_r', self.w_r))
+        object.__setattr__(self, 'initial_pose', check_vector('initial_pose',
+                                                              self.initial_pose, 3))
+        object.__setattr__(self, 'period_s', check_positive('period_s', self.period_s))
+        object.__setattr__(self, 'turn_rate', check_positive('turn_rate', self.turn_rate))
+        object.__setattr__(self, 'max_step_s', check_positive('max_step_s', self.max_step_s))
+        pts = tuple(check_finite('waypoints', p) for p in self.waypoints)
+        if len(pts) % 2:
+            raise ParameterError('waypoints', 'needs an even count (x, y pairs)')
+        if self.shape == 'waypoints':
+            if len(pts) < 4:
+                raise ParameterError('waypoints', 'needs at least two points')
+            if self.v_r <= 0.0:
+                raise ParameterError('v_r', 'must be > 0 for the waypoints shape')
+        object.__setattr__(self, 'waypoints', pts)
+
+
+def _waypoint_schedule(cfg):
+    """Return the segments ``(t_start, duration, v, w)`` of a waypoint path and the start yaw."""
+    pts = [(cfg.waypoints[i], cfg.waypoints[i + 1]) for i in range(0, len(cfg.waypoints), 2)]
+    heading = math.atan2(pts[1][1] - pts[0][1], pts[1][0] - pts[0][0])
+    schedule, t, yaw = [], 0.0, heading
+    for i in range(len(pts) - 1):
+        dx, dy = pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]
+        length = math.hypot(dx, dy)
+        if length == 0.0:
+            continue
+        target = math.atan2(dy, dx)
+        turn = math.atan2(math.sin(target - yaw), math.cos(target - yaw))
+        if abs(turn) > 1e-12:
+            dur = abs(turn) / cfg.turn_rate
+            schedule.append((t, dur, 0.0, math.copysign(cfg.turn_rate, turn)))
+            t += dur
+        dur = length / cfg.v_r
+        schedule.append((t, dur, cfg.v_r, 0.0))
+        t += dur
+        yaw = target
+    return schedule, heading, pts[0]
+
+
+class ReferenceCart:
+    """Integrates the reference unicycle; :meth:`advance` moves it to a later time."""
+
+    def __init__(self, config):
+        self.config = config
+        self._schedule = None
+        pose = config.initial_pose
+        if config.shape == 'waypoints':
+            self._schedule, yaw, start = _waypoint_schedule(config)
+            pose = (start[0], start[1], yaw)
+        self.t = 0.0
+        self.pose = tuple(float(p) for p in pose)
+        self._command = (0.0, 0.0)
+
+    def set_command(self, v, w):
+        """Set the teleop velocity ``(v_r, w_r)``, held until the next call."""
+        self._command = (float(v), float(w))
+
+    def profile(self, t):
+        """Return ``(v_r, w_r, vdot_r, wdot_r)`` at time ``t`` [s]."""
+        cfg = self.config
+        shape = cfg.shape
+        if shape == 'circle':
+            return cfg.v_r, cfg.w_r, 0.0, 0.0
+        if shape == 'line':
+            return cfg.v_r, 0.0, 0.0, 0.0
+        if shape == 'spiral':
+            return cfg.v_r, cfg.w_r * t, 0.0, cfg.w_r
+        if shape == 'figure_eight':
+            om = 2.0 * math.pi / cfg.period_s
+            a = BESSEL_J0_FIRST_ZERO
+            return cfg.v_r, a * om * math.cos(om * t), 0.0, -a * om * om * math.sin(om * t)
+        if shape == 'teleop':
+            return self._command[0], self._command[1], 0.0, 0.0
+        for t0, dur, v, w in self._schedule:
+            if t < t0 + dur:
+                return v, w, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0
+
+    def state(self):
+        """Return ``(pose, twist, accel)`` at the current time."""
+        v, w, dv, dw = self.profile(self.t)
+        return self.pose, (v, w), (dv, dw)
+
+    def advance(self, t_new):
+        """Integrate the pose up to ``t_new`` [s] (RK4 in equal sub-steps <= ``max_step_s``)."""
+        span = t_new - self.t
+        if span <= 0.0:
+            return self.state()
+        n = max(1, int(math.ceil(span / self.config.max_step_s - 1e-9)))
+        h = span / n
+        x, y, th = self.pose
+        t = self.t
+        for k in range(n):
+            t0 = t + k * h
+            x, y, th = self._rk4(x, y, th, t0, h)
+        self.pose = (x, y, math.atan2(math.sin(th), math.cos(th)))
+        self.t = t_new
+        return self.state()
+
+    def _rk4(self, x, y, th, t0, h):
+        def f(t, th_):
+            v, w, _, _ = self.profile(t)
+            return v * math.cos(th_), v * math.sin(th_), w
+
+        k1 = f(t0, th)
+        k2 = f(t0 + 0.5 * h, th + 0.5 * h * k1[2])
+        k3 = f(t0 + 0.5 * h, th + 0.5 * h * k2[2])
+        k4 = f(t0 + h, th + h * k3[2])
+        return (x + h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
+                y + h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]),
+                th + h / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2]))
+
+
+def load_waypoints(path):
+    """Read waypoints from a text file: one ``x y`` (or ``x, y``) pair per line, ``#`` comments.
+
+    Returns the flat tuple ``(x0, y0, x1, y1, ...)``; raises ``ParameterError`` naming the
+    file and line on bad content, ``OSError`` when unreadable.
+    """
+    out = []
+    with open(path, encoding='utf-8') as f:
+        for lineno, line in enumerate(f, 1):
+            line = line.split('#', 1)[0].replace(',', ' ').strip()
+            if not line:
+                continue
+            parts = line.split()
+            if len(parts) != 2:
+                raise ParameterError('waypoints_file', f'{path}:{lineno}: expected "x y"')
+            try:
+                out.extend(float(p) for p in parts)
+            except ValueError:
+                raise ParameterError('waypoints_file',
+                                     f'{path}:{lineno}: not a number') from None
+    return tuple(out)

@@ -1,0 +1,159 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Offline closed loop: reference cart -> commander (eqs. 8-9) -> controller (17-20) -> plant.
+
+:func:`simulate` runs exactly the sequence the lockstep ROS graph runs at every control
+period ``k`` (time ``t_k = k / control_rate_hz``)::
+
+    plant odometry at t_k   (yaw through a quaternion, as in a message)
+    reference at t_k        (the cart advanced to t_k)
+    commander: v_c, vdot_c
+    controller: wrench (F, N), mu_hat update          (kinematic: the plant takes v_c)
+    plant: hold the command over [t_k, t_k+1]
+
+so that a lockstep ROS run and this function agree to rounding.
+"""
+
+from dataclasses import dataclass, replace
+import math
+
+import numpy as np
+
+from .dynamic import DynamicController
+from .frames import through_quaternion
+from .kinematic import commander_step
+from .model import Plant, wheel_torques
+from .reference import ReferenceCart
+
+SERIES = {
+    't': 1, 'pose': 3, 'twist': 2, 'ref_pose': 3, 'ref_twist': 2, 'ref_accel': 2,
+    'e': 3, 'v_c': 2, 'vdot_c': 2, 'wrench': 2, 'wheel_torque': 2, 'mu_hat': 4,
+    'rho_hat': 1, 'eps_eff': 1,
+}
+
+
+@dataclass
+class Result:
+    """Time series of a run, one row per control period (arrays of shape ``(K,)``/``(K, n)``)."""
+
+    series: dict
+    controller: str
+    control_rate_hz: float
+
+    def __getattr__(self, name):
+        try:
+            return self.__dict__['series'][name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def to_npz(self, path):
+        """Write the series to an ``.npz`` file."""
+        np.savez(path, **self.series)
+
+    def to_csv(self, path):
+        """Write the series to a CSV file with one column per component."""
+        cols, names = [], []
+        for key, arr in self.series.items():
+            a = arr.reshape(len(arr), -1)
+            for j in range(a.shape[1]):
+                cols.append(a[:, j])
+                names.append(key if a.shape[1] == 1 else f'{key}_{j}')
+        np.savetxt(path, np.column_stack(cols), delimiter=',', header=','.join(names),
+                   comments='')
+
+
+class SimulationDiverged(ArithmeticError):
+    """The closed loop blew up (non-finite or overflowing state); says when."""
+
+
+class Recorder:
+    """Preallocated storage of the :data:`SERIES`."""
+
+    def __init__(self, n):
+        self.n = n
+        self.k = 0
+        self.data = {key: np.zeros((n, w)) if w > 1 else np.zeros(n) for key, w in SERIES.items()}
+
+    def add(self, **row):
+        """Store one row."""
+        k = self.k
+        for key, value in row.items():
+            self.data[key][k] = value
+        self.k += 1
+
+    def result(self, controller, rate):
+        """Return the :class:`Result` of the rows stored so far."""
+        return Result({k: v[:self.k] for k, v in self.data.items()}, controller, rate)
+
+
+def build_loop(scenario, controller=None):
+    """Return the core objects of a scenario: ``(cart, gains, ctrl_cfg, plant)``.
+
+    ``controller`` overrides the scenario's choice; ``oracle`` gets the plant's true model,
+    ``kinematic`` an ideal velocity plant.
+    """
+    plant_cfg = scenario.plant()
+    ctrl_cfg = scenario.controller()
+    if controller is not None:
+        ctrl_cfg = replace(ctrl_cfg, kind=controller)
+    if ctrl_cfg.kind == 'oracle':
+        ctrl_cfg = ctrl_cfg.with_true_model(plant_cfg.robot)
+    if ctrl_cfg.kind == 'kinematic':
+        plant_cfg = replace(plant_cfg, mode='kinematic')
+    elif plant_cfg.mode == 'kinematic':
+        ctrl_cfg = replace(ctrl_cfg, kind='kinematic')
+    pv = scenario.values['plant_simulator']
+    plant = Plant(plant_cfg, pose=pv['initial_pose'], twist=pv['initial_twist'])
+    return ReferenceCart(scenario.reference()), scenario.commander(), ctrl_cfg, plant
+
+
+def period_ns(rate_hz):
+    """Control period in integer nanoseconds (the stamps' resolution)."""
+    return int(round(1e9 / rate_hz))
+
+
+def simulate(scenario, duration_s, controller=None, progress=None):
+    """Run the closed loop for ``duration_s`` seconds of simulated time; return a :class:`Result`.
+
+    ``progress(t, duration)`` is called about every simulated second when given.
+    """
+    cart, gains, ctrl_cfg, plant = build_loop(scenario, controller)
+    rate = scenario.control_rate_hz
+    dt_ns = period_ns(rate)
+    dt = dt_ns * 1e-9
+    steps = int(round(duration_s * 1e9 / dt_ns))
+    ctrl = DynamicController(ctrl_cfg)
+    kinematic = ctrl_cfg.kind == 'kinematic'
+    rob = plant.config.robot
+    rec = Recorder(steps + 1)
+    every = max(1, int(rate))
+    for k in range(steps + 1):
+        t = k * dt_ns * 1e-9
+        x, y, yaw, v, w = plant.odometry()
+        pose = (x, y, through_quaternion(yaw))
+        ref_pose, ref_twist, ref_accel = cart.advance(t)
+        ref_pose = (ref_pose[0], ref_pose[1], through_quaternion(ref_pose[2]))
+        cmd = commander_step(pose, (v, w), ref_pose, ref_twist, ref_accel, gains)
+        if kinematic:
+            u = cmd.v_c
+            row = dict(wrench=(0.0, 0.0), mu_hat=ctrl.mu_hat, rho_hat=0.0, eps_eff=0.0)
+        else:
+            out = ctrl.step(cmd.v_c, cmd.vdot_c, (v, w), dt)
+            u = out.wrench
+            row = dict(wrench=u, mu_hat=out.mu_hat, rho_hat=out.rho_hat, eps_eff=out.eps_eff)
+        rec.add(t=t, pose=pose, twist=(v, w), ref_pose=ref_pose, ref_twist=ref_twist,
+                ref_accel=ref_accel, e=cmd.e, v_c=cmd.v_c, vdot_c=cmd.vdot_c,
+                wheel_torque=wheel_torques(u[0], u[1], rob.wheel_radius,
+                                           rob.half_axle_length) if not kinematic else (0, 0),
+                **row)
+        if k == steps:
+            break
+        try:
+            plant.step(u, dt)
+        except (ValueError, OverflowError):
+            raise SimulationDiverged(f'the loop diverged at t = {t:.3f} s') from None
+        if not all(math.isfinite(s) for s in plant.state) or abs(plant.state[3]) > 1e6:
+            raise SimulationDiverged(f'the loop diverged at t = {t:.3f} s')
+        if progress is not None and k % every == 0:
+            progress(t, duration_s)
+    return rec.result(ctrl_cfg.kind, rate)

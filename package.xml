@@ -1,0 +1,41 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>mobile_robot_control</name>
+  <version>0.1.0</version>
+  <description>
+    Robust adaptive torque-level control of a nonholonomic (differential-drive) mobile robot:
+    reference cart, kinematic velocity commander (paper eqs. 8-9), robust adaptive dynamic
+    controller (eqs. 17-20) and a dynamics-plant simulator (eqs. 1-12), as rclpy nodes, with
+    MCAP recording and replay, figures and metrics.
+  </description>
+  <maintainer email="maintainers@mobile-robot-control.invalid">mobile_robot_control maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-zstandard</exec_depend>
+  <!-- mcap is not in rosdep's base keys on every distro; pip key: -->
+  <exec_depend>python3-mcap-pip</exec_depend>
+
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
+  <test_depend>python3-mcap-ros2-support-pip</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
