@@ -12,9 +12,9 @@ Deviations from the printed paper (see README, "Corrections to the paper"):
 
 * Sign of the robust term: (18)-(19) print ``- rho_hat e / chi``; the proof's eq. (25) needs
   ``Mbar_o e' = -K4 e + eta - (robust term)``, i.e. ``+ rho_hat e / chi`` here.
-  ``law='printed'`` keeps the printed sign for comparison (test_dynamic.py shows it is worse).
+  ``law='printed_sign'`` keeps the printed sign (test_dynamic.py shows it is worse).
 * Adaptation law: (20) prints ``psi ||psi||^2 / chi(||psi||)``; the proof (26) uses
-  ``psi ||e||^2 / chi(||e||)``. ``law='printed'`` uses the printed form.
+  ``psi ||e||^2 / chi(||e||)``. ``law='printed'`` uses the printed sign and form.
 * Sampled-loop safeguards the paper does not discuss: the boundary layer is widened to
   ``eps_eff = max(eps, boundary_layer_factor * dt * rho_hat / min(Mbar_o))`` so that the
   robust term's small-error gain ``rho_hat / eps_eff`` cannot destabilise the sampled loop,
@@ -35,7 +35,7 @@ from .errors import (
 )
 
 CONTROLLERS = ('robust_adaptive', 'computed_torque', 'oracle', 'kinematic')
-LAWS = ('proof', 'printed')
+LAWS = ('proof', 'printed_sign', 'printed')
 PSI3_SOURCES = ('commanded', 'measured')
 
 
@@ -154,21 +154,19 @@ def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, 
     if gains.boundary_layer_factor > 0.0:
         layer = gains.boundary_layer_factor * dt * rho / m_min
         eps_eff = max(eps_eff, layer) if xp is math else xp.maximum(eps_eff, layer)
-    if gains.law == 'proof':
-        chi = e_norm + eps_eff
-        k = rho / chi
-        force = force + k * ev
-        torque = torque + k * ew
-        drive = e_norm * e_norm / chi
-        rates = [gains.gamma[i] * (psi[i] * drive - gains.sigma * mu[i]) for i in range(4)]
-    else:
-        chi = e_norm + eps_eff
-        k = rho / chi
-        force = force - k * ev
-        torque = torque - k * ew
+    chi = e_norm + eps_eff
+    k = rho / chi
+    sign = 1.0 if gains.law == 'proof' else -1.0   # printed (18)-(19): -rho e / chi
+    force = force + sign * k * ev
+    torque = torque + sign * k * ew
+    if gains.law == 'printed':
+        # printed (20): psi ||psi||^2 / chi(||psi||)
         p_norm = xp.sqrt(sum(p * p for p in psi))
         drive = p_norm * p_norm / (p_norm + eps_eff)
-        rates = [gains.gamma[i] * (psi[i] * drive - gains.sigma * mu[i]) for i in range(4)]
+    else:
+        # proof (26): psi ||e||^2 / chi(||e||)
+        drive = e_norm * e_norm / chi
+    rates = [gains.gamma[i] * (psi[i] * drive - gains.sigma * mu[i]) for i in range(4)]
     mu_next = tuple(_clip(mu[i] + dt * rates[i], 0.0, gains.mu_max[i], xp) for i in range(4))
     return force, torque, mu_next, rho, eps_eff
 

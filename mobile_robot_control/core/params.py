@@ -124,8 +124,9 @@ CONTROLLER = COMMON + [
     _s('controller', 'robust_adaptive', 'control law: robust_adaptive (eqs. 17-20), '
        'computed_torque, oracle (computed torque with the true model given as nominal), '
        'kinematic (no torque: the plant follows cmd_vel)', choices=CONTROLLERS),
-    _s('law', 'proof', 'proof: the proof-consistent eqs. 19-20; printed: the printed paper '
-       '(wrong sign and adaptation law, for comparison only)', choices=LAWS),
+    _s('law', 'proof', 'proof: the proof-consistent eqs. 19-20; printed_sign: the printed '
+       'sign of the robust term; printed: printed sign and adaptation law (comparison only)',
+       choices=LAWS),
     _s('nominal.mass', 50.0, 'nominal mass m_o [kg]', lo=1e-3, hi=1e5),
     _s('nominal.inertia', 6.0, 'nominal inertia I_o about C [kg m^2]', lo=1e-6, hi=1e5),
     _s('nominal.com_offset', 0.1, 'nominal distance d_o of C ahead of the axle [m]',

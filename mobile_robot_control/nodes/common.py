@@ -1,0 +1,260 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""What every node shares: parameter declaration from the core's specs, QoS, message checks.
+
+No math lives here; message <-> tuple conversion and input hygiene only.
+"""
+
+import math
+import sys
+
+from builtin_interfaces.msg import Time
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, \
+    SetParametersResult
+import rclpy
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, \
+    ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from ..core.errors import ParameterError
+from ..core.frames import quaternion_to_yaw, yaw_to_quaternion
+from ..core.params import check_values
+from ..core.scenario import ScenarioError
+
+# The control loop is reliable: in lockstep a lost message would stall a step, and in real
+# time a lost command is worse than a late one at these rates. Keep-last 10, volatile.
+LOOP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+# /clock as rosbag2 and the simulators publish it: reliable publisher (matches the
+# best-effort subscription of rclpy's time source), keep-last 10.
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+
+
+def descriptor(spec):
+    """Return the ``ParameterDescriptor`` of a core :class:`ParamSpec`."""
+    d = ParameterDescriptor(description=spec.description)
+    default = spec.default
+    notes = []
+    if isinstance(default, bool) or isinstance(default, str):
+        if spec.choices:
+            notes.append('one of: ' + ', '.join(spec.choices))
+    elif isinstance(default, int):
+        if spec.lo is not None and spec.hi is not None:
+            d.integer_range = [IntegerRange(from_value=int(spec.lo), to_value=int(spec.hi),
+                                            step=0)]
+    elif isinstance(default, float):
+        if spec.lo is not None and spec.hi is not None:
+            d.floating_point_range = [FloatingPointRange(from_value=float(spec.lo),
+                                                         to_value=float(spec.hi), step=0.0)]
+    elif isinstance(default, list):
+        if spec.length:
+            notes.append(f'{spec.length} elements')
+        if spec.lo is not None and spec.hi is not None:
+            notes.append(f'each in [{spec.lo}, {spec.hi}]')
+    d.additional_constraints = '; '.join(notes)
+    return d
+
+
+def _ros_value(value):
+    """Turn a ROS parameter value into what the core specs check (arrays become lists)."""
+    if hasattr(value, 'tolist'):
+        return value.tolist()
+    if isinstance(value, (tuple, list)) or type(value).__name__ == 'array':
+        return list(value)
+    return value
+
+
+class ParamBinding:
+    """Declares a node's parameters from the core specs and validates every change.
+
+    ``builder(values)`` builds the core configuration (raising :class:`ParameterError`) and
+    ``apply(values)`` installs accepted values in the node.
+    """
+
+    def __init__(self, node, node_key, specs, builder=None, apply=None):
+        self.node = node
+        self.node_key = node_key
+        self.specs = {s.name: s for s in specs}
+        self.builder = builder
+        self.apply = apply
+        values = {}
+        for spec in specs:
+            try:
+                p = node.declare_parameter(spec.name, spec.default, descriptor(spec))
+            except (InvalidParameterValueException, InvalidParameterTypeException,
+                    ParameterException) as e:
+                raise ParameterError(spec.name, _one_line(e)) from None
+            values[spec.name] = _ros_value(p.value)
+        self.values = check_values(node_key, values)
+        if builder is not None:
+            builder(self.values)
+        node.add_on_set_parameters_callback(self._on_set)
+        node.add_post_set_parameters_callback(self._post_set)
+
+    def _proposed(self, params):
+        merged = dict(self.values)
+        for p in params:
+            if p.name == 'use_sim_time':
+                continue
+            if p.name not in self.specs:
+                raise ParameterError(p.name, 'not a parameter of this node')
+            merged[p.name] = self.specs[p.name].check(_ros_value(p.value))
+        return merged
+
+    def _on_set(self, params):
+        try:
+            merged = self._proposed(params)
+            if self.builder is not None:
+                self.builder(merged)
+        except ParameterError as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        return SetParametersResult(successful=True)
+
+    def _post_set(self, params):
+        merged = self._proposed(params)
+        self.values = merged
+        if self.apply is not None:
+            self.apply(merged)
+
+
+def _one_line(exc):
+    return ' '.join(str(exc).split())
+
+
+def stamp_ns(stamp):
+    """Return a ``builtin_interfaces/Time`` as integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns):
+    """Return integer nanoseconds as a ``builtin_interfaces/Time``."""
+    return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
+
+
+def finite(*values):
+    """Whether every value is a finite float."""
+    return all(math.isfinite(v) for v in values)
+
+
+def odom_to_tuple(msg):
+    """Return ``((x, y, yaw), (v, w))`` of a ``nav_msgs/Odometry``."""
+    p = msg.pose.pose.position
+    q = msg.pose.pose.orientation
+    t = msg.twist.twist
+    return (p.x, p.y, quaternion_to_yaw(q.x, q.y, q.z, q.w)), (t.linear.x, t.angular.z)
+
+
+def odom_is_finite(msg):
+    """Whether every number of the pose and twist we use is finite."""
+    p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    return finite(p.x, p.y, p.z, q.x, q.y, q.z, q.w, t.linear.x, t.linear.y, t.angular.z)
+
+
+def fill_odom(msg, stamp, pose, twist, frame_id, child_frame_id):
+    """Fill a ``nav_msgs/Odometry`` with a planar pose ``(x, y, yaw)`` and twist ``(v, w)``."""
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose.position.x = float(pose[0])
+    msg.pose.pose.position.y = float(pose[1])
+    msg.pose.pose.position.z = 0.0
+    qx, qy, qz, qw = yaw_to_quaternion(pose[2])
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = qx, qy, qz, qw
+    msg.twist.twist.linear.x = float(twist[0])
+    msg.twist.twist.angular.z = float(twist[1])
+    return msg
+
+
+class DropCounter:
+    """Counts dropped inputs by reason and warns, throttled, naming the topic."""
+
+    def __init__(self, node):
+        self.node = node
+        self.counts = {}
+
+    def drop(self, topic, reason):
+        """Count one dropped message."""
+        key = f'{topic}: {reason}'
+        self.counts[key] = self.counts.get(key, 0) + 1
+        self.node.get_logger().warning(f'dropped a message on {topic}: {reason} '
+                                       f'({self.counts[key]} so far)',
+                                       throttle_duration_sec=5.0)
+
+    @property
+    def total(self):
+        """Total number of dropped messages."""
+        return sum(self.counts.values())
+
+
+class StampSync:
+    """Lockstep input synchroniser: fires when every required input has the same stamp.
+
+    ``add(name, stamp_ns, value)`` stores a message; ``ready()`` returns ``(stamp, values)``
+    for the newest stamp that every required input has reached exactly, else ``None``.
+    Optional inputs are given their message of that stamp when present.
+    """
+
+    def __init__(self, required, optional=()):
+        self.required = tuple(required)
+        self.optional = tuple(optional)
+        self.buffers = {n: {} for n in self.required + self.optional}
+
+    def add(self, name, stamp, value):
+        """Store ``value`` for ``name`` at ``stamp``; keep a few stamps per input."""
+        buf = self.buffers[name]
+        buf[stamp] = value
+        if len(buf) > 16:
+            for s in sorted(buf)[:-16]:
+                del buf[s]
+
+    def ready(self):
+        """Return ``(stamp, {name: value})`` for the newest common stamp, or ``None``."""
+        common = None
+        for n in self.required:
+            keys = set(self.buffers[n])
+            common = keys if common is None else common & keys
+            if not common:
+                return None
+        stamp = max(common)
+        values = {n: self.buffers[n][stamp] for n in self.required}
+        for n in self.optional:
+            if stamp in self.buffers[n]:
+                values[n] = self.buffers[n][stamp]
+        for buf in self.buffers.values():
+            for s in [s for s in buf if s <= stamp]:
+                del buf[s]
+        return stamp, values
+
+
+def run(node_factory, args=None):
+    """Jazzy ``main()`` body: init, construct, spin, clean up; bad parameters exit 2.
+
+    A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``).
+
+    A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
+    stderr and the process exits with status 2.
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = node_factory()
+        done = getattr(node, 'done', None)
+        if done is not None:
+            rclpy.spin_until_future_complete(node, done)
+        else:
+            rclpy.spin(node)
+    except (ParameterError, ScenarioError) as e:
+        print(f'error: {e}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
