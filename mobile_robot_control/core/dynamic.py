@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Robust adaptive torque-level controller (paper eqs. 17-20) and its baselines.
+"""
+Robust adaptive torque-level controller (paper eqs. 17-20) and its baselines.
 
 Velocity error ``e = v_c - v``; control in the ``taubar = (F, N)`` space::
 
@@ -61,7 +62,8 @@ class NominalParams:
 
 @dataclass(frozen=True)
 class DynamicGains:
-    """Tunables of eqs. 17-20 and the sampled-loop safeguards.
+    """
+    Tunables of eqs. 17-20 and the sampled-loop safeguards.
 
     Defaults: the paper's ``K4 = 60``; ``Gamma``, ``sigma``, ``eps`` tuned for a 100 Hz control
     rate (the paper's ``Gamma = 5 I, sigma = 0.1`` barely helps: see README).
@@ -100,7 +102,8 @@ class DynamicGains:
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Which controller, with which nominal model and gains.
+    """
+    Which controller, with which nominal model and gains.
 
     ``oracle`` is computed torque whose nominal parameters equal the plant's true ones: the
     offline simulator and the bringup substitute them; a standalone node uses ``nominal``.
@@ -131,7 +134,8 @@ def _clip(x, lo, hi, xp):
 
 def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, robust,
                 xp=math):
-    """Evaluate eqs. 17-20 once; return ``(F, N, mu_next, rho_hat, eps_eff)``.
+    """
+    Evaluate eqs. 17-20 once; return ``(F, N, mu_next, rho_hat, eps_eff)``.
 
     ``mu`` is the 4-tuple ``mu_hat`` (floats or arrays); ``a_norm`` the ``||a||`` of ``psi_3``.
     Without ``robust`` this is computed torque (Fierro-Lewis backstepping, nominal model).
@@ -183,7 +187,8 @@ class ControlOutput:
 
 
 class DynamicController:
-    """The dynamic controller with explicit state (``mu_hat``, the acceleration filter).
+    """
+    The dynamic controller with explicit state (``mu_hat``, the acceleration filter).
 
     ``step(v_c, vdot_c, twist, dt)`` returns a :class:`ControlOutput` with the wrench
     ``(F, N)`` to hold over the next ``dt`` and advances ``mu_hat`` (Euler, projected).

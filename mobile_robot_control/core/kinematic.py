@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Kinematic tracking law: the velocity command ``v_c`` (paper eqs. 8-9) and its derivative.
+"""
+Kinematic tracking law: the velocity command ``v_c`` (paper eqs. 8-9) and its derivative.
 
 Both poses are of ``base_link`` (the axle midpoint), which moves as a unicycle; the
 reference cart is a unicycle too.
@@ -30,7 +31,8 @@ class KinematicGains:
 
 
 def tracking_error(pose, ref_pose):
-    """Return the robot-frame error ``(e1, e2, e3)`` of ``ref_pose`` relative to ``pose`` (eq. 8).
+    """
+    Return the robot-frame error ``(e1, e2, e3)`` of ``ref_pose`` relative to ``pose`` (eq. 8).
 
     ``e1 = cos th dx + sin th dy``, ``e2 = -sin th dx + cos th dy``, ``e3 = wrap(th_r - th)``.
 
@@ -60,7 +62,8 @@ def _clip(x, limit):
 
 
 def velocity_command(e, v_r, w_r, gains):
-    """Return the saturated command ``(v_c, w_c)`` of eq. 9 and the saturation flags.
+    """
+    Return the saturated command ``(v_c, w_c)`` of eq. 9 and the saturation flags.
 
     ``v_c = v_r cos e3 + k1 e1``, ``w_c = w_r + k2 v_r e2 + k3 v_r sin e3``, then
     ``|v_c| <= v_max``, ``|w_c| <= w_max``.
@@ -74,7 +77,8 @@ def velocity_command(e, v_r, w_r, gains):
 
 
 def command_derivative(e, v, w, v_r, w_r, vdot_r, wdot_r, gains, saturated=(False, False)):
-    """Return ``(vdot_c, wdot_c)``, the analytic time derivative of eq. 9.
+    """
+    Return ``(vdot_c, wdot_c)``, the analytic time derivative of eq. 9.
 
     Uses the error dynamics with the robot's measured ``(v, w)`` and the reference
     accelerations ``(vdot_r, wdot_r)``; a saturated component has zero derivative.
@@ -99,7 +103,8 @@ class CommanderOutput:
 
 
 def commander_step(pose, twist, ref_pose, ref_twist, ref_accel, gains):
-    """Compute eqs. 8-9 and ``vdot_c`` for one sample.
+    """
+    Compute eqs. 8-9 and ``vdot_c`` for one sample.
 
     ``pose = (x, y, th)`` and ``twist = (v, w)`` of the robot, ``ref_pose``, ``ref_twist =
     (v_r, w_r)``, ``ref_accel = (vdot_r, wdot_r)`` of the reference cart.

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Tracking metrics of a run (DESIGN section 7), from time series of any origin.
+"""
+Tracking metrics of a run (DESIGN section 7), from time series of any origin.
 
 Inputs are arrays sampled at the control instants: ``t`` (K,), ``pose`` and ``ref_pose``
 (K, 3) of ``base_link`` and the cart, ``twist`` and ``v_c`` (K, 2), ``wheel_torque`` (K, 2),
@@ -20,7 +21,8 @@ def _trapz(y, t):
 
 def compute_metrics(t, pose, ref_pose, twist, v_c, wheel_torque=None, mu_hat=None,
                     rho_hat=None, steady_from_s=None):
-    """Return a dict of metrics.
+    """
+    Return a dict of metrics.
 
     * ``pos_err_rms_steady``, ``pos_err_final``, ``pos_err_max`` [m]: the norm of
       ``(x_r - x, y_r - y)``, RMS over the steady window (from ``steady_from_s``, by default

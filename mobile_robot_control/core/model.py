@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Differential-drive robot dynamics (paper eqs. 1-12).
+"""
+Differential-drive robot dynamics (paper eqs. 1-12).
 
 Configuration ``q = (x_c, y_c, theta)`` of the paper's point C, a distance ``d`` ahead of the
 axle midpoint (``base_link``), where the mass ``m`` sits; ``I`` is the inertia about C. With
@@ -26,7 +27,8 @@ from .errors import (
 
 @dataclass(frozen=True)
 class RobotParams:
-    """Physical parameters of the robot (SI units).
+    """
+    Physical parameters of the robot (SI units).
 
     Defaults describe a mid-size outdoor platform (about a Clearpath Husky: 50 kg, 1 m long);
     the paper gives no numbers. ``com_offset`` is the paper's ``d``, ``half_axle_length`` its
@@ -52,7 +54,8 @@ class RobotParams:
 
 @dataclass(frozen=True)
 class Friction:
-    """Viscous plus smooth Coulomb friction, per channel of ``taubar = (F, N)``.
+    """
+    Viscous plus smooth Coulomb friction, per channel of ``taubar = (F, N)``.
 
     ``Fbar_i(v_i) = viscous_i v_i + coulomb_i tanh(v_i / coulomb_speed)``: [N s/m, N m s] and
     [N, N m]; ``coulomb_speed`` [m/s or rad/s] smooths the sign function.
@@ -73,7 +76,8 @@ class Friction:
 
 @dataclass(frozen=True)
 class Disturbance:
-    """Additive disturbance ``taubar_d(t) = (F_d, N_d)`` [N, N m] of eq. 12.
+    """
+    Additive disturbance ``taubar_d(t) = (F_d, N_d)`` [N, N m] of eq. 12.
 
     Sum of a constant, a sinusoid ``amplitude sin(2 pi frequency_hz t)``, a step of ``step``
     from ``step_time_s`` on, and uniform noise in ``[-noise_bound, noise_bound]`` drawn once
@@ -120,7 +124,8 @@ PLANT_MODES = ('dynamic', 'kinematic')
 
 @dataclass(frozen=True)
 class PlantConfig:
-    """Everything the plant simulator needs; none of it is known to the controller.
+    """
+    Everything the plant simulator needs; none of it is known to the controller.
 
     ``mode='kinematic'`` is the ideal velocity plant (the "perfect velocity tracking"
     assumption): the input is ``v_c`` and the robot moves at exactly that velocity.
@@ -206,7 +211,8 @@ def kinetic_energy(v, w, m, inertia, d):
 
 
 def derivative(state, force, torque, m, inertia_c, d, xp=math):
-    """Right-hand side of eqs. 4 and 12 for ``state = (x_c, y_c, theta, v, w)``.
+    """
+    Right-hand side of eqs. 4 and 12 for ``state = (x_c, y_c, theta, v, w)``.
 
     ``force, torque`` is the net generalised force (input minus friction and disturbance).
     ``m (vdot - d w^2) = F`` and ``(I + m d^2) wdot + m d v w = N``.
@@ -236,7 +242,8 @@ def wrap_angle(a):
 
 
 class Plant:
-    """RK4 simulator of the robot with the input held between control updates (eq. 12).
+    """
+    RK4 simulator of the robot with the input held between control updates (eq. 12).
 
     State is of point C internally; :meth:`odometry` reports the ``base_link`` pose and the
     body twist ``(v, w)``. ``step(F, N, duration)`` integrates over ``duration`` seconds in
@@ -271,7 +278,8 @@ class Plant:
         return force - ff - df - noise[0], torque - fn - dn - noise[1]
 
     def step(self, command, duration):
-        """Advance ``duration`` seconds holding ``command``; return the new odometry.
+        """
+        Advance ``duration`` seconds holding ``command``; return the new odometry.
 
         ``command`` is ``(F, N)`` [N, N m] in ``dynamic`` mode, ``(v_c, w_c)`` in
         ``kinematic`` mode.

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Parameter specifications of every node, and builders from parameter values to core configs.
+"""
+Parameter specifications of every node, and builders from parameter values to core configs.
 
 One table per node: name, default, unit, description, range or choices. The ROS nodes
 declare exactly these (with descriptors and ranges); the offline simulator reads the same
@@ -24,7 +25,8 @@ TIMEOUT_ACTIONS = ('zero', 'brake')
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One declared parameter.
+    """
+    One declared parameter.
 
     ``default``'s Python type fixes the ROS type (float, int, bool, str, list of float).
     ``lo``/``hi`` bound numbers (each element of a list); ``choices`` bound strings.

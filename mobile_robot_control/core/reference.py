@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The reference cart: a unicycle ``x' = v_r cos th, y' = v_r sin th, th' = w_r(t)``.
+"""
+The reference cart: a unicycle ``x' = v_r cos th, y' = v_r sin th, th' = w_r(t)``.
 
 Every shape is a velocity profile ``t -> (v_r, w_r, vdot_r, wdot_r)``; the pose is integrated
 with RK4 in sub-steps no longer than ``max_step_s``, so that the reference node and the
@@ -29,7 +30,8 @@ BESSEL_J0_FIRST_ZERO = 2.404825557695773
 
 @dataclass(frozen=True)
 class ReferenceConfig:
-    """Shape and parameters of the reference cart (SI units).
+    """
+    Shape and parameters of the reference cart (SI units).
 
     ``waypoints`` is a flat list ``[x0, y0, x1, y1, ...]`` (base of a ``waypoints`` shape; the
     node can read it from a file). ``initial_pose = (x, y, yaw)``.
@@ -162,7 +164,8 @@ class ReferenceCart:
 
 
 def load_waypoints(path):
-    """Read waypoints from a text file: one ``x y`` (or ``x, y``) pair per line, ``#`` comments.
+    """
+    Read waypoints from a text file: one ``x y`` (or ``x, y``) pair per line, ``#`` comments.
 
     Returns the flat tuple ``(x0, y0, x1, y1, ...)``; raises ``ParameterError`` naming the
     file and line on bad content, ``OSError`` when unreadable.

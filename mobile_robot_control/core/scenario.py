@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Scenarios: ROS parameter files (``node_name: ros__parameters: ...``) as validated settings.
+"""
+Scenarios: ROS parameter files (``node_name: ros__parameters: ...``) as validated settings.
 
 The same file is given to the nodes with ``--ros-args --params-file`` and to the offline
 simulator. Sections may be keyed by the node name, by ``/**`` (every node) or by a

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Offline closed loop: reference cart -> commander (eqs. 8-9) -> controller (17-20) -> plant.
+"""
+Offline closed loop: reference cart -> commander (eqs. 8-9) -> controller (17-20) -> plant.
 
 :func:`simulate` runs exactly the sequence the lockstep ROS graph runs at every control
 period ``k`` (time ``t_k = k / control_rate_hz``)::
@@ -87,7 +88,8 @@ class Recorder:
 
 
 def build_loop(scenario, controller=None):
-    """Return the core objects of a scenario: ``(cart, gains, ctrl_cfg, plant)``.
+    """
+    Return the core objects of a scenario: ``(cart, gains, ctrl_cfg, plant)``.
 
     ``controller`` overrides the scenario's choice; ``oracle`` gets the plant's true model,
     ``kinematic`` an ideal velocity plant.
@@ -113,7 +115,8 @@ def period_ns(rate_hz):
 
 
 def simulate(scenario, duration_s, controller=None, progress=None):
-    """Run the closed loop for ``duration_s`` seconds of simulated time; return a :class:`Result`.
+    """
+    Run the closed loop for ``duration_s`` seconds of simulated time; return a :class:`Result`.
 
     ``progress(t, duration)`` is called about every simulated second when given.
     """
