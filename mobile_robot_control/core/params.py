@@ -12,7 +12,7 @@ validated core dataclasses and raise :class:`ParameterError` naming the bad para
 from dataclasses import dataclass
 import math
 
-from .dynamic import CONTROLLERS, ControllerConfig, DynamicGains, LAWS, NominalParams, \
+from .dynamic import ControllerConfig, CONTROLLERS, DynamicGains, LAWS, NominalParams, \
     PSI3_SOURCES
 from .errors import ParameterError
 from .kinematic import KinematicGains

@@ -143,5 +143,5 @@ def load_scenario(path, namespace=''):
 
 
 def default_scenario():
-    """The package defaults (the paper's gains and reference) with no file."""
+    """Return the package defaults (the paper's gains and reference) with no file."""
     return Scenario('', {node: P.defaults(node) for node in P.NODE_SPECS}).validate()

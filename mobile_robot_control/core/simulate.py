@@ -139,11 +139,12 @@ def simulate(scenario, duration_s, controller=None, progress=None):
         cmd = commander_step(pose, (v, w), ref_pose, ref_twist, ref_accel, gains)
         if kinematic:
             u = cmd.v_c
-            row = dict(wrench=(0.0, 0.0), mu_hat=ctrl.mu_hat, rho_hat=0.0, eps_eff=0.0)
+            row = {'wrench': (0.0, 0.0), 'mu_hat': ctrl.mu_hat, 'rho_hat': 0.0, 'eps_eff': 0.0}
         else:
             out = ctrl.step(cmd.v_c, cmd.vdot_c, (v, w), dt)
             u = out.wrench
-            row = dict(wrench=u, mu_hat=out.mu_hat, rho_hat=out.rho_hat, eps_eff=out.eps_eff)
+            row = {'wrench': u, 'mu_hat': out.mu_hat, 'rho_hat': out.rho_hat,
+                   'eps_eff': out.eps_eff}
         rec.add(t=t, pose=pose, twist=(v, w), ref_pose=ref_pose, ref_twist=ref_twist,
                 ref_accel=ref_accel, e=cmd.e, v_c=cmd.v_c, vdot_c=cmd.vdot_c,
                 wheel_torque=wheel_torques(u[0], u[1], rob.wheel_radius,
