@@ -348,7 +348,17 @@ class Plant:
         self.t += n * h
 
 
-def check_state_finite(values, name='state'):
-    """Raise :class:`ParameterError` unless every value is finite."""
-    for v in values:
-        check_finite(name, v)
+def braking_wrench(v, w, robot, time_constant_s=0.5):
+    """
+    Return the wrench ``(F, N) = -Mbar (v, w) / time_constant_s`` that brakes the robot.
+
+    Used by the plant's command watchdog (``timeout_action: brake``): the robot's own
+    drives decelerate it to rest with the given time constant.
+    """
+    m, mi = robot.mbar_diag
+    return -m * v / time_constant_s, -mi * w / time_constant_s
+
+
+def wheel_speeds(v, w, r, half_axle):
+    """Return wheel angular speeds ``(right, left) = ((v + R w) / r, (v - R w) / r)`` [rad/s]."""
+    return (v + half_axle * w) / r, (v - half_axle * w) / r

@@ -106,6 +106,8 @@ REFERENCE = COMMON + [
     _s('turn_rate', 0.5, 'waypoints shape: turn-in-place rate [rad/s]', lo=1e-3, hi=10.0),
     _s('teleop_timeout_s', 0.5, 'teleop: zero the reference velocity when no command '
        'arrived for this long [s] (0 disables)', lo=0.0, hi=1e4),
+    _s('teleop_stamped', False, 'teleop: reference/cmd_vel carries geometry_msgs/TwistStamped '
+       '(true) or geometry_msgs/Twist (false)'),
     _s('frame_id', 'odom', 'frame of the reference pose'),
     _s('child_frame_id', 'reference', 'frame of the reference twist (the cart itself)'),
 ]
@@ -186,6 +188,8 @@ PLANT = COMMON + [
        length=2),
     _s('duration_s', 0.0, 'lockstep: stop stepping at this sim time [s] (0 = run until '
        'shut down)', lo=0.0, hi=1e9),
+    _s('start_min_subscribers', 1, 'lockstep: start stepping once odom has this many matched '
+       'subscribers (count observers such as a recorder to not miss t = 0)', lo=0, hi=1000),
     _s('step_timeout_s', 2.0, 'lockstep: report a step whose command has not arrived after '
        'this wall time [s], and republish the state', lo=0.01, hi=1e4),
     _s('cmd_timeout_s', 0.5, 'realtime: apply the timeout action when no command arrived for '

@@ -1,0 +1,124 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""bringup: the four loop nodes in one process on one executor (ROS composition pattern).
+
+Usage::
+
+    bringup [--duration S] [--record RUN.mcap] [--overwrite] [--quiet]
+            --ros-args --params-file config/paper.yaml [-r __ns:=/robot_0]
+
+Every node reads its own section of the parameter file. ``controller: oracle`` gets the
+plant's true ``mass, inertia, com_offset`` as its nominal model; ``controller: kinematic``
+switches the plant to the ideal velocity plant. Exits 0 when the plant has reached
+``duration`` seconds of simulated time.
+"""
+
+import argparse
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.utilities import remove_ros_args
+
+from .common import ParameterError, ScenarioError
+from .dynamic_controller import DynamicControllerNode
+from .kinematic_commander import KinematicCommanderNode
+from .plant_simulator import PlantSimulatorNode
+from .reference_cart import ReferenceCartNode
+
+
+def _parse(argv):
+    parser = argparse.ArgumentParser(prog='bringup', description=__doc__.splitlines()[0])
+    parser.add_argument('--duration', type=float, default=None,
+                        help='simulated seconds to run (overrides plant duration_s)')
+    parser.add_argument('--record', default=None, help='also record the loop to this MCAP')
+    parser.add_argument('--overwrite', action='store_true', help='overwrite --record file')
+    parser.add_argument('--quiet', action='store_true', help='no progress line')
+    return parser.parse_args(remove_ros_args(argv)[1:])
+
+
+class Loop:
+    """The four nodes (and optionally a recorder) of one robot, on a given executor."""
+
+    def __init__(self, executor, duration_s=None, context=None, namespace=None):
+        kw = {}
+        if context is not None:
+            kw['context'] = context
+        if namespace:
+            kw['namespace'] = namespace
+        self.controller = DynamicControllerNode(**kw)
+        kind = self.controller.params.values['controller']
+        plant_overrides = []
+        if duration_s is not None:
+            plant_overrides.append(Parameter('duration_s', value=float(duration_s)))
+        if kind == 'kinematic':
+            plant_overrides.append(Parameter('mode', value='kinematic'))
+        self.reference = ReferenceCartNode(**kw)
+        self.commander = KinematicCommanderNode(**kw)
+        # The plant is created last: nothing moves before it exists.
+        self.plant = PlantSimulatorNode(parameter_overrides=plant_overrides, **kw)
+        if kind == 'oracle':
+            robot = self.plant.plant.config.robot
+            result = self.controller.set_parameters([
+                Parameter('nominal.mass', value=robot.mass),
+                Parameter('nominal.inertia', value=robot.inertia),
+                Parameter('nominal.com_offset', value=robot.com_offset)])
+            for r in result:
+                if not r.successful:
+                    raise ParameterError('controller', f'oracle: {r.reason}')
+        self.nodes = [self.reference, self.commander, self.controller, self.plant]
+        for n in self.nodes:
+            executor.add_node(n)
+
+    def destroy(self):
+        """Destroy every node of the loop."""
+        for n in self.nodes:
+            n.destroy_node()
+
+
+def main(args=None):
+    """Run the closed loop in one process until the plant's duration is reached."""
+    argv = sys.argv if args is None else ['bringup', *args]
+    opts = _parse(argv)
+    rclpy.init(args=argv)
+    executor = SingleThreadedExecutor()
+    loop = None
+    recorder = None
+    try:
+        loop = Loop(executor, duration_s=opts.duration)
+        if opts.record:
+            from .recorder import RecorderNode
+            recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
+            executor.add_node(recorder)
+        duration = loop.plant.params.values['duration_s']
+        if duration <= 0.0:
+            raise ParameterError('duration_s', 'bringup needs --duration or a plant duration_s')
+        last = -1
+        while not loop.plant.done.done():
+            executor.spin_once(timeout_sec=0.1)
+            sec = int(loop.plant.t_ns * 1e-9)
+            if not opts.quiet and sec != last:
+                last = sec
+                print(f'\rsim time {sec:5d} / {duration:.0f} s', end='', file=sys.stderr,
+                      flush=True)
+        if not opts.quiet:
+            print(file=sys.stderr)
+        return 0
+    except (ParameterError, ScenarioError) as e:
+        print(f'error: {e}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 130
+    finally:
+        if recorder is not None:
+            recorder.close()
+            recorder.destroy_node()
+        if loop is not None:
+            loop.destroy()
+        executor.shutdown()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())

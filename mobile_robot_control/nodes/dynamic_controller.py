@@ -1,0 +1,174 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""dynamic_controller: the robust adaptive torque law (paper eqs. 17-20) and its baselines.
+
+Subscribes ``cmd_vel`` (TwistStamped ``v_c``), ``cmd_accel`` (AccelStamped ``vdot_c``) and
+``odom``; publishes ``cmd_wrench`` (WrenchStamped in ``base_link``: ``force.x = F`` [N],
+``torque.z = N`` [N m]) and ``controller_state`` (sensor_msgs/JointState used as a stamped,
+named vector: names ``e_v, e_w, mu_hat_0..3, rho_hat, eps_eff`` in ``position``).
+
+Lockstep: one control step per stamp once the three inputs of that stamp have arrived; a
+repeated stamp (the plant re-sent its state) re-sends the same wrench without adapting
+twice. Realtime: a step on each new ``cmd_vel``; a zero wrench when ``odom`` or ``cmd_vel``
+is older than ``input_timeout_s``.
+"""
+
+import sys
+
+from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from . import common
+from ..core import params as P
+from ..core.dynamic import DynamicController
+
+STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
+               'eps_eff']
+
+
+class DynamicControllerNode(Node):
+    """Thin adapter over :class:`mobile_robot_control.core.dynamic.DynamicController`."""
+
+    def __init__(self, name='dynamic_controller', **kwargs):
+        super().__init__(name, **kwargs)
+        self.drops = common.DropCounter(self)
+        self.params = common.ParamBinding(self, 'dynamic_controller', P.CONTROLLER,
+                                          builder=P.controller_config, apply=self._apply)
+        values = self.params.values
+        self.controller = DynamicController(P.controller_config(values))
+        self.lockstep = values['time_mode'] == 'lockstep'
+        self.sync = common.StampSync(['cmd_vel', 'cmd_accel', 'odom'])
+        self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', common.LOOP_QOS)
+        self.pub_state = self.create_publisher(JointState, 'controller_state', common.LOOP_QOS)
+        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, common.LOOP_QOS)
+        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, common.LOOP_QOS)
+        self.create_subscription(Odometry, 'odom', self._on_odom, common.LOOP_QOS)
+        self.latest = {}
+        self.last_stamp = {}
+        self.last_step_ns = None
+        self.cached = None
+        self.steps = 0
+        if values['controller'] == 'kinematic':
+            self.get_logger().info('controller: kinematic: the plant follows cmd_vel '
+                                   'directly; this node publishes no wrench')
+        if not self.lockstep:
+            self.create_timer(0.05, self._watchdog,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    @property
+    def period_s(self):
+        """Nominal control period [s]."""
+        return 1.0 / self.params.values['control_rate_hz']
+
+    def _apply(self, values):
+        self.controller.set_config(P.controller_config(values))
+
+    def _accept(self, topic, stamp):
+        last = self.last_stamp.get(topic)
+        if last is not None and stamp < last:
+            self.drops.drop(topic, 'stamp went backwards')
+            return False
+        self.last_stamp[topic] = stamp
+        return True
+
+    def _on_cmd(self, msg):
+        v = (msg.twist.linear.x, msg.twist.angular.z)
+        self._input('cmd_vel', msg.header.stamp, v)
+
+    def _on_accel(self, msg):
+        a = (msg.accel.linear.x, msg.accel.angular.z)
+        self._input('cmd_accel', msg.header.stamp, a)
+
+    def _on_odom(self, msg):
+        if not common.odom_is_finite(msg):
+            self.drops.drop('odom', 'non-finite value')
+            return
+        self._input('odom', msg.header.stamp, common.odom_to_tuple(msg)[1])
+
+    def _input(self, topic, stamp_msg, value):
+        if not common.finite(*value):
+            self.drops.drop(topic, 'non-finite value')
+            return
+        stamp = common.stamp_ns(stamp_msg)
+        if not self._accept(topic, stamp):
+            return
+        self.latest[topic] = (stamp, value)
+        if self.params.values['controller'] == 'kinematic':
+            return
+        if self.lockstep:
+            self.sync.add(topic, stamp, value)
+            ready = self.sync.ready()
+            if ready is not None:
+                stamp, vals = ready
+                self._step(stamp, vals['cmd_vel'], vals['cmd_accel'], vals['odom'],
+                           self.period_s)
+        elif topic == 'cmd_vel':
+            self._step_realtime(stamp)
+
+    def _step_realtime(self, stamp):
+        if 'odom' not in self.latest or self._stale(self.get_clock().now().nanoseconds):
+            return
+        dt = self.period_s
+        if self.last_step_ns is not None and stamp > self.last_step_ns:
+            dt = min(max((stamp - self.last_step_ns) * 1e-9, 0.2 * dt), 5.0 * dt)
+        accel = self.latest.get('cmd_accel', (0, (0.0, 0.0)))[1]
+        self._step(stamp, self.latest['cmd_vel'][1], accel, self.latest['odom'][1], dt)
+
+    def _stale(self, now):
+        timeout = self.params.values['input_timeout_s']
+        if timeout <= 0.0:
+            return False
+        for topic in ('cmd_vel', 'odom'):
+            if topic not in self.latest or now - self.latest[topic][0] > timeout * 1e9:
+                return True
+        return False
+
+    def _watchdog(self):
+        if self.params.values['controller'] == 'kinematic' or not self.latest:
+            return
+        now = self.get_clock().now().nanoseconds
+        if self._stale(now):
+            self.get_logger().warning('inputs older than input_timeout_s: zero wrench',
+                                      throttle_duration_sec=5.0)
+            self._publish(now, (0.0, 0.0), None)
+
+    def _step(self, stamp, v_c, vdot_c, twist, dt):
+        if self.last_step_ns is not None and stamp == self.last_step_ns and self.cached:
+            self._publish(stamp, *self.cached)  # a re-sent step: same wrench, no adaptation
+            return
+        out = self.controller.step(v_c, vdot_c, twist, dt)
+        state = [*out.e, *out.mu_hat, out.rho_hat, out.eps_eff]
+        if not common.finite(*out.wrench, *state):
+            self.drops.drop('cmd_wrench', 'non-finite result withheld')
+            return
+        self.last_step_ns = stamp
+        self.steps += 1
+        self.cached = (out.wrench, state)
+        self._publish(stamp, out.wrench, state)
+
+    def _publish(self, stamp_ns, wrench, state):
+        stamp = common.ns_to_stamp(stamp_ns)
+        msg = WrenchStamped()
+        msg.header.stamp = stamp
+        msg.header.frame_id = 'base_link'
+        msg.wrench.force.x = float(wrench[0])
+        msg.wrench.torque.z = float(wrench[1])
+        if state is not None:
+            st = JointState()
+            st.header = msg.header
+            st.name = STATE_NAMES
+            st.position = [float(x) for x in state]
+            self.pub_state.publish(st)
+        self.pub_wrench.publish(msg)
+
+
+def main(args=None):
+    """Run the dynamic_controller node."""
+    return common.run(DynamicControllerNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,154 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""kinematic_commander: the velocity command ``v_c`` of paper eqs. 8-9 and its derivative.
+
+Subscribes ``reference`` (any publisher: nav_msgs/Odometry), ``reference/accel`` and
+``odom``; publishes ``cmd_vel`` (TwistStamped ``v_c``), ``cmd_accel`` (AccelStamped
+``vdot_c``) and ``tracking_error`` (geometry_msgs/Vector3Stamped: ``x = e1`` [m],
+``y = e2`` [m], ``z = e3`` [rad], the reference relative to the robot in ``base_link``).
+
+Lockstep: computes once ``reference`` and ``odom`` of the same stamp have arrived (and
+``reference/accel`` too when ``reference_accel_required``), stamping outputs with it.
+Realtime: computes on each ``odom`` with the newest reference; stale inputs give zero.
+"""
+
+import sys
+
+from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+
+from . import common
+from ..core import params as P
+from ..core.kinematic import commander_step
+
+
+class KinematicCommanderNode(Node):
+    """Thin adapter over :func:`mobile_robot_control.core.kinematic.commander_step`."""
+
+    def __init__(self, name='kinematic_commander', **kwargs):
+        super().__init__(name, **kwargs)
+        self.drops = common.DropCounter(self)
+        self.params = common.ParamBinding(self, 'kinematic_commander', P.COMMANDER,
+                                          builder=P.commander_gains, apply=self._apply)
+        self.gains = P.commander_gains(self.params.values)
+        self.lockstep = self.params.values['time_mode'] == 'lockstep'
+        required = ['reference', 'odom']
+        optional = []
+        (required if self.params.values['reference_accel_required'] else optional) \
+            .append('accel')
+        self.sync = common.StampSync(required, optional)
+        self.pub_cmd = self.create_publisher(TwistStamped, 'cmd_vel', common.LOOP_QOS)
+        self.pub_accel = self.create_publisher(AccelStamped, 'cmd_accel', common.LOOP_QOS)
+        self.pub_err = self.create_publisher(Vector3Stamped, 'tracking_error', common.LOOP_QOS)
+        self.create_subscription(Odometry, 'reference', self._on_reference, common.LOOP_QOS)
+        self.create_subscription(AccelStamped, 'reference/accel', self._on_accel,
+                                 common.LOOP_QOS)
+        self.create_subscription(Odometry, 'odom', self._on_odom, common.LOOP_QOS)
+        self.latest = {}
+        self.last_stamp = {}
+        self.computed = 0
+
+    def _apply(self, values):
+        self.gains = P.commander_gains(values)
+
+    def _accept(self, topic, stamp):
+        """Drop stamps that go backwards; lockstep repeats of a stamp are allowed."""
+        last = self.last_stamp.get(topic)
+        if last is not None and stamp < last:
+            self.drops.drop(topic, 'stamp went backwards')
+            return False
+        self.last_stamp[topic] = stamp
+        return True
+
+    def _on_reference(self, msg):
+        if not common.odom_is_finite(msg):
+            self.drops.drop('reference', 'non-finite value')
+            return
+        stamp = common.stamp_ns(msg.header.stamp)
+        if not self._accept('reference', stamp):
+            return
+        pose, twist = common.odom_to_tuple(msg)
+        self._input('reference', stamp, (pose, twist))
+
+    def _on_accel(self, msg):
+        a = (msg.accel.linear.x, msg.accel.angular.z)
+        if not common.finite(*a):
+            self.drops.drop('reference/accel', 'non-finite value')
+            return
+        stamp = common.stamp_ns(msg.header.stamp)
+        if not self._accept('reference/accel', stamp):
+            return
+        self._input('accel', stamp, a)
+
+    def _on_odom(self, msg):
+        if not common.odom_is_finite(msg):
+            self.drops.drop('odom', 'non-finite value')
+            return
+        stamp = common.stamp_ns(msg.header.stamp)
+        if not self._accept('odom', stamp):
+            return
+        self._input('odom', stamp, common.odom_to_tuple(msg))
+        if not self.lockstep:
+            self._compute_realtime()
+
+    def _input(self, name, stamp, value):
+        self.latest[name] = (stamp, value)
+        if self.lockstep:
+            self.sync.add(name, stamp, value)
+            ready = self.sync.ready()
+            if ready is not None:
+                stamp, vals = ready
+                self._compute(stamp, vals['odom'], vals['reference'], vals.get('accel'))
+
+    def _compute_realtime(self):
+        now = self.get_clock().now().nanoseconds
+        timeout = self.params.values['input_timeout_s']
+        if 'reference' not in self.latest:
+            return
+        ref_stamp, ref = self.latest['reference']
+        odom_stamp, odom = self.latest['odom']
+        accel = self.latest.get('accel', (None, None))[1]
+        if timeout > 0.0 and (now - ref_stamp > timeout * 1e9 or now - odom_stamp > timeout * 1e9):
+            self._publish_zero(now)
+            return
+        self._compute(now, odom, ref, accel)
+
+    def _compute(self, stamp, odom, ref, accel):
+        (pose, twist), (ref_pose, ref_twist) = odom, ref
+        out = commander_step(pose, twist, ref_pose, ref_twist, accel or (0.0, 0.0), self.gains)
+        if not common.finite(*out.v_c, *out.vdot_c, *out.e):
+            self.drops.drop('cmd_vel', 'non-finite result withheld')
+            return
+        self.computed += 1
+        self._publish(stamp, out.v_c, out.vdot_c, out.e)
+
+    def _publish_zero(self, stamp):
+        self._publish(stamp, (0.0, 0.0), (0.0, 0.0), None)
+
+    def _publish(self, stamp_ns, v_c, vdot_c, e):
+        stamp = common.ns_to_stamp(stamp_ns)
+        cmd = TwistStamped()
+        cmd.header.stamp = stamp
+        cmd.header.frame_id = 'base_link'
+        cmd.twist.linear.x, cmd.twist.angular.z = float(v_c[0]), float(v_c[1])
+        acc = AccelStamped()
+        acc.header = cmd.header
+        acc.accel.linear.x, acc.accel.angular.z = float(vdot_c[0]), float(vdot_c[1])
+        # cmd_accel first: the controller waits for both of the same stamp.
+        self.pub_accel.publish(acc)
+        self.pub_cmd.publish(cmd)
+        if e is not None:
+            err = Vector3Stamped()
+            err.header = cmd.header
+            err.vector.x, err.vector.y, err.vector.z = (float(x) for x in e)
+            self.pub_err.publish(err)
+
+
+def main(args=None):
+    """Run the kinematic_commander node."""
+    return common.run(KinematicCommanderNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,224 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""plant_simulator: the robot's dynamics (paper eqs. 1-12) integrated with RK4.
+
+Subscribes ``cmd_wrench`` (WrenchStamped: ``force.x = F``, ``torque.z = N``) or, in
+``kinematic`` mode, ``cmd_vel`` (TwistStamped); publishes ``odom`` (nav_msgs/Odometry,
+``odom`` -> ``base_link``, twist in ``base_link``), ``joint_states`` (wheel position,
+velocity, effort) and ``/clock``.
+
+Lockstep: the plant owns time. It publishes its state at ``t_k``, waits for the command
+stamped ``t_k``, holds it over one control period, and so on. While waiting it re-sends the
+state every ``step_timeout_s / 4`` (the others answer a repeated stamp idempotently) and
+reports a step that has waited longer than ``step_timeout_s``. Realtime: a wall timer at
+``control_rate_hz``; when no command arrived for ``cmd_timeout_s`` the ``timeout_action``
+applies.
+"""
+
+import sys
+
+from geometry_msgs.msg import TwistStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+
+from . import common
+from ..core import params as P
+from ..core.model import braking_wrench, Plant, wheel_speeds, wheel_torques
+from ..core.simulate import period_ns
+
+
+class PlantSimulatorNode(Node):
+    """Thin adapter over :class:`mobile_robot_control.core.model.Plant`."""
+
+    def __init__(self, name='plant_simulator', **kwargs):
+        super().__init__(name, **kwargs)
+        self.drops = common.DropCounter(self)
+        self.params = common.ParamBinding(self, 'plant_simulator', P.PLANT,
+                                          builder=P.plant_config, apply=self._apply)
+        values = self.params.values
+        self.plant = Plant(P.plant_config(values), pose=values['initial_pose'],
+                           twist=values['initial_twist'])
+        self.lockstep = values['time_mode'] == 'lockstep'
+        self.dt_ns = period_ns(values['control_rate_hz'])
+        self.k = 0
+        self.wheel_angle = [0.0, 0.0]
+        self.command = None
+        self.command_ns = None
+        self.timeouts = 0
+        self.done = Future()
+        self.pub_odom = self.create_publisher(Odometry, 'odom', common.LOOP_QOS)
+        self.pub_joint = self.create_publisher(JointState, 'joint_states', common.LOOP_QOS)
+        self.pub_clock = self.create_publisher(ClockMsg, '/clock', common.CLOCK_QOS)
+        if values['mode'] == 'kinematic':
+            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, common.LOOP_QOS)
+            self.input_topic = 'cmd_vel'
+        else:
+            self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench,
+                                     common.LOOP_QOS)
+            self.input_topic = 'cmd_wrench'
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._steady = steady
+        self.started = False
+        self._wait_since = None
+        self._last_send = None
+        if self.lockstep:
+            self.create_timer(0.01, self._lockstep_tick, clock=steady)
+        else:
+            self.create_timer(1.0 / values['control_rate_hz'], self._realtime_tick,
+                              clock=steady)
+            self._last_cmd_wall = None
+
+    @property
+    def t_ns(self):
+        """Simulated time of the current state [ns]."""
+        return self.k * self.dt_ns
+
+    def _apply(self, values):
+        # Changing the plant mid-run keeps its state; a new mode needs a restart.
+        state, t = self.plant.state, self.plant.t
+        self.plant = Plant(P.plant_config(values), pose=values['initial_pose'],
+                           twist=values['initial_twist'])
+        if self.started:
+            self.plant.state, self.plant.t = state, t
+
+    # --- inputs -------------------------------------------------------------------------
+    def _on_wrench(self, msg):
+        self._on_command(msg.header.stamp, (msg.wrench.force.x, msg.wrench.torque.z))
+
+    def _on_twist(self, msg):
+        self._on_command(msg.header.stamp, (msg.twist.linear.x, msg.twist.angular.z))
+
+    def _on_command(self, stamp_msg, command):
+        if not common.finite(*command):
+            self.drops.drop(self.input_topic, 'non-finite value')
+            return
+        stamp = common.stamp_ns(stamp_msg)
+        if self.lockstep:
+            if not self.started or self.done.done():
+                return
+            if stamp != self.t_ns:
+                if stamp < self.t_ns:
+                    return  # a re-sent command of a step already taken
+                self.drops.drop(self.input_topic, 'stamp ahead of the simulation')
+                return
+            self._advance(command)
+        else:
+            if self.command_ns is not None and stamp < self.command_ns:
+                self.drops.drop(self.input_topic, 'stamp went backwards')
+                return
+            self.command, self.command_ns = command, stamp
+            self._last_cmd_wall = self._steady.now().nanoseconds
+
+    # --- lockstep -----------------------------------------------------------------------
+    def _ready_to_start(self):
+        need = self.params.values['start_min_subscribers']
+        return (self.pub_odom.get_subscription_count() >= need
+                and self.count_publishers(self.input_topic) > 0)
+
+    def _lockstep_tick(self):
+        if self.done.done():
+            return
+        now = self._steady.now().nanoseconds
+        if not self.started:
+            if not self._ready_to_start():
+                return
+            self.started = True
+            self._send(now)
+            return
+        timeout_ns = self.params.values['step_timeout_s'] * 1e9
+        if now - self._last_send > timeout_ns / 4:
+            waited = now - self._wait_since
+            if waited > timeout_ns and not getattr(self, '_reported', False):
+                self.timeouts += 1
+                self._reported = True
+                self.get_logger().warning(
+                    f'lockstep step at t = {self.t_ns * 1e-9:.3f} s: no {self.input_topic} '
+                    f'after {waited * 1e-9:.1f} s (timed-out steps: {self.timeouts}); '
+                    're-sending the state')
+            self._send(now, first=False)
+
+    def _advance(self, command):
+        self._integrate(command, self.dt_ns * 1e-9)
+        self.k += 1
+        duration = self.params.values['duration_s']
+        self._send(self._steady.now().nanoseconds)
+        if duration > 0.0 and self.t_ns >= round(duration * 1e9):
+            self.done.set_result(True)
+
+    def _send(self, now, first=True):
+        if first:
+            self._wait_since = now
+            self._reported = False
+        self._last_send = now
+        self._publish(self.t_ns)
+
+    # --- realtime -----------------------------------------------------------------------
+    def _realtime_tick(self):
+        if self.done.done():
+            return
+        values = self.params.values
+        now = self._steady.now().nanoseconds
+        timeout = values['cmd_timeout_s']
+        command = self.command
+        stale = (command is None or (timeout > 0.0 and now - self._last_cmd_wall > timeout * 1e9))
+        if stale:
+            if values['mode'] == 'kinematic' or values['timeout_action'] == 'zero':
+                command = (0.0, 0.0) if values['mode'] == 'dynamic' else (0.0, 0.0)
+            else:
+                _, _, _, v, w = self.plant.odometry()
+                command = braking_wrench(v, w, self.plant.config.robot)
+        self.started = True
+        self._integrate(command, self.dt_ns * 1e-9)
+        self.k += 1
+        duration = values['duration_s']
+        self._publish(self.get_clock().now().nanoseconds, clock_ns=self.t_ns)
+        if duration > 0.0 and self.t_ns >= round(duration * 1e9):
+            self.done.set_result(True)
+
+    # --- shared -------------------------------------------------------------------------
+    def _integrate(self, command, dt):
+        rob = self.plant.config.robot
+        _, _, _, v0, w0 = self.plant.odometry()
+        self.plant.step(command, dt)
+        _, _, _, v1, w1 = self.plant.odometry()
+        s0 = wheel_speeds(v0, w0, rob.wheel_radius, rob.half_axle_length)
+        s1 = wheel_speeds(v1, w1, rob.wheel_radius, rob.half_axle_length)
+        for i in range(2):
+            self.wheel_angle[i] += 0.5 * (s0[i] + s1[i]) * dt
+
+    def _publish(self, stamp_ns, clock_ns=None):
+        values = self.params.values
+        x, y, yaw, v, w = self.plant.odometry()
+        stamp = common.ns_to_stamp(stamp_ns)
+        if self.lockstep or values['publish_clock']:
+            self.pub_clock.publish(ClockMsg(clock=common.ns_to_stamp(
+                stamp_ns if clock_ns is None else clock_ns)))
+        rob = self.plant.config.robot
+        joint = JointState()
+        joint.header.stamp = stamp
+        joint.name = ['right_wheel_joint', 'left_wheel_joint']
+        joint.position = list(self.wheel_angle)
+        joint.velocity = list(wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length))
+        joint.effort = list(wheel_torques(*self.plant.applied, rob.wheel_radius,
+                                          rob.half_axle_length))
+        self.pub_joint.publish(joint)
+        msg = common.fill_odom(Odometry(), stamp, (x, y, yaw), (v, w),
+                               values['odom_frame_id'], values['base_frame_id'])
+        for i, c in enumerate(values['pose_covariance_diag']):
+            msg.pose.covariance[7 * i] = float(c)
+        for i, c in enumerate(values['twist_covariance_diag']):
+            msg.twist.covariance[7 * i] = float(c)
+        self.pub_odom.publish(msg)
+
+
+def main(args=None):
+    """Run the plant_simulator node."""
+    return common.run(PlantSimulatorNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

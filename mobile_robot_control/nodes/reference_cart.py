@@ -1,0 +1,118 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""reference_cart: publishes the moving reference (a unicycle) on ``reference``.
+
+Lockstep: on every new ``/clock`` time the cart is advanced to it and published with that
+stamp. Realtime: a timer at ``control_rate_hz`` advances it by the node clock. In ``teleop``
+shape the cart integrates the velocity arriving on ``reference/cmd_vel``.
+"""
+
+import sys
+
+from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from . import common
+from ..core import params as P
+from ..core.errors import ParameterError
+from ..core.reference import load_waypoints, ReferenceCart
+
+
+class ReferenceCartNode(Node):
+    """The reference-cart publisher (DESIGN section 4)."""
+
+    def __init__(self, name='reference_cart', **kwargs):
+        super().__init__(name, **kwargs)
+        self.drops = common.DropCounter(self)
+        self.params = common.ParamBinding(self, 'reference_cart', P.REFERENCE,
+                                          builder=self._build, apply=self._apply)
+        self.cart = ReferenceCart(self._build(self.params.values))
+        self.pub_ref = self.create_publisher(Odometry, 'reference', common.LOOP_QOS)
+        self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
+                                               common.LOOP_QOS)
+        stamped = self.params.values['teleop_stamped']
+        self.create_subscription(TwistStamped if stamped else Twist, 'reference/cmd_vel',
+                                 self._on_teleop, common.LOOP_QOS)
+        self._last_teleop_ns = None
+        self._last_ns = None
+        self._t0_ns = None
+        if self.params.values['time_mode'] == 'lockstep':
+            self.create_subscription(Clock, '/clock', self._on_clock, common.CLOCK_QOS)
+        else:
+            self.create_timer(1.0 / self.params.values['control_rate_hz'], self._on_timer)
+
+    def _build(self, values):
+        wp = None
+        if values['shape'] == 'waypoints' and values['waypoints_file']:
+            try:
+                wp = load_waypoints(values['waypoints_file'])
+            except OSError as e:
+                raise ParameterError('waypoints_file',
+                                     f"cannot read {values['waypoints_file']}: {e.strerror}") \
+                    from None
+        return P.reference_config(values, wp)
+
+    def _apply(self, values):
+        # A new shape or speed starts from the current pose and time.
+        cfg = self._build(values)
+        pose, t = self.cart.pose, self.cart.t
+        self.cart = ReferenceCart(cfg)
+        self.cart.pose, self.cart.t = pose, t
+
+    def _on_teleop(self, msg):
+        twist = msg.twist if isinstance(msg, TwistStamped) else msg
+        v, w = twist.linear.x, twist.angular.z
+        if not common.finite(v, w):
+            self.drops.drop('reference/cmd_vel', 'non-finite velocity')
+            return
+        self.cart.set_command(v, w)
+        self._last_teleop_ns = self.get_clock().now().nanoseconds
+
+    def _teleop_watchdog(self, now_ns):
+        timeout = self.params.values['teleop_timeout_s']
+        if (self.cart.config.shape == 'teleop' and timeout > 0.0
+                and self._last_teleop_ns is not None
+                and now_ns - self._last_teleop_ns > timeout * 1e9):
+            self.cart.set_command(0.0, 0.0)
+
+    def _on_clock(self, msg):
+        t_ns = common.stamp_ns(msg.clock)
+        if self._last_ns is not None and t_ns < self._last_ns:
+            self.drops.drop('/clock', 'time went backwards')
+            return
+        self._teleop_watchdog(self.get_clock().now().nanoseconds)
+        self._publish(t_ns)
+
+    def _on_timer(self):
+        now = self.get_clock().now().nanoseconds
+        if self._t0_ns is None:
+            self._t0_ns = now
+        self._teleop_watchdog(now)
+        self._publish(now, t_rel_ns=now - self._t0_ns)
+
+    def _publish(self, stamp_ns, t_rel_ns=None):
+        t = (stamp_ns if t_rel_ns is None else t_rel_ns) * 1e-9
+        pose, twist, accel = self.cart.advance(t)
+        self._last_ns = stamp_ns
+        stamp = common.ns_to_stamp(stamp_ns)
+        values = self.params.values
+        a = AccelStamped()
+        a.header.stamp = stamp
+        a.header.frame_id = values['child_frame_id']
+        a.accel.linear.x, a.accel.angular.z = float(accel[0]), float(accel[1])
+        # accel first: a commander waiting for both finds it when the reference arrives.
+        self.pub_accel.publish(a)
+        msg = common.fill_odom(Odometry(), stamp, pose, twist, values['frame_id'],
+                               values['child_frame_id'])
+        self.pub_ref.publish(msg)
+
+
+def main(args=None):
+    """Run the reference_cart node."""
+    return common.run(ReferenceCartNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

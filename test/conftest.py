@@ -1,0 +1,68 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Test isolation: a ROS domain of our own, discovery on localhost only.
+
+At import, before any test creates a ROS context, the session takes the first free
+``ROS_DOMAIN_ID`` in 1..100 by holding an exclusive lock on a file in the temp directory,
+so that two test runs on one machine never hear each other. Subprocesses inherit it.
+"""
+
+import fcntl
+import os
+import tempfile
+import time
+
+import pytest
+
+_LOCK = None
+
+
+def _claim_domain():
+    global _LOCK
+    start = os.getpid() % 100
+    for i in range(100):
+        domain = 1 + (start + i) % 100
+        path = os.path.join(tempfile.gettempdir(), f'mobile_robot_control_domain_{domain}.lock')
+        f = open(path, 'w')
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _LOCK = f
+        return domain
+    raise RuntimeError('no free ROS_DOMAIN_ID in 1..100')
+
+
+os.environ['ROS_DOMAIN_ID'] = str(_claim_domain())
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.pop('ROS_STATIC_PEERS', None)
+os.environ.setdefault('RCUTILS_LOGGING_BUFFERED_STREAM', '1')
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CONFIG = os.path.join(REPO, 'config')
+FIXTURES = os.path.join(os.path.dirname(REPO), 'shared', 'fixtures', 'external')
+
+
+@pytest.fixture
+def ros_context():
+    """A private, initialised rclpy context, shut down after the test."""
+    import rclpy
+    from rclpy.context import Context
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def spin_until(executor, predicate, timeout_s=30.0):
+    """Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` of wall time pass.
+
+    Returns the final value of ``predicate()``: a bounded wait, never a hang.
+    """
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        if time.monotonic() > deadline:
+            return predicate()
+        executor.spin_once(timeout_sec=0.05)
+    return True

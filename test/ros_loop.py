@@ -1,0 +1,81 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Helpers of the node tests: a collector node and a lockstep run of the loop."""
+
+import numpy as np
+from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from mobile_robot_control.nodes.common import LOOP_QOS, odom_to_tuple, stamp_ns
+
+
+class Collector(Node):
+    """Subscribes the loop's outputs and keeps the last message of each stamp."""
+
+    def __init__(self, namespace='', **kwargs):
+        super().__init__('collector', namespace=namespace, **kwargs)
+        self.odom, self.wrench, self.state, self.cmd, self.ref, self.err = ({} for _ in range(6))
+        self.create_subscription(Odometry, 'odom', self._odom, LOOP_QOS)
+        self.create_subscription(Odometry, 'reference', self._ref, LOOP_QOS)
+        self.create_subscription(WrenchStamped, 'cmd_wrench', self._wrench, LOOP_QOS)
+        self.create_subscription(JointState, 'controller_state', self._state, LOOP_QOS)
+        self.create_subscription(TwistStamped, 'cmd_vel', self._cmd, LOOP_QOS)
+        self.create_subscription(Vector3Stamped, 'tracking_error', self._err, LOOP_QOS)
+
+    def _odom(self, m):
+        pose, twist = odom_to_tuple(m)
+        self.odom[stamp_ns(m.header.stamp)] = (*pose, *twist)
+
+    def _ref(self, m):
+        pose, twist = odom_to_tuple(m)
+        self.ref[stamp_ns(m.header.stamp)] = (*pose, *twist)
+
+    def _wrench(self, m):
+        self.wrench[stamp_ns(m.header.stamp)] = (m.wrench.force.x, m.wrench.torque.z)
+
+    def _state(self, m):
+        self.state[stamp_ns(m.header.stamp)] = tuple(m.position)
+
+    def _cmd(self, m):
+        self.cmd[stamp_ns(m.header.stamp)] = (m.twist.linear.x, m.twist.angular.z)
+
+    def _err(self, m):
+        self.err[stamp_ns(m.header.stamp)] = (m.vector.x, m.vector.y, m.vector.z)
+
+    def series(self, name):
+        """Return ``(stamps, values)`` of one stream, sorted by stamp."""
+        d = getattr(self, name)
+        keys = sorted(d)
+        return np.array(keys), np.array([d[k] for k in keys])
+
+
+def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0):
+    """Run the in-process loop for ``duration_s`` of sim time; return the collector's data."""
+    from mobile_robot_control.nodes.bringup import Loop
+    ctx = Context()
+    rclpy.init(args=['--ros-args', '--params-file', params_file, *extra_args], context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    try:
+        collector = Collector(context=ctx)
+        executor.add_node(collector)
+        loop = Loop(executor, duration_s=duration_s, context=ctx)
+        import time
+        deadline = time.monotonic() + timeout_s
+        while not loop.plant.done.done() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        finished = loop.plant.done.done()
+        # let the last messages arrive
+        end = time.monotonic() + 0.3
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        loop.destroy()
+        collector.destroy_node()
+        return finished, collector
+    finally:
+        executor.shutdown()
+        rclpy.try_shutdown(context=ctx)

@@ -1,0 +1,89 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""A lockstep run over DDS equals the offline simulator (issue 3, item 4).
+
+Tolerance: 1e-9 absolute on every published number. Both worlds call the same core objects
+in the same order, and the offline run passes yaw through the same quaternion conversion
+as a message, so in practice they agree bit for bit.
+"""
+
+import os
+
+import numpy as np
+
+from conftest import CONFIG
+from mobile_robot_control.core.scenario import load_scenario
+from mobile_robot_control.core.simulate import simulate
+from ros_loop import run_bringup
+
+TOL = 1e-9
+DURATION = 5.0
+
+
+def _compare(collector, result):
+    t_ns = np.round(result.t * 1e9).astype(np.int64)
+    stamps, odom = collector.series('odom')
+    assert len(stamps) == len(t_ns), 'one odometry per control period, t = 0 .. duration'
+    assert np.array_equal(stamps, t_ns)
+    np.testing.assert_allclose(odom[:, :3], result.pose, atol=TOL, rtol=0)
+    np.testing.assert_allclose(odom[:, 3:], result.twist, atol=TOL, rtol=0)
+    ws, wrench = collector.series('wrench')
+    n = len(ws)
+    assert n >= len(t_ns) - 1
+    np.testing.assert_allclose(wrench, result.wrench[:n], atol=TOL, rtol=0)
+    ss, state = collector.series('state')
+    np.testing.assert_allclose(state[:, 2:6], result.mu_hat[:len(ss)], atol=TOL, rtol=0)
+    np.testing.assert_allclose(state[:, 6], result.rho_hat[:len(ss)], atol=TOL, rtol=0)
+    cs, cmd = collector.series('cmd')
+    np.testing.assert_allclose(cmd, result.v_c[:len(cs)], atol=TOL, rtol=0)
+
+
+def test_in_process_bringup_equals_offline_simulation():
+    """The four nodes on one executor reproduce simulate() on the uncertain scenario."""
+    path = os.path.join(CONFIG, 'uncertain.yaml')
+    finished, collector = run_bringup(path, DURATION)
+    assert finished, 'the lockstep run reached its duration'
+    result = simulate(load_scenario(path), DURATION)
+    assert np.max(result.mu_hat) > 0.0, 'the adaptation is exercised'
+    _compare(collector, result)
+
+
+def test_four_processes_equal_offline_simulation(ros_context):
+    """The four nodes as four processes reproduce simulate() too."""
+    import subprocess
+    import sys
+
+    from rclpy.executors import SingleThreadedExecutor
+
+    from conftest import spin_until
+    from ros_loop import Collector
+
+    path = os.path.join(CONFIG, 'uncertain.yaml')
+    executor = SingleThreadedExecutor(context=ros_context)
+    collector = Collector(context=ros_context)
+    executor.add_node(collector)
+    procs = []
+    try:
+        for node in ('reference_cart', 'kinematic_commander', 'dynamic_controller'):
+            procs.append(subprocess.Popen(
+                [sys.executable, '-m', f'mobile_robot_control.nodes.{node}',
+                 '--ros-args', '--params-file', path]))
+        plant = subprocess.Popen(
+            [sys.executable, '-m', 'mobile_robot_control.nodes.plant_simulator',
+             '--ros-args', '--params-file', path, '-p', f'duration_s:={DURATION}',
+             '-p', 'start_min_subscribers:=3'])
+        procs.append(plant)
+        n_expected = int(round(DURATION * 100)) + 1
+        assert spin_until(executor, lambda: len(collector.odom) >= n_expected, 120.0)
+        assert plant.wait(timeout=30) == 0, 'the plant exits 0 at its duration'
+        spin_until(executor, lambda: False, 0.3)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.terminate()
+        for p in procs:
+            p.wait(timeout=10)
+        collector.destroy_node()
+        executor.shutdown()
+    result = simulate(load_scenario(path), DURATION)
+    _compare(collector, result)
