@@ -134,24 +134,37 @@ class ReferenceCart:
         return self.pose, (v, w), (dv, dw)
 
     def advance(self, t_new):
-        """Integrate the pose up to ``t_new`` [s] (RK4 in equal sub-steps <= ``max_step_s``)."""
+        """
+        Integrate the pose up to ``t_new`` [s] (RK4 in equal sub-steps <= ``max_step_s``).
+
+        A waypoint path's velocity jumps where a segment ends: each segment inside the span is
+        integrated on its own with its velocity held, since an RK4 step straddling a jump
+        would leave a heading error that the rest of the path carries on.
+        """
         span = t_new - self.t
         if span <= 0.0:
             return self.state()
-        n = max(1, int(math.ceil(span / self.config.max_step_s - 1e-9)))
-        h = span / n
+        edges = [self.t] + self._segment_ends(self.t, t_new) + [t_new]
         x, y, th = self.pose
-        t = self.t
-        for k in range(n):
-            t0 = t + k * h
-            x, y, th = self._rk4(x, y, th, t0, h)
+        for a, b in zip(edges[:-1], edges[1:]):
+            hold = None if self._schedule is None else self.profile(0.5 * (a + b))[:2]
+            n = max(1, int(math.ceil((b - a) / self.config.max_step_s - 1e-9)))
+            h = (b - a) / n
+            for k in range(n):
+                x, y, th = self._rk4(x, y, th, a + k * h, h, hold)
         self.pose = (x, y, math.atan2(math.sin(th), math.cos(th)))
         self.t = t_new
         return self.state()
 
-    def _rk4(self, x, y, th, t0, h):
+    def _segment_ends(self, t0, t1):
+        if self._schedule is None:
+            return []
+        ends = (start + dur for start, dur, _, _ in self._schedule)
+        return [t for t in ends if t0 + 1e-12 < t < t1 - 1e-12]
+
+    def _rk4(self, x, y, th, t0, h, hold=None):
         def f(t, th_):
-            v, w, _, _ = self.profile(t)
+            v, w = hold if hold is not None else self.profile(t)[:2]
             return v * math.cos(th_), v * math.sin(th_), w
 
         k1 = f(t0, th)
