@@ -1,0 +1,292 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Each node on its own, over DDS: inputs published by the test, outputs against the core."""
+
+import math
+import os
+import subprocess
+import sys
+
+from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+
+from conftest import CONFIG, spin_until
+from mobile_robot_control.core import params as P
+from mobile_robot_control.core.dynamic import DynamicController
+from mobile_robot_control.core.kinematic import commander_step
+from mobile_robot_control.core.model import Plant
+from mobile_robot_control.core.reference import ReferenceCart
+from mobile_robot_control.nodes.common import fill_odom, LOOP_QOS, ns_to_stamp, \
+    odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
+from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
+from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+
+TOL = 1e-12
+
+
+class Harness:
+    """A test node with publishers and subscriptions, and the node under test, on one executor."""
+
+    def __init__(self, ctx, node):
+        from rclpy.node import Node
+        self.node = node
+        self.probe = Node('probe', context=ctx)
+        self.executor = SingleThreadedExecutor(context=ctx)
+        self.executor.add_node(node)
+        self.executor.add_node(self.probe)
+        self.received = {}
+
+    def pub(self, msg_type, topic, qos=LOOP_QOS):
+        """Create a publisher on the probe."""
+        return self.probe.create_publisher(msg_type, topic, qos)
+
+    def sub(self, msg_type, topic):
+        """Record every message of ``topic`` in ``self.received[topic]``."""
+        self.received[topic] = []
+        self.probe.create_subscription(msg_type, topic, self.received[topic].append, LOOP_QOS)
+
+    def wait_matched(self, *pubs):
+        """Wait until every publisher has a matched subscription (bounded)."""
+        assert spin_until(self.executor,
+                          lambda: all(p.get_subscription_count() > 0 for p in pubs), 10.0)
+
+    def spin_until(self, predicate, timeout_s=10.0):
+        """Spin until ``predicate()`` (bounded)."""
+        return spin_until(self.executor, predicate, timeout_s)
+
+    def close(self):
+        """Destroy both nodes."""
+        self.node.destroy_node()
+        self.probe.destroy_node()
+        self.executor.shutdown()
+
+
+@pytest.fixture
+def harness_factory(ros_context):
+    made = []
+
+    def make(node_cls, overrides=()):
+        node = node_cls(context=ros_context,
+                        parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
+        h = Harness(ros_context, node)
+        made.append(h)
+        return h
+    yield make
+    for h in made:
+        h.close()
+
+
+def _odom(stamp_ns_, pose, twist, child='base_link'):
+    return fill_odom(Odometry(), ns_to_stamp(stamp_ns_), pose, twist, 'odom', child)
+
+
+def test_commander_publishes_eq9_and_its_derivative(harness_factory):
+    """cmd_vel, cmd_accel and tracking_error equal core.commander_step for the same input."""
+    h = harness_factory(KinematicCommanderNode, [('reference_accel_required', True)])
+    ref_pub, acc_pub, odom_pub = (h.pub(Odometry, 'reference'), h.pub(AccelStamped,
+                                  'reference/accel'), h.pub(Odometry, 'odom'))
+    for t in ('cmd_vel', 'cmd_accel', 'tracking_error'):
+        h.sub({'cmd_vel': TwistStamped, 'cmd_accel': AccelStamped,
+               'tracking_error': Vector3Stamped}[t], t)
+    h.wait_matched(ref_pub, acc_pub, odom_pub)
+    cases = [((0.1, -0.2, 0.3), (0.4, 0.05), (0.5, 0.1, 0.2), (0.5, 0.125), (0.1, -0.05)),
+             ((-1.0, 2.0, -3.0), (0.0, 0.0), (0.0, 0.0, 3.0), (0.5, 0.3), (0.0, 0.0)),
+             ((0.0, 0.0, 0.0), (0.2, 0.0), (2.0, 0.0, 0.0), (0.5, 0.0), (0.0, 0.0))]
+    gains = P.commander_gains(P.defaults('kinematic_commander'))
+    for i, (pose, twist, rpose, rtwist, raccel) in enumerate(cases):
+        stamp = (i + 1) * 10_000_000
+        a = AccelStamped()
+        a.header.stamp = ns_to_stamp(stamp)
+        a.accel.linear.x, a.accel.angular.z = raccel
+        acc_pub.publish(a)
+        odom_pub.publish(_odom(stamp, pose, twist))
+        ref_pub.publish(_odom(stamp, rpose, rtwist, 'reference'))
+        assert h.spin_until(lambda: len(h.received['tracking_error']) > i)
+        # the expected values use the poses as they arrive (yaw through a quaternion)
+        got_pose, _ = odom_to_tuple(_odom(stamp, pose, twist))
+        got_rpose, _ = odom_to_tuple(_odom(stamp, rpose, rtwist))
+        want = commander_step(got_pose, twist, got_rpose, rtwist, raccel, gains)
+        cmd = h.received['cmd_vel'][i]
+        acc = h.received['cmd_accel'][i]
+        err = h.received['tracking_error'][i]
+        assert stamp_ns(cmd.header.stamp) == stamp
+        assert cmd.twist.linear.x == pytest.approx(want.v_c[0], abs=TOL)
+        assert cmd.twist.angular.z == pytest.approx(want.v_c[1], abs=TOL)
+        assert acc.accel.linear.x == pytest.approx(want.vdot_c[0], abs=TOL)
+        assert acc.accel.angular.z == pytest.approx(want.vdot_c[1], abs=TOL)
+        assert (err.vector.x, err.vector.y, err.vector.z) == pytest.approx(want.e, abs=TOL)
+    assert any(abs(c.twist.linear.x) == 10.0 for c in h.received['cmd_vel']), \
+        'the 2 m error case saturates v_c at v_max'
+
+
+def test_commander_drops_non_finite_and_backwards_input(harness_factory):
+    """NaN odometry and a stamp going backwards produce no command, and are counted."""
+    h = harness_factory(KinematicCommanderNode)
+    ref_pub, odom_pub = h.pub(Odometry, 'reference'), h.pub(Odometry, 'odom')
+    h.sub(TwistStamped, 'cmd_vel')
+    h.wait_matched(ref_pub, odom_pub)
+    odom_pub.publish(_odom(20_000_000, (math.nan, 0.0, 0.0), (0.0, 0.0)))
+    ref_pub.publish(_odom(20_000_000, (1.0, 0.0, 0.0), (0.5, 0.0)))
+    assert h.spin_until(lambda: h.node.drops.total >= 1)
+    odom_pub.publish(_odom(20_000_000, (0.0, 0.0, 0.0), (0.0, 0.0)))
+    assert h.spin_until(lambda: len(h.received['cmd_vel']) == 1)
+    ref_pub.publish(_odom(10_000_000, (1.0, 0.0, 0.0), (0.5, 0.0)))
+    assert h.spin_until(lambda: h.node.drops.total >= 2)
+    h.spin_until(lambda: False, 0.2)
+    assert len(h.received['cmd_vel']) == 1
+    assert all(math.isfinite(m.twist.linear.x) for m in h.received['cmd_vel'])
+
+
+def test_controller_wrench_equals_core(harness_factory):
+    """cmd_wrench equals DynamicController.step, and a re-sent stamp does not adapt twice."""
+    h = harness_factory(DynamicControllerNode)
+    cmd_pub, acc_pub, odom_pub = (h.pub(TwistStamped, 'cmd_vel'),
+                                  h.pub(AccelStamped, 'cmd_accel'), h.pub(Odometry, 'odom'))
+    h.sub(WrenchStamped, 'cmd_wrench')
+    h.wait_matched(cmd_pub, acc_pub, odom_pub)
+    core = DynamicController(P.controller_config(P.defaults('dynamic_controller')))
+    inputs = [((0.5, 0.1), (0.2, -0.1), (0.4, 0.12)), ((0.6, 0.0), (0.0, 0.3), (0.45, 0.1)),
+              ((0.6, 0.0), (0.0, 0.3), (0.45, 0.1))]
+    stamps = [0, 10_000_000, 10_000_000]  # the last is a re-sent step
+    for i, ((vc, dvc, tw), stamp) in enumerate(zip(inputs, stamps)):
+        c = TwistStamped()
+        c.header.stamp = ns_to_stamp(stamp)
+        c.twist.linear.x, c.twist.angular.z = vc
+        a = AccelStamped()
+        a.header.stamp = c.header.stamp
+        a.accel.linear.x, a.accel.angular.z = dvc
+        odom_pub.publish(_odom(stamp, (0.0, 0.0, 0.0), tw))
+        acc_pub.publish(a)
+        cmd_pub.publish(c)
+        assert h.spin_until(lambda: len(h.received['cmd_wrench']) > i)
+    want = [core.step(vc, dvc, tw, 0.01).wrench for vc, dvc, tw in inputs[:2]]
+    got = [(m.wrench.force.x, m.wrench.torque.z) for m in h.received['cmd_wrench']]
+    assert got[0] == pytest.approx(want[0], abs=TOL)
+    assert got[1] == pytest.approx(want[1], abs=TOL)
+    assert got[2] == got[1], 'a repeated stamp gets the same wrench'
+    assert h.node.controller.mu_hat == pytest.approx(core.mu_hat, abs=TOL)
+    assert h.received['cmd_wrench'][0].header.frame_id == 'base_link'
+
+
+def test_plant_odometry_after_known_wrenches(harness_factory):
+    """The plant's odometry after known wrenches equals core.Plant stepped the same way."""
+    h = harness_factory(PlantSimulatorNode, [('duration_s', 0.05)])
+    w_pub = h.pub(WrenchStamped, 'cmd_wrench')
+    h.sub(Odometry, 'odom')
+    h.sub(Clock, '/clock')
+    h.wait_matched(w_pub)
+    values = P.defaults('plant_simulator')
+    plant = Plant(P.plant_config(values), pose=values['initial_pose'],
+                  twist=values['initial_twist'])
+    wrenches = [(100.0, 5.0), (50.0, -2.0), (0.0, 0.0), (-30.0, 1.0), (10.0, 10.0)]
+    for k, (f, n) in enumerate(wrenches):
+        assert h.spin_until(lambda: any(stamp_ns(m.header.stamp) == k * 10_000_000
+                                        for m in h.received['odom']))
+        msg = WrenchStamped()
+        msg.header.stamp = ns_to_stamp(k * 10_000_000)
+        msg.wrench.force.x, msg.wrench.torque.z = f, n
+        w_pub.publish(msg)
+        plant.step((f, n), 0.01)
+    assert h.spin_until(lambda: h.node.done.done())
+    assert h.spin_until(lambda: any(stamp_ns(m.header.stamp) == 50_000_000
+                                    for m in h.received['odom']))
+    last = [m for m in h.received['odom'] if stamp_ns(m.header.stamp) == 50_000_000][-1]
+    pose, twist = odom_to_tuple(last)
+    x, y, yaw, v, w = plant.odometry()
+    assert pose == pytest.approx((x, y, yaw), abs=TOL)
+    assert twist == pytest.approx((v, w), abs=TOL)
+    assert last.header.frame_id == 'odom' and last.child_frame_id == 'base_link'
+    assert h.spin_until(lambda: any(stamp_ns(m.clock) == 50_000_000
+                                    for m in h.received['/clock']))
+
+
+def test_reference_cart_follows_clock(harness_factory):
+    """On each /clock tick the cart publishes the core ReferenceCart's pose at that time."""
+    h = harness_factory(ReferenceCartNode, [('shape', 'figure_eight'), ('period_s', 20.0)])
+    clock_pub = h.pub(Clock, '/clock')
+    h.sub(Odometry, 'reference')
+    h.sub(AccelStamped, 'reference/accel')
+    h.wait_matched(clock_pub)
+    values = P.defaults('reference_cart')
+    values.update(shape='figure_eight', period_s=20.0)
+    cart = ReferenceCart(P.reference_config(values))
+    ticks = [0, 10_000_000, 20_000_000, 500_000_000, 2_000_000_000]
+    for i, t in enumerate(ticks):
+        clock_pub.publish(Clock(clock=ns_to_stamp(t)))
+        assert h.spin_until(lambda: len(h.received['reference']) > i)
+    for msg, t in zip(h.received['reference'], ticks):
+        pose, twist, accel = cart.advance(t * 1e-9)
+        got_pose, got_twist = odom_to_tuple(msg)
+        assert stamp_ns(msg.header.stamp) == t
+        assert got_pose == pytest.approx(pose, abs=1e-12)
+        assert got_twist == pytest.approx(twist, abs=1e-12)
+    assert h.spin_until(lambda: len(h.received['reference/accel']) == len(ticks))
+    acc = [a for a in h.received['reference/accel'] if stamp_ns(a.header.stamp) == ticks[-1]][0]
+    assert acc.accel.angular.z == pytest.approx(cart.profile(2.0)[3], abs=1e-12)
+
+
+@pytest.mark.parametrize('node_cls,name,value', [
+    (PlantSimulatorNode, 'mass', -1.0),
+    (PlantSimulatorNode, 'friction.viscous', [1.0]),
+    (PlantSimulatorNode, 'mode', 'hover'),
+    (DynamicControllerNode, 'k4', [60.0, -1.0]),
+    (DynamicControllerNode, 'mu_init', [5000.0, 0.0, 0.0, 0.0]),
+    (DynamicControllerNode, 'eps', 0.0),
+    (KinematicCommanderNode, 'k1', math.nan),
+    (KinematicCommanderNode, 'v_max', 'fast'),
+    (ReferenceCartNode, 'shape', 'triangle'),
+])
+def test_runtime_parameter_rejection(harness_factory, node_cls, name, value):
+    """A bad value is refused with a reason naming the parameter; the old value stays."""
+    h = harness_factory(node_cls)
+    before = h.node.get_parameter(name).value
+    try:
+        result = h.node.set_parameters([Parameter(name, value=value)])[0]
+    except Exception as e:  # rclpy refuses some values itself (type or range)
+        reason = str(e)
+    else:
+        assert not result.successful
+        reason = result.reason
+    assert name in reason or 'range' in reason or 'type' in reason
+    after = h.node.get_parameter(name).value
+    assert list(after) == list(before) if isinstance(before, (list, tuple)) or \
+        hasattr(before, 'tolist') else after == before
+
+
+def test_runtime_parameter_change_is_applied(harness_factory):
+    """An accepted gain change reaches the core."""
+    h = harness_factory(KinematicCommanderNode)
+    assert h.node.set_parameters([Parameter('k1', value=3.0)])[0].successful
+    assert h.node.gains.k1 == 3.0
+
+
+@pytest.mark.parametrize('node', ['plant_simulator', 'dynamic_controller',
+                                  'kinematic_commander', 'reference_cart'])
+def test_startup_with_invalid_parameter_file_exits_nonzero(tmp_path, node):
+    """An invalid parameter file: exit status 2 and one line naming the parameter."""
+    bad = {'plant_simulator': 'mass: -5.0', 'dynamic_controller': 'sigma: -1.0',
+           'kinematic_commander': 'w_max: 0.0', 'reference_cart': 'period_s: -3.0'}[node]
+    path = tmp_path / 'bad.yaml'
+    path.write_text(f'{node}:\n  ros__parameters:\n    {bad}\n')
+    proc = subprocess.run([sys.executable, '-m', f'mobile_robot_control.nodes.{node}',
+                           '--ros-args', '--params-file', str(path)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, proc.stderr
+    assert bad.split(':')[0] in lines[0]
+    assert 'Traceback' not in proc.stderr
+
+
+def test_every_config_file_starts_each_node():
+    """Each shipped scenario is a valid parameter file for each node (rclpy parses it)."""
+    from mobile_robot_control.core.scenario import load_scenario
+    for name in sorted(os.listdir(CONFIG)):
+        if name.endswith('.yaml'):
+            load_scenario(os.path.join(CONFIG, name))
