@@ -1,0 +1,126 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""A run's report from its MCAP: the paper's figures, ``metrics.json`` and ``report.md``.
+
+The time series are rebuilt from the recorded ``odom``, ``reference``, ``cmd_vel``,
+``cmd_wrench`` and ``controller_state`` messages, aligned by header stamp (a repeated stamp,
+re-sent by a lockstep plant, counts once). Wheel torques follow from ``cmd_wrench`` with the
+robot's ``r, R`` (from ``--scenario``, else the package defaults), so that the metrics of a
+recorded lockstep run equal the offline simulator's for the same scenario.
+"""
+
+import json
+import os
+
+import numpy as np
+
+from ..bag.reader import read_messages
+from ..core.frames import quaternion_to_yaw
+from ..core.metrics import compute_metrics, format_table
+from ..core.model import RobotParams, wheel_torques
+
+LOOP_TOPICS = ('odom', 'reference', 'cmd_vel', 'cmd_wrench', 'controller_state')
+
+
+def _stamp(msg):
+    s = msg.header.stamp
+    return int(s.sec) * 1_000_000_000 + int(s.nanosec)
+
+
+def _pose_twist(msg):
+    p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    return (p.x, p.y, quaternion_to_yaw(q.x, q.y, q.z, q.w), t.linear.x, t.angular.z)
+
+
+def namespaces(path):
+    """Return the namespaces of the robots recorded in a bag (``''`` for the root)."""
+    from ..bag.reader import channels
+    found = set()
+    for ch in channels(path):
+        topic = ch.topic if hasattr(ch, 'topic') else ch['topic']
+        if topic.endswith('/odom'):
+            found.add(topic[:-len('/odom')])
+    return sorted(found)
+
+
+def series_from_bag(path, namespace='', robot=None):
+    """Rebuild the run's time series from an MCAP; ``namespace`` like ``/robot_0``."""
+    robot = robot or RobotParams()
+    ns = namespace.rstrip('/')
+    topics = {f'{ns}/{name}': name for name in LOOP_TOPICS}
+    data = {name: {} for name in LOOP_TOPICS}
+    for item in read_messages(path, topics=list(topics)):
+        topic, msg = item[0], item[2]
+        name = topics.get(topic)
+        if name is None:
+            continue
+        stamp = _stamp(msg)
+        if name in ('odom', 'reference'):
+            data[name][stamp] = _pose_twist(msg)
+        elif name == 'cmd_vel':
+            data[name][stamp] = (msg.twist.linear.x, msg.twist.angular.z)
+        elif name == 'cmd_wrench':
+            data[name][stamp] = (msg.wrench.force.x, msg.wrench.torque.z)
+        else:
+            data[name][stamp] = dict(zip(msg.name, msg.position))
+    if not data['odom'] or not data['reference']:
+        raise ValueError(f'{path}: no {ns}/odom and {ns}/reference messages to report on')
+    stamps = sorted(set(data['odom']) & set(data['reference']) & set(data['cmd_vel']))
+    if not stamps:
+        raise ValueError(f'{path}: odom, reference and cmd_vel share no stamps')
+    odom = np.array([data['odom'][s] for s in stamps])
+    ref = np.array([data['reference'][s] for s in stamps])
+    zero2 = (0.0, 0.0)
+    wrench = np.array([data['cmd_wrench'].get(s, zero2) for s in stamps])
+    tau = np.column_stack(wheel_torques(wrench[:, 0], wrench[:, 1], robot.wheel_radius,
+                                        robot.half_axle_length))
+    state = [data['controller_state'].get(s, {}) for s in stamps]
+    mu = np.array([[st.get(f'mu_hat_{i}', 0.0) for i in range(4)] for st in state])
+    rho = np.array([st.get('rho_hat', 0.0) for st in state])
+    return {
+        't': np.array(stamps, dtype=np.int64) * 1e-9,
+        'pose': odom[:, :3], 'twist': odom[:, 3:], 'ref_pose': ref[:, :3],
+        'ref_twist': ref[:, 3:], 'v_c': np.array([data['cmd_vel'][s] for s in stamps]),
+        'wrench': wrench, 'wheel_torque': tau, 'mu_hat': mu, 'rho_hat': rho,
+    }
+
+
+def metrics_of_series(series):
+    """Return :func:`~mobile_robot_control.core.metrics.compute_metrics` of a series dict."""
+    return compute_metrics(series['t'], series['pose'], series['ref_pose'], series['twist'],
+                           series['v_c'], series['wheel_torque'], series['mu_hat'],
+                           series['rho_hat'])
+
+
+def write_report(path, out_dir, robot=None, title=None):
+    """Write figures, ``metrics.json`` and ``report.md`` for every robot in the bag.
+
+    Returns ``{namespace: metrics}``. One robot at the root goes straight into ``out_dir``;
+    namespaced robots get a sub-folder each.
+    """
+    from .figures import write_figures
+    os.makedirs(out_dir, exist_ok=True)
+    found = namespaces(path) or ['']
+    all_metrics = {}
+    lines = [f'# Report: {os.path.basename(path)}', '']
+    for ns in found:
+        sub = out_dir if len(found) == 1 else os.path.join(out_dir, ns.strip('/') or 'root')
+        series = series_from_bag(path, ns, robot)
+        metrics = metrics_of_series(series)
+        all_metrics[ns or '/'] = metrics
+        label = title or os.path.basename(path)
+        figs = write_figures(series, sub, f'{label} {ns}'.strip())
+        with open(os.path.join(sub, 'metrics.json'), 'w', encoding='utf-8') as f:
+            json.dump(metrics, f, indent=2)
+        rel = os.path.relpath(sub, out_dir)
+        lines += [f'## Robot `{ns or "/"}`', '',
+                  f'{len(series["t"])} control periods, {metrics["duration_s"]:.2f} s; '
+                  f'steady window from {metrics["steady_from_s"]:.1f} s.', '',
+                  format_table({ns or '/': metrics}), '']
+        for p in figs:
+            name = os.path.basename(p)
+            lines.append(f'![{name}]({os.path.join(rel, name) if rel != "." else name})')
+        lines.append('')
+    with open(os.path.join(out_dir, 'report.md'), 'w', encoding='utf-8') as f:
+        f.write('\n'.join(lines))
+    return all_metrics
