@@ -1,0 +1,267 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Console entry points that are not nodes.
+
+* ``mobile-robot-sim SCENARIO [options]``: run a scenario offline (the closed loop of paper
+  eqs. 8-9 and 17-20 around the eq. 12 plant, :func:`~.core.simulate.simulate`) and print
+  its metrics;
+* ``python -m mobile_robot_control.cli demo``: the paper scenario with all four controllers;
+* ``mobile-robot-report``, ``mobile-robot-compare``: not implemented yet.
+
+A bad file or parameter is one line on stderr (``error: invalid parameter 'mass': ...``) and
+exit code 2; a diverged run exit code 1.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+
+from .core import params as P
+from .core.dynamic import CONTROLLERS
+from .core.errors import ParameterError
+from .core.metrics import format_table, metrics_of
+from .core.scenario import load_scenario, ScenarioError
+from .core.simulate import simulate, SimulationDiverged
+
+PACKAGE = 'mobile_robot_control'
+DEFAULT_DURATION_S = 60.0
+EXIT_DIVERGED = 1
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A command-line value that cannot be used (reported in one line, exit code 2)."""
+
+
+def config_dirs():
+    """
+    Return the folders where bare scenario names are looked up, in order.
+
+    The source tree's ``config/`` (a checkout or an editable install), then the installed
+    ``share/mobile_robot_control/config`` found by ``ament_index_python`` (a colcon
+    workspace), then ``<sys.prefix>/share/mobile_robot_control/config`` (a pip install).
+    """
+    dirs = [os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                         'config')]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        dirs.append(os.path.join(get_package_share_directory(PACKAGE), 'config'))
+    except Exception:  # not installed, no AMENT_PREFIX_PATH, or not in the index
+        pass
+    dirs.append(os.path.join(sys.prefix, 'share', PACKAGE, 'config'))
+    out = []
+    for d in dirs:
+        if d not in out and os.path.isdir(d):
+            out.append(d)
+    return out
+
+
+def resolve_scenario(name):
+    """
+    Return the path of a scenario given as a path or as a bare name (``paper``).
+
+    >>> os.path.basename(resolve_scenario('paper'))
+    'paper.yaml'
+    """
+    if os.path.isfile(name) or os.sep in name or '/' in name:
+        return name  # a path: reading it reports what is wrong with it
+    stem = name if name.endswith(('.yaml', '.yml')) else name + '.yaml'
+    for d in config_dirs():
+        path = os.path.join(d, stem)
+        if os.path.isfile(path):
+            return path
+    raise UsageError(f'cannot find scenario {name!r} (not a file, nor a name in '
+                     f"{', '.join(config_dirs()) or 'any config folder'})")
+
+
+def parse_assignments(items):
+    """
+    Turn ``node.param=value`` strings into ``{node: {param: value}}``.
+
+    Values are YAML, as in ``ros2 run ... -p name:=value``. ``param=value`` without a node
+    applies to every node that declares ``param`` (like a ``/**`` section).
+
+    >>> parse_assignments(['plant_simulator.mass=60', 'plant_simulator.friction.viscous=[1, 2]'])
+    {'plant_simulator': {'mass': 60, 'friction.viscous': [1, 2]}}
+    """
+    import yaml
+
+    out = {}
+    for item in items:
+        key, sep, text = item.partition('=')
+        key = key.strip()
+        if not sep or not key:
+            raise UsageError(f'--set expects node.param=value, got {item!r}')
+        try:
+            value = yaml.safe_load(text) if text.strip() else ''
+        except yaml.YAMLError:
+            raise UsageError(f'--set {key}: value {text!r} is not valid YAML') from None
+        node, dot, name = key.partition('.')
+        if dot and node in P.NODE_SPECS:
+            targets = [(node, name)]
+        else:
+            targets = [(n, key) for n, specs in P.NODE_SPECS.items()
+                       if any(s.name == key for s in specs)]
+            if not targets:
+                raise ParameterError(key, 'unknown parameter of every node (use node.param, '
+                                          f"node one of {', '.join(P.NODE_SPECS)})")
+        for n, name in targets:
+            out.setdefault(n, {})[name] = value
+    return out
+
+
+def _finite_or_none(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
+def _sim_parser(prog):
+    p = argparse.ArgumentParser(
+        prog=prog, description='Run a scenario offline (no ROS) and print its metrics.')
+    p.add_argument('scenario', help='ROS parameter file, or a bare name from the package '
+                                    "config folder ('paper', 'uncertain')")
+    p.add_argument('--controller', choices=CONTROLLERS,
+                   help="override the scenario's dynamic_controller.controller")
+    p.add_argument('--duration', type=float, metavar='S',
+                   help='simulated time [s] (default: plant_simulator.duration_s if set, '
+                        f'else {DEFAULT_DURATION_S:g})')
+    p.add_argument('--namespace', default='', help='namespace for /ns/node sections')
+    p.add_argument('--json', action='store_true',
+                   help='print one JSON object of the metrics instead of the table')
+    out = p.add_mutually_exclusive_group()
+    out.add_argument('--csv', metavar='PATH', help='write the time series as CSV')
+    out.add_argument('--npz', metavar='PATH', help='write the time series as .npz')
+    p.add_argument('--set', dest='assignments', action='extend', nargs='+', default=[],
+                   metavar='NODE.PARAM=VALUE', help='override a parameter (YAML value)')
+    return p
+
+
+def _load(scenario_arg, assignments, namespace=''):
+    scenario = load_scenario(resolve_scenario(scenario_arg), namespace=namespace)
+    for node, changes in parse_assignments(assignments).items():
+        scenario = scenario.with_values(node, **changes)
+    return scenario
+
+
+def _duration(arg, scenario):
+    if arg is None:
+        configured = scenario.values['plant_simulator']['duration_s']
+        return configured if configured > 0.0 else DEFAULT_DURATION_S
+    if not math.isfinite(arg) or arg <= 0.0:
+        raise UsageError(f'--duration must be > 0, got {arg}')
+    return arg
+
+
+def _write_series(result, csv_path, npz_path):
+    path = csv_path or npz_path
+    if not path:
+        return
+    parent = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(parent, exist_ok=True)
+        if csv_path:
+            result.to_csv(csv_path)
+        else:
+            result.to_npz(npz_path)
+    except OSError as e:
+        raise UsageError(f'cannot write {path}: {e.strerror or e}') from None
+    print(f'wrote {path}', file=sys.stderr)
+
+
+def _run_cli(body):
+    """Run ``body()``, turning the expected failures into one line on stderr and a code."""
+    try:
+        return body()
+    except (ParameterError, ScenarioError, UsageError) as e:
+        print(f'error: {e}', file=sys.stderr)
+        return EXIT_USAGE
+    except SimulationDiverged as e:
+        print(f'error: {e}', file=sys.stderr)
+        return EXIT_DIVERGED
+
+
+def sim_main(argv=None, prog='mobile-robot-sim'):
+    """Entry point of ``mobile-robot-sim``; return the exit code."""
+    args = _sim_parser(prog).parse_args(argv)
+
+    def body():
+        scenario = _load(args.scenario, args.assignments, args.namespace)
+        duration = _duration(args.duration, scenario)
+        result = simulate(scenario, duration, controller=args.controller)
+        metrics = metrics_of(result)
+        _write_series(result, args.csv, args.npz)
+        if args.json:
+            print(json.dumps({k: _finite_or_none(v) for k, v in metrics.items()},
+                             allow_nan=False))
+        else:
+            print(format_table({result.controller: metrics}))
+        return 0
+
+    return _run_cli(body)
+
+
+def demo_main(argv=None, prog='python -m mobile_robot_control.cli demo'):
+    """Run the paper scenario offline with every controller and print the metrics table."""
+    p = argparse.ArgumentParser(prog=prog, description=demo_main.__doc__)
+    p.add_argument('scenario', nargs='?', default='paper',
+                   help='scenario file or bare name (default: paper)')
+    p.add_argument('--duration', type=float, default=DEFAULT_DURATION_S, metavar='S',
+                   help=f'simulated time [s] (default {DEFAULT_DURATION_S:g})')
+    args = p.parse_args(argv)
+
+    def body():
+        path = resolve_scenario(args.scenario)
+        scenario = load_scenario(path)
+        duration = _duration(args.duration, scenario)
+        table = {c: metrics_of(simulate(scenario, duration, controller=c))
+                 for c in CONTROLLERS}
+        print(f'{os.path.basename(path)}, {duration:g} s simulated, '
+              f'control at {scenario.control_rate_hz:g} Hz\n')
+        print(format_table(table))
+        return 0
+
+    return _run_cli(body)
+
+
+def report_main(argv=None):
+    """Entry point of ``mobile-robot-report`` (figures and metrics from an MCAP file)."""
+    print('mobile-robot-report: not implemented yet', file=sys.stderr)
+    return 1
+
+
+def compare_main(argv=None):
+    """Entry point of ``mobile-robot-compare`` (comparison and Monte Carlo studies)."""
+    print('mobile-robot-compare: not implemented yet', file=sys.stderr)
+    return 1
+
+
+COMMANDS = {
+    'sim': lambda argv: sim_main(argv, prog='python -m mobile_robot_control.cli sim'),
+    'demo': demo_main,
+    'report': report_main,
+    'compare': compare_main,
+}
+
+
+def main(argv=None):
+    """Dispatch ``python -m mobile_robot_control.cli COMMAND ...``; return the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv or argv[0] not in COMMANDS:
+        if argv and argv[0] in ('-h', '--help'):
+            stream, code = sys.stdout, 0
+        else:
+            stream, code = sys.stderr, EXIT_USAGE
+        print('usage: python -m mobile_robot_control.cli {' + ','.join(COMMANDS) + '} ...',
+              file=stream)
+        return code
+    return COMMANDS[argv[0]](argv[1:])
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,152 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""``mobile-robot-sim`` and ``python -m mobile_robot_control.cli``, run as a user runs them."""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+
+from mobile_robot_control import cli
+from mobile_robot_control.core.metrics import metrics_of
+from mobile_robot_control.core.scenario import load_scenario
+from mobile_robot_control.core.simulate import SERIES, simulate
+import numpy as np
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CONFIG = os.path.join(REPO, 'config')
+CONSOLE_SCRIPT = os.path.join(os.path.dirname(sys.executable), 'mobile-robot-sim')
+
+
+def _run(args, cwd, module=True):
+    cmd = ([sys.executable, '-m', 'mobile_robot_control.cli'] if module else []) + args
+    env = dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    return subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
+
+
+def _one_error_line(proc):
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == ''
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert lines[0].startswith('error: ') and 'Traceback' not in proc.stderr
+    return lines[0]
+
+
+def test_json_equals_the_in_process_metrics(tmp_path):
+    path = os.path.join(CONFIG, 'uncertain.yaml')
+    proc = _run(['sim', path, '--controller', 'computed_torque', '--duration', '3',
+                 '--set', 'plant_simulator.mass=60', 'dynamic_controller.k4=[50, 40]',
+                 '--json'], cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert len(proc.stdout.strip().splitlines()) == 1
+    got = json.loads(proc.stdout)
+    scenario = load_scenario(path).with_values('plant_simulator', mass=60.0) \
+        .with_values('dynamic_controller', k4=[50.0, 40.0])
+    assert got == metrics_of(simulate(scenario, 3.0, controller='computed_torque'))
+    assert got['duration_s'] == 3.0
+
+
+@pytest.mark.skipif(not os.path.exists(CONSOLE_SCRIPT), reason='console script not installed')
+def test_console_script_resolves_a_bare_name(tmp_path):
+    proc = _run([CONSOLE_SCRIPT, 'paper', '--duration', '2', '--json'], cwd=tmp_path,
+                module=False)
+    assert proc.returncode == 0, proc.stderr
+    expected = metrics_of(simulate(load_scenario(os.path.join(CONFIG, 'paper.yaml')), 2.0))
+    assert json.loads(proc.stdout) == expected
+
+
+def test_table_output(tmp_path):
+    proc = _run(['sim', 'paper', '--duration', '1', '--controller', 'oracle'], cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.strip().splitlines()
+    assert lines[0] == '| metric | unit | oracle |'
+    assert any(line.startswith('| position error RMS (steady) | m | ') for line in lines)
+
+
+def test_wildcard_set_applies_to_every_node(capsys):
+    assert cli.parse_assignments(['control_rate_hz=50', 'plant_simulator.mass=60']) == {
+        'reference_cart': {'control_rate_hz': 50}, 'kinematic_commander': {'control_rate_hz': 50},
+        'dynamic_controller': {'control_rate_hz': 50},
+        'plant_simulator': {'control_rate_hz': 50, 'mass': 60}}
+    assert cli.sim_main(['paper', '--duration', '0.5', '--json', '--set',
+                         'control_rate_hz=50']) == 0
+    assert json.loads(capsys.readouterr().out)['duration_s'] == 0.5
+
+
+@pytest.mark.parametrize('content, args, fragment', [
+    (None, [], 'cannot read scenario'),
+    ('plant_simulator:\n  ros__parameters: [1\n', [], 'not valid YAML'),
+    ('plant_simulator:\n  ros__parameters:\n    mass: -1.0\n', [],
+     "invalid parameter 'mass': must be >= 0.001, got -1.0"),
+    ('plant_simulator:\n  ros__parameters:\n    masss: 50.0\n', [],
+     "invalid parameter 'masss': unknown parameter of plant_simulator"),
+    ('{}\n', ['--set', 'plant_simulator.wheel_radius=0'], "invalid parameter 'wheel_radius'"),
+    ('{}\n', ['--set', 'dynamic_controller.gamma=[1, 2]'], "invalid parameter 'gamma'"),
+    ('{}\n', ['--set', 'mass'], '--set expects node.param=value'),
+    ('{}\n', ['--set', 'nothing=1'], "invalid parameter 'nothing'"),
+    ('{}\n', ['--duration', '-1'], '--duration must be > 0'),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, content, args, fragment):
+    path = tmp_path / 'scenario.yaml'
+    if content is not None:
+        path.write_text(content, encoding='utf-8')
+    line = _one_error_line(_run(['sim', str(path)] + args, cwd=tmp_path))
+    assert fragment in line
+    if content is None or 'YAML' in fragment:
+        assert str(path) in line
+
+
+def test_unknown_scenario_name_is_one_line(tmp_path):
+    line = _one_error_line(_run(['sim', 'no_such_scenario'], cwd=tmp_path))
+    assert "'no_such_scenario'" in line
+
+
+def test_csv_has_one_column_per_component_and_one_row_per_period(tmp_path):
+    out = tmp_path / 'runs' / 'paper.csv'
+    proc = _run(['sim', 'paper', '--duration', '0.5', '--csv', str(out)], cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    with open(out, newline='', encoding='utf-8') as f:
+        rows = list(csv.reader(f))
+    expected = [k if n == 1 else f'{k}_{j}' for k, n in SERIES.items() for j in range(n)]
+    assert rows[0] == expected
+    assert len(rows) - 1 == 51  # t = 0, 0.01, ..., 0.5 at 100 Hz
+    t = [float(r[0]) for r in rows[1:]]
+    assert t[0] == 0.0 and t[-1] == pytest.approx(0.5)
+
+
+def test_npz_has_every_series(tmp_path):
+    out = tmp_path / 'paper.npz'
+    proc = _run(['sim', 'paper', '--duration', '0.5', '--npz', str(out)], cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    with np.load(out) as data:
+        assert set(data.files) == set(SERIES)
+        for key, n in SERIES.items():
+            assert data[key].shape == ((51,) if n == 1 else (51, n)), key
+    expected = simulate(load_scenario(os.path.join(CONFIG, 'paper.yaml')), 0.5)
+    with np.load(out) as data:
+        assert np.array_equal(data['pose'], expected.pose)
+
+
+def test_csv_and_npz_are_exclusive(tmp_path):
+    proc = _run(['sim', 'paper', '--csv', 'a.csv', '--npz', 'a.npz'], cwd=tmp_path)
+    assert proc.returncode == 2 and 'not allowed with' in proc.stderr
+
+
+def test_demo_prints_all_four_controllers(tmp_path):
+    proc = _run(['demo', '--duration', '1'], cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    header = [line for line in proc.stdout.splitlines() if line.startswith('| metric')]
+    assert header == ['| metric | unit | robust_adaptive | computed_torque | oracle | '
+                      'kinematic |']
+
+
+def test_placeholders_and_usage(capsys):
+    assert cli.report_main([]) == 1
+    assert cli.compare_main([]) == 1
+    assert 'not implemented yet' in capsys.readouterr().err
+    assert cli.main([]) == 2
+    assert cli.main(['frobnicate']) == 2
+    assert 'usage:' in capsys.readouterr().err
