@@ -212,7 +212,8 @@ def test_printed_law_is_worse(scenario_name, law):
 @OVERFLOW_OK
 @pytest.mark.parametrize('scenario_name', ['paper', 'uncertain'])
 def test_boundary_layer_safeguard_is_needed_at_100_hz(scenario_name):
-    """Why ``boundary_layer_factor`` exists: without it the robust term destabilises the loop.
+    """
+    Why ``boundary_layer_factor`` exists: without it the robust term destabilises the loop.
 
     For ``||e|| << eps`` the robust term ``rho_hat e / chi`` is a linear gain
     ``rho_hat / eps``; sampled at ``dt`` = 10 ms it makes the discrete loop unstable once

@@ -100,9 +100,9 @@ def test_command_derivative_equals_central_difference():
     checked = 0
     for pose, v, w, ref, v_r, w_r, vdot_r, wdot_r in _random_states(600, seed=1):
         args = (pose, v, w, ref, v_r, w_r, vdot_r, wdot_r)
-        (vc_p, sat_p), (vc_m, sat_m), (_, sat_0) = (_command_at(h, *args),
-                                                   _command_at(-h, *args),
-                                                   _command_at(0.0, *args))
+        vc_p, sat_p = _command_at(h, *args)
+        vc_m, sat_m = _command_at(-h, *args)
+        _, sat_0 = _command_at(0.0, *args)
         if any(sat_p + sat_m + sat_0):
             continue
         e = tracking_error(pose, ref)
@@ -151,7 +151,8 @@ def test_invalid_gains_name_themselves(kwargs, name):
     {'shape': 'figure_eight', 'period_s': 30.0},
 ])
 def test_kinematic_law_converges_on_the_ideal_velocity_plant(reference):
-    """Eqs. 8-9 on a plant that moves at exactly v_c (the paper's kinematic premise).
+    """
+    Eqs. 8-9 on a plant that moves at exactly v_c (the paper's kinematic premise).
 
     The paper's gains make the lateral mode slow (a root near -0.2 1/s), so the test allows
     30 s from the paper scenario's initial error of 0.71 m.
