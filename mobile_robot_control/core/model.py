@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from .errors import (
-    check_choice, check_finite, check_nonnegative, check_positive, check_vector, ParameterError,
+    check_choice, check_nonnegative, check_positive, check_vector, ParameterError,
 )
 
 
