@@ -5,6 +5,9 @@ Kinematic tracking law: the velocity command ``v_c`` (paper eqs. 8-9) and its de
 
 Both poses are of ``base_link`` (the axle midpoint), which moves as a unicycle; the
 reference cart is a unicycle too.
+
+The functions take plain floats (``xp=math``, the default) or numpy arrays (``xp=numpy``):
+the vectorised batch simulator calls the very same equations for N robots at once.
 """
 
 from dataclasses import dataclass
@@ -30,7 +33,7 @@ class KinematicGains:
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
 
 
-def tracking_error(pose, ref_pose):
+def tracking_error(pose, ref_pose, xp=math):
     """
     Return the robot-frame error ``(e1, e2, e3)`` of ``ref_pose`` relative to ``pose`` (eq. 8).
 
@@ -41,19 +44,22 @@ def tracking_error(pose, ref_pose):
     """
     x, y, th = pose
     xr, yr, thr = ref_pose
-    c, s = math.cos(th), math.sin(th)
+    c, s = xp.cos(th), xp.sin(th)
     dx, dy = xr - x, yr - y
-    e3 = math.atan2(math.sin(thr - th), math.cos(thr - th))
+    atan2 = math.atan2 if xp is math else xp.arctan2
+    e3 = atan2(xp.sin(thr - th), xp.cos(thr - th))
     return c * dx + s * dy, -s * dx + c * dy, e3
 
 
-def error_rates(e, v, w, v_r, w_r):
+def error_rates(e, v, w, v_r, w_r, xp=math):
     """Return ``(e1', e2', e3')``: ``(w e2 - v + v_r cos e3, -w e1 + v_r sin e3, w_r - w)``."""
     e1, e2, e3 = e
-    return (w * e2 - v + v_r * math.cos(e3), -w * e1 + v_r * math.sin(e3), w_r - w)
+    return (w * e2 - v + v_r * xp.cos(e3), -w * e1 + v_r * xp.sin(e3), w_r - w)
 
 
-def _clip(x, limit):
+def _clip(x, limit, xp=math):
+    if xp is not math:
+        return xp.clip(x, -limit, limit), (x > limit) | (x < -limit)
     if x > limit:
         return limit, True
     if x < -limit:
@@ -61,31 +67,38 @@ def _clip(x, limit):
     return x, False
 
 
-def velocity_command(e, v_r, w_r, gains):
+def velocity_command(e, v_r, w_r, gains, xp=math):
     """
     Return the saturated command ``(v_c, w_c)`` of eq. 9 and the saturation flags.
 
     ``v_c = v_r cos e3 + k1 e1``, ``w_c = w_r + k2 v_r e2 + k3 v_r sin e3``, then
-    ``|v_c| <= v_max``, ``|w_c| <= w_max``.
+    ``|v_c| <= v_max``, ``|w_c| <= w_max``. With ``xp=numpy`` the flags are boolean arrays.
     """
     e1, e2, e3 = e
-    vc = v_r * math.cos(e3) + gains.k1 * e1
-    wc = w_r + gains.k2 * v_r * e2 + gains.k3 * v_r * math.sin(e3)
-    vc, sat_v = _clip(vc, gains.v_max)
-    wc, sat_w = _clip(wc, gains.w_max)
+    vc = v_r * xp.cos(e3) + gains.k1 * e1
+    wc = w_r + gains.k2 * v_r * e2 + gains.k3 * v_r * xp.sin(e3)
+    vc, sat_v = _clip(vc, gains.v_max, xp)
+    wc, sat_w = _clip(wc, gains.w_max, xp)
     return (vc, wc), (sat_v, sat_w)
 
 
-def command_derivative(e, v, w, v_r, w_r, vdot_r, wdot_r, gains, saturated=(False, False)):
+def command_derivative(e, v, w, v_r, w_r, vdot_r, wdot_r, gains, saturated=(False, False),
+                       xp=math):
     """
     Return ``(vdot_c, wdot_c)``, the analytic time derivative of eq. 9.
 
     Uses the error dynamics with the robot's measured ``(v, w)`` and the reference
-    accelerations ``(vdot_r, wdot_r)``; a saturated component has zero derivative.
+    accelerations ``(vdot_r, wdot_r)``; a saturated component has zero derivative
+    (``xp=numpy``: ``saturated`` holds boolean arrays, applied with ``xp.where``).
     """
     e1, e2, e3 = e
-    de1, de2, de3 = error_rates(e, v, w, v_r, w_r)
-    c3, s3 = math.cos(e3), math.sin(e3)
+    de1, de2, de3 = error_rates(e, v, w, v_r, w_r, xp)
+    c3, s3 = xp.cos(e3), xp.sin(e3)
+    if xp is not math:
+        dvc = vdot_r * c3 - v_r * s3 * de3 + gains.k1 * de1
+        dwc = (wdot_r + gains.k2 * (vdot_r * e2 + v_r * de2)
+               + gains.k3 * (vdot_r * s3 + v_r * c3 * de3))
+        return xp.where(saturated[0], 0.0, dvc), xp.where(saturated[1], 0.0, dwc)
     dvc = 0.0 if saturated[0] else vdot_r * c3 - v_r * s3 * de3 + gains.k1 * de1
     dwc = 0.0 if saturated[1] else (wdot_r + gains.k2 * (vdot_r * e2 + v_r * de2)
                                     + gains.k3 * (vdot_r * s3 + v_r * c3 * de3))
