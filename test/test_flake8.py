@@ -15,7 +15,6 @@ escape; triple-quoted strings are free).
 
 import io
 import os
-import sys
 import tokenize
 
 from ament_flake8.main import main_with_errors
@@ -118,7 +117,6 @@ def test_the_quote_check_itself():
     assert [pos[0] for pos in double_quoted(source)] == [1, 5, 6]
 
 
-@pytest.mark.skipif(sys.version_info < (3, 8), reason='needs a current tokenize')
 def test_python_files_skip_hidden_and_build_dirs(tmp_path):
     for d in ('pkg', '.venv', '_private', 'build'):
         (tmp_path / d).mkdir()
