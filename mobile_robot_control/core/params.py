@@ -90,6 +90,10 @@ COMMON = [
     _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
        'realtime: wall-clock timers, newest data', choices=TIME_MODES),
     _s('control_rate_hz', 100.0, 'control (and lockstep step) rate [Hz]', lo=1.0, hi=10000.0),
+    _s('world_frame_id', 'odom', 'world frame (REP 105) of poses: odometry and reference '
+       'messages in another frame are dropped'),
+    _s('base_frame_id', 'base_link', 'robot frame (REP 105) of twists, commands and wrenches; '
+       'commands with an empty frame_id are taken as in this frame'),
 ]
 
 REFERENCE = COMMON + [
@@ -108,7 +112,6 @@ REFERENCE = COMMON + [
        'arrived for this long [s] (0 disables)', lo=0.0, hi=1e4),
     _s('teleop_stamped', False, 'teleop: reference/cmd_vel carries geometry_msgs/TwistStamped '
        '(true) or geometry_msgs/Twist (false)'),
-    _s('frame_id', 'odom', 'frame of the reference pose'),
     _s('child_frame_id', 'reference', 'frame of the reference twist (the cart itself)'),
 ]
 
@@ -201,8 +204,6 @@ PLANT = COMMON + [
        length=6),
     _s('twist_covariance_diag', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
        'odometry twist covariance diagonal', lo=0.0, hi=1e9, length=6),
-    _s('odom_frame_id', 'odom', 'world frame (REP 105)'),
-    _s('base_frame_id', 'base_link', 'robot frame (REP 105)'),
     _s('publish_clock', True, 'publish /clock (lockstep: always; realtime: when true)'),
 ]
 

@@ -9,9 +9,11 @@ import math
 import sys
 
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, \
     SetParametersResult
 import rclpy
+from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, \
     ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -148,10 +150,11 @@ def odom_to_tuple(msg):
     return (p.x, p.y, quaternion_to_yaw(q.x, q.y, q.z, q.w)), (t.linear.x, t.angular.z)
 
 
-def odom_is_finite(msg):
-    """Whether every number of the pose and twist we use is finite."""
+def odom_groups(msg):
+    """The numbers of an Odometry we use, grouped with their magnitude limits."""
     p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-    return finite(p.x, p.y, p.z, q.x, q.y, q.z, q.w, t.linear.x, t.linear.y, t.angular.z)
+    return [((p.x, p.y, p.z), MAX_POSITION_M), ((q.x, q.y, q.z, q.w), 1.0 + 1e-6),
+            ((t.linear.x, t.linear.y, t.angular.z), MAX_SPEED)]
 
 
 def fill_odom(msg, stamp, pose, twist, frame_id, child_frame_id):
@@ -170,12 +173,88 @@ def fill_odom(msg, stamp, pose, twist, frame_id, child_frame_id):
     return msg
 
 
-class DropCounter:
-    """Counts dropped inputs by reason and warns, throttled, naming the topic."""
+# Magnitudes beyond these are not a robot's: such a message is dropped as absurd.
+MAX_POSITION_M = 1e6
+MAX_SPEED = 100.0          # m/s and rad/s
+MAX_ACCEL = 1e4            # m/s^2 and rad/s^2
+MAX_WRENCH = 1e6           # N and N m
+MAX_FUTURE_S = 1.0         # realtime: a stamp further ahead of the node's clock is dropped
 
-    def __init__(self, node):
+
+class DropCounter:
+    """Counts dropped inputs by reason, warns (throttled), and publishes ``/diagnostics``.
+
+    :meth:`accept` applies the input rules every subscription shares (README, "Bad input"):
+    non-finite or absurd values, a wrong frame, a zero stamp (real time), a stamp from the
+    future (real time) or going backwards are dropped and counted.
+    """
+
+    def __init__(self, node, status=None):
         self.node = node
         self.counts = {}
+        self.last_stamp = {}
+        self.status = status
+        self._reported_total = 0
+        self.pub_diag = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        node.create_timer(1.0, self.publish_diagnostics,
+                          clock=RosClock(clock_type=ClockType.STEADY_TIME))
+
+    def accept(self, topic, header, groups, frames=None, realtime=False):
+        """Return whether a message may be used; count and warn when not.
+
+        ``groups`` is a list of ``(values, limit)``: the numbers the node uses, each bounded
+        in magnitude by its limit; ``frames`` the accepted ``header.frame_id`` values (None:
+        any).
+        """
+        for values, limit in groups:
+            if not all(math.isfinite(v) for v in values):
+                return self._reject(topic, 'non-finite value')
+        for values, limit in groups:
+            if any(abs(v) > limit for v in values):
+                return self._reject(topic, f'absurd magnitude (> {limit:g})')
+        if frames is not None and header.frame_id not in frames:
+            return self._reject(topic, f"frame_id {header.frame_id!r} is not "
+                                       f"{' or '.join(repr(f) for f in frames)}")
+        stamp = stamp_ns(header.stamp)
+        if realtime:
+            if stamp == 0:
+                return self._reject(topic, 'zero stamp')
+            if stamp > self.node.get_clock().now().nanoseconds + MAX_FUTURE_S * 1e9:
+                return self._reject(topic, 'stamp from the future')
+        last = self.last_stamp.get(topic)
+        if last is not None and stamp < last:
+            return self._reject(topic, 'stamp went backwards')
+        self.last_stamp[topic] = stamp
+        return True
+
+    def _reject(self, topic, reason):
+        self.drop(topic, reason)
+        return False
+
+    def publish_diagnostics(self):
+        """Publish one ``DiagnosticStatus`` for this node on ``/diagnostics``."""
+        node = self.node
+        st = DiagnosticStatus()
+        st.name = node.get_fully_qualified_name()
+        st.hardware_id = 'mobile_robot_control'
+        extra = self.status() if self.status is not None else {}
+        level = extra.pop('_level', None)
+        total = self.total
+        if level is None:
+            level = DiagnosticStatus.WARN if total > self._reported_total else \
+                DiagnosticStatus.OK
+        self._reported_total = total
+        st.level = level
+        st.message = extra.pop('_message', None) or (
+            f'{total} input messages dropped' if total else 'ok')
+        st.values = [KeyValue(key='dropped_total', value=str(total))]
+        st.values += [KeyValue(key=f'dropped {k}', value=str(v))
+                      for k, v in sorted(self.counts.items())]
+        st.values += [KeyValue(key=k, value=str(v)) for k, v in extra.items()]
+        arr = DiagnosticArray()
+        arr.header.stamp = node.get_clock().now().to_msg()
+        arr.status = [st]
+        self.pub_diag.publish(arr)
 
     def drop(self, topic, reason):
         """Count one dropped message."""

@@ -47,10 +47,12 @@ class DynamicControllerNode(Node):
         self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, common.LOOP_QOS)
         self.create_subscription(Odometry, 'odom', self._on_odom, common.LOOP_QOS)
         self.latest = {}
-        self.last_stamp = {}
         self.last_step_ns = None
         self.cached = None
         self.steps = 0
+        self.watchdog_active = False
+        self.drops.status = lambda: {'steps': self.steps,
+                                     'watchdog_zero_wrench': self.watchdog_active}
         if values['controller'] == 'kinematic':
             self.get_logger().info('controller: kinematic: the plant follows cmd_vel '
                                    'directly; this node publishes no wrench')
@@ -66,35 +68,26 @@ class DynamicControllerNode(Node):
     def _apply(self, values):
         self.controller.set_config(P.controller_config(values))
 
-    def _accept(self, topic, stamp):
-        last = self.last_stamp.get(topic)
-        if last is not None and stamp < last:
-            self.drops.drop(topic, 'stamp went backwards')
-            return False
-        self.last_stamp[topic] = stamp
-        return True
+    def _body_frames(self):
+        return (self.params.values['base_frame_id'], '')
 
     def _on_cmd(self, msg):
         v = (msg.twist.linear.x, msg.twist.angular.z)
-        self._input('cmd_vel', msg.header.stamp, v)
+        self._input('cmd_vel', msg, [(v, common.MAX_SPEED)], self._body_frames(), v)
 
     def _on_accel(self, msg):
         a = (msg.accel.linear.x, msg.accel.angular.z)
-        self._input('cmd_accel', msg.header.stamp, a)
+        self._input('cmd_accel', msg, [(a, common.MAX_ACCEL)], self._body_frames(), a)
 
     def _on_odom(self, msg):
-        if not common.odom_is_finite(msg):
-            self.drops.drop('odom', 'non-finite value')
-            return
-        self._input('odom', msg.header.stamp, common.odom_to_tuple(msg)[1])
+        self._input('odom', msg, common.odom_groups(msg),
+                    (self.params.values['world_frame_id'],), common.odom_to_tuple(msg)[1])
 
-    def _input(self, topic, stamp_msg, value):
-        if not common.finite(*value):
-            self.drops.drop(topic, 'non-finite value')
+    def _input(self, topic, msg, groups, frames, value):
+        if not self.drops.accept(topic, msg.header, groups, frames,
+                                 realtime=not self.lockstep):
             return
-        stamp = common.stamp_ns(stamp_msg)
-        if not self._accept(topic, stamp):
-            return
+        stamp = common.stamp_ns(msg.header.stamp)
         self.latest[topic] = (stamp, value)
         if self.params.values['controller'] == 'kinematic':
             return
@@ -130,7 +123,8 @@ class DynamicControllerNode(Node):
         if self.params.values['controller'] == 'kinematic' or not self.latest:
             return
         now = self.get_clock().now().nanoseconds
-        if self._stale(now):
+        self.watchdog_active = self._stale(now)
+        if self.watchdog_active:
             self.get_logger().warning('inputs older than input_timeout_s: zero wrench',
                                       throttle_duration_sec=5.0)
             self._publish(now, (0.0, 0.0), None)
@@ -153,7 +147,7 @@ class DynamicControllerNode(Node):
         stamp = common.ns_to_stamp(stamp_ns)
         msg = WrenchStamped()
         msg.header.stamp = stamp
-        msg.header.frame_id = 'base_link'
+        msg.header.frame_id = self.params.values['base_frame_id']
         msg.wrench.force.x = float(wrench[0])
         msg.wrench.torque.z = float(wrench[1])
         if state is not None:

@@ -46,49 +46,34 @@ class KinematicCommanderNode(Node):
                                  common.LOOP_QOS)
         self.create_subscription(Odometry, 'odom', self._on_odom, common.LOOP_QOS)
         self.latest = {}
-        self.last_stamp = {}
         self.computed = 0
+        self.drops.status = lambda: {'commands': self.computed}
 
     def _apply(self, values):
         self.gains = P.commander_gains(values)
 
-    def _accept(self, topic, stamp):
-        """Drop stamps that go backwards; lockstep repeats of a stamp are allowed."""
-        last = self.last_stamp.get(topic)
-        if last is not None and stamp < last:
-            self.drops.drop(topic, 'stamp went backwards')
-            return False
-        self.last_stamp[topic] = stamp
-        return True
+    def _accept(self, topic, msg, groups, frames):
+        """Input rules of common.DropCounter.accept; lockstep repeats of a stamp pass."""
+        return self.drops.accept(topic, msg.header, groups, frames, realtime=not self.lockstep)
 
     def _on_reference(self, msg):
-        if not common.odom_is_finite(msg):
-            self.drops.drop('reference', 'non-finite value')
-            return
-        stamp = common.stamp_ns(msg.header.stamp)
-        if not self._accept('reference', stamp):
+        if not self._accept('reference', msg, common.odom_groups(msg),
+                            (self.params.values['world_frame_id'],)):
             return
         pose, twist = common.odom_to_tuple(msg)
-        self._input('reference', stamp, (pose, twist))
+        self._input('reference', common.stamp_ns(msg.header.stamp), (pose, twist))
 
     def _on_accel(self, msg):
         a = (msg.accel.linear.x, msg.accel.angular.z)
-        if not common.finite(*a):
-            self.drops.drop('reference/accel', 'non-finite value')
+        if not self._accept('reference/accel', msg, [(a, common.MAX_ACCEL)], None):
             return
-        stamp = common.stamp_ns(msg.header.stamp)
-        if not self._accept('reference/accel', stamp):
-            return
-        self._input('accel', stamp, a)
+        self._input('accel', common.stamp_ns(msg.header.stamp), a)
 
     def _on_odom(self, msg):
-        if not common.odom_is_finite(msg):
-            self.drops.drop('odom', 'non-finite value')
+        if not self._accept('odom', msg, common.odom_groups(msg),
+                            (self.params.values['world_frame_id'],)):
             return
-        stamp = common.stamp_ns(msg.header.stamp)
-        if not self._accept('odom', stamp):
-            return
-        self._input('odom', stamp, common.odom_to_tuple(msg))
+        self._input('odom', common.stamp_ns(msg.header.stamp), common.odom_to_tuple(msg))
         if not self.lockstep:
             self._compute_realtime()
 
@@ -130,7 +115,7 @@ class KinematicCommanderNode(Node):
         stamp = common.ns_to_stamp(stamp_ns)
         cmd = TwistStamped()
         cmd.header.stamp = stamp
-        cmd.header.frame_id = 'base_link'
+        cmd.header.frame_id = self.params.values['base_frame_id']
         cmd.twist.linear.x, cmd.twist.angular.z = float(v_c[0]), float(v_c[1])
         acc = AccelStamped()
         acc.header = cmd.header

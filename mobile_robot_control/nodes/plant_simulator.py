@@ -50,6 +50,7 @@ class PlantSimulatorNode(Node):
         self.command_ns = None
         self.timeouts = 0
         self.done = Future()
+        self.drops.status = self._status
         self.pub_odom = self.create_publisher(Odometry, 'odom', common.LOOP_QOS)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', common.LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', common.CLOCK_QOS)
@@ -85,18 +86,32 @@ class PlantSimulatorNode(Node):
         if self.started:
             self.plant.state, self.plant.t = state, t
 
+    def _status(self):
+        st = {'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'steps': self.k,
+              'timed_out_steps': self.timeouts}
+        if self.timeouts:
+            st['_level'] = 1
+            st['_message'] = f'{self.timeouts} lockstep steps timed out'
+        return st
+
     # --- inputs -------------------------------------------------------------------------
     def _on_wrench(self, msg):
-        self._on_command(msg.header.stamp, (msg.wrench.force.x, msg.wrench.torque.z))
+        w = msg.wrench
+        groups = [((w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z),
+                   common.MAX_WRENCH)]
+        self._on_command(msg, groups, (w.force.x, w.torque.z))
 
     def _on_twist(self, msg):
-        self._on_command(msg.header.stamp, (msg.twist.linear.x, msg.twist.angular.z))
+        t = msg.twist
+        self._on_command(msg, [((t.linear.x, t.angular.z), common.MAX_SPEED)],
+                         (t.linear.x, t.angular.z))
 
-    def _on_command(self, stamp_msg, command):
-        if not common.finite(*command):
-            self.drops.drop(self.input_topic, 'non-finite value')
+    def _on_command(self, msg, groups, command):
+        frames = (self.params.values['base_frame_id'], '')
+        if not self.drops.accept(self.input_topic, msg.header, groups, frames,
+                                 realtime=not self.lockstep):
             return
-        stamp = common.stamp_ns(stamp_msg)
+        stamp = common.stamp_ns(msg.header.stamp)
         if self.lockstep:
             if not self.started or self.done.done():
                 return
@@ -107,9 +122,6 @@ class PlantSimulatorNode(Node):
                 return
             self._advance(command)
         else:
-            if self.command_ns is not None and stamp < self.command_ns:
-                self.drops.drop(self.input_topic, 'stamp went backwards')
-                return
             self.command, self.command_ns = command, stamp
             self._last_cmd_wall = self._steady.now().nanoseconds
 
@@ -207,7 +219,7 @@ class PlantSimulatorNode(Node):
                                           rob.half_axle_length))
         self.pub_joint.publish(joint)
         msg = common.fill_odom(Odometry(), stamp, (x, y, yaw), (v, w),
-                               values['odom_frame_id'], values['base_frame_id'])
+                               values['world_frame_id'], values['base_frame_id'])
         for i, c in enumerate(values['pose_covariance_diag']):
             msg.pose.covariance[7 * i] = float(c)
         for i, c in enumerate(values['twist_covariance_diag']):

@@ -9,6 +9,7 @@ shape the cart integrates the velocity arriving on ``reference/cmd_vel``.
 
 import sys
 
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -18,6 +19,16 @@ from . import common
 from ..core import params as P
 from ..core.errors import ParameterError
 from ..core.reference import load_waypoints, ReferenceCart
+
+
+class _NoHeader:
+    """A header for unstamped messages: no frame, no stamp to check."""
+
+    frame_id = ''
+    stamp = Time()
+
+
+_NO_HEADER = _NoHeader()
 
 
 class ReferenceCartNode(Node):
@@ -43,6 +54,10 @@ class ReferenceCartNode(Node):
         else:
             self.create_timer(1.0 / self.params.values['control_rate_hz'], self._on_timer)
 
+    @property
+    def _body_frames(self):
+        return (self.params.values['child_frame_id'], self.params.values['base_frame_id'], '')
+
     def _build(self, values):
         wp = None
         if values['shape'] == 'waypoints' and values['waypoints_file']:
@@ -64,8 +79,14 @@ class ReferenceCartNode(Node):
     def _on_teleop(self, msg):
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
         v, w = twist.linear.x, twist.angular.z
-        if not common.finite(v, w):
-            self.drops.drop('reference/cmd_vel', 'non-finite velocity')
+        groups = [((v, twist.linear.y, w), common.MAX_SPEED)]
+        if isinstance(msg, TwistStamped):
+            ok = self.drops.accept('reference/cmd_vel', msg.header, groups,
+                                   frames=self._body_frames,
+                                   realtime=self.params.values['time_mode'] == 'realtime')
+        else:
+            ok = self.drops.accept('reference/cmd_vel', _NO_HEADER, groups)
+        if not ok:
             return
         self.cart.set_command(v, w)
         self._last_teleop_ns = self.get_clock().now().nanoseconds
@@ -104,7 +125,7 @@ class ReferenceCartNode(Node):
         a.accel.linear.x, a.accel.angular.z = float(accel[0]), float(accel[1])
         # accel first: a commander waiting for both finds it when the reference arrives.
         self.pub_accel.publish(a)
-        msg = common.fill_odom(Odometry(), stamp, pose, twist, values['frame_id'],
+        msg = common.fill_odom(Odometry(), stamp, pose, twist, values['world_frame_id'],
                                values['child_frame_id'])
         self.pub_ref.publish(msg)
 

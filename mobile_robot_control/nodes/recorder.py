@@ -1,0 +1,369 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+recorder: record topics to an MCAP file, as ``ros2 bag record -s mcap`` (Jazzy) would.
+
+Usage::
+
+    recorder --ros-args -p output:=run.mcap [-p topics:="[odom, cmd_vel]"]
+             [-p overwrite:=true] [-p discovery_period_s:=0.1]
+
+Topics are discovered in the graph (re-scanned every ``discovery_period_s``) and recorded
+with raw subscriptions: ``log_time`` is the receive time on the node's clock (sim time when
+``use_sim_time`` is set), ``publish_time`` the header stamp of messages with a
+``std_msgs/Header``, else ``log_time``. The subscription asks for reliable and
+transient-local delivery when every publisher offers it (as rosbag2 does), and the channel
+stores the QoS the publishers offered. The file is closed cleanly on shutdown, SIGINT or
+SIGTERM; a killed recorder leaves a file whose complete chunks can be read.
+"""
+
+import functools
+import math
+import struct
+import sys
+import threading
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, \
+    InvalidTopicNameException, ParameterException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rclpy.validate_topic_name import validate_topic_name
+
+from .common import run
+from ..bag.schema import message_class, SchemaError
+from ..bag.writer import BagWriteError, BagWriter
+from ..core.errors import ParameterError
+
+DEFAULT_DEPTH = 100
+DEFAULT_DISCOVERY_PERIOD_S = 0.1
+FLUSH_POLL_PERIOD_S = 0.25
+_HEADER_TYPE = 'std_msgs/Header'
+
+
+def adapt_request_to_offers(infos, depth=DEFAULT_DEPTH):
+    """
+    Return the subscription QoS that receives from every publisher in ``infos``.
+
+    As rosbag2: reliable only if all publishers are reliable, transient-local only if all
+    are (then their latched messages are received too); keep-last ``depth``.
+    """
+    profiles = [i.qos_profile for i in infos]
+    reliable = bool(profiles) and all(
+        p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
+    latched = bool(profiles) and all(
+        p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+def header_kind(cls):
+    """
+    Return how to find the header stamp of ``cls``: ``'first'``, ``'field'`` or ``None``.
+
+    ``'first'``: the message begins with a ``std_msgs/Header``, so the stamp is the first 8
+    bytes after the CDR encapsulation; ``'field'``: it has a ``header`` field elsewhere.
+    """
+    fields = list(cls.get_fields_and_field_types().items())
+    if fields and fields[0] == ('header', _HEADER_TYPE):
+        return 'first'
+    if ('header', _HEADER_TYPE) in fields:
+        return 'field'
+    return None
+
+
+def cdr_header_stamp_ns(data):
+    """
+    Return the stamp (ns) of CDR bytes of a message that begins with a ``std_msgs/Header``.
+
+    ``None`` when the bytes are too short or the stamp is negative.
+    """
+    if len(data) < 12:
+        return None
+    fmt = '<iI' if data[1] & 1 else '>iI'
+    sec, nanosec = struct.unpack_from(fmt, data, 4)
+    if sec < 0:
+        return None
+    return sec * 1_000_000_000 + nanosec
+
+
+def _hidden(topic):
+    return any(part.startswith('_') for part in topic.split('/'))
+
+
+class Recorder:
+    """
+    Records topics of the graph that ``node`` sees into an MCAP file.
+
+    Usable in-process next to other nodes on one executor: it only adds subscriptions and
+    timers to ``node``. Callbacks may run concurrently (a lock guards the writer).
+
+    :param node: the rclpy node to subscribe with (its clock stamps ``log_time``).
+    :param path: the ``.mcap`` file to create.
+    :param topics: topic names to record (resolved against the node's namespace); empty or
+        ``None``: every topic discovered, hidden ones (a ``_`` token) excepted.
+    :param overwrite: replace an existing file instead of raising.
+    :param discovery_period_s: how often the graph is scanned for new topics.
+    :raises BagWriteError: the file exists (and not ``overwrite``) or cannot be written.
+    """
+
+    def __init__(self, node, path, topics=None, overwrite=False,
+                 discovery_period_s=DEFAULT_DISCOVERY_PERIOD_S, depth=DEFAULT_DEPTH,
+                 callback_group=None):
+        self.node = node
+        self.path = str(path)
+        self.depth = int(depth)
+        self.callback_group = callback_group
+        self._lock = threading.Lock()
+        self._writer = BagWriter(self.path, overwrite=overwrite)
+        self._subscriptions = {}
+        self._types = {}
+        self._skipped = set()
+        self._wanted = None
+        self.set_topics(topics)
+        self._discovery_timer = None
+        self._flush_timer = node.create_timer(FLUSH_POLL_PERIOD_S, self._writer.poll,
+                                              callback_group=callback_group)
+        self.set_discovery_period(discovery_period_s)
+        self.scan()
+
+    @property
+    def topics(self):
+        """Topics being recorded: ``{name: type}``."""
+        return dict(self._types)
+
+    @property
+    def message_counts(self):
+        """Messages written so far, by topic."""
+        return self._writer.message_counts
+
+    @property
+    def closed(self):
+        """Whether :meth:`close` has been called."""
+        return self._writer.closed
+
+    def set_topics(self, topics):
+        """Record ``topics`` (empty: all) from the next scan on; recorded ones stay."""
+        if not topics:
+            self._wanted = None
+        else:
+            self._wanted = {self.node.resolve_topic_name(t) for t in topics}
+        self._skipped.clear()
+
+    def set_discovery_period(self, period_s):
+        """Scan the graph every ``period_s`` seconds."""
+        if self._discovery_timer is not None:
+            self.node.destroy_timer(self._discovery_timer)
+        self._discovery_timer = self.node.create_timer(float(period_s), self.scan,
+                                                       callback_group=self.callback_group)
+
+    def _warn_once(self, topic, text):
+        if topic not in self._skipped:
+            self._skipped.add(topic)
+            self.node.get_logger().warning(f'not recording {topic}: {text}')
+
+    def scan(self):
+        """Subscribe to the wanted topics that have appeared; return the new ones."""
+        if self.closed:
+            return []
+        new = []
+        for topic, types in self.node.get_topic_names_and_types():
+            if topic in self._subscriptions or topic in self._skipped:
+                continue
+            if self._wanted is not None:
+                if topic not in self._wanted:
+                    continue
+            elif _hidden(topic):
+                continue
+            if len(types) != 1:
+                self._warn_once(topic, f'it has several types ({", ".join(types)})')
+                continue
+            if self._subscribe(topic, types[0]):
+                new.append(topic)
+        return new
+
+    def _subscribe(self, topic, msgtype):
+        cls = message_class(msgtype)
+        if cls is None:
+            self._warn_once(topic, f'type {msgtype} is not installed')
+            return False
+        infos = [i for i in self.node.get_publishers_info_by_topic(topic)
+                 if i.topic_type == msgtype]
+        if not infos:
+            return False  # no publisher yet: its QoS decides ours, so wait for one
+        hashes = [str(i.topic_type_hash) for i in infos]
+        type_hash = next((h for h in hashes if h.startswith('RIHS')), None)
+        with self._lock:
+            if self.closed:
+                return False
+            try:
+                channel = self._writer.add_channel(
+                    topic, msgtype, [i.qos_profile for i in infos], topic_type_hash=type_hash)
+            except SchemaError as e:
+                self._warn_once(topic, str(e))
+                return False
+        callback = functools.partial(self._on_message, channel, header_kind(cls), cls)
+        self._subscriptions[topic] = self.node.create_subscription(
+            cls, topic, callback, adapt_request_to_offers(infos, self.depth), raw=True,
+            callback_group=self.callback_group)
+        self._types[topic] = msgtype
+        self.node.get_logger().info(f'recording {topic} ({msgtype})')
+        return True
+
+    def _on_message(self, channel, kind, cls, data):
+        log_time = self.node.get_clock().now().nanoseconds
+        publish_time = None
+        if kind == 'first':
+            publish_time = cdr_header_stamp_ns(data)
+        elif kind == 'field':
+            try:
+                stamp = deserialize_message(data, cls).header.stamp
+                if stamp.sec >= 0:
+                    publish_time = stamp.sec * 1_000_000_000 + stamp.nanosec
+            except Exception:  # a malformed message keeps its log time
+                publish_time = None
+        with self._lock:
+            if not self.closed:
+                self._writer.write(channel, data, log_time,
+                                   log_time if publish_time is None else publish_time)
+
+    def close(self):
+        """Stop recording and finish the file (summary and index); idempotent."""
+        with self._lock:
+            if self.closed:
+                return
+            self._writer.close()
+        for timer in (self._discovery_timer, self._flush_timer):
+            try:
+                self.node.destroy_timer(timer)
+            except Exception:  # the node or its context may already be gone
+                pass
+        for sub in self._subscriptions.values():
+            try:
+                self.node.destroy_subscription(sub)
+            except Exception:
+                pass
+        counts = self.message_counts
+        self.node.get_logger().info(
+            f'wrote {sum(counts.values())} messages on {len(counts)} topics to {self.path}')
+
+
+def _check_topics(names):
+    for name in names:
+        if not isinstance(name, str) or not name:
+            raise ParameterError('topics', 'topic names must be non-empty strings')
+        try:
+            validate_topic_name(name)
+        except InvalidTopicNameException as e:
+            raise ParameterError('topics', ' '.join(str(e).split())) from None
+    return list(names)
+
+
+def _check_period(value):
+    if not isinstance(value, float) or not math.isfinite(value) or value <= 0.0:
+        raise ParameterError('discovery_period_s', f'must be a number > 0, got {value!r}')
+    return value
+
+
+class RecorderNode(Node):
+    """
+    The ``recorder`` executable's node: parameters, then a :class:`Recorder`.
+
+    Keyword arguments ``output``, ``topics``, ``overwrite``, ``discovery_period_s`` override
+    the parameters (for an in-process bringup); the others go to ``Node``.
+    """
+
+    def __init__(self, name='recorder', output=None, topics=None, overwrite=None,
+                 discovery_period_s=None, **kwargs):
+        overrides = list(kwargs.pop('parameter_overrides', []))
+        for key, value in (('output', output), ('topics', topics), ('overwrite', overwrite),
+                           ('discovery_period_s', discovery_period_s)):
+            if value is not None:
+                if key == 'topics':
+                    value = [str(t) for t in value]
+                elif key == 'discovery_period_s':
+                    value = float(value)
+                overrides.append(Parameter(key, value=value))
+        super().__init__(name, parameter_overrides=overrides, **kwargs)
+        self.recorder = None
+        self._declare()
+        output = self.get_parameter('output').value
+        if not output:
+            raise ParameterError('output', 'required: the path of the .mcap file to write')
+        topics = self.get_parameter('topics').value or []
+        _check_topics(topics)
+        period = _check_period(self.get_parameter('discovery_period_s').value)
+        try:
+            self.recorder = Recorder(self, output, topics,
+                                     overwrite=self.get_parameter('overwrite').value,
+                                     discovery_period_s=period)
+        except BagWriteError as e:
+            raise ParameterError('output', str(e)) from None
+        self.add_on_set_parameters_callback(self._on_set)
+        self.add_post_set_parameters_callback(self._post_set)
+
+    def _declare_one(self, name, value, descriptor):
+        try:
+            self.declare_parameter(name, value, descriptor)
+        except (InvalidParameterTypeException, InvalidParameterValueException,
+                ParameterException) as e:
+            raise ParameterError(name, ' '.join(str(e).split())) from None
+
+    def _declare(self):
+        self._declare_one('output', '', ParameterDescriptor(
+            description='path of the MCAP file to write (required); set at start only',
+            read_only=True))
+        self._declare_one('topics', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+            description='topic names to record, relative ones resolved in the node namespace; '
+                        'empty: every topic discovered except hidden ones'))
+        self._declare_one('overwrite', False, ParameterDescriptor(
+            description='replace an existing output file instead of refusing to start',
+            read_only=True))
+        self._declare_one(
+            'discovery_period_s', DEFAULT_DISCOVERY_PERIOD_S, ParameterDescriptor(
+                description='period of the graph scan for new topics, in seconds (> 0)',
+                floating_point_range=[FloatingPointRange(from_value=0.001, to_value=3600.0,
+                                                         step=0.0)]))
+
+    def _on_set(self, params):
+        try:
+            for p in params:
+                if p.name == 'topics':
+                    _check_topics(p.value or [])
+                elif p.name == 'discovery_period_s':
+                    _check_period(p.value)
+        except ParameterError as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        return SetParametersResult(successful=True)
+
+    def _post_set(self, params):
+        if self.recorder is None:
+            return
+        for p in params:
+            if p.name == 'topics':
+                self.recorder.set_topics(p.value or [])
+            elif p.name == 'discovery_period_s':
+                self.recorder.set_discovery_period(p.value)
+
+    def close(self):
+        """Finish the MCAP file (idempotent)."""
+        if self.recorder is not None:
+            self.recorder.close()
+
+    def destroy_node(self):
+        """Finish the file, then destroy the node."""
+        self.close()
+        super().destroy_node()
+
+
+def main(args=None):
+    """Run the recorder until shutdown (Ctrl-C, SIGTERM); a bad output exits 2."""
+    return run(RecorderNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
