@@ -25,7 +25,7 @@ import threading
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, \
-    InvalidTopicNameException, ParameterException
+    InvalidTopicNameException, ParameterException, ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -89,6 +89,14 @@ def cdr_header_stamp_ns(data):
     if sec < 0:
         return None
     return sec * 1_000_000_000 + nanosec
+
+
+def _value(node, name):
+    """Return a parameter's value; ``None`` for one declared by type and never set."""
+    try:
+        return node.get_parameter(name).value
+    except ParameterUninitializedException:
+        return None
 
 
 def _hidden(topic):
@@ -248,8 +256,9 @@ class Recorder:
             except Exception:
                 pass
         counts = self.message_counts
-        self.node.get_logger().info(
-            f'wrote {sum(counts.values())} messages on {len(counts)} topics to {self.path}')
+        if self.node.context.ok():  # after a signal, rosout is gone: say nothing
+            self.node.get_logger().info(
+                f'wrote {sum(counts.values())} messages on {len(counts)} topics to {self.path}')
 
 
 def _check_topics(names):
@@ -294,7 +303,7 @@ class RecorderNode(Node):
         output = self.get_parameter('output').value
         if not output:
             raise ParameterError('output', 'required: the path of the .mcap file to write')
-        topics = self.get_parameter('topics').value or []
+        topics = _value(self, 'topics') or []
         _check_topics(topics)
         period = _check_period(self.get_parameter('discovery_period_s').value)
         try:
