@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Test isolation: a ROS domain of our own, discovery on localhost only.
+"""
+Test isolation: a ROS domain of our own, discovery on localhost only.
 
 At import, before any test creates a ROS context, the session takes the first free
 ``ROS_DOMAIN_ID`` in 1..100 by holding an exclusive lock on a file in the temp directory,
@@ -46,7 +47,7 @@ FIXTURES = os.path.join(os.path.dirname(REPO), 'shared', 'fixtures', 'external')
 
 @pytest.fixture
 def ros_context():
-    """A private, initialised rclpy context, shut down after the test."""
+    """Yield a private, initialised rclpy context, shut down after the test."""
     import rclpy
     from rclpy.context import Context
     ctx = Context()
@@ -56,7 +57,8 @@ def ros_context():
 
 
 def spin_until(executor, predicate, timeout_s=30.0):
-    """Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` of wall time pass.
+    """
+    Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` of wall time pass.
 
     Returns the final value of ``predicate()``: a bounded wait, never a hang.
     """

@@ -69,7 +69,8 @@ def test_teleop_reference_follows_twist_stream(ros_context):
 
 
 class LaneChangeReference(Node):
-    """A user's own reference (a shape the package does not ship): y = A sin(2 pi x / L).
+    """
+    A user's own reference (a shape the package does not ship): y = A sin(2 pi x / L).
 
     Publishes ``reference`` on every ``/clock`` tick, with the cart speed ``v`` along x.
     """
@@ -99,7 +100,8 @@ class LaneChangeReference(Node):
 
 
 def test_robot_tracks_a_reference_published_by_another_node(ros_context):
-    """No reference_cart: the commander tracks whatever publishes ``reference``.
+    """
+    No reference_cart: the commander tracks whatever publishes ``reference``.
 
     Bound: after 30 s the position error stays below 5 cm over the last 10 s.
     """

@@ -126,7 +126,7 @@ def test_commander_publishes_eq9_and_its_derivative(harness_factory):
 
 
 def test_commander_drops_non_finite_and_backwards_input(harness_factory):
-    """NaN odometry and a stamp going backwards produce no command, and are counted."""
+    """Drop NaN odometry and a stamp going backwards: no command, and counted."""
     h = harness_factory(KinematicCommanderNode)
     ref_pub, odom_pub = h.pub(Odometry, 'reference'), h.pub(Odometry, 'odom')
     h.sub(TwistStamped, 'cmd_vel')

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The paper's figures (Figs. 2-7) and an overview, as PNG, from time series of any origin.
+"""
+The paper's figures (Figs. 2-7) and an overview, as PNG, from time series of any origin.
 
 ``series`` is a mapping with ``t`` (K,), ``pose``/``ref_pose`` (K, 3), ``twist``/``v_c``
 (K, 2), optionally ``wrench`` (K, 2) and ``mu_hat`` (K, 4): what

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""A run's report from its MCAP: the paper's figures, ``metrics.json`` and ``report.md``.
+"""
+A run's report from its MCAP: the paper's figures, ``metrics.json`` and ``report.md``.
 
 The time series are rebuilt from the recorded ``odom``, ``reference``, ``cmd_vel``,
 ``cmd_wrench`` and ``controller_state`` messages, aligned by header stamp (a repeated stamp,
@@ -93,7 +94,8 @@ def metrics_of_series(series):
 
 
 def write_report(path, out_dir, robot=None, title=None):
-    """Write figures, ``metrics.json`` and ``report.md`` for every robot in the bag.
+    """
+    Write figures, ``metrics.json`` and ``report.md`` for every robot in the bag.
 
     Returns ``{namespace: metrics}``. One robot at the root goes straight into ``out_dir``;
     namespaced robots get a sub-folder each.

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""bringup: the four loop nodes in one process on one executor (ROS composition pattern).
+"""
+bringup: the four loop nodes in one process on one executor (ROS composition pattern).
 
 Usage::
 
@@ -71,10 +72,36 @@ class Loop:
         for n in self.nodes:
             executor.add_node(n)
 
+    def wait_for_listeners(self, executor, timeout_s):
+        """Spin until every publisher of the loop has a matched subscription (bounded)."""
+        import time
+        pubs = [p for n in self.nodes for p in n.publishers
+                if p.topic_name not in ('/rosout', '/parameter_events', '/diagnostics')]
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if all(p.get_subscription_count() > 0 for p in pubs):
+                return True
+            executor.spin_once(timeout_sec=0.05)
+        return False
+
     def destroy(self):
         """Destroy every node of the loop."""
         for n in self.nodes:
             n.destroy_node()
+
+
+def _drain(executor, recorder, quiet_s=0.3, timeout_s=5.0):
+    """Spin until the recorder has received nothing new for ``quiet_s`` (bounded)."""
+    import time
+    deadline = time.monotonic() + timeout_s
+    last, since = None, time.monotonic()
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+        counts = sum(recorder.recorder.message_counts.values())
+        if counts != last:
+            last, since = counts, time.monotonic()
+        elif time.monotonic() - since > quiet_s:
+            return
 
 
 def main(args=None):
@@ -89,21 +116,31 @@ def main(args=None):
         loop = Loop(executor, duration_s=opts.duration)
         if opts.record:
             from .recorder import RecorderNode
+            loop.plant.hold = True
             recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
             executor.add_node(recorder)
+            if not loop.wait_for_listeners(executor, timeout_s=30.0):
+                print('error: the recorder did not subscribe to every loop topic',
+                      file=sys.stderr)
+                return 1
+            loop.plant.hold = False
         duration = loop.plant.params.values['duration_s']
         if duration <= 0.0:
             raise ParameterError('duration_s', 'bringup needs --duration or a plant duration_s')
+        tty = sys.stderr.isatty()
+        step = 1 if tty else max(1, int(duration // 10))
         last = -1
         while not loop.plant.done.done():
             executor.spin_once(timeout_sec=0.1)
             sec = int(loop.plant.t_ns * 1e-9)
-            if not opts.quiet and sec != last:
+            if not opts.quiet and sec != last and sec % step == 0:
                 last = sec
-                print(f'\rsim time {sec:5d} / {duration:.0f} s', end='', file=sys.stderr,
-                      flush=True)
-        if not opts.quiet:
+                print(f'{chr(13) if tty else ""}sim time {sec:5d} / {duration:.0f} s',
+                      end='' if tty else '\n', file=sys.stderr, flush=True)
+        if not opts.quiet and tty:
             print(file=sys.stderr)
+        if recorder is not None:
+            _drain(executor, recorder)
         return 0
     except (ParameterError, ScenarioError) as e:
         print(f'error: {e}', file=sys.stderr)

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""What every node shares: parameter declaration from the core's specs, QoS, message checks.
+"""
+What every node shares: parameter declaration from the core's specs, QoS, message checks.
 
 No math lives here; message <-> tuple conversion and input hygiene only.
 """
@@ -71,7 +72,8 @@ def _ros_value(value):
 
 
 class ParamBinding:
-    """Declares a node's parameters from the core specs and validates every change.
+    """
+    Declares a node's parameters from the core specs and validates every change.
 
     ``builder(values)`` builds the core configuration (raising :class:`ParameterError`) and
     ``apply(values)`` installs accepted values in the node.
@@ -151,7 +153,7 @@ def odom_to_tuple(msg):
 
 
 def odom_groups(msg):
-    """The numbers of an Odometry we use, grouped with their magnitude limits."""
+    """Return the numbers of an Odometry we use, grouped with their magnitude limits."""
     p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
     return [((p.x, p.y, p.z), MAX_POSITION_M), ((q.x, q.y, q.z, q.w), 1.0 + 1e-6),
             ((t.linear.x, t.linear.y, t.angular.z), MAX_SPEED)]
@@ -182,7 +184,8 @@ MAX_FUTURE_S = 1.0         # realtime: a stamp further ahead of the node's clock
 
 
 class DropCounter:
-    """Counts dropped inputs by reason, warns (throttled), and publishes ``/diagnostics``.
+    """
+    Counts dropped inputs by reason, warns (throttled), and publishes ``/diagnostics``.
 
     :meth:`accept` applies the input rules every subscription shares (README, "Bad input"):
     non-finite or absurd values, a wrong frame, a zero stamp (real time), a stamp from the
@@ -200,7 +203,8 @@ class DropCounter:
                           clock=RosClock(clock_type=ClockType.STEADY_TIME))
 
     def accept(self, topic, header, groups, frames=None, realtime=False):
-        """Return whether a message may be used; count and warn when not.
+        """
+        Return whether a message may be used; count and warn when not.
 
         ``groups`` is a list of ``(values, limit)``: the numbers the node uses, each bounded
         in magnitude by its limit; ``frames`` the accepted ``header.frame_id`` values (None:
@@ -213,8 +217,8 @@ class DropCounter:
             if any(abs(v) > limit for v in values):
                 return self._reject(topic, f'absurd magnitude (> {limit:g})')
         if frames is not None and header.frame_id not in frames:
-            return self._reject(topic, f"frame_id {header.frame_id!r} is not "
-                                       f"{' or '.join(repr(f) for f in frames)}")
+            allowed = ' or '.join(repr(f) for f in frames)
+            return self._reject(topic, f'frame_id {header.frame_id!r} is not {allowed}')
         stamp = stamp_ns(header.stamp)
         if realtime:
             if stamp == 0:
@@ -271,7 +275,8 @@ class DropCounter:
 
 
 class StampSync:
-    """Lockstep input synchroniser: fires when every required input has the same stamp.
+    """
+    Lockstep input synchroniser: fires when every required input has the same stamp.
 
     ``add(name, stamp_ns, value)`` stores a message; ``ready()`` returns ``(stamp, values)``
     for the newest stamp that every required input has reached exactly, else ``None``.
@@ -311,7 +316,8 @@ class StampSync:
 
 
 def run(node_factory, args=None):
-    """Jazzy ``main()`` body: init, construct, spin, clean up; bad parameters exit 2.
+    """
+    Jazzy ``main()`` body: init, construct, spin, clean up; bad parameters exit 2.
 
     A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``).
 

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Markdown parameter tables of the nodes, from the same specs the nodes declare.
+"""
+Markdown parameter tables of the nodes, from the same specs the nodes declare.
 
 ``python -m mobile_robot_control.nodes.doc`` prints them; the README holds a copy that
 ``test/test_readme.py`` checks against the parameters the running nodes declare.

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""dynamic_controller: the robust adaptive torque law (paper eqs. 17-20) and its baselines.
+"""
+dynamic_controller: the robust adaptive torque law (paper eqs. 17-20) and its baselines.
 
 Subscribes ``cmd_vel`` (TwistStamped ``v_c``), ``cmd_accel`` (AccelStamped ``vdot_c``) and
 ``odom``; publishes ``cmd_wrench`` (WrenchStamped in ``base_link``: ``force.x = F`` [N],

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""kinematic_commander: the velocity command ``v_c`` of paper eqs. 8-9 and its derivative.
+"""
+kinematic_commander: the velocity command ``v_c`` of paper eqs. 8-9 and its derivative.
 
 Subscribes ``reference`` (any publisher: nav_msgs/Odometry), ``reference/accel`` and
 ``odom``; publishes ``cmd_vel`` (TwistStamped ``v_c``), ``cmd_accel`` (AccelStamped

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""plant_simulator: the robot's dynamics (paper eqs. 1-12) integrated with RK4.
+"""
+plant_simulator: the robot's dynamics (paper eqs. 1-12) integrated with RK4.
 
 Subscribes ``cmd_wrench`` (WrenchStamped: ``force.x = F``, ``torque.z = N``) or, in
 ``kinematic`` mode, ``cmd_vel`` (TwistStamped); publishes ``odom`` (nav_msgs/Odometry,
@@ -64,6 +65,8 @@ class PlantSimulatorNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._steady = steady
         self.started = False
+        # bringup holds the start until its recorder listens to every loop topic
+        self.hold = False
         self._wait_since = None
         self._last_send = None
         if self.lockstep:
@@ -75,7 +78,7 @@ class PlantSimulatorNode(Node):
 
     @property
     def t_ns(self):
-        """Simulated time of the current state [ns]."""
+        """Return the simulated time of the current state [ns]."""
         return self.k * self.dt_ns
 
     def _apply(self, values):
@@ -128,7 +131,7 @@ class PlantSimulatorNode(Node):
     # --- lockstep -----------------------------------------------------------------------
     def _ready_to_start(self):
         need = self.params.values['start_min_subscribers']
-        return (self.pub_odom.get_subscription_count() >= need
+        return (not self.hold and self.pub_odom.get_subscription_count() >= need
                 and self.count_publishers(self.input_topic) > 0)
 
     def _lockstep_tick(self):

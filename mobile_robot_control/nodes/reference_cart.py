@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""reference_cart: publishes the moving reference (a unicycle) on ``reference``.
+"""
+reference_cart: publishes the moving reference (a unicycle) on ``reference``.
 
 Lockstep: on every new ``/clock`` time the cart is advanced to it and published with that
 stamp. Realtime: a timer at ``control_rate_hz`` advances it by the node clock. In ``teleop``
