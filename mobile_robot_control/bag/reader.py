@@ -5,7 +5,7 @@ Read an MCAP file written by us or by rosbag2 (``ros2 bag record -s mcap``).
 
 Every failure to read a file (missing, empty, not MCAP, truncated, corrupt) raises
 :class:`BagError`, whose text is one line naming the file. A file without a footer (a killed
-recorder) is refused unless ``recover=True``, which reads it front to back and keeps every
+recorder) is refused unless ``recover=True``: then it is read front to back, keeping every
 complete chunk.
 
 Channels whose type is not installed here, or whose encoding is not CDR, are skipped by
@@ -225,16 +225,24 @@ class _Bag:
                 self.summary = self.reader.get_summary()
             except Exception as e:
                 if not recover:
-                    raise BagError(
-                        f'{self.path}: truncated or corrupt MCAP file, no valid footer or '
-                        f'summary ({_describe(e)}); an interrupted recording can be read '
-                        'with recover=True') from None
+                    if not self._ends_with_magic():
+                        raise BagError(f'{self.path}: truncated MCAP file (no footer: an '
+                                       'interrupted recording?)') from None
+                    raise BagError(f'{self.path}: corrupt MCAP footer or summary '
+                                   f'({_describe(e)})') from None
                 self.complete = False
                 warnings.warn(f'{self.path}: incomplete MCAP file (no valid footer); reading '
                               'its complete records only', BagWarning, stacklevel=3)
         except BaseException:
             self.file.close()
             raise
+
+    def _ends_with_magic(self):
+        size = os.fstat(self.file.fileno()).st_size
+        if size < 2 * len(MCAP_MAGIC):
+            return False
+        self.file.seek(size - len(MCAP_MAGIC))
+        return self.file.read(len(MCAP_MAGIC)) == MCAP_MAGIC
 
     @property
     def indexed(self):
