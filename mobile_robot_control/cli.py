@@ -206,9 +206,9 @@ def sim_main(argv=None, prog='mobile-robot-sim'):
     return _run_cli(body)
 
 
-def demo_main(argv=None, prog='python -m mobile_robot_control.cli demo'):
-    """Run the paper scenario offline with every controller and print the metrics table."""
-    p = argparse.ArgumentParser(prog=prog, description=demo_main.__doc__)
+def offline_main(argv=None, prog='python -m mobile_robot_control.cli offline'):
+    """Run a scenario offline with every controller and print the metrics table."""
+    p = argparse.ArgumentParser(prog=prog, description=offline_main.__doc__)
     p.add_argument('scenario', nargs='?', default='paper',
                    help='scenario file or bare name (default: paper)')
     p.add_argument('--duration', type=float, default=DEFAULT_DURATION_S, metavar='S',
@@ -229,21 +229,55 @@ def demo_main(argv=None, prog='python -m mobile_robot_control.cli demo'):
     return _run_cli(body)
 
 
-def report_main(argv=None):
-    """Entry point of ``mobile-robot-report`` (figures and metrics from an MCAP file)."""
-    print('mobile-robot-report: not implemented yet', file=sys.stderr)
-    return 1
+def demo_main(argv=None):
+    """Run the main job: the four-node lockstep loop over ROS 2, recorded, then reported."""
+    from .analysis.demo import main as demo
+    return _run_cli(lambda: demo(argv))
+
+
+def report_main(argv=None, prog='mobile-robot-report'):
+    """Entry point of ``mobile-robot-report RUN.mcap --out DIR``; return the exit code.
+
+    Writes the paper's Figs. 2-7, ``overview.png``, ``metrics.json`` and ``report.md``. A file
+    that is not a readable MCAP gives one line on stderr and exit code 2.
+    """
+    p = argparse.ArgumentParser(prog=prog, description=report_main.__doc__.splitlines()[0])
+    p.add_argument('bag', help='MCAP file of a run')
+    p.add_argument('--out', required=True, help='output folder')
+    p.add_argument('--scenario', default=None,
+                   help="scenario file (for the wheel radius and axle; default: the package's "
+                        'robot)')
+    args = p.parse_args(argv)
+
+    def body():
+        from .analysis.report import write_report
+        from .bag.reader import BagError
+        robot = load_scenario(resolve_scenario(args.scenario)).plant().robot \
+            if args.scenario else None
+        try:
+            metrics = write_report(args.bag, args.out, robot=robot)
+        except BagError as e:
+            raise UsageError(str(e)) from None
+        except ValueError as e:
+            raise UsageError(str(e)) from None
+        for ns, m in metrics.items():
+            print(format_table({ns: m}))
+        print(f'wrote {os.path.join(args.out, "report.md")}', file=sys.stderr)
+        return 0
+
+    return _run_cli(body)
 
 
 def compare_main(argv=None):
-    """Entry point of ``mobile-robot-compare`` (comparison and Monte Carlo studies)."""
-    print('mobile-robot-compare: not implemented yet', file=sys.stderr)
-    return 1
+    """Entry point of ``mobile-robot-compare``: every controller on every scenario."""
+    from .analysis.compare import main as compare
+    return _run_cli(lambda: compare(argv))
 
 
 COMMANDS = {
     'sim': lambda argv: sim_main(argv, prog='python -m mobile_robot_control.cli sim'),
     'demo': demo_main,
+    'offline': offline_main,
     'report': report_main,
     'compare': compare_main,
 }

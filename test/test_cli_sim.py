@@ -135,18 +135,15 @@ def test_csv_and_npz_are_exclusive(tmp_path):
     assert proc.returncode == 2 and 'not allowed with' in proc.stderr
 
 
-def test_demo_prints_all_four_controllers(tmp_path):
-    proc = _run(['demo', '--duration', '1'], cwd=tmp_path)
+def test_offline_prints_all_four_controllers(tmp_path):
+    proc = _run(['offline', '--duration', '1'], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     header = [line for line in proc.stdout.splitlines() if line.startswith('| metric')]
     assert header == ['| metric | unit | robust_adaptive | computed_torque | oracle | '
                       'kinematic |']
 
 
-def test_placeholders_and_usage(capsys):
-    assert cli.report_main([]) == 1
-    assert cli.compare_main([]) == 1
-    assert 'not implemented yet' in capsys.readouterr().err
+def test_usage(capsys):
     assert cli.main([]) == 2
     assert cli.main(['frobnicate']) == 2
     assert 'usage:' in capsys.readouterr().err
