@@ -542,7 +542,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
                 diverged |= new
             if progress is not None and k % every == 0:
                 progress(t, duration_s)
-    metrics = acc.result(t_end, mu, np.asarray(rho) + zeros)
+    metrics = acc.result(t_end, mu_row, np.asarray(rho) + zeros)   # as recorded at t_end
     if diverged.any():
         for key, arr in metrics.items():
             if isinstance(arr, np.ndarray) and arr.shape[:1] == (n,):
