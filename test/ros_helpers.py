@@ -116,3 +116,90 @@ def hand_schema(root, dependencies):
         package, name = dep.split('/')
         parts.append(f'{SEPARATOR}MSG: {dep}\n{msg_file_text(package, name)}')
     return ''.join(parts)
+
+
+# --- sample messages ---------------------------------------------------------------------
+
+SAMPLE_TYPES = {
+    'odom': 'nav_msgs/msg/Odometry',
+    'cmd_vel': 'geometry_msgs/msg/TwistStamped',
+    'cmd_wrench': 'geometry_msgs/msg/WrenchStamped',
+    'cmd_accel': 'geometry_msgs/msg/AccelStamped',
+    '/clock': 'rosgraph_msgs/msg/Clock',
+    'joint_states': 'sensor_msgs/msg/JointState',
+    'chatter': 'std_msgs/msg/String',
+}
+STAMPED = ('odom', 'cmd_vel', 'cmd_wrench', 'cmd_accel', 'joint_states')
+BASE_STAMP_NS = 1_000_000_000_123
+
+
+def sample_stamp_ns(i):
+    """Return the header stamp of the ``i``-th sample message (ns)."""
+    return BASE_STAMP_NS + i * 10_000_000
+
+
+def sample_message(name, i):
+    """Return the ``i``-th sample message of topic ``name`` (values depend on ``i``)."""
+    from builtin_interfaces.msg import Time
+    from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
+    from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import String
+    ns = sample_stamp_ns(i)
+    stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    x = 0.5 + i
+    if name == 'odom':
+        m = Odometry()
+        m.header.frame_id, m.child_frame_id = 'odom', 'base_link'
+        m.pose.pose.position.x, m.pose.pose.position.y = x, -x
+        m.pose.pose.orientation.z, m.pose.pose.orientation.w = 0.6, 0.8
+        m.pose.covariance = [0.01 * k + i for k in range(36)]
+        m.twist.twist.linear.x, m.twist.twist.angular.z = 0.25 * x, -0.125 * x
+    elif name == 'cmd_vel':
+        m = TwistStamped()
+        m.header.frame_id = 'base_link'
+        m.twist.linear.x, m.twist.angular.z = x, -2.0 * x
+    elif name == 'cmd_wrench':
+        m = WrenchStamped()
+        m.header.frame_id = 'base_link'
+        m.wrench.force.x, m.wrench.torque.z = 3.0 * x, 0.1 * x
+    elif name == 'cmd_accel':
+        m = AccelStamped()
+        m.header.frame_id = 'base_link'
+        m.accel.linear.x, m.accel.angular.z = -x, x / 3.0
+    elif name == '/clock':
+        return Clock(clock=stamp)
+    elif name == 'joint_states':
+        m = JointState()
+        m.name = ['left_wheel', 'right_wheel']
+        m.position, m.velocity, m.effort = [x, -x], [2 * x, 2 * x], [0.0, 1.5]
+    elif name == 'chatter':
+        return String(data=f'hello {i}')
+    else:
+        raise KeyError(name)
+    m.header.stamp = stamp
+    return m
+
+
+def plain(obj, like):
+    """Return ``obj`` (rclpy, rosbags or mcap_ros2 message) as nested plain values.
+
+    The fields are those of the rclpy message ``like``, so that messages decoded by
+    different libraries compare equal when their values are.
+    """
+    if hasattr(like, 'get_fields_and_field_types'):
+        return {name: plain(getattr(obj, name), getattr(like, name))
+                for name in like.get_fields_and_field_types()}
+    if isinstance(like, bool):
+        return bool(obj)
+    if isinstance(like, float):
+        return float(obj)
+    if isinstance(like, int):
+        return int(obj)
+    if isinstance(like, (str, bytes)):
+        return obj
+    items, likes = list(obj), list(like)  # sequences: list, array.array, numpy
+    if len(items) != len(likes):
+        return {'length': len(items)}
+    return [plain(o, k) for o, k in zip(items, likes)]

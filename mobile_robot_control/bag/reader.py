@@ -349,7 +349,7 @@ def _iter_raw(bag, topics, start_time_ns, recover):
     wanted = None if topics is None else set(topics)
     if bag.indexed:
         it = bag.reader.iter_messages(topics=None if wanted is None else sorted(wanted),
-                                      start_time=start_time_ns, log_time_order=True)
+                                      starting_at=start_time_ns, log_time_order=True)
         while True:
             try:
                 schema, channel, message = next(it)
