@@ -183,7 +183,8 @@ def sample_message(name, i):
 
 
 def plain(obj, like):
-    """Return ``obj`` (rclpy, rosbags or mcap_ros2 message) as nested plain values.
+    """
+    Return ``obj`` (rclpy, rosbags or mcap_ros2 message) as nested plain values.
 
     The fields are those of the rclpy message ``like``, so that messages decoded by
     different libraries compare equal when their values are.
