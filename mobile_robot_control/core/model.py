@@ -270,13 +270,6 @@ class Plant:
         x, y, _ = base_link_pose(xc, yc, th, self.config.robot.com_offset)
         return x, y, wrap_angle(th), v, w
 
-    def _net_wrench(self, t, v, w, force, torque, noise):
-        cfg = self.config
-        fr = cfg.friction
-        ff, fn = friction_force(v, w, fr.viscous, fr.coulomb, fr.coulomb_speed)
-        df, dn = cfg.disturbance.deterministic(t)
-        return force - ff - df - noise[0], torque - fn - dn - noise[1]
-
     def step(self, command, duration):
         """
         Advance ``duration`` seconds holding ``command``; return the new odometry.
@@ -294,38 +287,86 @@ class Plant:
         force, torque = saturate_wrench(float(command[0]), float(command[1]), rob.wheel_radius,
                                         rob.half_axle_length, cfg.wheel_torque_limit)
         self.applied = (force, torque)
-        m, d = rob.mass, rob.com_offset
-        ic = rob.inertia + m * d * d
         dist = cfg.disturbance
-        noisy = dist.has_noise
-        x = self.state
-        t = self.t
-        for k in range(n):
-            if noisy:
-                u = self._rng.uniform(-1.0, 1.0, 2)
-                noise = (u[0] * dist.noise_bound[0], u[1] * dist.noise_bound[1])
-            else:
-                noise = (0.0, 0.0)
-            t0 = self.t + k * h
-            x = self._rk4(x, t0, h, force, torque, noise, m, ic, d)
-        self.state = x
-        self.t = t + duration
+        if dist.has_noise:
+            # the same stream as n draws of uniform(-1, 1, 2), one per physics step
+            b0, b1 = dist.noise_bound
+            noise = [(a * b0, b * b1) for a, b in self._rng.uniform(-1.0, 1.0, (n, 2)).tolist()]
+        else:
+            noise = None
+        self.state = self._integrate(self.state, self.t, h, n, force, torque, noise)
+        self.t = self.t + duration
         return self.odometry()
 
-    def _rk4(self, x, t0, h, force, torque, noise, m, ic, d):
-        def f(t, s):
-            fn, nn = self._net_wrench(t, s[3], s[4], force, torque, noise)
-            return derivative(s, fn, nn, m, ic, d)
+    def _integrate(self, x, t_start, h, n, force, torque, noise):
+        """
+        Take ``n`` RK4 steps of eqs. 4 and 12 from ``x`` at ``t_start``; return the state.
 
-        k1 = f(t0, x)
-        x2 = tuple(a + 0.5 * h * b for a, b in zip(x, k1))
-        k2 = f(t0 + 0.5 * h, x2)
-        x3 = tuple(a + 0.5 * h * b for a, b in zip(x, k2))
-        k3 = f(t0 + 0.5 * h, x3)
-        x4 = tuple(a + h * b for a, b in zip(x, k3))
-        k4 = f(t0 + h, x4)
-        return tuple(a + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                     for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))
+        The arithmetic of :func:`derivative`, :func:`friction_force` and
+        :meth:`Disturbance.deterministic`, inlined in the same order (so the results are
+        identical to calling them; ``test_batch.py`` checks it): the scalar loop is the
+        simulator's hot path.
+        """
+        cfg = self.config
+        rob = cfg.robot
+        m, d = rob.mass, rob.com_offset
+        ic = rob.inertia + m * d * d
+        md = m * d
+        fr = cfg.friction
+        bv, bw = fr.viscous
+        cv, cw = fr.coulomb
+        sp = fr.coulomb_speed
+        dist = cfg.disturbance
+        det = dist.deterministic
+        varies = dist.frequency_hz > 0.0 or dist.step[0] or dist.step[1]
+        cos, sin, tanh = math.cos, math.sin, math.tanh
+        hh, h6 = 0.5 * h, h / 6.0
+        xc, yc, th, v, w = x
+        if not varies:
+            dd0 = dd1 = dd2 = det(t_start)
+        n0 = n1 = 0.0
+        for k in range(n):
+            if noise is not None:
+                n0, n1 = noise[k]
+            t0 = t_start + k * h
+            if varies:
+                dd0, dd1, dd2 = det(t0), det(t0 + hh), det(t0 + h)
+            # stage 1
+            c, s = cos(th), sin(th)
+            dw = d * w
+            f1 = force - (bv * v + cv * tanh(v / sp)) - dd0[0] - n0
+            g1 = torque - (bw * w + cw * tanh(w / sp)) - dd0[1] - n1
+            k1 = (v * c - dw * s, v * s + dw * c, w, f1 / m + dw * w, (g1 - md * v * w) / ic)
+            # stage 2
+            th2, v2, w2 = th + hh * k1[2], v + hh * k1[3], w + hh * k1[4]
+            c, s = cos(th2), sin(th2)
+            dw = d * w2
+            f2 = force - (bv * v2 + cv * tanh(v2 / sp)) - dd1[0] - n0
+            g2 = torque - (bw * w2 + cw * tanh(w2 / sp)) - dd1[1] - n1
+            k2 = (v2 * c - dw * s, v2 * s + dw * c, w2, f2 / m + dw * w2,
+                  (g2 - md * v2 * w2) / ic)
+            # stage 3
+            th3, v3, w3 = th + hh * k2[2], v + hh * k2[3], w + hh * k2[4]
+            c, s = cos(th3), sin(th3)
+            dw = d * w3
+            f3 = force - (bv * v3 + cv * tanh(v3 / sp)) - dd1[0] - n0
+            g3 = torque - (bw * w3 + cw * tanh(w3 / sp)) - dd1[1] - n1
+            k3 = (v3 * c - dw * s, v3 * s + dw * c, w3, f3 / m + dw * w3,
+                  (g3 - md * v3 * w3) / ic)
+            # stage 4
+            th4, v4, w4 = th + h * k3[2], v + h * k3[3], w + h * k3[4]
+            c, s = cos(th4), sin(th4)
+            dw = d * w4
+            f4 = force - (bv * v4 + cv * tanh(v4 / sp)) - dd2[0] - n0
+            g4 = torque - (bw * w4 + cw * tanh(w4 / sp)) - dd2[1] - n1
+            k4 = (v4 * c - dw * s, v4 * s + dw * c, w4, f4 / m + dw * w4,
+                  (g4 - md * v4 * w4) / ic)
+            xc = xc + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+            yc = yc + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+            th = th + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+            v = v + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
+            w = w + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
+        return (xc, yc, th, v, w)
 
     def _step_kinematic(self, v, w, h, n):
         d = self.config.robot.com_offset
