@@ -156,7 +156,7 @@ class _Nominal:
 class _Noise:
     """Per-robot uniform noise, the same stream as the scalar plant's ``rng.uniform(-1, 1, 2)``."""
 
-    def __init__(self, plants):
+    def __init__(self, plants, total_steps):
         nb = plants.arrays['disturbance.noise_bound']
         self.idx = np.flatnonzero((nb[:, 0] > 0.0) | (nb[:, 1] > 0.0))
         self.active = self.idx.size > 0
@@ -165,7 +165,7 @@ class _Noise:
         self.bound = (nb[self.idx, 0], nb[self.idx, 1])
         seeds = plants.arrays['disturbance.seed'][self.idx].astype(np.int64)
         self.rngs = [np.random.default_rng(int(s)) for s in seeds]
-        self.block = max(1, NOISE_BLOCK_BYTES // (16 * max(1, self.idx.size)))
+        self.block = max(1, min(total_steps, NOISE_BLOCK_BYTES // (16 * max(1, self.idx.size))))
         self.buf = np.empty((self.block, 2, self.idx.size))
         self.j = self.block
 
@@ -216,10 +216,11 @@ class BatchPlantSim:
     RK4 integration of N plants with the input held over a control period (eqs. 4, 12).
 
     The vectorised twin of :class:`~.model.Plant`: same stage order, same arithmetic.
+    ``total_steps`` (physics steps of the run) caps the noise drawn ahead.
     ``state`` is a tuple of five ``(N,)`` arrays ``(x_c, y_c, theta, v, w)`` of point C.
     """
 
-    def __init__(self, plants):
+    def __init__(self, plants, total_steps=1000):
         self.plants = plants
         a = plants.arrays
         d = plants.com_offset
@@ -235,7 +236,7 @@ class BatchPlantSim:
         self.limit = a['wheel_torque_limit']
         self.limited = self.limit > 0.0
         self.any_limited = bool(np.any(self.limited))
-        self.noise = _Noise(plants)
+        self.noise = _Noise(plants, total_steps)
         self.dist = _Disturbance(plants)
         self.kinematic = plants.mode == 'kinematic'
         self.applied = (np.zeros(plants.n), np.zeros(plants.n))
@@ -464,7 +465,8 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     t_end = steps * dt_ns * 1e-9
     if steady_from_s is None:
         steady_from_s = STEADY_FRACTION * t_end
-    sim = BatchPlantSim(plants)
+    sub = max(1, int(math.ceil(dt * plants.physics_rate_hz - 1e-9)))
+    sim = BatchPlantSim(plants, total_steps=steps * sub)
     mu = tuple(np.full(n, x) for x in g.mu_init)
     zeros = np.zeros(n)
     measured = g.psi3_source == 'measured' and not kinematic
