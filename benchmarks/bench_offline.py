@@ -1,8 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Offline benchmarks (issue 5, item 5): (a) our simulate() against python-control and scipy,
-(b) the batch simulator's cost per robot-step.
+Offline benchmarks (issue 5, item 5): our simulate() against peers, and the batch's cost.
 
 (a) The uncertain scenario, 30 s, physics RK4 at 1 kHz, control at 100 Hz, the robust
 adaptive controller. Peers (``peers.py``): the same loop with the plant integrated by

@@ -97,7 +97,7 @@ def _measure(model, x, cart, t):
 
 
 def _controller_nlsys(control, gains, ctrl_cfg, dt):
-    """The commander and robust adaptive law as a discrete-time ``control.nlsys``."""
+    """Return the commander and robust adaptive law as a discrete-time ``control.nlsys``."""
     g = ctrl_cfg.gains
 
     def law(t, x, u):
