@@ -1,0 +1,345 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Every controller on every scenario, offline: metric tables and comparison figures.
+
+``python -m mobile_robot_control.analysis.compare --out docs/results`` runs
+:func:`~mobile_robot_control.core.simulate.simulate` for each controller (``robust_adaptive``
+eqs. 17-20, ``computed_torque``, ``oracle``, ``kinematic``) on each scenario file of
+``config/`` and writes, into ``--out``:
+
+* ``compare.md``: per scenario, a table of :func:`~mobile_robot_control.core.metrics.
+  compute_metrics` (steady-window position and velocity error, IAE, ISE, control effort,
+  peak wheel torque) and the ratio of the robust adaptive controller's steady velocity-error
+  RMS to computed torque's; a tuning study on the severe scenario (Gamma, sigma, eps,
+  control rate);
+* ``compare_<scenario>.png``: position error, velocity error and both wheel torques over
+  time, one line per controller;
+* ``compare.json``: the metrics.
+
+Progress goes to stderr.
+"""
+
+import argparse
+import glob
+import io
+import json
+import os
+import sys
+import time
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..core.dynamic import CONTROLLERS  # noqa: E402
+from ..core.metrics import format_table, metrics_of  # noqa: E402
+from ..core.scenario import load_scenario  # noqa: E402
+from ..core.simulate import simulate, SimulationDiverged  # noqa: E402
+
+ORDER = ('paper', 'uncertain', 'severe', 'spiral', 'figure_eight')
+RATIO_GOAL = 0.2           # robust adaptive / computed torque, steady velocity-error RMS
+RATIO_SCENARIOS = ('uncertain', 'severe')
+COLORS = {'robust_adaptive': 'tab:blue', 'computed_torque': 'tab:orange',
+          'oracle': 'tab:green', 'kinematic': 'tab:gray'}
+STYLES = {'robust_adaptive': '-', 'computed_torque': '-', 'oracle': '--', 'kinematic': ':'}
+LABELS = {'robust_adaptive': 'robust adaptive (eqs. 17-20)',
+          'computed_torque': 'computed torque (nominal model)',
+          'oracle': 'oracle (true m, I, d)',
+          'kinematic': 'kinematic (ideal velocity plant)'}
+DPI = 80
+NOTES = {
+    'spiral': "From t = 40 s the spiral's yaw rate `w_r t` exceeds `W_max = 5 rad/s`: the "
+              'commanded `w_c` saturates and every controller, the ideal velocity plant '
+              'included, falls behind the cart; the steady window (t >= 30 s) mostly measures '
+              'that saturation, not the dynamic controllers. Before 40 s the ranking is the '
+              'one of the circle (see the figure).',
+    'severe': 'The plant saturates each wheel at 20 N m; the table and figure show the '
+              "torques the controller *commands*. The robust adaptive controller's start-up "
+              'transient commands far more than the limit (peak above), which the plant '
+              'clips; in steady state every controller stays well inside the limit.',
+    'paper': 'The controller knows the plant exactly, so computed torque and the oracle are '
+             'the same; the robust term only adds start-up torque (peak, effort).',
+}
+
+# Tuning study on the severe scenario: (label, dynamic_controller changes, control rate)
+TUNINGS = [
+    ("paper's Gamma = 5 I, sigma = 0.1", {'gamma': [5.0] * 4, 'sigma': 0.1}, None),
+    ('Gamma = 50 I', {'gamma': [50.0] * 4}, None),
+    ('defaults: Gamma = 500 I, sigma = 1e-4, eps = 1e-3', {}, None),
+    ('Gamma = 5000 I', {'gamma': [5000.0] * 4}, None),
+    ('sigma = 0.1', {'sigma': 0.1}, None),
+    ('eps = 0.05', {'eps': 0.05}, None),
+    ('control at 1 kHz', {}, 1000.0),
+    ('control at 1 kHz, Gamma = 5000 I', {'gamma': [5000.0] * 4}, 1000.0),
+]
+
+
+def config_dir():
+    """Return the scenario folder: the source tree's ``config/`` or the installed share."""
+    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    src = os.path.join(here, 'config')
+    if os.path.isdir(src):
+        return src
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return os.path.join(get_package_share_directory('mobile_robot_control'), 'config')
+    except Exception:  # noqa: BLE001 - no ament index: fall back to the source layout
+        return src
+
+
+def scenario_files(folder):
+    """Return ``{name: path}`` of the scenario files in ``folder``, the paper's first."""
+    paths = {os.path.splitext(os.path.basename(p))[0]: p
+             for p in glob.glob(os.path.join(folder, '*.yaml'))}
+    names = [n for n in ORDER if n in paths] + sorted(n for n in paths if n not in ORDER)
+    return {n: paths[n] for n in names}
+
+
+def description(path):
+    """Return the leading comment of a scenario file (what it is), as one line."""
+    lines = []
+    with open(path, encoding='utf-8') as f:
+        for line in f:
+            if not line.startswith('#'):
+                break
+            lines.append(line.lstrip('#').strip())
+    return ' '.join(x for x in lines if x)
+
+
+def log(msg):
+    """Print a progress line on stderr."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+def run_scenario(scenario, controllers, duration, label=''):
+    """Simulate each controller; return ``{controller: Result or None (diverged)}``."""
+    out = {}
+    for c in controllers:
+        t0 = time.perf_counter()
+        try:
+            out[c] = simulate(scenario, duration, controller=c)
+            log(f'  {label}{c}: {time.perf_counter() - t0:.1f} s')
+        except SimulationDiverged as e:
+            out[c] = None
+            log(f'  {label}{c}: {e}')
+    return out
+
+
+def ratio(metrics):
+    """Return robust adaptive / computed torque steady velocity-error RMS (or None)."""
+    ra, ct = metrics.get('robust_adaptive'), metrics.get('computed_torque')
+    if not ra or not ct or not ct['vel_err_rms_steady']:
+        return None
+    return ra['vel_err_rms_steady'] / ct['vel_err_rms_steady']
+
+
+def figure(name, desc, results, path, torque_limit=0.0, steady_from=None):
+    """Write the comparison figure of one scenario (errors and wheel torques over time)."""
+    fig, axes = plt.subplots(4, 1, figsize=(8.5, 10.5), sharex=True)
+    ax_p, ax_v, ax_r, ax_l = axes
+    for c, r in results.items():
+        if r is None:
+            continue
+        style = dict(color=COLORS.get(c), linestyle=STYLES.get(c, '-'), linewidth=1.2,
+                     label=LABELS.get(c, c))
+        ep = np.hypot(r.ref_pose[:, 0] - r.pose[:, 0], r.ref_pose[:, 1] - r.pose[:, 1])
+        ev = np.hypot(r.v_c[:, 0] - r.twist[:, 0], r.v_c[:, 1] - r.twist[:, 1])
+        ax_p.semilogy(r.t, np.maximum(ep, 1e-7), **style)
+        ax_v.semilogy(r.t, np.maximum(ev, 1e-9), **style)
+        if c != 'kinematic':
+            ax_r.plot(r.t, r.wheel_torque[:, 0], **style)
+            ax_l.plot(r.t, r.wheel_torque[:, 1], **style)
+    ax_p.set_ylabel('position error [m]\n(log scale)')
+    ax_p.set_title('position error  ||(x_r, y_r) - (x, y)||  of base_link')
+    ax_v.set_ylabel('velocity error\n||v_c - v|| (log scale)')
+    ax_v.set_title('velocity error  ||v_c - v||  (m/s and rad/s, as the paper\'s e)')
+    for ax, wheel in ((ax_r, 'right'), (ax_l, 'left')):
+        ax.set_ylabel(f'{wheel} wheel torque\n[N m]')
+        ax.set_title(f'{wheel} wheel torque commanded by the controller '
+                     '(kinematic: none)')
+        if torque_limit:
+            for s in (-1, 1):
+                ax.axhline(s * torque_limit, color='tab:red', linestyle='-.', linewidth=1.0,
+                           label=f'plant saturation +-{torque_limit:g} N m' if s > 0 else None)
+        # the start-up transient can be 10x the steady torques: zoom on t >= 2 s
+        lo, hi = _torque_range(results, 0 if wheel == 'right' else 1, torque_limit)
+        ax.set_ylim(lo, hi)
+    ax_l.set_xlabel('time t [s]')
+    for ax in axes:
+        ax.grid(True, which='both', alpha=0.3)
+        if steady_from is not None:
+            ax.axvline(steady_from, color='k', linewidth=0.8, alpha=0.4)
+    ax_p.legend(loc='upper right', fontsize=8, ncol=2)
+    ax_r.legend(loc='upper right', fontsize=8, ncol=2)
+    fig.suptitle(f'{name}.yaml: {desc}\n(vertical line: start of the steady window; '
+                 'torque axes zoomed past the start-up transient)', fontsize=9.5)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    save_png(fig, path)
+
+
+def save_png(fig, path):
+    """Save ``fig`` as a palette PNG (line plots need few colours: ~3x smaller files)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=DPI, format='png')
+    plt.close(fig)
+    buf.seek(0)
+    try:
+        from PIL import Image
+    except ImportError:  # pillow comes with matplotlib; keep the plain PNG otherwise
+        with open(path, 'wb') as f:
+            f.write(buf.getvalue())
+        return
+    with Image.open(buf) as img:
+        img.convert('RGB').quantize(colors=96).save(path, optimize=True)
+
+
+def _torque_range(results, j, limit):
+    vals = [np.abs(r.wheel_torque[r.t >= 2.0, j]) for c, r in results.items()
+            if r is not None and c != 'kinematic' and np.any(r.t >= 2.0)]
+    top = max([float(np.max(v)) for v in vals if v.size] + [1e-3])
+    top = max(top, 1.15 * limit) * 1.15
+    return -top, top
+
+
+def _fmt(x):
+    return '-' if x is None else f'{x:.3g}'
+
+
+def tuning_study(path, duration):
+    """Run the robust adaptive controller on ``path`` with each of :data:`TUNINGS`."""
+    base = load_scenario(path)
+    ct = metrics_of(simulate(base, duration, controller='computed_torque'))
+    rows = []
+    for label, changes, rate in TUNINGS:
+        sc = base.with_values('dynamic_controller', **changes) if changes else base
+        if rate is not None:
+            for node in sc.values:
+                sc = sc.with_values(node, control_rate_hz=rate)
+        t0 = time.perf_counter()
+        try:
+            r = simulate(sc, duration, controller='robust_adaptive')
+        except SimulationDiverged as e:
+            rows.append((label, None, None, None, None, None, f' ({e})'))
+            continue
+        m = metrics_of(r)
+        log(f'  tuning: {label}: {time.perf_counter() - t0:.1f} s')
+        win = r.t >= m['steady_from_s']
+        rows.append((label, m['vel_err_rms_steady'], m['vel_err_rms_steady']
+                     / ct['vel_err_rms_steady'], m['pos_err_rms_steady'], m['rho_hat_final'],
+                     float(np.mean(r.eps_eff[win])), ''))
+    return ct, rows
+
+
+def main(argv=None):
+    """Run the comparison; return the exit status."""
+    ap = argparse.ArgumentParser(prog='mobile-robot-compare',
+                                 description='every controller on every scenario, offline')
+    ap.add_argument('--out', default=os.path.join('docs', 'results'), help='output folder')
+    ap.add_argument('--config', default=None, help='scenario folder (default: config/)')
+    ap.add_argument('--duration', type=float, default=60.0, help='simulated time [s]')
+    ap.add_argument('--scenarios', nargs='+', default=None,
+                    help='scenario names (file names without .yaml; default: all)')
+    ap.add_argument('--controllers', nargs='+', default=list(CONTROLLERS),
+                    choices=CONTROLLERS)
+    ap.add_argument('--no-tuning', action='store_true', help='skip the tuning study')
+    args = ap.parse_args(argv)
+    files = scenario_files(args.config or config_dir())
+    if args.scenarios:
+        missing = [s for s in args.scenarios if s not in files]
+        if missing:
+            ap.error(f"no scenario {', '.join(missing)} in {args.config or config_dir()}")
+        files = {s: files[s] for s in args.scenarios}
+    os.makedirs(args.out, exist_ok=True)
+    md = ['# Controller comparison', '',
+          f'Every controller on every scenario of `config/`, offline '
+          f'(`core.simulate.simulate`), {args.duration:g} s simulated, control 100 Hz, '
+          f'physics RK4 1 kHz. Steady window: the second half of the run '
+          f'(t >= {args.duration / 2:g} s). Written by '
+          f'`python -m mobile_robot_control.analysis.compare --out {args.out}`.', '',
+          '- position error: `||(x_r, y_r) - (x, y)||` of `base_link` [m];',
+          '- velocity error: `||v_c - v||`, the paper\'s `e` (m/s and rad/s mixed);',
+          '- IAE, ISE: integrals of the position error and its square over the whole run;',
+          '- control effort: integral of `tau_right^2 + tau_left^2`; torques are the '
+          'wheel torques *commanded* by the controller (before a plant\'s saturation);',
+          '- `kinematic` drives an ideal velocity plant (the "perfect velocity tracking" '
+          'assumption): it has no torque, and its errors are the kinematic law\'s alone.', '']
+    summary = {}
+    ratio_lines = []
+    for i, (name, path) in enumerate(files.items()):
+        log(f'[{i + 1}/{len(files)}] {name}')
+        scenario = load_scenario(path)
+        results = run_scenario(scenario, args.controllers, args.duration, f'{name}: ')
+        metrics = {c: metrics_of(r) for c, r in results.items() if r is not None}
+        for m in metrics.values():
+            m['rho_hat_final'] = m.get('rho_hat_final', 0.0) + 0.0   # no "-0"
+        summary[name] = metrics
+        desc = description(path)
+        png = f'compare_{name}.png'
+        limit = scenario.values['plant_simulator']['wheel_torque_limit']
+        figure(name, desc, results, os.path.join(args.out, png), limit, args.duration / 2)
+        md += [f'## {name}', '', f'`config/{name}.yaml`: {desc}', '',
+               format_table(metrics), '']
+        diverged = [c for c, r in results.items() if r is None]
+        if diverged:
+            md += [f"Diverged: {', '.join(diverged)}.", '']
+        q = ratio(metrics)
+        if q is not None:
+            verdict = ''
+            if name in RATIO_SCENARIOS:
+                verdict = ' (goal <= 0.2: **met**)' if q <= RATIO_GOAL else \
+                    ' (goal <= 0.2: **not met**, see the tuning study below)'
+                ratio_lines.append((name, q))
+            md += [f'Steady velocity-error RMS, robust adaptive / computed torque: '
+                   f'**{q:.3f}**{verdict}.', '']
+        if name in NOTES:
+            md += [NOTES[name], '']
+        md += [f'![{name}: errors and torques over time]({png})', '']
+    if not args.no_tuning and 'severe' in files:
+        log('tuning study on severe')
+        ct, rows = tuning_study(files['severe'], args.duration)
+        md += ['## Tuning of the robust adaptive controller (severe scenario)', '',
+               'Steady velocity-error RMS against computed torque with the nominal model '
+               f"({ct['vel_err_rms_steady']:.3g}) on `severe.yaml`, one change at a time "
+               'from the defaults:', '',
+               '| setting | velocity error RMS (steady) | ratio to computed torque | '
+               'position error RMS (steady) [m] | rho_hat (end) | eps_eff (steady mean) |',
+               '|---|---|---|---|---|---|']
+        for label, ve, q, pe, rho, eps, note in rows:
+            md.append(f'| {label} | {_fmt(ve)} | {_fmt(q)} | {_fmt(pe)} | {_fmt(rho)} | '
+                      f'{_fmt(eps)}{note} |')
+        md += ['',
+               'What the numbers say. (1) `rho_hat` must exceed the unmodelled force '
+               '(here several tens of newtons: the 40 N step, 25 N of friction, the extra '
+               'mass\'s share): outside the boundary layer the robust term is bounded by '
+               '`rho_hat`. With `sigma = 0.1` (the paper\'s value) the leakage '
+               '`sigma mu_hat` holds `rho_hat` near 11 and the controller is little more than '
+               'computed torque. (2) Once `rho_hat` is large enough, `e` sits inside the '
+               'boundary layer, where the term is the linear gain `rho_hat / eps_eff`. At '
+               '100 Hz the sampled-loop safeguard sets `eps_eff = dt rho_hat / min(Mbar_o)` '
+               '(column; far above `eps`), so that gain is capped at `min(Mbar_o) / dt = '
+               '650 N s/m` whatever `Gamma` or `eps`: the residual error is about '
+               '(unmodelled force) / (K4 + 650), which is why `Gamma` from 50 to 5000 and '
+               '`eps` up to 0.05 change nothing. (3) The control rate lifts the cap: at '
+               '1 kHz it is 10x higher and the steady error drops about 7x. Removing the '
+               'safeguard instead destabilises the sampled loop (README, `test_core_dynamic`).',
+               '']
+    if ratio_lines:
+        md += ['## Headline', '']
+        for name, q in ratio_lines:
+            md.append(f'- `{name}`: robust adaptive / computed torque steady velocity-error '
+                      f"RMS = {q:.3f} ({'meets' if q <= RATIO_GOAL else 'misses'} the "
+                      '<= 1/5 goal).')
+        md.append('')
+    with open(os.path.join(args.out, 'compare.md'), 'w', encoding='utf-8') as f:
+        f.write('\n'.join(md))
+    with open(os.path.join(args.out, 'compare.json'), 'w', encoding='utf-8') as f:
+        json.dump(summary, f, indent=1, sort_keys=True)
+    log(f"wrote {os.path.join(args.out, 'compare.md')}")
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
