@@ -126,3 +126,58 @@ def test_plant_batch_round_trip_and_validation():
         PlantBatch(base, 3, friction__viscous=[1.0, 2.0, 3.0])
     with pytest.raises(ParameterError, match='k4'):
         PlantBatch(base, 3, k4=[1.0, 2.0])
+
+
+def _reference_plant_steps(cfg, state, t, command, duration):
+    """Plant.step written plainly with the equation functions (the original RK4 loop)."""
+    import math
+    from mobile_robot_control.core.model import derivative, friction_force, saturate_wrench
+    rob, fr, dist = cfg.robot, cfg.friction, cfg.disturbance
+    command = saturate_wrench(command[0], command[1], rob.wheel_radius, rob.half_axle_length,
+                              cfg.wheel_torque_limit)
+    m, d = rob.mass, rob.com_offset
+    ic = rob.inertia + m * d * d
+    n = max(1, int(math.ceil(duration * cfg.physics_rate_hz - 1e-9)))
+    h = duration / n
+    rng = _reference_plant_steps.rngs.setdefault(id(cfg), np.random.default_rng(dist.seed))
+    x = state
+    for k in range(n):
+        if dist.has_noise:
+            u = rng.uniform(-1.0, 1.0, 2)
+            noise = (u[0] * dist.noise_bound[0], u[1] * dist.noise_bound[1])
+        else:
+            noise = (0.0, 0.0)
+        t0 = t + k * h
+
+        def f(tt, s):
+            ff, fn = friction_force(s[3], s[4], fr.viscous, fr.coulomb, fr.coulomb_speed)
+            df, dn = dist.deterministic(tt)
+            return derivative(s, command[0] - ff - df - noise[0],
+                              command[1] - fn - dn - noise[1], m, ic, d)
+
+        k1 = f(t0, x)
+        k2 = f(t0 + 0.5 * h, tuple(a + 0.5 * h * b for a, b in zip(x, k1)))
+        k3 = f(t0 + 0.5 * h, tuple(a + 0.5 * h * b for a, b in zip(x, k2)))
+        k4 = f(t0 + h, tuple(a + h * b for a, b in zip(x, k3)))
+        x = tuple(a + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+                  for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))
+    return x
+
+
+_reference_plant_steps.rngs = {}
+
+
+@pytest.mark.parametrize('name', ['uncertain', 'severe', 'spiral'])
+def test_scalar_plant_is_bit_identical_to_the_equation_functions(name):
+    """Plant.step's inlined RK4 gives exactly what derivative()/friction_force() give."""
+    from mobile_robot_control.core.model import Plant
+    cfg = _scenario(name).plant()
+    plant = Plant(cfg, pose=(0.1, -0.2, 0.3), twist=(0.4, 0.2))
+    state, t = plant.state, plant.t
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        command = tuple(float(c) for c in rng.uniform(-200.0, 200.0, 2))
+        plant.step(command, 0.01)
+        state = _reference_plant_steps(cfg, state, t, command, 0.01)
+        t = t + 0.01
+        assert plant.state == state

@@ -1,0 +1,301 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Monte Carlo study: N randomly perturbed plants per controller, with the batch simulator.
+
+``python -m mobile_robot_control.analysis.montecarlo --n 1000 --seed 1 --out docs/results``
+draws N plants (mass, inertia, viscous and Coulomb friction, constant, sinusoidal and noise
+disturbance: the ranges of :data:`RANGES`, uniform) from ``numpy.random.default_rng(seed)``,
+runs every controller on the same N plants with
+:func:`~mobile_robot_control.core.batch.simulate_batch` (reference, gains and nominal model
+of the base scenario, ``uncertain.yaml`` by default), and writes into ``--out``:
+
+* ``montecarlo.md``: the seed and ranges, the distribution of the steady-window errors per
+  controller (median, 90th and 99th percentiles, worst case), the paired ratio robust
+  adaptive / computed torque per plant, the worst plants' parameters (checked against a
+  scalar ``simulate()`` re-run);
+* ``montecarlo.png``: box plots of the steady position and velocity errors per controller
+  and the histogram of the paired ratio;
+* ``montecarlo.json``: the summary.
+
+Progress goes to stderr.
+"""
+
+import argparse
+import io
+import json
+import os
+import sys
+import time
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .compare import config_dir, LABELS, save_png  # noqa: E402
+from ..core.batch import PlantBatch, simulate_batch  # noqa: E402
+from ..core.dynamic import CONTROLLERS  # noqa: E402
+from ..core.metrics import metrics_of  # noqa: E402
+from ..core.scenario import load_scenario  # noqa: E402
+from ..core.simulate import simulate  # noqa: E402
+
+# plant_simulator parameter -> (low, high) per component, drawn uniformly; nominal model of
+# the controller: m_o = 50 kg, I_o = 6 kg m^2 (so mass and inertia span -20 % .. +100 %)
+RANGES = {
+    'mass': ((40.0, 100.0),),
+    'inertia': ((4.8, 12.0),),
+    'friction.viscous': ((0.0, 10.0), (0.0, 2.0)),
+    'friction.coulomb': ((0.0, 20.0), (0.0, 4.0)),
+    'disturbance.constant': ((-20.0, 20.0), (-3.0, 3.0)),
+    'disturbance.amplitude': ((0.0, 30.0), (0.0, 5.0)),
+    'disturbance.frequency_hz': ((0.05, 0.5),),
+    'disturbance.noise_bound': ((0.0, 5.0), (0.0, 1.0)),
+}
+UNITS = {
+    'mass': 'kg', 'inertia': 'kg m^2', 'friction.viscous': 'N s/m, N m s',
+    'friction.coulomb': 'N, N m', 'disturbance.constant': 'N, N m',
+    'disturbance.amplitude': 'N, N m', 'disturbance.frequency_hz': 'Hz',
+    'disturbance.noise_bound': 'N, N m',
+}
+KEYS = (('pos_err_rms_steady', 'position error RMS (steady) [m]'),
+        ('vel_err_rms_steady', 'velocity error RMS (steady) [-]'))
+
+
+def draw_plants(base, n, seed):
+    """Return a :class:`PlantBatch` of ``n`` plants drawn from :data:`RANGES` with ``seed``."""
+    rng = np.random.default_rng(seed)
+    over = {}
+    for name, comps in RANGES.items():
+        cols = [rng.uniform(lo, hi, n) for lo, hi in comps]
+        over[name] = cols[0] if len(cols) == 1 else np.column_stack(cols)
+    over['disturbance.seed'] = rng.integers(0, 2 ** 31 - 1, n)
+    return PlantBatch(base, n, overrides=over)
+
+
+def log(msg):
+    """Print a progress line on stderr."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _progress(label):
+    state = {'last': -10.0}
+
+    def report(t, duration):
+        if t - state['last'] >= 5.0 - 1e-9:
+            state['last'] = t
+            log(f'  {label}: {t:4.0f} / {duration:g} s simulated')
+    return report
+
+
+def _stats(x):
+    x = x[np.isfinite(x)]
+    if not x.size:
+        return {'median': None, 'p90': None, 'p99': None, 'max': None}
+    return {'median': float(np.median(x)), 'p90': float(np.percentile(x, 90)),
+            'p99': float(np.percentile(x, 99)), 'max': float(np.max(x))}
+
+
+def _fmt(x):
+    return '-' if x is None else f'{x:.3g}'
+
+
+def _yaml_of(values):
+    """Return the perturbed parameters as a ROS parameter file section (nested keys)."""
+    lines = ['plant_simulator:', '  ros__parameters:']
+    group = None
+    for name in list(RANGES) + ['disturbance.seed']:
+        v = values[name]
+        text = f'[{v[0]:.6g}, {v[1]:.6g}]' if isinstance(v, list) else \
+            (str(v) if isinstance(v, int) else f'{v:.6g}')
+        head, _, leaf = name.rpartition('.')
+        if head and head != group:
+            lines.append(f'    {head}:')
+        group = head or None
+        lines.append(f"{'      ' if head else '    '}{leaf}: {text}")
+    return '\n'.join(lines)
+
+
+def _missing_section(ratio, results, plants):
+    """Describe the plants whose paired ratio misses 1/5 against all plants (medians)."""
+    bad = ratio > 0.2
+    ra = results['robust_adaptive'].metrics['vel_err_rms_steady']
+    ct = results['computed_torque'].metrics['vel_err_rms_steady']
+    rows = [('robust adaptive velocity error RMS', ra), ('computed torque velocity error RMS',
+                                                         ct)]
+    for name, comps in RANGES.items():
+        a = plants.arrays[name]
+        for j in range(len(comps)):
+            col = a if a.ndim == 1 else a[:, j]
+            rows.append((f'`{name}`' + (f' [{j}]' if a.ndim > 1 else ''), col))
+    out = ['', f'### The {int(bad.sum())} plants above 1/5', '',
+           '| quantity | those plants (median) | all plants (median) |', '|---|---|---|']
+    for label, col in rows:
+        out.append(f'| {label} | {np.nanmedian(col[bad]):.3g} | {np.nanmedian(col):.3g} |')
+    easy = np.nanmedian(ct[bad]) < np.nanmedian(ct)
+    usual = np.nanmedian(ra[bad]) <= 1.25 * np.nanmedian(ra)
+    out.append('')
+    if easy and usual:
+        out.append('On these plants computed torque itself does better than usual while the '
+                   "robust adaptive controller's error stays at its usual level: the ratio "
+                   'misses, the absolute error does not. What is left of the robust '
+                   "controller's error is its sampled-loop floor (the boundary-layer gain "
+                   'is capped at `min(Mbar_o) / dt`, see `compare.md`, tuning study); a '
+                   '1 kHz control rate lowers that floor about 7x.')
+    else:
+        out.append("On these plants the robust adaptive controller's error is larger than "
+                   'usual (see the medians): its sampled-loop floor (the boundary-layer gain '
+                   'is capped at `min(Mbar_o) / dt`, see `compare.md`, tuning study) limits '
+                   'it; a 1 kHz control rate lowers that floor about 7x.')
+    return out
+
+
+def figure(results, ratio, n, seed, duration, path):
+    """Write box plots of the steady errors per controller and the ratio histogram."""
+    names = list(results)
+    fig, axes = plt.subplots(1, 3, figsize=(12.5, 4.8),
+                             gridspec_kw={'width_ratios': [1.2, 1.2, 1.0]})
+    for ax, (key, label) in zip(axes[:2], KEYS):
+        data = [results[c].metrics[key][np.isfinite(results[c].metrics[key])] for c in names]
+        data = [np.maximum(d, 1e-12) for d in data]
+        ax.boxplot(data, whis=(0, 100), widths=0.6)
+        ax.set_xticks(range(1, len(names) + 1),
+                      [LABELS.get(c, c).split(' (')[0].replace(' ', '\n') for c in names])
+        ax.set_yscale('log')
+        ax.set_ylabel(label)
+        ax.set_title(label.split(' [')[0] + '\n(box: quartiles, whiskers: min to max)',
+                     fontsize=10)
+        ax.grid(True, which='both', axis='y', alpha=0.3)
+    ax = axes[2]
+    if ratio is not None:
+        r = ratio[np.isfinite(ratio)]
+        ax.hist(r, bins=40, color='tab:blue', alpha=0.8)
+        ax.axvline(0.2, color='tab:red', linestyle='--', label='goal 1/5')
+        ax.set_xlabel('velocity error RMS ratio\nrobust adaptive / computed torque')
+        ax.set_ylabel('plants')
+        ax.set_title('paired ratio per plant', fontsize=10)
+        ax.legend(fontsize=8)
+        ax.grid(True, alpha=0.3)
+    else:
+        ax.set_axis_off()
+    fig.suptitle(f'Monte Carlo: {n} perturbed plants (seed {seed}), {duration:g} s each, '
+                 f'steady window t >= {duration / 2:g} s', fontsize=11)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    save_png(fig, path)
+
+
+def main(argv=None):
+    """Run the Monte Carlo study; return the exit status."""
+    ap = argparse.ArgumentParser(prog='mobile-robot-montecarlo',
+                                 description='Monte Carlo over perturbed plants (batch)')
+    ap.add_argument('--n', type=int, default=1000, help='plants per controller')
+    ap.add_argument('--seed', type=int, default=1, help='seed of the plant draws')
+    ap.add_argument('--duration', type=float, default=30.0, help='simulated time [s]')
+    ap.add_argument('--scenario', default=None,
+                    help='base scenario file (default: config/uncertain.yaml)')
+    ap.add_argument('--controllers', nargs='+', default=list(CONTROLLERS),
+                    choices=CONTROLLERS)
+    ap.add_argument('--out', default=os.path.join('docs', 'results'), help='output folder')
+    ap.add_argument('--no-check', action='store_true',
+                    help='skip the scalar re-run of the worst case')
+    args = ap.parse_args(argv)
+    if args.n < 1:
+        ap.error('--n must be >= 1')
+    path = args.scenario or os.path.join(config_dir(), 'uncertain.yaml')
+    scenario = load_scenario(path)
+    plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed)
+    os.makedirs(args.out, exist_ok=True)
+    results, wall = {}, {}
+    for c in args.controllers:
+        log(f'{c}: {args.n} plants, {args.duration:g} s')
+        t0 = time.perf_counter()
+        results[c] = simulate_batch(scenario, args.duration, plants, controller=c,
+                                    progress=_progress(c))
+        wall[c] = time.perf_counter() - t0
+        log(f'  {c}: {wall[c]:.1f} s wall')
+    ratio = None
+    if 'robust_adaptive' in results and 'computed_torque' in results:
+        ratio = results['robust_adaptive'].metrics['vel_err_rms_steady'] \
+            / results['computed_torque'].metrics['vel_err_rms_steady']
+    figure(results, ratio, args.n, args.seed, args.duration,
+           os.path.join(args.out, 'montecarlo.png'))
+    summary = {'n': args.n, 'seed': args.seed, 'duration_s': args.duration,
+               'scenario': os.path.basename(path), 'ranges': RANGES, 'controllers': {}}
+    rel = os.path.relpath(path) if not os.path.isabs(args.scenario or '') else path
+    md = ['# Monte Carlo over perturbed plants', '',
+          f'{args.n} plants drawn with `numpy.random.default_rng({args.seed})` (seed '
+          f'**{args.seed}**), each controller on the same {args.n} plants, {args.duration:g} s '
+          f'simulated (steady window t >= {args.duration / 2:g} s), with the batch simulator '
+          f'(`core.batch.simulate_batch`). Base scenario `{os.path.basename(path)}` '
+          '(reference, gains, nominal model `m_o = 50 kg, I_o = 6 kg m^2, d_o = 0.1 m`); every '
+          'plant has its own noise seed. Written by `python -m '
+          f'mobile_robot_control.analysis.montecarlo --n {args.n} --seed {args.seed} '
+          f'--duration {args.duration:g} --out {args.out}`'
+          + (f' with `--scenario {rel}`' if args.scenario else '') + '.', '',
+          '## Ranges (uniform, per plant)', '', '| parameter | unit | range |', '|---|---|---|']
+    for name, comps in RANGES.items():
+        rng_text = ', '.join(f'[{lo:g}, {hi:g}]' for lo, hi in comps)
+        md.append(f'| `{name}` | {UNITS[name]} | {rng_text} |')
+    md += ['', 'Centre of mass offset, wheel radius and axle: as the base scenario. '
+           'The `kinematic` controller drives an ideal velocity plant: it does not see the '
+           'perturbations (its spread is zero; it is the floor of the kinematic law).', '',
+           '## Steady-window errors', '',
+           '| controller | metric | median | 90 % | 99 % | worst | diverged | wall time [s] |',
+           '|---|---|---|---|---|---|---|---|']
+    for c, res in results.items():
+        entry = {'wall_s': wall[c], 'diverged': int(res.diverged.sum())}
+        for key, label in KEYS:
+            st = _stats(res.metrics[key])
+            entry[key] = st
+            md.append(f'| {c} | {label} | {_fmt(st["median"])} | {_fmt(st["p90"])} | '
+                      f'{_fmt(st["p99"])} | {_fmt(st["max"])} | {entry["diverged"]} | '
+                      f'{wall[c]:.1f} |')
+        summary['controllers'][c] = entry
+    if ratio is not None:
+        r = ratio[np.isfinite(ratio)]
+        frac = float(np.mean(r <= 0.2)) if r.size else 0.0
+        worst_r = int(np.nanargmax(ratio))
+        summary['ratio'] = {**_stats(ratio), 'fraction_at_most_0.2': frac}
+        md += ['', '## Paired ratio: robust adaptive / computed torque', '',
+               'Per plant, the steady velocity-error RMS of the robust adaptive controller '
+               'divided by that of computed torque on the same plant: median '
+               f"**{summary['ratio']['median']:.3f}**, 90 % {summary['ratio']['p90']:.3f}, "
+               f"worst {summary['ratio']['max']:.3f} (plant {worst_r}); "
+               f'{100 * frac:.1f} % of the plants meet the 1/5 goal.']
+        if np.any(r > 0.2):
+            md += _missing_section(ratio, results, plants)
+    md += ['', '## Worst cases', '']
+    checks = {}
+    for c, res in results.items():
+        if c == 'kinematic':
+            continue
+        v = res.metrics['vel_err_rms_steady']
+        i = int(np.nanargmax(v)) if np.any(np.isfinite(v)) else 0
+        vals = plants.values(i)
+        md += [f'`{c}`: plant {i}, steady velocity-error RMS {v[i]:.4g}, position error RMS '
+               f"{res.metrics['pos_err_rms_steady'][i]:.4g} m"]
+        if not args.no_check:
+            sc = scenario.with_values('plant_simulator', **vals)
+            m = metrics_of(simulate(sc, args.duration, controller=c))
+            checks[c] = m['vel_err_rms_steady']
+            md[-1] += (f" (scalar `simulate()` re-run: {m['vel_err_rms_steady']:.4g}, "
+                       f"relative difference {abs(m['vel_err_rms_steady'] - v[i]) / v[i]:.1e})")
+        md += ['', 'Its parameters (6 digits; exact values in `montecarlo.json`):', '',
+               '```yaml', _yaml_of(vals), '```', '']
+        summary['controllers'][c]['worst_plant'] = {'index': i, 'values': {
+            k: vals[k] for k in list(RANGES) + ['disturbance.seed']}}
+    md += ['![Monte Carlo: steady errors per controller and the paired ratio](montecarlo.png)',
+           '']
+    with open(os.path.join(args.out, 'montecarlo.md'), 'w', encoding='utf-8') as f:
+        f.write('\n'.join(md))
+    buf = io.StringIO()
+    json.dump(summary, buf, indent=1, sort_keys=True)
+    with open(os.path.join(args.out, 'montecarlo.json'), 'w', encoding='utf-8') as f:
+        f.write(buf.getvalue())
+    log(f"wrote {os.path.join(args.out, 'montecarlo.md')}")
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
