@@ -117,8 +117,14 @@ def _yaml_of(values):
     return '\n'.join(lines)
 
 
-def _missing_section(ratio, results, plants):
-    """Describe the plants whose paired ratio misses 1/5 against all plants (medians)."""
+def _at_rate(scenario, rate):
+    for node in scenario.values:
+        scenario = scenario.with_values(node, control_rate_hz=rate)
+    return scenario
+
+
+def _missing_section(ratio, results, plants, scenario, duration):
+    """Describe the plants whose paired ratio misses 1/5; re-run them at 1 kHz control."""
     bad = ratio > 0.2
     ra = results['robust_adaptive'].metrics['vel_err_rms_steady']
     ct = results['computed_torque'].metrics['vel_err_rms_steady']
@@ -141,13 +147,24 @@ def _missing_section(ratio, results, plants):
                    "robust adaptive controller's error stays at its usual level: the ratio "
                    'misses, the absolute error does not. What is left of the robust '
                    "controller's error is its sampled-loop floor (the boundary-layer gain "
-                   'is capped at `min(Mbar_o) / dt`, see `compare.md`, tuning study); a '
-                   '1 kHz control rate lowers that floor about 7x.')
+                   'is capped at `min(Mbar_o) / dt`, see `compare.md`, tuning study).')
     else:
         out.append("On these plants the robust adaptive controller's error is larger than "
                    'usual (see the medians): its sampled-loop floor (the boundary-layer gain '
                    'is capped at `min(Mbar_o) / dt`, see `compare.md`, tuning study) limits '
-                   'it; a 1 kHz control rate lowers that floor about 7x.')
+                   'it.')
+    idx = np.flatnonzero(bad)
+    sub = PlantBatch.from_values([plants.values(int(i)) for i in idx])
+    fast = _at_rate(scenario, 1000.0)
+    log(f're-running the {idx.size} plants above 1/5 with control at 1 kHz')
+    v = {c: simulate_batch(fast, duration, sub, controller=c).metrics['vel_err_rms_steady']
+         for c in ('robust_adaptive', 'computed_torque')}
+    q = v['robust_adaptive'] / v['computed_torque']
+    out += ['', f'The tuning that fixes it: the same {idx.size} plants with the control rate '
+            f'at 1 kHz (all else equal) give a robust adaptive velocity-error RMS of median '
+            f"{np.nanmedian(v['robust_adaptive']):.3g} and a paired ratio of median "
+            f'{np.nanmedian(q):.3f}, worst {np.nanmax(q):.3f}; {100 * np.mean(q <= 0.2):.0f} % '
+            'of them then meet 1/5.']
     return out
 
 
@@ -264,7 +281,7 @@ def main(argv=None):
                f"worst {summary['ratio']['max']:.3f} (plant {worst_r}); "
                f'{100 * frac:.1f} % of the plants meet the 1/5 goal.']
         if np.any(r > 0.2):
-            md += _missing_section(ratio, results, plants)
+            md += _missing_section(ratio, results, plants, scenario, args.duration)
     md += ['', '## Worst cases', '']
     checks = {}
     for c, res in results.items():
