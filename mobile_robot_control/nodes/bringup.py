@@ -18,11 +18,11 @@ import argparse
 import sys
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
-from .common import ParameterError, ScenarioError
+from .common import make_executor, ParameterError, ScenarioError
 from .dynamic_controller import DynamicControllerNode
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
@@ -109,7 +109,7 @@ def main(args=None):
     argv = sys.argv if args is None else ['bringup', *args]
     opts = _parse(argv)
     rclpy.init(args=argv)
-    executor = SingleThreadedExecutor()
+    executor = make_executor()
     loop = None
     recorder = None
     try:

@@ -7,6 +7,7 @@ No math lives here; message <-> tuple conversion and input hygiene only.
 """
 
 import math
+import os
 import sys
 
 from builtin_interfaces.msg import Time
@@ -17,7 +18,8 @@ import rclpy
 from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, \
     ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..core.errors import ParameterError
@@ -315,6 +317,24 @@ class StampSync:
         return stamp, values
 
 
+def make_executor(context=None):
+    """
+    Return the executor the nodes spin on: a ``SingleThreadedExecutor``.
+
+    ``MOBILE_ROBOT_CONTROL_EXECUTOR=events`` selects rclpy's experimental EventsExecutor
+    instead: about 3x the lockstep steps/s in one process (benchmarks/RESULTS.md), but here it
+    ignored SIGTERM in separate node processes and could hang at shutdown, so it is opt-in.
+    """
+    kw = {} if context is None else {'context': context}
+    if os.environ.get('MOBILE_ROBOT_CONTROL_EXECUTOR', '') == 'events':
+        try:
+            from rclpy.experimental import EventsExecutor
+            return EventsExecutor(**kw)
+        except ImportError:  # older rclpy
+            pass
+    return SingleThreadedExecutor(**kw)
+
+
 def run(node_factory, args=None):
     """
     Jazzy ``main()`` body: init, construct, spin, clean up; bad parameters exit 2.
@@ -326,20 +346,26 @@ def run(node_factory, args=None):
     """
     rclpy.init(args=args)
     node = None
+    executor = make_executor()
     try:
         node = node_factory()
+        executor.add_node(node)
         done = getattr(node, 'done', None)
         if done is not None:
-            rclpy.spin_until_future_complete(node, done)
+            executor.spin_until_future_complete(done)
         else:
-            rclpy.spin(node)
+            executor.spin()
     except (ParameterError, ScenarioError) as e:
         print(f'error: {e}', file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        if rclpy.ok():
+            raise  # a real error; after a shutdown signal, a late publish is not
     finally:
         if node is not None:
             node.destroy_node()
+        executor.shutdown()
         rclpy.try_shutdown()
     return 0

@@ -14,6 +14,7 @@ twice. Realtime: a step on each new ``cmd_vel``; a zero wrench when ``odom`` or 
 is older than ``input_timeout_s``.
 """
 
+from collections import deque
 import sys
 
 from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
@@ -26,6 +27,7 @@ from . import common
 from ..core import params as P
 from ..core.dynamic import DynamicController
 
+STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last window
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
                'eps_eff']
 
@@ -52,14 +54,27 @@ class DynamicControllerNode(Node):
         self.cached = None
         self.steps = 0
         self.watchdog_active = False
-        self.drops.status = lambda: {'steps': self.steps,
-                                     'watchdog_zero_wrench': self.watchdog_active}
+        # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.latencies_ns = deque(maxlen=100_000)
+        self.drops.status = self._status
         if values['controller'] == 'kinematic':
             self.get_logger().info('controller: kinematic: the plant follows cmd_vel '
                                    'directly; this node publishes no wrench')
         if not self.lockstep:
             self.create_timer(0.05, self._watchdog,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _status(self):
+        st = {'steps': self.steps, 'watchdog_zero_wrench': self.watchdog_active}
+        now = self._steady.now().nanoseconds
+        window = [lat for t, lat in self.latencies_ns if now - t < STATS_WINDOW_S * 1e9]
+        if window:
+            lat = sorted(window)
+            st['latency_p50_ms'] = f'{lat[len(lat) // 2] * 1e-6:.3f}'
+            st['latency_p99_ms'] = f'{lat[min(len(lat) - 1, int(0.99 * len(lat)))] * 1e-6:.3f}'
+            st['latency_samples'] = len(lat)
+        return st
 
     @property
     def period_s(self):
@@ -143,6 +158,9 @@ class DynamicControllerNode(Node):
         self.steps += 1
         self.cached = (out.wrench, state)
         self._publish(stamp, out.wrench, state)
+        if not self.lockstep:
+            self.latencies_ns.append((self._steady.now().nanoseconds,
+                                      self.get_clock().now().nanoseconds - stamp))
 
     def _publish(self, stamp_ns, wrench, state):
         stamp = common.ns_to_stamp(stamp_ns)

@@ -98,7 +98,8 @@ class KinematicCommanderNode(Node):
         if timeout > 0.0 and (now - ref_stamp > timeout * 1e9 or now - odom_stamp > timeout * 1e9):
             self._publish_zero(now)
             return
-        self._compute(now, odom, ref, accel)
+        # stamped with the odometry it answers, so that latency is measurable downstream
+        self._compute(odom_stamp, odom, ref, accel)
 
     def _compute(self, stamp, odom, ref, accel):
         (pose, twist), (ref_pose, ref_twist) = odom, ref

@@ -16,6 +16,7 @@ reports a step that has waited longer than ``step_timeout_s``. Realtime: a wall 
 applies.
 """
 
+from collections import deque
 import sys
 
 from geometry_msgs.msg import TwistStamped, WrenchStamped
@@ -50,6 +51,9 @@ class PlantSimulatorNode(Node):
         self.command = None
         self.command_ns = None
         self.timeouts = 0
+        self.missed = 0
+        self._ticks = deque(maxlen=200_000)  # realtime: (steady time, missed)
+        self._prev_odom_ns = None
         self.done = Future()
         self.drops.status = self._status
         self.pub_odom = self.create_publisher(Odometry, 'odom', common.LOOP_QOS)
@@ -91,7 +95,12 @@ class PlantSimulatorNode(Node):
 
     def _status(self):
         st = {'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'steps': self.k,
-              'timed_out_steps': self.timeouts}
+              'timed_out_steps': self.timeouts, 'missed_periods': self.missed}
+        now = self._steady.now().nanoseconds
+        window = [m for t, m in self._ticks if now - t < 5e9]
+        if window:
+            st['periods_last_5s'] = len(window)
+            st['missed_last_5s'] = sum(window)
         if self.timeouts:
             st['_level'] = 1
             st['_message'] = f'{self.timeouts} lockstep steps timed out'
@@ -180,6 +189,11 @@ class PlantSimulatorNode(Node):
         timeout = values['cmd_timeout_s']
         command = self.command
         stale = (command is None or (timeout > 0.0 and now - self._last_cmd_wall > timeout * 1e9))
+        if (self._prev_odom_ns is not None and self.command_ns is not None
+                and self.command_ns < self._prev_odom_ns):
+            self.missed += 1  # no answer yet to the previous odometry: a missed period
+        if self._prev_odom_ns is not None and self.command_ns is not None:
+            self._ticks.append((now, self.command_ns < self._prev_odom_ns))
         if stale:
             if values['mode'] == 'kinematic' or values['timeout_action'] == 'zero':
                 command = (0.0, 0.0) if values['mode'] == 'dynamic' else (0.0, 0.0)
@@ -190,7 +204,8 @@ class PlantSimulatorNode(Node):
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = values['duration_s']
-        self._publish(self.get_clock().now().nanoseconds, clock_ns=self.t_ns)
+        self._prev_odom_ns = self.get_clock().now().nanoseconds
+        self._publish(self._prev_odom_ns, clock_ns=self.t_ns)
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
             self.done.set_result(True)
 
