@@ -103,13 +103,15 @@ def bench_peers(duration, repeats):
                     f"{'yes' if ok else 'NO'} | {'met' if met else 'MISSED'} |")
         if not met:
             missed.append((label, speedup, goal, ok))
-    log('  scipy at rtol 1e-9, atol 1e-12 (our own accuracy)')
-    t_tight, res = timed(lambda: peers.run_scipy(scenario, duration, 1e-9, 1e-12), 1,
+    short = duration / 3.0
+    log(f'  scipy at rtol 1e-9, atol 1e-12 (our own accuracy), {short:g} s')
+    t_short, ref_short = timed(lambda: peers.ours(scenario, short), repeats, 'ours, short')
+    t_tight, res = timed(lambda: peers.run_scipy(scenario, short, 1e-9, 1e-12), 1,
                          'scipy tight')
-    dev = peers.deviation(ref, res)
+    dev = peers.deviation(ref_short, res)
     notes.append(f'- At `rtol = 1e-9, atol = 1e-12` scipy reaches our own accuracy (its '
-                 f'deviation from us: {dev[0]:.1e} m) in {t_tight:.2f} s, '
-                 f'{t_tight / t_ours:.0f}x our time.')
+                 f'deviation from us: {dev[0]:.1e} m; {short:g} s simulated) in '
+                 f'{t_tight:.2f} s, {t_tight / t_short:.0f}x our time for the same run.')
     log('  without the noise: ours and scipy')
     t_q, ref_q = timed(lambda: peers.ours(quiet, duration), repeats, 'ours, no noise')
     t_qs, res = timed(lambda: peers.run_scipy(quiet, duration), repeats, 'scipy, no noise')
@@ -118,6 +120,13 @@ def bench_peers(duration, repeats):
                  f'scipy takes {t_qs:.3f} s against our {t_q:.3f} s ({t_qs / t_q:.1f}x; '
                  f'deviation {dev[0]:.1e} m): its RK45 then takes steps longer than our '
                  f'1 ms. The 1 kHz noise (a jump every step) is what makes it slow.')
+    if t_qs / t_q < GOAL_SCIPY:
+        notes.append(f'  On this noise-free variant (not the benchmark\'s scenario) the '
+                     f'{GOAL_SCIPY:g}x margin over scipy would be missed by '
+                     f'{GOAL_SCIPY * t_q / t_qs:.2f}x. What limits us there is the '
+                     f'interpreted RK4 (fixed 1 ms steps, 4 stages of scalar Python '
+                     f'arithmetic) against scipy\'s longer adaptive steps; profile of our run '
+                     f'(own time):\n\n' + profile_top(lambda: peers.ours(quiet, duration), 8))
     out = [
         '## (a) Offline closed loop: ours against python-control and scipy',
         '',

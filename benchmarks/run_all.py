@@ -8,7 +8,9 @@ stdout (progress on stderr) and exits 0. The scripts run one after the other, ea
 own process (so that one's imports and threads cannot disturb another's timings), in the
 order of :data:`BENCHMARKS`, then any other ``bench_*.py`` in alphabetical order. The page
 starts with the machine (CPU model, cores, Python, numpy and the peers' versions) and the
-date. Extra arguments are passed to every script (e.g. ``--repeats 5``).
+date. ``--only NAME ...`` runs just those scripts (the page says which were left out);
+other arguments are passed to every script (e.g. ``--repeats 5``). A failing script's
+section shows the end of its stderr.
 """
 
 import datetime
@@ -17,6 +19,7 @@ import os
 import platform
 import subprocess
 import sys
+import threading
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RESULTS = os.path.join(HERE, 'RESULTS.md')
@@ -60,7 +63,16 @@ def machine():
         f'- Python {platform.python_version()} ({sys.executable})',
         f"- numpy {_version('numpy')}, scipy {_version('scipy')}, "
         f"python-control {_version('control')}",
+        f'- load average (1, 5, 15 min) when the run began: {_load()} (other work on the '
+        'machine slows every implementation alike; compare within this page)',
     ]
+
+
+def _load():
+    try:
+        return ', '.join(f'{x:.1f}' for x in os.getloadavg())
+    except OSError:
+        return 'unknown'
 
 
 def scripts():
@@ -71,30 +83,59 @@ def scripts():
     return found + others
 
 
+def run_script(path, argv):
+    """Run one script; return ``(exit status, stdout, last stderr lines)``; echo its stderr."""
+    proc = subprocess.Popen([sys.executable, path] + argv, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=os.path.dirname(HERE))
+    out = []
+    reader = threading.Thread(target=lambda: out.append(proc.stdout.read()), daemon=True)
+    reader.start()
+    tail = []
+    for line in proc.stderr:
+        sys.stderr.write(line)
+        sys.stderr.flush()
+        tail = (tail + [line.rstrip()])[-15:]
+    rc = proc.wait()
+    reader.join()
+    return rc, ''.join(out), tail
+
+
 def main(argv=None):
     """Run the benchmarks; write RESULTS.md; return 0 if every script succeeded."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    only = []
+    if '--only' in argv:
+        i = argv.index('--only')
+        j = i + 1
+        while j < len(argv) and not argv[j].startswith('-'):
+            only.append(argv[j])
+            j += 1
+        argv = argv[:i] + argv[j:]
+    todo = [p for p in scripts() if not only or os.path.basename(p) in only]
+    skipped = [os.path.basename(p) for p in scripts() if p not in todo]
+    header = machine()
     sections, failed = [], []
-    for path in scripts():
+    for path in todo:
         name = os.path.basename(path)
         print(f'== {name}', file=sys.stderr, flush=True)
-        proc = subprocess.run([sys.executable, path] + argv, stdout=subprocess.PIPE,
-                              text=True, cwd=os.path.dirname(HERE))
-        if proc.returncode != 0:
+        rc, stdout, tail = run_script(path, argv)
+        if rc != 0:
             failed.append(name)
-            sections.append(f'## {name}\n\nFAILED (exit status {proc.returncode}); its '
-                            f'output:\n\n```\n{proc.stdout.strip()}\n```')
+            sections.append(f'## {name}\n\nFAILED (exit status {rc}); the end of its '
+                            'stderr:\n\n```\n' + '\n'.join(tail) + '\n```')
         else:
-            sections.append(proc.stdout.strip())
+            sections.append(stdout.strip())
     text = '\n'.join([
         '# Benchmark results',
         '',
         'Written by `make bench` (`benchmarks/run_all.py`); measured side by side in one run '
         'on this machine:',
         '',
-    ] + machine() + [
+    ] + header + [
         '',
-        'Scripts: ' + ', '.join(f'`{os.path.basename(p)}`' for p in scripts()) + '.',
+        'Scripts: ' + ', '.join(f'`{os.path.basename(p)}`' for p in todo) + '.'
+        + (' Not run this time (`--only`): ' + ', '.join(f'`{n}`' for n in skipped) + '.'
+           if skipped else ''),
         '',
         '\n\n'.join(sections),
         '',
