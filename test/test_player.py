@@ -37,7 +37,7 @@ def fixture_bag():
 
 @pytest.fixture(scope='module')
 def recorded():
-    """The fixture's messages as mcap_ros2 decodes them."""
+    """Return the fixture's messages as mcap_ros2 decodes them."""
     if not os.path.isfile(FIXTURE_BAG):
         pytest.skip(f'external fixture folder absent: {os.path.dirname(FIXTURE_BAG)}')
     return list(read_ros2_messages(FIXTURE_BAG))
