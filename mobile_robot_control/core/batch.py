@@ -17,7 +17,8 @@ with the *same* equation functions as the scalar path, called with ``xp=numpy``:
 :func:`~.model.friction_force`, :func:`~.model.derivative`, :func:`~.model.wheel_torques`.
 The arithmetic is written in the same order as :class:`~.model.Plant`, so robot ``i`` of a
 batch reproduces ``simulate()`` of its own plant to rounding (numpy's and ``math``'s
-``sin``/``cos``/``hypot`` may differ in the last bit; measured agreement ~1e-12).
+``sin``/``cos``/``hypot`` may differ in the last bit; measured: ~1e-11 absolute on
+``rho_hat``, ~1e-13 elsewhere, over 3 s; test_batch.py checks 1e-9).
 
 Noise: robot ``i`` owns ``numpy.random.default_rng(disturbance.seed_i)`` and draws the same
 uniform numbers in the same order as the scalar :class:`~.model.Plant` (two per physics
