@@ -28,8 +28,9 @@ from ..core.params import check_values
 from ..core.scenario import ScenarioError
 
 # The control loop is reliable: in lockstep a lost message would stall a step, and in real
-# time a lost command is worse than a late one at these rates. Keep-last 10, volatile.
-LOOP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+# time a lost command is worse than a late one at these rates. Keep-last 100, volatile: the
+# depth absorbs a burst (a bag replayed faster than it was recorded) without losing samples.
+LOOP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 # /clock as rosbag2 and the simulators publish it: reliable publisher (matches the
@@ -285,17 +286,19 @@ class StampSync:
     Optional inputs are given their message of that stamp when present.
     """
 
+    DEPTH = 256  # as deep as a replayed burst can run ahead on one input
+
     def __init__(self, required, optional=()):
         self.required = tuple(required)
         self.optional = tuple(optional)
         self.buffers = {n: {} for n in self.required + self.optional}
 
     def add(self, name, stamp, value):
-        """Store ``value`` for ``name`` at ``stamp``; keep a few stamps per input."""
+        """Store ``value`` for ``name`` at ``stamp``; keep the last ``DEPTH`` stamps per input."""
         buf = self.buffers[name]
         buf[stamp] = value
-        if len(buf) > 16:
-            for s in sorted(buf)[:-16]:
+        if len(buf) > self.DEPTH:
+            for s in sorted(buf)[:-self.DEPTH]:
                 del buf[s]
 
     def ready(self):
