@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Benchmarks over ROS 2 (issue 5, items 4c and 4d); prints a markdown section.
+"""
+Benchmarks over ROS 2 (issue 5, items 4c and 4d); prints a markdown section.
 
 (c) lockstep: control steps per second of the four-node loop, in one process and as four
     processes, against a bare rclpy ring with the same four hops and processes (the floor),
@@ -52,7 +53,7 @@ def _executor(kind, ctx):
 
 
 def lockstep_one_process(steps=1500, executor='single'):
-    """Steps per second of the in-process bringup (paper scenario)."""
+    """Measure the steps per second of the in-process bringup (paper scenario)."""
     from mobile_robot_control.nodes.bringup import Loop
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', CONFIG], context=ctx)
@@ -85,7 +86,7 @@ class _OdomTimer(Node):
 
 
 def lockstep_four_processes(steps=1500):
-    """Steps per second of the four nodes as four processes (paper scenario)."""
+    """Measure the steps per second of the four nodes as four processes (paper scenario)."""
     ctx = Context()
     rclpy.init(context=ctx)
     ex = SingleThreadedExecutor(context=ctx)

@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""A bare rclpy relay: the floor a lockstep loop of the same hops can approach.
+"""
+A bare rclpy relay: the floor a lockstep loop of the same hops can approach.
 
 ``ring_node.py INDEX COUNT`` subscribes ``ring_<INDEX-1>`` and republishes each message on
 ``ring_<INDEX>`` (Header messages, the same QoS as the control loop). Node 0 closes the

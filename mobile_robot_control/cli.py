@@ -236,7 +236,8 @@ def demo_main(argv=None):
 
 
 def report_main(argv=None, prog='mobile-robot-report'):
-    """Entry point of ``mobile-robot-report RUN.mcap --out DIR``; return the exit code.
+    """
+    Entry point of ``mobile-robot-report RUN.mcap --out DIR``; return the exit code.
 
     Writes the paper's Figs. 2-7, ``overview.png``, ``metrics.json`` and ``report.md``. A file
     that is not a readable MCAP gives one line on stderr and exit code 2.

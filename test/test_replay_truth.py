@@ -1,6 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""A bag is a record of truth: replaying its inputs into a fresh controller gives its wrenches.
+"""
+A bag is a record of truth: replaying its inputs into a fresh controller gives its wrenches.
 
 A lockstep run of the uncertain scenario is recorded (in-process bringup with the recorder);
 then the player replays ``cmd_vel``, ``cmd_accel`` and ``odom`` with ``/clock`` from the bag
