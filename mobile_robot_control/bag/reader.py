@@ -16,6 +16,7 @@ import os
 from typing import NamedTuple, Optional
 import warnings
 
+from mcap.exceptions import UnsupportedCompressionError
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Footer, Message, Schema
 from mcap.stream_reader import StreamReader
@@ -97,6 +98,12 @@ def _describe(exc):
     text = _one_line(exc)
     name = type(exc).__name__
     return f'{name}: {text}' if text else name
+
+
+def _damaged(path, exc):
+    if isinstance(exc, UnsupportedCompressionError):
+        return BagError(f'{path}: {_one_line(exc)} (its Python package is not installed)')
+    return BagError(f'{path}: corrupt MCAP file ({_describe(exc)})')
 
 
 # --- QoS -------------------------------------------------------------------------------------
@@ -261,7 +268,7 @@ class _Bag:
             except Exception as e:
                 if recover and not self.complete:
                     return
-                raise BagError(f'{self.path}: corrupt MCAP file ({_describe(e)})') from None
+                raise _damaged(self.path, e) from None
             yield record
             if isinstance(record, Footer):
                 return
@@ -346,6 +353,8 @@ def channels(path, recover=False):
 
 def _iter_raw(bag, topics, start_time_ns, recover):
     """Yield ``(channel, schema, message)`` in log-time order where the file is indexed."""
+    if isinstance(topics, str):
+        topics = [topics]
     wanted = None if topics is None else set(topics)
     if bag.indexed:
         it = bag.reader.iter_messages(topics=None if wanted is None else sorted(wanted),
@@ -356,7 +365,7 @@ def _iter_raw(bag, topics, start_time_ns, recover):
             except StopIteration:
                 return
             except Exception as e:
-                raise BagError(f'{bag.path}: corrupt MCAP file ({_describe(e)})') from None
+                raise _damaged(bag.path, e) from None
             yield channel, schema, message
     schemas, chans = {}, {}
     for record in bag.records(recover):
