@@ -285,6 +285,6 @@ def qos_profiles_to_yaml(profiles):
             f"  lifespan:{_time_yaml(f['lifespan'], 4)}\n"
             f"  liveliness: {f['liveliness']}\n"
             f"  liveliness_lease_duration:{_time_yaml(f['liveliness_lease_duration'], 4)}\n"
-            f"  avoid_ros_namespace_conventions: "
+            '  avoid_ros_namespace_conventions: '
             f"{'true' if f['avoid_ros_namespace_conventions'] else 'false'}")
     return '\n'.join(items) if items else '[]'
