@@ -302,7 +302,10 @@ class PlayerNode(Node):
                 self._last_clock_ns = None
             self.play_finished_ns = time.monotonic_ns()
             if not self._stop.is_set():
-                for pub in self._pubs.values():
+                pubs = list(self._pubs.values())
+                if self._clock_pub is not None:
+                    pubs.append(self._clock_pub)
+                for pub in pubs:
                     pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
         except BagError as e:
             self.error = str(e)
