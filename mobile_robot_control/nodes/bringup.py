@@ -40,23 +40,38 @@ def _parse(argv):
 
 
 class Loop:
-    """The four nodes (and optionally a recorder) of one robot, on a given executor."""
+    """
+    The four nodes of one robot, on a given executor.
 
-    def __init__(self, executor, duration_s=None, context=None, namespace=None):
+    ``namespace`` puts the robot in its own namespace (and its ``/clock`` at
+    ``<namespace>/clock``); ``overrides`` is ``{node_name: {parameter: value}}`` on top of
+    the parameter file.
+    """
+
+    def __init__(self, executor, duration_s=None, context=None, namespace=None,
+                 overrides=None):
         kw = {}
         if context is not None:
             kw['context'] = context
         if namespace:
+            # each robot keeps its own lockstep time: /clock becomes <namespace>/clock
             kw['namespace'] = namespace
-        self.controller = DynamicControllerNode(**kw)
+            kw['cli_args'] = ['--ros-args', '-r', '/clock:=clock']
+        overrides = overrides or {}
+
+        def extra(node):
+            return [Parameter(k, value=v) for k, v in overrides.get(node, {}).items()]
+        self.controller = DynamicControllerNode(parameter_overrides=extra('dynamic_controller'),
+                                                **kw)
         kind = self.controller.params.values['controller']
-        plant_overrides = []
+        plant_overrides = extra('plant_simulator')
         if duration_s is not None:
             plant_overrides.append(Parameter('duration_s', value=float(duration_s)))
         if kind == 'kinematic':
             plant_overrides.append(Parameter('mode', value='kinematic'))
-        self.reference = ReferenceCartNode(**kw)
-        self.commander = KinematicCommanderNode(**kw)
+        self.reference = ReferenceCartNode(parameter_overrides=extra('reference_cart'), **kw)
+        self.commander = KinematicCommanderNode(
+            parameter_overrides=extra('kinematic_commander'), **kw)
         # The plant is created last: nothing moves before it exists.
         self.plant = PlantSimulatorNode(parameter_overrides=plant_overrides, **kw)
         if kind == 'oracle':
