@@ -7,7 +7,6 @@ No math lives here; message <-> tuple conversion and input hygiene only.
 """
 
 import math
-import os
 import sys
 
 from builtin_interfaces.msg import Time
@@ -324,18 +323,12 @@ def make_executor(context=None):
     """
     Return the executor the nodes spin on: a ``SingleThreadedExecutor``.
 
-    ``MOBILE_ROBOT_CONTROL_EXECUTOR=events`` selects rclpy's experimental EventsExecutor
-    instead: about 3x the lockstep steps/s in one process (benchmarks/RESULTS.md), but here it
-    ignored SIGTERM in separate node processes and could hang at shutdown, so it is opt-in.
+    rclpy's experimental EventsExecutor runs the lockstep loop about 3x faster in one process
+    (benchmarks/RESULTS.md), but in this rclpy it ignored SIGINT/SIGTERM and missed timers,
+    so the nodes do not use it.
     """
-    kw = {} if context is None else {'context': context}
-    if os.environ.get('MOBILE_ROBOT_CONTROL_EXECUTOR', '') == 'events':
-        try:
-            from rclpy.experimental import EventsExecutor
-            return EventsExecutor(**kw)
-        except ImportError:  # older rclpy
-            pass
-    return SingleThreadedExecutor(**kw)
+    return SingleThreadedExecutor() if context is None else SingleThreadedExecutor(
+        context=context)
 
 
 def run(node_factory, args=None):

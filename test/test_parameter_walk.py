@@ -1,0 +1,115 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Every declared parameter of every node refuses out-of-range and wrong-typed values.
+
+Each refusal carries a reason, and the node keeps its old value and keeps working
+(issue 6, item 4).
+"""
+
+import math
+
+from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from conftest import spin_until
+from mobile_robot_control.core import params as P
+from mobile_robot_control.nodes.common import fill_odom, LOOP_QOS, ns_to_stamp
+from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
+from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
+from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+
+NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
+         'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode}
+
+
+def bad_values(spec):
+    """Return ``(label, value)`` pairs that must be refused for ``spec``."""
+    d = spec.default
+    if isinstance(d, bool):
+        return [('wrong type', 'yes'), ('wrong type', 1.0)]
+    if isinstance(d, str):
+        out = [('wrong type', 1.0), ('wrong type', [1.0])]
+        if spec.choices:
+            out.append(('not a choice', 'no_such_choice'))
+        return out
+    if isinstance(d, list):
+        out = [('wrong type', 'text'), ('wrong type', True), ('non-finite', [math.nan] * len(d))]
+        if spec.length:
+            out.append(('wrong length', [float(spec.lo or 0.0)] * (spec.length + 1)))
+        if spec.lo is not None:
+            out.append(('element below range', [spec.lo - 1.0] * len(d)))
+        return out
+    if isinstance(d, int):
+        return [('wrong type', 'text'), ('wrong type', 1.5), ('below range', int(spec.lo) - 1),
+                ('above range', int(spec.hi) + 1)]
+    return [('wrong type', 'text'), ('wrong type', [1.0]), ('non-finite', math.nan),
+            ('below range', spec.lo - 1.0 - abs(spec.lo)),
+            ('above range', spec.hi + 1.0 + abs(spec.hi))]
+
+
+def _value(node, name):
+    v = node.get_parameter(name).value
+    return list(v) if hasattr(v, '__len__') and not isinstance(v, str) else v
+
+
+@pytest.mark.parametrize('node_name', sorted(NODES))
+def test_every_parameter_refuses_bad_values(ros_context, node_name):
+    """Out of range, wrong type, non-finite, wrong length, bad choice: all refused."""
+    node = NODES[node_name](context=ros_context)
+    try:
+        before = {s.name: _value(node, s.name) for s in P.NODE_SPECS[node_name]}
+        core_before = dict(node.params.values)
+        refused = 0
+        for spec in P.NODE_SPECS[node_name]:
+            for label, value in bad_values(spec):
+                try:
+                    result = node.set_parameters([Parameter(spec.name, value=value)])[0]
+                    ok, reason = result.successful, result.reason
+                except Exception as e:  # rclpy may refuse before our callback
+                    ok, reason = False, str(e)
+                assert not ok, f'{spec.name} accepted {label} {value!r}'
+                assert reason.strip(), f'{spec.name}: refused without a reason'
+                assert _value(node, spec.name) == before[spec.name], spec.name
+                refused += 1
+        assert node.params.values == core_before, 'the core kept the old values'
+        assert refused >= 3 * len(P.NODE_SPECS[node_name])
+    finally:
+        node.destroy_node()
+
+
+def test_commander_keeps_working_after_refusals(ros_context):
+    """After a walk of refusals, the commander still computes commands from its inputs."""
+    node = KinematicCommanderNode(context=ros_context)
+    for spec in P.COMMANDER:
+        for _, value in bad_values(spec):
+            try:
+                node.set_parameters([Parameter(spec.name, value=value)])
+            except Exception:  # noqa: BLE001 - refused by rclpy itself
+                pass
+    probe = Node('walk_probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    cmds = []
+    probe.create_subscription(TwistStamped, 'cmd_vel', cmds.append, LOOP_QOS)
+    ref = probe.create_publisher(Odometry, 'reference', LOOP_QOS)
+    odom = probe.create_publisher(Odometry, 'odom', LOOP_QOS)
+    try:
+        assert spin_until(ex, lambda: ref.get_subscription_count() > 0
+                          and odom.get_subscription_count() > 0, 10.0)
+        odom.publish(fill_odom(Odometry(), ns_to_stamp(0), (0.0, 0.0, 0.0), (0.0, 0.0), 'odom',
+                               'base_link'))
+        ref.publish(fill_odom(Odometry(), ns_to_stamp(0), (0.1, 0.0, 0.0), (0.5, 0.0),
+                              'odom', 'reference'))
+        assert spin_until(ex, lambda: cmds, 10.0)
+        assert cmds[0].twist.linear.x == pytest.approx(0.5 + 10.0 * 0.1)
+    finally:
+        node.destroy_node()
+        probe.destroy_node()
+        ex.shutdown()
