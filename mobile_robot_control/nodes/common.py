@@ -250,6 +250,9 @@ class DropCounter:
             level = DiagnosticStatus.WARN if total > self._reported_total else \
                 DiagnosticStatus.OK
         self._reported_total = total
+        if isinstance(level, int):
+            # the field is a byte: rclpy stores an int unchecked and serialises garbage
+            level = bytes([level])
         st.level = level
         st.message = extra.pop('_message', None) or (
             f'{total} input messages dropped' if total else 'ok')

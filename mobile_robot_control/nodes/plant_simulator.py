@@ -120,18 +120,21 @@ class PlantSimulatorNode(Node):
 
     def _on_command(self, msg, groups, command):
         frames = (self.params.values['base_frame_id'], '')
+        stamp = common.stamp_ns(msg.header.stamp)
+        if self.lockstep and stamp > self.t_ns:
+            # Checked before accept(): a stamp ahead must not become the newest one seen, or
+            # every command of the current step would then be dropped as going backwards.
+            if self.started and not self.done.done():
+                self.drops.drop(self.input_topic, 'stamp ahead of the simulation')
+            return
         if not self.drops.accept(self.input_topic, msg.header, groups, frames,
                                  realtime=not self.lockstep):
             return
-        stamp = common.stamp_ns(msg.header.stamp)
         if self.lockstep:
             if not self.started or self.done.done():
                 return
-            if stamp != self.t_ns:
-                if stamp < self.t_ns:
-                    return  # a re-sent command of a step already taken
-                self.drops.drop(self.input_topic, 'stamp ahead of the simulation')
-                return
+            if stamp < self.t_ns:
+                return  # a re-sent command of a step already taken
             self._advance(command)
         else:
             self.command, self.command_ns = command, stamp
