@@ -20,12 +20,21 @@ class Collector(Node):
     def __init__(self, namespace='', **kwargs):
         super().__init__('collector', namespace=namespace, **kwargs)
         self.odom, self.wrench, self.state, self.cmd, self.ref, self.err = ({} for _ in range(6))
-        self.create_subscription(Odometry, 'odom', self._odom, LOOP_QOS)
-        self.create_subscription(Odometry, 'reference', self._ref, LOOP_QOS)
-        self.create_subscription(WrenchStamped, 'cmd_wrench', self._wrench, LOOP_QOS)
-        self.create_subscription(JointState, 'controller_state', self._state, LOOP_QOS)
-        self.create_subscription(TwistStamped, 'cmd_vel', self._cmd, LOOP_QOS)
-        self.create_subscription(Vector3Stamped, 'tracking_error', self._err, LOOP_QOS)
+        self.subs = {
+            'odom': self.create_subscription(Odometry, 'odom', self._odom, LOOP_QOS),
+            'reference': self.create_subscription(Odometry, 'reference', self._ref, LOOP_QOS),
+            'cmd_wrench': self.create_subscription(WrenchStamped, 'cmd_wrench', self._wrench,
+                                                   LOOP_QOS),
+            'controller_state': self.create_subscription(JointState, 'controller_state',
+                                                         self._state, LOOP_QOS),
+            'cmd_vel': self.create_subscription(TwistStamped, 'cmd_vel', self._cmd, LOOP_QOS),
+            'tracking_error': self.create_subscription(Vector3Stamped, 'tracking_error',
+                                                       self._err, LOOP_QOS),
+        }
+
+    def matched(self, *names):
+        """Whether the named subscriptions have a matched publisher each."""
+        return all(self.subs[n].get_publisher_count() > 0 for n in names)
 
     def _odom(self, m):
         pose, twist = odom_to_tuple(m)

@@ -69,6 +69,9 @@ def test_four_processes_equal_offline_simulation(ros_context):
             procs.append(subprocess.Popen(
                 [sys.executable, '-m', f'mobile_robot_control.nodes.{node}',
                  '--ros-args', '--params-file', path]))
+        # the observer must hear every step: wait until it is matched to the three nodes
+        assert spin_until(executor, lambda: collector.matched(
+            'reference', 'cmd_vel', 'cmd_wrench', 'controller_state', 'tracking_error'), 60.0)
         plant = subprocess.Popen(
             [sys.executable, '-m', 'mobile_robot_control.nodes.plant_simulator',
              '--ros-args', '--params-file', path, '-p', f'duration_s:={DURATION}',
