@@ -58,8 +58,9 @@ def _fig_error(ax, s, i, name):
 
 def _fig_velocity(ax, s, i):
     name, unit, fig = (('v', 'm/s', 6), ('w', 'rad/s', 7))[i]
-    ax.plot(s['t'], s['v_c'][:, i], label=f'{name}_c (commanded)', **REF_STYLE)
+    # the command dashed on top, so that it stays visible where tracking is perfect
     ax.plot(s['t'], s['twist'][:, i], label=f'{name} (robot)', **ROBOT_STYLE)
+    ax.plot(s['t'], s['v_c'][:, i], label=f'{name}_c (commanded)', zorder=3, **REF_STYLE)
     ax.set_xlabel('t [s]')
     ax.set_ylabel(f'{name} [{unit}]')
     ax.set_title(f"Fig. {fig}: {'linear' if i == 0 else 'angular'} velocity")
