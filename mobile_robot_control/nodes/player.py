@@ -96,8 +96,9 @@ class PlayerNode(Node):
         self._rate = v['rate']
         self._clock_period_ns = int(1e9 / v['clock_rate_hz']) if v['clock_rate_hz'] else 0
         self._wait_s = v['wait_for_subscribers_s']
+        self._recover = v['recover']
         try:
-            bag = info(self.bag, verify=True)
+            bag = info(self.bag, verify=not self._recover, recover=self._recover)
         except BagError as e:
             raise ParameterError('bag', str(e)) from None
         self._pubs, self._counts = self._create_publishers(bag, v['topics'], v['publish_clock'])
@@ -147,6 +148,9 @@ class PlayerNode(Node):
         self._declare_one('clock_rate_hz', 0.0,
                           'with publish_clock, also publish /clock at this rate between '
                           'messages, in Hz (0: only with each message)', 0.0, 10000.0)
+        self._declare_one('recover', False,
+                          'play a file without a summary (a killed recorder) up to its last '
+                          'complete chunk')
         self._declare_one('wait_for_subscribers_s', 0.0,
                           'wait up to this many seconds for every played topic to have a '
                           'matched subscriber before starting (0: do not wait)', 0.0, 3600.0)
@@ -154,7 +158,7 @@ class PlayerNode(Node):
     def _values(self):
         v = {}
         for name in ('bag', 'rate', 'start_offset_s', 'loop', 'topics', 'publish_clock',
-                     'clock_rate_hz', 'wait_for_subscribers_s'):
+                     'clock_rate_hz', 'wait_for_subscribers_s', 'recover'):
             try:
                 v[name] = self.get_parameter(name).value
             except ParameterUninitializedException:
@@ -283,7 +287,8 @@ class PlayerNode(Node):
             self._anchor = (time.monotonic_ns(), self._start_ns)
         if self._clock_pub is not None:
             self._publish_clock(self._start_ns)
-        for m in read_raw(self.bag, topics=sorted(self._pubs), start_time_ns=self._start_ns):
+        for m in read_raw(self.bag, topics=sorted(self._pubs), start_time_ns=self._start_ns,
+                          recover=self._recover):
             if not self._wait_until(m.log_time_ns):
                 return False
             if self._clock_pub is not None:
