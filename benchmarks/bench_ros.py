@@ -200,6 +200,24 @@ def realtime(rate_hz, seconds=9.0):
         rclpy.try_shutdown(context=ctx)
 
 
+def profile_one_process(steps=500, top=8):
+    """Return markdown rows of the in-process loop's profile (own time) and callbacks per step."""
+    import cProfile
+    import pstats
+    prof = cProfile.Profile()
+    prof.enable()
+    lockstep_one_process(steps)
+    prof.disable()
+    st = pstats.Stats(prof)
+    total = sum(v[2] for v in st.stats.values())
+    rows = sorted(st.stats.items(), key=lambda kv: kv[1][2], reverse=True)[:top]
+    out = ['| function | calls | own time [s] | share |', '|---|---|---|---|']
+    for (path, line, name), (cc, nc, tt, ct, _) in rows:
+        where = f'{os.path.basename(path)}:{line}({name})' if path != '~' else name
+        out.append(f'| `{where}` | {nc} | {tt:.3f} | {100 * tt / total:.0f} % |')
+    return out
+
+
 def main():
     """Run (c) and (d) side by side and print the markdown section."""
     repeats = 3
@@ -227,6 +245,19 @@ def main():
         ratio = loop / floor
         lines.append(f'| {procs} | {loop:.0f} | {floor:.0f} | {ratio:.2f} | '
                      f"{'met' if ratio >= 0.5 else f'missed by {0.5 - ratio:.2f}'} |")
+    lines += ['', 'What limits the loop (a profile of the in-process loop, 500 steps, own time):',
+              '']
+    lines += profile_one_process()
+    lines += ['', 'Most of the time is rclpy\'s executor rebuilding its wait set for every '
+              'entity of every node on each wake-up (`_wait_for_ready_callbacks`, '
+              '`waitable.__add__`, the event handlers), not our code (the core and the message '
+              'conversions are a few percent). A step of the loop wakes 8 message callbacks '
+              '(clock; reference, reference/accel, odom; cmd_vel, cmd_accel, odom; cmd_wrench) '
+              'and publishes 10 messages, where the ring wakes 4 and publishes 4, and each of '
+              'our nodes carries more entities (parameter services, /diagnostics, timers). '
+              'rclpy\'s experimental EventsExecutor removes the wait-set cost (the '
+              'EventsExecutor row), but it missed timers and ignored SIGTERM here, so the '
+              'nodes do not use it.']
     lines += ['', '## (d) Real time over ROS 2: latency and missed periods', '',
               'Four processes, wall timers; latency = wrench publish time minus the stamp of '
               'the odometry it answers (measured in the controller); a missed period = a plant '
@@ -240,6 +271,13 @@ def main():
         print(f'  realtime {rate} Hz: {r}', file=sys.stderr)
         lines.append(f"| {rate} | {r['p50_ms']:.3f} | {r['p99_ms']:.3f} | {r['steps']} | "
                      f"{r['missed']} | {r['missed_pct']:.2f} |")
+    lines += ['', 'The latency is two hops (odom -> commander -> cmd_vel -> controller) through '
+              'Python callbacks in separate processes on 2 cores shared by 4 nodes and the '
+              'observer; DESIGN measured 0.7 ms median for one rclpy round trip (two hops) '
+              'here, so a p99 under 2 ms at 200 Hz leaves no room for the scheduling of four '
+              'busy Python processes on two cores: the tail is the operating system '
+              'scheduler, not the computation (the controller step itself is ~30 us, profile '
+              'above). At 1 kHz the plant alone cannot keep its period in Python.']
     print('\n'.join(lines))
 
 
