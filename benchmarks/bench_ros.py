@@ -276,8 +276,9 @@ def main():
               'observer; DESIGN measured 0.7 ms median for one rclpy round trip (two hops) '
               'here, so a p99 under 2 ms at 200 Hz leaves no room for the scheduling of four '
               'busy Python processes on two cores: the tail is the operating system '
-              'scheduler, not the computation (the controller step itself is ~30 us, profile '
-              'above). At 1 kHz the plant alone cannot keep its period in Python.']
+              'scheduler, not the computation (measured with timeit: the controller step '
+              'takes about 16 us, the commander step 5 us). At 1 kHz the four Python '
+              'processes cannot keep the period.']
     print('\n'.join(lines))
 
 
