@@ -25,8 +25,8 @@ from .core.errors import ParameterError
 from .core.metrics import format_table, metrics_of
 from .core.scenario import load_scenario, ScenarioError
 from .core.simulate import simulate, SimulationDiverged
+from .paths import config_dirs
 
-PACKAGE = 'mobile_robot_control'
 DEFAULT_DURATION_S = 60.0
 EXIT_DIVERGED = 1
 EXIT_USAGE = 2
@@ -34,29 +34,6 @@ EXIT_USAGE = 2
 
 class UsageError(Exception):
     """A command-line value that cannot be used (reported in one line, exit code 2)."""
-
-
-def config_dirs():
-    """
-    Return the folders where bare scenario names are looked up, in order.
-
-    The source tree's ``config/`` (a checkout or an editable install), then the installed
-    ``share/mobile_robot_control/config`` found by ``ament_index_python`` (a colcon
-    workspace), then ``<sys.prefix>/share/mobile_robot_control/config`` (a pip install).
-    """
-    dirs = [os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                         'config')]
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        dirs.append(os.path.join(get_package_share_directory(PACKAGE), 'config'))
-    except Exception:  # not installed, no AMENT_PREFIX_PATH, or not in the index
-        pass
-    dirs.append(os.path.join(sys.prefix, 'share', PACKAGE, 'config'))
-    out = []
-    for d in dirs:
-        if d not in out and os.path.isdir(d):
-            out.append(d)
-    return out
 
 
 def resolve_scenario(name):

@@ -38,6 +38,7 @@ from ..core.dynamic import CONTROLLERS  # noqa: E402
 from ..core.metrics import format_table, metrics_of  # noqa: E402
 from ..core.scenario import load_scenario  # noqa: E402
 from ..core.simulate import simulate, SimulationDiverged  # noqa: E402
+from ..paths import config_dir  # noqa: E402
 
 ORDER = ('paper', 'uncertain', 'severe', 'spiral', 'figure_eight')
 RATIO_GOAL = 0.2           # robust adaptive / computed torque, steady velocity-error RMS
@@ -75,19 +76,6 @@ TUNINGS = [
     ('control at 1 kHz', {}, 1000.0),
     ('control at 1 kHz, Gamma = 5000 I', {'gamma': [5000.0] * 4}, 1000.0),
 ]
-
-
-def config_dir():
-    """Return the scenario folder: the source tree's ``config/`` or the installed share."""
-    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    src = os.path.join(here, 'config')
-    if os.path.isdir(src):
-        return src
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        return os.path.join(get_package_share_directory('mobile_robot_control'), 'config')
-    except Exception:  # noqa: BLE001 - no ament index: fall back to the source layout
-        return src
 
 
 def scenario_files(folder):

@@ -18,24 +18,13 @@ import time
 from ..core.metrics import format_table, metrics_of
 from ..core.scenario import load_scenario
 from ..core.simulate import simulate
-
-
-def _config_dir():
-    here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    src = os.path.join(here, 'config')
-    if os.path.isdir(src):
-        return src
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        return os.path.join(get_package_share_directory('mobile_robot_control'), 'config')
-    except Exception:  # noqa: BLE001 - no ament index: fall back to the source layout
-        return src
+from ..paths import config_dir
 
 
 def main(argv=None):
     """Run the demo; return the exit status."""
     parser = argparse.ArgumentParser(prog='mobile-robot-demo', description=__doc__.splitlines()[0])
-    parser.add_argument('--scenario', default=os.path.join(_config_dir(), 'paper.yaml'))
+    parser.add_argument('--scenario', default=os.path.join(config_dir(), 'paper.yaml'))
     parser.add_argument('--duration', type=float, default=60.0, help='simulated seconds')
     parser.add_argument('--out', default=None, help='output folder (default runs/demo-<time>)')
     opts = parser.parse_args(argv)
