@@ -38,15 +38,15 @@ CMD_TIMEOUT_S = 0.3
 BRAKE_TAU_S = 0.5        # time constant of core.model.braking_wrench
 # Stopped: |v| and |w| below these from at most STOP_DEADLINE_S after the SIGKILL on. The
 # plant holds the last wrench for the timeout, then v and w fall as exp(-t / 0.5 s) from
-# ~0.5-1 m/s; measured: below both bounds 1.4-1.8 s after the kill.
+# ~0.5-1 m/s; measured: below both bounds 1.4-1.8 s after the kill (12 runs).
 STOP_SPEED_M_S = 0.05
 STOP_YAW_RATE_RAD_S = 0.05
 STOP_DEADLINE_S = CMD_TIMEOUT_S + 8 * BRAKE_TAU_S   # 4.3 s
 STOP_HOLD_S = 0.5        # and it stays at rest while no controller runs
 # Position error bound (max over the last second): reached before the fault, exceeded after
-# it (the robot stands while the cart runs on: measured 0.6-0.7 m at the restart, up to
-# 2.1 m in the catch-up), and reached again after the restart; measured 1.8-7.6 s after
-# starting the new controller process (its start-up included).
+# it (the robot stands while the cart runs on: measured 0.6-0.8 m at the restart, up to
+# 2.3 m in the catch-up), and reached again after the restart; measured 1.8-8.6 s after
+# starting the new controller process (its start-up included), over 12 runs.
 ERROR_BOUND_M = 0.15
 RECOVERY_S = 20.0
 SETTLE_S = 40.0          # bounded wait for the first convergence (measured 1-10 s)
@@ -55,9 +55,9 @@ WINDOW_S = 1.0
 DROP_FRACTION = 0.3
 DROP_SEED = 6
 LOSSY_OBSERVE_S = 10.0
-# Once the position error is below 0.3 m it stays there for the 10 s (measured max 0.03-0.20
-# m) and ends below 0.1 m (measured 0.004-0.03 m); |v|, |w| stay below 2 (measured 0.55-0.76
-# m/s, 0.16-0.24 rad/s; the cart runs at 0.5 m/s, 0.125 rad/s).
+# Once the position error is below 0.3 m it stays there for the 10 s (measured max 0.015-0.20
+# m) and its last second is below 0.1 m (measured 0.004-0.045 m); |v|, |w| stay below 2
+# (measured 0.52-1.02 m/s, 0.15-0.26 rad/s; the cart runs at 0.5 m/s, 0.125 rad/s).
 LOSSY_ERROR_BOUND_M = 0.3
 LOSSY_FINAL_BOUND_M = 0.1
 LOSSY_SPEED_BOUND = 2.0
