@@ -65,7 +65,7 @@ LOSSY_SPEED_BOUND = 2.0
 # layer is sized for one (boundary_layer_factor 1: rho_hat / eps_eff = min(Mbar_o) / dt, so a
 # hold of h periods multiplies the yaw-rate error by about 1 - h). With the default, 1 of 6
 # runs here diverged (v -> 300 m/s) and another spiked to 45 rad/s; a factor of 3 keeps holds
-# of up to ~6 periods stable (0.3^5 = 0.2 % of the steps are longer).
+# of up to ~6 periods stable (longer ones need 6 drops in a row: 0.3^6, 0.07 % of steps).
 LOSSY_BOUNDARY_LAYER_FACTOR = 3.0
 
 
