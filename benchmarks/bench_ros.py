@@ -218,19 +218,32 @@ def profile_one_process(steps=500, top=8):
     return out
 
 
+MEASUREMENTS = {
+    'loop, 1 process': lockstep_one_process,
+    'bare ring, 1 process': lambda: ring(False),
+    'loop, 1 process, EventsExecutor': lambda: lockstep_one_process(executor='events'),
+    'bare ring, 1 process, EventsExecutor': lambda: ring(False, executor='events'),
+    'loop, 4 processes': lockstep_four_processes,
+    'bare ring, 4 processes': lambda: ring(True),
+}
+
+
+def _measure_in_subprocess(name):
+    proc = subprocess.run([sys.executable, os.path.abspath(__file__), '--measure', name],
+                          capture_output=True, text=True, timeout=300, env=_env())
+    if proc.returncode != 0:
+        raise RuntimeError(f'{name}: {proc.stderr.strip().splitlines()[-1:]}')
+    return float(proc.stdout.strip().splitlines()[-1])
+
+
 def main():
     """Run (c) and (d) side by side and print the markdown section."""
     repeats = 3
     c = {}
-    for name, fn in (('loop, 1 process', lockstep_one_process),
-                     ('bare ring, 1 process', lambda: ring(False)),
-                     ('loop, 1 process, EventsExecutor',
-                      lambda: lockstep_one_process(executor='events')),
-                     ('bare ring, 1 process, EventsExecutor',
-                      lambda: ring(False, executor='events')),
-                     ('loop, 4 processes', lockstep_four_processes),
-                     ('bare ring, 4 processes', lambda: ring(True))):
-        runs = [fn() for _ in range(repeats)]
+    for name in MEASUREMENTS:
+        # each measurement in a fresh process: an executor left behind (the EventsExecutor
+        # keeps a thread spinning after shutdown) must not slow the next one
+        runs = [_measure_in_subprocess(name) for _ in range(repeats)]
         c[name] = statistics.median(runs)
         print(f'  {name}: {c[name]:.0f} steps/s (median of {repeats})', file=sys.stderr)
     lines = ['## (c) Lockstep over ROS 2: control steps per second', '',
@@ -283,4 +296,7 @@ def main():
 
 
 if __name__ == '__main__':
+    if len(sys.argv) == 3 and sys.argv[1] == '--measure':
+        print(MEASUREMENTS[sys.argv[2]]())
+        os._exit(0)  # do not wait for an executor thread that never stops
     main()
