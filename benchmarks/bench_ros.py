@@ -29,11 +29,24 @@ NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller', 'plant_s
 sys.path.insert(0, HERE)
 
 
+def _claim_environment():
+    """
+    Put this run's ``ROS_DOMAIN_ID`` and localhost discovery into ``os.environ``.
+
+    Called once before any ``rclpy.init`` of this process: the observer nodes of this
+    process and every child process (which inherit the environment) then share one domain,
+    claimed by a file lock (``soak.claim_domain``) so that no test or other benchmark uses
+    it at the same time.
+    """
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    if 'ROS_DOMAIN_ID' not in os.environ:
+        from soak import claim_domain
+        os.environ['ROS_DOMAIN_ID'] = str(claim_domain())
+
+
 def _env():
-    env = dict(os.environ)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
-    return env
+    _claim_environment()
+    return dict(os.environ)
 
 
 def _spin_for(executor, seconds, until=None):
@@ -186,6 +199,9 @@ def realtime(rate_hz, seconds=9.0):
         plant = diag.latest.get('/plant_simulator', {})
         steps = int(plant.get('periods_last_5s', 0))
         missed = int(plant.get('missed_last_5s', 0))
+        if not steps or 'latency_p50_ms' not in ctrl:
+            raise RuntimeError(f'realtime {rate_hz} Hz: no /diagnostics from the plant and the '
+                               'controller (nodes not started, or another ROS_DOMAIN_ID?)')
         return {'p50_ms': float(ctrl.get('latency_p50_ms', 'nan')),
                 'p99_ms': float(ctrl.get('latency_p99_ms', 'nan')),
                 'steps': steps, 'missed': missed,
@@ -198,6 +214,97 @@ def realtime(rate_hz, seconds=9.0):
         diag.destroy_node()
         ex.shutdown()
         rclpy.try_shutdown(context=ctx)
+
+
+class _LatencyProbe(Node):
+    """Source and sink of the real-time floor: a stamped Header out, back through a relay."""
+
+    def __init__(self, rate_hz, **kw):
+        from std_msgs.msg import Header
+        from mobile_robot_control.nodes.common import LOOP_QOS
+        super().__init__('bench_latency_probe', **kw)
+        self._header = Header
+        self.pub = self.create_publisher(Header, 'ring_0', LOOP_QOS)
+        self.create_subscription(Header, 'ring_1', self._on_reply, LOOP_QOS)
+        self.samples = []  # (monotonic time [s], latency [ns] or None for a missed period)
+        self.pending = False
+        self.running = False
+        self.create_timer(1.0 / rate_hz, self._tick)
+
+    def _tick(self):
+        if not self.running:
+            return
+        if self.pending:
+            self.samples.append((time.monotonic(), None))
+        msg = self._header()
+        msg.stamp = self.get_clock().now().to_msg()
+        self.pending = True
+        self.pub.publish(msg)
+
+    def _on_reply(self, msg):
+        sent = msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec
+        self.samples.append((time.monotonic(), self.get_clock().now().nanoseconds - sent))
+        self.pending = False
+
+
+def realtime_floor(rate_hz, seconds=9.0, window_s=5.0):
+    """
+    Latency of two bare rclpy hops through another process at ``rate_hz`` (the floor of (d)).
+
+    A timer in this process stamps a ``std_msgs/Header`` and publishes it; a relay process
+    (``ring_node.py 1 2``) republishes it; this process measures receive time minus stamp.
+    Two hops and a process boundary each way, as odom -> commander -> cmd_vel -> controller;
+    a missed period is a tick whose previous message has not come back yet. Statistics over
+    the last ``window_s`` seconds, as the nodes report theirs.
+    """
+    ctx = Context()
+    rclpy.init(context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    probe = _LatencyProbe(rate_hz, context=ctx)
+    ex.add_node(probe)
+    relay = subprocess.Popen([sys.executable, os.path.join(HERE, 'ring_node.py'), '1', '2'],
+                             env=_env())
+    try:
+        _spin_for(ex, 30.0, until=lambda: probe.count_subscribers('ring_0') > 0
+                  and probe.count_publishers('ring_1') > 0)
+        _spin_for(ex, 0.5)
+        probe.running = True
+        _spin_for(ex, seconds)
+        probe.running = False
+        end = time.monotonic()
+        last = [lat for t, lat in probe.samples if t >= end - window_s]
+        lat = sorted(x for x in last if x is not None)
+        missed = sum(1 for x in last if x is None)
+        if not lat:
+            raise RuntimeError('realtime floor: no message came back through the relay')
+        return {'p50_ms': lat[len(lat) // 2] * 1e-6,
+                'p99_ms': lat[min(len(lat) - 1, int(0.99 * len(lat)))] * 1e-6,
+                'steps': len(last), 'missed': missed,
+                'missed_pct': 100.0 * missed / len(last)}
+    finally:
+        relay.terminate()
+        relay.wait(timeout=10)
+        probe.destroy_node()
+        ex.shutdown()
+        rclpy.try_shutdown(context=ctx)
+
+
+def compute_cost_us(n=20000):
+    """Return the mean cost [us] of one commander step and one controller step (the core)."""
+    from mobile_robot_control.core.dynamic import DynamicController
+    from mobile_robot_control.core.kinematic import commander_step
+    from mobile_robot_control.core.scenario import load_scenario
+    sc = load_scenario(CONFIG)
+    gains, ctrl = sc.commander(), DynamicController(sc.controller())
+    pose, twist, ref_pose, ref_twist = (0.1, -0.2, 0.3), (0.4, 0.1), (0.0, 0.0, 0.0), (0.5, 0.125)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        commander_step(pose, twist, ref_pose, ref_twist, (0.0, 0.0), gains)
+    t1 = time.perf_counter()
+    for _ in range(n):
+        ctrl.step((0.5, 0.1), (0.0, 0.0), twist, 0.01)
+    t2 = time.perf_counter()
+    return (t1 - t0) / n * 1e6, (t2 - t1) / n * 1e6
 
 
 def profile_one_process(steps=500, top=8):
@@ -238,6 +345,7 @@ def _measure_in_subprocess(name):
 
 def main():
     """Run (c) and (d) side by side and print the markdown section."""
+    _claim_environment()
     repeats = 3
     c = {}
     for name in MEASUREMENTS:
@@ -271,32 +379,59 @@ def main():
               'rclpy\'s experimental EventsExecutor removes the wait-set cost (the '
               'EventsExecutor row), but it missed timers and ignored SIGTERM here, so the '
               'nodes do not use it.']
+    hop_loop_ms = 1e3 / (4 * c['loop, 4 processes'])
+    hop_ring_ms = 1e3 / (4 * c['bare ring, 4 processes'])
     lines += ['', '## (d) Real time over ROS 2: latency and missed periods', '',
               'Four processes, wall timers; latency = wrench publish time minus the stamp of '
-              'the odometry it answers (measured in the controller); a missed period = a plant '
+              'the odometry it answers (measured in the controller: odom -> commander -> '
+              'cmd_vel -> controller, two hops between processes); a missed period = a plant '
               'tick with no answer yet to the previous odometry. Each rate runs 9 s; the '
               "statistics are the nodes' own over the last 5 s (start-up excluded), read from "
-              '/diagnostics.', '',
-              '| rate [Hz] | p50 [ms] | p99 [ms] | periods | missed | missed [%] |',
-              '|---|---|---|---|---|---|']
+              '/diagnostics. The floor, measured in the same run: a bare rclpy timer stamps a '
+              '`std_msgs/Header` at the same rate and gets it back through a relay in another '
+              'process (two hops, two process boundaries), same QoS, same 5 s window.', '',
+              '| rate [Hz] | loop p50 [ms] | loop p99 [ms] | loop periods | loop missed [%] '
+              '| floor p50 [ms] | floor p99 [ms] | floor missed [%] | goal (200 Hz: p99 < 2 ms, '
+              '< 0.1 % missed) |',
+              '|---|---|---|---|---|---|---|---|---|']
+    d = {}
     for rate in (100, 200, 1000):
-        r = realtime(rate)
-        print(f'  realtime {rate} Hz: {r}', file=sys.stderr)
+        r, f = realtime(rate), realtime_floor(rate)
+        d[rate] = (r, f)
+        print(f'  realtime {rate} Hz: {r}; floor: {f}', file=sys.stderr)
+        goal = ''
+        if rate == 200:
+            p99_ok, missed_ok = r['p99_ms'] < 2.0, r['missed_pct'] < 0.1
+            goal = ('met' if p99_ok and missed_ok else 'missed: ' + '; '.join(
+                ([] if p99_ok else [f"p99 {r['p99_ms'] - 2.0:.2f} ms over"])
+                + ([] if missed_ok else [f"missed {r['missed_pct'] - 0.1:.2f} points over"])))
         lines.append(f"| {rate} | {r['p50_ms']:.3f} | {r['p99_ms']:.3f} | {r['steps']} | "
-                     f"{r['missed']} | {r['missed_pct']:.2f} |")
-    lines += ['', 'The latency is two hops (odom -> commander -> cmd_vel -> controller) through '
-              'Python callbacks in separate processes on 2 cores shared by 4 nodes and the '
-              'observer; DESIGN measured 0.7 ms median for one rclpy round trip (two hops) '
-              'here, so a p99 under 2 ms at 200 Hz leaves no room for the scheduling of four '
-              'busy Python processes on two cores: the tail is the operating system '
-              'scheduler, not the computation (measured with timeit: the controller step '
-              'takes about 16 us, the commander step 5 us). At 1 kHz the four Python '
-              'processes cannot keep the period.']
+                     f"{r['missed_pct']:.2f} | {f['p50_ms']:.3f} | {f['p99_ms']:.3f} | "
+                     f"{f['missed_pct']:.2f} | {goal} |")
+    r200, f200 = d[200]
+    us_cmd, us_ctrl = compute_cost_us()
+    lines += ['', 'What limits the latency, from the numbers of this page: the computation is '
+              f'not it (the commander step takes {us_cmd:.1f} us and the controller step '
+              f'{us_ctrl:.1f} us here, measured in this run). A hop between our nodes costs '
+              f'{hop_loop_ms:.2f} ms in the 4-process lockstep loop of (c) '
+              '(1 / (4 hops x steps/s)), against '
+              f'{hop_ring_ms:.2f} ms between bare relays: the same rclpy wait-set cost per '
+              'wake-up that the profile of (c) shows, paid by nodes that carry parameter '
+              'services, /diagnostics and timers. The two hops of the real-time path at that '
+              f'cost take about {2 * hop_loop_ms:.1f} ms before any scheduling delay, and the '
+              'four node processes share the 2 cores with each other and with the observer, so '
+              'the tail adds whole scheduler slices. The bare floor at 200 Hz, '
+              f"p50 {f200['p50_ms']:.2f} ms and p99 {f200['p99_ms']:.2f} ms, is what rclpy "
+              'itself allows here; our loop is at '
+              f"{r200['p99_ms'] / f200['p99_ms']:.1f}x the floor's p99. At 1 kHz the period "
+              '(1 ms) is shorter than two of our hops, so periods are missed by construction; '
+              'even the bare floor misses some.']
     print('\n'.join(lines))
 
 
 if __name__ == '__main__':
     if len(sys.argv) == 3 and sys.argv[1] == '--measure':
+        _claim_environment()
         print(MEASUREMENTS[sys.argv[2]]())
         os._exit(0)  # do not wait for an executor thread that never stops
     main()
