@@ -22,6 +22,9 @@ $(STAMP): requirements.txt requirements-test.txt requirements-lock.txt
 
 $(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	# setup.cfg puts the executables in lib/mobile_robot_control (where `ros2 run` looks);
+	# link them into .venv/bin as well, so that they are on the venv's PATH
+	for f in $(VENV)/lib/mobile_robot_control/*; do ln -sf ../lib/mobile_robot_control/$${f##*/} $(VENV)/bin/; done
 	touch $@
 
 test: $(PKG_STAMP)

@@ -227,3 +227,44 @@ def test_boundary_layer_safeguard_is_needed_at_100_hz(scenario_name):
     safe = _vel_err(scenario, 10.0, boundary_layer_factor=1.0)
     assert math.isfinite(safe)
     assert _vel_err(scenario, 10.0, boundary_layer_factor=0.0) >= 10.0 * safe
+
+
+def _pos_err_delayed(scenario, duration_s, delay_periods, compensate):
+    """Return ``pos_err_rms_steady`` of a run whose commands act late, ``inf`` if it diverges."""
+    try:
+        res = simulate(scenario, duration_s, delay_periods=delay_periods,
+                       compensate_delay=compensate)
+    except SimulationDiverged:
+        return math.inf
+    value = metrics_of(res)['pos_err_rms_steady']
+    return value if math.isfinite(value) else math.inf
+
+
+@OVERFLOW_OK
+@pytest.mark.parametrize('delay_periods', [2, 4])
+def test_dead_time_widens_the_boundary_layer(paper, delay_periods):
+    """
+    Why the boundary layer counts dead time: a real-time loop that answers late diverges.
+
+    At 1 kHz the two hops odom -> commander -> controller take 2-4 periods here
+    (``make bench``, (d)), so the wrench acts ``d`` periods after the odometry it answers.
+    The robust term's per-period gain then acts on a ``d``-periods-old error; the layer
+    sized for one period (``dead_time = 0``) lets the loop diverge, the layer widened to
+    ``(dt + dead_time) rho_hat / min(Mbar_o)`` tracks as well as the loop without delay
+    (the uncompensated loop diverges or ends at least 10x worse).
+    Computed torque (no robust term) is unaffected, which locates the cause.
+    """
+    fast = paper.with_values('plant_simulator', control_rate_hz=1000.0)
+    undelayed = _pos_err_delayed(fast, 5.0, 0, True)
+    assert math.isfinite(undelayed)
+    assert _pos_err_delayed(fast, 5.0, delay_periods, False) >= 10.0 * undelayed
+    assert _pos_err_delayed(fast, 5.0, delay_periods, True) <= 1.5 * undelayed
+    ct = simulate(fast, 5.0, controller='computed_torque', delay_periods=delay_periods)
+    assert math.isfinite(metrics_of(ct)['pos_err_rms_steady'])
+
+
+def test_no_delay_is_the_plain_loop(paper):
+    """``delay_periods = 0`` (the default) is exactly the loop the lockstep graph runs."""
+    a = simulate(paper, 2.0)
+    b = simulate(paper, 2.0, delay_periods=0, compensate_delay=False)
+    assert np.array_equal(a.pose, b.pose) and np.array_equal(a.wrench, b.wrench)

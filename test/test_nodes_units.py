@@ -174,6 +174,49 @@ def test_controller_wrench_equals_core(harness_factory):
     assert h.received['cmd_wrench'][0].header.frame_id == 'base_link'
 
 
+@pytest.mark.parametrize('time_mode, newest_only', [('realtime', True), ('lockstep', False)])
+def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_mode,
+                                                          newest_only):
+    """
+    A burst of inputs does not queue up in real time: the controller answers the newest.
+
+    In real time the loop's subscriptions keep one sample (``common.input_qos``), so a node
+    that fell behind acts on fresh data instead of working through a backlog (at 1 kHz,
+    keep-last 100 had made the answered odometry 70 ms old); lockstep keeps every sample.
+    """
+    import time
+    h = harness_factory(DynamicControllerNode, [('time_mode', time_mode),
+                                                ('input_timeout_s', 0.0)])
+    cmd_pub, acc_pub, odom_pub = (h.pub(TwistStamped, 'cmd_vel'),
+                                  h.pub(AccelStamped, 'cmd_accel'), h.pub(Odometry, 'odom'))
+    h.sub(WrenchStamped, 'cmd_wrench')
+    h.wait_matched(cmd_pub, acc_pub, odom_pub)
+    burst = 20
+    t0 = h.node.get_clock().now().nanoseconds
+    # the controller steps on cmd_vel with the newest odometry: let it have one first
+    odom_pub.publish(_odom(t0 - 10_000_000, (0.0, 0.0, 0.0), (0.4, 0.1)))
+    assert h.spin_until(lambda: 'odom' in h.node.latest)
+    stamps = [t0 + i * 10_000_000 for i in range(burst)]
+    for stamp in stamps:  # published without spinning the node: they wait in its queues
+        c = TwistStamped()
+        c.header.stamp = ns_to_stamp(stamp)
+        c.header.frame_id = 'base_link'
+        c.twist.linear.x, c.twist.angular.z = 0.5, 0.1
+        a = AccelStamped()
+        a.header = c.header
+        odom_pub.publish(_odom(stamp, (0.0, 0.0, 0.0), (0.4, 0.1)))
+        acc_pub.publish(a)
+        cmd_pub.publish(c)
+    time.sleep(0.3)  # let DDS deliver the whole burst before the node takes any of it
+    got = h.received['cmd_wrench']
+    assert h.spin_until(lambda: any(stamp_ns(m.header.stamp) == stamps[-1] for m in got))
+    h.spin_until(lambda: False, 0.3)
+    if newest_only:
+        assert len(got) <= 3, f'{len(got)} answers to a burst of {burst}: a backlog'
+    else:
+        assert len(got) == burst
+
+
 def test_plant_odometry_after_known_wrenches(harness_factory):
     """The plant's odometry after known wrenches equals core.Plant stepped the same way."""
     h = harness_factory(PlantSimulatorNode, [('duration_s', 0.05)])

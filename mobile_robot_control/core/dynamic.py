@@ -133,12 +133,18 @@ def _clip(x, lo, hi, xp):
 
 
 def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, robust,
-                xp=math):
+                xp=math, dead_time=0.0):
     """
     Evaluate eqs. 17-20 once; return ``(F, N, mu_next, rho_hat, eps_eff)``.
 
     ``mu`` is the 4-tuple ``mu_hat`` (floats or arrays); ``a_norm`` the ``||a||`` of ``psi_3``.
     Without ``robust`` this is computed torque (Fierro-Lewis backstepping, nominal model).
+
+    ``dead_time`` [s] is the time between the measurement and the start of the period over
+    which the wrench is held (0 offline and in lockstep; in real time, the measured latency
+    when it exceeds a period). The sampled-loop boundary layer widens with it: a loop that
+    acts ``d`` periods late sees ``(1 + d)`` times the gain ``rho_hat dt / eps`` per period
+    that the layer bounds (not in the paper; ``test_core_dynamic`` shows the need).
     """
     m_o, d_o = nominal.mass, nominal.com_offset
     mi_o = nominal.inertia + m_o * d_o * d_o
@@ -156,7 +162,7 @@ def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, 
     m_min = min(m_o, mi_o)
     eps_eff = gains.eps
     if gains.boundary_layer_factor > 0.0:
-        layer = gains.boundary_layer_factor * dt * rho / m_min
+        layer = gains.boundary_layer_factor * (dt + dead_time) * rho / m_min
         eps_eff = max(eps_eff, layer) if xp is math else xp.maximum(eps_eff, layer)
     chi = e_norm + eps_eff
     k = rho / chi
@@ -220,8 +226,13 @@ class DynamicController:
         self._prev_twist = twist
         return self._accel
 
-    def step(self, v_c, vdot_c, twist, dt):
-        """Compute the wrench for one control period of length ``dt`` [s]."""
+    def step(self, v_c, vdot_c, twist, dt, dead_time=0.0):
+        """
+        Compute the wrench for one control period of length ``dt`` [s].
+
+        ``dead_time`` [s]: how late the wrench acts after the measurement ``twist`` was taken
+        (see :func:`control_law`).
+        """
         cfg = self.config
         g = cfg.gains
         measured = self._measured_accel(twist, dt)
@@ -229,7 +240,7 @@ class DynamicController:
         a_norm = math.hypot(a[0], a[1])
         force, torque, mu_next, rho, eps_eff = control_law(
             v_c[0], v_c[1], vdot_c[0], vdot_c[1], twist[0], twist[1], a_norm, self.mu_hat,
-            cfg.nominal, g, dt, cfg.robust)
+            cfg.nominal, g, dt, cfg.robust, dead_time=dead_time)
         out = ControlOutput(wrench=(force, torque), e=(v_c[0] - twist[0], v_c[1] - twist[1]),
                             mu_hat=self.mu_hat, rho_hat=rho, eps_eff=eps_eff)
         self.mu_hat = mu_next

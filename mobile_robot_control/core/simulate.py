@@ -15,6 +15,7 @@ period ``k`` (time ``t_k = k / control_rate_hz``)::
 so that a lockstep ROS run and this function agree to rounding.
 """
 
+from collections import deque
 from dataclasses import dataclass, replace
 import math
 
@@ -114,11 +115,18 @@ def period_ns(rate_hz):
     return int(round(1e9 / rate_hz))
 
 
-def simulate(scenario, duration_s, controller=None, progress=None):
+def simulate(scenario, duration_s, controller=None, progress=None, delay_periods=0,
+             compensate_delay=True):
     """
     Run the closed loop for ``duration_s`` seconds of simulated time; return a :class:`Result`.
 
     ``progress(t, duration)`` is called about every simulated second when given.
+
+    ``delay_periods`` > 0 models a real-time loop that answers late: the command computed
+    from the odometry at ``t_k`` is held over ``[t_k+d, t_k+d+1]`` (zero before the first
+    one arrives), as the real-time plant does when the two hops to the controller take
+    ``d`` more periods. With ``compensate_delay`` the controller is told that dead time, as
+    the real-time node measures it (:func:`~mobile_robot_control.core.dynamic.control_law`).
     """
     cart, gains, ctrl_cfg, plant = build_loop(scenario, controller)
     rate = scenario.control_rate_hz
@@ -130,6 +138,8 @@ def simulate(scenario, duration_s, controller=None, progress=None):
     rob = plant.config.robot
     rec = Recorder(steps + 1)
     every = max(1, int(rate))
+    pending = deque([(0.0, 0.0)] * int(delay_periods))
+    dead_time = int(delay_periods) * dt if compensate_delay else 0.0
     for k in range(steps + 1):
         t = k * dt_ns * 1e-9
         x, y, yaw, v, w = plant.odometry()
@@ -141,7 +151,7 @@ def simulate(scenario, duration_s, controller=None, progress=None):
             u = cmd.v_c
             row = {'wrench': (0.0, 0.0), 'mu_hat': ctrl.mu_hat, 'rho_hat': 0.0, 'eps_eff': 0.0}
         else:
-            out = ctrl.step(cmd.v_c, cmd.vdot_c, (v, w), dt)
+            out = ctrl.step(cmd.v_c, cmd.vdot_c, (v, w), dt, dead_time)
             u = out.wrench
             row = {'wrench': u, 'mu_hat': out.mu_hat, 'rho_hat': out.rho_hat,
                    'eps_eff': out.eps_eff}
@@ -152,6 +162,9 @@ def simulate(scenario, duration_s, controller=None, progress=None):
                 **row)
         if k == steps:
             break
+        if pending:
+            pending.append(u)
+            u = pending.popleft()
         try:
             plant.step(u, dt)
         except (ValueError, OverflowError):

@@ -32,6 +32,20 @@ from ..core.scenario import ScenarioError
 LOOP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
+# Real time, subscriptions of the loop: the newest sample only. Under overload a deeper queue
+# turns into latency (at 1 kHz here, keep-last 100 made the controller answer 70 ms old
+# odometry); depth 1 drops the old ones instead. Publishers keep LOOP_QOS (depth is not part
+# of QoS compatibility).
+REALTIME_INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                                reliability=ReliabilityPolicy.RELIABLE,
+                                durability=DurabilityPolicy.VOLATILE)
+
+
+def input_qos(lockstep):
+    """Return the QoS of a loop subscription: LOOP_QOS in lockstep, newest-only in real time."""
+    return LOOP_QOS if lockstep else REALTIME_INPUT_QOS
+
+
 # /clock as rosbag2 and the simulators publish it: reliable publisher (matches the
 # best-effort subscription of rclpy's time source), keep-last 10.
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,

@@ -15,6 +15,7 @@ is older than ``input_timeout_s``.
 """
 
 from collections import deque
+import math
 import sys
 
 from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
@@ -27,6 +28,7 @@ from . import common
 from ..core import params as P
 from ..core.dynamic import DynamicController
 
+MAX_DEAD_PERIODS = 10  # realtime: dead time counted up to this many periods (then: watchdog)
 STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last window
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
                'eps_eff']
@@ -46,9 +48,12 @@ class DynamicControllerNode(Node):
         self.sync = common.StampSync(['cmd_vel', 'cmd_accel', 'odom'])
         self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', common.LOOP_QOS)
         self.pub_state = self.create_publisher(JointState, 'controller_state', common.LOOP_QOS)
-        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, common.LOOP_QOS)
-        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, common.LOOP_QOS)
-        self.create_subscription(Odometry, 'odom', self._on_odom, common.LOOP_QOS)
+        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd,
+                                 common.input_qos(self.lockstep))
+        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel,
+                                 common.input_qos(self.lockstep))
+        self.create_subscription(Odometry, 'odom', self._on_odom,
+                                 common.input_qos(self.lockstep))
         self.latest = {}
         self.last_step_ns = None
         self.cached = None
@@ -124,7 +129,12 @@ class DynamicControllerNode(Node):
         if self.last_step_ns is not None and stamp > self.last_step_ns:
             dt = min(max((stamp - self.last_step_ns) * 1e-9, 0.2 * dt), 5.0 * dt)
         accel = self.latest.get('cmd_accel', (0, (0.0, 0.0)))[1]
-        self._step(stamp, self.latest['cmd_vel'][1], accel, self.latest['odom'][1], dt)
+        # The plant holds this wrench from its first tick after it arrives: whole periods of
+        # latency beyond the first are dead time, which widens the boundary layer (core).
+        late_s = (self.get_clock().now().nanoseconds - stamp) * 1e-9
+        periods_late = min(max(math.floor(late_s / self.period_s), 0), MAX_DEAD_PERIODS)
+        self._step(stamp, self.latest['cmd_vel'][1], accel, self.latest['odom'][1], dt,
+                   periods_late * self.period_s)
 
     def _stale(self, now):
         timeout = self.params.values['input_timeout_s']
@@ -145,11 +155,11 @@ class DynamicControllerNode(Node):
                                       throttle_duration_sec=5.0)
             self._publish(now, (0.0, 0.0), None)
 
-    def _step(self, stamp, v_c, vdot_c, twist, dt):
+    def _step(self, stamp, v_c, vdot_c, twist, dt, dead_time=0.0):
         if self.last_step_ns is not None and stamp == self.last_step_ns and self.cached:
             self._publish(stamp, *self.cached)  # a re-sent step: same wrench, no adaptation
             return
-        out = self.controller.step(v_c, vdot_c, twist, dt)
+        out = self.controller.step(v_c, vdot_c, twist, dt, dead_time)
         state = [*out.e, *out.mu_hat, out.rho_hat, out.eps_eff]
         if not common.finite(*out.wrench, *state):
             self.drops.drop('cmd_wrench', 'non-finite result withheld')

@@ -60,11 +60,12 @@ class PlantSimulatorNode(Node):
         self.pub_joint = self.create_publisher(JointState, 'joint_states', common.LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', common.CLOCK_QOS)
         if values['mode'] == 'kinematic':
-            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, common.LOOP_QOS)
+            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist,
+                                     common.input_qos(self.lockstep))
             self.input_topic = 'cmd_vel'
         else:
             self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench,
-                                     common.LOOP_QOS)
+                                     common.input_qos(self.lockstep))
             self.input_topic = 'cmd_wrench'
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._steady = steady
