@@ -179,6 +179,15 @@ class _Diagnostics(Node):
             self.latest[st.name] = {kv.key: kv.value for kv in st.values}
 
 
+def _median_run(runs):
+    """Return the per-key median of several runs' result dicts, with the missed share's range."""
+    out = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+    out['missed_pct_min'] = min(r['missed_pct'] for r in runs)
+    out['missed_pct_max'] = max(r['missed_pct'] for r in runs)
+    out['steps'] = int(out['steps'])
+    return out
+
+
 def realtime(rate_hz, seconds=9.0):
     """Latency p50/p99 [ms] and missed periods of the four processes at ``rate_hz``."""
     ctx = Context()
@@ -204,6 +213,8 @@ def realtime(rate_hz, seconds=9.0):
                                'controller (nodes not started, or another ROS_DOMAIN_ID?)')
         return {'p50_ms': float(ctrl.get('latency_p50_ms', 'nan')),
                 'p99_ms': float(ctrl.get('latency_p99_ms', 'nan')),
+                'tick_p1_ms': float(plant.get('tick_interval_p1_ms', 'nan')),
+                'tick_p99_ms': float(plant.get('tick_interval_p99_ms', 'nan')),
                 'steps': steps, 'missed': missed,
                 'missed_pct': 100.0 * missed / steps if steps else float('nan')}
     finally:
@@ -390,13 +401,18 @@ def main():
               '/diagnostics. The floor, measured in the same run: a bare rclpy timer stamps a '
               '`std_msgs/Header` at the same rate and gets it back through a relay in another '
               'process (two hops, two process boundaries), same QoS, same 5 s window.', '',
+              f'Each cell is the median of {repeats} runs (loop and floor alternating); the '
+              'missed share also gives the range over the runs, and the plant tick interval '
+              '(p1-p99) shows how well the timer itself keeps the period.', '',
               '| rate [Hz] | loop p50 [ms] | loop p99 [ms] | loop periods | loop missed [%] '
-              '| floor p50 [ms] | floor p99 [ms] | floor missed [%] | goal (200 Hz: p99 < 2 ms, '
-              '< 0.1 % missed) |',
-              '|---|---|---|---|---|---|---|---|---|']
+              '(range) | plant tick interval p1-p99 [ms] | floor p50 [ms] | floor p99 [ms] '
+              '| floor missed [%] | goal (200 Hz: p99 < 2 ms, < 0.1 % missed) |',
+              '|---|---|---|---|---|---|---|---|---|---|']
     d = {}
     for rate in (100, 200, 1000):
-        r, f = realtime(rate), realtime_floor(rate)
+        # alternate loop and floor runs, so that both see the same machine
+        pairs = [(realtime(rate), realtime_floor(rate)) for _ in range(repeats)]
+        r, f = (_median_run([p[i] for p in pairs]) for i in (0, 1))
         d[rate] = (r, f)
         print(f'  realtime {rate} Hz: {r}; floor: {f}', file=sys.stderr)
         goal = ''
@@ -406,7 +422,10 @@ def main():
                 ([] if p99_ok else [f"p99 {r['p99_ms'] - 2.0:.2f} ms over"])
                 + ([] if missed_ok else [f"missed {r['missed_pct'] - 0.1:.2f} points over"])))
         lines.append(f"| {rate} | {r['p50_ms']:.3f} | {r['p99_ms']:.3f} | {r['steps']} | "
-                     f"{r['missed_pct']:.2f} | {f['p50_ms']:.3f} | {f['p99_ms']:.3f} | "
+                     f"{r['missed_pct']:.2f} "
+                     f"({r['missed_pct_min']:.2f}-{r['missed_pct_max']:.2f}) "
+                     f"| {r['tick_p1_ms']:.2f}-{r['tick_p99_ms']:.2f} "
+                     f"| {f['p50_ms']:.3f} | {f['p99_ms']:.3f} | "
                      f"{f['missed_pct']:.2f} | {goal} |")
     r200, f200 = d[200]
     us_cmd, us_ctrl = compute_cost_us()
@@ -423,9 +442,15 @@ def main():
               'the tail adds whole scheduler slices. The bare floor at 200 Hz, '
               f"p50 {f200['p50_ms']:.2f} ms and p99 {f200['p99_ms']:.2f} ms, is what rclpy "
               'itself allows here; our loop is at '
-              f"{r200['p99_ms'] / f200['p99_ms']:.1f}x the floor's p99. At 1 kHz the period "
-              '(1 ms) is shorter than two of our hops, so periods are missed by construction; '
-              'even the bare floor misses some.']
+              f"{r200['p99_ms'] / f200['p99_ms']:.1f}x the floor's p99. A period is missed "
+              'when its answer comes back after the next tick: at 200 Hz that takes a latency '
+              'above the 5 ms period (beyond the p99) or a wrench that arrives as the tick is '
+              "due (rclpy's executor serves a node's ready timers before its ready "
+              'subscriptions, `executors.py`), so the share moves between runs with what else '
+              'the two cores do (the range column). At 1 kHz the period (1 ms) is shorter than '
+              'two of our hops, so nearly every period is missed by construction (even the '
+              'bare floor misses some); the loop stays stable because the controller counts '
+              'the dead time in its boundary layer (README, sampled-loop safeguards).']
     print('\n'.join(lines))
 
 

@@ -98,10 +98,19 @@ class PlantSimulatorNode(Node):
         st = {'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'steps': self.k,
               'timed_out_steps': self.timeouts, 'missed_periods': self.missed}
         now = self._steady.now().nanoseconds
-        window = [m for t, m in self._ticks if now - t < 5e9]
-        if window:
-            st['periods_last_5s'] = len(window)
-            st['missed_last_5s'] = sum(window)
+        ticks = [(t, m) for t, m in self._ticks if now - t < 5e9]
+        if ticks:
+            st['periods_last_5s'] = len(ticks)
+            st['missed_last_5s'] = sum(m for _, m in ticks)
+        if len(ticks) > 2:
+            # the timer keeps its grid: after a late tick the next comes early, leaving the
+            # answer to the late odometry less than a period (counted separately)
+            gaps = [(b[0] - a[0], b[1]) for a, b in zip(ticks, ticks[1:])]
+            ordered = sorted(g for g, _ in gaps)
+            st['tick_interval_p1_ms'] = f'{ordered[len(ordered) // 100] * 1e-6:.3f}'
+            st['tick_interval_p99_ms'] = f'{ordered[(99 * len(ordered)) // 100] * 1e-6:.3f}'
+            st['missed_after_short_interval_last_5s'] = sum(
+                1 for g, m in gaps if m and g < 0.8 * self.dt_ns)
         if self.timeouts:
             st['_level'] = 1
             st['_message'] = f'{self.timeouts} lockstep steps timed out'
