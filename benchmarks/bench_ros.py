@@ -49,6 +49,20 @@ def _env():
     return dict(os.environ)
 
 
+def _stop(procs):
+    """Stop child processes: SIGTERM, then SIGKILL for any still running after 5 s."""
+    for p in procs:
+        if p.poll() is None:
+            p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            print(f'  {p.args[1:3]} ignored SIGTERM for 5 s: killed', file=sys.stderr)
+            p.kill()
+            p.wait(timeout=5)
+
+
 def _spin_for(executor, seconds, until=None):
     end = time.monotonic() + seconds
     while time.monotonic() < end:
@@ -118,11 +132,7 @@ def lockstep_four_processes(steps=1500):
         t = obs.times
         return (len(t) - 1) / (t[-1] - t[0])
     finally:
-        for p in procs:
-            if p.poll() is None:
-                p.terminate()
-        for p in procs:
-            p.wait(timeout=10)
+        _stop(procs)
         obs.destroy_node()
         ex.shutdown()
         rclpy.try_shutdown(context=ctx)
@@ -157,10 +167,7 @@ def ring(processes, seconds=8.0, hops=4, executor='single'):
         _spin_for(ex, seconds)
         return (head.laps - l0) / (time.perf_counter() - t0)
     finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            p.wait(timeout=10)
+        _stop(procs)
         for n in nodes:
             n.destroy_node()
         ex.shutdown()
@@ -218,10 +225,7 @@ def realtime(rate_hz, seconds=9.0):
                 'steps': steps, 'missed': missed,
                 'missed_pct': 100.0 * missed / steps if steps else float('nan')}
     finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            p.wait(timeout=10)
+        _stop(procs)
         diag.destroy_node()
         ex.shutdown()
         rclpy.try_shutdown(context=ctx)
@@ -293,8 +297,7 @@ def realtime_floor(rate_hz, seconds=9.0, window_s=5.0):
                 'steps': len(last), 'missed': missed,
                 'missed_pct': 100.0 * missed / len(last)}
     finally:
-        relay.terminate()
-        relay.wait(timeout=10)
+        _stop([relay])
         probe.destroy_node()
         ex.shutdown()
         rclpy.try_shutdown(context=ctx)
