@@ -217,6 +217,59 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
         assert len(got) == burst
 
 
+def test_incompatible_endpoints_are_reported(harness_factory):
+    """
+    Without rclpy's default QoS-event handlers (``common.LoopNode``), a mismatch still shows.
+
+    A best-effort publisher on the commander's reliable ``odom`` subscription and a
+    subscription of another type on its ``cmd_vel`` (from another participant: Fast DDS
+    refuses two types for one topic in one) are found by the graph check, warned about and
+    listed on ``/diagnostics``; a compatible publisher is not.
+    """
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from ros_helpers import make_context, shutdown_context
+    from std_msgs.msg import String
+    h = harness_factory(KinematicCommanderNode)
+    good = h.pub(Odometry, 'reference')
+    h.pub(Odometry, 'odom', QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+    other_ctx = make_context()
+    other = Node('other_type', context=other_ctx)
+    other.create_subscription(String, 'cmd_vel', lambda m: None, 10)
+    try:
+        _check_incompatible(h, good)
+    finally:
+        other.destroy_node()
+        shutdown_context(other_ctx)
+
+
+def _check_incompatible(h, good):
+    from diagnostic_msgs.msg import DiagnosticArray
+    diags = []
+    h.probe.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
+    h.wait_matched(good)
+    found = []
+
+    def both():
+        found[:] = h.node.check_endpoints()
+        return any('/probe' in f for f in found) and any('/other_type' in f for f in found)
+    assert h.spin_until(both, 10.0), found
+    assert any(f.startswith('/odom: publisher /probe: QoS RELIABILITY') for f in found), found
+    assert any(f.startswith('/cmd_vel: subscription /other_type: type std_msgs/msg/String')
+               for f in found), found
+    assert not any(f.startswith('/reference') for f in found), found
+
+    def reported():
+        for arr in diags:
+            for st in arr.status:
+                values = {kv.key: kv.value for kv in st.values}
+                if st.name == '/kinematic_commander' and \
+                        int(values.get('incompatible_endpoints', 0)) >= 2:
+                    return True
+        return False
+    assert h.spin_until(reported, 5.0)
+
+
 def test_plant_odometry_after_known_wrenches(harness_factory):
     """The plant's odometry after known wrenches equals core.Plant stepped the same way."""
     h = harness_factory(PlantSimulatorNode, [('duration_s', 0.05)])

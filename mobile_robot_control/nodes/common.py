@@ -17,8 +17,10 @@ import rclpy
 from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, \
     ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..core.errors import ParameterError
@@ -199,6 +201,100 @@ MAX_WRENCH = 1e6           # N and N m
 MAX_FUTURE_S = 1.0         # realtime: a stamp further ahead of the node's clock is dropped
 
 
+def incompatibility(offered, requested):
+    """
+    Return why a publisher's QoS ``offered`` cannot serve a subscription's ``requested``.
+
+    The rules of the RMW for the policies the loop sets: a best-effort publisher cannot
+    serve a reliable subscription, a volatile one cannot serve a transient-local one.
+    Return ``None`` when they match.
+    """
+    if (requested.reliability == ReliabilityPolicy.RELIABLE
+            and offered.reliability == ReliabilityPolicy.BEST_EFFORT):
+        return 'RELIABILITY'
+    if (requested.durability == DurabilityPolicy.TRANSIENT_LOCAL
+            and offered.durability == DurabilityPolicy.VOLATILE):
+        return 'DURABILITY'
+    return None
+
+
+class LoopNode(Node):
+    """
+    A node of the control loop: rclpy's default QoS-event handlers replaced by a graph check.
+
+    rclpy gives every publisher and subscription two event handlers (incompatible QoS and
+    incompatible type) by default, and its executor adds each to the wait set on every
+    wake-up: they doubled the cost of a lockstep step (``benchmarks/RESULTS.md``, (c)).
+    These nodes create their endpoints without them and instead, once a second (from the
+    diagnostics timer), ask the ROS graph for the endpoints on their topics: an endpoint
+    with an incompatible QoS or another message type gets one warning and is listed on
+    ``/diagnostics``, as rclpy's handler would have warned.
+    """
+
+    def create_publisher(self, *args, **kwargs):
+        """Create a publisher without rclpy's default event handlers (see the class)."""
+        kwargs.setdefault('event_callbacks', PublisherEventCallbacks(use_default_callbacks=False))
+        return super().create_publisher(*args, **kwargs)
+
+    def create_subscription(self, *args, **kwargs):
+        """Create a subscription without rclpy's default event handlers (see the class)."""
+        kwargs.setdefault('event_callbacks',
+                          SubscriptionEventCallbacks(use_default_callbacks=False))
+        return super().create_subscription(*args, **kwargs)
+
+    def check_endpoints(self):
+        """
+        Return the incompatible endpoints on this node's topics, warning once for each new one.
+
+        Each entry: ``'<topic>: <publisher|subscription> <node>: <policy or type>'``.
+        """
+        found = {}  # endpoint gid -> description
+        own = self.get_fully_qualified_name()
+        for sub in self.subscriptions:
+            ours = _type_name(sub.msg_type)
+            for info in self.get_publishers_info_by_topic(sub.topic_name):
+                why = _mismatch(info, ours, offered=info.qos_profile, requested=sub.qos_profile)
+                if why and _endpoint_node(info) != own:
+                    found[bytes(info.endpoint_gid)] = \
+                        f'{sub.topic_name}: publisher {_endpoint_node(info)}: {why}'
+        for pub in self.publishers:
+            if pub.topic_name in ('/rosout', '/parameter_events'):
+                continue
+            ours = _type_name(pub.msg_type)
+            for info in self.get_subscriptions_info_by_topic(pub.topic_name):
+                why = _mismatch(info, ours, offered=pub.qos_profile, requested=info.qos_profile)
+                if why and _endpoint_node(info) != own:
+                    found[bytes(info.endpoint_gid)] = \
+                        f'{pub.topic_name}: subscription {_endpoint_node(info)}: {why}'
+        seen = getattr(self, '_incompatible_seen', set())
+        for gid, entry in found.items():
+            if gid not in seen:
+                self.get_logger().warning(f'incompatible endpoint, no messages between us: '
+                                          f'{entry}')
+        self._incompatible_seen = seen | set(found)
+        found = sorted(found.values())
+        return found
+
+
+def _type_name(msg_type):
+    module = msg_type.__module__.split('.')
+    return f'{module[0]}/msg/{msg_type.__name__}'
+
+
+def _endpoint_node(info):
+    if info.node_name == '_NODE_NAME_UNKNOWN_':
+        return '(a node not yet discovered)'
+    ns = info.node_namespace.rstrip('/')
+    return f'{ns}/{info.node_name}'
+
+
+def _mismatch(info, our_type, offered, requested):
+    if info.topic_type != our_type:
+        return f'type {info.topic_type} is not {our_type}'
+    policy = incompatibility(offered, requested)
+    return f'QoS {policy} incompatible' if policy else None
+
+
 class DropCounter:
     """
     Counts dropped inputs by reason, warns (throttled), and publishes ``/diagnostics``.
@@ -260,8 +356,9 @@ class DropCounter:
         extra = self.status() if self.status is not None else {}
         level = extra.pop('_level', None)
         total = self.total
+        bad = node.check_endpoints() if isinstance(node, LoopNode) else []
         if level is None:
-            level = DiagnosticStatus.WARN if total > self._reported_total else \
+            level = DiagnosticStatus.WARN if total > self._reported_total or bad else \
                 DiagnosticStatus.OK
         self._reported_total = total
         if isinstance(level, int):
@@ -269,11 +366,15 @@ class DropCounter:
             level = bytes([level])
         st.level = level
         st.message = extra.pop('_message', None) or (
+            f'{len(bad)} incompatible endpoints' if bad else None) or (
             f'{total} input messages dropped' if total else 'ok')
         st.values = [KeyValue(key='dropped_total', value=str(total))]
         st.values += [KeyValue(key=f'dropped {k}', value=str(v))
                       for k, v in sorted(self.counts.items())]
         st.values += [KeyValue(key=k, value=str(v)) for k, v in extra.items()]
+        if bad:
+            st.values.append(KeyValue(key='incompatible_endpoints', value=str(len(bad))))
+            st.values += [KeyValue(key=f'incompatible {i}', value=e) for i, e in enumerate(bad)]
         arr = DiagnosticArray()
         arr.header.stamp = node.get_clock().now().to_msg()
         arr.status = [st]

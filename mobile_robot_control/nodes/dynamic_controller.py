@@ -21,7 +21,6 @@ import sys
 from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from . import common
@@ -34,7 +33,7 @@ STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rh
                'eps_eff']
 
 
-class DynamicControllerNode(Node):
+class DynamicControllerNode(common.LoopNode):
     """Thin adapter over :class:`mobile_robot_control.core.dynamic.DynamicController`."""
 
     def __init__(self, name='dynamic_controller', **kwargs):

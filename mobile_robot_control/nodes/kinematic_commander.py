@@ -17,14 +17,13 @@ import sys
 
 from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 
 from . import common
 from ..core import params as P
 from ..core.kinematic import commander_step
 
 
-class KinematicCommanderNode(Node):
+class KinematicCommanderNode(common.LoopNode):
     """Thin adapter over :func:`mobile_robot_control.core.kinematic.commander_step`."""
 
     def __init__(self, name='kinematic_commander', **kwargs):

@@ -22,7 +22,6 @@ import sys
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
@@ -33,7 +32,7 @@ from ..core.model import braking_wrench, Plant, wheel_speeds, wheel_torques
 from ..core.simulate import period_ns
 
 
-class PlantSimulatorNode(Node):
+class PlantSimulatorNode(common.LoopNode):
     """Thin adapter over :class:`mobile_robot_control.core.model.Plant`."""
 
     def __init__(self, name='plant_simulator', **kwargs):

@@ -13,7 +13,6 @@ import sys
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from . import common
@@ -32,7 +31,7 @@ class _NoHeader:
 _NO_HEADER = _NoHeader()
 
 
-class ReferenceCartNode(Node):
+class ReferenceCartNode(common.LoopNode):
     """The reference-cart publisher (DESIGN section 4)."""
 
     def __init__(self, name='reference_cart', **kwargs):
