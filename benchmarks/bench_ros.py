@@ -112,8 +112,21 @@ class _OdomTimer(Node):
                                  lambda m: self.times.append(time.perf_counter()), LOOP_QOS)
 
 
-def lockstep_four_processes(steps=1500):
-    """Measure the steps per second of the four nodes as four processes (paper scenario)."""
+def _cpu_s(pid):
+    """Return the CPU time [s] (user + system) a process has used, from /proc."""
+    with open(f'/proc/{pid}/stat', encoding='ascii') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def lockstep_four_processes(steps=1500, profile=None, cpu=None):
+    """
+    Measure the steps per second of the four nodes as four processes (paper scenario).
+
+    ``profile``: a path; the kinematic commander then runs under ``cProfile`` writing there.
+    ``cpu``: a dict; filled with each process's CPU time per step [ms] between step 300 and
+    200 steps before the end (start-up and shut-down excluded), the observer's included.
+    """
     ctx = Context()
     rclpy.init(context=ctx)
     ex = SingleThreadedExecutor(context=ctx)
@@ -124,12 +137,26 @@ def lockstep_four_processes(steps=1500):
         for node in NODES:
             extra = ['-p', f'duration_s:={steps / 100.0}', '-p', 'start_min_subscribers:=3'] \
                 if node == 'plant_simulator' else []
+            prof = ['-m', 'cProfile', '-o', profile] \
+                if profile and node == 'kinematic_commander' else []
             procs.append(subprocess.Popen(
-                [sys.executable, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
+                [sys.executable, *prof, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
                  '--params-file', CONFIG, '--log-level', 'warn', *extra], env=_env()))
-        _spin_for(ex, 120.0, until=lambda: procs[-1].poll() is not None)
+        marks = []
+
+        def sample():
+            n = len(obs.times)
+            if cpu is not None and len(marks) < 2 and n >= (300, steps - 200)[len(marks)]:
+                marks.append((n, [_cpu_s(p.pid) for p in procs], time.process_time()))
+            return procs[-1].poll() is not None
+        _spin_for(ex, 120.0, until=sample)
         _spin_for(ex, 0.3)
         t = obs.times
+        if cpu is not None and len(marks) == 2:
+            (n0, c0, o0), (n1, c1, o1) = marks
+            for node, a, b in zip(NODES, c0, c1):
+                cpu[node] = (b - a) / (n1 - n0) * 1e3
+            cpu['observer (this process)'] = (o1 - o0) / (n1 - n0) * 1e3
         return (len(t) - 1) / (t[-1] - t[0])
     finally:
         _stop(procs)
@@ -339,6 +366,33 @@ def profile_one_process(steps=500, top=8):
     return out
 
 
+def profile_commander_process(steps=1500, top=6):
+    """
+    Profile the commander's process in the 4-process loop; return markdown lines.
+
+    Gives its CPU per step (own time of everything but rclpy's blocking wait) against the
+    time it spends blocked in the wait, and the largest own times.
+    """
+    import pstats
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, 'commander.prof')
+        rate = lockstep_four_processes(steps, profile=path)
+        st = pstats.Stats(path)
+    total = sum(v[2] for v in st.stats.values())
+    waited = sum(v[2] for k, v in st.stats.items()
+                 if k[2] == '<built-in method rclpy._rclpy_pybind11.wait>')
+    rows = sorted(st.stats.items(), key=lambda kv: kv[1][2], reverse=True)[:top]
+    out = [f'({rate:.0f} steps/s under the profiler, which slows Python code.) The '
+           f'commander spent {waited:.2f} s blocked in rclpy\'s wait and {total - waited:.2f} s '
+           'working (start-up included); its largest own times:', '',
+           '| function | calls | own time [s] | share of the process |', '|---|---|---|---|']
+    for (path_, line, name), (cc, nc, tt, ct, _) in rows:
+        where = f'{os.path.basename(path_)}:{line}({name})' if path_ != '~' else name
+        out.append(f'| `{where}` | {nc} | {tt:.3f} | {100 * tt / total:.0f} % |')
+    return out
+
+
 MEASUREMENTS = {
     'loop, 1 process': lockstep_one_process,
     'bare ring, 1 process': lambda: ring(False),
@@ -383,16 +437,37 @@ def main():
     lines += ['', 'What limits the loop (a profile of the in-process loop, 500 steps, own time):',
               '']
     lines += profile_one_process()
-    lines += ['', 'Most of the time is rclpy\'s executor rebuilding its wait set for every '
-              'entity of every node on each wake-up (`_wait_for_ready_callbacks`, '
-              '`waitable.__add__`, the event handlers), not our code (the core and the message '
-              'conversions are a few percent). A step of the loop wakes 8 message callbacks '
-              '(clock; reference, reference/accel, odom; cmd_vel, cmd_accel, odom; cmd_wrench) '
-              'and publishes 10 messages, where the ring wakes 4 and publishes 4, and each of '
-              'our nodes carries more entities (parameter services, /diagnostics, timers). '
-              'rclpy\'s experimental EventsExecutor removes the wait-set cost (the '
-              'EventsExecutor row), but it missed timers and ignored SIGTERM here, so the '
-              'nodes do not use it.']
+    lines += ['', 'In one process most of the time is rclpy\'s executor rebuilding its wait '
+              'set for every entity of every node on each wake-up (`_wait_for_ready_callbacks`, '
+              '`callback_groups.can_execute`, the context managers), then taking and '
+              'publishing messages; our code (the core and the message conversions) is a few '
+              'percent. A step of the loop wakes 8 message callbacks (clock; reference, '
+              'reference/accel, odom; cmd_vel, cmd_accel, odom; cmd_wrench) and publishes 10 '
+              'messages, where the ring wakes 4 and publishes 4, and each of our nodes carries '
+              'more entities (parameter services, /diagnostics, timers). The loop nodes are '
+              'built without rclpy\'s default QoS-event handlers (`common.LoopNode`): with '
+              'them, two more waitables per publisher and subscription, this row measured '
+              'about 440 steps/s (0.4 of the floor). rclpy\'s experimental EventsExecutor '
+              'removes the wait-set cost (the EventsExecutor row; the bare ring gains far more '
+              'from it), but it missed timers and ignored SIGTERM here, so the nodes do not '
+              'use it.', '',
+              'As four processes, the CPU each process uses per step (the four node processes '
+              'and the observer share 2 cores):', '']
+    cpu = {}
+    rate4 = lockstep_four_processes(cpu=cpu)
+    total_ms = sum(cpu.values())
+    lines += ['| process | CPU per step [ms] |', '|---|---|']
+    lines += [f'| {name} | {ms:.2f} |' for name, ms in cpu.items()]
+    lines += [f'| all | {total_ms:.2f} |', '',
+              f'(a run of {rate4:.0f} steps/s, i.e. {1e3 / rate4:.2f} ms of wall time per step; '
+              f'CPU from /proc between step 300 and 200 steps before the end.) The processes '
+              f'use {total_ms:.2f} ms of CPU per step together, '
+              f'{total_ms / 2:.2f} ms on each of 2 cores if perfectly spread: '
+              f'{100 * total_ms / 2 / (1e3 / rate4):.0f} % of the wall time per step. Each '
+              'node process pays an executor pass and a message take for each of its 2-3 '
+              'inputs and 2-4 publishes per step, where a relay of the ring takes one message '
+              'and publishes one. The profile of the commander process under cProfile:', '']
+    lines += profile_commander_process()
     hop_loop_ms = 1e3 / (4 * c['loop, 4 processes'])
     hop_ring_ms = 1e3 / (4 * c['bare ring, 4 processes'])
     lines += ['', '## (d) Real time over ROS 2: latency and missed periods', '',
