@@ -498,7 +498,7 @@ def main():
             p99_ok, missed_ok = r['p99_ms'] < 2.0, r['missed_pct'] < 0.1
             goal = ('met' if p99_ok and missed_ok else 'missed: ' + '; '.join(
                 ([] if p99_ok else [f"p99 {r['p99_ms'] - 2.0:.2f} ms over"])
-                + ([] if missed_ok else [f"missed {r['missed_pct'] - 0.1:.2f} points over"])))
+                + ([] if missed_ok else [f"{r['missed_pct']:.2f} % missed, not < 0.1 %"])))
         lines.append(f"| {rate} | {r['p50_ms']:.3f} | {r['p99_ms']:.3f} | {r['steps']} | "
                      f"{r['missed_pct']:.2f} "
                      f"({r['missed_pct_min']:.2f}-{r['missed_pct_max']:.2f}) "
