@@ -36,6 +36,8 @@ import sys
 import tempfile
 import time
 
+import run_all  # noqa: I100 (a sibling script: benchmarks/ is sys.path[0])
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 FIELDS = ['steps', 'sim_time_s', 'wall_time_s', 'rss_kb', 'py_blocks', 'step_wall_ms',
@@ -83,18 +85,6 @@ def rss_kb():
             if line.startswith('VmRSS:'):
                 return int(line.split()[1])
     raise RuntimeError('no VmRSS in /proc/self/status')
-
-
-def cpu_model():
-    """Return the CPU model name from ``/proc/cpuinfo``."""
-    try:
-        with open('/proc/cpuinfo', encoding='utf-8') as f:
-            for line in f:
-                if line.startswith('model name'):
-                    return line.split(':', 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or 'unknown'
 
 
 def git_commit():
@@ -337,7 +327,7 @@ def write_report(path, s, meta, scenario, png_name):
         '',
         f'- date: {meta.get("date", "unknown")}; code: commit '
         f'{meta.get("commit", "unknown")} of this repository',
-        f'- CPU: {cpu_model()}, {os.cpu_count()} cores (logical) '
+        f'- CPU: {run_all.cpu_model()}, {os.cpu_count()} cores (logical) '
         f'({platform.machine()}, {platform.system()} {platform.release()})',
         f'- Python {platform.python_version()}, rclpy (ROS 2 Jazzy wheels), Fast DDS',
         f'- load average (1, 5, 15 min) at the start: {fmt(load)}; at the end: {fmt(load_end)} '

@@ -250,22 +250,20 @@ class LoopNode(Node):
         """
         found = {}  # endpoint gid -> description
         own = self.get_fully_qualified_name()
-        for sub in self.subscriptions:
-            ours = _type_name(sub.msg_type)
-            for info in self.get_publishers_info_by_topic(sub.topic_name):
-                why = _mismatch(info, ours, offered=info.qos_profile, requested=sub.qos_profile)
+        ends = [(sub, self.get_publishers_info_by_topic, 'publisher')
+                for sub in self.subscriptions]
+        ends += [(pub, self.get_subscriptions_info_by_topic, 'subscription')
+                 for pub in self.publishers
+                 if pub.topic_name not in ('/rosout', '/parameter_events')]
+        for end, query, role in ends:
+            ours = _type_name(end.msg_type)
+            for info in query(end.topic_name):
+                offered, requested = (info.qos_profile, end.qos_profile) \
+                    if role == 'publisher' else (end.qos_profile, info.qos_profile)
+                why = _mismatch(info, ours, offered=offered, requested=requested)
                 if why and _endpoint_node(info) != own:
                     found[bytes(info.endpoint_gid)] = \
-                        f'{sub.topic_name}: publisher {_endpoint_node(info)}: {why}'
-        for pub in self.publishers:
-            if pub.topic_name in ('/rosout', '/parameter_events'):
-                continue
-            ours = _type_name(pub.msg_type)
-            for info in self.get_subscriptions_info_by_topic(pub.topic_name):
-                why = _mismatch(info, ours, offered=pub.qos_profile, requested=info.qos_profile)
-                if why and _endpoint_node(info) != own:
-                    found[bytes(info.endpoint_gid)] = \
-                        f'{pub.topic_name}: subscription {_endpoint_node(info)}: {why}'
+                        f'{end.topic_name}: {role} {_endpoint_node(info)}: {why}'
         seen = getattr(self, '_incompatible_seen', set())
         for gid, entry in found.items():
             if gid not in seen:
