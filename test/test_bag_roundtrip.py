@@ -7,13 +7,14 @@ import pathlib
 import time
 import warnings
 
+from geometry_msgs.msg import TwistStamped
 from mcap.reader import make_reader, NonSeekingReader
 from mcap.records import Chunk
 from mcap.stream_reader import StreamReader
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.highlevel import AnyReader
 from ros_helpers import FIXTURE_BAG, plain, sample_message, sample_stamp_ns, SAMPLE_TYPES, \
     STAMPED
@@ -88,8 +89,11 @@ def test_our_reader_gives_back_every_message(sample_bag):
             (topic, SAMPLE_TYPES[topic if topic == '/clock' else topic[1:]], log, pub)
         assert m.message == msg
     raw = list(reader.read_raw(path, topics=['/cmd_vel']))
-    assert [r.data for r in raw] == [serialize_message(sample_message('cmd_vel', i))
-                                     for i in range(N)]
+    # CDR leaves its alignment padding undefined (Fast CDR copies whatever the buffer held),
+    # so raw payloads compare by length and by value, not byte for byte
+    want = [sample_message('cmd_vel', i) for i in range(N)]
+    assert [len(r.data) for r in raw] == [len(serialize_message(m)) for m in want]
+    assert [deserialize_message(r.data, TwistStamped) for r in raw] == want
     later = list(reader.read_raw(path, start_time_ns=_log_time(N - 2, 0)))
     assert len(later) == 2 * len(SAMPLE_TYPES)
     chans = {c.topic: c for c in reader.channels(path)}
