@@ -217,6 +217,53 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
         assert len(got) == burst
 
 
+@pytest.mark.parametrize('timeout_s', [0.2, 0.0])
+def test_controller_watchdog_zero_wrench_in_real_time(harness_factory, timeout_s):
+    """
+    Real time: inputs older than ``input_timeout_s`` give a zero wrench and a diagnostic.
+
+    One fresh pair of odometry and ``cmd_vel`` gets a non-zero wrench; then the inputs stop.
+    With a timeout the controller publishes zero wrenches (stamped now) and reports
+    ``watchdog_zero_wrench``; with 0 (disabled) it publishes nothing more.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    h = harness_factory(DynamicControllerNode, [('time_mode', 'realtime'),
+                                                ('input_timeout_s', timeout_s)])
+    cmd_pub, acc_pub, odom_pub = (h.pub(TwistStamped, 'cmd_vel'),
+                                  h.pub(AccelStamped, 'cmd_accel'), h.pub(Odometry, 'odom'))
+    h.sub(WrenchStamped, 'cmd_wrench')
+    diags = []
+    h.probe.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
+    h.wait_matched(cmd_pub, acc_pub, odom_pub)
+    now = h.node.get_clock().now().nanoseconds
+    odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.2, 0.0)))
+    assert h.spin_until(lambda: 'odom' in h.node.latest)
+    c = TwistStamped()
+    c.header.stamp = ns_to_stamp(now)
+    c.header.frame_id = 'base_link'
+    c.twist.linear.x = 0.5
+    cmd_pub.publish(c)
+    got = h.received['cmd_wrench']
+    assert h.spin_until(lambda: len(got) >= 1)
+    assert got[0].wrench.force.x != 0.0
+    if timeout_s == 0.0:
+        h.spin_until(lambda: False, 1.2)
+        assert len(got) == 1, 'a disabled watchdog published'
+        return
+
+    def zero_after_timeout():
+        return any(stamp_ns(m.header.stamp) >= now + timeout_s * 1e9
+                   and m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[1:])
+
+    def reported():
+        return any(kv.key == 'watchdog_zero_wrench' and kv.value == 'True'
+                   for arr in diags for st in arr.status
+                   if st.name == '/dynamic_controller' for kv in st.values)
+    assert h.spin_until(zero_after_timeout, 3.0)
+    assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[1:])
+    assert h.spin_until(reported, 3.0)
+
+
 def test_incompatible_endpoints_are_reported(harness_factory):
     """
     Without rclpy's default QoS-event handlers (``common.LoopNode``), a mismatch still shows.
