@@ -166,25 +166,25 @@ class DynamicControllerNode(common.LoopNode):
         self.last_step_ns = stamp
         self.steps += 1
         self.cached = (out.wrench, state)
-        self._publish(stamp, out.wrench, state)
-        if not self.lockstep:
-            self.latencies_ns.append((self._steady.now().nanoseconds,
-                                      self.get_clock().now().nanoseconds - stamp))
+        self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 
-    def _publish(self, stamp_ns, wrench, state):
+    def _publish(self, stamp_ns, wrench, state, measure=False):
         stamp = common.ns_to_stamp(stamp_ns)
         msg = WrenchStamped()
         msg.header.stamp = stamp
         msg.header.frame_id = self.params.values['base_frame_id']
         msg.wrench.force.x = float(wrench[0])
         msg.wrench.torque.z = float(wrench[1])
+        self.pub_wrench.publish(msg)  # first: the plant waits for it
+        if measure:  # real time: odometry stamp -> wrench publish
+            self.latencies_ns.append((self._steady.now().nanoseconds,
+                                      self.get_clock().now().nanoseconds - stamp_ns))
         if state is not None:
             st = JointState()
             st.header = msg.header
             st.name = STATE_NAMES
             st.position = [float(x) for x in state]
             self.pub_state.publish(st)
-        self.pub_wrench.publish(msg)
 
 
 def main(args=None):

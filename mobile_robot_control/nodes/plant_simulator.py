@@ -236,9 +236,6 @@ class PlantSimulatorNode(common.LoopNode):
         values = self.params.values
         x, y, yaw, v, w = self.plant.odometry()
         stamp = common.ns_to_stamp(stamp_ns)
-        if self.lockstep or values['publish_clock']:
-            self.pub_clock.publish(ClockMsg(clock=common.ns_to_stamp(
-                stamp_ns if clock_ns is None else clock_ns)))
         rob = self.plant.config.robot
         joint = JointState()
         joint.header.stamp = stamp
@@ -247,14 +244,25 @@ class PlantSimulatorNode(common.LoopNode):
         joint.velocity = list(wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length))
         joint.effort = list(wheel_torques(*self.plant.applied, rob.wheel_radius,
                                           rob.half_axle_length))
-        self.pub_joint.publish(joint)
         msg = common.fill_odom(Odometry(), stamp, (x, y, yaw), (v, w),
                                values['world_frame_id'], values['base_frame_id'])
         for i, c in enumerate(values['pose_covariance_diag']):
             msg.pose.covariance[7 * i] = float(c)
         for i, c in enumerate(values['twist_covariance_diag']):
             msg.twist.covariance[7 * i] = float(c)
-        self.pub_odom.publish(msg)
+        clock = ClockMsg(clock=common.ns_to_stamp(stamp_ns if clock_ns is None else clock_ns)) \
+            if self.lockstep or values['publish_clock'] else None
+        # the critical path goes first: /clock in lockstep (it moves the reference cart),
+        # odom in real time (the commander answers it)
+        if self.lockstep:
+            self.pub_clock.publish(clock)
+        else:
+            self.pub_odom.publish(msg)
+        self.pub_joint.publish(joint)
+        if self.lockstep:
+            self.pub_odom.publish(msg)
+        elif clock is not None:
+            self.pub_clock.publish(clock)
 
 
 def main(args=None):
