@@ -14,10 +14,13 @@ export PYTHONDONTWRITEBYTECODE := 1
 
 venv: $(PKG_STAMP)
 
-$(STAMP): requirements.txt requirements-test.txt requirements-lock.txt
+# The benchmark peers (python-control, scipy) are installed for the tests too: make test
+# checks that their results equal ours (test_peers.py); the package itself never imports them.
+$(STAMP): requirements.txt requirements-test.txt requirements-lock.txt benchmarks/requirements.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check \
-		-r requirements.txt -r requirements-test.txt -c requirements-lock.txt
+		-r requirements.txt -r requirements-test.txt -r benchmarks/requirements.txt \
+		-c requirements-lock.txt
 	touch $@
 
 $(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
