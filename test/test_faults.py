@@ -204,9 +204,23 @@ def spin_until(executor, predicate, timeout_s, period_s=0.1):
     return True
 
 
-def _settled(observer, bound, since_s=-math.inf):
+def _settled(observer, bound, since_s=-math.inf, every_s=0.2):
+    """
+    Return whether the last window's error is below ``bound``, evaluated at most every 0.2 s.
+
+    ``spin_until`` calls its predicate after every callback (some 300 a second here), and
+    the error over all samples so far grows with the run: evaluated each time, it would take
+    the test process's CPU from the relay and the observer it shares the executor with.
+    """
+    now = time.monotonic()
+    key = (bound, since_s)
+    last = getattr(observer, '_settled_cache', {}).get(key)
+    if last is not None and now - last[0] < every_s:
+        return last[1]
     e = observer.window_error(since_s)
-    return e is not None and e < bound
+    result = e is not None and e < bound
+    observer._settled_cache = {**getattr(observer, '_settled_cache', {}), key: (now, result)}
+    return result
 
 
 def test_controller_killed_robot_brakes_and_new_controller_recovers(ros_context):
