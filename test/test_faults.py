@@ -206,21 +206,21 @@ def spin_until(executor, predicate, timeout_s, period_s=0.1):
 
 def _settled(observer, bound, since_s=-math.inf, every_s=0.2):
     """
-    Return whether the last window's error is below ``bound``, evaluated at most every 0.2 s.
+    Return a predicate: the last window's error is below ``bound`` (checked every 0.2 s).
 
     ``spin_until`` calls its predicate after every callback (some 300 a second here), and
     the error over all samples so far grows with the run: evaluated each time, it would take
     the test process's CPU from the relay and the observer it shares the executor with.
     """
-    now = time.monotonic()
-    key = (bound, since_s)
-    last = getattr(observer, '_settled_cache', {}).get(key)
-    if last is not None and now - last[0] < every_s:
+    last = [-math.inf, False]  # (time of the last evaluation, its result)
+
+    def check():
+        now = time.monotonic()
+        if now - last[0] >= every_s:
+            e = observer.window_error(since_s)
+            last[:] = [now, e is not None and e < bound]
         return last[1]
-    e = observer.window_error(since_s)
-    result = e is not None and e < bound
-    observer._settled_cache = {**getattr(observer, '_settled_cache', {}), key: (now, result)}
-    return result
+    return check
 
 
 def test_controller_killed_robot_brakes_and_new_controller_recovers(ros_context):
@@ -242,7 +242,7 @@ def test_controller_killed_robot_brakes_and_new_controller_recovers(ros_context)
                            + _p('plant_simulator', 'timeout_action', 'brake')})
     try:
         nodes.start_loop(executor, observer)
-        assert spin_until(executor, lambda: _settled(observer, ERROR_BOUND_M), SETTLE_S), \
+        assert spin_until(executor, _settled(observer, ERROR_BOUND_M), SETTLE_S), \
             f'the loop converges below {ERROR_BOUND_M} m (error {observer.window_error()})'
         assert nodes.alive()
         pre_fault = observer.window_error()
@@ -270,7 +270,7 @@ def test_controller_killed_robot_brakes_and_new_controller_recovers(ros_context)
         t_restart = time.time()
         outage = observer.window_error(since_s=t_stop)
         assert outage is not None and outage > ERROR_BOUND_M, 'the fault cost tracking'
-        assert spin_until(executor, lambda: _settled(observer, ERROR_BOUND_M, t_restart + 0.5),
+        assert spin_until(executor, _settled(observer, ERROR_BOUND_M, t_restart + 0.5),
                           RECOVERY_S), \
             f'the error returns below {ERROR_BOUND_M} m within {RECOVERY_S} s of the restart'
         t_recovered = observer.odom[-1][0]
@@ -311,7 +311,7 @@ def test_lossy_odometry_loop_stays_stable(ros_context):
                                  LOSSY_BOUNDARY_LAYER_FACTOR)})
     try:
         nodes.start_loop(executor, observer)
-        assert spin_until(executor, lambda: _settled(observer, LOSSY_ERROR_BOUND_M), SETTLE_S), \
+        assert spin_until(executor, _settled(observer, LOSSY_ERROR_BOUND_M), SETTLE_S), \
             f'the loop converges below {LOSSY_ERROR_BOUND_M} m ({observer.window_error()})'
         t_start = observer.odom[-1][0]
         received0, dropped0 = relay.received, relay.dropped

@@ -143,13 +143,27 @@ def test_commander_drops_non_finite_and_backwards_input(harness_factory):
     assert all(math.isfinite(m.twist.linear.x) for m in h.received['cmd_vel'])
 
 
+def _controller_harness(harness_factory, overrides=()):
+    """Return a controller under test and the probe's cmd_vel, cmd_accel, odom publishers."""
+    h = harness_factory(DynamicControllerNode, overrides)
+    pubs = (h.pub(TwistStamped, 'cmd_vel'), h.pub(AccelStamped, 'cmd_accel'),
+            h.pub(Odometry, 'odom'))
+    h.sub(WrenchStamped, 'cmd_wrench')
+    h.wait_matched(*pubs)
+    return (h, *pubs)
+
+
+def _cmd(stamp, v, w, frame_id='base_link'):
+    c = TwistStamped()
+    c.header.stamp = ns_to_stamp(stamp)
+    c.header.frame_id = frame_id
+    c.twist.linear.x, c.twist.angular.z = v, w
+    return c
+
+
 def test_controller_wrench_equals_core(harness_factory):
     """cmd_wrench equals DynamicController.step, and a re-sent stamp does not adapt twice."""
-    h = harness_factory(DynamicControllerNode)
-    cmd_pub, acc_pub, odom_pub = (h.pub(TwistStamped, 'cmd_vel'),
-                                  h.pub(AccelStamped, 'cmd_accel'), h.pub(Odometry, 'odom'))
-    h.sub(WrenchStamped, 'cmd_wrench')
-    h.wait_matched(cmd_pub, acc_pub, odom_pub)
+    h, cmd_pub, acc_pub, odom_pub = _controller_harness(harness_factory)
     core = DynamicController(P.controller_config(P.defaults('dynamic_controller')))
     inputs = [((0.5, 0.1), (0.2, -0.1), (0.4, 0.12)), ((0.6, 0.0), (0.0, 0.3), (0.45, 0.1)),
               ((0.6, 0.0), (0.0, 0.3), (0.45, 0.1))]
@@ -185,12 +199,8 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
     keep-last 100 had made the answered odometry 70 ms old); lockstep keeps every sample.
     """
     import time
-    h = harness_factory(DynamicControllerNode, [('time_mode', time_mode),
-                                                ('input_timeout_s', 0.0)])
-    cmd_pub, acc_pub, odom_pub = (h.pub(TwistStamped, 'cmd_vel'),
-                                  h.pub(AccelStamped, 'cmd_accel'), h.pub(Odometry, 'odom'))
-    h.sub(WrenchStamped, 'cmd_wrench')
-    h.wait_matched(cmd_pub, acc_pub, odom_pub)
+    h, cmd_pub, acc_pub, odom_pub = _controller_harness(
+        harness_factory, [('time_mode', time_mode), ('input_timeout_s', 0.0)])
     burst = 20
     t0 = h.node.get_clock().now().nanoseconds
     # the controller steps on cmd_vel with the newest odometry: let it have one first
@@ -198,10 +208,7 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
     assert h.spin_until(lambda: 'odom' in h.node.latest)
     stamps = [t0 + i * 10_000_000 for i in range(burst)]
     for stamp in stamps:  # published without spinning the node: they wait in its queues
-        c = TwistStamped()
-        c.header.stamp = ns_to_stamp(stamp)
-        c.header.frame_id = 'base_link'
-        c.twist.linear.x, c.twist.angular.z = 0.5, 0.1
+        c = _cmd(stamp, 0.5, 0.1)
         a = AccelStamped()
         a.header = c.header
         odom_pub.publish(_odom(stamp, (0.0, 0.0, 0.0), (0.4, 0.1)))
@@ -227,22 +234,14 @@ def test_controller_watchdog_zero_wrench_in_real_time(harness_factory, timeout_s
     ``watchdog_zero_wrench``; with 0 (disabled) it publishes nothing more.
     """
     from diagnostic_msgs.msg import DiagnosticArray
-    h = harness_factory(DynamicControllerNode, [('time_mode', 'realtime'),
-                                                ('input_timeout_s', timeout_s)])
-    cmd_pub, acc_pub, odom_pub = (h.pub(TwistStamped, 'cmd_vel'),
-                                  h.pub(AccelStamped, 'cmd_accel'), h.pub(Odometry, 'odom'))
-    h.sub(WrenchStamped, 'cmd_wrench')
+    h, cmd_pub, _, odom_pub = _controller_harness(
+        harness_factory, [('time_mode', 'realtime'), ('input_timeout_s', timeout_s)])
     diags = []
     h.probe.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
-    h.wait_matched(cmd_pub, acc_pub, odom_pub)
     now = h.node.get_clock().now().nanoseconds
     odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.2, 0.0)))
     assert h.spin_until(lambda: 'odom' in h.node.latest)
-    c = TwistStamped()
-    c.header.stamp = ns_to_stamp(now)
-    c.header.frame_id = 'base_link'
-    c.twist.linear.x = 0.5
-    cmd_pub.publish(c)
+    cmd_pub.publish(_cmd(now, 0.5, 0.0))
     got = h.received['cmd_wrench']
     assert h.spin_until(lambda: len(got) >= 1)
     assert got[0].wrench.force.x != 0.0

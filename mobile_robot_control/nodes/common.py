@@ -231,6 +231,8 @@ class LoopNode(Node):
     ``/diagnostics``, as rclpy's handler would have warned.
     """
 
+    _incompatible_seen = frozenset()  # endpoint gids already warned about
+
     def create_publisher(self, *args, **kwargs):
         """Create a publisher without rclpy's default event handlers (see the class)."""
         kwargs.setdefault('event_callbacks', PublisherEventCallbacks(use_default_callbacks=False))
@@ -264,14 +266,12 @@ class LoopNode(Node):
                 if why and _endpoint_node(info) != own:
                     found[bytes(info.endpoint_gid)] = \
                         f'{end.topic_name}: {role} {_endpoint_node(info)}: {why}'
-        seen = getattr(self, '_incompatible_seen', set())
         for gid, entry in found.items():
-            if gid not in seen:
+            if gid not in self._incompatible_seen:
                 self.get_logger().warning(f'incompatible endpoint, no messages between us: '
                                           f'{entry}')
-        self._incompatible_seen = seen | set(found)
-        found = sorted(found.values())
-        return found
+        self._incompatible_seen = self._incompatible_seen | set(found)
+        return sorted(found.values())
 
 
 def _type_name(msg_type):

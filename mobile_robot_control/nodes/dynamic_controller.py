@@ -27,7 +27,7 @@ from . import common
 from ..core import params as P
 from ..core.dynamic import DynamicController
 
-MAX_DEAD_PERIODS = 10  # realtime: dead time counted up to this many periods (then: watchdog)
+MAX_DEAD_PERIODS = 10  # realtime: the boundary layer counts at most this much dead time
 STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last window
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
                'eps_eff']
@@ -47,12 +47,10 @@ class DynamicControllerNode(common.LoopNode):
         self.sync = common.StampSync(['cmd_vel', 'cmd_accel', 'odom'])
         self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', common.LOOP_QOS)
         self.pub_state = self.create_publisher(JointState, 'controller_state', common.LOOP_QOS)
-        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd,
-                                 common.input_qos(self.lockstep))
-        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel,
-                                 common.input_qos(self.lockstep))
-        self.create_subscription(Odometry, 'odom', self._on_odom,
-                                 common.input_qos(self.lockstep))
+        inputs = common.input_qos(self.lockstep)
+        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs)
+        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs)
+        self.create_subscription(Odometry, 'odom', self._on_odom, inputs)
         self.latest = {}
         self.last_step_ns = None
         self.cached = None

@@ -41,12 +41,10 @@ class KinematicCommanderNode(common.LoopNode):
         self.pub_cmd = self.create_publisher(TwistStamped, 'cmd_vel', common.LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'cmd_accel', common.LOOP_QOS)
         self.pub_err = self.create_publisher(Vector3Stamped, 'tracking_error', common.LOOP_QOS)
-        self.create_subscription(Odometry, 'reference', self._on_reference,
-                                 common.input_qos(self.lockstep))
-        self.create_subscription(AccelStamped, 'reference/accel', self._on_accel,
-                                 common.input_qos(self.lockstep))
-        self.create_subscription(Odometry, 'odom', self._on_odom,
-                                 common.input_qos(self.lockstep))
+        inputs = common.input_qos(self.lockstep)
+        self.create_subscription(Odometry, 'reference', self._on_reference, inputs)
+        self.create_subscription(AccelStamped, 'reference/accel', self._on_accel, inputs)
+        self.create_subscription(Odometry, 'odom', self._on_odom, inputs)
         self.latest = {}
         self.computed = 0
         self.drops.status = lambda: {'commands': self.computed}

@@ -58,13 +58,12 @@ class PlantSimulatorNode(common.LoopNode):
         self.pub_odom = self.create_publisher(Odometry, 'odom', common.LOOP_QOS)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', common.LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', common.CLOCK_QOS)
+        inputs = common.input_qos(self.lockstep)
         if values['mode'] == 'kinematic':
-            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist,
-                                     common.input_qos(self.lockstep))
+            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, inputs)
             self.input_topic = 'cmd_vel'
         else:
-            self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench,
-                                     common.input_qos(self.lockstep))
+            self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench, inputs)
             self.input_topic = 'cmd_wrench'
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._steady = steady
@@ -102,14 +101,11 @@ class PlantSimulatorNode(common.LoopNode):
             st['periods_last_5s'] = len(ticks)
             st['missed_last_5s'] = sum(m for _, m in ticks)
         if len(ticks) > 2:
-            # the timer keeps its grid: after a late tick the next comes early, leaving the
-            # answer to the late odometry less than a period (counted separately)
-            gaps = [(b[0] - a[0], b[1]) for a, b in zip(ticks, ticks[1:])]
-            ordered = sorted(g for g, _ in gaps)
-            st['tick_interval_p1_ms'] = f'{ordered[len(ordered) // 100] * 1e-6:.3f}'
-            st['tick_interval_p99_ms'] = f'{ordered[(99 * len(ordered)) // 100] * 1e-6:.3f}'
-            st['missed_after_short_interval_last_5s'] = sum(
-                1 for g, m in gaps if m and g < 0.8 * self.dt_ns)
+            # how well the wall timer keeps the period (it keeps its grid: a late tick is
+            # followed by an early one)
+            gaps = sorted(b[0] - a[0] for a, b in zip(ticks, ticks[1:]))
+            st['tick_interval_p1_ms'] = f'{gaps[len(gaps) // 100] * 1e-6:.3f}'
+            st['tick_interval_p99_ms'] = f'{gaps[(99 * len(gaps)) // 100] * 1e-6:.3f}'
         if self.timeouts:
             st['_level'] = 1
             st['_message'] = f'{self.timeouts} lockstep steps timed out'
@@ -250,19 +246,17 @@ class PlantSimulatorNode(common.LoopNode):
             msg.pose.covariance[7 * i] = float(c)
         for i, c in enumerate(values['twist_covariance_diag']):
             msg.twist.covariance[7 * i] = float(c)
-        clock = ClockMsg(clock=common.ns_to_stamp(stamp_ns if clock_ns is None else clock_ns)) \
-            if self.lockstep or values['publish_clock'] else None
+        clock = ClockMsg(clock=common.ns_to_stamp(stamp_ns if clock_ns is None else clock_ns))
         # the critical path goes first: /clock in lockstep (it moves the reference cart),
         # odom in real time (the commander answers it)
         if self.lockstep:
-            self.pub_clock.publish(clock)
+            order = [(self.pub_clock, clock), (self.pub_joint, joint), (self.pub_odom, msg)]
         else:
-            self.pub_odom.publish(msg)
-        self.pub_joint.publish(joint)
-        if self.lockstep:
-            self.pub_odom.publish(msg)
-        elif clock is not None:
-            self.pub_clock.publish(clock)
+            order = [(self.pub_odom, msg), (self.pub_joint, joint)]
+            if values['publish_clock']:
+                order.append((self.pub_clock, clock))
+        for pub, m in order:
+            pub.publish(m)
 
 
 def main(args=None):
