@@ -31,28 +31,22 @@ uses the very same function.
 from dataclasses import dataclass, field, replace
 import math
 
-from .errors import (
-    check_choice, check_nonnegative, check_positive, check_vector, ParameterError,
-)
+from .errors import ParameterError
+from .spec import check_fields, CONTROLLERS, default, LAWS, PSI3_SOURCES  # noqa: F401
 
-CONTROLLERS = ('robust_adaptive', 'computed_torque', 'oracle', 'kinematic')
-LAWS = ('proof', 'printed_sign', 'printed')
-PSI3_SOURCES = ('commanded', 'measured')
+_C = 'dynamic_controller'
 
 
 @dataclass(frozen=True)
 class NominalParams:
     """The controller's belief about the robot: ``m_o, I_o, d_o`` (no friction, no disturbance)."""
 
-    mass: float = 50.0
-    inertia: float = 6.0
-    com_offset: float = 0.1
+    mass: float = default(_C, 'nominal.mass')
+    inertia: float = default(_C, 'nominal.inertia')
+    com_offset: float = default(_C, 'nominal.com_offset')
 
     def __post_init__(self):
-        object.__setattr__(self, 'mass', check_positive('nominal.mass', self.mass))
-        object.__setattr__(self, 'inertia', check_positive('nominal.inertia', self.inertia))
-        object.__setattr__(self, 'com_offset',
-                           check_nonnegative('nominal.com_offset', self.com_offset))
+        check_fields(self, _C, ('mass', 'inertia', 'com_offset'), prefix='nominal.')
 
     @property
     def mbar_diag(self):
@@ -69,35 +63,24 @@ class DynamicGains:
     rate (the paper's ``Gamma = 5 I, sigma = 0.1`` barely helps: see README).
     """
 
-    k4: tuple = (60.0, 60.0)
-    gamma: tuple = (500.0, 500.0, 500.0, 500.0)
-    sigma: float = 1e-4
-    eps: float = 1e-3
-    mu_max: tuple = (1000.0, 1000.0, 1000.0, 1000.0)
-    mu_init: tuple = (0.0, 0.0, 0.0, 0.0)
-    boundary_layer_factor: float = 1.0
-    psi3_source: str = 'commanded'
-    accel_filter_hz: float = 10.0
-    law: str = 'proof'
+    k4: tuple = default(_C, 'k4')
+    gamma: tuple = default(_C, 'gamma')
+    sigma: float = default(_C, 'sigma')
+    eps: float = default(_C, 'eps')
+    mu_max: tuple = default(_C, 'mu_max')
+    mu_init: tuple = default(_C, 'mu_init')
+    boundary_layer_factor: float = default(_C, 'boundary_layer_factor')
+    psi3_source: str = default(_C, 'psi3_source')
+    accel_filter_hz: float = default(_C, 'accel_filter_hz')
+    law: str = default(_C, 'law')
 
     def __post_init__(self):
-        object.__setattr__(self, 'k4', check_vector('k4', self.k4, 2, nonnegative=True))
-        object.__setattr__(self, 'gamma', check_vector('gamma', self.gamma, 4, nonnegative=True))
-        object.__setattr__(self, 'sigma', check_nonnegative('sigma', self.sigma))
-        object.__setattr__(self, 'eps', check_positive('eps', self.eps))
-        mu_max = check_vector('mu_max', self.mu_max, 4, nonnegative=True)
-        mu_init = check_vector('mu_init', self.mu_init, 4, nonnegative=True)
-        for i, (a, b) in enumerate(zip(mu_init, mu_max)):
+        check_fields(self, _C, ('k4', 'gamma', 'sigma', 'eps', 'mu_max', 'mu_init',
+                                'boundary_layer_factor', 'psi3_source', 'accel_filter_hz',
+                                'law'))
+        for i, (a, b) in enumerate(zip(self.mu_init, self.mu_max)):
             if a > b:
                 raise ParameterError('mu_init', f'component {i} ({a}) exceeds mu_max ({b})')
-        object.__setattr__(self, 'mu_max', mu_max)
-        object.__setattr__(self, 'mu_init', mu_init)
-        object.__setattr__(self, 'boundary_layer_factor',
-                           check_nonnegative('boundary_layer_factor', self.boundary_layer_factor))
-        check_choice('psi3_source', self.psi3_source, PSI3_SOURCES)
-        object.__setattr__(self, 'accel_filter_hz',
-                           check_positive('accel_filter_hz', self.accel_filter_hz))
-        check_choice('law', self.law, LAWS)
 
 
 @dataclass(frozen=True)
@@ -109,12 +92,14 @@ class ControllerConfig:
     offline simulator and the bringup substitute them; a standalone node uses ``nominal``.
     """
 
-    kind: str = 'robust_adaptive'
+    kind: str = default(_C, 'controller')
     nominal: NominalParams = field(default_factory=NominalParams)
     gains: DynamicGains = field(default_factory=DynamicGains)
 
     def __post_init__(self):
-        check_choice('controller', self.kind, CONTROLLERS)
+        if self.kind not in CONTROLLERS:
+            raise ParameterError('controller', f"must be one of {', '.join(CONTROLLERS)}; "
+                                               f'got {self.kind!r}')
 
     @property
     def robust(self):

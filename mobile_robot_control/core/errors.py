@@ -31,32 +31,3 @@ def check_positive(name, value):
     if x <= 0.0:
         raise ParameterError(name, f'must be > 0, got {x}')
     return x
-
-
-def check_nonnegative(name, value):
-    """Return ``value`` as a float, requiring it finite and >= 0."""
-    x = check_finite(name, value)
-    if x < 0.0:
-        raise ParameterError(name, f'must be >= 0, got {x}')
-    return x
-
-
-def check_vector(name, value, length, nonnegative=False):
-    """Return ``value`` as a tuple of ``length`` finite floats (a scalar is broadcast)."""
-    if isinstance(value, (int, float)):
-        value = [value] * length
-    try:
-        items = list(value)
-    except TypeError:
-        raise ParameterError(name, f'expected {length} numbers, got {value!r}') from None
-    if len(items) != length:
-        raise ParameterError(name, f'expected {length} numbers, got {len(items)}')
-    check = check_nonnegative if nonnegative else check_finite
-    return tuple(check(name, x) for x in items)
-
-
-def check_choice(name, value, choices):
-    """Return ``value`` if it is one of ``choices``."""
-    if value not in choices:
-        raise ParameterError(name, f"must be one of {', '.join(choices)}; got {value!r}")
-    return value

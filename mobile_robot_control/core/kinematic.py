@@ -13,24 +13,23 @@ the vectorised batch simulator calls the very same equations for N robots at onc
 from dataclasses import dataclass
 import math
 
-from .errors import check_nonnegative, check_positive
+from .spec import check_fields, default
+
+_K = 'kinematic_commander'
 
 
 @dataclass(frozen=True)
 class KinematicGains:
     """Gains and limits of eqs. 8-9; defaults are the paper's values."""
 
-    k1: float = 10.0
-    k2: float = 8.0
-    k3: float = 20.0
-    v_max: float = 10.0
-    w_max: float = 5.0
+    k1: float = default(_K, 'k1')
+    k2: float = default(_K, 'k2')
+    k3: float = default(_K, 'k3')
+    v_max: float = default(_K, 'v_max')
+    w_max: float = default(_K, 'w_max')
 
     def __post_init__(self):
-        for name in ('k1', 'k2', 'k3'):
-            object.__setattr__(self, name, check_nonnegative(name, getattr(self, name)))
-        for name in ('v_max', 'w_max'):
-            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        check_fields(self, _K, ('k1', 'k2', 'k3', 'v_max', 'w_max'))
 
 
 def tracking_error(pose, ref_pose, xp=math):

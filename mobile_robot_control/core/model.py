@@ -20,9 +20,9 @@ import math
 
 import numpy as np
 
-from .errors import (
-    check_choice, check_nonnegative, check_positive, check_vector, ParameterError,
-)
+from .spec import check_fields, default, PLANT_MODES  # noqa: F401 (PLANT_MODES re-exported)
+
+_P = 'plant_simulator'
 
 
 @dataclass(frozen=True)
@@ -35,16 +35,15 @@ class RobotParams:
     ``R``, ``inertia`` is about C.
     """
 
-    mass: float = 50.0
-    inertia: float = 6.0
-    com_offset: float = 0.1
-    wheel_radius: float = 0.165
-    half_axle_length: float = 0.28
+    mass: float = default(_P, 'mass')
+    inertia: float = default(_P, 'inertia')
+    com_offset: float = default(_P, 'com_offset')
+    wheel_radius: float = default(_P, 'wheel_radius')
+    half_axle_length: float = default(_P, 'half_axle_length')
 
     def __post_init__(self):
-        for name in ('mass', 'inertia', 'wheel_radius', 'half_axle_length'):
-            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        object.__setattr__(self, 'com_offset', check_nonnegative('com_offset', self.com_offset))
+        check_fields(self, _P, ('mass', 'inertia', 'com_offset', 'wheel_radius',
+                                'half_axle_length'))
 
     @property
     def mbar_diag(self):
@@ -61,17 +60,12 @@ class Friction:
     [N, N m]; ``coulomb_speed`` [m/s or rad/s] smooths the sign function.
     """
 
-    viscous: tuple = (0.0, 0.0)
-    coulomb: tuple = (0.0, 0.0)
-    coulomb_speed: float = 0.01
+    viscous: tuple = default(_P, 'friction.viscous')
+    coulomb: tuple = default(_P, 'friction.coulomb')
+    coulomb_speed: float = default(_P, 'friction.coulomb_speed')
 
     def __post_init__(self):
-        object.__setattr__(self, 'viscous', check_vector('friction.viscous', self.viscous, 2,
-                                                         nonnegative=True))
-        object.__setattr__(self, 'coulomb', check_vector('friction.coulomb', self.coulomb, 2,
-                                                         nonnegative=True))
-        object.__setattr__(self, 'coulomb_speed',
-                           check_positive('friction.coulomb_speed', self.coulomb_speed))
+        check_fields(self, _P, ('viscous', 'coulomb', 'coulomb_speed'), prefix='friction.')
 
 
 @dataclass(frozen=True)
@@ -84,27 +78,17 @@ class Disturbance:
     per physics step from ``numpy.random.default_rng(seed)``.
     """
 
-    constant: tuple = (0.0, 0.0)
-    amplitude: tuple = (0.0, 0.0)
-    frequency_hz: float = 0.0
-    step: tuple = (0.0, 0.0)
-    step_time_s: float = 0.0
-    noise_bound: tuple = (0.0, 0.0)
-    seed: int = 0
+    constant: tuple = default(_P, 'disturbance.constant')
+    amplitude: tuple = default(_P, 'disturbance.amplitude')
+    frequency_hz: float = default(_P, 'disturbance.frequency_hz')
+    step: tuple = default(_P, 'disturbance.step')
+    step_time_s: float = default(_P, 'disturbance.step_time_s')
+    noise_bound: tuple = default(_P, 'disturbance.noise_bound')
+    seed: int = default(_P, 'disturbance.seed')
 
     def __post_init__(self):
-        for name in ('constant', 'amplitude', 'step'):
-            object.__setattr__(self, name, check_vector('disturbance.' + name,
-                                                        getattr(self, name), 2))
-        object.__setattr__(self, 'noise_bound', check_vector(
-            'disturbance.noise_bound', self.noise_bound, 2, nonnegative=True))
-        object.__setattr__(self, 'frequency_hz',
-                           check_nonnegative('disturbance.frequency_hz', self.frequency_hz))
-        object.__setattr__(self, 'step_time_s',
-                           check_nonnegative('disturbance.step_time_s', self.step_time_s))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
-                or self.seed < 0:
-            raise ParameterError('disturbance.seed', f'must be an integer >= 0, got {self.seed!r}')
+        check_fields(self, _P, ('constant', 'amplitude', 'frequency_hz', 'step', 'step_time_s',
+                                'noise_bound', 'seed'), prefix='disturbance.')
 
     @property
     def has_noise(self):
@@ -117,9 +101,6 @@ class Disturbance:
         on = 1.0 if (t >= self.step_time_s and (self.step[0] or self.step[1])) else 0.0
         return (self.constant[0] + self.amplitude[0] * s + on * self.step[0],
                 self.constant[1] + self.amplitude[1] * s + on * self.step[1])
-
-
-PLANT_MODES = ('dynamic', 'kinematic')
 
 
 @dataclass(frozen=True)
@@ -135,18 +116,12 @@ class PlantConfig:
     robot: RobotParams = field(default_factory=RobotParams)
     friction: Friction = field(default_factory=Friction)
     disturbance: Disturbance = field(default_factory=Disturbance)
-    wheel_torque_limit: float = 0.0
-    physics_rate_hz: float = 1000.0
-    mode: str = 'dynamic'
+    wheel_torque_limit: float = default(_P, 'wheel_torque_limit')
+    physics_rate_hz: float = default(_P, 'physics_rate_hz')
+    mode: str = default(_P, 'mode')
 
     def __post_init__(self):
-        object.__setattr__(self, 'wheel_torque_limit',
-                           check_nonnegative('wheel_torque_limit', self.wheel_torque_limit))
-        rate = check_positive('physics_rate_hz', self.physics_rate_hz)
-        if rate > 1e6:
-            raise ParameterError('physics_rate_hz', f'must be <= 1e6, got {rate}')
-        object.__setattr__(self, 'physics_rate_hz', rate)
-        check_choice('mode', self.mode, PLANT_MODES)
+        check_fields(self, _P, ('wheel_torque_limit', 'physics_rate_hz', 'mode'))
 
     def with_robot(self, **changes):
         """Return a copy with some robot parameters changed."""

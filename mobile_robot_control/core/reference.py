@@ -22,9 +22,10 @@ Shapes:
 from dataclasses import dataclass
 import math
 
-from .errors import check_choice, check_finite, check_positive, check_vector, ParameterError
+from .errors import check_finite, check_positive, ParameterError
+from .spec import check_fields, default, SHAPES  # noqa: F401 (SHAPES re-exported)
 
-SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'waypoints', 'teleop')
+_R = 'reference_cart'
 BESSEL_J0_FIRST_ZERO = 2.404825557695773
 
 
@@ -37,23 +38,18 @@ class ReferenceConfig:
     node can read it from a file). ``initial_pose = (x, y, yaw)``.
     """
 
-    shape: str = 'circle'
-    v_r: float = 0.5
-    w_r: float = 0.125
-    initial_pose: tuple = (0.0, 0.0, 0.0)
-    period_s: float = 60.0
+    shape: str = default(_R, 'shape')
+    v_r: float = default(_R, 'v_r')
+    w_r: float = default(_R, 'w_r')
+    initial_pose: tuple = default(_R, 'initial_pose')
+    period_s: float = default(_R, 'period_s')
     waypoints: tuple = ()
-    turn_rate: float = 0.5
+    turn_rate: float = default(_R, 'turn_rate')
     max_step_s: float = 0.01
 
     def __post_init__(self):
-        check_choice('shape', self.shape, SHAPES)
-        object.__setattr__(self, 'v_r', check_finite('v_r', self.v_r))
-        object.__setattr__(self, 'w_r', check_finite('w_r', self.w_r))
-        object.__setattr__(self, 'initial_pose', check_vector('initial_pose',
-                                                              self.initial_pose, 3))
-        object.__setattr__(self, 'period_s', check_positive('period_s', self.period_s))
-        object.__setattr__(self, 'turn_rate', check_positive('turn_rate', self.turn_rate))
+        check_fields(self, _R, ('shape', 'v_r', 'w_r', 'initial_pose', 'period_s',
+                                'turn_rate'))
         object.__setattr__(self, 'max_step_s', check_positive('max_step_s', self.max_step_s))
         pts = tuple(check_finite('waypoints', p) for p in self.waypoints)
         if len(pts) % 2:

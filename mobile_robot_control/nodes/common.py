@@ -57,7 +57,7 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 
 def descriptor(spec):
     """Return the ``ParameterDescriptor`` of a core :class:`ParamSpec`."""
-    d = ParameterDescriptor(description=spec.description)
+    d = ParameterDescriptor(description=spec.full_description, read_only=spec.read_only)
     default = spec.default
     notes = []
     if isinstance(default, bool) or isinstance(default, str):

@@ -33,7 +33,7 @@ def parameter_table(node):
     lines = [f'#### `{node}`', '', '| parameter | default | range | description |',
              '|---|---|---|---|']
     for s in NODE_SPECS[node]:
-        desc = s.description.replace('|', '\\|')
+        desc = s.full_description.replace('|', '\\|')
         lines.append(f'| `{s.name}` | {_fmt(s.default)} | {_range(s)} | {desc} |')
     return '\n'.join(lines)
 

@@ -1,0 +1,291 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The parameters of every executable, written once: the single source of truth.
+
+One table per node: name, default (whose Python type fixes the ROS type), unit, description,
+range or choices, and whether the parameter may change at run time. From these tables come
+the ROS parameter declarations and their descriptors (``nodes/parameters.py``), the checks
+of parameter files read offline (``scenario.py``), the defaults and bounds of the core's
+dataclasses (:func:`default`, :func:`check_fields`) and ``docs/parameters.md``
+(``parameter_docs``). Nothing else states a default or a range.
+
+The shape follows ``generate_parameter_library`` as ros2_controllers use it (one YAML entry
+per parameter with type, default, description, ``read_only`` and validation).
+
+This module imports nothing of the core but :mod:`.errors`, so that every core module may
+import it.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .errors import ParameterError
+
+TIME_MODES = ('lockstep', 'realtime')
+TIMEOUT_ACTIONS = ('zero', 'brake')
+PLANT_MODES = ('dynamic', 'kinematic')
+CONTROLLERS = ('robust_adaptive', 'computed_torque', 'oracle', 'kinematic')
+LAWS = ('proof', 'printed_sign', 'printed')
+PSI3_SOURCES = ('commanded', 'measured')
+SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'waypoints', 'teleop')
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """
+    One declared parameter.
+
+    ``default``'s Python type fixes the ROS type (float, int, bool, str, list of float).
+    ``lo``/``hi`` bound numbers (each element of a list); ``choices`` bound strings;
+    ``length`` fixes a list's length. ``unit`` is appended to the description the node
+    declares (``'m/s'`` -> ``"... [m/s]"``). ``read_only``: set at start-up only.
+    """
+
+    name: str
+    default: object
+    description: str
+    lo: float = None
+    hi: float = None
+    choices: tuple = None
+    length: int = None
+    unit: str = ''
+    read_only: bool = False
+
+    @property
+    def full_description(self):
+        """Return the description with its unit, as the node declares it."""
+        return f'{self.description} [{self.unit}]' if self.unit else self.description
+
+    def check(self, value):
+        """Raise :class:`ParameterError` unless ``value`` is acceptable; return it normalised."""
+        d = self.default
+        name = self.name
+        if isinstance(d, bool):
+            if not isinstance(value, bool):
+                raise ParameterError(name, f'expected a bool, got {value!r}')
+            return value
+        if isinstance(d, str):
+            if not isinstance(value, str):
+                raise ParameterError(name, f'expected a string, got {value!r}')
+            if self.choices and value not in self.choices:
+                raise ParameterError(name, f"must be one of {', '.join(self.choices)}; "
+                                           f'got {value!r}')
+            return value
+        if isinstance(d, (list, tuple)):
+            if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
+                raise ParameterError(name, f'expected a list of numbers, got {value!r}')
+            if self.length is not None and len(value) != self.length:
+                raise ParameterError(name, f'expected {self.length} numbers, got {len(value)}')
+            return [self._check_number(x) for x in value]
+        if isinstance(d, int):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+                raise ParameterError(name, f'expected an integer, got {value!r}')
+            return int(self._check_number(value))
+        return self._check_number(value)
+
+    def _check_number(self, x):
+        name = self.name
+        if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)):
+            raise ParameterError(name, f'expected a number, got {x!r}')
+        x = float(x) if not isinstance(self.default, int) or isinstance(self.default, bool) \
+            else int(x)
+        if not math.isfinite(x):
+            raise ParameterError(name, f'must be finite, got {x}')
+        if self.lo is not None and x < self.lo:
+            raise ParameterError(name, f'must be >= {self.lo}, got {x}')
+        if self.hi is not None and x > self.hi:
+            raise ParameterError(name, f'must be <= {self.hi}, got {x}')
+        return x
+
+
+_s = ParamSpec
+
+COMMON = [
+    _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
+       'realtime: wall-clock timers, newest data', choices=TIME_MODES, read_only=True),
+    _s('control_rate_hz', 100.0, 'control (and lockstep step) rate', lo=1.0, hi=10000.0,
+       unit='Hz'),
+    _s('world_frame_id', 'odom', 'world frame (REP 105) of poses: odometry and reference '
+       'messages in another frame are dropped'),
+    _s('base_frame_id', 'base_link', 'robot frame (REP 105) of twists, commands and wrenches; '
+       'commands with an empty frame_id are taken as in this frame'),
+]
+
+REFERENCE = COMMON + [
+    _s('shape', 'circle', 'reference shape', choices=SHAPES),
+    _s('v_r', 0.5, 'reference forward speed v_r', lo=-10.0, hi=10.0, unit='m/s'),
+    _s('w_r', 0.125, 'reference yaw rate w_r (spiral: its growth rate in rad/s^2)',
+       lo=-10.0, hi=10.0, unit='rad/s'),
+    _s('initial_pose', [0.0, 0.0, 0.0], 'reference start pose x, y, yaw in odom',
+       lo=-1e6, hi=1e6, length=3, unit='m, m, rad', read_only=True),
+    _s('period_s', 60.0, 'figure_eight period', lo=0.1, hi=1e5, unit='s'),
+    _s('waypoints', [0.0], 'waypoints shape: flat list x0, y0, x1, y1, ... '
+       '(ignored if waypoints_file is set)', lo=-1e6, hi=1e6, unit='m'),
+    _s('waypoints_file', '', 'waypoints shape: text file of "x y" lines in metres'),
+    _s('turn_rate', 0.5, 'waypoints shape: turn-in-place rate', lo=1e-3, hi=10.0,
+       unit='rad/s'),
+    _s('teleop_timeout_s', 0.5, 'teleop: zero the reference velocity when no command '
+       'arrived for this long (0 disables)', lo=0.0, hi=1e4, unit='s'),
+    _s('teleop_stamped', False, 'teleop: reference/cmd_vel carries geometry_msgs/TwistStamped '
+       '(true) or geometry_msgs/Twist (false)', read_only=True),
+    _s('child_frame_id', 'reference', 'frame of the reference twist (the cart itself)'),
+]
+
+COMMANDER = COMMON + [
+    _s('k1', 10.0, 'kinematic gain k1 of eq. 9', lo=0.0, hi=1e4, unit='1/s'),
+    _s('k2', 8.0, 'kinematic gain k2 of eq. 9', lo=0.0, hi=1e4, unit='1/m^2'),
+    _s('k3', 20.0, 'kinematic gain k3 of eq. 9', lo=0.0, hi=1e4, unit='1/m'),
+    _s('v_max', 10.0, 'saturation of the commanded speed |v_c|', lo=1e-3, hi=100.0,
+       unit='m/s'),
+    _s('w_max', 5.0, 'saturation of the commanded yaw rate |w_c|', lo=1e-3, hi=100.0,
+       unit='rad/s'),
+    _s('reference_accel_required', False, 'lockstep: wait for reference/accel with the '
+       "reference's stamp (true with reference_cart; false for references that send none)"),
+    _s('input_timeout_s', 0.5, 'realtime: publish zero v_c when reference or odom is older '
+       'than this (0 disables)', lo=0.0, hi=1e4, unit='s'),
+]
+
+CONTROLLER = COMMON + [
+    _s('controller', 'robust_adaptive', 'control law: robust_adaptive (eqs. 17-20), '
+       'computed_torque, oracle (computed torque with the true model given as nominal), '
+       'kinematic (no torque: the plant follows cmd_vel)', choices=CONTROLLERS),
+    _s('law', 'proof', 'proof: the proof-consistent eqs. 19-20; printed_sign: the printed '
+       'sign of the robust term; printed: printed sign and adaptation law (comparison only)',
+       choices=LAWS),
+    _s('nominal.mass', 50.0, 'nominal mass m_o', lo=1e-3, hi=1e5, unit='kg'),
+    _s('nominal.inertia', 6.0, 'nominal inertia I_o about C', lo=1e-6, hi=1e5,
+       unit='kg m^2'),
+    _s('nominal.com_offset', 0.1, 'nominal distance d_o of C ahead of the axle',
+       lo=0.0, hi=10.0, unit='m'),
+    _s('k4', [60.0, 60.0], 'velocity-error gain K4 = diag(k_v, k_w)',
+       lo=0.0, hi=1e6, length=2, unit='N s/m, N m s'),
+    _s('gamma', [500.0, 500.0, 500.0, 500.0], 'adaptation gain Gamma = diag(...) of eq. 20',
+       lo=0.0, hi=1e9, length=4),
+    _s('sigma', 1e-4, 'sigma-modification leakage of eq. 20', lo=0.0, hi=1e3),
+    _s('eps', 1e-3, 'boundary layer eps of chi(s) = s + eps', lo=1e-9, hi=1e3, unit='m/s'),
+    _s('mu_max', [1000.0, 1000.0, 1000.0, 1000.0], 'projection bound of mu_hat',
+       lo=0.0, hi=1e9, length=4),
+    _s('mu_init', [0.0, 0.0, 0.0, 0.0], 'initial mu_hat', lo=0.0, hi=1e9, length=4),
+    _s('boundary_layer_factor', 1.0, 'sampled-loop safeguard: eps_eff >= factor dt rho_hat / '
+       'min(Mbar_o) (0 disables)', lo=0.0, hi=100.0),
+    _s('psi3_source', 'commanded', 'acceleration in psi_3: commanded (vdot_c) or measured '
+       '(filtered derivative of odometry)', choices=PSI3_SOURCES),
+    _s('accel_filter_hz', 10.0, 'cut-off of the measured-acceleration filter',
+       lo=1e-3, hi=1e4, unit='Hz'),
+    _s('input_timeout_s', 0.5, 'realtime: publish a zero wrench when odom or cmd_vel is older '
+       'than this (0 disables)', lo=0.0, hi=1e4, unit='s'),
+]
+
+PLANT = COMMON + [
+    _s('mode', 'dynamic', 'dynamic: torque input on cmd_wrench (eq. 12); kinematic: ideal '
+       'velocity plant driven by cmd_vel', choices=PLANT_MODES, read_only=True),
+    _s('mass', 50.0, 'true mass m', lo=1e-3, hi=1e5, unit='kg'),
+    _s('inertia', 6.0, 'true inertia I about C', lo=1e-6, hi=1e5, unit='kg m^2'),
+    _s('com_offset', 0.1, 'true distance d of C ahead of the axle', lo=0.0, hi=10.0, unit='m'),
+    _s('wheel_radius', 0.165, 'wheel radius r', lo=1e-4, hi=10.0, unit='m'),
+    _s('half_axle_length', 0.28, 'half the distance between the wheels R', lo=1e-4,
+       hi=10.0, unit='m'),
+    _s('friction.viscous', [0.0, 0.0], 'viscous friction', lo=0.0, hi=1e6,
+       length=2, unit='N s/m, N m s'),
+    _s('friction.coulomb', [0.0, 0.0], 'Coulomb friction', lo=0.0, hi=1e6, length=2,
+       unit='N, N m'),
+    _s('friction.coulomb_speed', 0.01, 'speed that smooths the Coulomb sign (tanh)',
+       lo=1e-6, hi=10.0, unit='m/s'),
+    _s('disturbance.constant', [0.0, 0.0], 'constant disturbance', lo=-1e6, hi=1e6,
+       length=2, unit='N, N m'),
+    _s('disturbance.amplitude', [0.0, 0.0], 'sinusoidal disturbance amplitude',
+       lo=-1e6, hi=1e6, length=2, unit='N, N m'),
+    _s('disturbance.frequency_hz', 0.0, 'sinusoidal disturbance frequency', lo=0.0,
+       hi=1e4, unit='Hz'),
+    _s('disturbance.step', [0.0, 0.0], 'step disturbance', lo=-1e6, hi=1e6, length=2,
+       unit='N, N m'),
+    _s('disturbance.step_time_s', 0.0, 'time of the step disturbance', lo=0.0, hi=1e9,
+       unit='s'),
+    _s('disturbance.noise_bound', [0.0, 0.0], 'bound of uniform noise', lo=0.0,
+       hi=1e6, length=2, unit='N, N m'),
+    _s('disturbance.seed', 0, 'seed of the noise generator', lo=0, hi=2 ** 31 - 1,
+       read_only=True),
+    _s('wheel_torque_limit', 0.0, 'actuator saturation per wheel (0 = none)', lo=0.0,
+       hi=1e6, unit='N m'),
+    _s('physics_rate_hz', 1000.0, 'RK4 integration rate', lo=1.0, hi=1e6, unit='Hz'),
+    _s('initial_pose', [0.0, -1.0, 0.0], 'start pose x, y, yaw of base_link in odom',
+       lo=-1e6, hi=1e6, length=3, unit='m, m, rad', read_only=True),
+    _s('initial_twist', [0.0, 0.0], 'start velocity v, w', lo=-100.0, hi=100.0,
+       length=2, unit='m/s, rad/s', read_only=True),
+    _s('duration_s', 0.0, 'lockstep: stop stepping at this sim time (0 = run until '
+       'shut down)', lo=0.0, hi=1e9, unit='s'),
+    _s('start_min_subscribers', 1, 'lockstep: start stepping once odom has this many matched '
+       'subscribers (count observers such as a recorder to not miss t = 0)', lo=0, hi=1000),
+    _s('step_timeout_s', 2.0, 'lockstep: report a step whose command has not arrived after '
+       'this wall time, and republish the state', lo=0.01, hi=1e4, unit='s'),
+    _s('cmd_timeout_s', 0.5, 'realtime: apply the timeout action when no command arrived for '
+       'this long (0 disables)', lo=0.0, hi=1e4, unit='s'),
+    _s('timeout_action', 'zero', 'realtime command timeout: zero (coast) or brake (drive '
+       'v, w to 0)', choices=TIMEOUT_ACTIONS),
+    _s('pose_covariance_diag', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
+       'odometry pose covariance diagonal x, y, z, roll, pitch, yaw', lo=0.0, hi=1e9,
+       length=6),
+    _s('twist_covariance_diag', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
+       'odometry twist covariance diagonal', lo=0.0, hi=1e9, length=6),
+    _s('publish_clock', True, 'publish /clock (lockstep: always; realtime: when true)'),
+]
+
+NODE_SPECS = {
+    'reference_cart': REFERENCE,
+    'kinematic_commander': COMMANDER,
+    'dynamic_controller': CONTROLLER,
+    'plant_simulator': PLANT,
+}
+_INDEX = {node: {s.name: s for s in specs} for node, specs in NODE_SPECS.items()}
+
+
+def register(node, specs):
+    """Add the table of another executable (recorder, player, ...) to :data:`NODE_SPECS`."""
+    NODE_SPECS[node] = specs
+    _INDEX[node] = {s.name: s for s in specs}
+
+
+def spec(node, name):
+    """Return the :class:`ParamSpec` of ``node``'s parameter ``name``."""
+    return _INDEX[node][name]
+
+
+def default(node, name):
+    """Return the default of ``node``'s parameter ``name`` (a tuple for a list)."""
+    d = _INDEX[node][name].default
+    return tuple(d) if isinstance(d, list) else d
+
+
+def defaults(node):
+    """Return ``{name: default}`` of a node's parameters."""
+    return {s.name: (list(s.default) if isinstance(s.default, list) else s.default)
+            for s in NODE_SPECS[node]}
+
+
+def check_values(node, values):
+    """Check each value against its spec; unknown names are an error. Return the full dict."""
+    specs = _INDEX[node]
+    out = defaults(node)
+    for name, value in values.items():
+        if name == 'use_sim_time':
+            continue
+        if name not in specs:
+            raise ParameterError(name, f'unknown parameter of {node}')
+        out[name] = specs[name].check(value)
+    return out
+
+
+def check_fields(obj, node, fields, prefix=''):
+    """
+    Check the dataclass ``obj``'s ``fields`` against ``node``'s specs, in place.
+
+    Field ``f`` is parameter ``prefix + f`` (``Friction.viscous`` is ``friction.viscous``);
+    a list comes back as a tuple. The core's frozen dataclasses call this from
+    ``__post_init__``, so that their bounds are the parameters' bounds.
+    """
+    for f in fields:
+        value = _INDEX[node][prefix + f].check(getattr(obj, f))
+        object.__setattr__(obj, f, tuple(value) if isinstance(value, list) else value)
