@@ -29,8 +29,8 @@ import numpy as np
 from mobile_robot_control.core.dynamic import control_law
 from mobile_robot_control.core.frames import through_quaternion
 from mobile_robot_control.core.kinematic import commander_step
-from mobile_robot_control.core.model import base_link_pose, derivative, friction_force, \
-    point_c, saturate_wrench, wrap_angle
+from mobile_robot_control.core.model import base_link_pose, plant_rhs, point_c, \
+    saturate_wrench, wrap_angle
 from mobile_robot_control.core.simulate import build_loop, period_ns
 
 # Peer integrator tolerances: the loosest powers of ten at which both peers' pose stays within
@@ -50,6 +50,8 @@ class PlantModel:
         self.cfg = plant_cfg
         self.m, self.d = rob.mass, rob.com_offset
         self.ic = rob.inertia + self.m * self.d * self.d
+        fr = plant_cfg.friction
+        self.f = plant_rhs(self.m, self.ic, self.d, fr.viscous, fr.coulomb, fr.coulomb_speed)
         self.sub = max(1, int(math.ceil(control_dt * plant_cfg.physics_rate_hz - 1e-9)))
         self.h = control_dt / self.sub
         dist = plant_cfg.disturbance
@@ -61,14 +63,10 @@ class PlantModel:
 
     def rhs(self, t, x, wrench, k, t_k):
         """Return ``xdot`` at time ``t`` inside control period ``k`` (start ``t_k``)."""
-        cfg = self.cfg
-        fr = cfg.friction
         j = k * self.sub + min(self.sub - 1, max(0, int((t - t_k) / self.h)))
-        ff, fn = friction_force(x[3], x[4], fr.viscous, fr.coulomb, fr.coulomb_speed)
-        df, dn = cfg.disturbance.deterministic(t)
+        df, dn = self.cfg.disturbance.deterministic(t)
         noise = self.noise[j]
-        return derivative(x, wrench[0] - ff - df - noise[0], wrench[1] - fn - dn - noise[1],
-                          self.m, self.ic, self.d)
+        return self.f(x[2], x[3], x[4], wrench[0] - df - noise[0], wrench[1] - dn - noise[1])
 
     def odometry(self, x):
         """Return ``(x, y, yaw, v, w)`` of ``base_link`` from the state of point C."""

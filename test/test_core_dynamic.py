@@ -12,7 +12,7 @@ from mobile_robot_control.core.dynamic import (
 )
 from mobile_robot_control.core.errors import ParameterError
 from mobile_robot_control.core.metrics import metrics_of
-from mobile_robot_control.core.model import derivative
+from mobile_robot_control.core.model import plant_rhs
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate, SimulationDiverged
 import numpy as np
@@ -107,7 +107,7 @@ def test_computed_torque_is_exact_inverse_dynamics_with_the_true_model():
         f, n, mu_next, rho, _ = control_law(v, w, vdot_c, wdot_c, v, w, 0.0, (1.0,) * 4,
                                             NominalParams(m, inertia, d), GAINS, 0.01, False)
         assert mu_next == (1.0,) * 4 and rho == 0.0
-        _, _, _, vdot, wdot = derivative((0.0, 0.0, 0.0, v, w), f, n, m, inertia + m * d * d, d)
+        _, _, _, vdot, wdot = plant_rhs(m, inertia + m * d * d, d)(0.0, v, w, f, n)
         assert (vdot, wdot) == pytest.approx((vdot_c, wdot_c), abs=1e-12)
 
 

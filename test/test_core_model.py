@@ -7,9 +7,9 @@ import math
 from hypothesis import given, settings, strategies as st
 from mobile_robot_control.core.errors import ParameterError
 from mobile_robot_control.core.model import (
-    base_link_pose, bbar, bbar_inv, derivative, Disturbance, Friction, friction_force,
-    generalized_force, kinetic_energy, mbar, Plant, PlantConfig, point_c, RobotParams,
-    saturate_wrench, vbar, wheel_torques, wrap_angle,
+    base_link_pose, bbar, bbar_inv, Disturbance, Friction, generalized_force, kinetic_energy,
+    mbar, Plant, plant_rhs, PlantConfig, point_c, RobotParams, saturate_wrench, vbar,
+    wheel_torques, wrap_angle,
 )
 import numpy as np
 import pytest
@@ -58,7 +58,7 @@ def test_bbar_inverse_round_trip(r, half_axle, f, n):
 @given(m=positive, inertia=positive, d=offset, th=angle, v=speed, w=speed, f=force, n=force)
 def test_derivative_is_eq_12_and_eq_4(m, inertia, d, th, v, w, f, n):
     ic = inertia + m * d * d
-    dx, dy, dth, dv, dw = derivative((0.0, 0.0, th, v, w), f, n, m, ic, d)
+    dx, dy, dth, dv, dw = plant_rhs(m, ic, d)(th, v, w, f, n)
     # Eq. 12 without friction and disturbance: Mbar vdot + Vbar(w) v = taubar.
     lhs = mbar(m, inertia, d) @ [dv, dw] + vbar(m, d, w) @ [v, w]
     assert np.allclose(lhs, [f, n], rtol=1e-9, atol=1e-6)
@@ -81,8 +81,11 @@ def test_base_link_and_point_c_are_inverse(x, y, th, d):
 @given(v=speed, w=speed, bv=st.floats(0.0, 100.0), bw=st.floats(0.0, 100.0),
        cv=st.floats(0.0, 100.0), cw=st.floats(0.0, 100.0))
 def test_friction_dissipates(v, w, bv, bw, cv, cw):
-    fv, fw = friction_force(v, w, (bv, bw), (cv, cw), 0.01)
-    assert fv * v + fw * w >= 0.0
+    """Friction in eq. 12 takes power out: (Mbar vdot + Vbar v) . v <= 0 without input."""
+    m, ic, d = 50.0, 6.5, 0.1
+    _, _, _, dv, dw = plant_rhs(m, ic, d, (bv, bw), (cv, cw), 0.01)(0.3, v, w, 0.0, 0.0)
+    fv, fw = -(m * (dv - d * w * w)), -(ic * dw + m * d * v * w)
+    assert fv * v + fw * w >= -1e-9 * (1.0 + abs(v) + abs(w)) * (1.0 + bv + bw + cv + cw)
 
 
 @PROPERTY

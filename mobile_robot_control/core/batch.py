@@ -11,14 +11,13 @@ sequence of :func:`~.simulate.simulate`::
     odometry at t_k -> reference at t_k (computed once) -> commander (eqs. 8-9)
     -> controller (eqs. 17-20, or a baseline) -> plant: RK4 over [t_k, t_k+1] (eqs. 4, 12)
 
-with the *same* equation functions as the scalar path, called with ``xp=numpy``:
-:func:`~.kinematic.tracking_error`, :func:`~.kinematic.velocity_command`,
-:func:`~.kinematic.command_derivative`, :func:`~.dynamic.control_law`,
-:func:`~.model.friction_force`, :func:`~.model.derivative`, :func:`~.model.wheel_torques`.
-The arithmetic is written in the same order as :class:`~.model.Plant`, so robot ``i`` of a
-batch reproduces ``simulate()`` of its own plant to rounding (numpy's and ``math``'s
-``sin``/``cos``/``hypot`` may differ in the last bit; measured: ~1e-11 absolute on
-``rho_hat``, ~1e-13 elsewhere, over 3 s; test_batch.py checks 1e-9).
+with the *same* loop and equation functions as the scalar path, called with ``xp=numpy``:
+:func:`~.simulate.closed_loop`, :func:`~.kinematic.commander_step`,
+:class:`~.dynamic.DynamicController`, :func:`~.model.plant_rhs`, :func:`~.model.integrate`,
+:func:`~.model.saturate_wrench`, :func:`~.model.disturbance_force`,
+:class:`~.metrics.MetricsAccumulator`. Robot ``i`` of a batch therefore reproduces
+``simulate()`` of its own plant to rounding (numpy's and ``math``'s ``sin``/``cos``/``hypot``
+may differ in the last bit; test_batch.py checks 1e-9).
 
 Noise: robot ``i`` owns ``numpy.random.default_rng(disturbance.seed_i)`` and draws the same
 uniform numbers in the same order as the scalar :class:`~.model.Plant` (two per physics
@@ -36,15 +35,15 @@ import math
 import numpy as np
 
 from . import params as P
-from .dynamic import control_law
+from .dynamic import DynamicController, substitute_baseline
 from .errors import ParameterError
-from .kinematic import command_derivative, tracking_error, velocity_command
-from .metrics import STEADY_FRACTION
+from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
-    base_link_pose, derivative, friction_force, generalized_force, point_c, wheel_torques,
+    base_link_pose, disturbance_force, integrate, plant_rhs, point_c, saturate_wrench,
+    wrap_angle,
 )
 from .reference import ReferenceCart
-from .simulate import period_ns, Result, SERIES
+from .simulate import closed_loop, period_ns, Result, SERIES
 
 # plant_simulator parameters that may differ between robots, and their widths
 PER_ROBOT = {
@@ -145,15 +144,6 @@ class PlantBatch:
         return a if j is None else a[:, j]
 
 
-@dataclass
-class _Nominal:
-    """Per-robot nominal parameters (arrays) for the oracle, duck-typing ``NominalParams``."""
-
-    mass: np.ndarray
-    inertia: np.ndarray
-    com_offset: np.ndarray
-
-
 class _Noise:
     """Per-robot uniform noise, the same stream as the scalar plant's ``rng.uniform(-1, 1, 2)``."""
 
@@ -188,35 +178,12 @@ class _Noise:
         return f, t
 
 
-class _Disturbance:
-    """The deterministic part of ``taubar_d(t)`` per robot (:meth:`.Disturbance.deterministic`)."""
-
-    def __init__(self, plants):
-        a = plants.arrays
-        self.constant = (a['disturbance.constant'][:, 0], a['disturbance.constant'][:, 1])
-        self.amplitude = (a['disturbance.amplitude'][:, 0], a['disturbance.amplitude'][:, 1])
-        self.freq = a['disturbance.frequency_hz']
-        self.step = (a['disturbance.step'][:, 0], a['disturbance.step'][:, 1])
-        self.step_time = a['disturbance.step_time_s']
-        self.has_step = (self.step[0] != 0.0) | (self.step[1] != 0.0)
-        self.sinusoid = bool(np.any(self.freq > 0.0))
-        self.stepped = bool(np.any(self.has_step))
-        self.varies = self.sinusoid or self.stepped
-
-    def __call__(self, t):
-        """Return ``(F_d, N_d)`` at time ``t`` [s] (same arithmetic as the scalar model)."""
-        s = np.where(self.freq > 0.0, np.sin(2.0 * math.pi * self.freq * t), 0.0) \
-            if self.sinusoid else 0.0
-        on = np.where((t >= self.step_time) & self.has_step, 1.0, 0.0) if self.stepped else 0.0
-        return (self.constant[0] + self.amplitude[0] * s + on * self.step[0],
-                self.constant[1] + self.amplitude[1] * s + on * self.step[1])
-
-
 class BatchPlantSim:
     """
     RK4 integration of N plants with the input held over a control period (eqs. 4, 12).
 
-    The vectorised twin of :class:`~.model.Plant`: same stage order, same arithmetic.
+    The vectorised twin of :class:`~.model.Plant`: the same :func:`~.model.plant_rhs`,
+    :func:`~.model.integrate` and :func:`~.model.saturate_wrench` with ``xp=numpy``.
     ``total_steps`` (physics steps of the run) caps the noise drawn ahead.
     ``state`` is a tuple of five ``(N,)`` arrays ``(x_c, y_c, theta, v, w)`` of point C.
     """
@@ -229,168 +196,57 @@ class BatchPlantSim:
         xc, yc, th = point_c(pose[:, 0], pose[:, 1], pose[:, 2], d, xp=np)
         self.state = (xc, yc, th, twist[:, 0].copy(), twist[:, 1].copy())
         self.t = 0.0
-        self.m, self.d = plants.mass, d
-        self.ic = plants.inertia + self.m * d * d
-        self.viscous = (a['friction.viscous'][:, 0], a['friction.viscous'][:, 1])
-        self.coulomb = (a['friction.coulomb'][:, 0], a['friction.coulomb'][:, 1])
-        self.speed = a['friction.coulomb_speed']
-        self.limit = a['wheel_torque_limit']
-        self.limited = self.limit > 0.0
-        self.any_limited = bool(np.any(self.limited))
-        self.noise = _Noise(plants, total_steps)
-        self.dist = _Disturbance(plants)
+        self.d = d
+        m = plants.mass
         self.kinematic = plants.mode == 'kinematic'
+        self.rhs = plant_rhs(m, plants.inertia + m * d * d, d,
+                             (a['friction.viscous'][:, 0], a['friction.viscous'][:, 1]),
+                             (a['friction.coulomb'][:, 0], a['friction.coulomb'][:, 1]),
+                             a['friction.coulomb_speed'], xp=np,
+                             velocity_plant=self.kinematic)
+        self.limit = a['wheel_torque_limit']
+        noise = _Noise(plants, total_steps)
+        self.noise = noise.draw if noise.active else None
+        pair = (lambda name: (a[name][:, 0], a[name][:, 1]))
+        dist = (pair('disturbance.constant'), pair('disturbance.amplitude'),
+                a['disturbance.frequency_hz'], pair('disturbance.step'),
+                a['disturbance.step_time_s'])
+        varies = bool(np.any(dist[2] > 0.0)) or bool(np.any(dist[3][0] != 0.0)) \
+            or bool(np.any(dist[3][1] != 0.0))
+        self.disturbance = (lambda t: disturbance_force(t, *dist, xp=np)) if varies else \
+            disturbance_force(0.0, *dist, xp=np)
         self.applied = (np.zeros(plants.n), np.zeros(plants.n))
 
     def odometry(self):
         """Return ``(x, y, yaw, v, w)`` arrays of ``base_link`` (yaw wrapped to (-pi, pi])."""
         xc, yc, th, v, w = self.state
         x, y, _ = base_link_pose(xc, yc, th, self.d, xp=np)
-        return x, y, math.pi - (math.pi - th) % (2.0 * math.pi), v, w   # model.wrap_angle
-
-    def _saturate(self, force, torque):
-        if not self.any_limited:
-            return force, torque
-        p = self.plants
-        tr, tl = wheel_torques(force, torque, p.wheel_radius, p.half_axle)
-        lim = self.limit
-        sf, st = generalized_force(np.clip(tr, -lim, lim), np.clip(tl, -lim, lim),
-                                   p.wheel_radius, p.half_axle)
-        return np.where(self.limited, sf, force), np.where(self.limited, st, torque)
+        return x, y, wrap_angle(th), v, w
 
     def step(self, command, duration):
         """Advance every robot ``duration`` seconds holding ``command = (F, N)`` or ``v_c``."""
-        n = max(1, int(math.ceil(duration * self.plants.physics_rate_hz - 1e-9)))
+        p = self.plants
+        n = max(1, int(math.ceil(duration * p.physics_rate_hz - 1e-9)))
         h = duration / n
         if self.kinematic:
-            self._step_kinematic(command[0], command[1], h, n)
-            return
-        force, torque = self._saturate(command[0], command[1])
-        self.applied = (force, torque)
-        x = self.state
-        t = self.t
-        for k in range(n):
-            noise = self.noise.draw()
-            t0 = self.t + k * h
-            x = self._rk4(x, t0, h, force, torque, noise)
-        self.state = x
-        self.t = t + duration
-
-    def _rk4(self, x, t0, h, force, torque, noise):
-        m, ic, d = self.m, self.ic, self.d
-        vis, cou, spd = self.viscous, self.coulomb, self.speed
-        dist = self.dist
-
-        def f(dd, s):
-            ff, fn = friction_force(s[3], s[4], vis, cou, spd, xp=np)
-            return derivative(s, force - ff - dd[0] - noise[0], torque - fn - dd[1] - noise[1],
-                              m, ic, d, xp=np)
-
-        if dist.varies:
-            d0, d1, d2 = dist(t0), dist(t0 + 0.5 * h), dist(t0 + h)
+            xc, yc, th, _, _ = self.state
+            zero = np.zeros(p.n)
+            self.state = integrate(self.rhs, (xc, yc, th, np.asarray(command[0], dtype=float),
+                                              np.asarray(command[1], dtype=float)),
+                                   self.t, h, n, zero, zero, (zero, zero))
         else:
-            d0 = d1 = d2 = dist(t0)
-        hh = 0.5 * h
-        k1 = f(d0, x)
-        x2 = tuple(a + hh * b for a, b in zip(x, k1))
-        k2 = f(d1, x2)
-        x3 = tuple(a + hh * b for a, b in zip(x, k2))
-        k3 = f(d1, x3)
-        x4 = tuple(a + h * b for a, b in zip(x, k3))
-        k4 = f(d2, x4)
-        h6 = h / 6.0
-        return tuple(a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                     for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))
+            force, torque = saturate_wrench(command[0], command[1], p.wheel_radius,
+                                            p.half_axle, self.limit, xp=np)
+            self.applied = (force, torque)
+            self.state = integrate(self.rhs, self.state, self.t, h, n, force, torque,
+                                   self.disturbance, self.noise)
+        self.t += duration
 
-    def _step_kinematic(self, v, w, h, n):
-        # The ideal velocity plant: eq. 4 alone (the first three rows of derivative()).
-        m, ic, d = self.m, self.ic, self.d
-        xc, yc, th, _, _ = self.state
-        x = (xc, yc, th)
-
-        def f(s):
-            return derivative((s[0], s[1], s[2], v, w), 0.0, 0.0, m, ic, d, xp=np)[:3]
-
-        hh, h6 = 0.5 * h, h / 6.0
-        for _ in range(n):
-            k1 = f(x)
-            k2 = f(tuple(a + hh * b for a, b in zip(x, k1)))
-            k3 = f(tuple(a + hh * b for a, b in zip(x, k2)))
-            k4 = f(tuple(a + h * b for a, b in zip(x, k3)))
-            x = tuple(a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                      for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))
-        self.state = (x[0], x[1], x[2], np.array(v, dtype=float), np.array(w, dtype=float))
-        self.applied = (np.zeros(self.plants.n), np.zeros(self.plants.n))
-        self.t += n * h
-
-
-def _through_quaternion(yaw):
-    # frames.through_quaternion with numpy, in the same arithmetic (x = y = 0).
-    z, w = np.sin(0.5 * yaw), np.cos(0.5 * yaw)
-    return np.arctan2(2.0 * (w * z + 0.0 * 0.0), 1.0 - 2.0 * (0.0 * 0.0 + z * z))
-
-
-class _OnlineMetrics:
-    """:func:`~.metrics.compute_metrics` accumulated per robot without storing the series."""
-
-    def __init__(self, n, steady_from_s):
-        self.steady_from_s = steady_from_s
-        z = np.zeros
-        self.count = 0
-        self.win = 0
-        self.sum_ep2 = z(n)
-        self.sum_ev2 = z(n)
-        self.sum_v2 = z(n)
-        self.sum_w2 = z(n)
-        self.iae = z(n)
-        self.ise = z(n)
-        self.effort = z(n)
-        self.sum_sq = z(n)
-        self.ep_max = np.full(n, -np.inf)
-        self.tau_peak = z(n)
-        self.prev = None
-
-    def add(self, t, ep, ev0, ev1, tau):
-        evn = np.hypot(ev0, ev1)
-        sq = tau[0] ** 2 + tau[1] ** 2
-        if self.prev is not None:
-            t_p, ep_p, sq_p = self.prev
-            dt = t - t_p
-            self.iae += 0.5 * (ep + ep_p) * dt
-            self.ise += 0.5 * (ep ** 2 + ep_p ** 2) * dt
-            self.effort += 0.5 * (sq + sq_p) * dt
-        self.prev = (t, ep, sq)
-        if t >= self.steady_from_s:
-            self.win += 1
-            self.sum_ep2 += ep ** 2
-            self.sum_ev2 += evn ** 2
-            self.sum_v2 += ev0 ** 2
-            self.sum_w2 += ev1 ** 2
-        self.count += 1
-        self.sum_sq += sq
-        np.maximum(self.ep_max, ep, out=self.ep_max)
-        np.maximum(self.tau_peak, np.maximum(np.abs(tau[0]), np.abs(tau[1])), out=self.tau_peak)
-        self.last_ep = ep
-
-    def result(self, duration, mu, rho):
-        w = max(1, self.win)
-        return {
-            'duration_s': duration,
-            'steady_from_s': self.steady_from_s,
-            'pos_err_rms_steady': np.sqrt(self.sum_ep2 / w),
-            'pos_err_final': self.last_ep,
-            'pos_err_max': self.ep_max,
-            'vel_err_rms_steady': np.sqrt(self.sum_ev2 / w),
-            'v_err_rms_steady': np.sqrt(self.sum_v2 / w),
-            'w_err_rms_steady': np.sqrt(self.sum_w2 / w),
-            'iae': self.iae,
-            'ise': self.ise,
-            'effort': self.effort,
-            'torque_rms': np.sqrt(self.sum_sq / max(1, self.count)),
-            'torque_peak': self.tau_peak,
-            'mu_hat_final': np.stack(mu, axis=1),
-            'rho_hat_final': rho,
-        }
+    def diverged(self):
+        """Return the ``(N,)`` mask of robots whose state is not finite or runs away."""
+        xs = self.state
+        return ~(np.isfinite(xs[0]) & np.isfinite(xs[1]) & np.isfinite(xs[2])
+                 & np.isfinite(xs[3]) & np.isfinite(xs[4])) | (np.abs(xs[3]) > DIVERGED_SPEED)
 
 
 @dataclass
@@ -423,18 +279,6 @@ class BatchResult:
         return Result(out, self.controller, self.control_rate_hz)
 
 
-def _controller_config(scenario, controller, plants):
-    cfg = scenario.controller()
-    if controller is not None:
-        cfg = replace(cfg, kind=controller)
-    if plants.mode == 'kinematic':
-        cfg = replace(cfg, kind='kinematic')
-    nominal = cfg.nominal
-    if cfg.kind == 'oracle':
-        nominal = _Nominal(plants.mass, plants.inertia, plants.com_offset)
-    return cfg, nominal
-
-
 def simulate_batch(scenario, duration_s, plants=None, controller=None, record=False,
                    progress=None, steady_from_s=None):
     """
@@ -449,103 +293,64 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     """
     if plants is None:
         plants = PlantBatch(scenario.values['plant_simulator'], 1)
-    cfg, nominal = _controller_config(scenario, controller, plants)
-    kinematic = cfg.kind == 'kinematic'
-    if kinematic and plants.mode != 'kinematic':
-        plants = PlantBatch({**plants.base, 'mode': 'kinematic'}, plants.n,
-                            overrides=plants.arrays)
+    cfg = scenario.controller()
+    if controller is not None:
+        cfg = replace(cfg, kind=controller)
+    cfg, mode = substitute_baseline(cfg, plants.mode, plants)
+    if mode != plants.mode:
+        plants = PlantBatch({**plants.base, 'mode': mode}, plants.n, overrides=plants.arrays)
     n = plants.n
-    g = cfg.gains
-    robust = cfg.robust
-    cart = ReferenceCart(scenario.reference())
-    gains = scenario.commander()
     rate = scenario.control_rate_hz
     dt_ns = period_ns(rate)
-    dt = dt_ns * 1e-9
     steps = int(round(duration_s * 1e9 / dt_ns))
     t_end = steps * dt_ns * 1e-9
     if steady_from_s is None:
         steady_from_s = STEADY_FRACTION * t_end
-    sub = max(1, int(math.ceil(dt * plants.physics_rate_hz - 1e-9)))
+    sub = max(1, int(math.ceil(dt_ns * 1e-9 * plants.physics_rate_hz - 1e-9)))
     sim = BatchPlantSim(plants, total_steps=steps * sub)
-    mu = tuple(np.full(n, x) for x in g.mu_init)
-    zeros = np.zeros(n)
-    measured = g.psi3_source == 'measured' and not kinematic
-    accel = (zeros, zeros)
-    prev_twist = None
-    alpha = 1.0 - math.exp(-2.0 * math.pi * g.accel_filter_hz * dt) if dt > 0 else 0.0
+    ctrl = DynamicController(cfg, xp=np)
+    ctrl.mu_hat = tuple(np.full(n, x) for x in cfg.gains.mu_init)
     names = list(SERIES) if record is True else list(record or ())
     series = {}
     for key in names:
         w = SERIES[key]
         shape = (steps + 1,) if key in SHARED_SERIES else (steps + 1, n)
         series[key] = np.zeros(shape + ((w,) if w > 1 else ()))
-    acc = _OnlineMetrics(n, steady_from_s)
+    acc = MetricsAccumulator(steady_from_s)
     diverged = np.zeros(n, dtype=bool)
     diverged_at = np.full(n, np.nan)
-    every = max(1, int(rate))
-    rob_r, rob_R = plants.wheel_radius, plants.half_axle
-    rho, eps_eff = zeros, zeros
-    with np.errstate(all='ignore'):
-        for k in range(steps + 1):
-            t = k * dt_ns * 1e-9
-            x, y, yaw, v, w = sim.odometry()
-            yaw = _through_quaternion(yaw)
-            ref_pose, ref_twist, ref_accel = cart.advance(t)
-            ref_pose = (ref_pose[0], ref_pose[1], _through_quaternion(ref_pose[2]).item())
-            v_r, w_r = ref_twist
-            e = tracking_error((x, y, yaw), ref_pose, xp=np)
-            v_c, sat = velocity_command(e, v_r, w_r, gains, xp=np)
-            vdot_c = command_derivative(e, v, w, v_r, w_r, ref_accel[0], ref_accel[1], gains,
-                                        sat, xp=np)
-            if kinematic:
-                u = v_c
-                wrench = (zeros, zeros)
-                tau = (zeros, zeros)
-                mu_row, rho, eps_eff = mu, zeros, zeros
+    last = {}
+
+    def sink(k, row):
+        pose, ref = row['pose'], row['ref_pose']
+        ep = np.hypot(ref[0] - pose[0], ref[1] - pose[1])
+        tw, v_c, tau = row['twist'], row['v_c'], row['wheel_torque']
+        acc.add(row['t'], ep[None], (v_c[0] - tw[0])[None], (v_c[1] - tw[1])[None],
+                (np.asarray(tau[0])[None], np.asarray(tau[1])[None]))
+        last.update(mu_hat=row['mu_hat'], rho_hat=row['rho_hat'])
+        for key in names:
+            val = row[key]
+            if key in SHARED_SERIES or SERIES[key] == 1:
+                series[key][k] = val
             else:
-                if measured:
-                    if prev_twist is not None and dt > 0.0:
-                        raw = ((v - prev_twist[0]) / dt, (w - prev_twist[1]) / dt)
-                        accel = tuple(a + alpha * (r - a) for a, r in zip(accel, raw))
-                    prev_twist = (v, w)
-                    a_vec = accel
-                else:
-                    a_vec = vdot_c
-                a_norm = np.hypot(a_vec[0], a_vec[1])
-                force, torque, mu_next, rho, eps_eff = control_law(
-                    v_c[0], v_c[1], vdot_c[0], vdot_c[1], v, w, a_norm, mu, nominal, g, dt,
-                    robust, xp=np)
-                u = wrench = (force, torque)
-                tau = wheel_torques(force, torque, rob_r, rob_R)
-                mu_row = mu
-                mu = tuple(np.asarray(m) for m in mu_next)
-            ep = np.hypot(ref_pose[0] - x, ref_pose[1] - y)
-            acc.add(t, ep, v_c[0] - v, v_c[1] - w, tau)
-            if names:
-                row = {'t': t, 'pose': (x, y, yaw), 'twist': (v, w), 'ref_pose': ref_pose,
-                       'ref_twist': ref_twist, 'ref_accel': ref_accel, 'e': e, 'v_c': v_c,
-                       'vdot_c': vdot_c, 'wrench': wrench, 'wheel_torque': tau,
-                       'mu_hat': mu_row, 'rho_hat': rho, 'eps_eff': eps_eff}
-                for key in names:
-                    val = row[key]
-                    if key in SHARED_SERIES or SERIES[key] == 1:
-                        series[key][k] = val
-                    else:
-                        series[key][k] = np.stack(np.broadcast_arrays(*val), axis=-1)
-            if k == steps:
-                break
-            sim.step(u, dt)
-            xs = sim.state
-            bad = ~(np.isfinite(xs[0]) & np.isfinite(xs[1]) & np.isfinite(xs[2])
-                    & np.isfinite(xs[3]) & np.isfinite(xs[4])) | (np.abs(xs[3]) > DIVERGED_SPEED)
-            new = bad & ~diverged
-            if new.any():
-                diverged_at[new] = t
-                diverged |= new
-            if progress is not None and k % every == 0:
-                progress(t, duration_s)
-    metrics = acc.result(t_end, mu_row, np.asarray(rho) + zeros)   # as recorded at t_end
+                series[key][k] = np.stack(np.broadcast_arrays(*val), axis=-1)
+
+    def watch(t):
+        new = sim.diverged() & ~diverged
+        if new.any():
+            diverged_at[new] = t
+            diverged[:] |= new
+
+    with np.errstate(all='ignore'):
+        closed_loop(ReferenceCart(scenario.reference()), scenario.commander(), ctrl, sim, steps,
+                    dt_ns, sink, plants.wheel_radius, plants.half_axle,
+                    cfg.kind == 'kinematic', xp=np, watch=watch, progress=progress,
+                    duration_s=duration_s)
+    zeros = np.zeros(n)
+    metrics = acc.result()
+    metrics['duration_s'] = t_end
+    metrics['mu_hat_final'] = np.stack([np.asarray(m) + zeros for m in last['mu_hat']], axis=1)
+    metrics['rho_hat_final'] = np.asarray(last['rho_hat']) + zeros   # as recorded at t_end
     if diverged.any():
         for key, arr in metrics.items():
             if isinstance(arr, np.ndarray) and arr.shape[:1] == (n,):

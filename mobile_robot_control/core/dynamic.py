@@ -106,9 +106,38 @@ class ControllerConfig:
         """Whether the robust adaptive term is active."""
         return self.kind == 'robust_adaptive'
 
-    def with_true_model(self, robot):
-        """Return the oracle's configuration: nominal parameters set to ``robot``'s."""
-        return replace(self, nominal=NominalParams(robot.mass, robot.inertia, robot.com_offset))
+
+@dataclass(frozen=True)
+class TrueModel:
+    """The plant's true ``m, I, d`` as the oracle's nominal model: per-robot arrays allowed."""
+
+    mass: object
+    inertia: object
+    com_offset: object
+
+
+def substitute_baseline(config, plant_mode, robot=None):
+    """
+    Return ``(config, plant_mode)`` of a closed loop: the one place baselines change it.
+
+    ``kinematic`` (the "perfect velocity tracking" assumption) drives an ideal velocity
+    plant, and a plant in ``kinematic`` mode can only be driven by ``v_c``; ``oracle`` is
+    computed torque whose nominal model is the plant's true ``robot`` (``mass``, ``inertia``,
+    ``com_offset``: floats, or arrays of a batch; ``None`` leaves the nominal model as it is,
+    for a caller that learns the true model later). The offline simulator, the batch
+    simulator and the one-process ROS bringup call this.
+    """
+    if config.kind == 'kinematic':
+        plant_mode = 'kinematic'
+    elif plant_mode == 'kinematic':
+        config = replace(config, kind='kinematic')
+    if config.kind == 'oracle' and robot is not None:
+        if isinstance(robot.mass, (int, float)):
+            nominal = NominalParams(robot.mass, robot.inertia, robot.com_offset)
+        else:
+            nominal = TrueModel(robot.mass, robot.inertia, robot.com_offset)
+        config = replace(config, nominal=nominal)
+    return config, plant_mode
 
 
 def _clip(x, lo, hi, xp):
@@ -183,10 +212,13 @@ class DynamicController:
 
     ``step(v_c, vdot_c, twist, dt)`` returns a :class:`ControlOutput` with the wrench
     ``(F, N)`` to hold over the next ``dt`` and advances ``mu_hat`` (Euler, projected).
+    With ``xp=numpy`` every input may be an array, one entry per robot (the batch
+    simulator): the nodes, the offline and the batch simulator all step this class.
     """
 
-    def __init__(self, config):
+    def __init__(self, config, xp=math):
         self.config = config
+        self.xp = xp
         self.reset()
 
     def reset(self):
@@ -199,9 +231,15 @@ class DynamicController:
         """Change gains or model, keeping the adaptive state (clipped to the new bounds)."""
         self.config = config
         g = config.gains
-        self.mu_hat = tuple(min(max(m, 0.0), hi) for m, hi in zip(self.mu_hat, g.mu_max))
+        self.mu_hat = tuple(_clip(m, 0.0, hi, self.xp) for m, hi in zip(self.mu_hat, g.mu_max))
 
-    def _measured_accel(self, twist, dt):
+    def measured_accel(self, twist, dt):
+        """
+        Return the low-pass filtered derivative of the measured ``twist`` (for ``psi_3``).
+
+        A first-order filter of cut-off ``accel_filter_hz`` on the finite difference of
+        successive samples; zero until two samples have been seen.
+        """
         if self._prev_twist is None or dt <= 0.0:
             self._prev_twist = twist
             return self._accel
@@ -220,12 +258,12 @@ class DynamicController:
         """
         cfg = self.config
         g = cfg.gains
-        measured = self._measured_accel(twist, dt)
+        measured = self.measured_accel(twist, dt)   # kept warm: psi3_source may change
         a = vdot_c if g.psi3_source == 'commanded' else measured
-        a_norm = math.hypot(a[0], a[1])
+        a_norm = self.xp.hypot(a[0], a[1])
         force, torque, mu_next, rho, eps_eff = control_law(
             v_c[0], v_c[1], vdot_c[0], vdot_c[1], twist[0], twist[1], a_norm, self.mu_hat,
-            cfg.nominal, g, dt, cfg.robust, dead_time=dead_time)
+            cfg.nominal, g, dt, cfg.robust, xp=self.xp, dead_time=dead_time)
         out = ControlOutput(wrench=(force, torque), e=(v_c[0] - twist[0], v_c[1] - twist[1]),
                             mu_hat=self.mu_hat, rho_hat=rho, eps_eff=eps_eff)
         self.mu_hat = mu_next

@@ -93,15 +93,12 @@ def command_derivative(e, v, w, v_r, w_r, vdot_r, wdot_r, gains, saturated=(Fals
     e1, e2, e3 = e
     de1, de2, de3 = error_rates(e, v, w, v_r, w_r, xp)
     c3, s3 = xp.cos(e3), xp.sin(e3)
-    if xp is not math:
-        dvc = vdot_r * c3 - v_r * s3 * de3 + gains.k1 * de1
-        dwc = (wdot_r + gains.k2 * (vdot_r * e2 + v_r * de2)
-               + gains.k3 * (vdot_r * s3 + v_r * c3 * de3))
-        return xp.where(saturated[0], 0.0, dvc), xp.where(saturated[1], 0.0, dwc)
-    dvc = 0.0 if saturated[0] else vdot_r * c3 - v_r * s3 * de3 + gains.k1 * de1
-    dwc = 0.0 if saturated[1] else (wdot_r + gains.k2 * (vdot_r * e2 + v_r * de2)
-                                    + gains.k3 * (vdot_r * s3 + v_r * c3 * de3))
-    return dvc, dwc
+    dvc = vdot_r * c3 - v_r * s3 * de3 + gains.k1 * de1
+    dwc = (wdot_r + gains.k2 * (vdot_r * e2 + v_r * de2)
+           + gains.k3 * (vdot_r * s3 + v_r * c3 * de3))
+    if xp is math:
+        return (0.0 if saturated[0] else dvc), (0.0 if saturated[1] else dwc)
+    return xp.where(saturated[0], 0.0, dvc), xp.where(saturated[1], 0.0, dwc)
 
 
 @dataclass(frozen=True)
@@ -114,16 +111,17 @@ class CommanderOutput:
     saturated: tuple
 
 
-def commander_step(pose, twist, ref_pose, ref_twist, ref_accel, gains):
+def commander_step(pose, twist, ref_pose, ref_twist, ref_accel, gains, xp=math):
     """
     Compute eqs. 8-9 and ``vdot_c`` for one sample.
 
     ``pose = (x, y, th)`` and ``twist = (v, w)`` of the robot, ``ref_pose``, ``ref_twist =
-    (v_r, w_r)``, ``ref_accel = (vdot_r, wdot_r)`` of the reference cart.
+    (v_r, w_r)``, ``ref_accel = (vdot_r, wdot_r)`` of the reference cart. With ``xp=numpy``
+    the robot's values may be arrays (one per robot) and the reference shared.
     """
-    e = tracking_error(pose, ref_pose)
+    e = tracking_error(pose, ref_pose, xp)
     v_r, w_r = ref_twist
-    v_c, sat = velocity_command(e, v_r, w_r, gains)
+    v_c, sat = velocity_command(e, v_r, w_r, gains, xp)
     vdot_c = command_derivative(e, twist[0], twist[1], v_r, w_r, ref_accel[0], ref_accel[1],
-                                gains, sat)
+                                gains, sat, xp)
     return CommanderOutput(e=e, v_c=v_c, vdot_c=vdot_c, saturated=sat)

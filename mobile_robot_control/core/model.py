@@ -97,10 +97,8 @@ class Disturbance:
 
     def deterministic(self, t):
         """Return the noise-free part ``(F_d, N_d)`` at time ``t`` [s]."""
-        s = math.sin(2.0 * math.pi * self.frequency_hz * t) if self.frequency_hz > 0 else 0.0
-        on = 1.0 if (t >= self.step_time_s and (self.step[0] or self.step[1])) else 0.0
-        return (self.constant[0] + self.amplitude[0] * s + on * self.step[0],
-                self.constant[1] + self.amplitude[1] * s + on * self.step[1])
+        return disturbance_force(t, self.constant, self.amplitude, self.frequency_hz,
+                                 self.step, self.step_time_s)
 
 
 @dataclass(frozen=True)
@@ -163,21 +161,42 @@ def generalized_force(tau_right, tau_left, r, half_axle):
 
 
 def saturate_wrench(force, torque, r, half_axle, limit, xp=math):
-    """Clip each wheel torque of ``(F, N)`` to ``[-limit, limit]`` (0 = no limit)."""
-    if not limit:
+    """
+    Clip each wheel torque of ``(F, N)`` to ``[-limit, limit]`` (a limit of 0 = no limit).
+
+    With ``xp=numpy`` every argument may be a per-robot array; robots whose limit is 0 keep
+    their wrench exactly.
+    """
+    if xp is math:
+        if not limit:
+            return force, torque
+        tr, tl = wheel_torques(force, torque, r, half_axle)
+        return generalized_force(min(max(tr, -limit), limit), min(max(tl, -limit), limit),
+                                 r, half_axle)
+    limited = xp.asarray(limit) > 0.0
+    if not xp.any(limited):
         return force, torque
     tr, tl = wheel_torques(force, torque, r, half_axle)
+    sf, st = generalized_force(xp.clip(tr, -limit, limit), xp.clip(tl, -limit, limit),
+                               r, half_axle)
+    return xp.where(limited, sf, force), xp.where(limited, st, torque)
+
+
+def disturbance_force(t, constant, amplitude, frequency_hz, step, step_time_s, xp=math):
+    """
+    Return the deterministic disturbance ``taubar_d(t) = (F_d, N_d)`` of eq. 12 [N, N m].
+
+    ``constant + amplitude sin(2 pi frequency_hz t) + step [t >= step_time_s]``; with
+    ``xp=numpy`` the parameters may be per-robot arrays (``constant = (F_array, N_array)``).
+    """
     if xp is math:
-        tr, tl = min(max(tr, -limit), limit), min(max(tl, -limit), limit)
+        s = math.sin(2.0 * math.pi * frequency_hz * t) if frequency_hz > 0 else 0.0
+        on = 1.0 if (t >= step_time_s and (step[0] or step[1])) else 0.0
     else:
-        tr, tl = xp.clip(tr, -limit, limit), xp.clip(tl, -limit, limit)
-    return generalized_force(tr, tl, r, half_axle)
-
-
-def friction_force(v, w, viscous, coulomb, speed, xp=math):
-    """Return ``Fbar(v) = (b_v v + c_v tanh(v/s), b_w w + c_w tanh(w/s))``."""
-    return (viscous[0] * v + coulomb[0] * xp.tanh(v / speed),
-            viscous[1] * w + coulomb[1] * xp.tanh(w / speed))
+        s = xp.where(frequency_hz > 0.0, xp.sin(2.0 * math.pi * frequency_hz * t), 0.0)
+        on = xp.where((t >= step_time_s) & ((step[0] != 0.0) | (step[1] != 0.0)), 1.0, 0.0)
+    return (constant[0] + amplitude[0] * s + on * step[0],
+            constant[1] + amplitude[1] * s + on * step[1])
 
 
 def kinetic_energy(v, w, m, inertia, d):
@@ -185,20 +204,94 @@ def kinetic_energy(v, w, m, inertia, d):
     return 0.5 * (m * v * v + (inertia + m * d * d) * w * w)
 
 
-def derivative(state, force, torque, m, inertia_c, d, xp=math):
+def plant_rhs(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_speed=0.01,
+              xp=math, velocity_plant=False):
     """
-    Right-hand side of eqs. 4 and 12 for ``state = (x_c, y_c, theta, v, w)``.
+    Return ``f(th, v, w, F, N)``, the right-hand side of eqs. 4 and 12 (the model derivative).
 
-    ``force, torque`` is the net generalised force (input minus friction and disturbance).
-    ``m (vdot - d w^2) = F`` and ``(I + m d^2) wdot + m d v w = N``.
+    ``f`` gives ``(x_c', y_c', th', v', w')`` of point C for the generalised force ``(F, N)``
+    acting on the robot before friction (input minus disturbance)::
+
+        x_c' = v cos th - d w sin th,   y_c' = v sin th + d w cos th,   th' = w      (eq. 4)
+        m (v' - d w^2) = F - Fbar_1(v),   (I + m d^2) w' + m d v w = N - Fbar_2(w)  (eq. 12)
+
+    with ``Fbar_i(s) = viscous_i s + coulomb_i tanh(s / coulomb_speed)``. ``inertia_c`` is
+    ``I + m d^2``. Every parameter may be a per-robot array with ``xp=numpy``.
+    ``velocity_plant``: the ideal velocity plant of the ``kinematic`` mode (``v' = w' = 0``:
+    the robot moves at the commanded ``v_c``; the "perfect velocity tracking" assumption).
+
+    >>> f = plant_rhs(50.0, 6.5, 0.1)
+    >>> f(0.0, 1.0, 0.0, 50.0, 0.0)
+    (1.0, 0.0, 0.0, 1.0, 0.0)
     """
-    x, y, th, v, w = state
-    c, s = xp.cos(th), xp.sin(th)
-    return (v * c - d * w * s,
-            v * s + d * w * c,
-            w,
-            force / m + d * w * w,
-            (torque - m * d * v * w) / inertia_c)
+    cos, sin, tanh = xp.cos, xp.sin, xp.tanh
+    bv, bw = viscous
+    cv, cw = coulomb
+    sp = coulomb_speed
+    md = m * d
+
+    def f(th, v, w, force, torque):
+        dw = d * w
+        c, s = cos(th), sin(th)
+        xd, yd = v * c - dw * s, v * s + dw * c
+        if velocity_plant:
+            return xd, yd, w, 0.0, 0.0
+        return (xd, yd, w,
+                (force - (bv * v + cv * tanh(v / sp))) / m + dw * w,
+                (torque - (bw * w + cw * tanh(w / sp)) - md * v * w) / inertia_c)
+
+    return f
+
+
+def rk4_step(f, x, h, u0, u1, u2):
+    """
+    Take one classical RK4 step of ``x' = f(x, u)`` of length ``h``; return the new state.
+
+    ``x = (x_c, y_c, th, v, w)``; ``f`` as :func:`plant_rhs` returns (it depends on ``th, v, w``
+    only); ``u0``, ``u1``, ``u2`` are the inputs ``(F, N)`` at the start, the middle and the end
+    of the step. Floats or arrays alike.
+    """
+    xc, yc, th, v, w = x
+    hh = 0.5 * h
+    k1 = f(th, v, w, u0[0], u0[1])
+    k2 = f(th + hh * k1[2], v + hh * k1[3], w + hh * k1[4], u1[0], u1[1])
+    k3 = f(th + hh * k2[2], v + hh * k2[3], w + hh * k2[4], u1[0], u1[1])
+    k4 = f(th + h * k3[2], v + h * k3[3], w + h * k3[4], u2[0], u2[1])
+    h6 = h / 6.0
+    return (xc + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            yc + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            th + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            v + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            w + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]))
+
+
+def integrate(f, x, t_start, h, n, force, torque, disturbance, noise=None):
+    """
+    Take ``n`` RK4 steps of ``h`` from ``x`` at ``t_start`` holding ``(force, torque)``.
+
+    ``disturbance`` is ``(F_d, N_d)`` when it does not vary with time, else a function
+    ``t -> (F_d, N_d)``, evaluated at the start, the middle and the end of every step.
+    ``noise`` is ``None`` or a function returning the next ``(F_n, N_n)``, drawn once per
+    step and held over it. Return the state after the last step.
+    """
+    varies = callable(disturbance)
+    if not varies:
+        u0 = u1 = u2 = (force - disturbance[0], torque - disturbance[1])
+    hh = 0.5 * h
+    nf = nt = 0.0
+    for k in range(n):
+        if noise is not None:
+            nf, nt = noise()
+        if varies:
+            t0 = t_start + k * h
+            d0, d1, d2 = disturbance(t0), disturbance(t0 + hh), disturbance(t0 + h)
+            u0 = (force - d0[0] - nf, torque - d0[1] - nt)
+            u1 = (force - d1[0] - nf, torque - d1[1] - nt)
+            u2 = (force - d2[0] - nf, torque - d2[1] - nt)
+        elif noise is not None:
+            u0 = u1 = u2 = (force - disturbance[0] - nf, torque - disturbance[1] - nt)
+        x = rk4_step(f, x, h, u0, u1, u2)
+    return x
 
 
 def base_link_pose(x_c, y_c, th, d, xp=math):
@@ -229,6 +322,12 @@ class Plant:
     def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
         self.config = config
         self._rng = np.random.default_rng(config.disturbance.seed)
+        rob, fr, dist = config.robot, config.friction, config.disturbance
+        m, d = rob.mass, rob.com_offset
+        self._rhs = plant_rhs(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
+                              fr.coulomb_speed, velocity_plant=config.mode == 'kinematic')
+        varies = dist.frequency_hz > 0.0 or dist.step[0] or dist.step[1]
+        self._disturbance = dist.deterministic if varies else dist.deterministic(0.0)
         self.reset(pose, twist, t)
 
     def reset(self, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
@@ -257,111 +356,31 @@ class Plant:
         n = max(1, int(math.ceil(duration * cfg.physics_rate_hz - 1e-9)))
         h = duration / n
         if cfg.mode == 'kinematic':
-            self._step_kinematic(float(command[0]), float(command[1]), h, n)
+            xc, yc, th, _, _ = self.state
+            self.state = integrate(self._rhs, (xc, yc, th, float(command[0]),
+                                               float(command[1])), self.t, h, n, 0.0, 0.0,
+                                   (0.0, 0.0))
+            self.applied = (0.0, 0.0)
+            self.t += duration
             return self.odometry()
         force, torque = saturate_wrench(float(command[0]), float(command[1]), rob.wheel_radius,
                                         rob.half_axle_length, cfg.wheel_torque_limit)
         self.applied = (force, torque)
         dist = cfg.disturbance
+        noise = None
         if dist.has_noise:
             # the same stream as n draws of uniform(-1, 1, 2), one per physics step
             b0, b1 = dist.noise_bound
-            noise = [(a * b0, b * b1) for a, b in self._rng.uniform(-1.0, 1.0, (n, 2)).tolist()]
-        else:
-            noise = None
-        self.state = self._integrate(self.state, self.t, h, n, force, torque, noise)
+            noise = iter([(a * b0, b * b1) for a, b in
+                          self._rng.uniform(-1.0, 1.0, (n, 2)).tolist()]).__next__
+        self.state = integrate(self._rhs, self.state, self.t, h, n, force, torque,
+                               self._disturbance, noise)
         self.t = self.t + duration
         return self.odometry()
 
-    def _integrate(self, x, t_start, h, n, force, torque, noise):
-        """
-        Take ``n`` RK4 steps of eqs. 4 and 12 from ``x`` at ``t_start``; return the state.
-
-        The arithmetic of :func:`derivative`, :func:`friction_force` and
-        :meth:`Disturbance.deterministic`, inlined in the same order (so the results are
-        identical to calling them; ``test_batch.py`` checks it): the scalar loop is the
-        simulator's hot path.
-        """
-        cfg = self.config
-        rob = cfg.robot
-        m, d = rob.mass, rob.com_offset
-        ic = rob.inertia + m * d * d
-        md = m * d
-        fr = cfg.friction
-        bv, bw = fr.viscous
-        cv, cw = fr.coulomb
-        sp = fr.coulomb_speed
-        dist = cfg.disturbance
-        det = dist.deterministic
-        varies = dist.frequency_hz > 0.0 or dist.step[0] or dist.step[1]
-        cos, sin, tanh = math.cos, math.sin, math.tanh
-        hh, h6 = 0.5 * h, h / 6.0
-        xc, yc, th, v, w = x
-        if not varies:
-            dd0 = dd1 = dd2 = det(t_start)
-        n0 = n1 = 0.0
-        for k in range(n):
-            if noise is not None:
-                n0, n1 = noise[k]
-            t0 = t_start + k * h
-            if varies:
-                dd0, dd1, dd2 = det(t0), det(t0 + hh), det(t0 + h)
-            # stage 1
-            c, s = cos(th), sin(th)
-            dw = d * w
-            f1 = force - (bv * v + cv * tanh(v / sp)) - dd0[0] - n0
-            g1 = torque - (bw * w + cw * tanh(w / sp)) - dd0[1] - n1
-            k1 = (v * c - dw * s, v * s + dw * c, w, f1 / m + dw * w, (g1 - md * v * w) / ic)
-            # stage 2
-            th2, v2, w2 = th + hh * k1[2], v + hh * k1[3], w + hh * k1[4]
-            c, s = cos(th2), sin(th2)
-            dw = d * w2
-            f2 = force - (bv * v2 + cv * tanh(v2 / sp)) - dd1[0] - n0
-            g2 = torque - (bw * w2 + cw * tanh(w2 / sp)) - dd1[1] - n1
-            k2 = (v2 * c - dw * s, v2 * s + dw * c, w2, f2 / m + dw * w2,
-                  (g2 - md * v2 * w2) / ic)
-            # stage 3
-            th3, v3, w3 = th + hh * k2[2], v + hh * k2[3], w + hh * k2[4]
-            c, s = cos(th3), sin(th3)
-            dw = d * w3
-            f3 = force - (bv * v3 + cv * tanh(v3 / sp)) - dd1[0] - n0
-            g3 = torque - (bw * w3 + cw * tanh(w3 / sp)) - dd1[1] - n1
-            k3 = (v3 * c - dw * s, v3 * s + dw * c, w3, f3 / m + dw * w3,
-                  (g3 - md * v3 * w3) / ic)
-            # stage 4
-            th4, v4, w4 = th + h * k3[2], v + h * k3[3], w + h * k3[4]
-            c, s = cos(th4), sin(th4)
-            dw = d * w4
-            f4 = force - (bv * v4 + cv * tanh(v4 / sp)) - dd2[0] - n0
-            g4 = torque - (bw * w4 + cw * tanh(w4 / sp)) - dd2[1] - n1
-            k4 = (v4 * c - dw * s, v4 * s + dw * c, w4, f4 / m + dw * w4,
-                  (g4 - md * v4 * w4) / ic)
-            xc = xc + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
-            yc = yc + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
-            th = th + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
-            v = v + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
-            w = w + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
-        return (xc, yc, th, v, w)
-
-    def _step_kinematic(self, v, w, h, n):
-        d = self.config.robot.com_offset
-        xc, yc, th, _, _ = self.state
-        x = (xc, yc, th)
-
-        def f(s):
-            c, sn = math.cos(s[2]), math.sin(s[2])
-            return (v * c - d * w * sn, v * sn + d * w * c, w)
-
-        for _ in range(n):
-            k1 = f(x)
-            k2 = f(tuple(a + 0.5 * h * b for a, b in zip(x, k1)))
-            k3 = f(tuple(a + 0.5 * h * b for a, b in zip(x, k2)))
-            k4 = f(tuple(a + h * b for a, b in zip(x, k3)))
-            x = tuple(a + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                      for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))
-        self.state = (x[0], x[1], x[2], v, w)
-        self.applied = (0.0, 0.0)
-        self.t += n * h
+    def diverged(self):
+        """Whether the state is no longer finite, or the speed beyond any physical robot's."""
+        return not all(math.isfinite(s) for s in self.state) or abs(self.state[3]) > 1e6
 
 
 def braking_wrench(v, w, robot, time_constant_s=0.5):

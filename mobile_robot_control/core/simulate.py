@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .dynamic import DynamicController
+from .dynamic import DynamicController, substitute_baseline
 from .frames import through_quaternion
 from .kinematic import commander_step
 from .model import Plant, wheel_torques
@@ -68,20 +68,20 @@ class SimulationDiverged(ArithmeticError):
     """The closed loop blew up (non-finite or overflowing state); says when."""
 
 
-class Recorder:
-    """Preallocated storage of the :data:`SERIES`."""
+class SeriesRecorder:
+    """Preallocated storage of the :data:`SERIES` of one robot, a row per control instant."""
 
     def __init__(self, n):
         self.n = n
         self.k = 0
         self.data = {key: np.zeros((n, w)) if w > 1 else np.zeros(n) for key, w in SERIES.items()}
 
-    def add(self, **row):
-        """Store one row."""
-        k = self.k
+    def __call__(self, k, row):
+        """Store the row of control instant ``k``."""
+        data = self.data
         for key, value in row.items():
-            self.data[key][k] = value
-        self.k += 1
+            data[key][k] = value
+        self.k = k + 1
 
     def result(self, controller, rate):
         """Return the :class:`Result` of the rows stored so far."""
@@ -92,19 +92,15 @@ def build_loop(scenario, controller=None):
     """
     Return the core objects of a scenario: ``(cart, gains, ctrl_cfg, plant)``.
 
-    ``controller`` overrides the scenario's choice; ``oracle`` gets the plant's true model,
-    ``kinematic`` an ideal velocity plant.
+    ``controller`` overrides the scenario's choice; :func:`~.dynamic.substitute_baseline`
+    gives ``oracle`` the plant's true model and ``kinematic`` an ideal velocity plant.
     """
     plant_cfg = scenario.plant()
     ctrl_cfg = scenario.controller()
     if controller is not None:
         ctrl_cfg = replace(ctrl_cfg, kind=controller)
-    if ctrl_cfg.kind == 'oracle':
-        ctrl_cfg = ctrl_cfg.with_true_model(plant_cfg.robot)
-    if ctrl_cfg.kind == 'kinematic':
-        plant_cfg = replace(plant_cfg, mode='kinematic')
-    elif plant_cfg.mode == 'kinematic':
-        ctrl_cfg = replace(ctrl_cfg, kind='kinematic')
+    ctrl_cfg, mode = substitute_baseline(ctrl_cfg, plant_cfg.mode, plant_cfg.robot)
+    plant_cfg = replace(plant_cfg, mode=mode)
     pv = scenario.values['plant_simulator']
     plant = Plant(plant_cfg, pose=pv['initial_pose'], twist=pv['initial_twist'])
     return ReferenceCart(scenario.reference()), scenario.commander(), ctrl_cfg, plant
@@ -113,6 +109,54 @@ def build_loop(scenario, controller=None):
 def period_ns(rate_hz):
     """Control period in integer nanoseconds (the stamps' resolution)."""
     return int(round(1e9 / rate_hz))
+
+
+def closed_loop(cart, gains, ctrl, plant, steps, dt_ns, sink, r, half_axle, kinematic=False,
+                xp=math, delay_periods=0, dead_time=0.0, watch=None, progress=None,
+                duration_s=0.0):
+    """
+    Run ``steps`` control periods of the loop of the module docstring: the one loop.
+
+    ``ctrl`` is a :class:`~.dynamic.DynamicController` (``kinematic``: the baseline whose
+    plant takes ``v_c``; the controller is not stepped); ``plant`` a :class:`~.model.Plant`
+    or the batch's vectorised plant (``xp=numpy``, one array entry per robot).
+    ``sink(k, row)`` receives every control instant's :data:`SERIES` row. ``watch(t)`` is
+    called after every plant step (divergence checks). ``r``, ``half_axle`` map the wrench
+    to wheel torques.
+    """
+    dt = dt_ns * 1e-9
+    pending = deque([(0.0, 0.0)] * int(delay_periods))
+    every = max(1, int(round(1e9 / dt_ns)))
+    zero = (0.0, 0.0)
+    for k in range(steps + 1):
+        t = k * dt_ns * 1e-9
+        x, y, yaw, v, w = plant.odometry()
+        pose = (x, y, through_quaternion(yaw, xp))
+        ref_pose, ref_twist, ref_accel = cart.advance(t)
+        ref_pose = (ref_pose[0], ref_pose[1], through_quaternion(ref_pose[2]))
+        cmd = commander_step(pose, (v, w), ref_pose, ref_twist, ref_accel, gains, xp)
+        if kinematic:
+            u = cmd.v_c
+            row = {'wrench': zero, 'wheel_torque': zero, 'mu_hat': ctrl.mu_hat,
+                   'rho_hat': 0.0, 'eps_eff': 0.0}
+        else:
+            out = ctrl.step(cmd.v_c, cmd.vdot_c, (v, w), dt, dead_time)
+            u = out.wrench
+            row = {'wrench': u, 'wheel_torque': wheel_torques(u[0], u[1], r, half_axle),
+                   'mu_hat': out.mu_hat, 'rho_hat': out.rho_hat, 'eps_eff': out.eps_eff}
+        row.update(t=t, pose=pose, twist=(v, w), ref_pose=ref_pose, ref_twist=ref_twist,
+                   ref_accel=ref_accel, e=cmd.e, v_c=cmd.v_c, vdot_c=cmd.vdot_c)
+        sink(k, row)
+        if k == steps:
+            break
+        if pending:
+            pending.append(u)
+            u = pending.popleft()
+        plant.step(u, dt)
+        if watch is not None:
+            watch(t)
+        if progress is not None and k % every == 0:
+            progress(t, duration_s)
 
 
 def simulate(scenario, duration_s, controller=None, progress=None, delay_periods=0,
@@ -131,46 +175,21 @@ def simulate(scenario, duration_s, controller=None, progress=None, delay_periods
     cart, gains, ctrl_cfg, plant = build_loop(scenario, controller)
     rate = scenario.control_rate_hz
     dt_ns = period_ns(rate)
-    dt = dt_ns * 1e-9
     steps = int(round(duration_s * 1e9 / dt_ns))
     ctrl = DynamicController(ctrl_cfg)
-    kinematic = ctrl_cfg.kind == 'kinematic'
     rob = plant.config.robot
-    rec = Recorder(steps + 1)
-    every = max(1, int(rate))
-    pending = deque([(0.0, 0.0)] * int(delay_periods))
-    dead_time = int(delay_periods) * dt if compensate_delay else 0.0
-    for k in range(steps + 1):
-        t = k * dt_ns * 1e-9
-        x, y, yaw, v, w = plant.odometry()
-        pose = (x, y, through_quaternion(yaw))
-        ref_pose, ref_twist, ref_accel = cart.advance(t)
-        ref_pose = (ref_pose[0], ref_pose[1], through_quaternion(ref_pose[2]))
-        cmd = commander_step(pose, (v, w), ref_pose, ref_twist, ref_accel, gains)
-        if kinematic:
-            u = cmd.v_c
-            row = {'wrench': (0.0, 0.0), 'mu_hat': ctrl.mu_hat, 'rho_hat': 0.0, 'eps_eff': 0.0}
-        else:
-            out = ctrl.step(cmd.v_c, cmd.vdot_c, (v, w), dt, dead_time)
-            u = out.wrench
-            row = {'wrench': u, 'mu_hat': out.mu_hat, 'rho_hat': out.rho_hat,
-                   'eps_eff': out.eps_eff}
-        rec.add(t=t, pose=pose, twist=(v, w), ref_pose=ref_pose, ref_twist=ref_twist,
-                ref_accel=ref_accel, e=cmd.e, v_c=cmd.v_c, vdot_c=cmd.vdot_c,
-                wheel_torque=wheel_torques(u[0], u[1], rob.wheel_radius,
-                                           rob.half_axle_length) if not kinematic else (0, 0),
-                **row)
-        if k == steps:
-            break
-        if pending:
-            pending.append(u)
-            u = pending.popleft()
-        try:
-            plant.step(u, dt)
-        except (ValueError, OverflowError):
-            raise SimulationDiverged(f'the loop diverged at t = {t:.3f} s') from None
-        if not all(math.isfinite(s) for s in plant.state) or abs(plant.state[3]) > 1e6:
+    rec = SeriesRecorder(steps + 1)
+    dead_time = int(delay_periods) * dt_ns * 1e-9 if compensate_delay else 0.0
+
+    def watch(t):
+        if plant.diverged():
             raise SimulationDiverged(f'the loop diverged at t = {t:.3f} s')
-        if progress is not None and k % every == 0:
-            progress(t, duration_s)
+
+    try:
+        closed_loop(cart, gains, ctrl, plant, steps, dt_ns, rec, rob.wheel_radius,
+                    rob.half_axle_length, ctrl_cfg.kind == 'kinematic',
+                    delay_periods=delay_periods, dead_time=dead_time, watch=watch,
+                    progress=progress, duration_s=duration_s)
+    except (ValueError, OverflowError):
+        raise SimulationDiverged(f'the loop diverged at t = {plant.t:.3f} s') from None
     return rec.result(ctrl_cfg.kind, rate)

@@ -23,6 +23,7 @@ from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
 from .common import make_executor, ParameterError, ScenarioError
+from ..core.dynamic import substitute_baseline
 from .dynamic_controller import DynamicControllerNode
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
@@ -63,26 +64,30 @@ class Loop:
             return [Parameter(k, value=v) for k, v in overrides.get(node, {}).items()]
         self.controller = DynamicControllerNode(parameter_overrides=extra('dynamic_controller'),
                                                 **kw)
-        kind = self.controller.params.values['controller']
+        cfg, mode = substitute_baseline(self.controller.controller.config, 'dynamic')
         plant_overrides = extra('plant_simulator')
         if duration_s is not None:
             plant_overrides.append(Parameter('duration_s', value=float(duration_s)))
-        if kind == 'kinematic':
+        if mode == 'kinematic':
             plant_overrides.append(Parameter('mode', value='kinematic'))
         self.reference = ReferenceCartNode(parameter_overrides=extra('reference_cart'), **kw)
         self.commander = KinematicCommanderNode(
             parameter_overrides=extra('kinematic_commander'), **kw)
         # The plant is created last: nothing moves before it exists.
         self.plant = PlantSimulatorNode(parameter_overrides=plant_overrides, **kw)
-        if kind == 'oracle':
-            robot = self.plant.plant.config.robot
-            result = self.controller.set_parameters([
-                Parameter('nominal.mass', value=robot.mass),
-                Parameter('nominal.inertia', value=robot.inertia),
-                Parameter('nominal.com_offset', value=robot.com_offset)])
-            for r in result:
-                if not r.successful:
-                    raise ParameterError('controller', f'oracle: {r.reason}')
+        plant_cfg = self.plant.plant.config
+        true_cfg, _ = substitute_baseline(cfg, plant_cfg.mode, plant_cfg.robot)
+        changes = []
+        if true_cfg.kind != cfg.kind:
+            changes.append(Parameter('controller', value=true_cfg.kind))
+        if true_cfg.nominal != cfg.nominal:
+            nominal = true_cfg.nominal
+            changes += [Parameter('nominal.mass', value=nominal.mass),
+                        Parameter('nominal.inertia', value=nominal.inertia),
+                        Parameter('nominal.com_offset', value=nominal.com_offset)]
+        for r in self.controller.set_parameters(changes):
+            if not r.successful:
+                raise ParameterError('controller', f'{true_cfg.kind}: {r.reason}')
         self.nodes = [self.reference, self.commander, self.controller, self.plant]
         for n in self.nodes:
             executor.add_node(n)
