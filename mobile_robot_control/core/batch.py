@@ -14,7 +14,7 @@ sequence of :func:`~.simulate.simulate`::
 with the *same* loop and equation functions as the scalar path, called with ``xp=numpy``:
 :func:`~.simulate.closed_loop`, :func:`~.kinematic.commander_step`,
 :class:`~.dynamic.DynamicController`, :func:`~.model.plant_rhs`, :func:`~.model.integrate`,
-:func:`~.model.saturate_wrench`, :func:`~.model.disturbance_force`,
+:func:`~.model.saturate_wrench`, :func:`~.model.disturbance_function`,
 :class:`~.metrics.MetricsAccumulator`. Robot ``i`` of a batch therefore reproduces
 ``simulate()`` of its own plant to rounding (numpy's and ``math``'s ``sin``/``cos``/``hypot``
 may differ in the last bit; test_batch.py checks 1e-9).
@@ -39,7 +39,7 @@ from .dynamic import DynamicController, substitute_baseline
 from .errors import ParameterError
 from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
-    base_link_pose, disturbance_force, integrate, plant_rhs, point_c, saturate_wrench,
+    base_link_pose, disturbance_function, integrate, plant_rhs, point_c, saturate_wrench,
     wrap_angle,
 )
 from .reference import ReferenceCart
@@ -213,8 +213,8 @@ class BatchPlantSim:
                 a['disturbance.step_time_s'])
         varies = bool(np.any(dist[2] > 0.0)) or bool(np.any(dist[3][0] != 0.0)) \
             or bool(np.any(dist[3][1] != 0.0))
-        self.disturbance = (lambda t: disturbance_force(t, *dist, xp=np)) if varies else \
-            disturbance_force(0.0, *dist, xp=np)
+        fn = disturbance_function(*dist, xp=np)
+        self.disturbance = fn if varies else fn(0.0)
         self.applied = (np.zeros(plants.n), np.zeros(plants.n))
 
     def odometry(self):

@@ -97,8 +97,17 @@ class Disturbance:
 
     def deterministic(self, t):
         """Return the noise-free part ``(F_d, N_d)`` at time ``t`` [s]."""
-        return disturbance_force(t, self.constant, self.amplitude, self.frequency_hz,
-                                 self.step, self.step_time_s)
+        return self.function()(t)
+
+    def function(self):
+        """Return ``t -> (F_d, N_d)``, the noise-free part (:func:`disturbance_function`)."""
+        return disturbance_function(self.constant, self.amplitude, self.frequency_hz,
+                                    self.step, self.step_time_s)
+
+    @property
+    def varies(self):
+        """Whether the noise-free part changes with time (a sinusoid or a step)."""
+        return self.frequency_hz > 0.0 or bool(self.step[0] or self.step[1])
 
 
 @dataclass(frozen=True)
@@ -182,21 +191,37 @@ def saturate_wrench(force, torque, r, half_axle, limit, xp=math):
     return xp.where(limited, sf, force), xp.where(limited, st, torque)
 
 
-def disturbance_force(t, constant, amplitude, frequency_hz, step, step_time_s, xp=math):
+def disturbance_function(constant, amplitude, frequency_hz, step, step_time_s, xp=math):
     """
-    Return the deterministic disturbance ``taubar_d(t) = (F_d, N_d)`` of eq. 12 [N, N m].
+    Return ``t -> taubar_d(t) = (F_d, N_d)``, the deterministic disturbance of eq. 12 [N, N m].
 
     ``constant + amplitude sin(2 pi frequency_hz t) + step [t >= step_time_s]``; with
     ``xp=numpy`` the parameters may be per-robot arrays (``constant = (F_array, N_array)``).
+
+    >>> disturbance_function((1.0, 0.0), (0.0, 0.0), 0.0, (2.0, 0.0), 1.0)(1.5)
+    (3.0, 0.0)
     """
+    c0, c1 = constant
+    a0, a1 = amplitude
+    s0, s1 = step
+    omega = 2.0 * math.pi * frequency_hz
+    sin = xp.sin
     if xp is math:
-        s = math.sin(2.0 * math.pi * frequency_hz * t) if frequency_hz > 0 else 0.0
-        on = 1.0 if (t >= step_time_s and (step[0] or step[1])) else 0.0
+        stepped = bool(s0 or s1)
+
+        def taubar_d(t):
+            s = sin(omega * t) if frequency_hz > 0 else 0.0
+            on = 1.0 if (stepped and t >= step_time_s) else 0.0
+            return c0 + a0 * s + on * s0, c1 + a1 * s + on * s1
     else:
-        s = xp.where(frequency_hz > 0.0, xp.sin(2.0 * math.pi * frequency_hz * t), 0.0)
-        on = xp.where((t >= step_time_s) & ((step[0] != 0.0) | (step[1] != 0.0)), 1.0, 0.0)
-    return (constant[0] + amplitude[0] * s + on * step[0],
-            constant[1] + amplitude[1] * s + on * step[1])
+        sinusoid = frequency_hz > 0.0
+        stepped = (s0 != 0.0) | (s1 != 0.0)
+
+        def taubar_d(t):
+            s = xp.where(sinusoid, sin(omega * t), 0.0)
+            on = xp.where(stepped & (t >= step_time_s), 1.0, 0.0)
+            return c0 + a0 * s + on * s0, c1 + a1 * s + on * s1
+    return taubar_d
 
 
 def kinetic_energy(v, w, m, inertia, d):
@@ -243,55 +268,48 @@ def plant_rhs(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_s
     return f
 
 
-def rk4_step(f, x, h, u0, u1, u2):
-    """
-    Take one classical RK4 step of ``x' = f(x, u)`` of length ``h``; return the new state.
-
-    ``x = (x_c, y_c, th, v, w)``; ``f`` as :func:`plant_rhs` returns (it depends on ``th, v, w``
-    only); ``u0``, ``u1``, ``u2`` are the inputs ``(F, N)`` at the start, the middle and the end
-    of the step. Floats or arrays alike.
-    """
-    xc, yc, th, v, w = x
-    hh = 0.5 * h
-    k1 = f(th, v, w, u0[0], u0[1])
-    k2 = f(th + hh * k1[2], v + hh * k1[3], w + hh * k1[4], u1[0], u1[1])
-    k3 = f(th + hh * k2[2], v + hh * k2[3], w + hh * k2[4], u1[0], u1[1])
-    k4 = f(th + h * k3[2], v + h * k3[3], w + h * k3[4], u2[0], u2[1])
-    h6 = h / 6.0
-    return (xc + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-            yc + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            th + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
-            v + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
-            w + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]))
-
-
 def integrate(f, x, t_start, h, n, force, torque, disturbance, noise=None):
     """
-    Take ``n`` RK4 steps of ``h`` from ``x`` at ``t_start`` holding ``(force, torque)``.
+    Take ``n`` classical RK4 steps of ``h`` from ``x`` at ``t_start`` holding the input.
 
-    ``disturbance`` is ``(F_d, N_d)`` when it does not vary with time, else a function
-    ``t -> (F_d, N_d)``, evaluated at the start, the middle and the end of every step.
-    ``noise`` is ``None`` or a function returning the next ``(F_n, N_n)``, drawn once per
-    step and held over it. Return the state after the last step.
+    ``x = (x_c, y_c, th, v, w)`` (floats, or arrays of a batch); ``f`` as :func:`plant_rhs`
+    returns (it depends on ``th, v, w`` only), evaluated at the four RK4 stages with the
+    generalised force ``(force, torque)`` minus the disturbance at the stage's time (the
+    start, the middle and the end of the step). ``disturbance`` is ``(F_d, N_d)`` when it does
+    not vary with time, else a function ``t -> (F_d, N_d)``. ``noise`` is ``None`` or a
+    function returning the next ``(F_n, N_n)``, drawn once per step and held over it.
+    Return the state after the last step. This is the one RK4 of the package: the scalar
+    plant, the batch plant and the plant node integrate with it.
     """
     varies = callable(disturbance)
-    if not varies:
-        u0 = u1 = u2 = (force - disturbance[0], torque - disturbance[1])
-    hh = 0.5 * h
+    hh, h6 = 0.5 * h, h / 6.0
     nf = nt = 0.0
+    if varies:
+        d2 = disturbance(t_start)
+    else:
+        u0 = u1 = u2 = (force - disturbance[0], torque - disturbance[1])
+    xc, yc, th, v, w = x
     for k in range(n):
         if noise is not None:
             nf, nt = noise()
         if varies:
             t0 = t_start + k * h
-            d0, d1, d2 = disturbance(t0), disturbance(t0 + hh), disturbance(t0 + h)
+            d0, d1, d2 = d2, disturbance(t0 + hh), disturbance(t0 + h)
             u0 = (force - d0[0] - nf, torque - d0[1] - nt)
             u1 = (force - d1[0] - nf, torque - d1[1] - nt)
             u2 = (force - d2[0] - nf, torque - d2[1] - nt)
         elif noise is not None:
             u0 = u1 = u2 = (force - disturbance[0] - nf, torque - disturbance[1] - nt)
-        x = rk4_step(f, x, h, u0, u1, u2)
-    return x
+        k1 = f(th, v, w, u0[0], u0[1])
+        k2 = f(th + hh * k1[2], v + hh * k1[3], w + hh * k1[4], u1[0], u1[1])
+        k3 = f(th + hh * k2[2], v + hh * k2[3], w + hh * k2[4], u1[0], u1[1])
+        k4 = f(th + h * k3[2], v + h * k3[3], w + h * k3[4], u2[0], u2[1])
+        xc = xc + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        yc = yc + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        th = th + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+        v = v + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
+        w = w + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
+    return (xc, yc, th, v, w)
 
 
 def base_link_pose(x_c, y_c, th, d, xp=math):
@@ -326,8 +344,8 @@ class Plant:
         m, d = rob.mass, rob.com_offset
         self._rhs = plant_rhs(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
                               fr.coulomb_speed, velocity_plant=config.mode == 'kinematic')
-        varies = dist.frequency_hz > 0.0 or dist.step[0] or dist.step[1]
-        self._disturbance = dist.deterministic if varies else dist.deterministic(0.0)
+        fn = dist.function()
+        self._disturbance = fn if dist.varies else fn(0.0)
         self.reset(pose, twist, t)
 
     def reset(self, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
