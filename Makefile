@@ -10,7 +10,7 @@ PKG_SOURCES := $(shell find mobile_robot_control -name '*.py') setup.py setup.cf
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export PYTHONDONTWRITEBYTECODE := 1
 
-.PHONY: venv test demo bench lint clean
+.PHONY: venv test demo bench lint docs clean
 
 venv: $(PKG_STAMP)
 
@@ -24,21 +24,29 @@ $(STAMP): requirements.txt requirements-test.txt requirements-lock.txt benchmark
 	touch $@
 
 $(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
+	# the install writes every executable afresh: none of a renamed entry point is left behind
+	rm -rf $(VENV)/lib/mobile_robot_control
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	# setup.cfg puts the executables in lib/mobile_robot_control (where `ros2 run` looks);
 	# link them into .venv/bin as well, so that they are on the venv's PATH
 	for f in $(VENV)/lib/mobile_robot_control/*; do ln -sf ../lib/mobile_robot_control/$${f##*/} $(VENV)/bin/; done
+	# and drop the links of executables that are gone
+	find $(VENV)/bin -xtype l -lname '../lib/mobile_robot_control/*' -delete
 	touch $@
 
 test: $(PKG_STAMP)
 	$(PY) -m pytest -q test
 
 demo: $(PKG_STAMP)
-	$(PY) -m mobile_robot_control.cli demo
+	$(VENV)/bin/demo
 
 bench: $(PKG_STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r benchmarks/requirements.txt
 	$(PY) benchmarks/run_all.py
+
+# the generated page of parameter tables (test_readme.py fails when it is out of date)
+docs: $(PKG_STAMP)
+	$(VENV)/bin/parameter_docs --output docs/parameters.md
 
 lint: $(PKG_STAMP)
 	$(PY) -m pytest -q test/test_flake8.py test/test_pep257.py test/test_copyright.py

@@ -8,14 +8,25 @@ from setuptools import find_packages, setup
 
 package_name = 'mobile_robot_control'
 
-NODES = [
-    'reference_cart',
-    'kinematic_commander',
-    'dynamic_controller',
-    'plant_simulator',
-    'bringup',
-    'recorder',
-    'player',
+# One style of executable: a console_scripts entry with a snake_case name. setup.cfg puts
+# them in lib/mobile_robot_control, where `ros2 run mobile_robot_control <name>` finds them;
+# the Makefile links them into .venv/bin, so that the same names work from the venv.
+CONSOLE_SCRIPTS = [
+    # the nodes (bringup: the four loop nodes on one executor)
+    'reference_cart = mobile_robot_control.nodes.reference_cart:main',
+    'kinematic_commander = mobile_robot_control.nodes.kinematic_commander:main',
+    'dynamic_controller = mobile_robot_control.nodes.dynamic_controller:main',
+    'plant_simulator = mobile_robot_control.nodes.plant_simulator:main',
+    'bringup = mobile_robot_control.nodes.bringup:main',
+    'recorder = mobile_robot_control.nodes.recorder:main',
+    'player = mobile_robot_control.nodes.player:main',
+    # the commands that are not nodes
+    'simulate = mobile_robot_control.cli:simulate_main',
+    'report = mobile_robot_control.cli:report_main',
+    'demo = mobile_robot_control.cli:demo_main',
+    'compare_controllers = mobile_robot_control.cli:compare_main',
+    'montecarlo = mobile_robot_control.cli:montecarlo_main',
+    'parameter_docs = mobile_robot_control.nodes.doc:main',
 ]
 
 setup(
@@ -35,12 +46,6 @@ setup(
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={
-        'console_scripts': [
-            f'{name} = {package_name}.nodes.{name}:main' for name in NODES
-        ] + [
-            'mobile-robot-sim = mobile_robot_control.cli:sim_main',
-            'mobile-robot-report = mobile_robot_control.cli:report_main',
-            'mobile-robot-compare = mobile_robot_control.cli:compare_main',
-        ],
+        'console_scripts': CONSOLE_SCRIPTS,
     },
 )

@@ -1,13 +1,20 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Console entry points that are not nodes.
+Console entry points that are not nodes (declared in ``setup.py``, one executable each).
 
-* ``mobile-robot-sim SCENARIO [options]``: run a scenario offline (the closed loop of paper
+Each works as ``ros2 run mobile_robot_control NAME`` from a colcon install and as
+``.venv/bin/NAME`` from the venv:
+
+* ``simulate SCENARIO [options]``: run a scenario offline (the closed loop of paper
   eqs. 8-9 and 17-20 around the eq. 12 plant, :func:`~.core.simulate.simulate`) and print
-  its metrics;
-* ``python -m mobile_robot_control.cli demo``: the paper scenario with all four controllers;
-* ``mobile-robot-report``, ``mobile-robot-compare``: not implemented yet.
+  its metrics (``--controller all``: every controller side by side);
+* ``report RUN.mcap --out DIR``: the paper's figures and the metrics from a recorded run;
+* ``demo``: the paper scenario as the four-node lockstep loop over ROS 2, recorded, reported
+  and compared with the offline simulator (``make demo``);
+* ``compare_controllers``: every controller on every scenario, offline, written to
+  ``docs/results/compare.md``;
+* ``montecarlo``: every controller on N randomly perturbed plants (the batch simulator).
 
 A bad file or parameter is one line on stderr (``error: invalid parameter 'mass': ...``) and
 exit code 2; a diverged run exit code 1.
@@ -95,6 +102,8 @@ def _finite_or_none(value):
         return None
     if isinstance(value, list):
         return [_finite_or_none(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
     return value
 
 
@@ -103,8 +112,9 @@ def _sim_parser(prog):
         prog=prog, description='Run a scenario offline (no ROS) and print its metrics.')
     p.add_argument('scenario', help='ROS parameter file, or a bare name from the package '
                                     "config folder ('paper', 'uncertain')")
-    p.add_argument('--controller', choices=CONTROLLERS,
-                   help="override the scenario's dynamic_controller.controller")
+    p.add_argument('--controller', choices=CONTROLLERS + ('all',),
+                   help="override the scenario's dynamic_controller.controller; all: every "
+                        'controller, one column (one JSON key) each')
     p.add_argument('--duration', type=float, metavar='S',
                    help='simulated time [s] (default: plant_simulator.duration_s if set, '
                         f'else {DEFAULT_DURATION_S:g})')
@@ -163,58 +173,42 @@ def _run_cli(body):
         return EXIT_DIVERGED
 
 
-def sim_main(argv=None, prog='mobile-robot-sim'):
-    """Entry point of ``mobile-robot-sim``; return the exit code."""
+def simulate_main(argv=None, prog='simulate'):
+    """Entry point of ``simulate``; return the exit code."""
     args = _sim_parser(prog).parse_args(argv)
 
     def body():
         scenario = _load(args.scenario, args.assignments, args.namespace)
         duration = _duration(args.duration, scenario)
-        result = simulate(scenario, duration, controller=args.controller)
-        metrics = metrics_of(result)
-        _write_series(result, args.csv, args.npz)
-        if args.json:
-            print(json.dumps({k: _finite_or_none(v) for k, v in metrics.items()},
-                             allow_nan=False))
+        if args.controller == 'all':
+            if args.csv or args.npz:
+                raise UsageError('--csv and --npz write one run: choose one --controller')
+            controllers = CONTROLLERS
         else:
-            print(format_table({result.controller: metrics}))
-        return 0
-
-    return _run_cli(body)
-
-
-def offline_main(argv=None, prog='python -m mobile_robot_control.cli offline'):
-    """Run a scenario offline with every controller and print the metrics table."""
-    p = argparse.ArgumentParser(prog=prog, description=offline_main.__doc__)
-    p.add_argument('scenario', nargs='?', default='paper',
-                   help='scenario file or bare name (default: paper)')
-    p.add_argument('--duration', type=float, default=DEFAULT_DURATION_S, metavar='S',
-                   help=f'simulated time [s] (default {DEFAULT_DURATION_S:g})')
-    args = p.parse_args(argv)
-
-    def body():
-        path = resolve_scenario(args.scenario)
-        scenario = load_scenario(path)
-        duration = _duration(args.duration, scenario)
-        table = {c: metrics_of(simulate(scenario, duration, controller=c))
-                 for c in CONTROLLERS}
-        print(f'{os.path.basename(path)}, {duration:g} s simulated, '
-              f'control at {scenario.control_rate_hz:g} Hz\n')
-        print(format_table(table))
+            controllers = (args.controller,)
+        results = [simulate(scenario, duration, controller=c) for c in controllers]
+        metrics = {r.controller: metrics_of(r) for r in results}
+        _write_series(results[0], args.csv, args.npz)
+        if args.json:
+            if args.controller != 'all':
+                metrics = metrics[results[0].controller]
+            print(json.dumps(_finite_or_none(metrics), allow_nan=False))
+        else:
+            print(format_table(metrics))
         return 0
 
     return _run_cli(body)
 
 
 def demo_main(argv=None):
-    """Run the main job: the four-node lockstep loop over ROS 2, recorded, then reported."""
+    """Entry point of ``demo``: the four-node lockstep loop over ROS 2, recorded, reported."""
     from .analysis.demo import main as demo
     return _run_cli(lambda: demo(argv))
 
 
-def report_main(argv=None, prog='mobile-robot-report'):
+def report_main(argv=None, prog='report'):
     """
-    Entry point of ``mobile-robot-report RUN.mcap --out DIR``; return the exit code.
+    Entry point of ``report RUN.mcap --out DIR``; return the exit code.
 
     Writes the paper's Figs. 2-7, ``overview.png``, ``metrics.json`` and ``report.md``. A file
     that is not a readable MCAP gives one line on stderr and exit code 2.
@@ -247,33 +241,12 @@ def report_main(argv=None, prog='mobile-robot-report'):
 
 
 def compare_main(argv=None):
-    """Entry point of ``mobile-robot-compare``: every controller on every scenario."""
+    """Entry point of ``compare_controllers``: every controller on every scenario."""
     from .analysis.compare import main as compare
     return _run_cli(lambda: compare(argv))
 
 
-COMMANDS = {
-    'sim': lambda argv: sim_main(argv, prog='python -m mobile_robot_control.cli sim'),
-    'demo': demo_main,
-    'offline': offline_main,
-    'report': report_main,
-    'compare': compare_main,
-}
-
-
-def main(argv=None):
-    """Dispatch ``python -m mobile_robot_control.cli COMMAND ...``; return the exit code."""
-    argv = sys.argv[1:] if argv is None else list(argv)
-    if not argv or argv[0] not in COMMANDS:
-        if argv and argv[0] in ('-h', '--help'):
-            stream, code = sys.stdout, 0
-        else:
-            stream, code = sys.stderr, EXIT_USAGE
-        print('usage: python -m mobile_robot_control.cli {' + ','.join(COMMANDS) + '} ...',
-              file=stream)
-        return code
-    return COMMANDS[argv[0]](argv[1:])
-
-
-if __name__ == '__main__':
-    sys.exit(main())
+def montecarlo_main(argv=None):
+    """Entry point of ``montecarlo``: every controller on N randomly perturbed plants."""
+    from .analysis.montecarlo import main as montecarlo
+    return _run_cli(lambda: montecarlo(argv))

@@ -1,13 +1,13 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""``mobile-robot-sim`` and ``python -m mobile_robot_control.cli``, run as a user runs them."""
+"""The ``simulate`` executable, run as a user runs it (``.venv/bin/simulate``)."""
 
 import csv
 import json
 import os
 import subprocess
-import sys
 
+from entry_points import command, source_env
 from mobile_robot_control import cli
 from mobile_robot_control.core.metrics import metrics_of
 from mobile_robot_control.core.scenario import load_scenario
@@ -17,13 +17,11 @@ import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(REPO, 'config')
-CONSOLE_SCRIPT = os.path.join(os.path.dirname(sys.executable), 'mobile-robot-sim')
 
 
-def _run(args, cwd, module=True):
-    cmd = ([sys.executable, '-m', 'mobile_robot_control.cli'] if module else []) + args
-    env = dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
-    return subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
+def _run(args, cwd):
+    return subprocess.run(command('simulate') + args, capture_output=True, text=True, cwd=cwd,
+                          env=source_env(), timeout=300)
 
 
 def _one_error_line(proc):
@@ -37,7 +35,7 @@ def _one_error_line(proc):
 
 def test_json_equals_the_in_process_metrics(tmp_path):
     path = os.path.join(CONFIG, 'uncertain.yaml')
-    proc = _run(['sim', path, '--controller', 'computed_torque', '--duration', '3',
+    proc = _run([path, '--controller', 'computed_torque', '--duration', '3',
                  '--set', 'plant_simulator.mass=60', 'dynamic_controller.k4=[50, 40]',
                  '--json'], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
@@ -49,17 +47,15 @@ def test_json_equals_the_in_process_metrics(tmp_path):
     assert got['duration_s'] == 3.0
 
 
-@pytest.mark.skipif(not os.path.exists(CONSOLE_SCRIPT), reason='console script not installed')
-def test_console_script_resolves_a_bare_name(tmp_path):
-    proc = _run([CONSOLE_SCRIPT, 'paper', '--duration', '2', '--json'], cwd=tmp_path,
-                module=False)
+def test_a_bare_name_is_resolved_in_the_package_config(tmp_path):
+    proc = _run(['paper', '--duration', '2', '--json'], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     expected = metrics_of(simulate(load_scenario(os.path.join(CONFIG, 'paper.yaml')), 2.0))
     assert json.loads(proc.stdout) == expected
 
 
 def test_table_output(tmp_path):
-    proc = _run(['sim', 'paper', '--duration', '1', '--controller', 'oracle'], cwd=tmp_path)
+    proc = _run(['paper', '--duration', '1', '--controller', 'oracle'], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.strip().splitlines()
     assert lines[0] == '| metric | unit | oracle |'
@@ -71,8 +67,8 @@ def test_wildcard_set_applies_to_every_node(capsys):
         'reference_cart': {'control_rate_hz': 50}, 'kinematic_commander': {'control_rate_hz': 50},
         'dynamic_controller': {'control_rate_hz': 50},
         'plant_simulator': {'control_rate_hz': 50, 'mass': 60}}
-    assert cli.sim_main(['paper', '--duration', '0.5', '--json', '--set',
-                         'control_rate_hz=50']) == 0
+    assert cli.simulate_main(['paper', '--duration', '0.5', '--json', '--set',
+                              'control_rate_hz=50']) == 0
     assert json.loads(capsys.readouterr().out)['duration_s'] == 0.5
 
 
@@ -93,20 +89,20 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, content, args, fragment):
     path = tmp_path / 'scenario.yaml'
     if content is not None:
         path.write_text(content, encoding='utf-8')
-    line = _one_error_line(_run(['sim', str(path)] + args, cwd=tmp_path))
+    line = _one_error_line(_run([str(path)] + args, cwd=tmp_path))
     assert fragment in line
     if content is None or 'YAML' in fragment:
         assert str(path) in line
 
 
 def test_unknown_scenario_name_is_one_line(tmp_path):
-    line = _one_error_line(_run(['sim', 'no_such_scenario'], cwd=tmp_path))
+    line = _one_error_line(_run(['no_such_scenario'], cwd=tmp_path))
     assert "'no_such_scenario'" in line
 
 
 def test_csv_has_one_column_per_component_and_one_row_per_period(tmp_path):
     out = tmp_path / 'runs' / 'paper.csv'
-    proc = _run(['sim', 'paper', '--duration', '0.5', '--csv', str(out)], cwd=tmp_path)
+    proc = _run(['paper', '--duration', '0.5', '--csv', str(out)], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     with open(out, newline='', encoding='utf-8') as f:
         rows = list(csv.reader(f))
@@ -119,7 +115,7 @@ def test_csv_has_one_column_per_component_and_one_row_per_period(tmp_path):
 
 def test_npz_has_every_series(tmp_path):
     out = tmp_path / 'paper.npz'
-    proc = _run(['sim', 'paper', '--duration', '0.5', '--npz', str(out)], cwd=tmp_path)
+    proc = _run(['paper', '--duration', '0.5', '--npz', str(out)], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     with np.load(out) as data:
         assert set(data.files) == set(SERIES)
@@ -131,19 +127,33 @@ def test_npz_has_every_series(tmp_path):
 
 
 def test_csv_and_npz_are_exclusive(tmp_path):
-    proc = _run(['sim', 'paper', '--csv', 'a.csv', '--npz', 'a.npz'], cwd=tmp_path)
+    proc = _run(['paper', '--csv', 'a.csv', '--npz', 'a.npz'], cwd=tmp_path)
     assert proc.returncode == 2 and 'not allowed with' in proc.stderr
 
 
-def test_offline_prints_all_four_controllers(tmp_path):
-    proc = _run(['offline', '--duration', '1'], cwd=tmp_path)
+def test_all_controllers_side_by_side(tmp_path):
+    proc = _run(['paper', '--controller', 'all', '--duration', '1'], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     header = [line for line in proc.stdout.splitlines() if line.startswith('| metric')]
     assert header == ['| metric | unit | robust_adaptive | computed_torque | oracle | '
                       'kinematic |']
 
 
-def test_usage(capsys):
-    assert cli.main([]) == 2
-    assert cli.main(['frobnicate']) == 2
-    assert 'usage:' in capsys.readouterr().err
+def test_all_controllers_as_json_equal_the_single_runs(capsys):
+    assert cli.simulate_main(['paper', '--controller', 'all', '--duration', '0.5',
+                              '--json']) == 0
+    got = json.loads(capsys.readouterr().out)
+    scenario = load_scenario(os.path.join(CONFIG, 'paper.yaml'))
+    assert list(got) == ['robust_adaptive', 'computed_torque', 'oracle', 'kinematic']
+    assert got['oracle'] == metrics_of(simulate(scenario, 0.5, controller='oracle'))
+
+
+def test_all_controllers_write_no_series(tmp_path):
+    line = _one_error_line(_run(['paper', '--controller', 'all', '--csv', 'a.csv'],
+                                cwd=tmp_path))
+    assert '--csv and --npz write one run' in line
+
+
+def test_usage(tmp_path):
+    proc = _run([], cwd=tmp_path)
+    assert proc.returncode == 2 and proc.stderr.startswith('usage: simulate ')

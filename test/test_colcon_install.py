@@ -11,9 +11,11 @@ import sys
 import pytest
 
 from conftest import REPO
+from entry_points import console_scripts
 
-EXECUTABLES = ['reference_cart', 'kinematic_commander', 'dynamic_controller',
-               'plant_simulator', 'bringup', 'recorder', 'player']
+EXECUTABLES = sorted(console_scripts())
+NODES = ['reference_cart', 'kinematic_commander', 'dynamic_controller', 'plant_simulator',
+         'bringup', 'recorder', 'player']
 
 
 @pytest.fixture(scope='module')
@@ -38,12 +40,36 @@ def install_tree(tmp_path_factory):
 
 
 def test_executables_are_in_lib(install_tree):
-    """Every node executable is where ``ros2 run`` looks for it."""
+    """Every console_script of setup.py, and nothing else, is where ``ros2 run`` looks."""
     lib = install_tree / 'lib' / 'mobile_robot_control'
+    assert set(NODES) <= set(EXECUTABLES)
+    assert sorted(p.name for p in lib.iterdir() if p.is_file()) == EXECUTABLES
     for name in EXECUTABLES:
-        path = lib / name
-        assert path.is_file(), name
-        assert os.access(path, os.X_OK), name
+        assert os.access(lib / name, os.X_OK), name
+
+
+def _install_env(install_tree):
+    env = dict(os.environ)
+    site = glob.glob(str(install_tree / 'lib' / 'python3*' / 'site-packages'))
+    env['PYTHONPATH'] = os.pathsep.join(site + [env.get('PYTHONPATH', '')])
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join(
+        [str(install_tree), env.get('AMENT_PREFIX_PATH', sys.prefix)])
+    return env
+
+
+def test_installed_commands_start(install_tree):
+    """The installed commands that are not nodes answer --help; parameter_docs its page."""
+    env = _install_env(install_tree)
+    lib = install_tree / 'lib' / 'mobile_robot_control'
+    for name in sorted(set(EXECUTABLES) - set(NODES)):
+        proc = subprocess.run([str(lib / name), '--help'], env=env, cwd=str(install_tree),
+                              capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 0, (name, proc.stderr)
+        assert proc.stdout.startswith(f'usage: {name} '), (name, proc.stdout)
+    proc = subprocess.run([str(lib / 'parameter_docs')], env=env, cwd=str(install_tree),
+                          capture_output=True, text=True, timeout=60)
+    with open(os.path.join(REPO, 'docs', 'parameters.md'), encoding='utf-8') as f:
+        assert proc.stdout == f.read()
 
 
 def test_share_holds_package_xml_config_and_index_marker(install_tree):
@@ -60,11 +86,7 @@ def test_share_holds_package_xml_config_and_index_marker(install_tree):
 
 def test_installed_executable_runs_to_completion(install_tree):
     """The installed bringup runs the paper scenario for 2 s of sim time and exits 0."""
-    env = dict(os.environ)
-    site = glob.glob(str(install_tree / 'lib' / 'python3*' / 'site-packages'))
-    env['PYTHONPATH'] = os.pathsep.join(site + [env.get('PYTHONPATH', '')])
-    env['AMENT_PREFIX_PATH'] = os.pathsep.join(
-        [str(install_tree), env.get('AMENT_PREFIX_PATH', sys.prefix)])
+    env = _install_env(install_tree)
     params = install_tree / 'share' / 'mobile_robot_control' / 'config' / 'paper.yaml'
     exe = install_tree / 'lib' / 'mobile_robot_control' / 'bringup'
     proc = subprocess.run([str(exe), '--duration', '2', '--quiet', '--ros-args',

@@ -5,11 +5,11 @@
 import json
 import os
 import subprocess
-import sys
 
 import pytest
 
 from conftest import CONFIG, REPO
+from entry_points import command
 from mobile_robot_control.core.metrics import metrics_of
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
@@ -23,9 +23,8 @@ PNG_MAGIC = b'\x89PNG\r\n\x1a\n'
 @pytest.fixture(scope='module')
 def demo_run(tmp_path_factory):
     out = tmp_path_factory.mktemp('demo')
-    proc = subprocess.run([sys.executable, '-m', 'mobile_robot_control.cli', 'demo',
-                           '--scenario', os.path.join(CONFIG, 'uncertain.yaml'),
-                           '--duration', '4', '--out', str(out)],
+    proc = subprocess.run(command('demo') + ['--scenario', os.path.join(CONFIG, 'uncertain.yaml'),
+                                             '--duration', '4', '--out', str(out)],
                           capture_output=True, text=True, timeout=300, cwd=REPO)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return out, proc
@@ -55,11 +54,11 @@ def test_metrics_from_the_mcap_equal_the_offline_simulation(demo_run):
 
 
 def test_report_cli_regenerates_the_report(demo_run, tmp_path):
-    """mobile-robot-report on the demo's bag writes the same metrics."""
+    """``report`` on the demo's bag writes the same metrics."""
     out, _ = demo_run
-    proc = subprocess.run([sys.executable, '-m', 'mobile_robot_control.cli', 'report',
-                           str(out / 'run.mcap'), '--out', str(tmp_path), '--scenario',
-                           os.path.join(CONFIG, 'uncertain.yaml')],
+    proc = subprocess.run(command('report') + [str(out / 'run.mcap'), '--out', str(tmp_path),
+                                               '--scenario',
+                                               os.path.join(CONFIG, 'uncertain.yaml')],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert json.loads((tmp_path / 'metrics.json').read_text()) == \
@@ -72,8 +71,7 @@ def test_report_on_a_bad_file_is_one_line_and_exit_2(tmp_path, content):
     """Empty, non-MCAP or truncated input: one line on stderr, exit code 2, no traceback."""
     bad = tmp_path / 'bad.mcap'
     bad.write_bytes(content)
-    proc = subprocess.run([sys.executable, '-m', 'mobile_robot_control.cli', 'report',
-                           str(bad), '--out', str(tmp_path / 'out')],
+    proc = subprocess.run(command('report') + [str(bad), '--out', str(tmp_path / 'out')],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
@@ -82,7 +80,7 @@ def test_report_on_a_bad_file_is_one_line_and_exit_2(tmp_path, content):
 
 def test_report_on_a_missing_file(tmp_path):
     """A missing file: one line, exit code 2."""
-    proc = subprocess.run([sys.executable, '-m', 'mobile_robot_control.cli', 'report',
-                           str(tmp_path / 'nope.mcap'), '--out', str(tmp_path / 'o')],
+    proc = subprocess.run(command('report') + [str(tmp_path / 'nope.mcap'),
+                                               '--out', str(tmp_path / 'o')],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1

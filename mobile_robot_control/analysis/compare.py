@@ -3,7 +3,7 @@
 """
 Every controller on every scenario, offline: metric tables and comparison figures.
 
-``python -m mobile_robot_control.analysis.compare --out docs/results`` runs
+``compare_controllers --out docs/results`` runs
 :func:`~mobile_robot_control.core.simulate.simulate` for each controller (``robust_adaptive``
 eqs. 17-20, ``computed_torque``, ``oracle``, ``kinematic``) on each scenario file of
 ``config/`` and writes, into ``--out``:
@@ -223,7 +223,7 @@ def tuning_study(path, duration):
 
 def main(argv=None):
     """Run the comparison; return the exit status."""
-    ap = argparse.ArgumentParser(prog='mobile-robot-compare',
+    ap = argparse.ArgumentParser(prog='compare_controllers',
                                  description='every controller on every scenario, offline')
     ap.add_argument('--out', default=os.path.join('docs', 'results'), help='output folder')
     ap.add_argument('--config', default=None, help='scenario folder (default: config/)')
@@ -246,7 +246,7 @@ def main(argv=None):
           f'(`core.simulate.simulate`), {args.duration:g} s simulated, control 100 Hz, '
           f'physics RK4 1 kHz. Steady window: the second half of the run '
           f'(t >= {args.duration / 2:g} s). Written by '
-          f'`python -m mobile_robot_control.analysis.compare --out {args.out}`.', '',
+          f'`compare_controllers --out {args.out}`.', '',
           '- position error: `||(x_r, y_r) - (x, y)||` of `base_link` [m];',
           '- velocity error: `||v_c - v||`, the paper\'s `e` (m/s and rad/s mixed);',
           '- IAE, ISE: integrals of the position error and its square over the whole run;',

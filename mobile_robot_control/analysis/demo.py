@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-``make demo``: the paper's scenario as the four-node lockstep loop, recorded, then reported.
+``demo`` (``make demo``): the paper scenario as the four-node lockstep loop, recorded, reported.
 
 Runs ``bringup`` (the four nodes on one executor, plus the recorder) as a subprocess over
 real DDS, writes ``run.mcap``, then the report (figures, ``metrics.json``, ``report.md``)
@@ -23,7 +23,7 @@ from ..paths import config_dir
 
 def main(argv=None):
     """Run the demo; return the exit status."""
-    parser = argparse.ArgumentParser(prog='mobile-robot-demo', description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog='demo', description=__doc__.splitlines()[0])
     parser.add_argument('--scenario', default=os.path.join(config_dir(), 'paper.yaml'))
     parser.add_argument('--duration', type=float, default=60.0, help='simulated seconds')
     parser.add_argument('--out', default=None, help='output folder (default runs/demo-<time>)')

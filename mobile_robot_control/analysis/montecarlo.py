@@ -3,7 +3,7 @@
 """
 Monte Carlo study: N randomly perturbed plants per controller, with the batch simulator.
 
-``python -m mobile_robot_control.analysis.montecarlo --n 1000 --seed 1 --out docs/results``
+``montecarlo --n 1000 --seed 1 --out docs/results``
 draws N plants (mass, inertia, viscous and Coulomb friction, constant, sinusoidal and noise
 disturbance: the ranges of :data:`RANGES`, uniform) from ``numpy.random.default_rng(seed)``,
 runs every controller on the same N plants with
@@ -204,7 +204,7 @@ def figure(results, ratio, n, seed, duration, path):
 
 def main(argv=None):
     """Run the Monte Carlo study; return the exit status."""
-    ap = argparse.ArgumentParser(prog='mobile-robot-montecarlo',
+    ap = argparse.ArgumentParser(prog='montecarlo',
                                  description='Monte Carlo over perturbed plants (batch)')
     ap.add_argument('--n', type=int, default=1000, help='plants per controller')
     ap.add_argument('--seed', type=int, default=1, help='seed of the plant draws')
@@ -246,8 +246,8 @@ def main(argv=None):
           f'simulated (steady window t >= {args.duration / 2:g} s), with the batch simulator '
           f'(`core.batch.simulate_batch`). Base scenario `{os.path.basename(path)}` '
           '(reference, gains, nominal model `m_o = 50 kg, I_o = 6 kg m^2, d_o = 0.1 m`); every '
-          'plant has its own noise seed. Written by `python -m '
-          f'mobile_robot_control.analysis.montecarlo --n {args.n} --seed {args.seed} '
+          'plant has its own noise seed. Written by '
+          f'`montecarlo --n {args.n} --seed {args.seed} '
           f'--duration {args.duration:g} --out {args.out}`'
           + (f' with `--scenario {rel}`' if args.scenario else '') + '.', '',
           '## Ranges (uniform, per plant)', '', '| parameter | unit | range |', '|---|---|---|']

@@ -1,0 +1,46 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The package's executables as ``setup.py`` declares them, and how a test runs one."""
+
+import os
+import re
+import sys
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ENTRY = re.compile(r"^\s*'(\w+) = (mobile_robot_control[\w.]*):(\w+)',?\s*(#.*)?$", re.M)
+
+
+def console_scripts():
+    """
+    Return ``{name: (module, function)}`` of every ``console_scripts`` entry of setup.py.
+
+    setup.py lists them as literal ``'name = module:function'`` strings, one a line.
+    """
+    with open(os.path.join(REPO, 'setup.py'), encoding='utf-8') as f:
+        text = f.read()
+    return {name: (module, function) for name, module, function, _ in ENTRY.findall(text)}
+
+
+def venv_executable(name):
+    """Return the path of ``name`` in the running venv's bin folder (it may not exist)."""
+    return os.path.join(os.path.dirname(sys.executable), name)
+
+
+def command(name):
+    """
+    Return the command line that runs executable ``name``, as a user runs it.
+
+    The venv's ``.venv/bin/<name>`` when ``make venv`` has installed it; otherwise the same
+    entry function from the source tree (the tests then still run the code a user runs).
+    """
+    path = venv_executable(name)
+    if os.path.exists(path):
+        return [path]
+    module, function = console_scripts()[name]
+    return [sys.executable, '-c',
+            f'import sys; from {module} import {function}; sys.exit({function}())']
+
+
+def source_env():
+    """Return an environment in which the source tree comes first on ``PYTHONPATH``."""
+    return dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
