@@ -528,7 +528,7 @@ def main():
               'the two cores do (the range column). At 1 kHz the period (1 ms) is shorter than '
               'two of our hops, so nearly every period is missed by construction (even the '
               'bare floor misses some); the loop stays stable because the controller counts '
-              'the dead time in its boundary layer (README, sampled-loop safeguards).']
+              'the dead time in its boundary layer (docs/theory.md, sampled-loop safeguards).']
     print('\n'.join(lines))
 
 

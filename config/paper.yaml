@@ -1,6 +1,6 @@
 # The paper's setting: gains k1..k4, limits and reference as printed; the controller knows the
 # robot exactly (nominal = true), no friction, no disturbance.
-# Robot parameters and the initial condition are ours (the paper gives none): see README.
+# Robot parameters and the initial condition are ours (the paper gives none): see docs/theory.md.
 /**:
   ros__parameters:
     time_mode: lockstep

@@ -312,7 +312,8 @@ def main(argv=None):
                '(unmodelled force) / (K4 + 650), which is why `Gamma` from 50 to 5000 and '
                '`eps` up to 0.05 change nothing. (3) The control rate lifts the cap: at '
                '1 kHz it is 10x higher and the steady error drops about 7x. Removing the '
-               'safeguard instead destabilises the sampled loop (README, `test_core_dynamic`).',
+               'safeguard instead destabilises the sampled loop (docs/theory.md, '
+               '`test_core_dynamic`).',
                '']
     if ratio_lines:
         md += ['## Headline', '']
