@@ -250,3 +250,11 @@ def montecarlo_main(argv=None):
     """Entry point of ``montecarlo``: every controller on N randomly perturbed plants."""
     from .analysis.montecarlo import main as montecarlo
     return _run_cli(lambda: montecarlo(argv))
+
+
+if __name__ == '__main__':
+    # the sub-command dispatcher that was here is gone: say where its commands went
+    print('error: the commands are executables now: simulate, report, demo, '
+          'compare_controllers, montecarlo (ros2 run mobile_robot_control NAME, or '
+          '.venv/bin/NAME; see docs/usage.md)', file=sys.stderr)
+    sys.exit(EXIT_USAGE)

@@ -6,6 +6,7 @@ import csv
 import json
 import os
 import subprocess
+import sys
 
 from entry_points import command, source_env
 from mobile_robot_control import cli
@@ -157,3 +158,10 @@ def test_all_controllers_write_no_series(tmp_path):
 def test_usage(tmp_path):
     proc = _run([], cwd=tmp_path)
     assert proc.returncode == 2 and proc.stderr.startswith('usage: simulate ')
+
+
+def test_the_old_dispatcher_names_the_executables(tmp_path):
+    proc = subprocess.run([sys.executable, '-m', 'mobile_robot_control.cli', 'demo'],
+                          capture_output=True, text=True, cwd=tmp_path, env=source_env(),
+                          timeout=60)
+    assert proc.returncode == 2 and 'simulate, report, demo' in _one_error_line(proc)
