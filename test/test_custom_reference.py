@@ -27,8 +27,11 @@ from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
 
 def test_teleop_reference_follows_twist_stream(ros_context):
     """In teleop mode the cart integrates the Twist stream on reference/cmd_vel."""
+    # The teleop watchdog runs on wall time: off here, so that a slow machine cannot zero the
+    # command between two ticks (the watchdog is not what this test is about).
     cart_node = ReferenceCartNode(context=ros_context,
-                                  parameter_overrides=[Parameter('shape', value='teleop')])
+                                  parameter_overrides=[Parameter('shape', value='teleop'),
+                                                       Parameter('teleop_timeout_s', value=0.0)])
     probe = Node('teleop_probe', context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(cart_node)
@@ -41,6 +44,7 @@ def test_teleop_reference_follows_twist_stream(ros_context):
                       and clock_pub.get_subscription_count() > 0, 10.0)
     values = P.defaults('reference_cart')
     values['shape'] = 'teleop'
+    values['teleop_timeout_s'] = 0.0
     offline = ReferenceCart(P.reference_config(values))
     segments = [((0.5, 0.0), 100), ((0.4, 0.5), 100), ((0.3, -0.3), 100)]
     k = 0

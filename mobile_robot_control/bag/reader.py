@@ -286,6 +286,17 @@ def _msgtype(schema):
         return schema.name
 
 
+def _scan(bag, recover, schemas, chans):
+    """Yield the Message records of a front-to-back read, filling ``schemas`` and ``chans``."""
+    for record in bag.records(recover):
+        if isinstance(record, Schema):
+            schemas[record.id] = record
+        elif isinstance(record, Channel):
+            chans[record.id] = record
+        elif isinstance(record, Message):
+            yield record
+
+
 def _channel_info(channel, schema, count):
     text = channel.metadata.get('offered_qos_profiles', '')
     try:
@@ -324,17 +335,12 @@ def info(path, recover=False, verify=False):
         else:
             schemas, chans, counts = {}, {}, {}
             total, start, end = 0, None, None
-            for record in bag.records(recover):
-                if isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    chans[record.id] = record
-                elif isinstance(record, Message):
-                    counts[record.channel_id] = counts.get(record.channel_id, 0) + 1
-                    total += 1
-                    t = record.log_time
-                    start = t if start is None else min(start, t)
-                    end = t if end is None else max(end, t)
+            for record in _scan(bag, recover, schemas, chans):
+                counts[record.channel_id] = counts.get(record.channel_id, 0) + 1
+                total += 1
+                t = record.log_time
+                start = t if start is None else min(start, t)
+                end = t if end is None else max(end, t)
         channels = tuple(
             _channel_info(c, schemas.get(c.schema_id), counts.get(cid, 0))
             for cid, c in sorted(chans.items()))
@@ -368,21 +374,16 @@ def _iter_raw(bag, topics, start_time_ns, recover):
                 raise _damaged(bag.path, e) from None
             yield channel, schema, message
     schemas, chans = {}, {}
-    for record in bag.records(recover):
-        if isinstance(record, Schema):
-            schemas[record.id] = record
-        elif isinstance(record, Channel):
-            chans[record.id] = record
-        elif isinstance(record, Message):
-            channel = chans.get(record.channel_id)
-            if channel is None:
-                raise BagError(f'{bag.path}: corrupt MCAP file (a message on unknown channel '
-                               f'{record.channel_id})')
-            if wanted is not None and channel.topic not in wanted:
-                continue
-            if start_time_ns is not None and record.log_time < start_time_ns:
-                continue
-            yield channel, schemas.get(channel.schema_id), record
+    for record in _scan(bag, recover, schemas, chans):
+        channel = chans.get(record.channel_id)
+        if channel is None:
+            raise BagError(f'{bag.path}: corrupt MCAP file (a message on unknown channel '
+                           f'{record.channel_id})')
+        if wanted is not None and channel.topic not in wanted:
+            continue
+        if start_time_ns is not None and record.log_time < start_time_ns:
+            continue
+        yield channel, schemas.get(channel.schema_id), record
 
 
 def read_raw(path, topics=None, start_time_ns=None, recover=False):

@@ -32,21 +32,14 @@ from dataclasses import dataclass, field, replace
 import math
 
 from .errors import ParameterError
-from .spec import check_fields, CONTROLLERS, default, LAWS, PSI3_SOURCES  # noqa: F401
+from .spec import CONTROLLERS, default, LAWS, PSI3_SOURCES, spec_dataclass  # noqa: F401
 
 _C = 'dynamic_controller'
 
 
-@dataclass(frozen=True)
+@spec_dataclass(_C, ('mass', 'inertia', 'com_offset'), prefix='nominal.')
 class NominalParams:
     """The controller's belief about the robot: ``m_o, I_o, d_o`` (no friction, no disturbance)."""
-
-    mass: float = default(_C, 'nominal.mass')
-    inertia: float = default(_C, 'nominal.inertia')
-    com_offset: float = default(_C, 'nominal.com_offset')
-
-    def __post_init__(self):
-        check_fields(self, _C, ('mass', 'inertia', 'com_offset'), prefix='nominal.')
 
     @property
     def mbar_diag(self):
@@ -54,7 +47,8 @@ class NominalParams:
         return (self.mass, self.inertia + self.mass * self.com_offset ** 2)
 
 
-@dataclass(frozen=True)
+@spec_dataclass(_C, ('k4', 'gamma', 'sigma', 'eps', 'mu_max', 'mu_init',
+                     'boundary_layer_factor', 'psi3_source', 'accel_filter_hz', 'law'))
 class DynamicGains:
     """
     Tunables of eqs. 17-20 and the sampled-loop safeguards.
@@ -63,21 +57,7 @@ class DynamicGains:
     rate (the paper's ``Gamma = 5 I, sigma = 0.1`` barely helps: see README).
     """
 
-    k4: tuple = default(_C, 'k4')
-    gamma: tuple = default(_C, 'gamma')
-    sigma: float = default(_C, 'sigma')
-    eps: float = default(_C, 'eps')
-    mu_max: tuple = default(_C, 'mu_max')
-    mu_init: tuple = default(_C, 'mu_init')
-    boundary_layer_factor: float = default(_C, 'boundary_layer_factor')
-    psi3_source: str = default(_C, 'psi3_source')
-    accel_filter_hz: float = default(_C, 'accel_filter_hz')
-    law: str = default(_C, 'law')
-
     def __post_init__(self):
-        check_fields(self, _C, ('k4', 'gamma', 'sigma', 'eps', 'mu_max', 'mu_init',
-                                'boundary_layer_factor', 'psi3_source', 'accel_filter_hz',
-                                'law'))
         for i, (a, b) in enumerate(zip(self.mu_init, self.mu_max)):
             if a > b:
                 raise ParameterError('mu_init', f'component {i} ({a}) exceeds mu_max ({b})')

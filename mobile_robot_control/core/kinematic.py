@@ -13,23 +13,14 @@ the vectorised batch simulator calls the very same equations for N robots at onc
 from dataclasses import dataclass
 import math
 
-from .spec import check_fields, default
+from .spec import spec_dataclass
 
 _K = 'kinematic_commander'
 
 
-@dataclass(frozen=True)
+@spec_dataclass(_K, ('k1', 'k2', 'k3', 'v_max', 'w_max'))
 class KinematicGains:
     """Gains and limits of eqs. 8-9; defaults are the paper's values."""
-
-    k1: float = default(_K, 'k1')
-    k2: float = default(_K, 'k2')
-    k3: float = default(_K, 'k3')
-    v_max: float = default(_K, 'v_max')
-    w_max: float = default(_K, 'w_max')
-
-    def __post_init__(self):
-        check_fields(self, _K, ('k1', 'k2', 'k3', 'v_max', 'w_max'))
 
 
 def tracking_error(pose, ref_pose, xp=math):

@@ -15,17 +15,17 @@ The functions below take plain floats (``xp=math``) or numpy arrays of any shape
 vectorised batch simulator.
 """
 
-from dataclasses import dataclass, field, replace
+from dataclasses import field, replace
 import math
 
 import numpy as np
 
-from .spec import check_fields, default, PLANT_MODES  # noqa: F401 (PLANT_MODES re-exported)
+from .spec import PLANT_MODES, spec_dataclass  # noqa: F401 (PLANT_MODES re-exported)
 
 _P = 'plant_simulator'
 
 
-@dataclass(frozen=True)
+@spec_dataclass(_P, ('mass', 'inertia', 'com_offset', 'wheel_radius', 'half_axle_length'))
 class RobotParams:
     """
     Physical parameters of the robot (SI units).
@@ -35,23 +35,13 @@ class RobotParams:
     ``R``, ``inertia`` is about C.
     """
 
-    mass: float = default(_P, 'mass')
-    inertia: float = default(_P, 'inertia')
-    com_offset: float = default(_P, 'com_offset')
-    wheel_radius: float = default(_P, 'wheel_radius')
-    half_axle_length: float = default(_P, 'half_axle_length')
-
-    def __post_init__(self):
-        check_fields(self, _P, ('mass', 'inertia', 'com_offset', 'wheel_radius',
-                                'half_axle_length'))
-
     @property
     def mbar_diag(self):
         """Diagonal of ``Mbar = diag(m, I + m d^2)`` (eq. 12)."""
         return (self.mass, self.inertia + self.mass * self.com_offset ** 2)
 
 
-@dataclass(frozen=True)
+@spec_dataclass(_P, ('viscous', 'coulomb', 'coulomb_speed'), prefix='friction.')
 class Friction:
     """
     Viscous plus smooth Coulomb friction, per channel of ``taubar = (F, N)``.
@@ -60,15 +50,9 @@ class Friction:
     [N, N m]; ``coulomb_speed`` [m/s or rad/s] smooths the sign function.
     """
 
-    viscous: tuple = default(_P, 'friction.viscous')
-    coulomb: tuple = default(_P, 'friction.coulomb')
-    coulomb_speed: float = default(_P, 'friction.coulomb_speed')
 
-    def __post_init__(self):
-        check_fields(self, _P, ('viscous', 'coulomb', 'coulomb_speed'), prefix='friction.')
-
-
-@dataclass(frozen=True)
+@spec_dataclass(_P, ('constant', 'amplitude', 'frequency_hz', 'step', 'step_time_s',
+                     'noise_bound', 'seed'), prefix='disturbance.')
 class Disturbance:
     """
     Additive disturbance ``taubar_d(t) = (F_d, N_d)`` [N, N m] of eq. 12.
@@ -77,18 +61,6 @@ class Disturbance:
     from ``step_time_s`` on, and uniform noise in ``[-noise_bound, noise_bound]`` drawn once
     per physics step from ``numpy.random.default_rng(seed)``.
     """
-
-    constant: tuple = default(_P, 'disturbance.constant')
-    amplitude: tuple = default(_P, 'disturbance.amplitude')
-    frequency_hz: float = default(_P, 'disturbance.frequency_hz')
-    step: tuple = default(_P, 'disturbance.step')
-    step_time_s: float = default(_P, 'disturbance.step_time_s')
-    noise_bound: tuple = default(_P, 'disturbance.noise_bound')
-    seed: int = default(_P, 'disturbance.seed')
-
-    def __post_init__(self):
-        check_fields(self, _P, ('constant', 'amplitude', 'frequency_hz', 'step', 'step_time_s',
-                                'noise_bound', 'seed'), prefix='disturbance.')
 
     @property
     def has_noise(self):
@@ -110,7 +82,7 @@ class Disturbance:
         return self.frequency_hz > 0.0 or bool(self.step[0] or self.step[1])
 
 
-@dataclass(frozen=True)
+@spec_dataclass(_P, ('wheel_torque_limit', 'physics_rate_hz', 'mode'))
 class PlantConfig:
     """
     Everything the plant simulator needs; none of it is known to the controller.
@@ -123,12 +95,6 @@ class PlantConfig:
     robot: RobotParams = field(default_factory=RobotParams)
     friction: Friction = field(default_factory=Friction)
     disturbance: Disturbance = field(default_factory=Disturbance)
-    wheel_torque_limit: float = default(_P, 'wheel_torque_limit')
-    physics_rate_hz: float = default(_P, 'physics_rate_hz')
-    mode: str = default(_P, 'mode')
-
-    def __post_init__(self):
-        check_fields(self, _P, ('wheel_torque_limit', 'physics_rate_hz', 'mode'))
 
     def with_robot(self, **changes):
         """Return a copy with some robot parameters changed."""

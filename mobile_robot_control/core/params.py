@@ -25,46 +25,26 @@ def reference_config(p, waypoints=None):
     """Build a :class:`ReferenceConfig` from ``reference_cart`` parameter values."""
     pts = waypoints if waypoints is not None else \
         (tuple(p['waypoints']) if p['shape'] == 'waypoints' else ())
-    return ReferenceConfig(shape=p['shape'], v_r=p['v_r'], w_r=p['w_r'],
-                           initial_pose=tuple(p['initial_pose']), period_s=p['period_s'],
-                           waypoints=pts, turn_rate=p['turn_rate'],
-                           max_step_s=min(0.01, 1.0 / p['control_rate_hz']))
+    return ReferenceConfig.from_values(p, waypoints=pts,
+                                       max_step_s=min(0.01, 1.0 / p['control_rate_hz']))
 
 
 def commander_gains(p):
     """Build :class:`KinematicGains` from ``kinematic_commander`` parameter values."""
-    return KinematicGains(k1=p['k1'], k2=p['k2'], k3=p['k3'], v_max=p['v_max'],
-                          w_max=p['w_max'])
+    return KinematicGains.from_values(p)
 
 
 def controller_config(p):
     """Build a :class:`ControllerConfig` from ``dynamic_controller`` parameter values."""
-    gains = DynamicGains(k4=tuple(p['k4']), gamma=tuple(p['gamma']), sigma=p['sigma'],
-                         eps=p['eps'], mu_max=tuple(p['mu_max']), mu_init=tuple(p['mu_init']),
-                         boundary_layer_factor=p['boundary_layer_factor'],
-                         psi3_source=p['psi3_source'], accel_filter_hz=p['accel_filter_hz'],
-                         law=p['law'])
-    nominal = NominalParams(p['nominal.mass'], p['nominal.inertia'], p['nominal.com_offset'])
-    return ControllerConfig(kind=p['controller'], nominal=nominal, gains=gains)
+    return ControllerConfig(kind=p['controller'], nominal=NominalParams.from_values(p),
+                            gains=DynamicGains.from_values(p))
 
 
 def plant_config(p):
     """Build a :class:`PlantConfig` from ``plant_simulator`` parameter values."""
-    robot = RobotParams(mass=p['mass'], inertia=p['inertia'], com_offset=p['com_offset'],
-                        wheel_radius=p['wheel_radius'], half_axle_length=p['half_axle_length'])
-    friction = Friction(viscous=tuple(p['friction.viscous']),
-                        coulomb=tuple(p['friction.coulomb']),
-                        coulomb_speed=p['friction.coulomb_speed'])
-    dist = Disturbance(constant=tuple(p['disturbance.constant']),
-                       amplitude=tuple(p['disturbance.amplitude']),
-                       frequency_hz=p['disturbance.frequency_hz'],
-                       step=tuple(p['disturbance.step']),
-                       step_time_s=p['disturbance.step_time_s'],
-                       noise_bound=tuple(p['disturbance.noise_bound']),
-                       seed=int(p['disturbance.seed']))
-    return PlantConfig(robot=robot, friction=friction, disturbance=dist,
-                       wheel_torque_limit=p['wheel_torque_limit'],
-                       physics_rate_hz=p['physics_rate_hz'], mode=p['mode'])
+    return PlantConfig.from_values(p, robot=RobotParams.from_values(p),
+                                   friction=Friction.from_values(p),
+                                   disturbance=Disturbance.from_values(p))
 
 
 BUILDERS = {

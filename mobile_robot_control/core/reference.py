@@ -19,17 +19,16 @@ Shapes:
 * ``teleop``: ``v_r, w_r`` come from outside (:meth:`ReferenceCart.set_command`).
 """
 
-from dataclasses import dataclass
 import math
 
 from .errors import check_finite, check_positive, ParameterError
-from .spec import check_fields, default, SHAPES  # noqa: F401 (SHAPES re-exported)
+from .spec import SHAPES, spec_dataclass  # noqa: F401 (SHAPES re-exported)
 
 _R = 'reference_cart'
 BESSEL_J0_FIRST_ZERO = 2.404825557695773
 
 
-@dataclass(frozen=True)
+@spec_dataclass(_R, ('shape', 'v_r', 'w_r', 'initial_pose', 'period_s', 'turn_rate'))
 class ReferenceConfig:
     """
     Shape and parameters of the reference cart (SI units).
@@ -38,18 +37,10 @@ class ReferenceConfig:
     node can read it from a file). ``initial_pose = (x, y, yaw)``.
     """
 
-    shape: str = default(_R, 'shape')
-    v_r: float = default(_R, 'v_r')
-    w_r: float = default(_R, 'w_r')
-    initial_pose: tuple = default(_R, 'initial_pose')
-    period_s: float = default(_R, 'period_s')
     waypoints: tuple = ()
-    turn_rate: float = default(_R, 'turn_rate')
     max_step_s: float = 0.01
 
     def __post_init__(self):
-        check_fields(self, _R, ('shape', 'v_r', 'w_r', 'initial_pose', 'period_s',
-                                'turn_rate'))
         object.__setattr__(self, 'max_step_s', check_positive('max_step_s', self.max_step_s))
         pts = tuple(check_finite('waypoints', p) for p in self.waypoints)
         if len(pts) % 2:

@@ -289,3 +289,41 @@ def check_fields(obj, node, fields, prefix=''):
     for f in fields:
         value = _INDEX[node][prefix + f].check(getattr(obj, f))
         object.__setattr__(obj, f, tuple(value) if isinstance(value, list) else value)
+
+
+def spec_dataclass(node, names, prefix=''):
+    """
+    Make a frozen dataclass whose fields ``names`` are ``node``'s parameters ``prefix + name``.
+
+    Each such field gets the parameter's default (a list as a tuple) and is checked against
+    the parameter's spec after construction (:func:`check_fields`, before the class's own
+    ``__post_init__``, if any). They come first, in the order given; fields the class
+    annotates itself follow. ``cls.from_values(values)`` builds one from a ``{parameter:
+    value}`` dict. So a core configuration states no default and no bound of its own.
+    """
+    names = tuple(names)
+
+    def wrap(cls):
+        own = dict(cls.__dict__.get('__annotations__', {}))
+        fields = {}
+        for name in names:
+            d = default(node, prefix + name)
+            fields[name] = type(d)
+            setattr(cls, name, d)
+        cls.__annotations__ = {**fields, **own}
+        post = cls.__dict__.get('__post_init__')
+
+        def __post_init__(self):
+            check_fields(self, node, names, prefix)
+            if post is not None:
+                post(self)
+
+        def from_values(klass, values, **more):
+            return klass(**{n: values[prefix + n] for n in names}, **more)
+
+        cls.__post_init__ = __post_init__
+        cls.from_values = classmethod(from_values)
+        cls.spec_fields = (node, prefix, names)
+        return dataclass(frozen=True)(cls)
+
+    return wrap
