@@ -129,7 +129,7 @@ def test_plant_batch_round_trip_and_validation():
 
 
 def _reference_plant_steps(cfg, state, t, command, duration):
-    """A textbook RK4 of eqs. 4 and 12 in matrix form, written here independently of the core."""
+    """Integrate eqs. 4 and 12 by a textbook RK4 in matrix form, independent of the core."""
     import math
     from mobile_robot_control.core.model import bbar, bbar_inv, mbar, vbar
     rob, fr, dist = cfg.robot, cfg.friction, cfg.disturbance
