@@ -39,8 +39,8 @@ from .dynamic import DynamicController, substitute_baseline
 from .errors import ParameterError
 from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
-    base_link_pose, disturbance_function, integrate, plant_rhs, point_c, saturate_wrench,
-    wrap_angle,
+    base_link_pose, disturbance_function, integrate, net_input, plant_rhs, point_c,
+    saturate_wrench, wrap_angle,
 )
 from .reference import ReferenceCart
 from .simulate import closed_loop, period_ns, Result, SERIES
@@ -229,17 +229,15 @@ class BatchPlantSim:
         n = max(1, int(math.ceil(duration * p.physics_rate_hz - 1e-9)))
         h = duration / n
         if self.kinematic:
-            xc, yc, th, _, _ = self.state
-            zero = np.zeros(p.n)
-            self.state = integrate(self.rhs, (xc, yc, th, np.asarray(command[0], dtype=float),
-                                              np.asarray(command[1], dtype=float)),
-                                   self.t, h, n, zero, zero, (zero, zero))
+            u = (np.asarray(command[0], dtype=float), np.asarray(command[1], dtype=float))
+            xc, yc, th, _, _ = integrate(self.rhs, self.state, self.t, h, n, u)
+            self.state = (xc, yc, th) + u
         else:
             force, torque = saturate_wrench(command[0], command[1], p.wheel_radius,
                                             p.half_axle, self.limit, xp=np)
             self.applied = (force, torque)
-            self.state = integrate(self.rhs, self.state, self.t, h, n, force, torque,
-                                   self.disturbance, self.noise)
+            self.state = integrate(self.rhs, self.state, self.t, h, n,
+                                   net_input(force, torque, self.disturbance), self.noise)
         self.t += duration
 
     def diverged(self):

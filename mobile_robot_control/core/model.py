@@ -208,8 +208,9 @@ def plant_rhs(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_s
 
     with ``Fbar_i(s) = viscous_i s + coulomb_i tanh(s / coulomb_speed)``. ``inertia_c`` is
     ``I + m d^2``. Every parameter may be a per-robot array with ``xp=numpy``.
-    ``velocity_plant``: the ideal velocity plant of the ``kinematic`` mode (``v' = w' = 0``:
-    the robot moves at the commanded ``v_c``; the "perfect velocity tracking" assumption).
+    ``velocity_plant``: the ideal velocity plant, ``f(th, v, w, v_in, w_in)``: the robot moves
+    at the input velocity (eq. 4 alone; ``v' = w' = 0``): the ``kinematic`` mode (the "perfect
+    velocity tracking" assumption driven by ``v_c``) and, with ``d = 0``, the reference cart.
 
     >>> f = plant_rhs(50.0, 6.5, 0.1)
     >>> f(0.0, 1.0, 0.0, 50.0, 0.0)
@@ -221,51 +222,52 @@ def plant_rhs(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_s
     sp = coulomb_speed
     md = m * d
 
+    if velocity_plant:
+        def f(th, v, w, v_in, w_in):
+            dw = d * w_in
+            c, s = cos(th), sin(th)
+            return v_in * c - dw * s, v_in * s + dw * c, w_in, 0.0, 0.0
+        return f
+
     def f(th, v, w, force, torque):
         dw = d * w
         c, s = cos(th), sin(th)
-        xd, yd = v * c - dw * s, v * s + dw * c
-        if velocity_plant:
-            return xd, yd, w, 0.0, 0.0
-        return (xd, yd, w,
+        return (v * c - dw * s, v * s + dw * c, w,
                 (force - (bv * v + cv * tanh(v / sp))) / m + dw * w,
                 (torque - (bw * w + cw * tanh(w / sp)) - md * v * w) / inertia_c)
 
     return f
 
 
-def integrate(f, x, t_start, h, n, force, torque, disturbance, noise=None):
+def integrate(f, x, t_start, h, n, inputs, noise=None):
     """
-    Take ``n`` classical RK4 steps of ``h`` from ``x`` at ``t_start`` holding the input.
+    Take ``n`` classical RK4 steps of ``h`` from ``x`` at ``t_start``; return the new state.
 
     ``x = (x_c, y_c, th, v, w)`` (floats, or arrays of a batch); ``f`` as :func:`plant_rhs`
     returns (it depends on ``th, v, w`` only), evaluated at the four RK4 stages with the
-    generalised force ``(force, torque)`` minus the disturbance at the stage's time (the
-    start, the middle and the end of the step). ``disturbance`` is ``(F_d, N_d)`` when it does
-    not vary with time, else a function ``t -> (F_d, N_d)``. ``noise`` is ``None`` or a
-    function returning the next ``(F_n, N_n)``, drawn once per step and held over it.
-    Return the state after the last step. This is the one RK4 of the package: the scalar
-    plant, the batch plant and the plant node integrate with it.
+    input at the stage's time (the start, the middle and the end of the step). ``inputs`` is
+    a pair (held over the steps) or a function ``t -> pair``: the generalised force on the
+    robot (command minus disturbance), or a velocity for a velocity plant. ``noise`` is
+    ``None`` or a function returning the next pair, subtracted from the input, drawn once
+    per step and held over it. This is the one RK4 of the package: the scalar plant, the
+    batch plant, the plant node and the reference cart integrate with it.
     """
-    varies = callable(disturbance)
+    varies = callable(inputs)
     hh, h6 = 0.5 * h, h / 6.0
-    nf = nt = 0.0
-    if varies:
-        d2 = disturbance(t_start)
-    else:
-        u0 = u1 = u2 = (force - disturbance[0], torque - disturbance[1])
+    u0 = u1 = u2 = u = inputs(t_start) if varies else inputs
     xc, yc, th, v, w = x
     for k in range(n):
-        if noise is not None:
-            nf, nt = noise()
         if varies:
             t0 = t_start + k * h
-            d0, d1, d2 = d2, disturbance(t0 + hh), disturbance(t0 + h)
-            u0 = (force - d0[0] - nf, torque - d0[1] - nt)
-            u1 = (force - d1[0] - nf, torque - d1[1] - nt)
-            u2 = (force - d2[0] - nf, torque - d2[1] - nt)
-        elif noise is not None:
-            u0 = u1 = u2 = (force - disturbance[0] - nf, torque - disturbance[1] - nt)
+            u0, u1, u = u, inputs(t0 + hh), inputs(t0 + h)
+            u2 = u
+        if noise is not None:
+            nf, nt = noise()
+            if varies:
+                u0, u1, u2 = ((u0[0] - nf, u0[1] - nt), (u1[0] - nf, u1[1] - nt),
+                              (u2[0] - nf, u2[1] - nt))
+            else:
+                u0 = u1 = u2 = (inputs[0] - nf, inputs[1] - nt)
         k1 = f(th, v, w, u0[0], u0[1])
         k2 = f(th + hh * k1[2], v + hh * k1[3], w + hh * k1[4], u1[0], u1[1])
         k3 = f(th + hh * k2[2], v + hh * k2[3], w + hh * k2[4], u1[0], u1[1])
@@ -276,6 +278,22 @@ def integrate(f, x, t_start, h, n, force, torque, disturbance, noise=None):
         v = v + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
         w = w + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
     return (xc, yc, th, v, w)
+
+
+def net_input(force, torque, disturbance):
+    """
+    Return the input of :func:`integrate` for a held command and a disturbance.
+
+    ``disturbance`` is the pair ``(F_d, N_d)`` of a time-invariant disturbance, or a
+    function ``t -> (F_d, N_d)``; the result is ``(F - F_d, N - N_d)``, or its function of t.
+    """
+    if not callable(disturbance):
+        return force - disturbance[0], torque - disturbance[1]
+
+    def u(t):
+        d0, d1 = disturbance(t)
+        return force - d0, torque - d1
+    return u
 
 
 def base_link_pose(x_c, y_c, th, d, xp=math):
@@ -340,10 +358,9 @@ class Plant:
         n = max(1, int(math.ceil(duration * cfg.physics_rate_hz - 1e-9)))
         h = duration / n
         if cfg.mode == 'kinematic':
-            xc, yc, th, _, _ = self.state
-            self.state = integrate(self._rhs, (xc, yc, th, float(command[0]),
-                                               float(command[1])), self.t, h, n, 0.0, 0.0,
-                                   (0.0, 0.0))
+            u = (float(command[0]), float(command[1]))
+            xc, yc, th, _, _ = integrate(self._rhs, self.state, self.t, h, n, u)
+            self.state = (xc, yc, th) + u
             self.applied = (0.0, 0.0)
             self.t += duration
             return self.odometry()
@@ -357,8 +374,8 @@ class Plant:
             b0, b1 = dist.noise_bound
             noise = iter([(a * b0, b * b1) for a, b in
                           self._rng.uniform(-1.0, 1.0, (n, 2)).tolist()]).__next__
-        self.state = integrate(self._rhs, self.state, self.t, h, n, force, torque,
-                               self._disturbance, noise)
+        self.state = integrate(self._rhs, self.state, self.t, h, n,
+                               net_input(force, torque, self._disturbance), noise)
         self.t = self.t + duration
         return self.odometry()
 

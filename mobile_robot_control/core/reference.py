@@ -22,10 +22,13 @@ Shapes:
 import math
 
 from .errors import check_finite, check_positive, ParameterError
+from .model import integrate, plant_rhs
 from .spec import SHAPES, spec_dataclass  # noqa: F401 (SHAPES re-exported)
 
 _R = 'reference_cart'
 BESSEL_J0_FIRST_ZERO = 2.404825557695773
+# The cart is a unicycle: the ideal velocity plant of eq. 4 with d = 0, driven by (v_r, w_r).
+_UNICYCLE = plant_rhs(1.0, 1.0, 0.0, velocity_plant=True)
 
 
 @spec_dataclass(_R, ('shape', 'v_r', 'w_r', 'initial_pose', 'period_s', 'turn_rate'))
@@ -134,33 +137,21 @@ class ReferenceCart:
         edges = [self.t] + self._segment_ends(self.t, t_new) + [t_new]
         x, y, th = self.pose
         for a, b in zip(edges[:-1], edges[1:]):
-            hold = None if self._schedule is None else self.profile(0.5 * (a + b))[:2]
+            hold = self._velocity if self._schedule is None else self.profile(0.5 * (a + b))[:2]
             n = max(1, int(math.ceil((b - a) / self.config.max_step_s - 1e-9)))
-            h = (b - a) / n
-            for k in range(n):
-                x, y, th = self._rk4(x, y, th, a + k * h, h, hold)
+            x, y, th, _, _ = integrate(_UNICYCLE, (x, y, th, 0.0, 0.0), a, (b - a) / n, n, hold)
         self.pose = (x, y, math.atan2(math.sin(th), math.cos(th)))
         self.t = t_new
         return self.state()
+
+    def _velocity(self, t):
+        return self.profile(t)[:2]
 
     def _segment_ends(self, t0, t1):
         if self._schedule is None:
             return []
         ends = (start + dur for start, dur, _, _ in self._schedule)
         return [t for t in ends if t0 + 1e-12 < t < t1 - 1e-12]
-
-    def _rk4(self, x, y, th, t0, h, hold=None):
-        def f(t, th_):
-            v, w = hold if hold is not None else self.profile(t)[:2]
-            return v * math.cos(th_), v * math.sin(th_), w
-
-        k1 = f(t0, th)
-        k2 = f(t0 + 0.5 * h, th + 0.5 * h * k1[2])
-        k3 = f(t0 + 0.5 * h, th + 0.5 * h * k2[2])
-        k4 = f(t0 + h, th + h * k3[2])
-        return (x + h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
-                y + h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]),
-                th + h / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2]))
 
 
 def load_waypoints(path):
