@@ -18,6 +18,7 @@ kinematic_commander:
 dynamic_controller:
   ros__parameters:
     controller: robust_adaptive
+    wheel_torque_limit: 20.0   # N m per wheel, as the plant's motors
     nominal:
       mass: 50.0
       inertia: 6.0
@@ -25,6 +26,7 @@ dynamic_controller:
 
 plant_simulator:
   ros__parameters:
+    wheel_torque_limit: 20.0
     mass: 65.0
     inertia: 7.8
     com_offset: 0.1

@@ -1,5 +1,5 @@
 # The paper's setting: gains k1..k4, limits and reference as printed; the controller knows the
-# robot exactly (nominal = true), no friction, no disturbance.
+# robot exactly (nominal = true), no friction, no disturbance; motors give 20 N m per wheel.
 # Robot parameters and the initial condition are ours (the paper gives none): see docs/theory.md.
 /**:
   ros__parameters:
@@ -25,6 +25,7 @@ kinematic_commander:
 dynamic_controller:
   ros__parameters:
     controller: robust_adaptive
+    wheel_torque_limit: 20.0   # N m per wheel, as the plant's motors
     nominal:
       mass: 50.0
       inertia: 6.0
@@ -33,6 +34,7 @@ dynamic_controller:
 
 plant_simulator:
   ros__parameters:
+    wheel_torque_limit: 20.0
     mass: 50.0
     inertia: 6.0
     com_offset: 0.1

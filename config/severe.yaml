@@ -18,6 +18,7 @@ kinematic_commander:
 dynamic_controller:
   ros__parameters:
     controller: robust_adaptive
+    wheel_torque_limit: 20.0   # N m per wheel, as the plant's motors
     nominal:
       mass: 50.0
       inertia: 6.0

@@ -1,5 +1,6 @@
 # The paper's reference and gains, but the plant is not what the controller believes:
-# true mass and inertia +30 %, viscous and Coulomb friction, a bounded sinusoidal disturbance.
+# true mass and inertia +30 %, viscous and Coulomb friction, a bounded sinusoidal disturbance;
+# the wheel motors give 20 N m each.
 /**:
   ros__parameters:
     time_mode: lockstep
@@ -19,6 +20,7 @@ kinematic_commander:
 dynamic_controller:
   ros__parameters:
     controller: robust_adaptive
+    wheel_torque_limit: 20.0   # N m per wheel, as the plant's motors
     nominal:
       mass: 50.0
       inertia: 6.0
@@ -26,6 +28,7 @@ dynamic_controller:
 
 plant_simulator:
   ros__parameters:
+    wheel_torque_limit: 20.0
     mass: 65.0
     inertia: 7.8
     com_offset: 0.1

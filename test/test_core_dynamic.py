@@ -65,7 +65,7 @@ def test_control_law_is_finite_and_keeps_mu_in_bounds(v_c, w_c, vdot_c, wdot_c, 
                                                       dt, law, factor):
     gains = replace(GAINS, law=law, boundary_layer_factor=factor)
     out = control_law(v_c, w_c, vdot_c, wdot_c, v, w, a, mu, NOMINAL, gains, dt, True)
-    force, torque, mu_next, rho, eps_eff = out
+    force, torque, mu_next, rho, eps_eff, _ = out
     assert all(math.isfinite(x) for x in (force, torque, rho, eps_eff, *mu_next))
     assert all(0.0 <= m <= hi for m, hi in zip(mu_next, gains.mu_max))
     assert rho >= 0.0 and eps_eff >= gains.eps
@@ -76,8 +76,8 @@ def test_control_law_is_finite_and_keeps_mu_in_bounds(v_c, w_c, vdot_c, wdot_c, 
 def test_boundary_layer_keeps_the_sampled_gain_bounded(v_c, w_c, v, w, rho_mu, dt):
     """eps_eff >= dt rho_hat / min(Mbar_o), so rho_hat / eps_eff <= min(Mbar_o) / dt."""
     mu = (rho_mu, 0.0, 0.0, 0.0)  # rho_hat = mu_1
-    _, _, _, rho, eps_eff = control_law(v_c, w_c, 0.0, 0.0, v, w, 0.0, mu, NOMINAL, GAINS, dt,
-                                        True)
+    _, _, _, rho, eps_eff, _ = control_law(v_c, w_c, 0.0, 0.0, v, w, 0.0, mu, NOMINAL, GAINS, dt,
+                                           True)
     assert rho == rho_mu
     m_min = min(NOMINAL.mbar_diag)
     assert rho / eps_eff <= m_min / dt * (1 + 1e-12)
@@ -87,15 +87,27 @@ def test_boundary_layer_keeps_the_sampled_gain_bounded(v_c, w_c, v, w, rho_mu, d
 @given(v_c=vel, w_c=vel, vdot_c=acc, wdot_c=acc, v=vel, w=vel,
        mu=st.tuples(mu_value, mu_value, mu_value, mu_value))
 def test_robust_term_pushes_along_the_error(v_c, w_c, vdot_c, wdot_c, v, w, mu):
-    """The proof's (25) needs +rho_hat e / chi; the printed (18)-(19) have the opposite sign."""
+    """
+    The proof's (25) needs +rho_hat W e / chi; the printed (18)-(19) have the opposite sign.
+
+    With ``robust_weighting='inertia'``, ``W = diag(Mbar_o) / min(Mbar_o) >= I``, so the work of
+    the robust term along ``e`` is at least ``rho_hat ||e||^2 / chi``: what eq. 26 needs.
+    """
     args = (v_c, w_c, vdot_c, wdot_c, v, w, 1.0, mu, NOMINAL)
-    f0, n0, _, _, _ = control_law(*args, GAINS, 0.01, False)
+    f0, n0, _, _, _, _ = control_law(*args, GAINS, 0.01, False)
     e = (v_c - v, w_c - w)
-    for law, sign in (('proof', 1.0), ('printed_sign', -1.0)):
-        f, n, _, rho, eps_eff = control_law(*args, replace(GAINS, law=law), 0.01, True)
-        k = rho / (math.hypot(*e) + eps_eff)
-        assert f - f0 == pytest.approx(sign * k * e[0], rel=1e-9, abs=1e-6)
-        assert n - n0 == pytest.approx(sign * k * e[1], rel=1e-9, abs=1e-6)
+    mbar_o = NOMINAL.mbar_diag
+    for weighting, weights in (('identity', (1.0, 1.0)),
+                               ('inertia', tuple(x / min(mbar_o) for x in mbar_o))):
+        for law, sign in (('proof', 1.0), ('printed_sign', -1.0)):
+            gains = replace(GAINS, law=law, robust_weighting=weighting)
+            f, n, _, rho, eps_eff, _ = control_law(*args, gains, 0.01, True)
+            k = rho / (math.hypot(*e) + eps_eff)
+            assert f - f0 == pytest.approx(sign * k * weights[0] * e[0], rel=1e-9, abs=1e-6)
+            assert n - n0 == pytest.approx(sign * k * weights[1] * e[1], rel=1e-9, abs=1e-6)
+            if law == 'proof':
+                work = (f - f0) * e[0] + (n - n0) * e[1]
+                assert work >= k * (e[0] ** 2 + e[1] ** 2) * (1.0 - 1e-9) - 1e-6
 
 
 def test_computed_torque_is_exact_inverse_dynamics_with_the_true_model():
@@ -104,8 +116,8 @@ def test_computed_torque_is_exact_inverse_dynamics_with_the_true_model():
     rng = np.random.default_rng(3)
     for _ in range(100):
         v, w, vdot_c, wdot_c = rng.uniform(-2, 2, 4)
-        f, n, mu_next, rho, _ = control_law(v, w, vdot_c, wdot_c, v, w, 0.0, (1.0,) * 4,
-                                            NominalParams(m, inertia, d), GAINS, 0.01, False)
+        f, n, mu_next, rho, _, _ = control_law(v, w, vdot_c, wdot_c, v, w, 0.0, (1.0,) * 4,
+                                               NominalParams(m, inertia, d), GAINS, 0.01, False)
         assert mu_next == (1.0,) * 4 and rho == 0.0
         _, _, _, vdot, wdot = plant_rhs(m, inertia + m * d * d, d)(0.0, v, w, f, n)
         assert (vdot, wdot) == pytest.approx((vdot_c, wdot_c), abs=1e-12)
@@ -114,11 +126,11 @@ def test_computed_torque_is_exact_inverse_dynamics_with_the_true_model():
 def test_adaptation_grows_with_error_and_leaks_without():
     gains = replace(GAINS, sigma=1e-3)
     mu = (10.0, 10.0, 10.0, 10.0)
-    _, _, up, _, _ = control_law(1.0, 0.5, 0.0, 0.0, 0.5, 0.2, 1.0, mu, NOMINAL, gains, 0.01,
-                                 True)
+    _, _, up, _, _, _ = control_law(1.0, 0.5, 0.0, 0.0, 0.5, 0.2, 1.0, mu, NOMINAL, gains, 0.01,
+                                    True)
     assert all(b > a for a, b in zip(mu, up))
-    _, _, down, _, _ = control_law(0.5, 0.2, 0.0, 0.0, 0.5, 0.2, 1.0, mu, NOMINAL, gains, 0.01,
-                                   True)
+    _, _, down, _, _, _ = control_law(0.5, 0.2, 0.0, 0.0, 0.5, 0.2, 1.0, mu, NOMINAL, gains, 0.01,
+                                      True)
     # e = 0: only the sigma-modification acts, mu' = -Gamma sigma mu (Euler, projected at 0).
     assert down == pytest.approx(tuple(10.0 - 0.01 * 500.0 * 1e-3 * 10.0
                                        for _ in range(4)))
@@ -126,8 +138,8 @@ def test_adaptation_grows_with_error_and_leaks_without():
 
 def test_projection_caps_mu_at_mu_max():
     gains = replace(GAINS, gamma=(1e9,) * 4, mu_max=(5.0, 6.0, 7.0, 8.0))
-    _, _, mu_next, _, _ = control_law(5.0, 2.0, 3.0, 1.0, 0.0, 1.0, 3.0, (0.0,) * 4, NOMINAL,
-                                      gains, 0.01, True)
+    _, _, mu_next, _, _, _ = control_law(5.0, 2.0, 3.0, 1.0, 0.0, 1.0, 3.0, (0.0,) * 4, NOMINAL,
+                                         gains, 0.01, True)
     assert mu_next == (5.0, 6.0, 7.0, 8.0)
 
 
@@ -219,14 +231,22 @@ def test_boundary_layer_safeguard_is_needed_at_100_hz(scenario_name):
     ``rho_hat / eps``; sampled at ``dt`` = 10 ms it makes the discrete loop unstable once
     ``dt (K4 + rho_hat / eps) / min(Mbar_o)`` nears 2, which the adaptation reaches within a
     fraction of a second. Widening the boundary layer to ``dt rho_hat / min(Mbar_o)``
-    (factor 1, the default) keeps it stable. Should a change make factor 0 stable, this
-    test fails, and whether the safeguard is still needed must be measured again.
+    (factor 1, the default) keeps it stable. With the shipped wheel torque limit the
+    saturation bounds the unstable loop: it then chatters between the limits instead of
+    diverging, still several times worse (measured: 5.6x on uncertain). Should a change make
+    factor 0 as good, this test fails, and whether the safeguard is still needed must be
+    measured again.
     """
     scenario = load_scenario(os.path.join(CONFIG, f'{scenario_name}.yaml'))
     assert scenario.control_rate_hz == 100.0
-    safe = _vel_err(scenario, 10.0, boundary_layer_factor=1.0)
-    assert math.isfinite(safe)
-    assert _vel_err(scenario, 10.0, boundary_layer_factor=0.0) >= 10.0 * safe
+    assert scenario.values['dynamic_controller']['wheel_torque_limit'] > 0.0
+    for limit, worse in ((0.0, 10.0), (None, 3.0)):
+        sc = scenario if limit is None else scenario.with_values(
+            'dynamic_controller', wheel_torque_limit=limit).with_values(
+            'plant_simulator', wheel_torque_limit=limit)
+        safe = _vel_err(sc, 10.0, boundary_layer_factor=1.0)
+        assert math.isfinite(safe)
+        assert _vel_err(sc, 10.0, boundary_layer_factor=0.0) >= worse * safe, limit
 
 
 def _pos_err_delayed(scenario, duration_s, delay_periods, compensate):
@@ -252,9 +272,13 @@ def test_dead_time_widens_the_boundary_layer(paper, delay_periods):
     sized for one period (``dead_time = 0``) lets the loop diverge, the layer widened to
     ``(dt + dead_time) rho_hat / min(Mbar_o)`` tracks as well as the loop without delay
     (the uncompensated loop diverges or ends at least 10x worse).
-    Computed torque (no robust term) is unaffected, which locates the cause.
+    Computed torque (no robust term) is unaffected, which locates the cause. Unlimited wheel
+    torques here: the shipped 20 N m limit bounds the divergence (the loop then chatters at
+    the limits, hidden in the start-up transient of a 5 s run).
     """
-    fast = paper.with_values('plant_simulator', control_rate_hz=1000.0)
+    fast = paper.with_values('plant_simulator', control_rate_hz=1000.0,
+                             wheel_torque_limit=0.0).with_values('dynamic_controller',
+                                                                 wheel_torque_limit=0.0)
     undelayed = _pos_err_delayed(fast, 5.0, 0, True)
     assert math.isfinite(undelayed)
     assert _pos_err_delayed(fast, 5.0, delay_periods, False) >= 10.0 * undelayed

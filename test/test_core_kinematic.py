@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Properties of the kinematic law (paper eqs. 8-9), its derivative, and its convergence."""
 
+from dataclasses import replace
 import math
 import os
 
@@ -40,12 +41,12 @@ def _unicycle(pose, v0, w0, dv, dw, h):
             th + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2]))
 
 
-def _command_at(h, pose, v, w, ref_pose, v_r, w_r, vdot_r, wdot_r):
+def _command_at(h, pose, v, w, ref_pose, v_r, w_r, vdot_r, wdot_r, gains=GAINS):
     """Return ``v_c`` and its saturation flags after both unicycles moved for ``h``."""
     robot = _unicycle(pose, v, w, 0.0, 0.0, h)
     ref = _unicycle(ref_pose, v_r, w_r, vdot_r, wdot_r, h)
     e = tracking_error(robot, ref)
-    return velocity_command(e, v_r + vdot_r * h, w_r + wdot_r * h, GAINS)
+    return velocity_command(e, v_r + vdot_r * h, w_r + wdot_r * h, gains)
 
 
 def _random_states(n, seed):
@@ -94,19 +95,23 @@ def test_command_respects_the_limits(e1, e2, e3, v_r, w_r):
         assert vc == pytest.approx(raw_v)
 
 
-def test_command_derivative_equals_central_difference():
+@pytest.mark.parametrize('law', ['reversible', 'printed'])
+def test_command_derivative_equals_central_difference(law):
     """vdot_c of the error dynamics equals d/dt v_c along the robot and reference motion."""
     h = 1e-5
     checked = 0
+    gains = replace(GAINS, kinematic_law=law)
     for pose, v, w, ref, v_r, w_r, vdot_r, wdot_r in _random_states(600, seed=1):
         args = (pose, v, w, ref, v_r, w_r, vdot_r, wdot_r)
-        vc_p, sat_p = _command_at(h, *args)
-        vc_m, sat_m = _command_at(-h, *args)
-        _, sat_0 = _command_at(0.0, *args)
+        if abs(v_r) < 2 * h * abs(vdot_r):
+            continue   # |v_r| has no derivative where v_r crosses 0
+        vc_p, sat_p = _command_at(h, *args, gains)
+        vc_m, sat_m = _command_at(-h, *args, gains)
+        _, sat_0 = _command_at(0.0, *args, gains)
         if any(sat_p + sat_m + sat_0):
             continue
         e = tracking_error(pose, ref)
-        analytic = command_derivative(e, v, w, v_r, w_r, vdot_r, wdot_r, GAINS)
+        analytic = command_derivative(e, v, w, v_r, w_r, vdot_r, wdot_r, gains)
         fd = [(a - b) / (2 * h) for a, b in zip(vc_p, vc_m)]
         assert analytic == pytest.approx(fd, rel=1e-6, abs=1e-6), (args, analytic, fd)
         checked += 1

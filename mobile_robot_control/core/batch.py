@@ -113,7 +113,7 @@ class PlantBatch:
         self.mode = base['mode']
         a = self.arrays
         self.mass, self.inertia, self.com_offset = a['mass'], a['inertia'], a['com_offset']
-        self.wheel_radius, self.half_axle = a['wheel_radius'], a['half_axle_length']
+        self.wheel_radius, self.half_axle_length = a['wheel_radius'], a['half_axle_length']
 
     @classmethod
     def from_values(cls, values_list):
@@ -234,7 +234,7 @@ class BatchPlantSim:
             self.state = (xc, yc, th) + u
         else:
             force, torque = saturate_wrench(command[0], command[1], p.wheel_radius,
-                                            p.half_axle, self.limit, xp=np)
+                                            p.half_axle_length, self.limit, xp=np)
             self.applied = (force, torque)
             self.state = integrate(self.rhs, self.state, self.t, h, n,
                                    net_input(force, torque, self.disturbance), self.noise)
@@ -341,7 +341,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
 
     with np.errstate(all='ignore'):
         closed_loop(ReferenceCart(scenario.reference()), scenario.commander(), ctrl, sim, steps,
-                    dt_ns, sink, plants.wheel_radius, plants.half_axle,
+                    dt_ns, sink, plants.wheel_radius, plants.half_axle_length,
                     cfg.kind == 'kinematic', xp=np, watch=watch, progress=progress,
                     duration_s=duration_s)
     zeros = np.zeros(n)

@@ -32,12 +32,14 @@ from dataclasses import dataclass, field, replace
 import math
 
 from .errors import ParameterError
+from .model import wheel_torques
 from .spec import CONTROLLERS, default, LAWS, PSI3_SOURCES, spec_dataclass  # noqa: F401
 
 _C = 'dynamic_controller'
 
 
-@spec_dataclass(_C, ('mass', 'inertia', 'com_offset'), prefix='nominal.')
+@spec_dataclass(_C, ('mass', 'inertia', 'com_offset', 'wheel_radius', 'half_axle_length'),
+                prefix='nominal.')
 class NominalParams:
     """The controller's belief about the robot: ``m_o, I_o, d_o`` (no friction, no disturbance)."""
 
@@ -48,7 +50,8 @@ class NominalParams:
 
 
 @spec_dataclass(_C, ('k4', 'gamma', 'sigma', 'eps', 'mu_max', 'mu_init',
-                     'boundary_layer_factor', 'psi3_source', 'accel_filter_hz', 'law'))
+                     'boundary_layer_factor', 'psi3_source', 'accel_filter_hz', 'law',
+                     'wheel_torque_limit', 'saturation', 'anti_windup', 'robust_weighting'))
 class DynamicGains:
     """
     Tunables of eqs. 17-20 and the sampled-loop safeguards.
@@ -94,6 +97,8 @@ class TrueModel:
     mass: object
     inertia: object
     com_offset: object
+    wheel_radius: object
+    half_axle_length: object
 
 
 def substitute_baseline(config, plant_mode, robot=None):
@@ -112,10 +117,9 @@ def substitute_baseline(config, plant_mode, robot=None):
     elif plant_mode == 'kinematic':
         config = replace(config, kind='kinematic')
     if config.kind == 'oracle' and robot is not None:
-        if isinstance(robot.mass, (int, float)):
-            nominal = NominalParams(robot.mass, robot.inertia, robot.com_offset)
-        else:
-            nominal = TrueModel(robot.mass, robot.inertia, robot.com_offset)
+        true = (robot.mass, robot.inertia, robot.com_offset, robot.wheel_radius,
+                robot.half_axle_length)
+        nominal = (NominalParams if isinstance(robot.mass, (int, float)) else TrueModel)(*true)
         config = replace(config, nominal=nominal)
     return config, plant_mode
 
@@ -126,10 +130,40 @@ def _clip(x, lo, hi, xp):
     return xp.clip(x, lo, hi)
 
 
+def shape_wrench(force, torque, r, half_axle, limit, mode='scale', xp=math):
+    """
+    Shape ``taubar = (F, N)`` so that no wheel torque exceeds ``limit``; return ``(F, N, demand)``.
+
+    The wheel torques are ``Bbar^-1 taubar``: ``tau_R = a + b``, ``tau_L = a - b`` with
+    ``a = r F / 2`` and ``b = r N / (2 R)``. ``demand = max(|tau_R|, |tau_L|) / limit`` (0
+    without a limit): above 1 the command is saturated and shaped, by ``mode``:
+
+    * ``scale``: both wheel torques times ``1 / demand``: the direction of ``(F, N)`` is kept
+      (the robot follows the commanded path, slower);
+    * ``turn_priority``: ``b`` clipped to the limit first, ``a`` to what is left
+      (``limit - |b|``): heading errors are corrected before speed.
+
+    >>> shape_wrench(100.0, 0.0, 0.2, 0.25, 5.0)
+    (50.0, 0.0, 2.0)
+    """
+    if not limit > 0.0:
+        return force, torque, 0.0 * force
+    tr, tl = wheel_torques(force, torque, r, half_axle)
+    peak = max(abs(tr), abs(tl)) if xp is math else xp.maximum(abs(tr), abs(tl))
+    demand = peak / limit
+    if mode == 'scale':
+        s = 1.0 / max(demand, 1.0) if xp is math else 1.0 / xp.maximum(demand, 1.0)
+        return force * s, torque * s, demand
+    b = _clip(0.5 * r * torque / half_axle, -limit, limit, xp)
+    room = limit - abs(b)
+    a = _clip(0.5 * r * force, -room, room, xp)
+    return 2.0 * a / r, 2.0 * half_axle * b / r, demand
+
+
 def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, robust,
                 xp=math, dead_time=0.0):
     """
-    Evaluate eqs. 17-20 once; return ``(F, N, mu_next, rho_hat, eps_eff)``.
+    Evaluate eqs. 17-20 once; return ``(F, N, mu_next, rho_hat, eps_eff, demand)``.
 
     ``mu`` is the 4-tuple ``mu_hat`` (floats or arrays); ``a_norm`` the ``||a||`` of ``psi_3``.
     Without ``robust`` this is computed torque (Fierro-Lewis backstepping, nominal model).
@@ -139,6 +173,18 @@ def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, 
     when it exceeds a period). The sampled-loop boundary layer widens with it: a loop that
     acts ``d`` periods late sees ``(1 + d)`` times the gain ``rho_hat dt / eps`` per period
     that the layer bounds (not in the paper; ``test_core_dynamic`` shows the need).
+
+    Beyond the paper (``docs/theory.md``; ``test_core_dynamic`` shows each is needed):
+
+    * the robust term is ``rho_hat W e / chi`` with ``W = diag(Mbar_o) / min(diag(Mbar_o))``
+      (``robust_weighting='inertia'``): the proof's eq. 26 needs only
+      ``e^T W e >= ||e||^2``, i.e. ``W >= I``, and each channel's sampled-loop gain per
+      period, ``dt rho_hat W_ii / (chi Mbar_o,ii) = dt rho_hat / (chi min(Mbar_o))``, is the
+      one the boundary layer already bounds; the heavy channel gets its share;
+    * the command is shaped to ``wheel_torque_limit`` (:func:`shape_wrench`; ``demand`` > 1
+      when it was), and while it is saturated only the ``-sigma mu_hat`` leak of eq. 20 acts
+      (``anti_windup``, conditional integration): the error a saturated actuator cannot
+      reduce then does not integrate into ``mu_hat``.
     """
     m_o, d_o = nominal.mass, nominal.com_offset
     mi_o = nominal.inertia + m_o * d_o * d_o
@@ -146,8 +192,12 @@ def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, 
     # K4 e + Vbar_o(w) v_c + Mbar_o vdot_c
     force = gains.k4[0] * ev - m_o * d_o * w * w_c + m_o * vdot_c
     torque = gains.k4[1] * ew + m_o * d_o * w * v_c + mi_o * wdot_c
+    limit, r_o, big_r_o = gains.wheel_torque_limit, nominal.wheel_radius, \
+        nominal.half_axle_length
     if not robust:
-        return force, torque, mu, 0.0 * ev, gains.eps + 0.0 * ev
+        force, torque, demand = shape_wrench(force, torque, r_o, big_r_o, limit,
+                                             gains.saturation, xp)
+        return force, torque, mu, 0.0 * ev, gains.eps + 0.0 * ev, demand
     e_norm = xp.sqrt(ev * ev + ew * ew)
     q_norm = xp.sqrt(v * v + (d_o * w) ** 2 + w * w)
     psi = (1.0 + 0.0 * ev, q_norm, q_norm * a_norm, abs(w))
@@ -160,9 +210,15 @@ def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, 
         eps_eff = max(eps_eff, layer) if xp is math else xp.maximum(eps_eff, layer)
     chi = e_norm + eps_eff
     k = rho / chi
+    if gains.robust_weighting == 'inertia':
+        w_v, w_w = m_o / m_min, mi_o / m_min
+    else:
+        w_v = w_w = 1.0
     sign = 1.0 if gains.law == 'proof' else -1.0   # printed (18)-(19): -rho e / chi
-    force = force + sign * k * ev
-    torque = torque + sign * k * ew
+    force = force + sign * k * w_v * ev
+    torque = torque + sign * k * w_w * ew
+    force, torque, demand = shape_wrench(force, torque, r_o, big_r_o, limit, gains.saturation,
+                                         xp)
     if gains.law == 'printed':
         # printed (20): psi ||psi||^2 / chi(||psi||)
         p_norm = xp.sqrt(sum(p * p for p in psi))
@@ -170,9 +226,13 @@ def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, 
     else:
         # proof (26): psi ||e||^2 / chi(||e||)
         drive = e_norm * e_norm / chi
+    if gains.anti_windup and limit > 0.0:
+        # conditional integration: a saturated command leaves only the sigma leak
+        drive = (0.0 if demand > 1.0 else drive) if xp is math else \
+            xp.where(demand > 1.0, 0.0, drive)
     rates = [gains.gamma[i] * (psi[i] * drive - gains.sigma * mu[i]) for i in range(4)]
     mu_next = tuple(_clip(mu[i] + dt * rates[i], 0.0, gains.mu_max[i], xp) for i in range(4))
-    return force, torque, mu_next, rho, eps_eff
+    return force, torque, mu_next, rho, eps_eff, demand
 
 
 @dataclass
@@ -184,6 +244,7 @@ class ControlOutput:
     mu_hat: tuple
     rho_hat: float
     eps_eff: float
+    demand: float = 0.0
 
 
 class DynamicController:
@@ -241,10 +302,10 @@ class DynamicController:
         measured = self.measured_accel(twist, dt)   # kept warm: psi3_source may change
         a = vdot_c if g.psi3_source == 'commanded' else measured
         a_norm = self.xp.hypot(a[0], a[1])
-        force, torque, mu_next, rho, eps_eff = control_law(
+        force, torque, mu_next, rho, eps_eff, demand = control_law(
             v_c[0], v_c[1], vdot_c[0], vdot_c[1], twist[0], twist[1], a_norm, self.mu_hat,
             cfg.nominal, g, dt, cfg.robust, xp=self.xp, dead_time=dead_time)
         out = ControlOutput(wrench=(force, torque), e=(v_c[0] - twist[0], v_c[1] - twist[1]),
-                            mu_hat=self.mu_hat, rho_hat=rho, eps_eff=eps_eff)
+                            mu_hat=self.mu_hat, rho_hat=rho, eps_eff=eps_eff, demand=demand)
         self.mu_hat = mu_next
         return out

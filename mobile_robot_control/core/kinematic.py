@@ -18,7 +18,7 @@ from .spec import spec_dataclass
 _K = 'kinematic_commander'
 
 
-@spec_dataclass(_K, ('k1', 'k2', 'k3', 'v_max', 'w_max'))
+@spec_dataclass(_K, ('k1', 'k2', 'k3', 'v_max', 'w_max', 'kinematic_law'))
 class KinematicGains:
     """Gains and limits of eqs. 8-9; defaults are the paper's values."""
 
@@ -57,16 +57,28 @@ def _clip(x, limit, xp=math):
     return x, False
 
 
+def _damping_speed(v_r, gains):
+    """Return the speed of eq. 9's ``k3`` term: ``|v_r|`` (reversible) or ``v_r`` (printed)."""
+    return abs(v_r) if gains.kinematic_law == 'reversible' else v_r
+
+
 def velocity_command(e, v_r, w_r, gains, xp=math):
     """
     Return the saturated command ``(v_c, w_c)`` of eq. 9 and the saturation flags.
 
-    ``v_c = v_r cos e3 + k1 e1``, ``w_c = w_r + k2 v_r e2 + k3 v_r sin e3``, then
+    ``v_c = v_r cos e3 + k1 e1``, ``w_c = w_r + k2 v_r e2 + k3 |v_r| sin e3``, then
     ``|v_c| <= v_max``, ``|w_c| <= w_max``. With ``xp=numpy`` the flags are boolean arrays.
+
+    ``|v_r|`` in the ``k3`` term is a deviation from the printed eq. 9 (``k3 v_r sin e3``,
+    ``kinematic_law='printed'``): linearised, the lateral error obeys
+    ``e2'' + k3 v_r e2' + k2 v_r^2 e2 = 0``, whose damping changes sign with ``v_r``, so a
+    reference driven backwards is unstable with the printed law; with ``|v_r|`` the damping is
+    ``k3 |v_r|`` for either sign (``v_c`` needs no change: ``e1' = -k1 e1 + w e2`` either way).
+    At ``v_r = 0`` (turning in place) the lateral error is not controllable by this law.
     """
     e1, e2, e3 = e
     vc = v_r * xp.cos(e3) + gains.k1 * e1
-    wc = w_r + gains.k2 * v_r * e2 + gains.k3 * v_r * xp.sin(e3)
+    wc = w_r + gains.k2 * v_r * e2 + gains.k3 * _damping_speed(v_r, gains) * xp.sin(e3)
     vc, sat_v = _clip(vc, gains.v_max, xp)
     wc, sat_w = _clip(wc, gains.w_max, xp)
     return (vc, wc), (sat_v, sat_w)
@@ -84,9 +96,13 @@ def command_derivative(e, v, w, v_r, w_r, vdot_r, wdot_r, gains, saturated=(Fals
     e1, e2, e3 = e
     de1, de2, de3 = error_rates(e, v, w, v_r, w_r, xp)
     c3, s3 = xp.cos(e3), xp.sin(e3)
+    # d|v_r|/dt = sign(v_r) vdot_r (the reversible law's k3 term)
+    v3 = _damping_speed(v_r, gains)
+    vdot3 = vdot_r if gains.kinematic_law == 'printed' else \
+        (vdot_r if v_r > 0 else -vdot_r if v_r < 0 else 0.0)
     dvc = vdot_r * c3 - v_r * s3 * de3 + gains.k1 * de1
     dwc = (wdot_r + gains.k2 * (vdot_r * e2 + v_r * de2)
-           + gains.k3 * (vdot_r * s3 + v_r * c3 * de3))
+           + gains.k3 * (vdot3 * s3 + v3 * c3 * de3))
     if xp is math:
         return (0.0 if saturated[0] else dvc), (0.0 if saturated[1] else dwc)
     return xp.where(saturated[0], 0.0, dvc), xp.where(saturated[1], 0.0, dwc)

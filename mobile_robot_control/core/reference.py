@@ -15,7 +15,11 @@ Shapes:
 * ``figure_eight``: ``th(t) = th0 + A sin(2 pi t / P)`` with ``A = j_{0,1} = 2.4048``, the
   first zero of the Bessel function ``J0``, which makes the path close on itself after one
   period ``P`` (a figure eight whose lobes are crossed in opposite senses),
-* ``waypoints``: drive straight at ``v_r`` between points, turning in place at ``turn_rate``,
+* ``lane_change``: ``th(t) = th0 + s A sin^2(pi t / P)`` with ``s`` alternating +1, -1 every
+  period ``P``: lane changes to the left and back, driven backwards when ``v_r < 0``,
+* ``waypoints``: drive straight at ``v_r`` between points, turning in place at ``turn_rate``;
+  a segment whose ``segment_directions`` entry is -1 is driven backwards (the cart faces
+  away from the next point, ``v_r < 0``): a three-point turn, a parking manoeuvre,
 * ``teleop``: ``v_r, w_r`` come from outside (:meth:`ReferenceCart.set_command`).
 """
 
@@ -31,7 +35,8 @@ BESSEL_J0_FIRST_ZERO = 2.404825557695773
 _UNICYCLE = plant_rhs(1.0, 1.0, 0.0, velocity_plant=True)
 
 
-@spec_dataclass(_R, ('shape', 'v_r', 'w_r', 'initial_pose', 'period_s', 'turn_rate'))
+@spec_dataclass(_R, ('shape', 'v_r', 'w_r', 'initial_pose', 'period_s', 'lane_change_heading',
+                     'turn_rate', 'segment_directions'))
 class ReferenceConfig:
     """
     Shape and parameters of the reference cart (SI units).
@@ -45,6 +50,9 @@ class ReferenceConfig:
 
     def __post_init__(self):
         object.__setattr__(self, 'max_step_s', check_positive('max_step_s', self.max_step_s))
+        if any(abs(x) != 1.0 for x in self.segment_directions) or not self.segment_directions:
+            raise ParameterError('segment_directions', 'each must be 1 (forward) or -1 '
+                                 f'(backwards), got {list(self.segment_directions)}')
         pts = tuple(check_finite('waypoints', p) for p in self.waypoints)
         if len(pts) % 2:
             raise ParameterError('waypoints', 'needs an even count (x, y pairs)')
@@ -60,20 +68,25 @@ def _waypoint_schedule(cfg):
     """Return the segments ``(t_start, duration, v, w)`` of a waypoint path and the start yaw."""
     pts = [(cfg.waypoints[i], cfg.waypoints[i + 1]) for i in range(0, len(cfg.waypoints), 2)]
     heading = math.atan2(pts[1][1] - pts[0][1], pts[1][0] - pts[0][0])
+    dirs = cfg.segment_directions
+    if dirs[0] < 0:
+        heading = math.atan2(-(pts[1][1] - pts[0][1]), -(pts[1][0] - pts[0][0]))
     schedule, t, yaw = [], 0.0, heading
     for i in range(len(pts) - 1):
         dx, dy = pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]
         length = math.hypot(dx, dy)
         if length == 0.0:
             continue
-        target = math.atan2(dy, dx)
+        direction = dirs[min(i, len(dirs) - 1)]
+        # a segment driven backwards: the robot faces away from where it goes
+        target = math.atan2(direction * dy, direction * dx)
         turn = math.atan2(math.sin(target - yaw), math.cos(target - yaw))
         if abs(turn) > 1e-12:
             dur = abs(turn) / cfg.turn_rate
             schedule.append((t, dur, 0.0, math.copysign(cfg.turn_rate, turn)))
             t += dur
         dur = length / cfg.v_r
-        schedule.append((t, dur, cfg.v_r, 0.0))
+        schedule.append((t, dur, direction * cfg.v_r, 0.0))
         t += dur
         yaw = target
     return schedule, heading, pts[0]
@@ -111,6 +124,15 @@ class ReferenceCart:
             om = 2.0 * math.pi / cfg.period_s
             a = BESSEL_J0_FIRST_ZERO
             return cfg.v_r, a * om * math.cos(om * t), 0.0, -a * om * om * math.sin(om * t)
+        if shape == 'lane_change':
+            # th = th0 + s A sin^2(pi t / P), s = +1, -1, +1, ... per period: lane changes
+            # to the left and back
+            p = cfg.period_s
+            s = 1.0 if int(t // p) % 2 == 0 else -1.0
+            om = 2.0 * math.pi / p
+            a = s * cfg.lane_change_heading
+            return cfg.v_r, 0.5 * a * om * math.sin(om * t), 0.0, \
+                0.5 * a * om * om * math.cos(om * t)
         if shape == 'teleop':
             return self._command[0], self._command[1], 0.0, 0.0
         for t0, dur, v, w in self._schedule:

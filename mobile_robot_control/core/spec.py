@@ -30,7 +30,10 @@ PLANT_MODES = ('dynamic', 'kinematic')
 CONTROLLERS = ('robust_adaptive', 'computed_torque', 'oracle', 'kinematic')
 LAWS = ('proof', 'printed_sign', 'printed')
 PSI3_SOURCES = ('commanded', 'measured')
-SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'waypoints', 'teleop')
+SATURATIONS = ('scale', 'turn_priority')
+ROBUST_WEIGHTINGS = ('inertia', 'identity')
+KINEMATIC_LAWS = ('reversible', 'printed')
+SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'lane_change', 'waypoints', 'teleop')
 
 
 @dataclass(frozen=True)
@@ -121,10 +124,16 @@ REFERENCE = COMMON + [
        lo=-10.0, hi=10.0, unit='rad/s'),
     _s('initial_pose', [0.0, 0.0, 0.0], 'reference start pose x, y, yaw in odom',
        lo=-1e6, hi=1e6, length=3, unit='m, m, rad', read_only=True),
-    _s('period_s', 60.0, 'figure_eight period', lo=0.1, hi=1e5, unit='s'),
+    _s('period_s', 60.0, 'figure_eight period; lane_change: duration of one lane change',
+       lo=0.1, hi=1e5, unit='s'),
+    _s('lane_change_heading', 0.3, 'lane_change: largest heading excursion A of '
+       'th = th0 +- A sin^2(pi t / period_s), alternately left and right', lo=0.0, hi=1.5,
+       unit='rad'),
     _s('waypoints', [0.0], 'waypoints shape: flat list x0, y0, x1, y1, ... '
        '(ignored if waypoints_file is set)', lo=-1e6, hi=1e6, unit='m'),
     _s('waypoints_file', '', 'waypoints shape: text file of "x y" lines in metres'),
+    _s('segment_directions', [1.0], 'waypoints shape: 1 (forward) or -1 (backwards) per '
+       'segment; the last value holds for the segments after it', lo=-1.0, hi=1.0),
     _s('turn_rate', 0.5, 'waypoints shape: turn-in-place rate', lo=1e-3, hi=10.0,
        unit='rad/s'),
     _s('teleop_timeout_s', 0.5, 'teleop: zero the reference velocity when no command '
@@ -142,6 +151,10 @@ COMMANDER = COMMON + [
        unit='m/s'),
     _s('w_max', 5.0, 'saturation of the commanded yaw rate |w_c|', lo=1e-3, hi=100.0,
        unit='rad/s'),
+    _s('kinematic_law', 'reversible', 'reversible: w_c = w_r + k2 v_r e2 + k3 |v_r| sin e3, '
+       'lateral damping k3 |v_r| for either sign of v_r (a deviation from eq. 9, needed to drive '
+       'backwards); printed: k3 v_r sin e3 as eq. 9 prints it (unstable for v_r < 0)',
+       choices=KINEMATIC_LAWS),
     _s('reference_accel_required', False, 'lockstep: wait for reference/accel with the '
        "reference's stamp (true with reference_cart; false for references that send none)"),
     _s('input_timeout_s', 0.5, 'realtime: publish zero v_c when reference or odom is older '
@@ -160,6 +173,21 @@ CONTROLLER = COMMON + [
        unit='kg m^2'),
     _s('nominal.com_offset', 0.1, 'nominal distance d_o of C ahead of the axle',
        lo=0.0, hi=10.0, unit='m'),
+    _s('nominal.wheel_radius', 0.165, 'nominal wheel radius r_o (wheel torques = Bbar_o^-1 '
+       'taubar)', lo=1e-4, hi=10.0, unit='m'),
+    _s('nominal.half_axle_length', 0.28, 'nominal half distance between the wheels R_o',
+       lo=1e-4, hi=10.0, unit='m'),
+    _s('wheel_torque_limit', 0.0, 'largest torque a wheel motor gives: every command is '
+       'shaped to it (0 = no limit)', lo=0.0, hi=1e6, unit='N m'),
+    _s('saturation', 'scale', 'shaping of a command beyond wheel_torque_limit: scale (both '
+       'wheel torques scaled by one factor, the direction of (F, N) kept) or turn_priority '
+       '(the yaw torque first, the forward force with what is left)', choices=SATURATIONS),
+    _s('anti_windup', True, 'conditional integration: while the command is saturated only the '
+       'sigma leak of eq. 20 acts on mu_hat (false: eq. 20 integrates on, and winds up)'),
+    _s('robust_weighting', 'inertia', 'robust term rho_hat W e / chi of eq. 19: inertia '
+       '(W = diag(Mbar_o) / min(diag(Mbar_o)), so that both channels gain whatever their '
+       'inertia ratio; a deviation from the printed W = I that keeps the proof) or identity '
+       '(W = I, as printed)', choices=ROBUST_WEIGHTINGS),
     _s('k4', [60.0, 60.0], 'velocity-error gain K4 = diag(k_v, k_w)',
        lo=0.0, hi=1e6, length=2, unit='N s/m, N m s'),
     _s('gamma', [500.0, 500.0, 500.0, 500.0], 'adaptation gain Gamma = diag(...) of eq. 20',

@@ -1,0 +1,50 @@
+# Heavy: a 300 kg platform (1.2 m x 0.8 m, 0.2 m wheels), torque-limited at 150 N m per wheel.
+# The plant is 30 % off the nominal model (mass and inertia), with friction, a sinusoidal
+# disturbance and noise. K4 scaled to its inertia (K4 / Mbar of a few 1/s).
+/**:
+  ros__parameters:
+    time_mode: lockstep
+    control_rate_hz: 100.0
+
+reference_cart:
+  ros__parameters:
+    shape: circle
+    v_r: 0.5
+    w_r: 0.125
+    initial_pose: [0.0, 0.0, 0.0]
+
+kinematic_commander:
+  ros__parameters:
+    reference_accel_required: true
+
+dynamic_controller:
+  ros__parameters:
+    controller: robust_adaptive
+    nominal:
+      mass: 300.0
+      inertia: 52.0
+      com_offset: 0.15
+      wheel_radius: 0.2
+      half_axle_length: 0.35
+    k4: [1200.0, 200.0]
+    gamma: [500.0, 500.0, 500.0, 500.0]
+    mu_max: [5000.0, 5000.0, 5000.0, 5000.0]
+    wheel_torque_limit: 150.0
+
+plant_simulator:
+  ros__parameters:
+    mass: 390.0
+    inertia: 67.6
+    com_offset: 0.15
+    wheel_radius: 0.2
+    half_axle_length: 0.35
+    friction:
+      viscous: [30.0, 6.0]
+      coulomb: [60.0, 12.0]
+    disturbance:
+      amplitude: [120.0, 20.0]
+      frequency_hz: 0.2
+      noise_bound: [30.0, 6.0]
+      seed: 1
+    wheel_torque_limit: 150.0
+    initial_pose: [-0.5, -0.5, 0.0]

@@ -1,0 +1,57 @@
+# Indoor: a TurtleBot-class robot (about a TurtleBot3 Burger: 1 kg, wheels of 33 mm radius,
+# 160 mm apart, Dynamixel-class motors). The plant is 30 % off the nominal model (mass and
+# inertia), with friction, a sinusoidal disturbance and noise; the wheel torque is limited.
+# Its own reference (a 0.5 m circle at 0.15 m/s) and gains: K4 scaled to its inertia
+# (K4 / Mbar of a few 1/s), lateral gains for its small speed.
+/**:
+  ros__parameters:
+    time_mode: lockstep
+    control_rate_hz: 100.0
+
+reference_cart:
+  ros__parameters:
+    shape: circle
+    v_r: 0.15
+    w_r: 0.3
+    initial_pose: [0.0, 0.0, 0.0]
+
+kinematic_commander:
+  ros__parameters:
+    k1: 5.0
+    k2: 40.0
+    k3: 20.0
+    v_max: 0.22
+    w_max: 2.84
+    reference_accel_required: true
+
+dynamic_controller:
+  ros__parameters:
+    controller: robust_adaptive
+    nominal:
+      mass: 1.0
+      inertia: 0.01
+      com_offset: 0.02
+      wheel_radius: 0.033
+      half_axle_length: 0.08
+    k4: [5.0, 0.05]
+    gamma: [500.0, 500.0, 500.0, 500.0]
+    mu_max: [20.0, 20.0, 20.0, 20.0]
+    wheel_torque_limit: 0.3
+
+plant_simulator:
+  ros__parameters:
+    mass: 1.3
+    inertia: 0.013
+    com_offset: 0.02
+    wheel_radius: 0.033
+    half_axle_length: 0.08
+    friction:
+      viscous: [0.5, 0.005]
+      coulomb: [0.2, 0.005]
+    disturbance:
+      amplitude: [0.4, 0.006]
+      frequency_hz: 0.2
+      noise_bound: [0.1, 0.002]
+      seed: 1
+    wheel_torque_limit: 0.3
+    initial_pose: [-0.1, -0.1, 0.0]

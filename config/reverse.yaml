@@ -1,0 +1,43 @@
+# Driving backwards: the circle of uncertain.yaml with v_r = -0.5 m/s, on the same plant
+# (+30 % mass and inertia, friction, disturbance, 20 N m motors). Needs the reversible
+# kinematic law (kinematic_law: reversible, the default): the printed eq. 9 diverges here.
+/**:
+  ros__parameters:
+    time_mode: lockstep
+    control_rate_hz: 100.0
+
+reference_cart:
+  ros__parameters:
+    shape: circle
+    v_r: -0.5
+    w_r: 0.125
+    initial_pose: [0.0, 0.0, 0.0]
+
+kinematic_commander:
+  ros__parameters:
+    reference_accel_required: true
+
+dynamic_controller:
+  ros__parameters:
+    controller: robust_adaptive
+    wheel_torque_limit: 20.0   # N m per wheel, as the plant's motors
+    nominal:
+      mass: 50.0
+      inertia: 6.0
+      com_offset: 0.1
+
+plant_simulator:
+  ros__parameters:
+    wheel_torque_limit: 20.0
+    mass: 65.0
+    inertia: 7.8
+    com_offset: 0.1
+    friction:
+      viscous: [5.0, 1.0]
+      coulomb: [10.0, 2.0]
+    disturbance:
+      amplitude: [20.0, 3.0]
+      frequency_hz: 0.2
+      noise_bound: [5.0, 1.0]
+      seed: 1
+    initial_pose: [-0.5, -0.5, 0.0]
