@@ -154,10 +154,16 @@ def shape_wrench(force, torque, r, half_axle, limit, mode='scale', xp=math):
     if mode == 'scale':
         s = 1.0 / max(demand, 1.0) if xp is math else 1.0 / xp.maximum(demand, 1.0)
         return force * s, torque * s, demand
+    if xp is math and demand <= 1.0:
+        return force, torque, demand
     b = _clip(0.5 * r * torque / half_axle, -limit, limit, xp)
     room = limit - abs(b)
     a = _clip(0.5 * r * force, -room, room, xp)
-    return 2.0 * a / r, 2.0 * half_axle * b / r, demand
+    if xp is math:
+        return 2.0 * a / r, 2.0 * half_axle * b / r, demand
+    ok = demand <= 1.0
+    return (xp.where(ok, force, 2.0 * a / r), xp.where(ok, torque, 2.0 * half_axle * b / r),
+            demand)
 
 
 def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, robust,
