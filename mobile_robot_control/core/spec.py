@@ -243,8 +243,8 @@ _INDEX = {node: {s.name: s for s in specs} for node, specs in NODE_SPECS.items()
 
 
 def register(node, specs):
-    """Add the table of another executable (recorder, player, ...) to :data:`NODE_SPECS`."""
-    NODE_SPECS[node] = specs
+    """Add the table of another executable to :data:`ALL_SPECS`."""
+    ALL_SPECS[node] = specs
     _INDEX[node] = {s.name: s for s in specs}
 
 
@@ -262,7 +262,7 @@ def default(node, name):
 def defaults(node):
     """Return ``{name: default}`` of a node's parameters."""
     return {s.name: (list(s.default) if isinstance(s.default, list) else s.default)
-            for s in NODE_SPECS[node]}
+            for s in ALL_SPECS[node]}
 
 
 def check_values(node, values):
@@ -289,3 +289,57 @@ def check_fields(obj, node, fields, prefix=''):
     for f in fields:
         value = _INDEX[node][prefix + f].check(getattr(obj, f))
         object.__setattr__(obj, f, tuple(value) if isinstance(value, list) else value)
+
+
+# --- the bag executables -------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class NameListSpec(ParamSpec):
+    """
+    A list of names (topics), empty by default; each name a non-empty string.
+
+    The node declares it by type (``STRING_ARRAY``): an empty list has no ROS type.
+    """
+
+    def check(self, value):
+        """Raise :class:`ParameterError` unless ``value`` is a list of non-empty strings."""
+        if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
+            raise ParameterError(self.name, f'expected a list of names, got {value!r}')
+        for v in value:
+            if not isinstance(v, str) or not v:
+                raise ParameterError(self.name, f'names must be non-empty strings, got {v!r}')
+        return list(value)
+
+
+RECORDER = [
+    _s('output', '', 'path of the MCAP file to write (required)', read_only=True),
+    NameListSpec('topics', [], 'topic names to record, relative ones resolved in the node '
+                 'namespace; empty: every topic discovered except hidden ones'),
+    _s('overwrite', False, 'replace an existing output file instead of refusing to start',
+       read_only=True),
+    _s('discovery_period_s', 0.1, 'period of the graph scan for new topics', lo=0.001,
+       hi=3600.0, unit='s'),
+]
+
+PLAYER = [
+    _s('bag', '', 'path of the MCAP file to play (required)', read_only=True),
+    _s('rate', 1.0, 'playback speed factor (2 plays twice as fast)', lo=0.001, hi=1000.0),
+    _s('start_offset_s', 0.0, 'part of the bag to skip from its first message', lo=0.0,
+       hi=1e9, unit='s', read_only=True),
+    _s('loop', False, 'play the bag again and again (never finishes)', read_only=True),
+    NameListSpec('topics', [], 'topic names of the bag to play, as recorded; empty: all',
+                 read_only=True),
+    _s('publish_clock', False, "publish rosgraph_msgs/Clock on /clock from the messages' "
+       'log_time (a /clock channel of the bag is then not played)', read_only=True),
+    _s('clock_rate_hz', 0.0, 'with publish_clock, also publish /clock at this rate between '
+       'messages (0: only with each message)', lo=0.0, hi=10000.0, unit='Hz', read_only=True),
+    _s('recover', False, 'play a file without a summary (a killed recorder) up to its last '
+       'complete chunk', read_only=True),
+    _s('wait_for_subscribers_s', 0.0, 'wait up to this long for every played topic to have a '
+       'matched subscriber before starting (0: do not wait)', lo=0.0, hi=3600.0, unit='s',
+       read_only=True),
+]
+
+# Every executable with parameters; NODE_SPECS stays the four nodes of the loop.
+ALL_SPECS = {**NODE_SPECS, 'recorder': RECORDER, 'player': PLAYER}
+_INDEX.update({node: {s.name: s for s in specs} for node, specs in ALL_SPECS.items()})

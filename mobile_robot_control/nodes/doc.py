@@ -7,7 +7,7 @@ Markdown parameter tables of the nodes, from the same specs the nodes declare.
 ``test/test_readme.py`` checks against the parameters the running nodes declare.
 """
 
-from ..core.params import NODE_SPECS
+from ..core.spec import ALL_SPECS
 
 
 def _fmt(value):
@@ -32,15 +32,15 @@ def parameter_table(node):
     """Return the markdown table of one node's parameters."""
     lines = [f'#### `{node}`', '', '| parameter | default | range | description |',
              '|---|---|---|---|']
-    for s in NODE_SPECS[node]:
+    for s in ALL_SPECS[node]:
         desc = s.full_description.replace('|', '\\|')
         lines.append(f'| `{s.name}` | {_fmt(s.default)} | {_range(s)} | {desc} |')
     return '\n'.join(lines)
 
 
 def all_tables():
-    """Return the tables of every loop node."""
-    return '\n\n'.join(parameter_table(n) for n in NODE_SPECS)
+    """Return the tables of every node: the loop's four, the recorder and the player."""
+    return '\n\n'.join(parameter_table(n) for n in ALL_SPECS)
 
 
 if __name__ == '__main__':
