@@ -28,6 +28,7 @@ import yaml
 
 from .schema import DURABILITY_NAMES, HISTORY_NAMES, LIVELINESS_NAMES, message_class, \
     normalize_type_name, RELIABILITY_NAMES, RMW_DURATION_INFINITE_NS, SchemaError
+from ..text import one_line
 
 MCAP_MAGIC = b'\x89MCAP0\r\n'
 # The "infinite" durations some RMWs reported before RMW_DURATION_INFINITE (Foxy bags).
@@ -90,19 +91,15 @@ class BagMessage(NamedTuple):
     publish_time_ns: int
 
 
-def _one_line(text):
-    return ' '.join(str(text).split())
-
-
 def _describe(exc):
-    text = _one_line(exc)
+    text = one_line(exc)
     name = type(exc).__name__
     return f'{name}: {text}' if text else name
 
 
 def _damaged(path, exc):
     if isinstance(exc, UnsupportedCompressionError):
-        return BagError(f'{path}: {_one_line(exc)} (its Python package is not installed)')
+        return BagError(f'{path}: {one_line(exc)} (its Python package is not installed)')
     return BagError(f'{path}: corrupt MCAP file ({_describe(exc)})')
 
 
@@ -181,7 +178,7 @@ def parse_qos_profiles(text):
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
-        raise ValueError(f'offered_qos_profiles is not YAML: {_one_line(e)}') from None
+        raise ValueError(f'offered_qos_profiles is not YAML: {one_line(e)}') from None
     if data is None:
         return []
     if not isinstance(data, list):
@@ -200,7 +197,7 @@ def _open(path):
     except IsADirectoryError:
         raise BagError(f'{path}: is a directory, not an MCAP file') from None
     except OSError as e:
-        raise BagError(f'{path}: cannot read: {_one_line(e.strerror or e)}') from None
+        raise BagError(f'{path}: cannot read: {one_line(e.strerror or e)}') from None
     try:
         if os.path.isdir(path):
             raise BagError(f'{path}: is a directory, not an MCAP file')

@@ -23,6 +23,7 @@ from mcap.writer import CompressionType, IndexType, LIBRARY_IDENTIFIER, Writer
 from rclpy.serialization import serialize_message
 
 from .schema import message_definition, qos_profiles_to_yaml, type_hash, type_name_of
+from ..text import one_line
 
 DEFAULT_CHUNK_SIZE = 256 * 1024
 DEFAULT_MAX_CHUNK_AGE_S = 1.0
@@ -36,10 +37,6 @@ class BagWriteError(OSError):
 
 class BagExistsError(BagWriteError, FileExistsError):
     """The output file exists and overwriting was not asked for."""
-
-
-def _one_line(text):
-    return ' '.join(str(text).split())
 
 
 class BagWriter:
@@ -91,7 +88,7 @@ class BagWriter:
         try:
             return fn(*args)
         except OSError as e:
-            raise BagWriteError(f'cannot write {self.path}: {_one_line(e.strerror or e)}') \
+            raise BagWriteError(f'cannot write {self.path}: {one_line(e.strerror or e)}') \
                 from None
 
     def __enter__(self):
