@@ -105,7 +105,7 @@ class _OdomTimer(Node):
 
     def __init__(self, **kw):
         from nav_msgs.msg import Odometry
-        from mobile_robot_control.nodes.common import LOOP_QOS
+        from mobile_robot_control.nodes.qos import LOOP_QOS
         super().__init__('bench_observer', **kw)
         self.times = []
         self.create_subscription(Odometry, 'odom',
@@ -263,7 +263,7 @@ class _LatencyProbe(Node):
 
     def __init__(self, rate_hz, **kw):
         from std_msgs.msg import Header
-        from mobile_robot_control.nodes.common import LOOP_QOS
+        from mobile_robot_control.nodes.qos import LOOP_QOS
         super().__init__('bench_latency_probe', **kw)
         self._header = Header
         self.pub = self.create_publisher(Header, 'ring_0', LOOP_QOS)
@@ -445,7 +445,7 @@ def main():
               'reference/accel, odom; cmd_vel, cmd_accel, odom; cmd_wrench) and publishes 10 '
               'messages, where the ring wakes 4 and publishes 4, and each of our nodes carries '
               'more entities (parameter services, /diagnostics, timers). The loop nodes are '
-              'built without rclpy\'s default QoS-event handlers (`common.LoopNode`): with '
+              'built without rclpy\'s default QoS-event handlers (`loop_node.LoopNode`): with '
               'them, two more waitables per publisher and subscription, this row measured '
               'about 440 steps/s (0.4 of the floor). rclpy\'s experimental EventsExecutor '
               'removes the wait-set cost (the EventsExecutor row; the bare ring gains far more '

@@ -16,7 +16,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Header
 
-from mobile_robot_control.nodes.common import LOOP_QOS
+from mobile_robot_control.nodes.qos import LOOP_QOS
 
 
 class RingNode(Node):

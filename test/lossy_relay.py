@@ -5,7 +5,7 @@ A lossy relay of odometry for the fault tests: ``odom_raw`` -> ``odom``, droppin
 
 Each message is dropped with probability ``drop_fraction``, drawn from a seeded
 ``random.Random`` (the same seed drops the same positions of the stream). Drops are counted
-by a :class:`mobile_robot_control.nodes.common.DropCounter`, so the relay reports them on
+by a :class:`mobile_robot_control.nodes.inputs.DropCounter`, so the relay reports them on
 ``/diagnostics`` once per second like the loop's nodes (key ``dropped_total``; ``forwarded``
 and ``received`` are added), and in :attr:`LossyRelay.dropped` for an in-process test.
 """
@@ -15,7 +15,9 @@ import random
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
-from mobile_robot_control.nodes.common import DropCounter, LOOP_QOS
+from mobile_robot_control.nodes.diagnostics import Diagnostics
+from mobile_robot_control.nodes.inputs import DropCounter
+from mobile_robot_control.nodes.qos import LOOP_QOS
 
 DROP_REASON = 'dropped on purpose (lossy relay)'
 
@@ -33,7 +35,8 @@ class LossyRelay(Node):
         self.rng = random.Random(seed)
         self.received = 0
         self.forwarded = 0
-        self.drops = DropCounter(self, status=lambda: {
+        self.drops = DropCounter.for_node(self)
+        self.diagnostics = Diagnostics(self, self.drops, status=lambda: {
             'received': self.received, 'forwarded': self.forwarded,
             'drop_fraction': self.drop_fraction})
         self.pub = self.create_publisher(Odometry, target, LOOP_QOS)

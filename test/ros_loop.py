@@ -11,7 +11,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from mobile_robot_control.nodes.common import LOOP_QOS, odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.qos import LOOP_QOS
 
 
 class Collector(Node):

@@ -22,7 +22,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_system_default
 
 from conftest import spin_until
-from mobile_robot_control.nodes.common import LOOP_QOS, ns_to_stamp
+from mobile_robot_control.nodes.conversions import ns_to_stamp
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode

@@ -17,8 +17,8 @@ from rosgraph_msgs.msg import Clock
 from conftest import CONFIG, spin_until
 from mobile_robot_control.core import params as P
 from mobile_robot_control.core.reference import ReferenceCart
-from mobile_robot_control.nodes.common import CLOCK_QOS, fill_odom, LOOP_QOS, ns_to_stamp, \
-    odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp, odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.qos import CLOCK_QOS, LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode

@@ -29,7 +29,8 @@ from rclpy.node import Node
 
 from conftest import CONFIG
 from lossy_relay import DROP_REASON, LossyRelay
-from mobile_robot_control.nodes.common import LOOP_QOS, odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.qos import LOOP_QOS
 
 PARAMS = os.path.join(CONFIG, 'paper.yaml')
 

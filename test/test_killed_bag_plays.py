@@ -20,7 +20,8 @@ from rclpy.node import Node
 from conftest import spin_until
 from mobile_robot_control.bag.reader import read_messages
 from mobile_robot_control.bag.writer import BagWriter
-from mobile_robot_control.nodes.common import LOOP_QOS, ns_to_stamp, stamp_ns
+from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns
+from mobile_robot_control.nodes.qos import LOOP_QOS
 
 
 def _killed_bag(tmp_path, n_flushed=30, n_open=7):

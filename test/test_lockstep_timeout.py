@@ -18,7 +18,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from conftest import spin_until
-from mobile_robot_control.nodes.common import LOOP_QOS, ns_to_stamp, stamp_ns
+from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 
 STEP_TIMEOUT_S = 0.3

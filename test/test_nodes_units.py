@@ -20,8 +20,8 @@ from mobile_robot_control.core.dynamic import DynamicController
 from mobile_robot_control.core.kinematic import commander_step
 from mobile_robot_control.core.model import Plant
 from mobile_robot_control.core.reference import ReferenceCart
-from mobile_robot_control.nodes.common import fill_odom, LOOP_QOS, ns_to_stamp, \
-    odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp, odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
@@ -194,7 +194,7 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
     """
     A burst of inputs does not queue up in real time: the controller answers the newest.
 
-    In real time the loop's subscriptions keep one sample (``common.input_qos``), so a node
+    In real time the loop's subscriptions keep one sample (``qos.input_qos``), so a node
     that fell behind acts on fresh data instead of working through a backlog (at 1 kHz,
     keep-last 100 had made the answered odometry 70 ms old); lockstep keeps every sample.
     """
@@ -265,7 +265,7 @@ def test_controller_watchdog_zero_wrench_in_real_time(harness_factory, timeout_s
 
 def test_incompatible_endpoints_are_reported(harness_factory):
     """
-    Without rclpy's default QoS-event handlers (``common.LoopNode``), a mismatch still shows.
+    Without rclpy's default QoS-event handlers (``loop_node.LoopNode``), a mismatch still shows.
 
     A best-effort publisher on the commander's reliable ``odom`` subscription and a
     subscription of another type on its ``cmd_vel`` (from another participant: Fast DDS

@@ -18,7 +18,8 @@ from rclpy.parameter import Parameter
 
 from conftest import spin_until
 from mobile_robot_control.core import params as P
-from mobile_robot_control.nodes.common import fill_odom, LOOP_QOS, ns_to_stamp
+from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode

@@ -13,7 +13,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from conftest import CONFIG, spin_until
-from mobile_robot_control.nodes.common import LOOP_QOS, odom_to_tuple
+from mobile_robot_control.nodes.conversions import odom_to_tuple
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from ros_loop import run_bringup
 

@@ -23,7 +23,8 @@ from rclpy.parameter import Parameter
 
 from conftest import CONFIG, REPO, spin_until
 from mobile_robot_control.bag.reader import read_messages
-from mobile_robot_control.nodes.common import LOOP_QOS, stamp_ns
+from mobile_robot_control.nodes.conversions import stamp_ns
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 
 SCENARIO = os.path.join(CONFIG, 'uncertain.yaml')

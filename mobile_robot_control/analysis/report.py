@@ -15,32 +15,25 @@ import os
 
 import numpy as np
 
-from ..bag.reader import read_messages
-from ..core.frames import quaternion_to_yaw
+from ..bag.reader import channels, read_messages
 from ..core.metrics import compute_metrics, format_table
 from ..core.model import RobotParams, wheel_torques
+from ..nodes.conversions import odom_to_tuple, stamp_ns
 
 LOOP_TOPICS = ('odom', 'reference', 'cmd_vel', 'cmd_wrench', 'controller_state')
 
 
-def _stamp(msg):
-    s = msg.header.stamp
-    return int(s.sec) * 1_000_000_000 + int(s.nanosec)
-
-
 def _pose_twist(msg):
-    p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-    return (p.x, p.y, quaternion_to_yaw(q.x, q.y, q.z, q.w), t.linear.x, t.angular.z)
+    pose, twist = odom_to_tuple(msg)
+    return (*pose, *twist)
 
 
 def namespaces(path):
     """Return the namespaces of the robots recorded in a bag (``''`` for the root)."""
-    from ..bag.reader import channels
     found = set()
     for ch in channels(path):
-        topic = ch.topic if hasattr(ch, 'topic') else ch['topic']
-        if topic.endswith('/odom'):
-            found.add(topic[:-len('/odom')])
+        if ch.topic.endswith('/odom'):
+            found.add(ch.topic[:-len('/odom')])
     return sorted(found)
 
 
@@ -51,11 +44,8 @@ def series_from_bag(path, namespace='', robot=None):
     topics = {f'{ns}/{name}': name for name in LOOP_TOPICS}
     data = {name: {} for name in LOOP_TOPICS}
     for item in read_messages(path, topics=list(topics)):
-        topic, msg = item[0], item[2]
-        name = topics.get(topic)
-        if name is None:
-            continue
-        stamp = _stamp(msg)
+        name, msg = topics[item.topic], item.message
+        stamp = stamp_ns(msg.header.stamp)
         if name in ('odom', 'reference'):
             data[name][stamp] = _pose_twist(msg)
         elif name == 'cmd_vel':

@@ -22,11 +22,13 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
-from .common import make_executor, ParameterError, ScenarioError
 from .dynamic_controller import DynamicControllerNode
+from .executor import make_executor
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
+from ..core.errors import ParameterError
+from ..core.scenario import ScenarioError
 
 
 def _parse(argv):

@@ -23,7 +23,12 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 
-from . import common
+from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
+from .executor import run
+from .inputs import MAX_ACCEL, MAX_SPEED, odom_groups, StampSync
+from .loop_node import LoopNode
+from .parameters import ParamBinding
+from .qos import input_qos, LOOP_QOS
 from ..core import params as P
 from ..core.dynamic import DynamicController
 
@@ -33,21 +38,20 @@ STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rh
                'eps_eff']
 
 
-class DynamicControllerNode(common.LoopNode):
+class DynamicControllerNode(LoopNode):
     """Thin adapter over :class:`mobile_robot_control.core.dynamic.DynamicController`."""
 
     def __init__(self, name='dynamic_controller', **kwargs):
         super().__init__(name, **kwargs)
-        self.drops = common.DropCounter(self)
-        self.params = common.ParamBinding(self, 'dynamic_controller', P.CONTROLLER,
-                                          builder=P.controller_config, apply=self._apply)
+        self.params = ParamBinding(self, 'dynamic_controller', P.CONTROLLER,
+                                   builder=P.controller_config, apply=self._apply)
         values = self.params.values
         self.controller = DynamicController(P.controller_config(values))
         self.lockstep = values['time_mode'] == 'lockstep'
-        self.sync = common.StampSync(['cmd_vel', 'cmd_accel', 'odom'])
-        self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', common.LOOP_QOS)
-        self.pub_state = self.create_publisher(JointState, 'controller_state', common.LOOP_QOS)
-        inputs = common.input_qos(self.lockstep)
+        self.sync = StampSync(['cmd_vel', 'cmd_accel', 'odom'])
+        self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS)
+        self.pub_state = self.create_publisher(JointState, 'controller_state', LOOP_QOS)
+        inputs = input_qos(self.lockstep)
         self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs)
         self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs)
         self.create_subscription(Odometry, 'odom', self._on_odom, inputs)
@@ -59,7 +63,7 @@ class DynamicControllerNode(common.LoopNode):
         # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.latencies_ns = deque(maxlen=100_000)
-        self.drops.status = self._status
+        self.diagnostics.status = self._status
         if values['controller'] == 'kinematic':
             self.get_logger().info('controller: kinematic: the plant follows cmd_vel '
                                    'directly; this node publishes no wrench')
@@ -91,21 +95,21 @@ class DynamicControllerNode(common.LoopNode):
 
     def _on_cmd(self, msg):
         v = (msg.twist.linear.x, msg.twist.angular.z)
-        self._input('cmd_vel', msg, [(v, common.MAX_SPEED)], self._body_frames(), v)
+        self._input('cmd_vel', msg, [(v, MAX_SPEED)], self._body_frames(), v)
 
     def _on_accel(self, msg):
         a = (msg.accel.linear.x, msg.accel.angular.z)
-        self._input('cmd_accel', msg, [(a, common.MAX_ACCEL)], self._body_frames(), a)
+        self._input('cmd_accel', msg, [(a, MAX_ACCEL)], self._body_frames(), a)
 
     def _on_odom(self, msg):
-        self._input('odom', msg, common.odom_groups(msg),
-                    (self.params.values['world_frame_id'],), common.odom_to_tuple(msg)[1])
+        self._input('odom', msg, odom_groups(msg),
+                    (self.params.values['world_frame_id'],), odom_to_tuple(msg)[1])
 
     def _input(self, topic, msg, groups, frames, value):
         if not self.drops.accept(topic, msg.header, groups, frames,
                                  realtime=not self.lockstep):
             return
-        stamp = common.stamp_ns(msg.header.stamp)
+        stamp = stamp_ns(msg.header.stamp)
         self.latest[topic] = (stamp, value)
         if self.params.values['controller'] == 'kinematic':
             return
@@ -158,7 +162,7 @@ class DynamicControllerNode(common.LoopNode):
             return
         out = self.controller.step(v_c, vdot_c, twist, dt, dead_time)
         state = [*out.e, *out.mu_hat, out.rho_hat, out.eps_eff]
-        if not common.finite(*out.wrench, *state):
+        if not finite(*out.wrench, *state):
             self.drops.drop('cmd_wrench', 'non-finite result withheld')
             return
         self.last_step_ns = stamp
@@ -166,8 +170,8 @@ class DynamicControllerNode(common.LoopNode):
         self.cached = (out.wrench, state)
         self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 
-    def _publish(self, stamp_ns, wrench, state, measure=False):
-        stamp = common.ns_to_stamp(stamp_ns)
+    def _publish(self, t_ns, wrench, state, measure=False):
+        stamp = ns_to_stamp(t_ns)
         msg = WrenchStamped()
         msg.header.stamp = stamp
         msg.header.frame_id = self.params.values['base_frame_id']
@@ -176,7 +180,7 @@ class DynamicControllerNode(common.LoopNode):
         self.pub_wrench.publish(msg)  # first: the plant waits for it
         if measure:  # real time: odometry stamp -> wrench publish
             self.latencies_ns.append((self._steady.now().nanoseconds,
-                                      self.get_clock().now().nanoseconds - stamp_ns))
+                                      self.get_clock().now().nanoseconds - t_ns))
         if state is not None:
             st = JointState()
             st.header = msg.header
@@ -187,7 +191,7 @@ class DynamicControllerNode(common.LoopNode):
 
 def main(args=None):
     """Run the dynamic_controller node."""
-    return common.run(DynamicControllerNode, args)
+    return run(DynamicControllerNode, args)
 
 
 if __name__ == '__main__':

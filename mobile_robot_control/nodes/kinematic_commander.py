@@ -18,62 +18,66 @@ import sys
 from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 
-from . import common
+from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
+from .executor import run
+from .inputs import MAX_ACCEL, odom_groups, StampSync
+from .loop_node import LoopNode
+from .parameters import ParamBinding
+from .qos import input_qos, LOOP_QOS
 from ..core import params as P
 from ..core.kinematic import commander_step
 
 
-class KinematicCommanderNode(common.LoopNode):
+class KinematicCommanderNode(LoopNode):
     """Thin adapter over :func:`mobile_robot_control.core.kinematic.commander_step`."""
 
     def __init__(self, name='kinematic_commander', **kwargs):
         super().__init__(name, **kwargs)
-        self.drops = common.DropCounter(self)
-        self.params = common.ParamBinding(self, 'kinematic_commander', P.COMMANDER,
-                                          builder=P.commander_gains, apply=self._apply)
+        self.params = ParamBinding(self, 'kinematic_commander', P.COMMANDER,
+                                   builder=P.commander_gains, apply=self._apply)
         self.gains = P.commander_gains(self.params.values)
         self.lockstep = self.params.values['time_mode'] == 'lockstep'
         required = ['reference', 'odom']
         optional = []
         (required if self.params.values['reference_accel_required'] else optional) \
             .append('accel')
-        self.sync = common.StampSync(required, optional)
-        self.pub_cmd = self.create_publisher(TwistStamped, 'cmd_vel', common.LOOP_QOS)
-        self.pub_accel = self.create_publisher(AccelStamped, 'cmd_accel', common.LOOP_QOS)
-        self.pub_err = self.create_publisher(Vector3Stamped, 'tracking_error', common.LOOP_QOS)
-        inputs = common.input_qos(self.lockstep)
+        self.sync = StampSync(required, optional)
+        self.pub_cmd = self.create_publisher(TwistStamped, 'cmd_vel', LOOP_QOS)
+        self.pub_accel = self.create_publisher(AccelStamped, 'cmd_accel', LOOP_QOS)
+        self.pub_err = self.create_publisher(Vector3Stamped, 'tracking_error', LOOP_QOS)
+        inputs = input_qos(self.lockstep)
         self.create_subscription(Odometry, 'reference', self._on_reference, inputs)
         self.create_subscription(AccelStamped, 'reference/accel', self._on_accel, inputs)
         self.create_subscription(Odometry, 'odom', self._on_odom, inputs)
         self.latest = {}
         self.computed = 0
-        self.drops.status = lambda: {'commands': self.computed}
+        self.diagnostics.status = lambda: {'commands': self.computed}
 
     def _apply(self, values):
         self.gains = P.commander_gains(values)
 
     def _accept(self, topic, msg, groups, frames):
-        """Input rules of common.DropCounter.accept; lockstep repeats of a stamp pass."""
+        """Input rules of :meth:`.inputs.DropCounter.accept`; lockstep repeats of a stamp pass."""
         return self.drops.accept(topic, msg.header, groups, frames, realtime=not self.lockstep)
 
     def _on_reference(self, msg):
-        if not self._accept('reference', msg, common.odom_groups(msg),
+        if not self._accept('reference', msg, odom_groups(msg),
                             (self.params.values['world_frame_id'],)):
             return
-        pose, twist = common.odom_to_tuple(msg)
-        self._input('reference', common.stamp_ns(msg.header.stamp), (pose, twist))
+        pose, twist = odom_to_tuple(msg)
+        self._input('reference', stamp_ns(msg.header.stamp), (pose, twist))
 
     def _on_accel(self, msg):
         a = (msg.accel.linear.x, msg.accel.angular.z)
-        if not self._accept('reference/accel', msg, [(a, common.MAX_ACCEL)], None):
+        if not self._accept('reference/accel', msg, [(a, MAX_ACCEL)], None):
             return
-        self._input('accel', common.stamp_ns(msg.header.stamp), a)
+        self._input('accel', stamp_ns(msg.header.stamp), a)
 
     def _on_odom(self, msg):
-        if not self._accept('odom', msg, common.odom_groups(msg),
+        if not self._accept('odom', msg, odom_groups(msg),
                             (self.params.values['world_frame_id'],)):
             return
-        self._input('odom', common.stamp_ns(msg.header.stamp), common.odom_to_tuple(msg))
+        self._input('odom', stamp_ns(msg.header.stamp), odom_to_tuple(msg))
         if not self.lockstep:
             self._compute_realtime()
 
@@ -103,7 +107,7 @@ class KinematicCommanderNode(common.LoopNode):
     def _compute(self, stamp, odom, ref, accel):
         (pose, twist), (ref_pose, ref_twist) = odom, ref
         out = commander_step(pose, twist, ref_pose, ref_twist, accel or (0.0, 0.0), self.gains)
-        if not common.finite(*out.v_c, *out.vdot_c, *out.e):
+        if not finite(*out.v_c, *out.vdot_c, *out.e):
             self.drops.drop('cmd_vel', 'non-finite result withheld')
             return
         self.computed += 1
@@ -112,8 +116,8 @@ class KinematicCommanderNode(common.LoopNode):
     def _publish_zero(self, stamp):
         self._publish(stamp, (0.0, 0.0), (0.0, 0.0), None)
 
-    def _publish(self, stamp_ns, v_c, vdot_c, e):
-        stamp = common.ns_to_stamp(stamp_ns)
+    def _publish(self, t_ns, v_c, vdot_c, e):
+        stamp = ns_to_stamp(t_ns)
         cmd = TwistStamped()
         cmd.header.stamp = stamp
         cmd.header.frame_id = self.params.values['base_frame_id']
@@ -133,7 +137,7 @@ class KinematicCommanderNode(common.LoopNode):
 
 def main(args=None):
     """Run the kinematic_commander node."""
-    return common.run(KinematicCommanderNode, args)
+    return run(KinematicCommanderNode, args)
 
 
 if __name__ == '__main__':

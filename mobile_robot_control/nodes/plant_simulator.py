@@ -26,20 +26,24 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
-from . import common
+from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .executor import run
+from .inputs import MAX_SPEED, MAX_WRENCH
+from .loop_node import LoopNode
+from .parameters import ParamBinding
+from .qos import CLOCK_QOS, input_qos, LOOP_QOS
 from ..core import params as P
 from ..core.model import braking_wrench, Plant, wheel_speeds, wheel_torques
 from ..core.simulate import period_ns
 
 
-class PlantSimulatorNode(common.LoopNode):
+class PlantSimulatorNode(LoopNode):
     """Thin adapter over :class:`mobile_robot_control.core.model.Plant`."""
 
     def __init__(self, name='plant_simulator', **kwargs):
         super().__init__(name, **kwargs)
-        self.drops = common.DropCounter(self)
-        self.params = common.ParamBinding(self, 'plant_simulator', P.PLANT,
-                                          builder=P.plant_config, apply=self._apply)
+        self.params = ParamBinding(self, 'plant_simulator', P.PLANT,
+                                   builder=P.plant_config, apply=self._apply)
         values = self.params.values
         self.plant = Plant(P.plant_config(values), pose=values['initial_pose'],
                            twist=values['initial_twist'])
@@ -54,11 +58,11 @@ class PlantSimulatorNode(common.LoopNode):
         self._ticks = deque(maxlen=200_000)  # realtime: (steady time, missed)
         self._prev_odom_ns = None
         self.done = Future()
-        self.drops.status = self._status
-        self.pub_odom = self.create_publisher(Odometry, 'odom', common.LOOP_QOS)
-        self.pub_joint = self.create_publisher(JointState, 'joint_states', common.LOOP_QOS)
-        self.pub_clock = self.create_publisher(ClockMsg, '/clock', common.CLOCK_QOS)
-        inputs = common.input_qos(self.lockstep)
+        self.diagnostics.status = self._status
+        self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
+        self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
+        self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        inputs = input_qos(self.lockstep)
         if values['mode'] == 'kinematic':
             self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, inputs)
             self.input_topic = 'cmd_vel'
@@ -72,6 +76,7 @@ class PlantSimulatorNode(common.LoopNode):
         self.hold = False
         self._wait_since = None
         self._last_send = None
+        self._step_reported = False  # the wait of the current step was reported
         if self.lockstep:
             self.create_timer(0.01, self._lockstep_tick, clock=steady)
         else:
@@ -115,17 +120,17 @@ class PlantSimulatorNode(common.LoopNode):
     def _on_wrench(self, msg):
         w = msg.wrench
         groups = [((w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z),
-                   common.MAX_WRENCH)]
+                   MAX_WRENCH)]
         self._on_command(msg, groups, (w.force.x, w.torque.z))
 
     def _on_twist(self, msg):
         t = msg.twist
-        self._on_command(msg, [((t.linear.x, t.angular.z), common.MAX_SPEED)],
+        self._on_command(msg, [((t.linear.x, t.angular.z), MAX_SPEED)],
                          (t.linear.x, t.angular.z))
 
     def _on_command(self, msg, groups, command):
         frames = (self.params.values['base_frame_id'], '')
-        stamp = common.stamp_ns(msg.header.stamp)
+        stamp = stamp_ns(msg.header.stamp)
         if self.lockstep and stamp > self.t_ns:
             # Checked before accept(): a stamp ahead must not become the newest one seen, or
             # every command of the current step would then be dropped as going backwards.
@@ -164,9 +169,9 @@ class PlantSimulatorNode(common.LoopNode):
         timeout_ns = self.params.values['step_timeout_s'] * 1e9
         if now - self._last_send > timeout_ns / 4:
             waited = now - self._wait_since
-            if waited > timeout_ns and not getattr(self, '_reported', False):
+            if waited > timeout_ns and not self._step_reported:
                 self.timeouts += 1
-                self._reported = True
+                self._step_reported = True
                 self.get_logger().warning(
                     f'lockstep step at t = {self.t_ns * 1e-9:.3f} s: no {self.input_topic} '
                     f'after {waited * 1e-9:.1f} s (timed-out steps: {self.timeouts}); '
@@ -184,7 +189,7 @@ class PlantSimulatorNode(common.LoopNode):
     def _send(self, now, first=True):
         if first:
             self._wait_since = now
-            self._reported = False
+            self._step_reported = False
         self._last_send = now
         self._publish(self.t_ns)
 
@@ -204,7 +209,7 @@ class PlantSimulatorNode(common.LoopNode):
             self._ticks.append((now, self.command_ns < self._prev_odom_ns))
         if stale:
             if values['mode'] == 'kinematic' or values['timeout_action'] == 'zero':
-                command = (0.0, 0.0) if values['mode'] == 'dynamic' else (0.0, 0.0)
+                command = (0.0, 0.0)  # zero wrench, or zero velocity (kinematic)
             else:
                 _, _, _, v, w = self.plant.odometry()
                 command = braking_wrench(v, w, self.plant.config.robot)
@@ -228,10 +233,10 @@ class PlantSimulatorNode(common.LoopNode):
         for i in range(2):
             self.wheel_angle[i] += 0.5 * (s0[i] + s1[i]) * dt
 
-    def _publish(self, stamp_ns, clock_ns=None):
+    def _publish(self, header_ns, clock_ns=None):
         values = self.params.values
         x, y, yaw, v, w = self.plant.odometry()
-        stamp = common.ns_to_stamp(stamp_ns)
+        stamp = ns_to_stamp(header_ns)
         rob = self.plant.config.robot
         joint = JointState()
         joint.header.stamp = stamp
@@ -240,13 +245,13 @@ class PlantSimulatorNode(common.LoopNode):
         joint.velocity = list(wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length))
         joint.effort = list(wheel_torques(*self.plant.applied, rob.wheel_radius,
                                           rob.half_axle_length))
-        msg = common.fill_odom(Odometry(), stamp, (x, y, yaw), (v, w),
-                               values['world_frame_id'], values['base_frame_id'])
+        msg = fill_odom(Odometry(), stamp, (x, y, yaw), (v, w),
+                        values['world_frame_id'], values['base_frame_id'])
         for i, c in enumerate(values['pose_covariance_diag']):
             msg.pose.covariance[7 * i] = float(c)
         for i, c in enumerate(values['twist_covariance_diag']):
             msg.twist.covariance[7 * i] = float(c)
-        clock = ClockMsg(clock=common.ns_to_stamp(stamp_ns if clock_ns is None else clock_ns))
+        clock = ClockMsg(clock=ns_to_stamp(header_ns if clock_ns is None else clock_ns))
         # the critical path goes first: /clock in lockstep (it moves the reference cart),
         # odom in real time (the commander answers it)
         if self.lockstep:
@@ -261,7 +266,7 @@ class PlantSimulatorNode(common.LoopNode):
 
 def main(args=None):
     """Run the plant_simulator node."""
-    return common.run(PlantSimulatorNode, args)
+    return run(PlantSimulatorNode, args)
 
 
 if __name__ == '__main__':

@@ -17,58 +17,26 @@ warning each. The node finishes by itself (``done``) after the last message unle
 loops. A file that cannot be read is reported in one line and the process exits with 2.
 """
 
-import math
 import sys
 import threading
 import time
 
-from builtin_interfaces.msg import Time
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.duration import Duration
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, \
-    ParameterException, ParameterUninitializedException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 
-from .common import CLOCK_QOS, run
+from .conversions import ns_to_stamp
+from .executor import run
+from .parameters import ParamBinding
+from .qos import CLOCK_QOS, playback_qos
 from ..bag.reader import BagError, info, installed_class, read_raw
 from ..core.errors import ParameterError
+from ..core.spec import PLAYER
+from ..text import one_line
 
 CLOCK_TOPIC = '/clock'
 ACK_TIMEOUT_S = 5.0
-
-
-def playback_qos(profiles):
-    """
-    Return the QoS to replay a topic whose publishers offered ``profiles``.
-
-    Reliability and durability are the recorded ones when every profile agrees (reliable,
-    volatile otherwise, as rosbag2's default); keep-last 10 for transient-local topics (what
-    a late subscriber gets, as rosbag2) and 100 otherwise, so a fast replay does not overrun
-    a reliable subscriber.
-    """
-    reliability = {p.reliability for p in profiles}
-    durability = {p.durability for p in profiles}
-    rel = ReliabilityPolicy.RELIABLE
-    if len(reliability) == 1 and reliability <= {ReliabilityPolicy.BEST_EFFORT}:
-        rel = ReliabilityPolicy.BEST_EFFORT
-    dur = DurabilityPolicy.VOLATILE
-    if len(durability) == 1 and durability <= {DurabilityPolicy.TRANSIENT_LOCAL}:
-        dur = DurabilityPolicy.TRANSIENT_LOCAL
-    depth = 10 if dur == DurabilityPolicy.TRANSIENT_LOCAL else 100
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=rel,
-                      durability=dur)
-
-
-def _one_line(text):
-    return ' '.join(str(text).split())
-
-
-def _time_msg(ns):
-    return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
 
 
 class PlayerNode(Node):
@@ -89,8 +57,8 @@ class PlayerNode(Node):
         self._stop = threading.Event()
         self._timing = threading.Lock()
         self._thread = None
-        self._declare()
-        v = self._values()
+        self.params = ParamBinding(self, 'player', PLAYER, builder=_check, apply=self._apply)
+        v = self.params.values
         self.bag = v['bag']
         self.loop = v['loop']
         self._rate = v['rate']
@@ -108,8 +76,6 @@ class PlayerNode(Node):
         self._start_ns = bag.start_time_ns + int(round(v['start_offset_s'] * 1e9))
         self._last_clock_ns = None
         self._anchor = (0, self._start_ns)
-        self.add_on_set_parameters_callback(self._on_set)
-        self.add_post_set_parameters_callback(self._post_set)
         total = sum(self._counts.values())
         if total == 0 or bag.end_time_ns < self._start_ns:
             self.get_logger().warning(f'nothing to play from {self.bag}')
@@ -122,72 +88,9 @@ class PlayerNode(Node):
 
     # --- parameters ---------------------------------------------------------------------
 
-    def _declare_one(self, name, value, description, lo=None, hi=None, read_only=True):
-        d = ParameterDescriptor(description=description, read_only=read_only)
-        if lo is not None:
-            d.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]
-        try:
-            self.declare_parameter(name, value, d)
-        except (InvalidParameterTypeException, InvalidParameterValueException,
-                ParameterException) as e:
-            raise ParameterError(name, _one_line(e)) from None
-
-    def _declare(self):
-        self._declare_one('bag', '', 'path of the MCAP file to play (required)')
-        self._declare_one('rate', 1.0, 'playback speed factor (> 0; 2 plays twice as fast)',
-                          0.001, 1000.0, read_only=False)
-        self._declare_one('start_offset_s', 0.0,
-                          'seconds of the bag to skip from its first message (>= 0)',
-                          0.0, 1e9)
-        self._declare_one('loop', False, 'play the bag again and again (never finishes)')
-        self._declare_one('topics', Parameter.Type.STRING_ARRAY,
-                          'topic names of the bag to play, as recorded; empty: all')
-        self._declare_one('publish_clock', False,
-                          'publish rosgraph_msgs/Clock on /clock from the messages\' log_time '
-                          '(a /clock channel of the bag is then not played)')
-        self._declare_one('clock_rate_hz', 0.0,
-                          'with publish_clock, also publish /clock at this rate between '
-                          'messages, in Hz (0: only with each message)', 0.0, 10000.0)
-        self._declare_one('recover', False,
-                          'play a file without a summary (a killed recorder) up to its last '
-                          'complete chunk')
-        self._declare_one('wait_for_subscribers_s', 0.0,
-                          'wait up to this many seconds for every played topic to have a '
-                          'matched subscriber before starting (0: do not wait)', 0.0, 3600.0)
-
-    def _values(self):
-        v = {}
-        for name in ('bag', 'rate', 'start_offset_s', 'loop', 'topics', 'publish_clock',
-                     'clock_rate_hz', 'wait_for_subscribers_s', 'recover'):
-            try:
-                v[name] = self.get_parameter(name).value
-            except ParameterUninitializedException:
-                v[name] = None
-        v['topics'] = list(v['topics'] or [])
-        if not v['bag']:
-            raise ParameterError('bag', 'required: the path of the .mcap file to play')
-        _check_rate(v['rate'])
-        for name in ('start_offset_s', 'clock_rate_hz', 'wait_for_subscribers_s'):
-            if not math.isfinite(v[name]) or v[name] < 0.0:
-                raise ParameterError(name, f'must be >= 0, got {v[name]}')
-        for t in v['topics']:
-            if not t:
-                raise ParameterError('topics', 'topic names must be non-empty')
-        return v
-
-    def _on_set(self, params):
-        for p in params:
-            if p.name == 'rate':
-                try:
-                    _check_rate(p.value)
-                except ParameterError as e:
-                    return SetParametersResult(successful=False, reason=str(e))
-        return SetParametersResult(successful=True)
-
-    def _post_set(self, params):
-        for p in params:
-            if p.name == 'rate':
-                self._set_rate(float(p.value))
+    def _apply(self, values):
+        if values['rate'] != self._rate:
+            self._set_rate(values['rate'])
 
     # --- set-up -------------------------------------------------------------------------
 
@@ -241,7 +144,7 @@ class PlayerNode(Node):
         if self._last_clock_ns is not None and t_ns <= self._last_clock_ns:
             return
         self._last_clock_ns = t_ns
-        self._clock_pub.publish(Clock(clock=_time_msg(t_ns)))
+        self._clock_pub.publish(Clock(clock=ns_to_stamp(t_ns)))
 
     def _wait_until(self, t_ns):
         """Sleep until bag time ``t_ns`` is due; False when stopped."""
@@ -316,7 +219,7 @@ class PlayerNode(Node):
             self.error = str(e)
         except Exception as e:  # publishing races a shutdown: only then is it expected
             if not self._stop.is_set() and self.context.ok():
-                self.error = f'replay failed: {_one_line(e)}'
+                self.error = f'replay failed: {one_line(e)}'
         finally:
             try:
                 self.done.set_result(self.error is None)
@@ -335,10 +238,9 @@ class PlayerNode(Node):
         super().destroy_node()
 
 
-def _check_rate(value):
-    if not isinstance(value, float) or not math.isfinite(value) or value <= 0.0:
-        raise ParameterError('rate', f'must be a number > 0, got {value!r}')
-    return value
+def _check(values):
+    if not values['bag']:
+        raise ParameterError('bag', 'required: the path of the .mcap file to play')
 
 
 def main(args=None):

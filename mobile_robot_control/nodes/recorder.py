@@ -18,47 +18,29 @@ SIGTERM; a killed recorder leaves a file whose complete chunks can be read.
 """
 
 import functools
-import math
 import struct
 import sys
 import threading
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, \
-    InvalidTopicNameException, ParameterException, ParameterUninitializedException
+from rclpy.exceptions import InvalidTopicNameException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.validate_topic_name import validate_topic_name
 
-from .common import run
+from .conversions import stamp_ns
+from .executor import run
+from .parameters import ParamBinding
+from .qos import adapt_request_to_offers, RECORD_DEPTH
 from ..bag.schema import message_class, SchemaError
 from ..bag.writer import BagWriteError, BagWriter
 from ..core.errors import ParameterError
+from ..core.spec import default, RECORDER
+from ..text import one_line
 
-DEFAULT_DEPTH = 100
-DEFAULT_DISCOVERY_PERIOD_S = 0.1
+DEFAULT_DISCOVERY_PERIOD_S = default('recorder', 'discovery_period_s')
 FLUSH_POLL_PERIOD_S = 0.25
 _HEADER_TYPE = 'std_msgs/Header'
-
-
-def adapt_request_to_offers(infos, depth=DEFAULT_DEPTH):
-    """
-    Return the subscription QoS that receives from every publisher in ``infos``.
-
-    As rosbag2: reliable only if all publishers are reliable, transient-local only if all
-    are (then their latched messages are received too); keep-last ``depth``.
-    """
-    profiles = [i.qos_profile for i in infos]
-    reliable = bool(profiles) and all(
-        p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
-    latched = bool(profiles) and all(
-        p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
 def header_kind(cls):
@@ -91,14 +73,6 @@ def cdr_header_stamp_ns(data):
     return sec * 1_000_000_000 + nanosec
 
 
-def _value(node, name):
-    """Return a parameter's value; ``None`` for one declared by type and never set."""
-    try:
-        return node.get_parameter(name).value
-    except ParameterUninitializedException:
-        return None
-
-
 def _hidden(topic):
     return any(part.startswith('_') for part in topic.split('/'))
 
@@ -120,7 +94,7 @@ class Recorder:
     """
 
     def __init__(self, node, path, topics=None, overwrite=False,
-                 discovery_period_s=DEFAULT_DISCOVERY_PERIOD_S, depth=DEFAULT_DEPTH,
+                 discovery_period_s=DEFAULT_DISCOVERY_PERIOD_S, depth=RECORD_DEPTH,
                  callback_group=None):
         self.node = node
         self.path = str(path)
@@ -231,7 +205,7 @@ class Recorder:
             try:
                 stamp = deserialize_message(data, cls).header.stamp
                 if stamp.sec >= 0:
-                    publish_time = stamp.sec * 1_000_000_000 + stamp.nanosec
+                    publish_time = stamp_ns(stamp)
             except Exception:  # a malformed message keeps its log time
                 publish_time = None
         with self._lock:
@@ -261,26 +235,24 @@ class Recorder:
                 f'wrote {sum(counts.values())} messages on {len(counts)} topics to {self.path}')
 
 
-def _check_topics(names):
-    for name in names:
-        if not isinstance(name, str) or not name:
-            raise ParameterError('topics', 'topic names must be non-empty strings')
+def check_topic_names(values):
+    """Raise :class:`ParameterError` unless every name of ``values['topics']`` is valid."""
+    for name in values['topics']:
         try:
             validate_topic_name(name)
         except InvalidTopicNameException as e:
-            raise ParameterError('topics', ' '.join(str(e).split())) from None
-    return list(names)
+            raise ParameterError('topics', one_line(e)) from None
 
 
-def _check_period(value):
-    if not isinstance(value, float) or not math.isfinite(value) or value <= 0.0:
-        raise ParameterError('discovery_period_s', f'must be a number > 0, got {value!r}')
-    return value
+def _check(values):
+    if not values['output']:
+        raise ParameterError('output', 'required: the path of the .mcap file to write')
+    check_topic_names(values)
 
 
 class RecorderNode(Node):
     """
-    The ``recorder`` executable's node: parameters, then a :class:`Recorder`.
+    The ``recorder`` executable's node: parameters (``core/spec.py``), then a :class:`Recorder`.
 
     Keyword arguments ``output``, ``topics``, ``overwrite``, ``discovery_period_s`` override
     the parameters (for an in-process bringup); the others go to ``Node``.
@@ -299,59 +271,17 @@ class RecorderNode(Node):
                 overrides.append(Parameter(key, value=value))
         super().__init__(name, parameter_overrides=overrides, **kwargs)
         self.recorder = None
-        self._declare()
-        output = self.get_parameter('output').value
-        if not output:
-            raise ParameterError('output', 'required: the path of the .mcap file to write')
-        topics = _value(self, 'topics') or []
-        _check_topics(topics)
-        period = _check_period(self.get_parameter('discovery_period_s').value)
+        self.params = ParamBinding(self, 'recorder', RECORDER, builder=_check)
+        v = self.params.values
         try:
-            self.recorder = Recorder(self, output, topics,
-                                     overwrite=self.get_parameter('overwrite').value,
-                                     discovery_period_s=period)
+            self.recorder = Recorder(self, v['output'], v['topics'], overwrite=v['overwrite'],
+                                     discovery_period_s=v['discovery_period_s'])
         except BagWriteError as e:
             raise ParameterError('output', str(e)) from None
-        self.add_on_set_parameters_callback(self._on_set)
+        # after the binding's callbacks have checked them: apply what was set, and only that
         self.add_post_set_parameters_callback(self._post_set)
 
-    def _declare_one(self, name, value, descriptor):
-        try:
-            self.declare_parameter(name, value, descriptor)
-        except (InvalidParameterTypeException, InvalidParameterValueException,
-                ParameterException) as e:
-            raise ParameterError(name, ' '.join(str(e).split())) from None
-
-    def _declare(self):
-        self._declare_one('output', '', ParameterDescriptor(
-            description='path of the MCAP file to write (required); set at start only',
-            read_only=True))
-        self._declare_one('topics', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
-            description='topic names to record, relative ones resolved in the node namespace; '
-                        'empty: every topic discovered except hidden ones'))
-        self._declare_one('overwrite', False, ParameterDescriptor(
-            description='replace an existing output file instead of refusing to start',
-            read_only=True))
-        self._declare_one(
-            'discovery_period_s', DEFAULT_DISCOVERY_PERIOD_S, ParameterDescriptor(
-                description='period of the graph scan for new topics, in seconds (> 0)',
-                floating_point_range=[FloatingPointRange(from_value=0.001, to_value=3600.0,
-                                                         step=0.0)]))
-
-    def _on_set(self, params):
-        try:
-            for p in params:
-                if p.name == 'topics':
-                    _check_topics(p.value or [])
-                elif p.name == 'discovery_period_s':
-                    _check_period(p.value)
-        except ParameterError as e:
-            return SetParametersResult(successful=False, reason=str(e))
-        return SetParametersResult(successful=True)
-
     def _post_set(self, params):
-        if self.recorder is None:
-            return
         for p in params:
             if p.name == 'topics':
                 self.recorder.set_topics(p.value or [])

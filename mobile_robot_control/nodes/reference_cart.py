@@ -15,7 +15,12 @@ from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
-from . import common
+from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .executor import run
+from .inputs import MAX_SPEED
+from .loop_node import LoopNode
+from .parameters import ParamBinding
+from .qos import CLOCK_QOS, LOOP_QOS
 from ..core import params as P
 from ..core.errors import ParameterError
 from ..core.reference import load_waypoints, ReferenceCart
@@ -31,26 +36,25 @@ class _NoHeader:
 _NO_HEADER = _NoHeader()
 
 
-class ReferenceCartNode(common.LoopNode):
+class ReferenceCartNode(LoopNode):
     """The reference-cart publisher (DESIGN section 4)."""
 
     def __init__(self, name='reference_cart', **kwargs):
         super().__init__(name, **kwargs)
-        self.drops = common.DropCounter(self)
-        self.params = common.ParamBinding(self, 'reference_cart', P.REFERENCE,
-                                          builder=self._build, apply=self._apply)
+        self.params = ParamBinding(self, 'reference_cart', P.REFERENCE,
+                                   builder=self._build, apply=self._apply)
         self.cart = ReferenceCart(self._build(self.params.values))
-        self.pub_ref = self.create_publisher(Odometry, 'reference', common.LOOP_QOS)
+        self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
-                                               common.LOOP_QOS)
+                                               LOOP_QOS)
         stamped = self.params.values['teleop_stamped']
         self.create_subscription(TwistStamped if stamped else Twist, 'reference/cmd_vel',
-                                 self._on_teleop, common.LOOP_QOS)
+                                 self._on_teleop, LOOP_QOS)
         self._last_teleop_ns = None
         self._last_ns = None
         self._t0_ns = None
         if self.params.values['time_mode'] == 'lockstep':
-            self.create_subscription(Clock, '/clock', self._on_clock, common.CLOCK_QOS)
+            self.create_subscription(Clock, '/clock', self._on_clock, CLOCK_QOS)
         else:
             self.create_timer(1.0 / self.params.values['control_rate_hz'], self._on_timer)
 
@@ -79,7 +83,7 @@ class ReferenceCartNode(common.LoopNode):
     def _on_teleop(self, msg):
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
         v, w = twist.linear.x, twist.angular.z
-        groups = [((v, twist.linear.y, w), common.MAX_SPEED)]
+        groups = [((v, twist.linear.y, w), MAX_SPEED)]
         if isinstance(msg, TwistStamped):
             ok = self.drops.accept('reference/cmd_vel', msg.header, groups,
                                    frames=self._body_frames,
@@ -99,7 +103,7 @@ class ReferenceCartNode(common.LoopNode):
             self.cart.set_command(0.0, 0.0)
 
     def _on_clock(self, msg):
-        t_ns = common.stamp_ns(msg.clock)
+        t_ns = stamp_ns(msg.clock)
         if self._last_ns is not None and t_ns < self._last_ns:
             self.drops.drop('/clock', 'time went backwards')
             return
@@ -113,11 +117,11 @@ class ReferenceCartNode(common.LoopNode):
         self._teleop_watchdog(now)
         self._publish(now, t_rel_ns=now - self._t0_ns)
 
-    def _publish(self, stamp_ns, t_rel_ns=None):
-        t = (stamp_ns if t_rel_ns is None else t_rel_ns) * 1e-9
+    def _publish(self, t_ns, t_rel_ns=None):
+        t = (t_ns if t_rel_ns is None else t_rel_ns) * 1e-9
         pose, twist, accel = self.cart.advance(t)
-        self._last_ns = stamp_ns
-        stamp = common.ns_to_stamp(stamp_ns)
+        self._last_ns = t_ns
+        stamp = ns_to_stamp(t_ns)
         values = self.params.values
         a = AccelStamped()
         a.header.stamp = stamp
@@ -125,14 +129,14 @@ class ReferenceCartNode(common.LoopNode):
         a.accel.linear.x, a.accel.angular.z = float(accel[0]), float(accel[1])
         # accel first: a commander waiting for both finds it when the reference arrives.
         self.pub_accel.publish(a)
-        msg = common.fill_odom(Odometry(), stamp, pose, twist, values['world_frame_id'],
-                               values['child_frame_id'])
+        msg = fill_odom(Odometry(), stamp, pose, twist, values['world_frame_id'],
+                        values['child_frame_id'])
         self.pub_ref.publish(msg)
 
 
 def main(args=None):
     """Run the reference_cart node."""
-    return common.run(ReferenceCartNode, args)
+    return run(ReferenceCartNode, args)
 
 
 if __name__ == '__main__':

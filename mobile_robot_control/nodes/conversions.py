@@ -1,0 +1,55 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Message <-> number conversions of the nodes, the player and the report.
+
+Plain functions of message objects: importable and usable without ``rclpy.init()`` or a
+ROS graph (the message classes are plain Python), so that they are tested directly.
+"""
+
+import math
+
+from builtin_interfaces.msg import Time
+
+from ..core.frames import quaternion_to_yaw, yaw_to_quaternion
+
+NS_PER_S = 1_000_000_000
+
+
+def stamp_ns(stamp):
+    """Return a ``builtin_interfaces/Time`` as integer nanoseconds."""
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns):
+    """Return integer nanoseconds as a ``builtin_interfaces/Time``."""
+    return Time(sec=int(ns // NS_PER_S), nanosec=int(ns % NS_PER_S))
+
+
+def finite(*values):
+    """Whether every value is a finite float."""
+    return all(math.isfinite(v) for v in values)
+
+
+def odom_to_tuple(msg):
+    """Return ``((x, y, yaw), (v, w))`` of a ``nav_msgs/Odometry``."""
+    p = msg.pose.pose.position
+    q = msg.pose.pose.orientation
+    t = msg.twist.twist
+    return (p.x, p.y, quaternion_to_yaw(q.x, q.y, q.z, q.w)), (t.linear.x, t.angular.z)
+
+
+def fill_odom(msg, stamp, pose, twist, frame_id, child_frame_id):
+    """Fill a ``nav_msgs/Odometry`` with a planar pose ``(x, y, yaw)`` and twist ``(v, w)``."""
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose.position.x = float(pose[0])
+    msg.pose.pose.position.y = float(pose[1])
+    msg.pose.pose.position.z = 0.0
+    qx, qy, qz, qw = yaw_to_quaternion(pose[2])
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = qx, qy, qz, qw
+    msg.twist.twist.linear.x = float(twist[0])
+    msg.twist.twist.angular.z = float(twist[1])
+    return msg

@@ -1,0 +1,74 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The base of the loop's four nodes: input accounting, ``/diagnostics``, an endpoint check."""
+
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.node import Node
+
+from .diagnostics import Diagnostics
+from .inputs import DropCounter
+from .qos import endpoint_mismatch, endpoint_node, type_name
+
+
+class LoopNode(Node):
+    """
+    A node of the control loop: rclpy's default QoS-event handlers replaced by a graph check.
+
+    Every loop node has ``drops`` (a :class:`~.inputs.DropCounter` of its inputs) and
+    ``diagnostics`` (set ``diagnostics.status`` to add the node's own values).
+
+    rclpy gives every publisher and subscription two event handlers (incompatible QoS and
+    incompatible type) by default, and its executor adds each to the wait set on every
+    wake-up: they doubled the cost of a lockstep step (``benchmarks/RESULTS.md``, (c)).
+    These nodes create their endpoints without them and instead, once a second (from the
+    diagnostics timer), ask the ROS graph for the endpoints on their topics: an endpoint
+    with an incompatible QoS or another message type gets one warning and is listed on
+    ``/diagnostics``, as rclpy's handler would have warned.
+    """
+
+    _incompatible_seen = frozenset()  # endpoint gids already warned about
+
+    def __init__(self, node_name, **kwargs):
+        super().__init__(node_name, **kwargs)
+        self.drops = DropCounter.for_node(self)
+        self.diagnostics = Diagnostics(self, self.drops, endpoints=self.check_endpoints)
+
+    def create_publisher(self, *args, **kwargs):
+        """Create a publisher without rclpy's default event handlers (see the class)."""
+        kwargs.setdefault('event_callbacks', PublisherEventCallbacks(use_default_callbacks=False))
+        return super().create_publisher(*args, **kwargs)
+
+    def create_subscription(self, *args, **kwargs):
+        """Create a subscription without rclpy's default event handlers (see the class)."""
+        kwargs.setdefault('event_callbacks',
+                          SubscriptionEventCallbacks(use_default_callbacks=False))
+        return super().create_subscription(*args, **kwargs)
+
+    def check_endpoints(self):
+        """
+        Return the incompatible endpoints on this node's topics, warning once for each new one.
+
+        Each entry: ``'<topic>: <publisher|subscription> <node>: <policy or type>'``.
+        """
+        found = {}  # endpoint gid -> description
+        own = self.get_fully_qualified_name()
+        ends = [(sub, self.get_publishers_info_by_topic, 'publisher')
+                for sub in self.subscriptions]
+        ends += [(pub, self.get_subscriptions_info_by_topic, 'subscription')
+                 for pub in self.publishers
+                 if pub.topic_name not in ('/rosout', '/parameter_events')]
+        for end, query, role in ends:
+            ours = type_name(end.msg_type)
+            for info in query(end.topic_name):
+                offered, requested = (info.qos_profile, end.qos_profile) \
+                    if role == 'publisher' else (end.qos_profile, info.qos_profile)
+                why = endpoint_mismatch(info, ours, offered=offered, requested=requested)
+                if why and endpoint_node(info) != own:
+                    found[bytes(info.endpoint_gid)] = \
+                        f'{end.topic_name}: {role} {endpoint_node(info)}: {why}'
+        for gid, entry in found.items():
+            if gid not in self._incompatible_seen:
+                self.get_logger().warning(f'incompatible endpoint, no messages between us: '
+                                          f'{entry}')
+        self._incompatible_seen = self._incompatible_seen | set(found)
+        return sorted(found.values())
