@@ -4,10 +4,10 @@
 Bad messages at every subscription of every node (issue 6, item 1).
 
 NaN, Inf, absurd magnitudes, a wrong or empty frame_id, stamps going backwards, from the
-future and zero (real time) are each dropped and counted with their reason, the count is
-reported on ``/diagnostics``, and nothing non-finite is ever published. Documented
-exception: commands (body-frame messages) with an empty frame_id are taken as in
-``base_frame_id`` and used.
+future and zero (real time) are each dropped and counted with their reason, good messages
+are counted as accepted, both counts are reported on ``/diagnostics``, and nothing
+non-finite is ever published. Documented exception: commands (body-frame messages) with an
+empty frame_id are taken as in ``base_frame_id`` and used.
 """
 
 import math
@@ -23,11 +23,14 @@ from rclpy.qos import qos_profile_system_default
 
 from conftest import spin_until
 from mobile_robot_control.nodes.conversions import ns_to_stamp
-from mobile_robot_control.nodes.qos import LOOP_QOS
+from mobile_robot_control.nodes.diagnostics import status_values
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+
+pytestmark = pytest.mark.ros
 
 
 def _set_value(msg, value):
@@ -96,17 +99,21 @@ def test_bad_messages_are_dropped_counted_and_reported(ros_context, node_cls, ex
         assert spin_until(ex, lambda: pub.get_subscription_count() > 0, 10.0)
         now = node.get_clock().now().nanoseconds
 
-        def send(value=1.0, frame_id=frame, stamp=None, wait_s=2.0):
+        def send(value=1.0, frame_id=frame, stamp=None):
+            """Publish one message; return 'dropped' or 'accepted', as the node counted it."""
             msg = msg_type()
             msg.header.stamp = ns_to_stamp(now if stamp is None else stamp)
             msg.header.frame_id = frame_id
             if isinstance(msg, Odometry):
                 msg.pose.pose.orientation.w = 1.0
             _set_value(msg, value)
-            before = node.drops.total
+            dropped, accepted = node.drops.total, node.drops.accepted.get(topic, 0)
             pub.publish(msg)
-            spin_until(ex, lambda: node.drops.total > before, wait_s)
-            return node.drops.total > before
+            # every message is either dropped or accepted: wait for the node to say which
+            assert spin_until(ex, lambda: node.drops.total > dropped
+                              or node.drops.accepted.get(topic, 0) > accepted, 10.0), \
+                'the node neither dropped nor accepted the message'
+            return 'dropped' if node.drops.total > dropped else 'accepted'
 
         cases = [('non-finite', dict(value=math.nan)), ('non-finite', dict(value=math.inf)),
                  ('absurd', dict(value=1e12)), ('zero stamp', dict(stamp=0)),
@@ -116,22 +123,24 @@ def test_bad_messages_are_dropped_counted_and_reported(ros_context, node_cls, ex
         if rule == 'world':
             cases.append(('frame_id', dict(frame_id='')))
         for reason, kwargs in cases:
-            assert send(**kwargs), f'{reason} was not dropped'
+            assert send(**kwargs) == 'dropped', f'{reason} was not dropped'
             assert any(reason in k for k in node.drops.counts), (reason, node.drops.counts)
-        # a drop happens within milliseconds; 0.3 s without one means the message was used
-        assert not send(stamp=now, wait_s=0.3), 'a good message passes'
+        assert send(stamp=now) == 'accepted', 'a good message passes'
+        good = 1
         if rule == 'body':
-            assert not send(stamp=now + 1, frame_id='', wait_s=0.3), \
+            assert send(stamp=now + 1, frame_id='') == 'accepted', \
                 'empty body frame = base_link'
-        assert send(stamp=now - 10 ** 9), 'a stamp going backwards was not dropped'
+            good += 1
+        assert send(stamp=now - 10 ** 9) == 'dropped', 'a stamp going backwards was not dropped'
         assert any('backwards' in k for k in node.drops.counts)
         name = node.get_fully_qualified_name()
 
         def reported():
             for arr in diags:
                 for st in arr.status:
-                    values = {kv.key: kv.value for kv in st.values}
-                    if st.name == name and int(values.get('dropped_total', 0)) >= len(cases):
+                    values = status_values(st)
+                    if st.name == name and int(values.get('dropped_total', 0)) >= len(cases) \
+                            and int(values.get(f'accepted {topic}', 0)) >= good:
                         return st
             return None
         assert spin_until(ex, lambda: reported() is not None, 5.0)

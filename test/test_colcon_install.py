@@ -12,6 +12,8 @@ import pytest
 
 from conftest import REPO
 
+pytestmark = pytest.mark.ros
+
 EXECUTABLES = ['reference_cart', 'kinematic_commander', 'dynamic_controller',
                'plant_simulator', 'bringup', 'recorder', 'player']
 

@@ -18,11 +18,13 @@ from conftest import CONFIG, spin_until
 from mobile_robot_control.core import params as P
 from mobile_robot_control.core.reference import ReferenceCart
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp, odom_to_tuple, stamp_ns
-from mobile_robot_control.nodes.qos import CLOCK_QOS, LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.qos import CLOCK_QOS, LOOP_QOS
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+
+pytestmark = pytest.mark.ros
 
 
 def test_teleop_reference_follows_twist_stream(ros_context):

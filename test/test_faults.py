@@ -24,6 +24,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
 import numpy as np
+import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -31,6 +32,8 @@ from conftest import CONFIG
 from lossy_relay import DROP_REASON, LossyRelay
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
+
+pytestmark = pytest.mark.ros
 
 PARAMS = os.path.join(CONFIG, 'paper.yaml')
 

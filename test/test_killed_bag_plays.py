@@ -14,6 +14,7 @@ import subprocess
 import sys
 
 from geometry_msgs.msg import TwistStamped
+import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -22,6 +23,8 @@ from mobile_robot_control.bag.reader import read_messages
 from mobile_robot_control.bag.writer import BagWriter
 from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
+
+pytestmark = pytest.mark.ros
 
 
 def _killed_bag(tmp_path, n_flushed=30, n_open=7):

@@ -13,14 +13,17 @@ right stamp come back, step on. A wrench stamped ahead of the simulation is not 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from conftest import spin_until
 from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns
-from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.qos import LOOP_QOS
+
+pytestmark = pytest.mark.ros
 
 STEP_TIMEOUT_S = 0.3
 STEPS_BEFORE = 20  # answered steps before the probe falls silent

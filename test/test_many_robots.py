@@ -28,6 +28,8 @@ from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.nodes.bringup import Loop
 from mobile_robot_control.nodes.recorder import RecorderNode
 
+pytestmark = pytest.mark.ros
+
 ROBOTS = 5
 DURATION = 3.0
 

@@ -11,11 +11,14 @@ as a message, so in practice they agree bit for bit.
 import os
 
 import numpy as np
+import pytest
 
 from conftest import CONFIG
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from ros_loop import run_bringup
+
+pytestmark = pytest.mark.ros
 
 TOL = 1e-9
 DURATION = 5.0

@@ -10,6 +10,7 @@ import sys
 from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import pytest
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -21,13 +22,17 @@ from mobile_robot_control.core.kinematic import commander_step
 from mobile_robot_control.core.model import Plant
 from mobile_robot_control.core.reference import ReferenceCart
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp, odom_to_tuple, stamp_ns
-from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
 
+pytestmark = pytest.mark.ros
+
 TOL = 1e-12
+NODE_CLASSES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
+                'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode}
 
 
 class Harness:
@@ -198,7 +203,6 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
     that fell behind acts on fresh data instead of working through a backlog (at 1 kHz,
     keep-last 100 had made the answered odometry 70 ms old); lockstep keeps every sample.
     """
-    import time
     h, cmd_pub, acc_pub, odom_pub = _controller_harness(
         harness_factory, [('time_mode', time_mode), ('input_timeout_s', 0.0)])
     burst = 20
@@ -214,13 +218,20 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
         odom_pub.publish(_odom(stamp, (0.0, 0.0, 0.0), (0.4, 0.1)))
         acc_pub.publish(a)
         cmd_pub.publish(c)
-    time.sleep(0.3)  # let DDS deliver the whole burst before the node takes any of it
+    # the whole burst is in the node's queues before it takes any: every (reliable)
+    # publisher has the acknowledgement of the node's subscription, its only match
+    for pub in (odom_pub, acc_pub, cmd_pub):
+        assert pub.wait_for_all_acked(Duration(seconds=10.0))
     got = h.received['cmd_wrench']
     assert h.spin_until(lambda: any(stamp_ns(m.header.stamp) == stamps[-1] for m in got))
-    h.spin_until(lambda: False, 0.3)
+    # the answer to the newest command is the node's last: delivery is reliable and in
+    # order, so every earlier answer has arrived too, and no older command is left to take
+    taken = h.node.drops.accepted['cmd_vel']
     if newest_only:
+        assert taken <= 3, f'the node took {taken} of a burst of {burst}: a backlog'
         assert len(got) <= 3, f'{len(got)} answers to a burst of {burst}: a backlog'
     else:
+        assert taken == burst
         assert len(got) == burst
 
 
@@ -426,9 +437,20 @@ def test_startup_with_invalid_parameter_file_exits_nonzero(tmp_path, node):
     assert 'Traceback' not in proc.stderr
 
 
-def test_every_config_file_starts_each_node():
-    """Each shipped scenario is a valid parameter file for each node (rclpy parses it)."""
+@pytest.mark.parametrize('scenario', sorted(f for f in os.listdir(CONFIG) if f.endswith('.yaml')))
+def test_every_config_file_starts_each_node(ros_context, scenario):
+    """
+    Each shipped scenario starts each node with the values the offline loader reads.
+
+    The node gets the file as a user gives it (``--params-file``, parsed by rcl), declares
+    and checks every parameter, and ends up with what ``load_scenario`` reads for it.
+    """
     from mobile_robot_control.core.scenario import load_scenario
-    for name in sorted(os.listdir(CONFIG)):
-        if name.endswith('.yaml'):
-            load_scenario(os.path.join(CONFIG, name))
+    path = os.path.join(CONFIG, scenario)
+    expected = load_scenario(path).values
+    for name, node_cls in NODE_CLASSES.items():
+        node = node_cls(context=ros_context, cli_args=['--ros-args', '--params-file', path])
+        try:
+            assert node.params.values == expected[name], (scenario, name)
+        finally:
+            node.destroy_node()

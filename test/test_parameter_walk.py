@@ -3,8 +3,8 @@
 """
 Every declared parameter of every node refuses out-of-range and wrong-typed values.
 
-Each refusal carries a reason, and the node keeps its old value and keeps working
-(issue 6, item 4).
+The six nodes with parameters: the loop's four, the recorder and the player. Each refusal
+carries a reason, and the node keeps its old value and keeps working (issue 6, item 4).
 """
 
 import math
@@ -14,24 +14,47 @@ from nav_msgs.msg import Odometry
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
+from std_msgs.msg import String
 
 from conftest import spin_until
+from mobile_robot_control.bag.writer import BagWriter
 from mobile_robot_control.core import params as P
+from mobile_robot_control.core.spec import ALL_SPECS, NameListSpec
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp
-from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.player import PlayerNode
+from mobile_robot_control.nodes.qos import LOOP_QOS
+from mobile_robot_control.nodes.recorder import RecorderNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+
+pytestmark = pytest.mark.ros
 
 NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
          'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode}
 
 
+def make_node(name, context, tmp_path):
+    """Return the node ``name`` with its defaults (the recorder and player need a file)."""
+    if name == 'recorder':
+        return RecorderNode(context=context, output=str(tmp_path / 'walk.mcap'))
+    if name == 'player':
+        path = tmp_path / 'walk_play.mcap'
+        with BagWriter(path) as w:
+            w.write_message('/walk_chatter', String(data='one'), 1000)
+        return PlayerNode(context=context, parameter_overrides=[Parameter('bag', value=str(path))])
+    return NODES[name](context=context)
+
+
 def bad_values(spec):
     """Return ``(label, value)`` pairs that must be refused for ``spec``."""
     d = spec.default
+    if isinstance(spec, NameListSpec):
+        return [('wrong type', 'text'), ('wrong type', [1.0]), ('empty name', ['']),
+                ('not a topic name', ['not a topic!'])]
     if isinstance(d, bool):
         return [('wrong type', 'yes'), ('wrong type', 1.0)]
     if isinstance(d, str):
@@ -55,19 +78,22 @@ def bad_values(spec):
 
 
 def _value(node, name):
-    v = node.get_parameter(name).value
+    try:
+        v = node.get_parameter(name).value
+    except ParameterUninitializedException:  # declared by type, never set: a name list
+        return None
     return list(v) if hasattr(v, '__len__') and not isinstance(v, str) else v
 
 
-@pytest.mark.parametrize('node_name', sorted(NODES))
-def test_every_parameter_refuses_bad_values(ros_context, node_name):
+@pytest.mark.parametrize('node_name', sorted(ALL_SPECS))
+def test_every_parameter_refuses_bad_values(ros_context, tmp_path, node_name):
     """Out of range, wrong type, non-finite, wrong length, bad choice: all refused."""
-    node = NODES[node_name](context=ros_context)
+    node = make_node(node_name, ros_context, tmp_path)
     try:
-        before = {s.name: _value(node, s.name) for s in P.NODE_SPECS[node_name]}
+        before = {s.name: _value(node, s.name) for s in ALL_SPECS[node_name]}
         core_before = dict(node.params.values)
         refused = 0
-        for spec in P.NODE_SPECS[node_name]:
+        for spec in ALL_SPECS[node_name]:
             for label, value in bad_values(spec):
                 try:
                     result = node.set_parameters([Parameter(spec.name, value=value)])[0]
@@ -79,7 +105,7 @@ def test_every_parameter_refuses_bad_values(ros_context, node_name):
                 assert _value(node, spec.name) == before[spec.name], spec.name
                 refused += 1
         assert node.params.values == core_before, 'the core kept the old values'
-        assert refused >= 3 * len(P.NODE_SPECS[node_name])
+        assert refused >= 3 * len(ALL_SPECS[node_name])
     finally:
         node.destroy_node()
 

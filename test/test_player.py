@@ -24,6 +24,8 @@ from mobile_robot_control.bag.writer import BagWriter
 from mobile_robot_control.core.errors import ParameterError
 from mobile_robot_control.nodes.player import PlayerNode
 
+pytestmark = pytest.mark.ros
+
 TOPIC = '/vehicle/cmd_vel'
 SUB_QOS = QoSProfile(depth=100)
 

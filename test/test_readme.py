@@ -13,6 +13,8 @@ from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNod
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
 
+pytestmark = pytest.mark.ros
+
 # declared by rclpy itself for every node
 BUILTIN = ('use_sim_time', 'start_type_description_service')
 NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,

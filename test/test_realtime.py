@@ -14,9 +14,11 @@ from rclpy.parameter import Parameter
 
 from conftest import CONFIG, spin_until
 from mobile_robot_control.nodes.conversions import odom_to_tuple
-from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from ros_loop import run_bringup
+
+pytestmark = pytest.mark.ros
 
 
 def test_realtime_loop_tracks_the_reference():

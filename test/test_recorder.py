@@ -27,6 +27,8 @@ from mobile_robot_control.bag.schema import message_class
 from mobile_robot_control.core.errors import ParameterError
 from mobile_robot_control.nodes.recorder import Recorder, RecorderNode
 
+pytestmark = pytest.mark.ros
+
 N = 8
 PUB_QOS = QoSProfile(depth=100)
 

@@ -24,8 +24,10 @@ from rclpy.parameter import Parameter
 from conftest import CONFIG, REPO, spin_until
 from mobile_robot_control.bag.reader import read_messages
 from mobile_robot_control.nodes.conversions import stamp_ns
-from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
+from mobile_robot_control.nodes.qos import LOOP_QOS
+
+pytestmark = pytest.mark.ros
 
 SCENARIO = os.path.join(CONFIG, 'uncertain.yaml')
 
