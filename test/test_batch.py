@@ -21,6 +21,8 @@ from mobile_robot_control.core.metrics import metrics_of
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import SERIES, simulate
 
+pytestmark = pytest.mark.slow
+
 TOL = 1e-9
 DURATION = 3.0
 

@@ -12,7 +12,7 @@ import pytest
 
 from conftest import REPO
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 EXECUTABLES = ['reference_cart', 'kinematic_commander', 'dynamic_controller',
                'plant_simulator', 'bringup', 'recorder', 'player']

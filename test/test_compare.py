@@ -12,8 +12,12 @@ import json
 import os
 import re
 
+import pytest
+
 from mobile_robot_control.analysis import compare, montecarlo
 from mobile_robot_control.core.scenario import load_scenario
+
+pytestmark = pytest.mark.slow
 
 PNG_MAGIC = b'\x89PNG\r\n\x1a\n'
 

@@ -101,6 +101,7 @@ class LaneChangeReference(Node):
                                    'reference'))
 
 
+@pytest.mark.slow
 def test_robot_tracks_a_reference_published_by_another_node(ros_context):
     """
     No reference_cart: the commander tracks whatever publishes ``reference``.

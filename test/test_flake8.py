@@ -72,6 +72,7 @@ def double_quoted(source):
     return found
 
 
+@pytest.mark.slow
 @pytest.mark.flake8
 @pytest.mark.linter
 def test_flake8(monkeypatch):

@@ -43,6 +43,7 @@ def _killed_bag(tmp_path, n_flushed=30, n_open=7):
     return killed, n_flushed
 
 
+@pytest.mark.slow
 def test_player_recovers_the_complete_chunks_of_a_killed_recording(ros_context, tmp_path):
     """Every message of the complete chunks arrives, with its recorded values."""
     killed, n = _killed_bag(tmp_path)

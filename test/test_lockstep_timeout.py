@@ -80,6 +80,7 @@ def _timed_out_report(probe, since):
     return None
 
 
+@pytest.mark.slow
 def test_silent_controller_is_reported_and_stepping_resumes(ros_context):
     """A silent cmd_wrench: WARN with timed_out_steps >= 1, state re-sent; answers resume it."""
     plant = PlantSimulatorNode(context=ros_context, parameter_overrides=[

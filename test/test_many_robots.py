@@ -28,7 +28,7 @@ from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.nodes.bringup import Loop
 from mobile_robot_control.nodes.recorder import RecorderNode
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 ROBOTS = 5
 DURATION = 3.0
@@ -98,6 +98,7 @@ def _alone(namespaced_file, i):
     return metrics_of(simulate(sc, DURATION))
 
 
+@pytest.mark.timeout(300)  # five robots in one process, and their offline runs
 def test_each_robot_has_its_own_metrics_as_when_alone(five_robot_run, namespaced_file,
                                                       tmp_path):
     """No cross-talk: per-namespace metrics from the shared bag equal each robot alone."""

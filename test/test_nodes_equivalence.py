@@ -18,7 +18,7 @@ from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from ros_loop import run_bringup
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 TOL = 1e-9
 DURATION = 5.0

@@ -22,6 +22,8 @@ from mobile_robot_control.core.simulate import simulate
 sys.path.insert(0, os.path.join(REPO, 'benchmarks'))
 import peers  # noqa: E402
 
+pytestmark = pytest.mark.slow
+
 DURATION = 2.0
 
 

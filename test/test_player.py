@@ -87,6 +87,7 @@ def test_plays_every_message_of_a_rosbag2_file(ctx, fixture_bag, recorded):
     assert player.play_finished_ns - player.play_started_ns >= span_ns / rate
 
 
+@pytest.mark.slow
 def test_remapping_in_a_subprocess(ctx, fixture_bag, recorded):
     target = '/' + unique('remapped')
     executor = SingleThreadedExecutor(context=ctx)
@@ -185,6 +186,7 @@ def test_player_parameters(ctx, fixture_bag):
         _player(ctx, bag=fixture_bag, start_offset_s=-1.0)
 
 
+@pytest.mark.slow
 def test_uninstalled_types_are_skipped_with_one_warning(ctx, tmp_path):
     topic = '/' + unique('chatter')
     path = tmp_path / 'mixed.mcap'
@@ -221,6 +223,7 @@ def _sample_bag(path):
     return pathlib.Path(path).read_bytes()
 
 
+@pytest.mark.slow
 def test_bad_files_are_one_line_and_exit_2(tmp_path):
     data = _sample_bag(tmp_path / 'good.mcap')
     f = io.BytesIO(data)

@@ -183,6 +183,7 @@ def _start_recorder(executor, path, topics, pubs):
     return proc
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_recorder_process_closes_the_file_on_a_signal(ctx, tmp_path, sig):
     ns = '/' + unique('proc')
@@ -212,6 +213,7 @@ def test_recorder_process_closes_the_file_on_a_signal(ctx, tmp_path, sig):
     _check_file(path, pubs, t_before, t_after)
 
 
+@pytest.mark.slow
 def test_sigkill_leaves_a_file_whose_complete_chunks_read_back(ctx, tmp_path):
     ns = '/' + unique('kill')
     executor = SingleThreadedExecutor(context=ctx)
@@ -247,6 +249,7 @@ def test_sigkill_leaves_a_file_whose_complete_chunks_read_back(ctx, tmp_path):
     assert ours == stamps == [sample_stamp_ns(i) for i in range(len(stamps))]
 
 
+@pytest.mark.slow
 def test_bad_output_is_one_line_and_a_nonzero_exit(tmp_path):
     existing = tmp_path / 'exists.mcap'
     existing.write_bytes(b'keep me')

@@ -27,7 +27,7 @@ from mobile_robot_control.nodes.conversions import stamp_ns
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 SCENARIO = os.path.join(CONFIG, 'uncertain.yaml')
 

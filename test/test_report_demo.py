@@ -14,7 +14,7 @@ from mobile_robot_control.core.metrics import metrics_of
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 FIGURES = ['fig2_reference_path.png', 'fig3_paths.png', 'fig4_x_error.png',
            'fig5_y_error.png', 'fig6_linear_velocity.png', 'fig7_angular_velocity.png',
