@@ -1,3 +1,10 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Thin rclpy adapters over the core: one module per node."""
+"""
+Thin rclpy adapters over the core: one module per executable, and what they share.
+
+Shared, by responsibility: ``qos`` (profiles and compatibility rules), ``parameters``
+(declaring and checking from ``core/spec.py``), ``inputs`` (input checks, accepted and
+dropped counts, stamp sync), ``diagnostics`` (``/diagnostics``), ``loop_node`` (the base of
+the loop's four nodes), ``conversions`` (messages <-> numbers) and ``executor`` (``run()``).
+"""
