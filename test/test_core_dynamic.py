@@ -166,6 +166,7 @@ def test_invalid_controller_settings_name_themselves(build, name):
     assert err.value.name == name and f"'{name}'" in str(err.value)
 
 
+@pytest.mark.slow
 def test_robust_adaptive_beats_computed_torque_under_uncertainty(uncertain_runs):
     """config/uncertain.yaml: +30 % mass and inertia, friction, a sinusoidal disturbance."""
     m = {c: metrics_of(r) for c, r in uncertain_runs.items()}
@@ -179,6 +180,7 @@ def test_robust_adaptive_beats_computed_torque_under_uncertainty(uncertain_runs)
     assert robust['vel_err_rms_steady'] <= oracle['vel_err_rms_steady'] / 5.0
 
 
+@pytest.mark.slow
 def test_runs_are_finite_and_mu_hat_stays_projected(uncertain_runs):
     mu_max = np.array(DynamicGains().mu_max)
     for name, res in uncertain_runs.items():
@@ -241,6 +243,7 @@ def _pos_err_delayed(scenario, duration_s, delay_periods, compensate):
 
 
 @OVERFLOW_OK
+@pytest.mark.slow
 @pytest.mark.parametrize('delay_periods', [2, 4])
 def test_dead_time_widens_the_boundary_layer(paper, delay_periods):
     """

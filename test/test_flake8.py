@@ -95,6 +95,7 @@ def test_flake8_checks_99_columns(tmp_path, monkeypatch):
     assert len(errors) == 1 and 'long.py:1:100: E501 line too long (100 > 99' in errors[0]
 
 
+@pytest.mark.slow
 @pytest.mark.flake8
 @pytest.mark.linter
 def test_single_quotes():
