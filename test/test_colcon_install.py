@@ -13,6 +13,8 @@ import pytest
 from conftest import REPO
 from entry_points import console_scripts
 
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 EXECUTABLES = sorted(console_scripts())
 NODES = ['reference_cart', 'kinematic_commander', 'dynamic_controller', 'plant_simulator',
          'bringup', 'recorder', 'player']

@@ -23,6 +23,7 @@ import pytest
 
 from conftest import CONFIG
 
+# the property tests are fast; every closed-loop study is marked slow
 PROPERTY = settings(derandomize=True, database=None, deadline=None, max_examples=300)
 big = st.floats(-1e4, 1e4)
 R_WHEEL, HALF_AXLE = 0.165, 0.28
@@ -86,6 +87,7 @@ def _far_start(anti_windup):
     return simulate(sc, 60.0, controller='robust_adaptive')
 
 
+@pytest.mark.slow
 def test_sigma_alone_lets_mu_hat_wind_up_and_conditional_integration_does_not():
     """
     Saturated for seconds, eq. 20 integrates an error the motors cannot reduce.
@@ -107,6 +109,7 @@ def test_sigma_alone_lets_mu_hat_wind_up_and_conditional_integration_does_not():
     assert m['pos_err_final'] < 0.01 and m['pos_err_rms_steady'] < 0.01
 
 
+@pytest.mark.slow
 def test_start_up_peak_no_longer_grows_with_the_control_rate():
     """The finding: 294 N m at 100 Hz, 1286 N m at 1 kHz; now the limit, at every rate."""
     for rate in (100.0, 1000.0):
@@ -125,6 +128,7 @@ def _pos_rms(sc, controller, duration=60.0, steady_from_s=None):
                       steady_from_s)['pos_err_rms_steady']
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('shape', ['circle', 'lane_change'])
 def test_printed_eq_9_cannot_drive_backwards_and_the_reversible_law_can(shape):
     """
@@ -145,6 +149,7 @@ def test_printed_eq_9_cannot_drive_backwards_and_the_reversible_law_can(shape):
     assert _pos_rms(reversible, 'robust_adaptive') < 0.01
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('name', ['reverse', 'reverse_lane_change', 'three_point_turn'])
 def test_reverse_paths_track_within_twice_the_same_path_forward(name):
     """Reverse tracking: position-error RMS within 2x the same path driven forward."""
@@ -172,6 +177,7 @@ def _channel_ratios(sc, **controller_changes):
                                        'w_err_rms_steady')}
 
 
+@pytest.mark.slow
 def test_one_scalar_robust_gain_leaves_the_heavy_channel_without_gain():
     """
     The finding on a TurtleBot-class robot: Mbar_o = diag(1, 0.0104), a ratio of 100.

@@ -14,13 +14,17 @@ import subprocess
 import sys
 
 from geometry_msgs.msg import TwistStamped
+import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from conftest import spin_until
 from mobile_robot_control.bag.reader import read_messages
 from mobile_robot_control.bag.writer import BagWriter
-from mobile_robot_control.nodes.common import LOOP_QOS, ns_to_stamp, stamp_ns
+from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns
+from mobile_robot_control.nodes.qos import LOOP_QOS
+
+pytestmark = pytest.mark.ros
 
 
 def _killed_bag(tmp_path, n_flushed=30, n_open=7):
@@ -39,6 +43,7 @@ def _killed_bag(tmp_path, n_flushed=30, n_open=7):
     return killed, n_flushed
 
 
+@pytest.mark.slow
 def test_player_recovers_the_complete_chunks_of_a_killed_recording(ros_context, tmp_path):
     """Every message of the complete chunks arrives, with its recorded values."""
     killed, n = _killed_bag(tmp_path)

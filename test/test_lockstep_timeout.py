@@ -13,13 +13,17 @@ right stamp come back, step on. A wrench stamped ahead of the simulation is not 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from conftest import spin_until
-from mobile_robot_control.nodes.common import LOOP_QOS, ns_to_stamp, stamp_ns
+from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+from mobile_robot_control.nodes.qos import LOOP_QOS
+
+pytestmark = pytest.mark.ros
 
 STEP_TIMEOUT_S = 0.3
 STEPS_BEFORE = 20  # answered steps before the probe falls silent
@@ -76,6 +80,7 @@ def _timed_out_report(probe, since):
     return None
 
 
+@pytest.mark.slow
 def test_silent_controller_is_reported_and_stepping_resumes(ros_context):
     """A silent cmd_wrench: WARN with timed_out_steps >= 1, state re-sent; answers resume it."""
     plant = PlantSimulatorNode(context=ros_context, parameter_overrides=[
