@@ -34,9 +34,11 @@ from mobile_robot_control.core.model import base_link_pose, plant_rhs, point_c, 
 from mobile_robot_control.core.simulate import build_loop, period_ns
 
 # Peer integrator tolerances: the loosest powers of ten at which both peers' pose stays within
-# POSE_TOL of ours over the 30 s uncertain run (measured; 1e-5/1e-8 already fails for scipy).
-RTOL = 1e-6
-ATOL = 1e-9
+# POSE_TOL of ours over the uncertain run (measured). Since the controller shapes its commands
+# to the 20 N m motors and weights the robust term per channel (a stiffer loop), 1e-6/1e-9
+# deviates by 1.7e-4 m over the first 2 s; 1e-7/1e-10 by 1.8e-5 m.
+RTOL = 1e-7
+ATOL = 1e-10
 # Agreement required between a peer and simulate(): position [m], yaw [rad], twist [m/s, rad/s]
 POSE_TOL = 1e-4
 TWIST_TOL = 1e-3
@@ -169,9 +171,10 @@ def run_scipy(scenario, duration_s, rtol=RTOL, atol=ATOL):
             break
         cmd = commander_step(pose, twist, ref_pose, ref_twist, ref_accel, gains)
         a_norm = math.hypot(cmd.vdot_c[0], cmd.vdot_c[1])
-        force, torque, mu, _, _ = control_law(cmd.v_c[0], cmd.v_c[1], cmd.vdot_c[0],
-                                              cmd.vdot_c[1], twist[0], twist[1], a_norm, mu,
-                                              ctrl_cfg.nominal, ctrl_cfg.gains, dt, True)
+        force, torque, mu, _, _, _ = control_law(cmd.v_c[0], cmd.v_c[1], cmd.vdot_c[0],
+                                                 cmd.vdot_c[1], twist[0], twist[1], a_norm,
+                                                 mu, ctrl_cfg.nominal, ctrl_cfg.gains, dt,
+                                                 True)
         wrench = saturate_wrench(force, torque, rob.wheel_radius, rob.half_axle_length, limit)
         sol = solve_ivp(model.rhs, (t, t + dt), x, method='RK45', rtol=rtol, atol=atol,
                         args=(wrench, k, t))

@@ -32,7 +32,7 @@ def test_compare_writes_tables_and_figures_and_meets_the_ratio_on_uncertain(tmp_
     """A 20 s run on two scenarios: a table per scenario, a PNG each, the 1/5 claim."""
     out = tmp_path / 'results'
     rc = compare.main(['--out', str(out), '--duration', '20', '--scenarios', 'paper',
-                       'uncertain', '--no-tuning'])
+                       'uncertain', '--no-tuning', '--no-rates'])
     assert rc == 0
     md = (out / 'compare.md').read_text()
     for name in ('paper', 'uncertain'):
@@ -51,12 +51,37 @@ def test_compare_writes_tables_and_figures_and_meets_the_ratio_on_uncertain(tmp_
     m = re.search(r'`uncertain`: robust adaptive / computed torque steady velocity-error '
                   r'RMS = ([0-9.]+) \(meets', md)
     assert m and abs(float(m.group(1)) - ra / ct) < 1e-3
+    # the paper's controller knows the plant: the robust adaptive error sits at the numerical
+    # floor, and a ratio with such a number is not printed as one
+    paper = md[md.index('## paper'):md.index('## uncertain')]
+    assert 'at the numerical floor' in paper and 'robust adaptive / computed' not in paper
+    assert 'peak commanded wheel torque' in md
+
+
+def test_compare_rates_and_reverse_driving(tmp_path, monkeypatch):
+    """The control-rate table (with peak torques) and the reverse-driving table."""
+    monkeypatch.setattr(compare, 'RATES', (50.0, 100.0))
+    out = tmp_path / 'results'
+    rc = compare.main(['--out', str(out), '--duration', '10', '--scenarios', 'uncertain',
+                       'reverse', '--no-tuning', '--controllers', 'robust_adaptive',
+                       'computed_torque'])
+    assert rc == 0
+    md = (out / 'compare.md').read_text()
+    rates = md[md.index('## Control rate'):]
+    assert re.search(r'^\| 50 \| [0-9.e-]+ \| [0-9.e-]+ \| [0-9.]+ \| 20 \| 20 \|$', rates,
+                     re.M), rates
+    back = md[md.index('## Driving backwards'):]
+    m = re.search(r'^\| `reverse` \| ([0-9.e-]+) \| ([0-9.e-]+) \| ([0-9.]+) \(met\) \| '
+                  r'([0-9.e+-]+|inf) \|$', back, re.M)
+    assert m, back
+    assert float(m.group(4)) > 10 * float(m.group(1))     # the printed eq. 9 fails
+    assert '`uncertain at 50 Hz`' in md
 
 
 def test_every_scenario_of_config_is_compared():
-    """The five scenario files, the paper's first, each with a description line."""
+    """Every scenario file, in the stated order (the paper's first), each described."""
     files = compare.scenario_files(compare.config_dir())
-    assert list(files)[:5] == ['paper', 'uncertain', 'severe', 'spiral', 'figure_eight']
+    assert list(files)[:len(compare.ORDER)] == list(compare.ORDER)
     for path in files.values():
         assert compare.description(path)
 
@@ -65,12 +90,15 @@ def test_montecarlo_writes_distribution_worst_case_and_seed(tmp_path):
     """A tiny Monte Carlo: the seed, every controller, the worst case re-run, the PNG."""
     out = tmp_path / 'mc'
     rc = montecarlo.main(['--n', '6', '--seed', '7', '--duration', '3', '--out', str(out),
-                          '--controllers', 'robust_adaptive', 'computed_torque'])
+                          '--controllers', 'robust_adaptive', 'computed_torque',
+                          '--extra-scenarios', 'indoor', '--rates', '50'])
     assert rc == 0
     md = (out / 'montecarlo.md').read_text()
     assert 'seed **7**' in md and '--seed 7' in md
     assert '| robust_adaptive | velocity error RMS (steady) [-] |' in md
     assert '## Worst cases' in md and 'scalar `simulate()` re-run' in md
+    assert re.search(r'^\| `indoor`, 100 Hz \| .* \(0\.3\) \|', md, re.M)
+    assert re.search(r'^\| `uncertain`, 50 Hz \| ', md, re.M)
     assert _png_ok(out / 'montecarlo.png')
     summary = json.loads((out / 'montecarlo.json').read_text())
     assert summary['seed'] == 7 and summary['n'] == 6

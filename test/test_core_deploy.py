@@ -80,7 +80,7 @@ def test_every_controller_respects_the_limit(v_c, w_c, v, w, vdot_c, wdot_c, mu,
 
 
 def _far_start(anti_windup):
-    """The finding: a start 5 m away, facing away (heading error pi), 16 N m motors."""
+    """Run the finding: a start 5 m away, facing away (heading error pi), 16 N m motors."""
     sc = _both_limits(_scenario('uncertain'), 16.0)
     sc = sc.with_values('plant_simulator', initial_pose=[-5.0, 0.0, math.pi])
     sc = sc.with_values('dynamic_controller', anti_windup=anti_windup)

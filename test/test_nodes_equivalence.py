@@ -38,6 +38,7 @@ def _compare(collector, result):
     ss, state = collector.series('state')
     np.testing.assert_allclose(state[:, 2:6], result.mu_hat[:len(ss)], atol=TOL, rtol=0)
     np.testing.assert_allclose(state[:, 6], result.rho_hat[:len(ss)], atol=TOL, rtol=0)
+    np.testing.assert_allclose(state[:, 8], result.torque_demand[:len(ss)], atol=TOL, rtol=0)
     cs, cmd = collector.series('cmd')
     np.testing.assert_allclose(cmd, result.v_c[:len(cs)], atol=TOL, rtol=0)
 

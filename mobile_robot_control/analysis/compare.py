@@ -11,8 +11,10 @@ eqs. 17-20, ``computed_torque``, ``oracle``, ``kinematic``) on each scenario fil
 * ``compare.md``: per scenario, a table of :func:`~mobile_robot_control.core.metrics.
   compute_metrics` (steady-window position and velocity error, IAE, ISE, control effort,
   peak wheel torque) and the ratio of the robust adaptive controller's steady velocity-error
-  RMS to computed torque's; a tuning study on the severe scenario (Gamma, sigma, eps,
-  control rate);
+  RMS to computed torque's beside the peak commanded wheel torques (no ratio when both sit
+  at the numerical floor); a tuning study on the severe scenario (Gamma, sigma, eps,
+  control rate); the control rates 20 Hz to 1 kHz on the uncertain scenario; the reverse
+  scenarios driven backwards against the same paths forwards;
 * ``compare_<scenario>.png``: position error, velocity error and both wheel torques over
   time, one line per controller;
 * ``compare.json``: the metrics.
@@ -40,9 +42,18 @@ from ..core.scenario import load_scenario  # noqa: E402
 from ..core.simulate import simulate, SimulationDiverged  # noqa: E402
 from ..paths import config_dir  # noqa: E402
 
-ORDER = ('paper', 'uncertain', 'severe', 'spiral', 'figure_eight')
+ORDER = ('paper', 'uncertain', 'severe', 'indoor', 'heavy', 'reverse', 'reverse_lane_change',
+         'three_point_turn', 'spiral', 'figure_eight')
 RATIO_GOAL = 0.2           # robust adaptive / computed torque, steady velocity-error RMS
-RATIO_SCENARIOS = ('uncertain', 'severe')
+RATIO_SCENARIOS = ('uncertain', 'severe', 'indoor', 'heavy', 'reverse')
+# Below this steady velocity-error RMS a controller sits at the numerical floor (RK4 at
+# 1 kHz, quaternion round trips): a ratio with such a value says nothing.
+NUMERICAL_FLOOR = 1e-7
+RATES = (20.0, 50.0, 100.0, 500.0, 1000.0)
+RATE_SCENARIO = 'uncertain'
+RATE_GOAL_HZ = 50.0
+REVERSE_SCENARIOS = ('reverse', 'reverse_lane_change', 'three_point_turn')
+REVERSE_GOAL = 2.0         # reverse / forward position-error RMS
 COLORS = {'robust_adaptive': 'tab:blue', 'computed_torque': 'tab:orange',
           'oracle': 'tab:green', 'kinematic': 'tab:gray'}
 STYLES = {'robust_adaptive': '-', 'computed_torque': '-', 'oracle': '--', 'kinematic': ':'}
@@ -57,10 +68,12 @@ NOTES = {
               'included, falls behind the cart; the steady window (t >= 30 s) mostly measures '
               'that saturation, not the dynamic controllers. Before 40 s the ranking is the '
               'one of the circle (see the figure).',
-    'severe': 'The plant saturates each wheel at 20 N m; the table and figure show the '
-              "torques the controller *commands*. The robust adaptive controller's start-up "
-              'transient commands far more than the limit (peak above), which the plant '
-              'clips; in steady state every controller stays well inside the limit.',
+    'severe': 'The motors give 20 N m per wheel, and the controllers know it: every command '
+              'is shaped to the limit (`saturation: scale`), so the peak commanded torque is '
+              'the limit; while saturated the adaptation only leaks (`anti_windup`).',
+    'three_point_turn': 'The path ends after about 22 s; the steady window (the second half '
+                        'of the run) is mostly the cart at rest. The section "Driving '
+                        'backwards" below measures the whole path.',
     'paper': 'The controller knows the plant exactly, so computed torque and the oracle are '
              'the same; the robust term only adds start-up torque (peak, effort).',
 }
@@ -117,11 +130,38 @@ def run_scenario(scenario, controllers, duration, label=''):
 
 
 def ratio(metrics):
-    """Return robust adaptive / computed torque steady velocity-error RMS (or None)."""
+    """
+    Return robust adaptive / computed torque steady velocity-error RMS (or None).
+
+    None too when one of them is at the :data:`NUMERICAL_FLOOR` (see :func:`ratio_text`): a
+    ratio with a number at the floor measures the floor, not the controllers.
+    """
     ra, ct = metrics.get('robust_adaptive'), metrics.get('computed_torque')
     if not ra or not ct or not ct['vel_err_rms_steady']:
         return None
+    if min(ra['vel_err_rms_steady'], ct['vel_err_rms_steady']) < NUMERICAL_FLOOR:
+        return None
     return ra['vel_err_rms_steady'] / ct['vel_err_rms_steady']
+
+
+def ratio_text(metrics, limit):
+    """Return the ratio line of a scenario, with the peak commanded wheel torques."""
+    ra, ct = metrics.get('robust_adaptive'), metrics.get('computed_torque')
+    if not ra or not ct:
+        return None
+    peaks = (f"peak commanded wheel torque {ra['torque_peak']:.3g} N m (robust adaptive), "
+             f"{ct['torque_peak']:.3g} N m (computed torque)"
+             + (f'; motor limit {limit:g} N m' if limit else ''))
+    q = ratio(metrics)
+    if q is None:
+        low = [n for n, m in (('robust adaptive', ra), ('computed torque', ct))
+               if m['vel_err_rms_steady'] < NUMERICAL_FLOOR]
+        return (f"Steady velocity-error RMS: robust adaptive {ra['vel_err_rms_steady']:.2g}, "
+                f"computed torque {ct['vel_err_rms_steady']:.2g}: {' and '.join(low)} at the "
+                f'numerical floor (below {NUMERICAL_FLOOR:g}: RK4 and rounding), so no ratio is '
+                f'given; {peaks}.')
+    return (f'Steady velocity-error RMS, robust adaptive / computed torque: **{q:.3f}** '
+            f'({peaks}).')
 
 
 def figure(name, desc, results, path, torque_limit=0.0, steady_from=None):
@@ -221,6 +261,97 @@ def tuning_study(path, duration):
     return ct, rows
 
 
+def _at_rate(scenario, rate):
+    for node in scenario.values:
+        scenario = scenario.with_values(node, control_rate_hz=rate)
+    return scenario
+
+
+def rate_study(path, duration):
+    """
+    Run computed torque and robust adaptive at each of :data:`RATES` on one scenario.
+
+    Return rows ``(rate, ra_err, ct_err, ratio, ra_peak, ct_peak)``.
+    """
+    base = load_scenario(path)
+    rows = []
+    for rate in RATES:
+        sc = _at_rate(base, rate)
+        t0 = time.perf_counter()
+        m = {c: metrics_of(simulate(sc, duration, controller=c))
+             for c in ('robust_adaptive', 'computed_torque')}
+        log(f'  {rate:g} Hz: {time.perf_counter() - t0:.1f} s')
+        ra, ct = m['robust_adaptive'], m['computed_torque']
+        rows.append((rate, ra['vel_err_rms_steady'], ct['vel_err_rms_steady'], ratio(m),
+                     ra['torque_peak'], ct['torque_peak']))
+    return rows
+
+
+def rate_section(rows):
+    """Return the markdown lines of the control-rate study."""
+    md = [f'## Control rate ({RATE_SCENARIO} scenario)', '',
+          f'`{RATE_SCENARIO}.yaml` with `control_rate_hz` of every node changed (physics RK4 '
+          'stays at 1 kHz; at 1 kHz one physics step per period). The sampled-loop boundary '
+          'layer `eps_eff >= dt rho_hat / min(Mbar_o)` caps the robust gain at '
+          '`min(Mbar_o) / dt`: lower rates leave the robust term less room, and the '
+          'per-channel weighting `W` gives the heavy (force) channel its share of it.', '',
+          '| control rate [Hz] | robust adaptive | computed torque | ratio | '
+          'peak wheel torque, robust adaptive [N m] | peak, computed torque [N m] |',
+          '|---|---|---|---|---|---|']
+    for rate, ra, ct, q, p_ra, p_ct in rows:
+        md.append(f'| {rate:g} | {ra:.3g} | {ct:.3g} | {_fmt(q)} | {p_ra:.3g} | {p_ct:.3g} |')
+    return md + ['', 'Velocity-error RMS over the steady window; ratio: robust adaptive / '
+                 'computed torque (goal <= 0.2 at 50 Hz).', '']
+
+
+def reverse_study(files, controller='robust_adaptive'):
+    """
+    Drive each reverse scenario backwards and the same path forwards, with both laws.
+
+    Return rows ``(name, backwards, forwards, printed_backwards)`` of position-error RMS
+    [m]: over the steady window, or over the whole run for a waypoint path (it ends).
+    """
+    rows = []
+    for name, path in files.items():
+        sc = load_scenario(path)
+        ref = sc.values['reference_cart']
+        if ref['shape'] == 'waypoints':
+            forward = sc.with_values('reference_cart', segment_directions=[1.0])
+            duration, steady = 30.0, 0.0
+        else:
+            forward = sc.with_values('reference_cart', v_r=abs(ref['v_r']))
+            duration, steady = 60.0, None
+        printed = sc.with_values('kinematic_commander', kinematic_law='printed')
+        vals = []
+        for s in (sc, forward, printed):
+            try:
+                r = simulate(s, duration, controller=controller)
+                vals.append(metrics_of(r, steady)['pos_err_rms_steady'])
+            except SimulationDiverged:
+                vals.append(float('inf'))
+        log(f'  {name}: {vals}')
+        rows.append((name, *vals))
+    return rows
+
+
+def reverse_section(rows):
+    """Return the markdown lines of the reverse-driving study."""
+    md = ['## Driving backwards', '',
+          'Robust adaptive controller; position-error RMS [m] of the path driven backwards, '
+          'of the same path driven forwards (`v_r > 0`; the three-point turn with every '
+          'segment forwards, turning round in place instead), and backwards with the printed '
+          'eq. 9 (`kinematic_law: printed`, `k3 v_r sin e3`, whose lateral damping changes '
+          'sign with `v_r`). Goal: backwards within 2x forwards.', '',
+          '| scenario | backwards (reversible law) | forwards | backwards / forwards | '
+          'backwards, printed eq. 9 |', '|---|---|---|---|---|']
+    for name, back, ahead, printed in rows:
+        q = back / ahead if ahead else float('inf')
+        verdict = 'met' if q <= REVERSE_GOAL else 'MISSED'
+        md.append(f'| `{name}` | {back:.3g} | {ahead:.3g} | {q:.2f} ({verdict}) | '
+                  f'{printed:.3g} |')
+    return md + ['']
+
+
 def main(argv=None):
     """Run the comparison; return the exit status."""
     ap = argparse.ArgumentParser(prog='compare_controllers',
@@ -233,6 +364,8 @@ def main(argv=None):
     ap.add_argument('--controllers', nargs='+', default=list(CONTROLLERS),
                     choices=CONTROLLERS)
     ap.add_argument('--no-tuning', action='store_true', help='skip the tuning study')
+    ap.add_argument('--no-rates', action='store_true', help='skip the control-rate study')
+    ap.add_argument('--no-reverse', action='store_true', help='skip the reverse-driving study')
     args = ap.parse_args(argv)
     files = scenario_files(args.config or config_dir())
     if args.scenarios:
@@ -274,20 +407,23 @@ def main(argv=None):
         if diverged:
             md += [f"Diverged: {', '.join(diverged)}.", '']
         q = ratio(metrics)
-        if q is not None:
-            verdict = ''
-            if name in RATIO_SCENARIOS:
-                verdict = ' (goal <= 0.2: **met**)' if q <= RATIO_GOAL else \
-                    ' (goal <= 0.2: **not met**, see the tuning study below)'
-                ratio_lines.append((name, q))
-            md += [f'Steady velocity-error RMS, robust adaptive / computed torque: '
-                   f'**{q:.3f}**{verdict}.', '']
+        line = ratio_text(metrics, limit)
+        if line is not None:
+            if q is not None and name in RATIO_SCENARIOS:
+                line += ' Goal <= 0.2: **met**.' if q <= RATIO_GOAL else \
+                    ' Goal <= 0.2: **not met**.'
+                ratio_lines.append((name, q, metrics['robust_adaptive']['torque_peak']))
+            md += [line, '']
         if name in NOTES:
             md += [NOTES[name], '']
         md += [f'![{name}: errors and torques over time]({png})', '']
     if not args.no_tuning and 'severe' in files:
         log('tuning study on severe')
         ct, rows = tuning_study(files['severe'], args.duration)
+        sev = load_scenario(files['severe'])
+        nominal = sev.controller().nominal
+        dt = 1.0 / sev.control_rate_hz
+        cap_v, cap_w = (x / dt for x in nominal.mbar_diag)
         md += ['## Tuning of the robust adaptive controller (severe scenario)', '',
                'Steady velocity-error RMS against computed torque with the nominal model '
                f"({ct['vel_err_rms_steady']:.3g}) on `severe.yaml`, one change at a time "
@@ -300,27 +436,35 @@ def main(argv=None):
                       f'{_fmt(eps)}{note} |')
         md += ['',
                'What the numbers say. (1) `rho_hat` must exceed the unmodelled force '
-               '(here several tens of newtons: the 40 N step, 25 N of friction, the extra '
-               'mass\'s share): outside the boundary layer the robust term is bounded by '
-               '`rho_hat`. With `sigma = 0.1` (the paper\'s value) the leakage '
-               '`sigma mu_hat` holds `rho_hat` near 11 and the controller is little more than '
-               'computed torque. (2) Once `rho_hat` is large enough, `e` sits inside the '
-               'boundary layer, where the term is the linear gain `rho_hat / eps_eff`. At '
-               '100 Hz the sampled-loop safeguard sets `eps_eff = dt rho_hat / min(Mbar_o)` '
-               '(column; far above `eps`), so that gain is capped at `min(Mbar_o) / dt = '
-               '650 N s/m` whatever `Gamma` or `eps`: the residual error is about '
-               '(unmodelled force) / (K4 + 650), which is why `Gamma` from 50 to 5000 and '
-               '`eps` up to 0.05 change nothing. (3) The control rate lifts the cap: at '
-               '1 kHz it is 10x higher and the steady error drops about 7x. Removing the '
-               'safeguard instead destabilises the sampled loop (docs/theory.md, '
-               '`test_core_dynamic`).',
+               '(the step, the friction, the extra mass\'s share): outside the boundary '
+               'layer the robust term is bounded by `rho_hat`. With `sigma = 0.1` (the '
+               'paper\'s value) the leakage `sigma mu_hat` holds `rho_hat` down and the '
+               'controller is little more than computed torque. (2) Once `rho_hat` is large '
+               'enough, `e` sits inside the boundary layer, where the term is the linear gain '
+               '`rho_hat W / eps_eff`. The sampled-loop safeguard sets `eps_eff = dt rho_hat '
+               '/ min(Mbar_o)` (column; far above `eps`), so that gain is capped at '
+               f'`Mbar_o,ii / dt` per channel ({cap_v:.0f} N s/m and {cap_w:.0f} N m s here) '
+               'whatever `Gamma` or `eps`: the residual error is about (unmodelled force) / '
+               '(K4 + cap), which is why `Gamma` and `eps` change little. (3) The control rate '
+               'lifts the cap (10x at 1 kHz). Removing the safeguard instead destabilises the '
+               'sampled loop (docs/theory.md, `test_core_dynamic`).',
                '']
+    if RATE_SCENARIO in files and not args.no_rates:
+        log(f'control rates on {RATE_SCENARIO}')
+        rows = rate_study(files[RATE_SCENARIO], args.duration)
+        md += rate_section(rows)
+        ratio_lines += [(f'{RATE_SCENARIO} at {rate:g} Hz', q, peak)
+                        for rate, _, _, q, peak, _ in rows if rate == RATE_GOAL_HZ]
+    reverse = [n for n in REVERSE_SCENARIOS if n in files]
+    if reverse and not args.no_reverse:
+        log('driving backwards')
+        md += reverse_section(reverse_study({n: files[n] for n in reverse}))
     if ratio_lines:
         md += ['## Headline', '']
-        for name, q in ratio_lines:
+        for name, q, peak in ratio_lines:
             md.append(f'- `{name}`: robust adaptive / computed torque steady velocity-error '
                       f"RMS = {q:.3f} ({'meets' if q <= RATIO_GOAL else 'misses'} the "
-                      '<= 1/5 goal).')
+                      f'<= 1/5 goal), peak commanded wheel torque {peak:.3g} N m.')
         md.append('')
     with open(os.path.join(args.out, 'compare.md'), 'w', encoding='utf-8') as f:
         f.write('\n'.join(md))

@@ -41,8 +41,9 @@ from ..core.metrics import metrics_of  # noqa: E402
 from ..core.scenario import load_scenario  # noqa: E402
 from ..core.simulate import simulate  # noqa: E402
 
-# plant_simulator parameter -> (low, high) per component, drawn uniformly; nominal model of
-# the controller: m_o = 50 kg, I_o = 6 kg m^2 (so mass and inertia span -20 % .. +100 %)
+# plant_simulator parameter -> (low, high) per component, drawn uniformly, for the reference
+# robot of uncertain.yaml (nominal m_o = 50 kg, I_o = 6 kg m^2, Mbar_o = diag(50, 6.5): mass
+# and inertia span -20 % .. +100 %); scaled_ranges() scales them to another nominal model
 RANGES = {
     'mass': ((40.0, 100.0),),
     'inertia': ((4.8, 12.0),),
@@ -59,15 +60,43 @@ UNITS = {
     'disturbance.amplitude': 'N, N m', 'disturbance.frequency_hz': 'Hz',
     'disturbance.noise_bound': 'N, N m',
 }
+REFERENCE_MBAR = (50.0, 6.5)     # Mbar_o of the robot the RANGES are written for
+EXTRA_SCENARIOS = ('severe', 'indoor', 'heavy', 'reverse')
+RATES = (20.0, 50.0, 500.0, 1000.0)
 KEYS = (('pos_err_rms_steady', 'position error RMS (steady) [m]'),
         ('vel_err_rms_steady', 'velocity error RMS (steady) [-]'))
 
 
-def draw_plants(base, n, seed):
-    """Return a :class:`PlantBatch` of ``n`` plants drawn from :data:`RANGES` with ``seed``."""
+def scaled_ranges(scenario):
+    """
+    Return :data:`RANGES` scaled to the scenario's nominal model.
+
+    Mass and the force channel (component 0) scale with ``m_o / 50``, inertia with
+    ``I_o / 6``, the yaw channel (component 1) with ``(I_o + m_o d_o^2) / 6.5``; frequencies
+    stay. For ``uncertain.yaml``'s robot this is :data:`RANGES` itself.
+    """
+    nominal = scenario.controller().nominal
+    s_f, s_n = (a / b for a, b in zip(nominal.mbar_diag, REFERENCE_MBAR))
+    s_i = nominal.inertia / 6.0
+    out = {}
+    for name, comps in RANGES.items():
+        if name == 'mass':
+            scale = (s_f,)
+        elif name == 'inertia':
+            scale = (s_i,)
+        elif name.endswith('frequency_hz'):
+            scale = (1.0,)
+        else:
+            scale = (s_f, s_n)
+        out[name] = tuple((lo * k, hi * k) for (lo, hi), k in zip(comps, scale))
+    return out
+
+
+def draw_plants(base, n, seed, ranges=None):
+    """Return a :class:`PlantBatch` of ``n`` plants drawn from ``ranges`` with ``seed``."""
     rng = np.random.default_rng(seed)
     over = {}
-    for name, comps in RANGES.items():
+    for name, comps in (ranges or RANGES).items():
         cols = [rng.uniform(lo, hi, n) for lo, hi in comps]
         over[name] = cols[0] if len(cols) == 1 else np.column_stack(cols)
     over['disturbance.seed'] = rng.integers(0, 2 ** 31 - 1, n)
@@ -202,6 +231,59 @@ def figure(results, ratio, n, seed, duration, path):
     save_png(fig, path)
 
 
+def paired(scenario, plants, duration, label):
+    """Run robust adaptive and computed torque on ``plants``; return a summary dict."""
+    t0 = time.perf_counter()
+    res = {c: simulate_batch(scenario, duration, plants, controller=c)
+           for c in ('robust_adaptive', 'computed_torque')}
+    log(f'  {label}: {time.perf_counter() - t0:.1f} s wall')
+    ra, ct = (res[c].metrics for c in ('robust_adaptive', 'computed_torque'))
+    q = ra['vel_err_rms_steady'] / ct['vel_err_rms_steady']
+    r = q[np.isfinite(q)]
+    return {**_stats(q), 'fraction_at_most_0.2': float(np.mean(r <= 0.2)) if r.size else 0.0,
+            'torque_peak_max': float(np.nanmax(ra['torque_peak'])),
+            'mu_hat_max': float(np.nanmax(ra['mu_hat_final'])),
+            'diverged': int(res['robust_adaptive'].diverged.sum()
+                            + res['computed_torque'].diverged.sum())}
+
+
+def extra_section(scenario, path, args, summary):
+    """Paired ratios on more scenarios and at other control rates (same seed, same n)."""
+    rows = []
+    for name in args.extra_scenarios:
+        sc = load_scenario(os.path.join(os.path.dirname(path), f'{name}.yaml'))
+        plants = draw_plants(sc.values['plant_simulator'], args.n, args.seed,
+                             scaled_ranges(sc))
+        rows.append((f'`{name}`, 100 Hz' if sc.control_rate_hz == 100.0 else
+                     f'`{name}`, {sc.control_rate_hz:g} Hz', sc,
+                     paired(sc, plants, args.duration, name)))
+    base_plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed,
+                              scaled_ranges(scenario))
+    for rate in args.rates:
+        sc = _at_rate(scenario, rate)
+        rows.append((f'`{os.path.basename(path)[:-5]}`, {rate:g} Hz', sc,
+                     paired(sc, base_plants, args.duration, f'{rate:g} Hz')))
+    md = ['', '## Other scenarios and control rates', '',
+          f'The same study with robust adaptive and computed torque only, {args.n} plants per '
+          f'row, seed {args.seed}: each scenario with the ranges above scaled to its nominal '
+          'model (mass and force channel by `m_o / 50`, inertia by `I_o / 6`, yaw channel by '
+          '`(I_o + m_o d_o^2) / 6.5`); the base scenario at other control rates (every node '
+          'changed). Peak: the largest wheel torque commanded on any plant; every shipped '
+          'robot has a motor limit, to which the commands are shaped.', '',
+          '| scenario, control rate | paired ratio median | 90 % | worst | plants <= 1/5 | '
+          'peak wheel torque [N m] (limit) | largest mu_hat (mu_max) | diverged |',
+          '|---|---|---|---|---|---|---|---|']
+    summary['extra'] = {}
+    for label, sc, st in rows:
+        c = sc.values['dynamic_controller']
+        md.append(f"| {label} | {_fmt(st['median'])} | {_fmt(st['p90'])} | "
+                  f"{_fmt(st['max'])} | {100 * st['fraction_at_most_0.2']:.1f} % | "
+                  f"{st['torque_peak_max']:.3g} ({c['wheel_torque_limit']:g}) | "
+                  f"{st['mu_hat_max']:.3g} ({max(c['mu_max']):g}) | {st['diverged']} |")
+        summary['extra'][label.replace('`', '')] = st
+    return md + ['']
+
+
 def main(argv=None):
     """Run the Monte Carlo study; return the exit status."""
     ap = argparse.ArgumentParser(prog='montecarlo',
@@ -216,12 +298,17 @@ def main(argv=None):
     ap.add_argument('--out', default=os.path.join('docs', 'results'), help='output folder')
     ap.add_argument('--no-check', action='store_true',
                     help='skip the scalar re-run of the worst case')
+    ap.add_argument('--extra-scenarios', nargs='*', default=list(EXTRA_SCENARIOS),
+                    help='more scenarios (names in config/) for the paired-ratio table')
+    ap.add_argument('--rates', nargs='*', type=float, default=list(RATES),
+                    help='control rates [Hz] of the base scenario for the same table')
     args = ap.parse_args(argv)
     if args.n < 1:
         ap.error('--n must be >= 1')
     path = args.scenario or os.path.join(config_dir(), 'uncertain.yaml')
     scenario = load_scenario(path)
-    plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed)
+    plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed,
+                         scaled_ranges(scenario))
     os.makedirs(args.out, exist_ok=True)
     results, wall = {}, {}
     for c in args.controllers:
@@ -238,7 +325,8 @@ def main(argv=None):
     figure(results, ratio, args.n, args.seed, args.duration,
            os.path.join(args.out, 'montecarlo.png'))
     summary = {'n': args.n, 'seed': args.seed, 'duration_s': args.duration,
-               'scenario': os.path.basename(path), 'ranges': RANGES, 'controllers': {}}
+               'scenario': os.path.basename(path), 'ranges': scaled_ranges(scenario),
+               'controllers': {}}
     rel = os.path.relpath(path) if not os.path.isabs(args.scenario or '') else path
     md = ['# Monte Carlo over perturbed plants', '',
           f'{args.n} plants drawn with `numpy.random.default_rng({args.seed})` (seed '
@@ -251,8 +339,8 @@ def main(argv=None):
           f'--duration {args.duration:g} --out {args.out}`'
           + (f' with `--scenario {rel}`' if args.scenario else '') + '.', '',
           '## Ranges (uniform, per plant)', '', '| parameter | unit | range |', '|---|---|---|']
-    for name, comps in RANGES.items():
-        rng_text = ', '.join(f'[{lo:g}, {hi:g}]' for lo, hi in comps)
+    for name, comps in scaled_ranges(scenario).items():
+        rng_text = ', '.join(f'[{lo:.3g}, {hi:.3g}]' for lo, hi in comps)
         md.append(f'| `{name}` | {UNITS[name]} | {rng_text} |')
     md += ['', 'Centre of mass offset, wheel radius and axle: as the base scenario. '
            'The `kinematic` controller drives an ideal velocity plant: it does not see the '
@@ -302,6 +390,8 @@ def main(argv=None):
                '```yaml', _yaml_of(vals), '```', '']
         summary['controllers'][c]['worst_plant'] = {'index': i, 'values': {
             k: vals[k] for k in list(RANGES) + ['disturbance.seed']}}
+    if args.extra_scenarios or args.rates:
+        md += extra_section(scenario, path, args, summary)
     md += ['![Monte Carlo: steady errors per controller and the paired ratio](montecarlo.png)',
            '']
     with open(os.path.join(args.out, 'montecarlo.md'), 'w', encoding='utf-8') as f:

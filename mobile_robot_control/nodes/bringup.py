@@ -84,9 +84,9 @@ class Loop:
             changes.append(Parameter('controller', value=true_cfg.kind))
         if true_cfg.nominal != cfg.nominal:
             nominal = true_cfg.nominal
-            changes += [Parameter('nominal.mass', value=nominal.mass),
-                        Parameter('nominal.inertia', value=nominal.inertia),
-                        Parameter('nominal.com_offset', value=nominal.com_offset)]
+            changes += [Parameter(f'nominal.{k}', value=getattr(nominal, k))
+                        for k in ('mass', 'inertia', 'com_offset', 'wheel_radius',
+                                  'half_axle_length')]
         for r in self.controller.set_parameters(changes):
             if not r.successful:
                 raise ParameterError('controller', f'{true_cfg.kind}: {r.reason}')

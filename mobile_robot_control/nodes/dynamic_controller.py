@@ -6,7 +6,9 @@ dynamic_controller: the robust adaptive torque law (paper eqs. 17-20) and its ba
 Subscribes ``cmd_vel`` (TwistStamped ``v_c``), ``cmd_accel`` (AccelStamped ``vdot_c``) and
 ``odom``; publishes ``cmd_wrench`` (WrenchStamped in ``base_link``: ``force.x = F`` [N],
 ``torque.z = N`` [N m]) and ``controller_state`` (sensor_msgs/JointState used as a stamped,
-named vector: names ``e_v, e_w, mu_hat_0..3, rho_hat, eps_eff`` in ``position``).
+named vector: names ``e_v, e_w, mu_hat_0..3, rho_hat, eps_eff, torque_demand, saturated``
+in ``position``; ``torque_demand`` is the largest wheel torque the law asked for over
+``wheel_torque_limit``, ``saturated`` 1 when above 1, i.e. when the command was shaped).
 
 Lockstep: one control step per stamp once the three inputs of that stamp have arrived; a
 repeated stamp (the plant re-sent its state) re-sends the same wrench without adapting
@@ -35,7 +37,7 @@ from ..core.dynamic import DynamicController
 MAX_DEAD_PERIODS = 10  # realtime: the boundary layer counts at most this much dead time
 STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last window
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
-               'eps_eff']
+               'eps_eff', 'torque_demand', 'saturated']
 
 
 class DynamicControllerNode(LoopNode):
@@ -59,6 +61,7 @@ class DynamicControllerNode(LoopNode):
         self.last_step_ns = None
         self.cached = None
         self.steps = 0
+        self.saturated_steps = 0
         self.watchdog_active = False
         # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -72,7 +75,9 @@ class DynamicControllerNode(LoopNode):
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _status(self):
-        st = {'steps': self.steps, 'watchdog_zero_wrench': self.watchdog_active}
+        st = {'steps': self.steps, 'watchdog_zero_wrench': self.watchdog_active,
+              'saturated_steps': self.saturated_steps,
+              'saturated': bool(self.cached and self.cached[1][-1] > 0.0)}
         now = self._steady.now().nanoseconds
         window = [lat for t, lat in self.latencies_ns if now - t < STATS_WINDOW_S * 1e9]
         if window:
@@ -161,12 +166,14 @@ class DynamicControllerNode(LoopNode):
             self._publish(stamp, *self.cached)  # a re-sent step: same wrench, no adaptation
             return
         out = self.controller.step(v_c, vdot_c, twist, dt, dead_time)
-        state = [*out.e, *out.mu_hat, out.rho_hat, out.eps_eff]
+        saturated = out.demand > 1.0
+        state = [*out.e, *out.mu_hat, out.rho_hat, out.eps_eff, out.demand, float(saturated)]
         if not finite(*out.wrench, *state):
             self.drops.drop('cmd_wrench', 'non-finite result withheld')
             return
         self.last_step_ns = stamp
         self.steps += 1
+        self.saturated_steps += int(saturated)
         self.cached = (out.wrench, state)
         self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 
