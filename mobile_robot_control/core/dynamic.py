@@ -9,7 +9,8 @@ Velocity error ``e = v_c - v``; control in the ``taubar = (F, N)`` space::
     rho_hat = mu_hat^T psi,  psi = (1, ||qdot||, ||qdot|| ||a||, |w|)
     mu_hat' = Gamma (psi ||e||^2 / chi(||e||) - sigma mu_hat),  chi(s) = s + eps     (20)
 
-Deviations from the printed paper (see README, "Corrections to the paper"):
+Deviations from the printed paper (docs/theory.md, "Corrections to the paper" and "Toward a
+deployable controller"):
 
 * Sign of the robust term: (18)-(19) print ``- rho_hat e / chi``; the proof's eq. (25) needs
   ``Mbar_o e' = -K4 e + eta - (robust term)``, i.e. ``+ rho_hat e / chi`` here.
@@ -57,7 +58,7 @@ class DynamicGains:
     Tunables of eqs. 17-20 and the sampled-loop safeguards.
 
     Defaults: the paper's ``K4 = 60``; ``Gamma``, ``sigma``, ``eps`` tuned for a 100 Hz control
-    rate (the paper's ``Gamma = 5 I, sigma = 0.1`` barely helps: see README).
+    rate (the paper's ``Gamma = 5 I, sigma = 0.1`` barely helps: docs/theory.md).
     """
 
     def __post_init__(self):

@@ -3,9 +3,9 @@
 """
 Input hygiene of the loop's subscriptions: which messages a node uses, and when.
 
-:class:`DropCounter` applies the rules every subscription shares (README, "Bad input") and
-counts what it accepted and what it dropped, and why; :class:`StampSync` pairs the inputs of
-one lockstep step by stamp. Plain Python: tested without ``rclpy.init()``.
+:class:`DropCounter` applies the rules every subscription shares (docs/interfaces.md, "Bad
+input") and counts what it accepted and what it dropped, and why; :class:`StampSync` pairs
+the inputs of one lockstep step by stamp. Plain Python: tested without ``rclpy.init()``.
 """
 
 import math
@@ -31,10 +31,10 @@ class DropCounter:
     """
     Counts the inputs a node accepted, by topic, and those it dropped, by topic and reason.
 
-    :meth:`accept` applies the input rules every subscription shares (README, "Bad input"):
-    non-finite or absurd values, a wrong frame, a zero stamp (real time), a stamp from the
-    future (real time) or going backwards are dropped and counted; anything else is
-    accepted and counted too, so that a node can show what it used (``/diagnostics``).
+    :meth:`accept` applies the input rules every subscription shares (docs/interfaces.md,
+    "Bad input"): non-finite or absurd values, a wrong frame, a zero stamp (real time), a
+    stamp from the future (real time) or going backwards are dropped and counted; anything
+    else is accepted and counted too, so that a node can show what it used (``/diagnostics``).
 
     :param now_ns: returns the node's clock in ns (for the real-time future-stamp rule).
     :param warn: called with the text of each drop (a node passes its throttled logger).
