@@ -28,6 +28,7 @@ import io
 import json
 import os
 import sys
+import textwrap
 import time
 
 import matplotlib
@@ -202,9 +203,10 @@ def figure(name, desc, results, path, torque_limit=0.0, steady_from=None):
             ax.axvline(steady_from, color='k', linewidth=0.8, alpha=0.4)
     ax_p.legend(loc='upper right', fontsize=8, ncol=2)
     ax_r.legend(loc='upper right', fontsize=8, ncol=2)
-    fig.suptitle(f'{name}.yaml: {desc}\n(vertical line: start of the steady window; '
+    title = textwrap.fill(f'{name}.yaml: {desc}', 120)
+    fig.suptitle(f'{title}\n(vertical line: start of the steady window; '
                  'torque axes zoomed past the start-up transient)', fontsize=9.5)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    fig.tight_layout(rect=(0, 0, 1, 0.97 - 0.012 * title.count('\n')))
     save_png(fig, path)
 
 
