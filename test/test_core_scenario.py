@@ -77,19 +77,44 @@ def test_wildcard_section_applies_to_every_node(tmp_path):
     assert s.plant().robot.inertia == 8.0
 
 
-def test_node_section_overrides_the_wildcard_wherever_it_stands(tmp_path):
+def test_a_later_section_overrides_an_earlier_one_as_in_ros(tmp_path):
+    # rclpy applies the matching sections in file order, a wildcard as much as a node name
     path = _write(tmp_path, """
         plant_simulator:
           ros__parameters:
             control_rate_hz: 200.0
+            mass: 70.0
         /**:
           ros__parameters:
             control_rate_hz: 50.0
+        dynamic_controller:
+          ros__parameters:
+            control_rate_hz: 25.0
+        """)
+    s = load_scenario(path)
+    assert s.values['plant_simulator']['control_rate_hz'] == 50.0
+    assert s.values['plant_simulator']['mass'] == 70.0
+    assert s.values['dynamic_controller']['control_rate_hz'] == 25.0
+    assert s.values['reference_cart']['control_rate_hz'] == 50.0
+
+
+def test_a_repeated_section_key_adds_to_its_first_place(tmp_path):
+    # rcl merges a repeated key (in one document or another) into the section first seen
+    path = _write(tmp_path, """
+        /**:
+          ros__parameters:
+            control_rate_hz: 50.0
+        plant_simulator:
+          ros__parameters:
+            control_rate_hz: 200.0
+        ---
+        /**:
+          ros__parameters:
+            control_rate_hz: 25.0
         """)
     s = load_scenario(path)
     assert s.values['plant_simulator']['control_rate_hz'] == 200.0
-    assert s.values['reference_cart']['control_rate_hz'] == 50.0
-    assert s.control_rate_hz == 200.0
+    assert s.values['reference_cart']['control_rate_hz'] == 25.0
 
 
 def test_nested_keys_become_dotted_names(tmp_path):
