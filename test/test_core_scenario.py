@@ -3,13 +3,15 @@
 """Scenario files: ROS parameter files read into validated settings (DESIGN section 7)."""
 
 import glob
+import math
 import os
 import textwrap
 
 from mobile_robot_control.core import params as P
+from mobile_robot_control.core import spec as S
 from mobile_robot_control.core.errors import ParameterError
-from mobile_robot_control.core.scenario import default_scenario, load_scenario, \
-    read_param_file, ScenarioError
+from mobile_robot_control.core.scenario import default_scenario, load_scenario, node_tables, \
+    parse_value, read_param_file, ros_type, ScenarioError
 import pytest
 
 CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config')
@@ -234,3 +236,248 @@ def test_missing_file_names_the_file(tmp_path):
     with pytest.raises(ScenarioError) as err:
         load_scenario(path)
     assert path in str(err.value) and '\n' not in str(err.value)
+
+
+# --- read as rcl reads it (test_yaml_rules.py checks these rules against rclpy itself) -------
+
+@pytest.mark.parametrize('text, value', [
+    ('1e-4', 1e-4), ('1.0e-4', 1e-4), ('.5', 0.5), ('5.', 5.0), ('1E3', 1000.0),
+    ('-0.5', -0.5), ('08', 8.0), ('0x1p3', 8.0), ('1e308', 1e308),
+    ('.inf', math.inf), ('-.Inf', -math.inf), ('inf', math.inf), ('Infinity', math.inf),
+    ('65', 65), ('-3', -3), ('+3', 3), ('0x10', 16), ('010', 8), ('9223372036854775807',
+                                                                  2 ** 63 - 1),
+    ('9223372036854775808', 9.223372036854775808e18),
+    ('true', True), ('True', True), ('yes', True), ('Y', True), ('on', True), ('ON', True),
+    ('false', False), ('no', False), ('n', False), ('Off', False),
+    ('"true"', 'true'), ("'65'", '65'), ('"1e-4"', '1e-4'), ('!!str 5', '5'), ('! 5', 5),
+    ('!!float 65', 65), ('tRue', 'tRue'), ('heavy', 'heavy'), ('~', '~'), ('null', 'null'),
+    ('1_000', '1_000'), ('0o10', '0o10'), ('1e400', '1e400'), ('1e-310', '1e-310'),
+    ('.iNf', '.iNf'), ('-.nan', '-.nan'), ('2024-01-01', '2024-01-01'), ('1:30', '1:30'),
+    ('[1, 2]', [1, 2]), ('[1.0, 2.0]', [1.0, 2.0]), ('[1e-4, .5]', [1e-4, 0.5]),
+    ('[y, off]', [True, False]), ('[a, "b"]', ['a', 'b']), ('[]', None),
+])
+def test_scalars_and_lists_are_typed_as_rcl_types_them(text, value):
+    got = parse_value(text)
+    assert got == value and ros_type(got) == ros_type(value)
+
+
+@pytest.mark.parametrize('text', ['.nan', '.NaN', 'nan', '-nan', 'NaN', 'nan(1)'])
+def test_nan_spellings(text):
+    assert math.isnan(parse_value(text))
+
+
+@pytest.mark.parametrize('text, fragment', [
+    ('', "parameter 'value' has no value"),
+    ('[1, 2.0]', 'mixes integer and double elements: ROS takes only lists of one type '
+                 '(write 1.0, not 1, in a list of doubles)'),
+    ('[a, 1]', 'mixes string and integer'),
+    ('[1, true]', 'mixes integer and bool'),
+    ('[1, [2]]', 'a list of lists or of mappings is not a parameter value'),
+    ('{a: 1}', 'a mapping is not a parameter value'),
+])
+def test_values_rcl_refuses_are_refused(text, fragment):
+    with pytest.raises(ScenarioError) as err:
+        parse_value(text)
+    assert fragment in str(err.value)
+
+
+def test_a_float_written_1e_4_is_a_double(tmp_path):
+    path = _bad(tmp_path, 'dynamic_controller', 'sigma: 1e-4\neps: .5e-3\n')
+    values = load_scenario(path).values['dynamic_controller']
+    assert values['sigma'] == 1e-4 and values['eps'] == 5e-4
+
+
+def test_an_integer_for_a_double_is_refused_with_the_nodes_message(tmp_path):
+    path = _bad(tmp_path, 'plant_simulator', 'mass: 65\n')
+    with pytest.raises(ParameterError) as err:
+        load_scenario(path)
+    assert err.value.name == 'mass'
+    # what the node prints (after 'error: ') on start-up, and how to write it
+    assert str(err.value) == (
+        "invalid parameter 'mass': Trying to set parameter 'mass' to '65' of type 'INTEGER', "
+        "expecting type 'DOUBLE': mass; write 65.0: ROS does not turn an integer into a double")
+
+
+@pytest.mark.parametrize('node, body, name, fragment', [
+    ('plant_simulator', 'friction: {viscous: [1, 2]}\n', 'friction.viscous',
+     "to '[1, 2]' of type 'INTEGER_ARRAY', expecting type 'DOUBLE_ARRAY': friction.viscous; "
+     'write [1.0, 2.0]'),
+    ('plant_simulator', 'disturbance: {seed: 1.0}\n', 'disturbance.seed',
+     "to '1.0' of type 'DOUBLE', expecting type 'INTEGER': disturbance.seed; write 1"),
+    ('plant_simulator', 'publish_clock: 1\n', 'publish_clock',
+     "of type 'INTEGER', expecting type 'BOOL': publish_clock; write true or false"),
+    ('plant_simulator', 'mode: 5\n', 'mode',
+     "expecting type 'STRING': mode; quote it to make it a string"),
+    ('plant_simulator', 'wheel_radius: heavy\n', 'wheel_radius',
+     "to 'heavy' of type 'STRING', expecting type 'DOUBLE'"),
+    ('plant_simulator', 'initial_pose: 0.0\n', 'initial_pose',
+     "expecting type 'DOUBLE_ARRAY': initial_pose; write a list: [0.0, ...]"),
+    ('plant_simulator', 'use_sim_time: 1\n', 'use_sim_time', "expecting type 'BOOL'"),
+    ('dynamic_controller', "sigma: '1e-4'\n", 'sigma',
+     "to '1e-4' of type 'STRING', expecting type 'DOUBLE'"),
+    ('dynamic_controller', 'k4: [60, 60]\n', 'k4', 'write [60.0, 60.0]'),
+    ('reference_cart', 'shape: on\n', 'shape',
+     "to 'True' of type 'BOOL', expecting type 'STRING': shape; quote it"),
+    ('kinematic_commander', 'k1: 10\n', 'k1', 'write 10.0'),
+])
+def test_a_value_of_another_type_is_refused(tmp_path, node, body, name, fragment):
+    with pytest.raises(ParameterError) as err:
+        load_scenario(_bad(tmp_path, node, body))
+    assert err.value.name == name
+    assert fragment in str(err.value) and '\n' not in str(err.value)
+
+
+def test_a_list_not_set_keeps_the_default(tmp_path):
+    path = _write(tmp_path, """
+        /**:
+          ros__parameters:
+            mass: 70.0
+        plant_simulator:
+          ros__parameters:
+            friction: {viscous: []}
+        """)
+    values = load_scenario(path).values['plant_simulator']
+    assert values['friction.viscous'] == [0.0, 0.0] and values['mass'] == 70.0
+
+
+@pytest.mark.parametrize('key', ['dynamic_controler', '/robot_1/dynamic_controler'])
+def test_an_unknown_node_section_names_itself_and_the_nodes(tmp_path, key):
+    path = _bad(tmp_path, key, 'sigma: 0.001\n')
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    message = str(err.value)
+    assert f"section '{key}': no node is called 'dynamic_controler' (did you mean " \
+           'dynamic_controller?)' in message
+    assert all(node in message for node in P.NODE_SPECS)
+    assert path in message and '\n' not in message
+
+
+def test_an_unknown_parameter_names_itself_and_lists_the_nodes_parameters(tmp_path):
+    with pytest.raises(ParameterError) as err:
+        load_scenario(_bad(tmp_path, 'plant_simulator', 'masss: 50.0\n'))
+    message = str(err.value)
+    assert message.startswith("invalid parameter 'masss': unknown parameter of plant_simulator "
+                              '(did you mean mass?); its parameters are ')
+    assert all(s.name in message for s in P.PLANT) and '\n' not in message
+
+
+def test_an_unknown_parameter_in_another_namespace_is_refused_too(tmp_path):
+    path = _bad(tmp_path, '/robot_1/plant_simulator', 'inertai: 6.0\n')
+    with pytest.raises(ParameterError) as err:
+        load_scenario(path, namespace='robot_2')
+    assert err.value.name == 'inertai'
+
+
+def test_a_wildcard_may_carry_any_nodes_parameter_but_not_an_unknown_one(tmp_path):
+    load_scenario(_bad(tmp_path, '/**', 'sigma: 0.01\nmass: 60.0\nk1: 5.0\n'))
+    with pytest.raises(ParameterError) as err:
+        load_scenario(_bad(tmp_path, '/**', 'contrl_rate_hz: 50.0\n'))
+    assert err.value.name == 'contrl_rate_hz'
+    assert "not a parameter of any node (section '/**') (did you mean control_rate_hz?)" \
+        in str(err.value)
+
+
+@pytest.mark.parametrize('text, fragment', [
+    ('plant_simulator:\n  ros__parameters:\n    mass:\n', "line 3: parameter 'mass' has no value"),
+    ('plant_simulator:\n  ros__parameters:\n    friction: {viscous: [1, 2.0]}\n',
+     "line 3: list 'friction.viscous' mixes integer and double elements"),
+    ('plant_simulator:\n  ros__parameters:\n    initial_pose: [[0.0, 0.0], [0.0]]\n',
+     'a list of lists or of mappings is not a parameter value'),
+    ('plant_simulator:\n  ros__parameters:\n    mass: &m 50.0\n    inertia: *m\n',
+     'line 4: aliases (*name) are not supported by ROS'),
+    ('plant_simulator:\n  ros__parameters:\n    mass: 50\n    mass: 50.0\n',
+     "parameter 'mass' is given twice in one section, as integer and as double"),
+    ('plant_*:\n  ros__parameters:\n    mass: 50.0\n',
+     "section 'plant_*': node name must not contain characters other than alphanumerics"),
+    ('/robot-1/plant_simulator:\n  ros__parameters:\n    mass: 50.0\n',
+     "section '/robot-1/plant_simulator': namespace must not contain characters other"),
+    ('/1/plant_simulator:\n  ros__parameters:\n    mass: 50.0\n',
+     'namespace must not have a token that starts with a number'),
+    ('//plant_simulator:\n  ros__parameters:\n    mass: 50.0\n', 'repeated forward slash'),
+    ('ros__parameters:\n  mass: 50.0\n', 'ros__parameters before any node name'),
+    ('plant_simulator:\n  ros__parameters:\n    mass: 50.0\n  ros__parameters:\n    k: 1\n',
+     "section 'plant_simulator' has ros__parameters twice"),
+    ('plant_simulator:\n  ros__parameters:\n    ? [a]\n    : 1\n', 'a key must be a name'),
+])
+def test_what_rcl_refuses_is_refused_in_one_line(tmp_path, text, fragment):
+    path = _write(tmp_path, text)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    message = str(err.value)
+    assert fragment in message and path in message and '\n' not in message
+
+
+def test_quoted_values_and_bool_words(tmp_path):
+    path = _write(tmp_path, """
+        reference_cart:
+          ros__parameters:
+            shape: 'waypoints'
+            waypoints: [0.0, 0.0, 1.0, 0.0]
+            teleop_stamped: yes
+        plant_simulator:
+          ros__parameters:
+            publish_clock: Off
+            world_frame_id: "on"
+        """)
+    s = load_scenario(path)
+    assert s.values['reference_cart']['teleop_stamped'] is True
+    assert s.values['plant_simulator']['publish_clock'] is False
+    assert s.values['plant_simulator']['world_frame_id'] == 'on'
+
+
+@pytest.mark.parametrize('key, namespace, applies', [
+    ('/*', '', True), ('/*', 'robot_1', False), ('*', '', True),
+    ('/robot_1/*', 'robot_1', True), ('/*/plant_simulator', 'robot_1', True),
+    ('/*/plant_simulator', '', False), ('/**/plant_simulator', '', True),
+    ('**/plant_simulator', '/robot_1', True), ('/robot_1/**', 'robot_1', True),
+    ('/robot_1/**', '', False), ('/robot_1/**/plant_simulator', 'robot_1', True),
+    ('/**/robot_1/*', 'a/robot_1', True), ('/robot_2/*', 'robot_1', False),
+])
+def test_wildcards_match_as_in_rcl(tmp_path, key, namespace, applies):
+    path = _bad(tmp_path, f"'{key}'", 'mass: 80.0\n')  # * starts an alias unquoted
+    mass = load_scenario(path, namespace=namespace).values['plant_simulator']['mass']
+    assert mass == (80.0 if applies else 50.0)
+
+
+def test_nested_section_keys_are_namespaces(tmp_path):
+    path = _write(tmp_path, """
+        robot_1:
+          plant_simulator:
+            ros__parameters:
+              mass: 80.0
+          '**':
+            ros__parameters:
+              control_rate_hz: 25.0
+        """)
+    assert set(read_param_file(path)) == {'robot_1/plant_simulator', 'robot_1/**'}
+    s = load_scenario(path, namespace='/robot_1')
+    assert s.plant().robot.mass == 80.0 and s.control_rate_hz == 25.0
+    assert load_scenario(path).plant().robot.mass == 50.0
+
+
+def test_every_document_of_the_file_counts(tmp_path):
+    path = _write(tmp_path, """
+        plant_simulator:
+          ros__parameters:
+            mass: 80.0
+        ---
+        dynamic_controller:
+          ros__parameters:
+            nominal: {mass: 80.0}
+        """)
+    s = load_scenario(path)
+    assert s.plant().robot.mass == 80.0 and s.controller().nominal.mass == 80.0
+
+
+def test_the_known_nodes_include_the_other_executables_tables(tmp_path, monkeypatch):
+    # the recorder's and player's tables (ALL_SPECS) make their sections known
+    recorder = [P.ParamSpec('output', '', 'path'), P.ParamSpec('overwrite', False, 'replace')]
+    monkeypatch.setattr(S, 'ALL_SPECS', {**S.NODE_SPECS, 'recorder': recorder}, raising=False)
+    assert 'recorder' in node_tables()
+    load_scenario(_bad(tmp_path, 'recorder', 'output: run.mcap\n'))
+    with pytest.raises(ParameterError) as err:
+        load_scenario(_bad(tmp_path, 'recorder', 'outptu: run.mcap\n'))
+    assert 'unknown parameter of recorder (did you mean output?)' in str(err.value)
+    with pytest.raises(ParameterError) as err:
+        load_scenario(_bad(tmp_path, 'recorder', 'overwrite: 1\n'))
+    assert "expecting type 'BOOL'" in str(err.value)
