@@ -398,6 +398,8 @@ def test_a_wildcard_may_carry_any_nodes_parameter_but_not_an_unknown_one(tmp_pat
     ('plant_simulator:\n  ros__parameters:\n    mass: 50.0\n  ros__parameters:\n    k: 1\n',
      "section 'plant_simulator' has ros__parameters twice"),
     ('plant_simulator:\n  ros__parameters:\n    ? [a]\n    : 1\n', 'a key must be a name'),
+    ('plant_simulator:\n  ros__parameters:\n    disturbance: {}\n    mass: 50.0\n',
+     "line 3: parameter 'disturbance' is an empty mapping {}: rcl misreads it"),
 ])
 def test_what_rcl_refuses_is_refused_in_one_line(tmp_path, text, fragment):
     path = _write(tmp_path, text)

@@ -13,9 +13,10 @@ simulator, and it is read here as rcl reads it (``rcl_yaml_param_parser``, obser
   ``010`` = 8), what ``strtod`` reads whole without a range error is a double (``1e-4``,
   ``.5``, ``5.``, ``.inf``, ``nan``, ``0x1p3``; ``08`` is 8.0; ``1e400`` and subnormals are
   strings), anything else a string (``~``, ``null``, ``1_000``). An empty value is refused.
-* A list's elements must have one type (``[1, 2.0]`` is refused); ``[]`` and ``{}`` are
-  "not set", and a node then keeps its default; lists of lists or mappings are refused
-  here (rcl garbles them), as are aliases (``*name``).
+* A list's elements must have one type (``[1, 2.0]`` is refused); ``[]`` is "not set", and
+  a node then keeps its default. Refused here although rcl takes them in some places, as
+  it garbles them: lists of lists or of mappings, an empty mapping ``{}`` as a value, a
+  parameter given twice in one section with two types. Aliases (``*name``) are refused.
 * Nested keys become dotted names (``friction: {viscous: [...]}`` is ``friction.viscous``);
   nested section keys are namespaces (``robot_1: {plant_simulator: {ros__parameters: ...}}``
   is ``robot_1/plant_simulator``); every document of the file counts.
@@ -253,10 +254,11 @@ def _parameters(node, prefix, params):
     for key_node, value in node.value:
         name = prefix + _key(key_node)
         if isinstance(value, yaml.MappingNode):
-            if value.value:
-                _parameters(value, name + '.', params)
-            else:
-                _put(params, name, None, value)
+            if not value.value:
+                # rcl takes it for "not set" at the end of a section, and refuses what follows
+                raise _Refused(value, f"parameter '{name}' is an empty mapping {{}}: rcl "
+                                      'misreads it (write [] for a value that is not set)')
+            _parameters(value, name + '.', params)
         elif isinstance(value, yaml.SequenceNode):
             _put(params, name, _sequence(value, name), value)
         else:
