@@ -44,6 +44,8 @@ def _canon(value):
     """Return a value comparable across both readers (NaN equal to NaN, -0.0 to itself)."""
     if isinstance(value, float):
         return repr(value)
+    if isinstance(value, dict):
+        return {k: _canon(v) for k, v in value.items()}
     if hasattr(value, 'tolist'):
         value = value.tolist()
     if isinstance(value, (list, tuple)) or type(value).__name__ == 'array':
@@ -310,6 +312,15 @@ def _start(ros_context, node, path):
                                  cli_args=['--ros-args', '--params-file', path])
 
 
+def _started_values(ros_context, node, path):
+    """Return the checked parameter values ``node`` starts with, given the file."""
+    n = _start(ros_context, node, path)
+    try:
+        return _canon(n.params.values)
+    finally:
+        n.destroy_node()
+
+
 @pytest.mark.parametrize('path', SCENARIOS, ids=os.path.basename)
 def test_every_shipped_scenario_reads_the_same_offline_and_in_ros(ros_context, path):
     scenario = load_scenario(path)
@@ -317,12 +328,7 @@ def test_every_shipped_scenario_reads_the_same_offline_and_in_ros(ros_context, p
         ros, offline = _both(ros_context, path, node)
         assert ros != REFUSED and offline == ros, node
         # and the node itself starts with the values the offline simulator uses
-        n = _start(ros_context, node, path)
-        try:
-            for name, expected in scenario.values[node].items():
-                assert _canon(n.get_parameter(name).value) == _canon(expected), (node, name)
-        finally:
-            n.destroy_node()
+        assert _started_values(ros_context, node, path) == _canon(scenario.values[node])
 
 
 # A value of the wrong type: the node's start-up message, and the loader's (the same, and
@@ -367,13 +373,7 @@ def test_a_wrong_type_is_refused_with_the_nodes_message(ros_context, tmp_path, n
 def test_what_the_loader_takes_a_node_takes_with_the_same_values(ros_context, tmp_path,
                                                                  section, node, body):
     path = _file(tmp_path, f"'{section}':\n  ros__parameters:\n    {body}\n")
-    values = load_scenario(path).values[node]
-    n = _start(ros_context, node, path)
-    try:
-        for name, expected in values.items():
-            assert _canon(n.get_parameter(name).value) == _canon(expected), name
-    finally:
-        n.destroy_node()
+    assert _started_values(ros_context, node, path) == _canon(load_scenario(path).values[node])
 
 
 @pytest.mark.slow
