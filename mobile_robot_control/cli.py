@@ -30,7 +30,7 @@ from .core import params as P
 from .core.dynamic import CONTROLLERS
 from .core.errors import ParameterError
 from .core.metrics import format_table, metrics_of
-from .core.scenario import load_scenario, ScenarioError
+from .core.scenario import check_type, load_scenario, parse_value, ScenarioError
 from .core.simulate import simulate, SimulationDiverged
 from .paths import config_dirs
 
@@ -65,14 +65,15 @@ def parse_assignments(items):
     """
     Turn ``node.param=value`` strings into ``{node: {param: value}}``.
 
-    Values are YAML, as in ``ros2 run ... -p name:=value``. ``param=value`` without a node
-    applies to every node that declares ``param`` (like a ``/**`` section).
+    Values are typed as ROS types ``ros2 run ... -p name:=value`` (rcl's rules:
+    :func:`~.core.scenario.parse_value`), and a value of another type than the parameter's
+    is refused with the node's message (``mass=60`` for a double: write ``60.0``).
+    ``param=value`` without a node applies to every node that declares ``param`` (like a
+    ``/**`` section).
 
-    >>> parse_assignments(['plant_simulator.mass=60', 'plant_simulator.friction.viscous=[1, 2]'])
-    {'plant_simulator': {'mass': 60, 'friction.viscous': [1, 2]}}
+    >>> parse_assignments(['plant_simulator.mass=60.0', 'dynamic_controller.sigma=1e-4'])
+    {'plant_simulator': {'mass': 60.0}, 'dynamic_controller': {'sigma': 0.0001}}
     """
-    import yaml
-
     out = {}
     for item in items:
         key, sep, text = item.partition('=')
@@ -80,9 +81,9 @@ def parse_assignments(items):
         if not sep or not key:
             raise UsageError(f'--set expects node.param=value, got {item!r}')
         try:
-            value = yaml.safe_load(text) if text.strip() else ''
-        except yaml.YAMLError:
-            raise UsageError(f'--set {key}: value {text!r} is not valid YAML') from None
+            value = parse_value(text, key) if text.strip() else ''
+        except ScenarioError as e:
+            raise UsageError(f'--set {key}: {e}') from None
         node, dot, name = key.partition('.')
         if dot and node in P.NODE_SPECS:
             targets = [(node, name)]
@@ -93,6 +94,9 @@ def parse_assignments(items):
                 raise ParameterError(key, 'unknown parameter of every node (use node.param, '
                                           f"node one of {', '.join(P.NODE_SPECS)})")
         for n, name in targets:
+            known = {s.name: s for s in P.NODE_SPECS[n]}
+            if name in known:
+                check_type(name, value, known[name].default)
             out.setdefault(n, {})[name] = value
     return out
 

@@ -37,7 +37,7 @@ def _one_error_line(proc):
 def test_json_equals_the_in_process_metrics(tmp_path):
     path = os.path.join(CONFIG, 'uncertain.yaml')
     proc = _run([path, '--controller', 'computed_torque', '--duration', '3',
-                 '--set', 'plant_simulator.mass=60', 'dynamic_controller.k4=[50, 40]',
+                 '--set', 'plant_simulator.mass=60.0', 'dynamic_controller.k4=[50.0, 40.0]',
                  '--json'], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert len(proc.stdout.strip().splitlines()) == 1
@@ -64,12 +64,16 @@ def test_table_output(tmp_path):
 
 
 def test_wildcard_set_applies_to_every_node(capsys):
-    assert cli.parse_assignments(['control_rate_hz=50', 'plant_simulator.mass=60']) == {
-        'reference_cart': {'control_rate_hz': 50}, 'kinematic_commander': {'control_rate_hz': 50},
-        'dynamic_controller': {'control_rate_hz': 50},
-        'plant_simulator': {'control_rate_hz': 50, 'mass': 60}}
+    assert cli.parse_assignments(['control_rate_hz=50.0', 'plant_simulator.mass=60.0']) == {
+        'reference_cart': {'control_rate_hz': 50.0},
+        'kinematic_commander': {'control_rate_hz': 50.0},
+        'dynamic_controller': {'control_rate_hz': 50.0},
+        'plant_simulator': {'control_rate_hz': 50.0, 'mass': 60.0}}
+    # values typed as ROS types -p name:=value
+    assert cli.parse_assignments(['dynamic_controller.sigma=1e-4']) == {
+        'dynamic_controller': {'sigma': 0.0001}}
     assert cli.simulate_main(['paper', '--duration', '0.5', '--json', '--set',
-                              'control_rate_hz=50']) == 0
+                              'control_rate_hz=50.0']) == 0
     assert json.loads(capsys.readouterr().out)['duration_s'] == 0.5
 
 
@@ -84,6 +88,7 @@ def test_wildcard_set_applies_to_every_node(capsys):
     ('{}\n', ['--set', 'dynamic_controller.gamma=[1, 2]'], "invalid parameter 'gamma'"),
     ('{}\n', ['--set', 'mass'], '--set expects node.param=value'),
     ('{}\n', ['--set', 'nothing=1'], "invalid parameter 'nothing'"),
+    ('{}\n', ['--set', 'plant_simulator.mass=60'], 'write 60.0'),
     ('{}\n', ['--duration', '-1'], '--duration must be > 0'),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, content, args, fragment):

@@ -130,14 +130,20 @@ def _fmt(x):
     return '-' if x is None else f'{x:.3g}'
 
 
+def _double(x):
+    """Format a double as ROS reads one: 6 digits, and always a float (``65.0``, not ``65``)."""
+    text = f'{x:.6g}'
+    return text if any(c in text for c in '.en') else text + '.0'
+
+
 def _yaml_of(values):
     """Return the perturbed parameters as a ROS parameter file section (nested keys)."""
     lines = ['plant_simulator:', '  ros__parameters:']
     group = None
     for name in list(RANGES) + ['disturbance.seed']:
         v = values[name]
-        text = f'[{v[0]:.6g}, {v[1]:.6g}]' if isinstance(v, list) else \
-            (str(v) if isinstance(v, int) else f'{v:.6g}')
+        text = f'[{_double(v[0])}, {_double(v[1])}]' if isinstance(v, list) else \
+            (str(v) if isinstance(v, int) else _double(v))
         head, _, leaf = name.rpartition('.')
         if head and head != group:
             lines.append(f'    {head}:')
