@@ -37,6 +37,9 @@ $(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
 test: $(PKG_STAMP)
 	$(PY) -m pytest -q test
 
+test-fast: $(PKG_STAMP)
+	$(PY) -m pytest -q -m "not ros and not slow" test
+
 demo: $(PKG_STAMP)
 	$(VENV)/bin/demo
 
