@@ -10,7 +10,7 @@ PKG_SOURCES := $(shell find mobile_robot_control -name '*.py') setup.py setup.cf
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export PYTHONDONTWRITEBYTECODE := 1
 
-.PHONY: venv test demo bench lint docs clean
+.PHONY: venv test test-fast demo bench lint docs clean
 
 venv: $(PKG_STAMP)
 
