@@ -9,6 +9,9 @@ commit before the core's equations were written once, issue 9), extracted with
 ``PYTHONPATH`` on one tree or the other, alternating baseline and current run by run, so
 that both see the same machine state; the figure is the median of ``--repeats`` runs.
 
+Both trees run the baseline's ``config/uncertain.yaml`` (the current code with
+``robust_weighting: identity``, so that the loop is the same one).
+
 (a) ``simulate()`` of the uncertain scenario, 30 s at 100 Hz with RK4 at 1 kHz: goal within
 10 % of the baseline. (b) ``simulate_batch()`` of the uncertain scenario with 10,000
 perturbed plants (``bench_offline._plants``): goal under 0.3 us per robot-step.
@@ -35,8 +38,10 @@ import numpy as np
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.core.batch import PlantBatch, simulate_batch
-config = os.path.join(sys.argv[1], 'config', 'uncertain.yaml')
-sc = load_scenario(config)
+sc = load_scenario(sys.argv[1])
+if 'robust_weighting' in sc.values['dynamic_controller']:
+    # the same loop as the baseline's: its printed W = I (the new default weights per channel)
+    sc = sc.with_values('dynamic_controller', robust_weighting='identity')
 what = sys.argv[2]
 if what == 'a':
     t0 = time.perf_counter()
@@ -77,20 +82,20 @@ def extract(rev, dest):
     return dest
 
 
-def measure(tree, args):
+def measure(tree, scenario, args):
     """Run the snippet in a fresh process on ``tree``; return its JSON answer."""
     env = dict(os.environ, PYTHONPATH=tree, PYTHONDONTWRITEBYTECODE='1')
-    out = subprocess.run([sys.executable, '-c', SNIPPET, tree] + [str(a) for a in args],
+    out = subprocess.run([sys.executable, '-c', SNIPPET, scenario] + [str(a) for a in args],
                          check=True, capture_output=True, text=True, env=env, cwd=tree).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
-def side_by_side(trees, args, repeats, label):
+def side_by_side(trees, scenario, args, repeats, label):
     """Measure every tree ``repeats`` times, alternating; return ``{name: [answers]}``."""
     out = {name: [] for name in trees}
     for i in range(repeats):
         for name, tree in trees.items():
-            out[name].append(measure(tree, args))
+            out[name].append(measure(tree, scenario, args))
             log(f'  {label} {name} run {i + 1}/{repeats}: {out[name][-1]["s"]:.3f} s')
     return out
 
@@ -106,10 +111,12 @@ def main(argv=None):
     with tempfile.TemporaryDirectory() as tmp:
         base = extract(args.baseline, tmp)
         trees = {'baseline': base, 'current': REPO}
+        # one scenario file for both: the baseline's uncertain.yaml (no torque limit then)
+        scenario = os.path.join(base, 'config', 'uncertain.yaml')
         log(f'(a) simulate(), uncertain, 30 s: baseline {args.baseline} and current')
-        a = side_by_side(trees, ['a'], args.repeats, '(a)')
+        a = side_by_side(trees, scenario, ['a'], args.repeats, '(a)')
         log(f'(b) simulate_batch(), N = {args.n}, {args.duration:g} s')
-        b = side_by_side(trees, ['b', args.n, args.duration], args.repeats, '(b)')
+        b = side_by_side(trees, scenario, ['b', args.n, args.duration], args.repeats, '(b)')
     med = {k: statistics.median(r['s'] for r in v) for k, v in a.items()}
     us = {k: statistics.median(r['us'] for r in v) for k, v in b.items()}
     ratio = med['current'] / med['baseline']
@@ -120,7 +127,9 @@ def main(argv=None):
         '',
         f'Each figure is the median of {args.repeats} fresh processes, baseline and current '
         'alternating in one run (`benchmarks/bench_baseline.py`; the baseline tree is '
-        '`git archive` of that commit).',
+        '`git archive` of that commit). Both run the same file, the baseline\'s '
+        '`uncertain.yaml` (without the motor limit the current file adds), the current code '
+        'with `robust_weighting: identity`: the same loop, so the same numbers.',
         '',
         '| measurement | baseline | current | current / baseline | goal | |',
         '|---|---|---|---|---|---|',
@@ -132,7 +141,8 @@ def main(argv=None):
         f"{'met' if met_b else 'MISSED'} |",
         '',
         f"Mean steady velocity-error RMS of the N robots: baseline {same['baseline']:.6g}, "
-        f"current {same['current']:.6g} (the same loop, so equal to rounding).",
+        f"current {same['current']:.6g} (relative difference "
+        f"{abs(same['current'] - same['baseline']) / same['baseline']:.1e}).",
     ]
     print('\n'.join(lines))
     return 0
