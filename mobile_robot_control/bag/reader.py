@@ -8,17 +8,32 @@ Every failure to read a file (missing, empty, not MCAP, truncated, corrupt) rais
 recorder) is refused unless ``recover=True``: then it is read front to back, keeping every
 complete chunk.
 
+The CRCs are checked: the summary's (Footer ``summary_crc``) when the file is opened, each
+chunk's uncompressed CRC when it is decompressed, the data section's (DataEnd) on a front to
+back read. A summary that fails its CRC or cannot be parsed is not used: the data section is
+read front to back instead, with one warning. A summary that lacks the Channel or Schema
+records its index or statistics refer to (some writers leave them in the chunks only) is
+completed from the data section.
+
+Topic names are matched as recorded, with or without a leading ``/``: ``odom`` selects a
+channel recorded as ``odom`` or as ``/odom`` (rosbag2's own test bags have relative names).
+
 Channels whose type is not installed here, or whose encoding is not CDR, are skipped by
 :func:`read_messages` with one warning each (``on_skip`` callback, or :class:`BagWarning`).
+Every warning is one line; an ``on_warning(text)`` callback (a node's logger) receives them
+instead of Python's ``warnings``.
 """
 
 import os
+import struct
 from typing import NamedTuple, Optional
 import warnings
+import zlib
 
 from mcap.exceptions import UnsupportedCompressionError
+from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Footer, Message, Schema
+from mcap.records import Channel, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import StreamReader
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, \
@@ -31,6 +46,9 @@ from .schema import DURABILITY_NAMES, HISTORY_NAMES, LIVELINESS_NAMES, message_c
 from ..text import one_line
 
 MCAP_MAGIC = b'\x89MCAP0\r\n'
+# opcode, record length, summary_start, summary_offset_start, summary_crc
+FOOTER_SIZE = 1 + 8 + 8 + 8 + 4
+_CRC_BLOCK = 1 << 20
 # The "infinite" durations some RMWs reported before RMW_DURATION_INFINITE (Foxy bags).
 _FOXY_INFINITE = {(0x7FFFFFFF, 0xFFFFFFFF), (0x7FFFFFFF, 0x7FFFFFFF)}
 
@@ -95,6 +113,16 @@ def _describe(exc):
     text = one_line(exc)
     name = type(exc).__name__
     return f'{name}: {text}' if text else name
+
+
+def _warn(text):
+    """Issue one :class:`BagWarning` (the default ``on_warning``)."""
+    warnings.warn(text, BagWarning, stacklevel=4)
+
+
+def normalize_topic(topic):
+    """Return ``topic`` with a leading ``/``: how recorded names and filters are compared."""
+    return topic if topic.startswith('/') else '/' + topic
 
 
 def _damaged(path, exc):
@@ -212,12 +240,18 @@ def _open(path):
     return path, f
 
 
+class _SummaryError(Exception):
+    """The summary section of a file with a footer cannot be trusted (one-line reason)."""
+
+
 class _Bag:
     """An open file, its header, and its summary when it has a valid one."""
 
-    def __init__(self, path, recover):
+    def __init__(self, path, recover, warn=None):
         self.path, self.file = _open(path)
+        self.warn = warn or _warn
         try:
+            self.size = os.fstat(self.file.fileno()).st_size
             self.reader = SeekingReader(self.file, validate_crcs=True)
             try:
                 self.header = self.reader.get_header()
@@ -225,35 +259,123 @@ class _Bag:
                 raise BagError(f'{self.path}: corrupt MCAP header ({_describe(e)})') from None
             self.summary = None
             self.complete = True
-            try:
-                self.summary = self.reader.get_summary()
-            except Exception as e:
+            if not self._ends_with_magic():
                 if not recover:
-                    if not self._ends_with_magic():
-                        raise BagError(f'{self.path}: truncated MCAP file (no footer: an '
-                                       'interrupted recording?)') from None
-                    raise BagError(f'{self.path}: corrupt MCAP footer or summary '
-                                   f'({_describe(e)})') from None
+                    raise BagError(f'{self.path}: truncated MCAP file (no footer: an '
+                                   'interrupted recording?)')
                 self.complete = False
-                warnings.warn(f'{self.path}: incomplete MCAP file (no valid footer); reading '
-                              'its complete records only', BagWarning, stacklevel=3)
+                self.warn(f'{self.path}: incomplete MCAP file (no footer); reading its '
+                          'complete records only')
+            else:
+                try:
+                    self.summary = self._read_summary()
+                except _SummaryError as e:
+                    self.warn(f'{self.path}: {e}; reading the data section front to back '
+                              'instead')
+                if self.summary is not None:
+                    self._complete_summary(recover)
         except BaseException:
             self.file.close()
             raise
 
     def _ends_with_magic(self):
-        size = os.fstat(self.file.fileno()).st_size
-        if size < 2 * len(MCAP_MAGIC):
+        if self.size < 2 * len(MCAP_MAGIC):
             return False
-        self.file.seek(size - len(MCAP_MAGIC))
+        self.file.seek(self.size - len(MCAP_MAGIC))
         return self.file.read(len(MCAP_MAGIC)) == MCAP_MAGIC
+
+    def _read_summary(self):
+        """Return the summary (``None`` if the file has none) after checking its CRC."""
+        footer_at = self.size - len(MCAP_MAGIC) - FOOTER_SIZE
+        if footer_at < len(MCAP_MAGIC):
+            raise _SummaryError('no room for a footer')
+        self.file.seek(footer_at)
+        raw = self.file.read(FOOTER_SIZE)
+        opcode, length = raw[0], int.from_bytes(raw[1:9], 'little')
+        if opcode != Opcode.FOOTER or length != FOOTER_SIZE - 9:
+            raise _SummaryError('unreadable footer')
+        summary_start, _, crc = struct.unpack('<QQI', raw[9:])
+        if summary_start == 0:
+            return None
+        if not len(MCAP_MAGIC) <= summary_start <= footer_at:
+            raise _SummaryError(f'the footer points outside the file (summary at '
+                                f'{summary_start})')
+        if crc != 0:
+            # from the start of the summary up to the footer's summary_crc field (MCAP spec)
+            computed, pos, end = 0, summary_start, footer_at + FOOTER_SIZE - 4
+            self.file.seek(pos)
+            while pos < end:
+                block = self.file.read(min(_CRC_BLOCK, end - pos))
+                if not block:
+                    break
+                computed = zlib.crc32(block, computed)
+                pos += len(block)
+            if computed != crc:
+                raise _SummaryError(f'summary CRC mismatch (0x{computed:08x}, the footer '
+                                    f'says 0x{crc:08x}): the summary is damaged')
+        try:
+            return self.reader.get_summary()
+        except Exception as e:
+            raise _SummaryError(f'unreadable summary ({_describe(e)})') from None
+
+    def _missing(self):
+        """Return the channel and schema ids the summary refers to but does not hold."""
+        summary = self.summary
+        channels = set(summary.channels)
+        wanted = set()
+        if summary.statistics is not None:
+            wanted |= {cid for cid, n in summary.statistics.channel_message_counts.items()}
+        for index in summary.chunk_indexes:
+            wanted |= set(index.message_index_offsets)
+        missing_channels = wanted - channels
+        missing_schemas = {c.schema_id for c in summary.channels.values()
+                           if c.schema_id != 0 and c.schema_id not in summary.schemas}
+        stats = summary.statistics
+        if not summary.channels and (summary.chunk_indexes
+                                     or (stats is not None and stats.message_count)):
+            missing_channels.add(None)  # no channel at all: not even an id to look for
+        return missing_channels, missing_schemas
+
+    def _complete_summary(self, recover):
+        """Add the Channel and Schema records the summary lacks, from the data section."""
+        missing_channels, missing_schemas = self._missing()
+        if not missing_channels and not missing_schemas:
+            return
+        summary = self.summary
+        found_channels, found_schemas = {}, {}
+        for record in self.records(recover):
+            if isinstance(record, Schema):
+                found_schemas.setdefault(record.id, record)
+            elif isinstance(record, Channel):
+                found_channels.setdefault(record.id, record)
+                missing_schemas |= {record.schema_id} - set(summary.schemas) - {0}
+            if None not in missing_channels and set(found_channels) >= missing_channels \
+                    and set(found_schemas) | set(summary.schemas) >= missing_schemas:
+                break
+        for cid, channel in found_channels.items():
+            summary.channels.setdefault(cid, channel)
+        for sid, schema in found_schemas.items():
+            summary.schemas.setdefault(sid, schema)
+        missing_channels, missing_schemas = self._missing()
+        if missing_channels:
+            ids = ', '.join(str(c) for c in sorted(missing_channels - {None}))
+            raise BagError(f'{self.path}: corrupt MCAP file (the index refers to channel '
+                           f'{ids or "records"} that the file does not define)')
+        if missing_schemas:
+            ids = ', '.join(str(s) for s in sorted(missing_schemas))
+            raise BagError(f'{self.path}: corrupt MCAP file (a channel refers to schema '
+                           f'{ids} that the file does not define)')
 
     @property
     def indexed(self):
         return self.summary is not None and bool(self.summary.chunk_indexes)
 
     def records(self, recover):
-        """Yield every record front to back (chunks opened); stop at damage if recovering."""
+        """
+        Yield every record of the data section front to back (chunks opened).
+
+        Chunk and data-section CRCs are checked; a recovered file stops at its damage.
+        """
         self.file.seek(0)
         stream = StreamReader(self.file, validate_crcs=True)
         it = iter(stream.records)
@@ -266,9 +388,9 @@ class _Bag:
                 if recover and not self.complete:
                     return
                 raise _damaged(self.path, e) from None
+            if isinstance(record, (DataEnd, Footer)):
+                return  # the summary section follows: not data
             yield record
-            if isinstance(record, Footer):
-                return
 
     def close(self):
         self.file.close()
@@ -294,13 +416,12 @@ def _scan(bag, recover, schemas, chans):
             yield record
 
 
-def _channel_info(channel, schema, count):
+def _channel_info(channel, schema, count, warn):
     text = channel.metadata.get('offered_qos_profiles', '')
     try:
         profiles = tuple(parse_qos_profiles(text))
     except ValueError as e:
-        warnings.warn(f'{channel.topic}: unreadable offered_qos_profiles ({e})', BagWarning,
-                      stacklevel=3)
+        warn(f'{channel.topic}: unreadable offered_qos_profiles ({one_line(e)})')
         profiles = ()
     definition = ''
     if schema is not None:
@@ -313,18 +434,32 @@ def _channel_info(channel, schema, count):
         type_hash=channel.metadata.get('topic_type_hash', ''), message_count=count)
 
 
-def info(path, recover=False, verify=False):
+def _statistics(summary):
+    """Return the summary's Statistics when they agree with its channels, else ``None``."""
+    stats = summary.statistics if summary is not None else None
+    if stats is None:
+        return None
+    counts = stats.channel_message_counts
+    if sum(counts.values()) != stats.message_count or not set(counts) <= set(summary.channels):
+        return None
+    return stats
+
+
+def info(path, recover=False, verify=False, on_warning=None):
     """
     Return the :class:`BagInfo` of a bag: channels with message counts, time range.
 
-    The summary is used when the file has one; otherwise (or with ``verify=True``, which
-    also checks every chunk's CRC and compression) the file is read front to back.
+    The summary is used when the file has one whose statistics agree with its channels;
+    otherwise (or with ``verify=True``, which also checks every chunk's CRC and compression
+    and the data section's CRC) the file is read front to back. ``on_warning(text)``
+    receives the warnings (default: :class:`BagWarning`).
     """
-    bag = _Bag(path, recover)
+    warn = on_warning or _warn
+    bag = _Bag(path, recover, warn)
     try:
         summary = bag.summary
-        if summary is not None and summary.statistics is not None and not verify:
-            stats = summary.statistics
+        stats = None if verify else _statistics(summary)
+        if stats is not None:
             counts = dict(stats.channel_message_counts)
             total, start, end = stats.message_count, stats.message_start_time, \
                 stats.message_end_time
@@ -338,8 +473,17 @@ def info(path, recover=False, verify=False):
                 t = record.log_time
                 start = t if start is None else min(start, t)
                 end = t if end is None else max(end, t)
+            if summary is not None:  # channels without messages are listed in the summary
+                for cid, channel in summary.channels.items():
+                    chans.setdefault(cid, channel)
+                for sid, schema in summary.schemas.items():
+                    schemas.setdefault(sid, schema)
+        unknown = sorted(set(counts) - set(chans))
+        if unknown:
+            raise BagError(f'{bag.path}: corrupt MCAP file (messages on channel '
+                           f'{", ".join(map(str, unknown))} that the file does not define)')
         channels = tuple(
-            _channel_info(c, schemas.get(c.schema_id), counts.get(cid, 0))
+            _channel_info(c, schemas.get(c.schema_id), counts.get(cid, 0), warn)
             for cid, c in sorted(chans.items()))
         return BagInfo(path=bag.path, profile=bag.header.profile, library=bag.header.library,
                        channels=channels, message_count=int(total),
@@ -349,19 +493,25 @@ def info(path, recover=False, verify=False):
         bag.close()
 
 
-def channels(path, recover=False):
+def channels(path, recover=False, on_warning=None):
     """Return the :class:`ChannelInfo` of every channel of a bag."""
-    return list(info(path, recover=recover).channels)
+    return list(info(path, recover=recover, on_warning=on_warning).channels)
 
 
 def _iter_raw(bag, topics, start_time_ns, recover):
     """Yield ``(channel, schema, message)`` in log-time order where the file is indexed."""
     if isinstance(topics, str):
         topics = [topics]
-    wanted = None if topics is None else set(topics)
+    wanted = None if topics is None else {normalize_topic(t) for t in topics}
     if bag.indexed:
-        it = bag.reader.iter_messages(topics=None if wanted is None else sorted(wanted),
-                                      starting_at=start_time_ns, log_time_order=True)
+        names = None
+        if wanted is not None:  # the names as recorded
+            names = sorted({c.topic for c in bag.summary.channels.values()
+                            if normalize_topic(c.topic) in wanted})
+            if not names:
+                return
+        it = bag.reader.iter_messages(topics=names, starting_at=start_time_ns,
+                                      log_time_order=True)
         while True:
             try:
                 schema, channel, message = next(it)
@@ -376,24 +526,26 @@ def _iter_raw(bag, topics, start_time_ns, recover):
         if channel is None:
             raise BagError(f'{bag.path}: corrupt MCAP file (a message on unknown channel '
                            f'{record.channel_id})')
-        if wanted is not None and channel.topic not in wanted:
+        if wanted is not None and normalize_topic(channel.topic) not in wanted:
             continue
         if start_time_ns is not None and record.log_time < start_time_ns:
             continue
         yield channel, schemas.get(channel.schema_id), record
 
 
-def read_raw(path, topics=None, start_time_ns=None, recover=False):
+def read_raw(path, topics=None, start_time_ns=None, recover=False, on_warning=None):
     """
     Yield every message of a bag as a :class:`RawMessage` (CDR bytes).
 
-    :param topics: topic names to read (``None``: all).
+    :param topics: topic names to read, as recorded, with or without a leading ``/``
+        (``None``: all).
     :param start_time_ns: skip messages logged before this time.
     :param recover: read a file without footer up to its last complete chunk.
+    :param on_warning: called with the text of each warning (default: :class:`BagWarning`).
 
     Messages come in log-time order when the file is indexed, else in file order.
     """
-    bag = _Bag(path, recover)
+    bag = _Bag(path, recover, on_warning)
     try:
         for channel, schema, message in _iter_raw(bag, topics, start_time_ns, recover):
             yield RawMessage(channel.topic, _msgtype(schema), message.data, message.log_time,
@@ -402,22 +554,24 @@ def read_raw(path, topics=None, start_time_ns=None, recover=False):
         bag.close()
 
 
-def read_messages(path, topics=None, start_time_ns=None, recover=False, on_skip=None):
+def read_messages(path, topics=None, start_time_ns=None, recover=False, on_skip=None,
+                  on_warning=None):
     """
     Yield every message of a bag as a :class:`BagMessage` (rclpy message).
 
     ``(topic, msgtype, message, log_time_ns, publish_time_ns)``; see :func:`read_raw` for
     the arguments. A channel whose type is not installed, or not CDR, is skipped with one
-    call ``on_skip(topic, msgtype, reason)`` (default: a :class:`BagWarning`).
+    call ``on_skip(topic, msgtype, reason)`` (default: a warning, see ``on_warning``).
     """
+    warn = on_warning or _warn
+
     def skip(topic, msgtype, reason):
         if on_skip is not None:
             on_skip(topic, msgtype, reason)
         else:
-            warnings.warn(f'skipping {topic} ({msgtype or "no schema"}): {reason}',
-                          BagWarning, stacklevel=3)
+            warn(f'skipping {topic} ({msgtype or "no schema"}): {reason}')
 
-    bag = _Bag(path, recover)
+    bag = _Bag(path, recover, warn)
     classes = {}
     try:
         for channel, schema, message in _iter_raw(bag, topics, start_time_ns, recover):
