@@ -401,8 +401,9 @@ PLAYER = [
        'messages (0: only with each message)', lo=0.0, hi=10000.0, unit='Hz', read_only=True),
     _s('recover', False, 'play a file without a summary (a killed recorder) up to its last '
        'complete chunk', read_only=True),
-    _s('wait_for_subscribers_s', 0.0, 'wait up to this long for every played topic to have a '
-       'matched subscriber before starting (0: do not wait)', lo=0.0, hi=3600.0, unit='s',
+    _s('wait_for_subscribers_s', 5.0, 'wait up to this long for discovery before the first '
+       'message: until every played topic has a matched subscriber and every subscription '
+       'the graph shows is matched (0: do not wait)', lo=0.0, hi=3600.0, unit='s',
        read_only=True),
 ]
 

@@ -12,14 +12,27 @@ Usage::
 
 Messages are published with their recorded topic names (so ``-r`` remaps them) at the
 pace of their ``log_time``, scaled by ``rate``; the QoS follows the recorded publishers'
-reliability and durability. Channels whose type is not installed are skipped with one
-warning each. The node finishes by itself (``done``) after the last message unless it
-loops. A file that cannot be read is reported in one line and the process exits with 2.
+reliability and durability. ``topics`` selects channels as recorded, with or without a
+leading ``/`` (``odom`` and ``/odom`` both select a channel recorded as either); a filter
+that selects nothing is an error. Channels whose type is not installed are skipped with one
+warning each.
+
+Before the first message the player waits for discovery, at most ``wait_for_subscribers_s``
+(default 5 s): it starts as soon as every played topic has a matched subscription and every
+subscription the ROS graph shows on those topics is matched, so that a subscriber that was
+already running receives the whole bag. DDS may take one participant announcement period
+(3 s with Fast DDS) to discover a running subscriber: the graph cannot tell that one is
+still to come, hence the bound when some topic has no subscriber at all.
+
+The node finishes by itself (``done``) after the last message unless it loops. A file that
+cannot be read is reported in one line and the process exits with 2; the reader's warnings
+(an incomplete file, a damaged summary) are one log line each.
 """
 
 import sys
 import threading
 import time
+import warnings
 
 from rclpy.duration import Duration
 from rclpy.node import Node
@@ -30,7 +43,7 @@ from .conversions import ns_to_stamp
 from .executor import run
 from .parameters import ParamBinding
 from .qos import CLOCK_QOS, playback_qos
-from ..bag.reader import BagError, info, installed_class, read_raw
+from ..bag.reader import BagError, info, installed_class, normalize_topic, read_raw
 from ..core.errors import ParameterError
 from ..core.spec import PLAYER
 from ..text import one_line
@@ -56,6 +69,7 @@ class PlayerNode(Node):
         self.play_finished_ns = None
         self._stop = threading.Event()
         self._timing = threading.Lock()
+        self._warned = set()
         self._thread = None
         self.params = ParamBinding(self, 'player', PLAYER, builder=_check, apply=self._apply)
         v = self.params.values
@@ -66,10 +80,12 @@ class PlayerNode(Node):
         self._wait_s = v['wait_for_subscribers_s']
         self._recover = v['recover']
         try:
-            bag = info(self.bag, verify=not self._recover, recover=self._recover)
+            bag = info(self.bag, verify=not self._recover, recover=self._recover,
+                       on_warning=self._bag_warning)
         except BagError as e:
             raise ParameterError('bag', str(e)) from None
-        self._pubs, self._counts = self._create_publishers(bag, v['topics'], v['publish_clock'])
+        self._pubs, self._counts, self._types = self._create_publishers(bag, v['topics'],
+                                                                        v['publish_clock'])
         self._clock_pub = None
         if v['publish_clock']:
             self._clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, CLOCK_QOS)
@@ -94,13 +110,27 @@ class PlayerNode(Node):
 
     # --- set-up -------------------------------------------------------------------------
 
+    def _bag_warning(self, text):
+        """Log a warning of the bag reader once, as one line (from any thread)."""
+        if text not in self._warned:
+            self._warned.add(text)
+            self.get_logger().warning(text)
+
     def _create_publishers(self, bag, topics, publish_clock):
-        wanted = {t if t.startswith('/') else '/' + t for t in topics} or None
+        wanted = {normalize_topic(t) for t in topics} or None
+        if wanted is not None:
+            recorded = {normalize_topic(ch.topic) for ch in bag.channels}
+            if not wanted & recorded:
+                listed = ', '.join(sorted({ch.topic for ch in bag.channels})) or 'none'
+                raise ParameterError('topics', f'{", ".join(topics)}: no such topic in '
+                                     f'{self.bag} (its topics: {listed})')
+            for name in sorted(wanted - recorded):
+                self.get_logger().warning(f'topics: {name} is not in {self.bag}')
         pubs, counts, types = {}, {}, {}
         for ch in bag.channels:
-            if wanted is not None and ch.topic not in wanted:
+            if wanted is not None and normalize_topic(ch.topic) not in wanted:
                 continue
-            if publish_clock and ch.topic == CLOCK_TOPIC:
+            if publish_clock and normalize_topic(ch.topic) == CLOCK_TOPIC:
                 self.get_logger().warning(
                     f'not playing {CLOCK_TOPIC} of the bag: publish_clock is set')
                 continue
@@ -121,7 +151,7 @@ class PlayerNode(Node):
                 pubs[ch.topic] = self.create_publisher(cls, ch.topic,
                                                        playback_qos(ch.qos_profiles))
             counts[ch.topic] = counts.get(ch.topic, 0) + ch.message_count
-        return pubs, counts
+        return pubs, counts, types
 
     # --- timing -------------------------------------------------------------------------
 
@@ -167,21 +197,44 @@ class PlayerNode(Node):
 
     # --- playback thread ----------------------------------------------------------------
 
+    def discovery_pending(self):
+        """
+        Return ``(unmatched, alone)``: the played topics still waiting for discovery.
+
+        ``unmatched``: topics on which the ROS graph shows more subscriptions than the
+        publisher has matched; ``alone``: topics without any subscription yet. Names are
+        the publishers' (remapped) ones.
+        """
+        pubs = {p.topic_name: p for t, p in self._pubs.items() if self._counts.get(t)}
+        if self._clock_pub is not None:
+            pubs[self._clock_pub.topic_name] = self._clock_pub
+        unmatched, alone = [], []
+        for name, pub in sorted(pubs.items()):
+            matched = pub.get_subscription_count()
+            if matched < self.count_subscribers(name):
+                unmatched.append(name)
+            elif matched == 0:
+                alone.append(name)
+        return unmatched, alone
+
     def _wait_for_subscribers(self):
+        """Wait for discovery (see the module), at most ``wait_for_subscribers_s``."""
         if self._wait_s <= 0.0:
             return
-        pubs = dict((t, p) for t, p in self._pubs.items() if self._counts.get(t))
-        if self._clock_pub is not None:
-            pubs[CLOCK_TOPIC] = self._clock_pub
         deadline = time.monotonic() + self._wait_s
         while not self._stop.is_set():
-            pending = [t for t, p in pubs.items() if p.get_subscription_count() == 0]
-            if not pending:
+            unmatched, alone = self.discovery_pending()
+            if not unmatched and not alone:
                 return
             if time.monotonic() >= deadline:
-                self.get_logger().warning(
-                    f'no subscriber on {", ".join(sorted(pending))} after '
-                    f'{self._wait_s:g} s; playing anyway')
+                if unmatched:
+                    self.get_logger().warning(
+                        f'subscriptions on {", ".join(unmatched)} not matched after '
+                        f'{self._wait_s:g} s (incompatible QoS?); playing anyway')
+                if alone:
+                    self.get_logger().info(
+                        f'no subscriber on {", ".join(alone)} after {self._wait_s:g} s; '
+                        'playing anyway')
                 return
             self._stop.wait(0.01)
 
@@ -191,11 +244,13 @@ class PlayerNode(Node):
         if self._clock_pub is not None:
             self._publish_clock(self._start_ns)
         for m in read_raw(self.bag, topics=sorted(self._pubs), start_time_ns=self._start_ns,
-                          recover=self._recover):
+                          recover=self._recover, on_warning=self._bag_warning):
             if not self._wait_until(m.log_time_ns):
                 return False
             if self._clock_pub is not None:
                 self._publish_clock(m.log_time_ns)
+            if self._types.get(m.topic) != m.msgtype:
+                continue  # a skipped channel of the same name (other spelling or type)
             self._pubs[m.topic].publish(m.data)
             self.published += 1
         return True
@@ -243,11 +298,23 @@ def _check(values):
         raise ParameterError('bag', 'required: the path of the .mcap file to play')
 
 
+def _warnings_to_log(name):
+    """Show every Python warning of this process as one ROS log line, without source lines."""
+    from rclpy.logging import get_logger
+    logger = get_logger(name)
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        logger.warning(f'{category.__name__}: {one_line(message)}')
+
+    warnings.showwarning = show
+
+
 def main(args=None):
     """Play the bag; exit 0 when done, 2 when the file (or a parameter) is bad."""
     nodes = []
 
     def factory():
+        _warnings_to_log('player')
         nodes.append(PlayerNode())
         return nodes[-1]
 
