@@ -8,14 +8,18 @@ The time series are rebuilt from the recorded ``odom``, ``reference``, ``cmd_vel
 re-sent by a lockstep plant, counts once). Wheel torques follow from ``cmd_wrench`` with the
 robot's ``r, R`` (from ``--scenario``, else the package defaults), so that the metrics of a
 recorded lockstep run equal the offline simulator's for the same scenario.
+
+The bag is read and every robot's series and metrics computed before anything is written:
+a report that fails creates nothing (and removes the output folder if it created it).
 """
 
 import json
 import os
+import shutil
 
 import numpy as np
 
-from ..bag.reader import channels, read_messages
+from ..bag.reader import channels, normalize_topic, read_messages
 from ..core.metrics import compute_metrics, format_table
 from ..core.model import RobotParams, wheel_torques
 from ..nodes.conversions import odom_to_tuple, stamp_ns
@@ -32,8 +36,9 @@ def namespaces(path):
     """Return the namespaces of the robots recorded in a bag (``''`` for the root)."""
     found = set()
     for ch in channels(path):
-        if ch.topic.endswith('/odom'):
-            found.add(ch.topic[:-len('/odom')])
+        topic = normalize_topic(ch.topic)  # rosbag2 may record names without the /
+        if topic.endswith('/odom'):
+            found.add(topic[:-len('/odom')])
     return sorted(found)
 
 
@@ -44,7 +49,7 @@ def series_from_bag(path, namespace='', robot=None):
     topics = {f'{ns}/{name}': name for name in LOOP_TOPICS}
     data = {name: {} for name in LOOP_TOPICS}
     for item in read_messages(path, topics=list(topics)):
-        name, msg = topics[item.topic], item.message
+        name, msg = topics[normalize_topic(item.topic)], item.message
         stamp = stamp_ns(msg.header.stamp)
         if name in ('odom', 'reference'):
             data[name][stamp] = _pose_twist(msg)
@@ -88,17 +93,32 @@ def write_report(path, out_dir, robot=None, title=None):
     Write figures, ``metrics.json`` and ``report.md`` for every robot in the bag.
 
     Returns ``{namespace: metrics}``. One robot at the root goes straight into ``out_dir``;
-    namespaced robots get a sub-folder each.
+    namespaced robots get a sub-folder each. Raises :class:`~..bag.reader.BagError` or
+    ``ValueError`` before creating anything when the bag cannot be reported on.
     """
     from .figures import write_figures
-    os.makedirs(out_dir, exist_ok=True)
     found = namespaces(path) or ['']
+    runs = []
+    for ns in found:  # everything is read and computed before the first file is made
+        series = series_from_bag(path, ns, robot)
+        runs.append((ns, series, metrics_of_series(series)))
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise ValueError(f'{out_dir}: exists and is not a folder')
+    created = not os.path.exists(out_dir)
+    try:
+        return _write(path, out_dir, runs, title, write_figures)
+    except BaseException:
+        if created:
+            shutil.rmtree(out_dir, ignore_errors=True)
+        raise
+
+
+def _write(path, out_dir, runs, title, write_figures):
+    os.makedirs(out_dir, exist_ok=True)
     all_metrics = {}
     lines = [f'# Report: {os.path.basename(path)}', '']
-    for ns in found:
-        sub = out_dir if len(found) == 1 else os.path.join(out_dir, ns.strip('/') or 'root')
-        series = series_from_bag(path, ns, robot)
-        metrics = metrics_of_series(series)
+    for ns, series, metrics in runs:
+        sub = out_dir if len(runs) == 1 else os.path.join(out_dir, ns.strip('/') or 'root')
         all_metrics[ns or '/'] = metrics
         label = title or os.path.basename(path)
         figs = write_figures(series, sub, f'{label} {ns}'.strip())
