@@ -134,8 +134,8 @@ class PlantSimulatorNode(LoopNode):
         if self.lockstep and stamp > self.t_ns:
             # Checked before accept(): a stamp ahead must not become the newest one seen, or
             # every command of the current step would then be dropped as going backwards.
-            if self.started and not self.done.done():
-                self.drops.drop(self.input_topic, 'stamp ahead of the simulation')
+            # Counted before the start and after the end too: every message taken is.
+            self.drops.drop(self.input_topic, 'stamp ahead of the simulation')
             return
         if not self.drops.accept(self.input_topic, msg.header, groups, frames,
                                  realtime=not self.lockstep):
@@ -226,7 +226,18 @@ class PlantSimulatorNode(LoopNode):
     def _integrate(self, command, dt):
         rob = self.plant.config.robot
         _, _, _, v0, w0 = self.plant.odometry()
-        self.plant.step(command, dt)
+        before = self.plant.state, self.plant.t, self.plant.applied
+        try:
+            self.plant.step(command, dt)
+            diverged = self.plant.diverged()
+        except (ValueError, OverflowError, ZeroDivisionError):  # math.cos(inf), ...
+            diverged = True
+        if diverged:
+            # a command within the input limits can still blow the dynamics up (no wheel
+            # torque limit): hold the last finite state rather than die or publish inf
+            self.plant.state, self.plant.t, self.plant.applied = before
+            self.plant.t += dt
+            self.drops.drop('odom', 'diverged step withheld: state held')
         _, _, _, v1, w1 = self.plant.odometry()
         s0 = wheel_speeds(v0, w0, rob.wheel_radius, rob.half_axle_length)
         s1 = wheel_speeds(v1, w1, rob.wheel_radius, rob.half_axle_length)

@@ -26,11 +26,18 @@ from ..core.errors import ParameterError
 from ..core.reference import load_waypoints, ReferenceCart
 
 
+# lockstep: a /clock further ahead of the cart than this is dropped: integrating to it would
+# take the node for ever (RK4 sub-steps of at most 10 ms; the clock ends in year 2038)
+MAX_CLOCK_JUMP_S = 10.0
+
+
 class _NoHeader:
-    """A header for unstamped messages: no frame, no stamp to check."""
+    """A header for unstamped messages: no frame, no stamp to check (or the clock's)."""
 
     frame_id = ''
-    stamp = Time()
+
+    def __init__(self, stamp=None):
+        self.stamp = Time() if stamp is None else stamp
 
 
 _NO_HEADER = _NoHeader()
@@ -104,9 +111,11 @@ class ReferenceCartNode(LoopNode):
 
     def _on_clock(self, msg):
         t_ns = stamp_ns(msg.clock)
-        if self._last_ns is not None and t_ns < self._last_ns:
-            self.drops.drop('/clock', 'time went backwards')
+        if t_ns * 1e-9 - self.cart.t > MAX_CLOCK_JUMP_S:
+            self.drops.drop('/clock', f'time jumped ahead (> {MAX_CLOCK_JUMP_S:g} s)')
             return
+        if not self.drops.accept('/clock', _NoHeader(msg.clock), []):
+            return  # time went backwards
         self._teleop_watchdog(self.get_clock().now().nanoseconds)
         self._publish(t_ns)
 
