@@ -17,7 +17,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 EXECUTABLES = sorted(console_scripts())
 NODES = ['reference_cart', 'kinematic_commander', 'dynamic_controller', 'plant_simulator',
-         'bringup', 'recorder', 'player']
+         'bringup', 'recorder', 'player', 'wheel_odometry']
 
 
 @pytest.fixture(scope='module')
@@ -75,13 +75,16 @@ def test_installed_commands_start(install_tree):
 
 
 def test_share_holds_package_xml_config_and_index_marker(install_tree):
-    """package.xml, the parameter files and the ament index marker are installed."""
+    """package.xml, the parameter files (ros2_control examples too), the index marker."""
     share = install_tree / 'share'
     assert (share / 'mobile_robot_control' / 'package.xml').is_file()
     configs = {os.path.basename(p) for p in glob.glob(str(share / 'mobile_robot_control' /
                                                           'config' / '*.yaml'))}
     assert configs == {os.path.basename(p) for p in glob.glob(os.path.join(REPO, 'config',
                                                                            '*.yaml'))}
+    examples = share / 'mobile_robot_control' / 'config' / 'ros2_control'
+    assert sorted(p.name for p in examples.iterdir()) == \
+        sorted(os.listdir(os.path.join(REPO, 'config', 'ros2_control')))
     assert (share / 'ament_index' / 'resource_index' / 'packages' /
             'mobile_robot_control').is_file()
 

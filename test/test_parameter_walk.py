@@ -3,8 +3,9 @@
 """
 Every declared parameter of every node refuses out-of-range and wrong-typed values.
 
-The six nodes with parameters: the loop's four, the recorder and the player. Each refusal
-carries a reason, and the node keeps its old value and keeps working (issue 6, item 4).
+The seven nodes with parameters: the loop's four, the recorder, the player and
+wheel_odometry. Each refusal carries a reason, and the node keeps its old value and keeps
+working (issue 6, item 4).
 """
 
 import math
@@ -30,11 +31,13 @@ from mobile_robot_control.nodes.player import PlayerNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.recorder import RecorderNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+from mobile_robot_control.nodes.wheel_odometry import WheelOdometryNode
 
 pytestmark = pytest.mark.ros
 
 NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
-         'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode}
+         'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode,
+         'wheel_odometry': WheelOdometryNode}
 
 
 def make_node(name, context, tmp_path):

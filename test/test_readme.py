@@ -24,6 +24,7 @@ from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+from mobile_robot_control.nodes.wheel_odometry import _tf_message_class, WheelOdometryNode
 
 pytestmark = pytest.mark.ros
 
@@ -31,7 +32,11 @@ pytestmark = pytest.mark.ros
 BUILTIN = ('use_sim_time', 'start_type_description_service')
 BUILTIN_TOPICS = ('/parameter_events',)
 NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
-         'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode}
+         'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode,
+         'wheel_odometry': WheelOdometryNode}
+# endpoints that exist only when asked for: the ros2_control effort interface (issue 11)
+VARIANTS = [(DynamicControllerNode, {'command_interface': 'both'}),
+            (PlantSimulatorNode, {'command_interface': 'effort'})]
 README = os.path.join(REPO, 'README.md')
 README_MAX_BYTES = 12_000
 DOCS = sorted(glob.glob(os.path.join(REPO, 'docs', '*.md')))
@@ -143,11 +148,15 @@ def _documented_topics():
 
 
 def test_interfaces_list_the_topics_and_types_of_the_nodes(ros_context):
-    """Every topic the four nodes create, with its type, is in the table, and no other."""
+    """Every topic the loop's nodes create, with its type, is in the table, and no other."""
+    from rclpy.parameter import Parameter
     documented = _documented_topics()
+    if _tf_message_class() is None:
+        documented.pop('/tf')  # wheel_odometry publishes it when tf2_msgs is installed
     created = {}
-    for cls in NODES.values():
-        n = cls(context=ros_context)
+    for cls, overrides in [(c, {}) for c in NODES.values()] + VARIANTS:
+        n = cls(context=ros_context,
+                parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
         try:
             for endpoint in list(n.publishers) + list(n.subscriptions):
                 if endpoint.topic_name in BUILTIN_TOPICS:

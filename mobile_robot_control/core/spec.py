@@ -33,6 +33,8 @@ PSI3_SOURCES = ('commanded', 'measured')
 SATURATIONS = ('scale', 'turn_priority')
 ROBUST_WEIGHTINGS = ('inertia', 'identity')
 KINEMATIC_LAWS = ('reversible', 'printed')
+COMMAND_INTERFACES = ('wrench', 'effort', 'both')
+WHEEL_JOINTS = ['right_wheel_joint', 'left_wheel_joint']
 SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'lane_change', 'waypoints', 'teleop')
 
 
@@ -104,7 +106,46 @@ class ParamSpec:
         return x
 
 
+@dataclass(frozen=True)
+class JointNamesSpec(ParamSpec):
+    """
+    A list of ``length`` joint names (non-empty strings, each once), with a non-empty default.
+
+    Declared with its default, which gives it its ROS type (``STRING_ARRAY``).
+    """
+
+    def check(self, value):
+        """Raise :class:`ParameterError` unless ``value`` is a list of distinct names."""
+        name = self.name
+        if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
+            raise ParameterError(name, f'expected a list of joint names, got {value!r}')
+        if self.length is not None and len(value) != self.length:
+            raise ParameterError(name, f'expected {self.length} joint names, got {len(value)}')
+        for v in value:
+            if not isinstance(v, str) or not v:
+                raise ParameterError(name, f'joint names must be non-empty strings, got {v!r}')
+        if len(set(value)) != len(value):
+            raise ParameterError(name, f'a joint is named twice: {list(value)}')
+        return list(value)
+
+
 _s = ParamSpec
+
+
+def _effort_specs(what):
+    """Return the specs of the ros2_control effort interface (controller and plant)."""
+    return [
+        _s('command_interface', 'wrench', what, choices=COMMAND_INTERFACES, read_only=True),
+        _s('effort_topic', 'effort_controller/commands', 'effort interface: topic of the wheel '
+           'efforts (std_msgs/Float64MultiArray, as effort_controllers/'
+           'JointGroupEffortController takes on <controller>/commands)', read_only=True),
+        JointNamesSpec('wheel_joints', list(WHEEL_JOINTS), 'names of the right and the left '
+                       'wheel joint, in this order', length=2, read_only=True),
+        JointNamesSpec('effort_joints', list(WHEEL_JOINTS), 'effort interface: the joint order '
+                       "of the efforts' data (the JointGroupEffortController's joints): each "
+                       'of wheel_joints once', length=2, read_only=True),
+    ]
+
 
 COMMON = [
     _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
@@ -205,7 +246,9 @@ CONTROLLER = COMMON + [
        lo=1e-3, hi=1e4, unit='Hz'),
     _s('input_timeout_s', 0.5, 'realtime: publish a zero wrench when odom or cmd_vel is older '
        'than this (0 disables)', lo=0.0, hi=1e4, unit='s'),
-]
+] + _effort_specs('wrench: taubar on cmd_wrench; effort: the wheel torques Bbar_o^-1 taubar '
+                  '(nominal wheel radius and half axle) on effort_topic, for a ros2_control '
+                  'robot; both: the two')
 
 PLANT = COMMON + [
     _s('mode', 'dynamic', 'dynamic: torque input on cmd_wrench (eq. 12); kinematic: ideal '
@@ -259,7 +302,9 @@ PLANT = COMMON + [
     _s('twist_covariance_diag', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
        'odometry twist covariance diagonal', lo=0.0, hi=1e9, length=6),
     _s('publish_clock', True, 'publish /clock (lockstep: always; realtime: when true)'),
-]
+] + _effort_specs('dynamic mode, the input: wrench (taubar on cmd_wrench), effort (wheel '
+                  'torques on effort_topic, through Bbar, as the wheels of a gz_ros2_control '
+                  'robot) or both (either; lockstep: the first command of a step counts)')
 
 NODE_SPECS = {
     'reference_cart': REFERENCE,
@@ -406,6 +451,35 @@ PLAYER = [
        read_only=True),
 ]
 
+
+# --- wheel odometry (a ros2_control robot's joint_states -> odom) --------------------------
+
+WHEEL_ODOMETRY = [
+    _s('time_mode', 'lockstep', "the loop's time mode: lockstep (joint_states keep the last 100, "
+       'every sample answered) or realtime (the newest sample only)', choices=TIME_MODES,
+       read_only=True),
+    _s('world_frame_id', 'odom', 'frame of the published pose (header.frame_id of odom)'),
+    _s('base_frame_id', 'base_link', 'frame of the robot (child_frame_id of odom, twist in it)'),
+    _s('wheel_radius', 0.165, 'wheel radius r (the identified or nominal one)', lo=1e-4,
+       hi=10.0, unit='m'),
+    _s('half_axle_length', 0.28, 'half the distance between the wheels R', lo=1e-4, hi=10.0,
+       unit='m'),
+    JointNamesSpec('wheel_joints', list(WHEEL_JOINTS), 'names of the right and the left wheel '
+                   'joint in joint_states, in this order', length=2, read_only=True),
+    _s('position_feedback', False, 'integrate the change of the wheel angles (joint_states '
+       'position) instead of the mean of two samples of the wheel speeds (velocity)'),
+    _s('initial_pose', [0.0, 0.0, 0.0], 'pose x, y, yaw of base_link in odom at the first '
+       'joint_states', lo=-1e6, hi=1e6, length=3, unit='m, m, rad', read_only=True),
+    _s('publish_tf', True, 'also publish the odom -> base_link transform on /tf (needs '
+       'tf2_msgs; without it the node says so once and publishes odom only)', read_only=True),
+    _s('pose_covariance_diag', [1e-3, 1e-3, 1e-6, 1e-6, 1e-6, 1e-3],
+       'odometry pose covariance diagonal x, y, z, roll, pitch, yaw', lo=0.0, hi=1e9,
+       length=6),
+    _s('twist_covariance_diag', [1e-3, 1e-6, 1e-6, 1e-6, 1e-6, 1e-3],
+       'odometry twist covariance diagonal', lo=0.0, hi=1e9, length=6),
+]
+
 # Every executable with parameters; NODE_SPECS stays the four nodes of the loop.
-ALL_SPECS = {**NODE_SPECS, 'recorder': RECORDER, 'player': PLAYER}
+ALL_SPECS = {**NODE_SPECS, 'recorder': RECORDER, 'player': PLAYER,
+             'wheel_odometry': WHEEL_ODOMETRY}
 _INDEX.update({node: {s.name: s for s in specs} for node, specs in ALL_SPECS.items()})

@@ -9,10 +9,15 @@ Subscribes ``cmd_vel`` (TwistStamped ``v_c``), ``cmd_accel`` (AccelStamped ``vdo
 named vector: names ``e_v, e_w, mu_hat_0..3, rho_hat, eps_eff, torque_demand, saturated``
 in ``position``; ``torque_demand`` is the largest wheel torque the law asked for over
 ``wheel_torque_limit``, ``saturated`` 1 when above 1, i.e. when the command was shaped).
+With ``command_interface: effort`` (or ``both``) it publishes the wheel torques
+``Bbar_o^-1 taubar`` on ``effort_topic`` instead of (or beside) the wrench: a
+``std_msgs/Float64MultiArray`` in the ``effort_joints`` order, what a ros2_control
+``JointGroupEffortController`` takes.
 
 Lockstep: one control step per stamp once the three inputs of that stamp have arrived; a
 repeated stamp (the plant re-sent its state) re-sends the same wrench without adapting
-twice. Realtime: a step on each new ``cmd_vel``; a zero wrench when ``odom`` or ``cmd_vel``
+twice (the effort command too: it carries the stamp in its layout, ``nodes/effort.py``).
+Realtime: a step on each new ``cmd_vel``; a zero wrench when ``odom`` or ``cmd_vel``
 is older than ``input_timeout_s``.
 """
 
@@ -24,8 +29,10 @@ from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 
 from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
+from .effort import EffortInterface
 from .executor import run
 from .inputs import MAX_ACCEL, MAX_SPEED, odom_groups, StampSync
 from .loop_node import LoopNode
@@ -33,6 +40,7 @@ from .parameters import ParamBinding
 from .qos import input_qos, LOOP_QOS
 from ..core import params as P
 from ..core.dynamic import DynamicController
+from ..core.model import wheel_torques
 
 MAX_DEAD_PERIODS = 10  # realtime: the boundary layer counts at most this much dead time
 STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last window
@@ -51,7 +59,14 @@ class DynamicControllerNode(LoopNode):
         self.controller = DynamicController(P.controller_config(values))
         self.lockstep = values['time_mode'] == 'lockstep'
         self.sync = StampSync(['cmd_vel', 'cmd_accel', 'odom'])
-        self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS)
+        interface = values['command_interface']
+        self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS) \
+            if interface in ('wrench', 'both') else None
+        self.effort = self.pub_effort = None
+        if interface in ('effort', 'both'):
+            self.effort = EffortInterface(values)
+            self.pub_effort = self.create_publisher(Float64MultiArray, self.effort.topic,
+                                                    LOOP_QOS)
         self.pub_state = self.create_publisher(JointState, 'controller_state', LOOP_QOS)
         inputs = input_qos(self.lockstep)
         self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs)
@@ -184,7 +199,13 @@ class DynamicControllerNode(LoopNode):
         msg.header.frame_id = self.params.values['base_frame_id']
         msg.wrench.force.x = float(wrench[0])
         msg.wrench.torque.z = float(wrench[1])
-        self.pub_wrench.publish(msg)  # first: the plant waits for it
+        if self.pub_wrench is not None:
+            self.pub_wrench.publish(msg)  # first: the plant waits for it
+        if self.pub_effort is not None:
+            nominal = self.controller.config.nominal
+            self.pub_effort.publish(self.effort.message(*wheel_torques(
+                float(wrench[0]), float(wrench[1]), nominal.wheel_radius,
+                nominal.half_axle_length), t_ns))
         if measure:  # real time: odometry stamp -> wrench publish
             self.latencies_ns.append((self._steady.now().nanoseconds,
                                       self.get_clock().now().nanoseconds - t_ns))

@@ -6,7 +6,11 @@ plant_simulator: the robot's dynamics (paper eqs. 1-12) integrated with RK4.
 Subscribes ``cmd_wrench`` (WrenchStamped: ``force.x = F``, ``torque.z = N``) or, in
 ``kinematic`` mode, ``cmd_vel`` (TwistStamped); publishes ``odom`` (nav_msgs/Odometry,
 ``odom`` -> ``base_link``, twist in ``base_link``), ``joint_states`` (wheel position,
-velocity, effort) and ``/clock``.
+velocity, effort, as ``joint_state_broadcaster`` does, named by ``wheel_joints``) and
+``/clock``. With ``command_interface: effort`` it takes wheel torques instead of the wrench,
+as the wheels of a gz_ros2_control robot do: a ``std_msgs/Float64MultiArray`` on
+``effort_topic`` in the ``effort_joints`` order (what a ``JointGroupEffortController``
+listens to), mapped to ``taubar = Bbar tau`` with the true wheel radius and half axle.
 
 Lockstep: the plant owns time. It publishes its state at ``t_k``, waits for the command
 stamped ``t_k``, holds it over one control period, and so on. While waiting it re-sends the
@@ -14,6 +18,13 @@ state every ``step_timeout_s / 4`` (the others answer a repeated stamp idempoten
 reports a step that has waited longer than ``step_timeout_s``. Realtime: a wall timer at
 ``control_rate_hz``; when no command arrived for ``cmd_timeout_s`` the ``timeout_action``
 applies.
+
+An effort command (Float64MultiArray) has no header. The controller writes the stamp it
+answers into the array's layout (``nodes/effort.py``): with it, the lockstep plant takes a
+command for the current step and drops a re-sent one for a step already taken, exactly as
+for a wrench. A command without it (any other publisher) is taken, on arrival, as the
+answer to the state published last: such a publisher must answer each state once. In real
+time the newest command is held, as a wrench is.
 """
 
 from collections import deque
@@ -25,15 +36,18 @@ from rclpy.clock import Clock, ClockType
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 
 from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .effort import effort_stamp_ns, EffortInterface, NO_HEADER
 from .executor import run
 from .inputs import MAX_SPEED, MAX_WRENCH
 from .loop_node import LoopNode
 from .parameters import ParamBinding
 from .qos import CLOCK_QOS, input_qos, LOOP_QOS
 from ..core import params as P
-from ..core.model import braking_wrench, Plant, wheel_speeds, wheel_torques
+from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds, \
+    wheel_torques
 from ..core.simulate import period_ns
 
 
@@ -63,12 +77,23 @@ class PlantSimulatorNode(LoopNode):
         self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
         inputs = input_qos(self.lockstep)
+        self.wheel_joints = list(values['wheel_joints'])
+        self.effort = None
+        interface = values['command_interface']
         if values['mode'] == 'kinematic':
             self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, inputs)
-            self.input_topic = 'cmd_vel'
+            self.input_topics = ['cmd_vel']
         else:
-            self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench, inputs)
-            self.input_topic = 'cmd_wrench'
+            self.input_topics = []
+            if interface in ('wrench', 'both'):
+                self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench, inputs)
+                self.input_topics.append('cmd_wrench')
+            if interface in ('effort', 'both'):
+                self.effort = EffortInterface(values)
+                self.create_subscription(Float64MultiArray, self.effort.topic,
+                                         self._on_effort, inputs)
+                self.input_topics.append(self.effort.topic)
+        self.input_topic = self.input_topics[0]
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._steady = steady
         self.started = False
@@ -128,6 +153,32 @@ class PlantSimulatorNode(LoopNode):
         self._on_command(msg, [((t.linear.x, t.angular.z), MAX_SPEED)],
                          (t.linear.x, t.angular.z))
 
+    def _on_effort(self, msg):
+        topic = self.effort.topic
+        why = self.effort.wrong_length(msg)
+        if why is not None:
+            self.drops.drop(topic, why)
+            return
+        if not self.drops.accept(topic, NO_HEADER, self.effort.groups(msg)):
+            return
+        rob = self.plant.config.robot
+        command = generalized_force(*self.effort.torques(msg), rob.wheel_radius,
+                                    rob.half_axle_length)
+        stamp = effort_stamp_ns(msg)
+        if self.lockstep:
+            if not self.started or self.done.done():
+                return
+            if stamp is not None and stamp != self.t_ns:
+                if stamp > self.t_ns:
+                    self.drops.drop(topic, 'stamp ahead of the simulation')
+                return  # else: a re-sent command of a step already taken
+            self._advance(command)
+        else:
+            # without a stamp, the arrival time stands for it (missed periods)
+            self.command = command
+            self.command_ns = self.get_clock().now().nanoseconds if stamp is None else stamp
+            self._last_cmd_wall = self._steady.now().nanoseconds
+
     def _on_command(self, msg, groups, command):
         frames = (self.params.values['base_frame_id'], '')
         stamp = stamp_ns(msg.header.stamp)
@@ -154,7 +205,7 @@ class PlantSimulatorNode(LoopNode):
     def _ready_to_start(self):
         need = self.params.values['start_min_subscribers']
         return (not self.hold and self.pub_odom.get_subscription_count() >= need
-                and self.count_publishers(self.input_topic) > 0)
+                and any(self.count_publishers(t) > 0 for t in self.input_topics))
 
     def _lockstep_tick(self):
         if self.done.done():
@@ -173,7 +224,8 @@ class PlantSimulatorNode(LoopNode):
                 self.timeouts += 1
                 self._step_reported = True
                 self.get_logger().warning(
-                    f'lockstep step at t = {self.t_ns * 1e-9:.3f} s: no {self.input_topic} '
+                    f'lockstep step at t = {self.t_ns * 1e-9:.3f} s: no '
+                    f'{" or ".join(self.input_topics)} '
                     f'after {waited * 1e-9:.1f} s (timed-out steps: {self.timeouts}); '
                     're-sending the state')
             self._send(now, first=False)
@@ -240,7 +292,7 @@ class PlantSimulatorNode(LoopNode):
         rob = self.plant.config.robot
         joint = JointState()
         joint.header.stamp = stamp
-        joint.name = ['right_wheel_joint', 'left_wheel_joint']
+        joint.name = self.wheel_joints
         joint.position = list(self.wheel_angle)
         joint.velocity = list(wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length))
         joint.effort = list(wheel_torques(*self.plant.applied, rob.wheel_radius,

@@ -1,0 +1,133 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+wheel_odometry: ``nav_msgs/Odometry`` (and ``/tf``) from the wheel joints' ``joint_states``.
+
+What diff_drive_controller's odometry does, for a robot whose wheels a torque controller
+drives (a ros2_control robot with a ``JointGroupEffortController`` and a
+``joint_state_broadcaster``, or the plant simulator in ``effort`` mode), so that the loop
+closes on any such robot. Subscribes ``joint_states`` (sensor_msgs/JointState: the two
+``wheel_joints`` are picked by name, other joints are ignored); publishes ``odom``
+(``world_frame_id`` -> ``base_frame_id``, twist in ``base_frame_id``, stamped with the
+joint state it answers) and, when ``publish_tf`` and ``tf2_msgs`` is installed, the same
+transform on ``/tf``. The integration (exact arc, trapezoid of the wheel speeds or the
+change of the wheel angles) is :class:`~mobile_robot_control.core.wheels.WheelOdometry`.
+
+A repeated stamp (a lockstep plant re-sent its state) is answered with the same odometry,
+without integrating again.
+"""
+
+import sys
+
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from .conversions import fill_odom, stamp_ns
+from .executor import run
+from .loop_node import LoopNode
+from .parameters import ParamBinding
+from .qos import input_qos, LOOP_QOS
+from ..core.spec import WHEEL_ODOMETRY
+from ..core.wheels import WheelOdometry
+
+# Magnitudes beyond these are not a wheel's: such a joint state is dropped as absurd.
+MAX_WHEEL_SPEED = 1e4   # rad/s
+MAX_WHEEL_ANGLE = 1e12  # rad (a wheel angle grows without bound)
+
+
+def _tf_message_class():
+    """Return ``tf2_msgs.msg.TFMessage``, or ``None`` when tf2_msgs is not installed."""
+    try:
+        from tf2_msgs.msg import TFMessage
+    except ImportError:
+        return None
+    return TFMessage
+
+
+class WheelOdometryNode(LoopNode):
+    """Thin adapter over :class:`mobile_robot_control.core.wheels.WheelOdometry`."""
+
+    def __init__(self, name='wheel_odometry', **kwargs):
+        super().__init__(name, **kwargs)
+        self.params = ParamBinding(self, 'wheel_odometry', WHEEL_ODOMETRY, apply=self._apply)
+        values = self.params.values
+        self.odometry = WheelOdometry(values['wheel_radius'], values['half_axle_length'],
+                                      values['initial_pose'], values['position_feedback'])
+        self.lockstep = values['time_mode'] == 'lockstep'
+        self.wheel_joints = list(values['wheel_joints'])
+        self.published = 0
+        self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
+        self.pub_tf = None
+        self._tf = None
+        if values['publish_tf']:
+            self._tf = _tf_message_class()
+            if self._tf is None:
+                self.get_logger().warning('tf2_msgs is not installed: no /tf (odom carries '
+                                          'the same pose); publish_tf:=false silences this')
+            else:
+                # what tf2_ros's TransformBroadcaster offers: reliable, volatile, keep-last 100
+                self.pub_tf = self.create_publisher(self._tf, '/tf', LOOP_QOS)
+        self.create_subscription(JointState, 'joint_states', self._on_joints,
+                                 input_qos(self.lockstep))
+        self.diagnostics.status = lambda: {'odometry_updates': self.odometry.samples,
+                                           'published': self.published,
+                                           'tf': self.pub_tf is not None}
+
+    def _apply(self, values):
+        od = self.odometry
+        od.r, od.half_axle = values['wheel_radius'], values['half_axle_length']
+        od.position_feedback = values['position_feedback']
+
+    def _on_joints(self, msg):
+        topic = 'joint_states'
+        try:
+            idx = [list(msg.name).index(j) for j in self.wheel_joints]
+        except ValueError:
+            self.drops.drop(topic, f'no joint {" or ".join(self.wheel_joints)}')
+            return
+        n = len(msg.name)
+        feedback = self.odometry.position_feedback
+        if len(msg.velocity) != n or (feedback and len(msg.position) != n):
+            field = 'position' if len(msg.velocity) == n else 'velocity'
+            self.drops.drop(topic, f'no {field} for each joint')
+            return
+        speeds = [float(msg.velocity[i]) for i in idx]
+        angles = [float(msg.position[i]) for i in idx] if len(msg.position) == n else None
+        groups = [(speeds, MAX_WHEEL_SPEED)]
+        if angles is not None:
+            groups.append((angles, MAX_WHEEL_ANGLE))
+        if not self.drops.accept(topic, msg.header, groups, realtime=not self.lockstep):
+            return
+        stamp = stamp_ns(msg.header.stamp)
+        self.odometry.update(stamp, speeds, angles)
+        self._publish(msg.header.stamp)
+
+    def _publish(self, stamp):
+        values = self.params.values
+        pose, twist = self.odometry.pose, self.odometry.twist
+        world, base = values['world_frame_id'], values['base_frame_id']
+        msg = fill_odom(Odometry(), stamp, pose, twist, world, base)
+        for i, c in enumerate(values['pose_covariance_diag']):
+            msg.pose.covariance[7 * i] = float(c)
+        for i, c in enumerate(values['twist_covariance_diag']):
+            msg.twist.covariance[7 * i] = float(c)
+        self.pub_odom.publish(msg)
+        self.published += 1
+        if self.pub_tf is not None:
+            t = TransformStamped()
+            t.header = msg.header
+            t.child_frame_id = base
+            p = msg.pose.pose
+            t.transform.translation.x, t.transform.translation.y = p.position.x, p.position.y
+            t.transform.rotation = p.orientation
+            self.pub_tf.publish(self._tf(transforms=[t]))
+
+
+def main(args=None):
+    """Run the wheel_odometry node."""
+    return run(WheelOdometryNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
