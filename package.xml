@@ -22,19 +22,24 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <!-- wheel_odometry's /tf (without it the node publishes odom only) -->
+  <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- the figures; it brings pillow (python3-pil), which the comparison uses when present -->
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-zstandard</exec_depend>
-  <!-- mcap is not in rosdep's base keys on every distro; pip key: -->
-  <exec_depend>python3-mcap-pip</exec_depend>
+  <!-- Only keys that rosdep resolves for Jazzy on Ubuntu Noble (test/test_rosdep.py).
+       mcap (with zstandard and lz4, which it needs) has no key: the README's pip line
+       installs it. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <!-- independent readers of our MCAP files; both keys are pip rules -->
   <test_depend>python3-rosbags-pip</test_depend>
-  <test_depend>python3-mcap-ros2-support-pip</test_depend>
+  <test_depend>mcap-ros2-support</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
