@@ -6,5 +6,7 @@ Thin rclpy adapters over the core: one module per executable, and what they shar
 Shared, by responsibility: ``qos`` (profiles and compatibility rules), ``parameters``
 (declaring and checking from ``core/spec.py``), ``inputs`` (input checks, accepted and
 dropped counts, stamp sync), ``diagnostics`` (``/diagnostics``), ``loop_node`` (the base of
-the loop's four nodes), ``conversions`` (messages <-> numbers) and ``executor`` (``run()``).
+the loop's four nodes), ``conversions`` (messages <-> numbers), ``effort`` (the ros2_control
+effort command of the controller and the plant: joint order, the step's stamp in the layout)
+and ``executor`` (``run()``).
 """
