@@ -52,16 +52,21 @@ LEFT_FIRST = ['left_wheel_joint', 'right_wheel_joint']  # the JointGroupEffortCo
 
 
 class EffortCollector(Collector):
-    """The loop's outputs, the effort commands in arrival order and the plant's joint states."""
+    """The loop's outputs, the effort commands and the plant's joint states, by stamp."""
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.efforts, self.joints = [], {}
+        self.efforts, self.joints = {}, {}
+        self.effort_messages = 0
         self.subs[EFFORT_TOPIC] = self.create_subscription(
-            Float64MultiArray, EFFORT_TOPIC, lambda m: self.efforts.append(tuple(m.data)),
-            LOOP_QOS)
+            Float64MultiArray, EFFORT_TOPIC, self._effort, LOOP_QOS)
         self.subs['joint_states'] = self.create_subscription(
             JointState, 'joint_states', self._joints, LOOP_QOS)
+
+    def _effort(self, m):
+        # the stamp the controller answered, from the layout (a re-sent one: the same data)
+        self.efforts[effort_stamp_ns(m)] = tuple(m.data)
+        self.effort_messages += 1
 
     def _joints(self, m):
         self.joints[m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec] = \
@@ -74,8 +79,8 @@ def _check_against_offline(collector, result, efforts_reversed=True):
     assert np.array_equal(stamps, t_ns), 'one odometry per control period, t = 0 .. duration'
     np.testing.assert_allclose(odom[:, :3], result.pose, atol=TOL, rtol=0)
     np.testing.assert_allclose(odom[:, 3:], result.twist, atol=TOL, rtol=0)
-    efforts = np.array(collector.efforts)
-    assert len(efforts) == len(t_ns) - 1, 'one effort command per step taken'
+    es, efforts = collector.series('efforts')
+    assert np.array_equal(es, t_ns[:-1]), 'one effort command for each step taken'
     if efforts_reversed:
         efforts = efforts[:, ::-1]  # left first -> (right, left)
     np.testing.assert_allclose(efforts, result.wheel_torque[:len(efforts)], atol=TOL, rtol=0)
@@ -91,9 +96,15 @@ def _check_against_offline(collector, result, efforts_reversed=True):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('plant_interface', ['effort', 'both'])
-def test_lockstep_effort_loop_equals_offline_simulation(plant_interface):
-    """Controller on both interfaces, plant on efforts or either (left first): 1e-9."""
+@pytest.mark.parametrize('plant_interface, resend', [('effort', False), ('both', False),
+                                                     ('effort', True)])
+def test_lockstep_effort_loop_equals_offline_simulation(plant_interface, resend):
+    """
+    Controller on both interfaces, plant on efforts or either (left first): 1e-9.
+
+    ``resend``: the plant re-sends its state every 5 ms besides, as it does for a late
+    command, so that re-sent effort commands arrive after their step: they must not move it.
+    """
     path = os.path.join(CONFIG, 'uncertain.yaml')
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', path], context=ctx)
@@ -102,16 +113,23 @@ def test_lockstep_effort_loop_equals_offline_simulation(plant_interface):
     try:
         collector = EffortCollector(context=ctx)
         executor.add_node(collector)
+        plant = dict(effort, command_interface=plant_interface)
         loop = Loop(executor, duration_s=DURATION, context=ctx,
-                    overrides={'dynamic_controller': effort,
-                               'plant_simulator': dict(effort, command_interface=plant_interface)})
+                    overrides={'dynamic_controller': effort, 'plant_simulator': plant})
+        if resend:
+            def resend_state():
+                if loop.plant.started and not loop.plant.done.done():
+                    loop.plant._send(loop.plant._steady.now().nanoseconds, first=False)
+            collector.create_timer(0.005, resend_state)
         expected = {'effort': [EFFORT_TOPIC], 'both': ['cmd_wrench', EFFORT_TOPIC]}
         assert loop.plant.input_topics == expected[plant_interface]
         assert spin_until(executor, lambda: loop.plant.done.done(), 240.0)
         n = int(round(DURATION * 100))
         spin_until(executor, lambda: len(collector.efforts) >= n and len(collector.odom) > n
                    and len(collector.joints) > n, 5.0)
-        assert loop.plant.timeouts == 0 and not loop.plant.drops.counts
+        assert not loop.plant.drops.counts and loop.plant.timeouts == 0
+        if resend:
+            assert collector.effort_messages > len(collector.efforts), 're-sent commands'
         loop.destroy()
     finally:
         executor.shutdown()
@@ -279,7 +297,7 @@ def test_lockstep_plant_matches_effort_commands_to_its_steps(ros_context):
         pub.publish(Float64MultiArray(data=[1.0, 1.0]))  # no stamp: the answer to t = 10 ms
         assert spin_until(h.executor, lambda: plant.k == 2, 10.0)
         spin_until(h.executor, lambda: False, 0.2)
-        assert plant.k == 2 and plant.drops.accepted[EFFORT_TOPIC] == 4
+        assert plant.k == 2 and plant.drops.accepted[EFFORT_TOPIC] == 3
         assert plant.plant.odometry()[3] > 0.0, 'both wheels pushed forward'
     finally:
         h.close()

@@ -159,19 +159,21 @@ class PlantSimulatorNode(LoopNode):
         if why is not None:
             self.drops.drop(topic, why)
             return
+        stamp = effort_stamp_ns(msg)
+        if self.lockstep and stamp is not None and stamp > self.t_ns:
+            if self.started and not self.done.done():
+                self.drops.drop(topic, 'stamp ahead of the simulation')
+            return
         if not self.drops.accept(topic, NO_HEADER, self.effort.groups(msg)):
             return
         rob = self.plant.config.robot
         command = generalized_force(*self.effort.torques(msg), rob.wheel_radius,
                                     rob.half_axle_length)
-        stamp = effort_stamp_ns(msg)
         if self.lockstep:
             if not self.started or self.done.done():
                 return
-            if stamp is not None and stamp != self.t_ns:
-                if stamp > self.t_ns:
-                    self.drops.drop(topic, 'stamp ahead of the simulation')
-                return  # else: a re-sent command of a step already taken
+            if stamp is not None and stamp < self.t_ns:
+                return  # a re-sent command of a step already taken
             self._advance(command)
         else:
             # without a stamp, the arrival time stands for it (missed periods)
