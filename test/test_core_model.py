@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Properties of the robot model (paper eqs. 4 and 12) and of its RK4 plant."""
 
+from dataclasses import replace
 import math
 
 from hypothesis import given, settings, strategies as st
@@ -280,3 +281,21 @@ def test_invalid_plant_settings_name_themselves(build, name):
         build()
     assert err.value.name == name
     assert name in str(err.value)
+
+
+def test_plant_set_config_keeps_motion_and_noise_refuses_mode_and_seed():
+    """A run-time change keeps base_link, the twist, the time and the noise stream."""
+    noisy = Disturbance(noise_bound=(10.0, 1.0), seed=3)
+    cfg = PlantConfig(disturbance=noisy)
+    a, b = Plant(cfg, pose=(1.0, 2.0, 0.5), twist=(0.3, 0.1)), Plant(cfg, pose=(1.0, 2.0, 0.5),
+                                                                     twist=(0.3, 0.1))
+    for p in (a, b):
+        p.step((20.0, 1.0), 0.01)
+    before = a.odometry()
+    a.set_config(replace(cfg, robot=replace(cfg.robot, com_offset=0.3)))
+    assert a.odometry() == pytest.approx(before, abs=1e-12)
+    assert a.t == b.t
+    assert a._rng.bit_generator.state == b._rng.bit_generator.state
+    for bad in (replace(cfg, mode='kinematic'), replace(cfg, disturbance=replace(noisy, seed=4))):
+        with pytest.raises(ValueError, match='fixed when the plant is made'):
+            a.set_config(bad)

@@ -30,7 +30,8 @@ from mobile_robot_control.nodes.conversions import fill_odom, finite, ns_to_stam
 from mobile_robot_control.nodes.diagnostics import node_status, status_values
 from mobile_robot_control.nodes.inputs import DropCounter, MAX_FUTURE_S, MAX_SPEED, \
     odom_groups, StampSync
-from mobile_robot_control.nodes.parameters import declared_value, descriptor, ros_value
+from mobile_robot_control.nodes.parameters import declared_value, descriptor, ros_value, \
+    STARTUP_ONLY
 from mobile_robot_control.nodes.qos import adapt_request_to_offers, CLOCK_QOS, \
     endpoint_mismatch, endpoint_node, incompatibility, input_qos, LOOP_QOS, playback_qos, \
     REALTIME_INPUT_QOS, type_name
@@ -352,7 +353,9 @@ def test_descriptor_says_what_the_spec_says(node, spec):
         r = d.integer_range[0]
         assert (r.from_value, r.to_value, r.step) == (spec.lo, spec.hi, 0)
     if spec.choices:
-        assert d.additional_constraints == 'one of: ' + ', '.join(spec.choices)
+        assert d.additional_constraints.startswith('one of: ' + ', '.join(spec.choices))
+    # a start-up parameter says so where `ros2 param describe` shows the constraints
+    assert d.additional_constraints.endswith(STARTUP_ONLY + ' to change it') == spec.read_only
     if isinstance(default, list) and spec.length:
         assert f'{spec.length} elements' in d.additional_constraints
     # the default passes its own check, and the node declares it with a ROS type

@@ -322,15 +322,40 @@ class Plant:
     """
 
     def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
-        self.config = config
         self._rng = np.random.default_rng(config.disturbance.seed)
+        self._configure(config)
+        self.reset(pose, twist, t)
+
+    def _configure(self, config):
+        self.config = config
         rob, fr, dist = config.robot, config.friction, config.disturbance
         m, d = rob.mass, rob.com_offset
         self._rhs = plant_rhs(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
                               fr.coulomb_speed, velocity_plant=config.mode == 'kinematic')
         fn = dist.function()
         self._disturbance = fn if dist.varies else fn(0.0)
-        self.reset(pose, twist, t)
+
+    def set_config(self, config):
+        """
+        Change the robot, friction, disturbance or rates, keeping the motion and the noise.
+
+        The ``base_link`` pose and the twist (a new ``com_offset`` moves point C, not the
+        axle), the time, the applied wrench and the noise generator's stream go on as they
+        were: a change never re-seeds or restarts the plant. ``mode`` and
+        ``disturbance.seed`` are the start-up ones: a different value is refused.
+        """
+        for name, old, new in (('mode', self.config.mode, config.mode),
+                               ('disturbance.seed', self.config.disturbance.seed,
+                                config.disturbance.seed)):
+            if new != old:
+                raise ValueError(f'{name} is fixed when the plant is made ({old!r}, '
+                                 f'not {new!r})')
+        d_old, d_new = self.config.robot.com_offset, config.robot.com_offset
+        self._configure(config)
+        if d_new != d_old:
+            xc, yc, th, v, w = self.state
+            x, y, _ = base_link_pose(xc, yc, th, d_old)
+            self.state = (*point_c(x, y, th, d_new), v, w)
 
     def reset(self, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
         """Place the ``base_link`` at ``pose = (x, y, yaw)`` moving at ``twist = (v, w)``."""

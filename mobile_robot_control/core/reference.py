@@ -110,6 +110,11 @@ class ReferenceCart:
         """Set the teleop velocity ``(v_r, w_r)``, held until the next call."""
         self._command = (float(v), float(w))
 
+    @property
+    def command(self):
+        """Return the teleop velocity ``(v_r, w_r)`` last set."""
+        return self._command
+
     def profile(self, t):
         """Return ``(v_r, w_r, vdot_r, wdot_r)`` at time ``t`` [s]."""
         cfg = self.config

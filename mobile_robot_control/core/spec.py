@@ -109,8 +109,9 @@ _s = ParamSpec
 COMMON = [
     _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
        'realtime: wall-clock timers, newest data', choices=TIME_MODES, read_only=True),
-    _s('control_rate_hz', 100.0, 'control (and lockstep step) rate', lo=1.0, hi=10000.0,
-       unit='Hz'),
+    _s('control_rate_hz', 100.0, 'control (and lockstep step) rate: the same in every node '
+       '(the controller refuses odometry that comes at another rate)', lo=1.0, hi=10000.0,
+       unit='Hz', read_only=True),
     _s('world_frame_id', 'odom', 'world frame (REP 105) of poses: odometry and reference '
        'messages in another frame are dropped'),
     _s('base_frame_id', 'base_link', 'robot frame (REP 105) of twists, commands and wrenches; '
@@ -118,8 +119,10 @@ COMMON = [
 ]
 
 REFERENCE = COMMON + [
-    _s('shape', 'circle', 'reference shape', choices=SHAPES),
-    _s('v_r', 0.5, 'reference forward speed v_r', lo=-10.0, hi=10.0, unit='m/s'),
+    _s('shape', 'circle', 'reference shape (to or from waypoints: at start-up only, the path is '
+       'planned then)', choices=SHAPES),
+    _s('v_r', 0.5, 'reference forward speed v_r (waypoints shape: at start-up only)',
+       lo=-10.0, hi=10.0, unit='m/s'),
     _s('w_r', 0.125, 'reference yaw rate w_r (spiral: its growth rate in rad/s^2)',
        lo=-10.0, hi=10.0, unit='rad/s'),
     _s('initial_pose', [0.0, 0.0, 0.0], 'reference start pose x, y, yaw in odom',
@@ -130,12 +133,14 @@ REFERENCE = COMMON + [
        'th = th0 +- A sin^2(pi t / period_s), alternately left and right', lo=0.0, hi=1.5,
        unit='rad'),
     _s('waypoints', [0.0], 'waypoints shape: flat list x0, y0, x1, y1, ... '
-       '(ignored if waypoints_file is set)', lo=-1e6, hi=1e6, unit='m'),
-    _s('waypoints_file', '', 'waypoints shape: text file of "x y" lines in metres'),
+       '(ignored if waypoints_file is set)', lo=-1e6, hi=1e6, unit='m', read_only=True),
+    _s('waypoints_file', '', 'waypoints shape: text file of "x y" lines in metres',
+       read_only=True),
     _s('segment_directions', [1.0], 'waypoints shape: 1 (forward) or -1 (backwards) per '
-       'segment; the last value holds for the segments after it', lo=-1.0, hi=1.0),
+       'segment; the last value holds for the segments after it', lo=-1.0, hi=1.0,
+       read_only=True),
     _s('turn_rate', 0.5, 'waypoints shape: turn-in-place rate', lo=1e-3, hi=10.0,
-       unit='rad/s'),
+       unit='rad/s', read_only=True),
     _s('teleop_timeout_s', 0.5, 'teleop: zero the reference velocity when no command '
        'arrived for this long (0 disables)', lo=0.0, hi=1e4, unit='s'),
     _s('teleop_stamped', False, 'teleop: reference/cmd_vel carries geometry_msgs/TwistStamped '
@@ -156,7 +161,8 @@ COMMANDER = COMMON + [
        'backwards); printed: k3 v_r sin e3 as eq. 9 prints it (unstable for v_r < 0)',
        choices=KINEMATIC_LAWS),
     _s('reference_accel_required', False, 'lockstep: wait for reference/accel with the '
-       "reference's stamp (true with reference_cart; false for references that send none)"),
+       "reference's stamp (true with reference_cart; false for references that send none)",
+       read_only=True),
     _s('input_timeout_s', 0.5, 'realtime: publish zero v_c when reference or odom is older '
        'than this (0 disables)', lo=0.0, hi=1e4, unit='s'),
 ]
@@ -164,7 +170,8 @@ COMMANDER = COMMON + [
 CONTROLLER = COMMON + [
     _s('controller', 'robust_adaptive', 'control law: robust_adaptive (eqs. 17-20), '
        'computed_torque, oracle (computed torque with the true model given as nominal), '
-       'kinematic (no torque: the plant follows cmd_vel)', choices=CONTROLLERS),
+       'kinematic (no torque: the plant follows cmd_vel; to or from kinematic at start-up '
+       'only, with the plant in mode kinematic)', choices=CONTROLLERS),
     _s('law', 'proof', 'proof: the proof-consistent eqs. 19-20; printed_sign: the printed '
        'sign of the robust term; printed: printed sign and adaptation law (comparison only)',
        choices=LAWS),
@@ -196,7 +203,8 @@ CONTROLLER = COMMON + [
     _s('eps', 1e-3, 'boundary layer eps of chi(s) = s + eps', lo=1e-9, hi=1e3, unit='m/s'),
     _s('mu_max', [1000.0, 1000.0, 1000.0, 1000.0], 'projection bound of mu_hat',
        lo=0.0, hi=1e9, length=4),
-    _s('mu_init', [0.0, 0.0, 0.0, 0.0], 'initial mu_hat', lo=0.0, hi=1e9, length=4),
+    _s('mu_init', [0.0, 0.0, 0.0, 0.0], 'initial mu_hat', lo=0.0, hi=1e9, length=4,
+       read_only=True),
     _s('boundary_layer_factor', 1.0, 'sampled-loop safeguard: eps_eff >= factor dt rho_hat / '
        'min(Mbar_o) (0 disables)', lo=0.0, hi=100.0),
     _s('psi3_source', 'commanded', 'acceleration in psi_3: commanded (vdot_c) or measured '

@@ -12,6 +12,13 @@ Lockstep: one control step per stamp once the three inputs of that stamp have ar
 repeated stamp (the plant re-sent its state) re-sends the same wrench without adapting
 twice. Realtime: a step on each new ``cmd_vel``; a zero wrench when ``odom`` or ``cmd_vel``
 is older than ``input_timeout_s``.
+
+The plant's odometry sets the loop's rate: the controller measures its period (lockstep:
+exactly, from consecutive stamps; real time: the lower quartile of the last intervals, which
+lost messages cannot shorten) and, when it is not this node's ``control_rate_hz``, logs one
+error, reports ``control_rate_mismatch`` (ERROR) on ``/diagnostics`` and publishes no wrench
+until the two agree: a controller sampled at another rate than the plant holds its wrench
+would adapt and compensate dead time for the wrong period.
 """
 
 from collections import deque
@@ -27,12 +34,19 @@ from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
 from .executor import run
 from .inputs import MAX_ACCEL, MAX_SPEED, odom_groups, StampSync
 from .loop_node import LoopNode
-from .parameters import ParamBinding
+from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import input_qos, LOOP_QOS
 from ..core import params as P
 from ..core.dynamic import DynamicController
+from ..core.errors import ParameterError
+from ..core.simulate import period_ns
 
 MAX_DEAD_PERIODS = 10  # realtime: the boundary layer counts at most this much dead time
+# realtime odometry period check: over the last RATE_WINDOW intervals (from RATE_MIN_SAMPLES
+# on), the lower quartile must lie within RATE_TOLERANCE times the control period
+RATE_WINDOW = 50
+RATE_MIN_SAMPLES = 20
+RATE_TOLERANCE = (0.6, 1.6)
 STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last window
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
                'eps_eff']
@@ -44,7 +58,8 @@ class DynamicControllerNode(LoopNode):
     def __init__(self, name='dynamic_controller', **kwargs):
         super().__init__(name, **kwargs)
         self.params = ParamBinding(self, 'dynamic_controller', P.CONTROLLER,
-                                   builder=P.controller_config, apply=self._apply)
+                                   builder=P.controller_config, apply=self._apply,
+                                   runtime_check=self._runtime_check)
         values = self.params.values
         self.controller = DynamicController(P.controller_config(values))
         self.lockstep = values['time_mode'] == 'lockstep'
@@ -60,6 +75,10 @@ class DynamicControllerNode(LoopNode):
         self.cached = None
         self.steps = 0
         self.watchdog_active = False
+        self.control_period_ns = period_ns(values['control_rate_hz'])
+        self._odom_intervals = deque(maxlen=RATE_WINDOW)
+        self._last_odom_ns = None
+        self.rate_mismatch = None  # what is wrong, while the odometry period is not ours
         # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.latencies_ns = deque(maxlen=100_000)
@@ -73,6 +92,10 @@ class DynamicControllerNode(LoopNode):
 
     def _status(self):
         st = {'steps': self.steps, 'watchdog_zero_wrench': self.watchdog_active}
+        if self.rate_mismatch is not None:
+            st['control_rate_mismatch'] = self.rate_mismatch
+            st['_level'] = 2
+            st['_message'] = f'control rate mismatch: {self.rate_mismatch}; no wrench'
         now = self._steady.now().nanoseconds
         window = [lat for t, lat in self.latencies_ns if now - t < STATS_WINDOW_S * 1e9]
         if window:
@@ -88,7 +111,16 @@ class DynamicControllerNode(LoopNode):
         return 1.0 / self.params.values['control_rate_hz']
 
     def _apply(self, values):
+        # gains and model change at once; mu_hat and the acceleration filter go on
         self.controller.set_config(P.controller_config(values))
+
+    def _runtime_check(self, old, new):
+        # kinematic publishes no wrench and needs the plant in mode kinematic (a start-up
+        # parameter there): once running, the loop cannot switch to or from it
+        running = bool(self.latest)
+        if running and (old['controller'] == 'kinematic') != (new['controller'] == 'kinematic'):
+            raise ParameterError('controller', f"{old['controller']} -> {new['controller']}: "
+                                 f'{STARTUP_ONLY} (and the plant with mode kinematic)')
 
     def _body_frames(self):
         return (self.params.values['base_frame_id'], '')
@@ -113,18 +145,49 @@ class DynamicControllerNode(LoopNode):
         self.latest[topic] = (stamp, value)
         if self.params.values['controller'] == 'kinematic':
             return
+        if topic == 'odom':
+            self._check_rate(stamp)
         if self.lockstep:
             self.sync.add(topic, stamp, value)
             ready = self.sync.ready()
-            if ready is not None:
+            if ready is not None and self.rate_mismatch is None:
                 stamp, vals = ready
                 self._step(stamp, vals['cmd_vel'], vals['cmd_accel'], vals['odom'],
                            self.period_s)
         elif topic == 'cmd_vel':
             self._step_realtime(stamp)
 
+    def _check_rate(self, stamp):
+        """Measure the odometry period; log and flag a mismatch with ours (and its end)."""
+        last, self._last_odom_ns = self._last_odom_ns, stamp
+        if last is None or stamp <= last:
+            return  # the first, or a re-sent state
+        ours = self.control_period_ns
+        if self.lockstep:
+            measured = stamp - last  # every step arrives, in order
+            wrong = measured != ours
+        else:
+            self._odom_intervals.append(stamp - last)
+            if len(self._odom_intervals) < RATE_MIN_SAMPLES:
+                return
+            measured = sorted(self._odom_intervals)[len(self._odom_intervals) // 4]
+            wrong = not RATE_TOLERANCE[0] <= measured / ours <= RATE_TOLERANCE[1]
+        if wrong and self.rate_mismatch is None:
+            self.rate_mismatch = (f'odometry every {measured * 1e-6:.3f} ms, control_rate_hz '
+                                  f"{self.params.values['control_rate_hz']:g} "
+                                  f'({ours * 1e-6:.3f} ms)')
+            self.get_logger().error(
+                f'{self.rate_mismatch}: the plant runs at another control_rate_hz (or '
+                'time_mode) than this node; no wrench until they agree (restart with the '
+                'same control_rate_hz)')
+        elif not wrong and self.rate_mismatch is not None:
+            self.get_logger().info('odometry period matches control_rate_hz again: '
+                                   'controlling')
+            self.rate_mismatch = None
+
     def _step_realtime(self, stamp):
-        if 'odom' not in self.latest or self._stale(self.get_clock().now().nanoseconds):
+        if ('odom' not in self.latest or self.rate_mismatch is not None
+                or self._stale(self.get_clock().now().nanoseconds)):
             return
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:

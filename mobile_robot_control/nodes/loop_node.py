@@ -7,15 +7,17 @@ from rclpy.node import Node
 
 from .diagnostics import Diagnostics
 from .inputs import DropCounter
+from .parameters import StartupParameters
 from .qos import endpoint_mismatch, endpoint_node, type_name
 
 
-class LoopNode(Node):
+class LoopNode(StartupParameters, Node):
     """
     A node of the control loop: rclpy's default QoS-event handlers replaced by a graph check.
 
     Every loop node has ``drops`` (a :class:`~.inputs.DropCounter` of its inputs) and
-    ``diagnostics`` (set ``diagnostics.status`` to add the node's own values).
+    ``diagnostics`` (set ``diagnostics.status`` to add the node's own values). A refused
+    change of a start-up parameter says so (:class:`~.parameters.StartupParameters`).
 
     rclpy gives every publisher and subscription two event handlers (incompatible QoS and
     incompatible type) by default, and its executor adds each to the wait set on every

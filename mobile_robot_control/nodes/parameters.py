@@ -7,6 +7,10 @@ ROS parameters of every executable, declared and checked from the core's spec ta
 ``ParameterDescriptor`` a node declares (description with unit, range or choices,
 ``read_only``); :class:`ParamBinding` declares a node's table and checks every change
 against it. The loop nodes, the recorder and the player all go through here.
+
+A start-up parameter is read-only in its descriptor (its ``additional_constraints`` say
+:data:`STARTUP_ONLY`); :class:`StartupParameters`, a ``Node`` mixin, makes a refused set say
+so too, instead of rclpy's bare "Trying to set a read-only parameter".
 """
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, \
@@ -18,6 +22,10 @@ from rclpy.parameter import Parameter
 from ..core.errors import ParameterError
 from ..core.spec import check_values, NameListSpec
 from ..text import one_line
+
+# why a start-up parameter cannot change: the reason ``ros2 param set`` prints
+STARTUP_ONLY = 'set at start-up; restart the node'
+_RCLPY_READ_ONLY = 'Trying to set a read-only parameter'
 
 
 def descriptor(spec):
@@ -41,8 +49,45 @@ def descriptor(spec):
             notes.append(f'{spec.length} elements')
         if spec.lo is not None and spec.hi is not None:
             notes.append(f'each in [{spec.lo}, {spec.hi}]')
+    if spec.read_only:
+        notes.append(STARTUP_ONLY + ' to change it')
     d.additional_constraints = '; '.join(notes)
     return d
+
+
+def startup_only(name):
+    """Return the reason a run-time change of the start-up parameter ``name`` is refused."""
+    return f"'{name}' is read-only: {STARTUP_ONLY}"
+
+
+class StartupParameters:
+    """
+    ``Node`` mixin: a refused change of a read-only parameter gives :func:`startup_only`.
+
+    rclpy checks the descriptor's ``read_only`` before any callback of ours and answers
+    "Trying to set a read-only parameter: <name>."; ``ros2 param set`` prints that reason.
+    Both public setters (the parameter services call ``set_parameters_atomically``) keep
+    rclpy's check and replace only its reason.
+    """
+
+    def set_parameters(self, parameter_list):
+        """Set parameters one by one (rclpy), with the start-up reason on read-only ones."""
+        results = super().set_parameters(parameter_list)
+        return [self._startup_reason([p], r) for p, r in zip(parameter_list, results)]
+
+    def set_parameters_atomically(self, parameter_list):
+        """Set parameters all at once (rclpy), with the start-up reason on read-only ones."""
+        return self._startup_reason(parameter_list,
+                                    super().set_parameters_atomically(parameter_list))
+
+    def _startup_reason(self, parameter_list, result):
+        if result.successful or not result.reason.startswith(_RCLPY_READ_ONLY):
+            return result
+        names = [p.name for p in parameter_list if self.has_parameter(p.name)
+                 and self.describe_parameter(p.name).read_only]
+        if names:
+            result.reason = '; '.join(startup_only(n) for n in names)
+        return result
 
 
 def declared_value(spec):
@@ -71,19 +116,23 @@ class ParamBinding:
     Declares a node's parameters from the core specs and validates every change.
 
     ``builder(values)`` builds the core configuration or checks what the specs cannot (a
-    required path, a topic name), raising :class:`ParameterError`; ``apply(values)``
-    installs accepted values in the node. ``values`` holds the current, checked values.
+    required path, a topic name), raising :class:`ParameterError`; ``runtime_check(old,
+    new)`` refuses, raising :class:`ParameterError`, a change that only a restart can make
+    (one that depends on the value of another parameter, so that its descriptor cannot be
+    read-only); ``apply(values)`` installs accepted values in the node. ``values`` holds the
+    current, checked values.
 
     :raises ParameterError: at declaration, for a value the parameter file or the overrides
         give that rclpy or the specs refuse.
     """
 
-    def __init__(self, node, node_key, specs, builder=None, apply=None):
+    def __init__(self, node, node_key, specs, builder=None, apply=None, runtime_check=None):
         self.node = node
         self.node_key = node_key
         self.specs = {s.name: s for s in specs}
         self.builder = builder
         self.apply = apply
+        self.runtime_check = runtime_check
         values = {}
         for spec in specs:
             try:
@@ -114,6 +163,8 @@ class ParamBinding:
             merged = self._proposed(params)
             if self.builder is not None:
                 self.builder(merged)
+            if self.runtime_check is not None:
+                self.runtime_check(self.values, merged)
         except ParameterError as e:
             return SetParametersResult(successful=False, reason=str(e))
         return SetParametersResult(successful=True)

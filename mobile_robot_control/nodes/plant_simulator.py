@@ -90,12 +90,8 @@ class PlantSimulatorNode(LoopNode):
         return self.k * self.dt_ns
 
     def _apply(self, values):
-        # Changing the plant mid-run keeps its state; a new mode needs a restart.
-        state, t = self.plant.state, self.plant.t
-        self.plant = Plant(P.plant_config(values), pose=values['initial_pose'],
-                           twist=values['initial_twist'])
-        if self.started:
-            self.plant.state, self.plant.t = state, t
+        # the motion, the time and the noise stream go on (mode and seed are start-up ones)
+        self.plant.set_config(P.plant_config(values))
 
     def _status(self):
         st = {'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'steps': self.k,

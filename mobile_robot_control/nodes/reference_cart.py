@@ -19,7 +19,7 @@ from .conversions import fill_odom, ns_to_stamp, stamp_ns
 from .executor import run
 from .inputs import MAX_SPEED
 from .loop_node import LoopNode
-from .parameters import ParamBinding
+from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import CLOCK_QOS, LOOP_QOS
 from ..core import params as P
 from ..core.errors import ParameterError
@@ -42,7 +42,8 @@ class ReferenceCartNode(LoopNode):
     def __init__(self, name='reference_cart', **kwargs):
         super().__init__(name, **kwargs)
         self.params = ParamBinding(self, 'reference_cart', P.REFERENCE,
-                                   builder=self._build, apply=self._apply)
+                                   builder=self._build, apply=self._apply,
+                                   runtime_check=self._runtime_check)
         self.cart = ReferenceCart(self._build(self.params.values))
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
@@ -74,11 +75,22 @@ class ReferenceCartNode(LoopNode):
         return P.reference_config(values, wp)
 
     def _apply(self, values):
-        # A new shape or speed starts from the current pose and time.
+        # A new shape or speed goes on from the current pose, time and teleop command.
         cfg = self._build(values)
-        pose, t = self.cart.pose, self.cart.t
+        old = self.cart
         self.cart = ReferenceCart(cfg)
-        self.cart.pose, self.cart.t = pose, t
+        self.cart.pose, self.cart.t = old.pose, old.t
+        self.cart.set_command(*old.command)
+
+    @staticmethod
+    def _runtime_check(old, new):
+        # a waypoints path is planned from t = 0 at start-up: v_r and the shape stay
+        if 'waypoints' not in (old['shape'], new['shape']):
+            return
+        for name in ('shape', 'v_r'):
+            if new[name] != old[name]:
+                raise ParameterError(name, f'the waypoints path is planned at start-up: '
+                                     f'{STARTUP_ONLY}')
 
     def _on_teleop(self, msg):
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
