@@ -1,24 +1,23 @@
 # Heavy: a 300 kg platform (1.2 m x 0.8 m, 0.2 m wheels), torque-limited at 150 N m per wheel.
 # The plant is 30 % off the nominal model (mass and inertia), with friction, a sinusoidal
 # disturbance and noise. K4 scaled to its inertia (K4 / Mbar of a few 1/s).
+# Every parameter is under /** (a name means the same in every node that declares it): a
+# `-p name:=value` given after --params-file then wins, where a section named after a node
+# would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file
+# (docs/usage.md#parameters).
 /**:
   ros__parameters:
+    # every node
     time_mode: lockstep
     control_rate_hz: 100.0
-
-reference_cart:
-  ros__parameters:
+    # reference_cart
     shape: circle
     v_r: 0.5
     w_r: 0.125
-    initial_pose: [0.0, 0.0, 0.0]
-
-kinematic_commander:
-  ros__parameters:
+    initial_pose_r: [0.0, 0.0, 0.0]
+    # kinematic_commander
     reference_accel_required: true
-
-dynamic_controller:
-  ros__parameters:
+    # dynamic_controller
     controller: robust_adaptive
     nominal:
       mass: 300.0
@@ -29,10 +28,9 @@ dynamic_controller:
     k4: [1200.0, 200.0]
     gamma: [500.0, 500.0, 500.0, 500.0]
     mu_max: [5000.0, 5000.0, 5000.0, 5000.0]
-    wheel_torque_limit: 150.0
-
-plant_simulator:
-  ros__parameters:
+    # dynamic_controller and plant_simulator: the motors (per wheel)
+    wheel_torque_limit: 150.0   # N m
+    # plant_simulator
     mass: 390.0
     inertia: 67.6
     com_offset: 0.15
@@ -46,5 +44,4 @@ plant_simulator:
       frequency_hz: 0.2
       noise_bound: [30.0, 6.0]
       seed: 1
-    wheel_torque_limit: 150.0
     initial_pose: [-0.5, -0.5, 0.0]

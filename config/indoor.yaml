@@ -3,29 +3,28 @@
 # inertia), with friction, a sinusoidal disturbance and noise; the wheel torque is limited.
 # Its own reference (a 0.5 m circle at 0.15 m/s) and gains: K4 scaled to its inertia
 # (K4 / Mbar of a few 1/s), lateral gains for its small speed.
+# Every parameter is under /** (a name means the same in every node that declares it): a
+# `-p name:=value` given after --params-file then wins, where a section named after a node
+# would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file
+# (docs/usage.md#parameters).
 /**:
   ros__parameters:
+    # every node
     time_mode: lockstep
     control_rate_hz: 100.0
-
-reference_cart:
-  ros__parameters:
+    # reference_cart
     shape: circle
     v_r: 0.15
     w_r: 0.3
-    initial_pose: [0.0, 0.0, 0.0]
-
-kinematic_commander:
-  ros__parameters:
+    initial_pose_r: [0.0, 0.0, 0.0]
+    # kinematic_commander
     k1: 5.0
     k2: 40.0
     k3: 20.0
     v_max: 0.22
     w_max: 2.84
     reference_accel_required: true
-
-dynamic_controller:
-  ros__parameters:
+    # dynamic_controller
     controller: robust_adaptive
     nominal:
       mass: 1.0
@@ -36,10 +35,9 @@ dynamic_controller:
     k4: [5.0, 0.05]
     gamma: [500.0, 500.0, 500.0, 500.0]
     mu_max: [20.0, 20.0, 20.0, 20.0]
-    wheel_torque_limit: 0.3
-
-plant_simulator:
-  ros__parameters:
+    # dynamic_controller and plant_simulator: the motors (per wheel)
+    wheel_torque_limit: 0.3   # N m
+    # plant_simulator
     mass: 1.3
     inertia: 0.013
     com_offset: 0.02
@@ -53,5 +51,4 @@ plant_simulator:
       frequency_hz: 0.2
       noise_bound: [0.1, 0.002]
       seed: 1
-    wheel_torque_limit: 0.3
     initial_pose: [-0.1, -0.1, 0.0]

@@ -1,40 +1,37 @@
 # The paper's setting: gains k1..k4, limits and reference as printed; the controller knows the
 # robot exactly (nominal = true), no friction, no disturbance; motors give 20 N m per wheel.
 # Robot parameters and the initial condition are ours (the paper gives none): see docs/theory.md.
+# Every parameter is under /** (a name means the same in every node that declares it): a
+# `-p name:=value` given after --params-file then wins, where a section named after a node
+# would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file
+# (docs/usage.md#parameters).
 /**:
   ros__parameters:
+    # every node
     time_mode: lockstep
     control_rate_hz: 100.0
-
-reference_cart:
-  ros__parameters:
+    # reference_cart
     shape: circle
     v_r: 0.5
     w_r: 0.125
-    initial_pose: [0.0, 0.0, 0.0]
-
-kinematic_commander:
-  ros__parameters:
+    initial_pose_r: [0.0, 0.0, 0.0]
+    # kinematic_commander
     k1: 10.0
     k2: 8.0
     k3: 20.0
     v_max: 10.0
     w_max: 5.0
     reference_accel_required: true
-
-dynamic_controller:
-  ros__parameters:
+    # dynamic_controller
     controller: robust_adaptive
-    wheel_torque_limit: 20.0   # N m per wheel, as the plant's motors
     nominal:
       mass: 50.0
       inertia: 6.0
       com_offset: 0.1
     k4: [60.0, 60.0]
-
-plant_simulator:
-  ros__parameters:
-    wheel_torque_limit: 20.0
+    # dynamic_controller and plant_simulator: the motors (per wheel)
+    wheel_torque_limit: 20.0   # N m
+    # plant_simulator
     mass: 50.0
     inertia: 6.0
     com_offset: 0.1

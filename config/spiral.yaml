@@ -1,32 +1,29 @@
 # The paper's literal spiral th' = w_r t (w_r = 0.125 rad/s^2) on the plant of uncertain.yaml.
+# Every parameter is under /** (a name means the same in every node that declares it): a
+# `-p name:=value` given after --params-file then wins, where a section named after a node
+# would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file
+# (docs/usage.md#parameters).
 /**:
   ros__parameters:
+    # every node
     time_mode: lockstep
     control_rate_hz: 100.0
-
-reference_cart:
-  ros__parameters:
+    # reference_cart
     shape: spiral
     v_r: 0.5
     w_r: 0.125
-    initial_pose: [0.0, 0.0, 0.0]
-
-kinematic_commander:
-  ros__parameters:
+    initial_pose_r: [0.0, 0.0, 0.0]
+    # kinematic_commander
     reference_accel_required: true
-
-dynamic_controller:
-  ros__parameters:
+    # dynamic_controller
     controller: robust_adaptive
-    wheel_torque_limit: 20.0   # N m per wheel, as the plant's motors
     nominal:
       mass: 50.0
       inertia: 6.0
       com_offset: 0.1
-
-plant_simulator:
-  ros__parameters:
-    wheel_torque_limit: 20.0
+    # dynamic_controller and plant_simulator: the motors (per wheel)
+    wheel_torque_limit: 20.0   # N m
+    # plant_simulator
     mass: 65.0
     inertia: 7.8
     com_offset: 0.1

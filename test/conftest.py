@@ -10,6 +10,8 @@ so that two test runs on one machine never hear each other. Subprocesses inherit
 
 import fcntl
 import os
+import subprocess
+import sys
 import tempfile
 import time
 
@@ -43,6 +45,32 @@ os.environ.setdefault('RCUTILS_LOGGING_BUFFERED_STREAM', '1')
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(REPO, 'config')
 FIXTURES = os.path.join(os.path.dirname(REPO), 'shared', 'fixtures', 'external')
+ROS2_TOOLS = os.path.join(os.path.dirname(REPO), 'shared', 'ros2-tools')
+
+
+@pytest.fixture(scope='session')
+def ros2_cli_env():
+    """
+    Return the environment in which the real Jazzy ``ros2`` command runs; skip without it.
+
+    ``../shared/ros2-tools`` (see its README) holds ros2cli for a pip-only venv: its
+    ``install.sh`` puts it into this test's venv (idempotent, a few seconds) and writes
+    ``ros2-tools.bash``, whose environment is returned, with this session's domain.
+    """
+    install = os.path.join(ROS2_TOOLS, 'install.sh')
+    if not os.path.isfile(install):
+        pytest.skip(f'no ros2 command line here ({ROS2_TOOLS} is absent)')
+    proc = subprocess.run(['bash', install, sys.prefix], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    script = os.path.join(sys.prefix, 'ros2-tools.bash')
+    proc = subprocess.run(['bash', '-c', f'source "{script}" && env -0'], capture_output=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc.stderr.decode()
+    env = dict(item.split('=', 1) for item in proc.stdout.decode().split('\0') if '=' in item)
+    for key in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
+        env[key] = os.environ[key]
+    return env
 
 
 @pytest.fixture

@@ -5,8 +5,10 @@
 import glob
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -101,3 +103,88 @@ def test_installed_executable_runs_to_completion(install_tree):
                            env=env, cwd=str(install_tree), capture_output=True, text=True,
                            timeout=60)
     assert str(install_tree) in probe.stdout, 'the install tree, not the source, was run'
+
+
+# ros2 run with the shipped file and one -p each (issue 11, item 2): (parameter, -p value,
+# what `ros2 param get` prints)
+CLI_OVERRIDES = {
+    'reference_cart': ('shape', 'teleop', 'String value is: teleop'),
+    'kinematic_commander': ('k1', '20.0', 'Double value is: 20.0'),
+    'dynamic_controller': ('wheel_torque_limit', '15.0', 'Double value is: 15.0'),
+    'plant_simulator': ('mass', '60.0', 'Double value is: 60.0'),
+}
+# the plant waits for this many odometry subscribers: the loop stays still while tested
+HOLD = ['-p', 'start_min_subscribers:=100']
+
+
+def _ros2(env, *args, timeout=60):
+    return subprocess.run(['ros2', *args], env=env, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _param(env, verb, node, *args, timeout_s=60.0):
+    """
+    Return ``ros2 param <verb> /<node> ...``'s output once it has found the node (bounded).
+
+    Without the daemon each call discovers the graph anew, and may miss a node that runs.
+    """
+    deadline = time.monotonic() + timeout_s
+    while True:
+        proc = _ros2(env, 'param', verb, '--no-daemon', f'/{node}', *args)
+        out = proc.stdout.strip() + proc.stderr.strip()
+        if 'Node not found' not in out or time.monotonic() > deadline:
+            return out
+
+
+def _cli_env(install_tree, ros2_env):
+    """Return the environment of ``ros2`` commands on the install tree (it first)."""
+    env = dict(ros2_env)
+    here = _install_env(install_tree)
+    env['PYTHONPATH'] = os.pathsep.join([here['PYTHONPATH'], ros2_env.get('PYTHONPATH', '')])
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join([str(install_tree),
+                                                ros2_env['AMENT_PREFIX_PATH']])
+    return env
+
+
+def test_ros2_run_with_the_shipped_file_and_a_p_override(install_tree, ros2_cli_env, tmp_path):
+    """
+    Each node by ``ros2 run`` with paper.yaml and one ``-p``: the override holds.
+
+    ``--params-file`` the installed ``paper.yaml``, ``-p`` one of its parameters:
+    ``ros2 param get`` shows the override; ``ros2 param set`` of a start-up parameter is
+    refused with the reason, that of a run-time one succeeds.
+    """
+    env = _cli_env(install_tree, ros2_cli_env)
+    prefix = _ros2(env, 'pkg', 'prefix', 'mobile_robot_control').stdout.strip()
+    assert prefix == str(install_tree), 'ros2 run takes the install tree'
+    params = install_tree / 'share' / 'mobile_robot_control' / 'config' / 'paper.yaml'
+    procs = {}
+    try:
+        for node, (name, value, _) in CLI_OVERRIDES.items():
+            with open(tmp_path / f'{node}.log', 'w') as out:
+                procs[node] = subprocess.Popen(
+                    ['ros2', 'run', 'mobile_robot_control', node, '--ros-args',
+                     '--params-file', str(params), '-p', f'{name}:={value}',
+                     *(HOLD if node == 'plant_simulator' else [])],
+                    env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+        for node, (name, _, shown) in CLI_OVERRIDES.items():
+            log = tmp_path / f'{node}.log'
+            assert _param(env, 'get', node, name) == shown, (node, log.read_text())
+        assert _param(env, 'get', 'kinematic_commander', 'k2') == 'Double value is: 8.0'
+        for name, value in (('mode', 'kinematic'), ('control_rate_hz', '200.0')):
+            assert _param(env, 'set', 'plant_simulator', name, value) == (
+                f"Setting parameter failed: '{name}' is read-only: set at start-up; restart "
+                'the node')
+        assert _param(env, 'set', 'plant_simulator', 'mass', '70.0') == \
+            'Set parameter successful'
+        assert all(p.poll() is None for p in procs.values()), 'every node still runs'
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGINT)  # ros2 run forwards SIGINT to the node
+        for p in procs.values():
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait(timeout=10)

@@ -27,7 +27,7 @@ def _angle_diff(a, b):
 
 
 def test_circle_has_radius_v_over_w_and_closes():
-    cfg = ReferenceConfig(shape='circle', v_r=0.5, w_r=0.125, initial_pose=(1.0, 2.0, 0.3))
+    cfg = ReferenceConfig(shape='circle', v_r=0.5, w_r=0.125, initial_pose_r=(1.0, 2.0, 0.3))
     period = 2.0 * math.pi / 0.125
     _, poses = _track(cfg, period)
     radius = 0.5 / 0.125
@@ -44,7 +44,7 @@ def test_circle_has_radius_v_over_w_and_closes():
 @pytest.mark.parametrize('period_s', [20.0, 60.0])
 def test_figure_eight_returns_to_the_start_after_one_period(period_s):
     cfg = ReferenceConfig(shape='figure_eight', v_r=0.5, period_s=period_s,
-                          initial_pose=(-1.0, 0.5, 0.2))
+                          initial_pose_r=(-1.0, 0.5, 0.2))
     _, poses = _track(cfg, period_s)
     assert poses[-1] == pytest.approx((-1.0, 0.5, 0.2), abs=1e-6)
     # Not a trivial path: it goes far from the start in between. Half-way (th back at th0)
@@ -69,7 +69,7 @@ def test_spiral_yaw_rate_grows_linearly():
 
 
 def test_line_is_straight():
-    cfg = ReferenceConfig(shape='line', v_r=0.7, w_r=0.3, initial_pose=(1.0, -2.0, 2.5))
+    cfg = ReferenceConfig(shape='line', v_r=0.7, w_r=0.3, initial_pose_r=(1.0, -2.0, 2.5))
     t, poses = _track(cfg, 20.0)
     expected_x = 1.0 + 0.7 * t * math.cos(2.5)
     expected_y = -2.0 + 0.7 * t * math.sin(2.5)
@@ -152,7 +152,7 @@ def test_time_does_not_go_back():
     ({'shape': 'triangle'}, 'shape'),
     ({'v_r': float('nan')}, 'v_r'),
     ({'w_r': float('inf')}, 'w_r'),
-    ({'initial_pose': (0.0, 0.0)}, 'initial_pose'),
+    ({'initial_pose_r': (0.0, 0.0)}, 'initial_pose_r'),
     ({'period_s': 0.0}, 'period_s'),
     ({'turn_rate': -1.0}, 'turn_rate'),
     ({'shape': 'waypoints', 'waypoints': (0.0, 0.0, 1.0)}, 'waypoints'),

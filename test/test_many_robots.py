@@ -36,7 +36,7 @@ DURATION = 3.0
 
 def _overrides(i):
     return {
-        'reference_cart': {'initial_pose': [10.0 * i, 0.0, 0.0], 'v_r': 0.3 + 0.1 * i},
+        'reference_cart': {'initial_pose_r': [10.0 * i, 0.0, 0.0], 'v_r': 0.3 + 0.1 * i},
         'plant_simulator': {'initial_pose': [10.0 * i - 0.5, -0.5, 0.2 * i],
                             'disturbance.seed': 100 + i},
     }

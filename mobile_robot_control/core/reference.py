@@ -35,14 +35,14 @@ BESSEL_J0_FIRST_ZERO = 2.404825557695773
 _UNICYCLE = plant_rhs(1.0, 1.0, 0.0, velocity_plant=True)
 
 
-@spec_dataclass(_R, ('shape', 'v_r', 'w_r', 'initial_pose', 'period_s', 'lane_change_heading',
-                     'turn_rate', 'segment_directions'))
+@spec_dataclass(_R, ('shape', 'v_r', 'w_r', 'initial_pose_r', 'period_s',
+                     'lane_change_heading', 'turn_rate', 'segment_directions'))
 class ReferenceConfig:
     """
     Shape and parameters of the reference cart (SI units).
 
     ``waypoints`` is a flat list ``[x0, y0, x1, y1, ...]`` (base of a ``waypoints`` shape; the
-    node can read it from a file). ``initial_pose = (x, y, yaw)``.
+    node can read it from a file). ``initial_pose_r = (x, y, yaw)``.
     """
 
     waypoints: tuple = ()
@@ -98,7 +98,7 @@ class ReferenceCart:
     def __init__(self, config):
         self.config = config
         self._schedule = None
-        pose = config.initial_pose
+        pose = config.initial_pose_r
         if config.shape == 'waypoints':
             self._schedule, yaw, start = _waypoint_schedule(config)
             pose = (start[0], start[1], yaw)

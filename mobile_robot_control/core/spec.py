@@ -125,8 +125,11 @@ REFERENCE = COMMON + [
        lo=-10.0, hi=10.0, unit='m/s'),
     _s('w_r', 0.125, 'reference yaw rate w_r (spiral: its growth rate in rad/s^2)',
        lo=-10.0, hi=10.0, unit='rad/s'),
-    _s('initial_pose', [0.0, 0.0, 0.0], 'reference start pose x, y, yaw in odom',
-       lo=-1e6, hi=1e6, length=3, unit='m, m, rad', read_only=True),
+    # not initial_pose: that is the robot's (plant_simulator), and a name two nodes share
+    # must mean the same in both, for a /** section of a parameter file to set them
+    _s('initial_pose_r', [0.0, 0.0, 0.0], 'reference start pose x, y, yaw in odom (the '
+       "waypoints shape starts at its first point)", lo=-1e6, hi=1e6, length=3,
+       unit='m, m, rad', read_only=True),
     _s('period_s', 60.0, 'figure_eight period; lane_change: duration of one lane change',
        lo=0.1, hi=1e5, unit='s'),
     _s('lane_change_heading', 0.3, 'lane_change: largest heading excursion A of '
