@@ -235,14 +235,26 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
         assert len(got) == burst
 
 
-@pytest.mark.parametrize('timeout_s', [0.2, 0.0])
-def test_controller_watchdog_zero_wrench_in_real_time(harness_factory, timeout_s):
-    """
-    Real time: inputs older than ``input_timeout_s`` give a zero wrench and a diagnostic.
+def _watchdog_reported(h, diags, text):
+    """Whether the node under test reported a fired watchdog whose reason has ``text``."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+    name = h.node.get_fully_qualified_name()
+    return any(st.name == name and st.level == DiagnosticStatus.WARN
+               and text in {kv.key: kv.value for kv in st.values}.get('watchdog', '')
+               for arr in diags for st in arr.status)
 
-    One fresh pair of odometry and ``cmd_vel`` gets a non-zero wrench; then the inputs stop.
-    With a timeout the controller publishes zero wrenches (stamped now) and reports
-    ``watchdog_zero_wrench``; with 0 (disabled) it publishes nothing more.
+
+@pytest.mark.parametrize('stale, timeout_s', [('cmd_vel', 0.2), ('odom', 0.2), (None, 0.0)])
+def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
+    """
+    Real time: a stale input fires the controller's watchdog, which stops the robot.
+
+    One fresh pair of odometry and ``cmd_vel`` gets a forward wrench; then one input stops.
+    Without ``cmd_vel`` (the commander gone) each odometry gets the wrench of ``v_c = 0``,
+    braking (negative force at a forward speed); without odometry (the plant or its link
+    gone) a new ``cmd_vel`` gets no wrench at all, so that the plant's own timeout acts.
+    Both report the watchdog (WARN) on ``/diagnostics``. With 0 (disabled) a new odometry
+    gets nothing.
     """
     from diagnostic_msgs.msg import DiagnosticArray
     h, cmd_pub, _, odom_pub = _controller_harness(
@@ -250,28 +262,36 @@ def test_controller_watchdog_zero_wrench_in_real_time(harness_factory, timeout_s
     diags = []
     h.probe.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
     now = h.node.get_clock().now().nanoseconds
-    odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.2, 0.0)))
+    odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.4, 0.0)))
     assert h.spin_until(lambda: 'odom' in h.node.latest)
     cmd_pub.publish(_cmd(now, 0.5, 0.0))
     got = h.received['cmd_wrench']
-    assert h.spin_until(lambda: len(got) >= 1)
-    assert got[0].wrench.force.x != 0.0
-    if timeout_s == 0.0:
-        h.spin_until(lambda: False, 1.2)
-        assert len(got) == 1, 'a disabled watchdog published'
-        return
+    assert h.spin_until(lambda: any(m.wrench.force.x > 0.0 for m in got))
+    answered = len(got)
+    accepted = h.node.drops.accepted
 
-    def zero_after_timeout():
-        return any(stamp_ns(m.header.stamp) >= now + timeout_s * 1e9
-                   and m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[1:])
+    if stale == 'cmd_vel':
+        # odometry goes on at 100 Hz (at another rate the controller would refuse it)
+        h.probe.create_timer(0.01, lambda: odom_pub.publish(_odom(
+            h.node.get_clock().now().nanoseconds, (0.0, 0.0, 0.0), (0.4, 0.0))))
 
-    def reported():
-        return any(kv.key == 'watchdog_zero_wrench' and kv.value == 'True'
-                   for arr in diags for st in arr.status
-                   if st.name == '/dynamic_controller' for kv in st.values)
-    assert h.spin_until(zero_after_timeout, 3.0)
-    assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[1:])
-    assert h.spin_until(reported, 3.0)
+        def braking():
+            return any(stamp_ns(m.header.stamp) >= now + timeout_s * 1e9
+                       and m.wrench.force.x < 0.0 for m in got[answered:])
+        assert h.spin_until(lambda: braking() and _watchdog_reported(h, diags,
+                                                                     'cmd_vel older'), 5.0)
+    elif stale == 'odom':
+        assert h.spin_until(lambda: _watchdog_reported(h, diags, 'odom older'), 3.0)
+        answered = len(got)
+        cmds = accepted['cmd_vel']
+        cmd_pub.publish(_cmd(h.node.get_clock().now().nanoseconds, 0.5, 0.0))
+        assert h.spin_until(lambda: accepted['cmd_vel'] == cmds + 1)
+        assert len(got) == answered, 'no wrench without odometry'
+    else:
+        odoms = accepted['odom']
+        odom_pub.publish(_odom(now + 300_000_000, (0.0, 0.0, 0.0), (0.4, 0.0)))
+        assert h.spin_until(lambda: accepted['odom'] == odoms + 1)
+        assert len(got) == answered, 'a disabled watchdog acted'
 
 
 def test_incompatible_endpoints_are_reported(harness_factory):

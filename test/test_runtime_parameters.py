@@ -12,8 +12,8 @@ Parameters that mean what they say at run time (issue 11, item 1).
   ``kinematic`` once it runs; the reference cart keeps its teleop command across a change
   and refuses to re-plan a waypoints path;
 * the control rate: a controller whose ``control_rate_hz`` is not the plant's (the period of
-  the odometry stamps) says so once, reports ``control_rate_mismatch`` (ERROR) on
-  ``/diagnostics`` and publishes no wrench, in lockstep and in real time.
+  the odometry stamps) says so once and reports ``control_rate_mismatch`` (ERROR) on
+  ``/diagnostics``, in lockstep and in real time; in lockstep it publishes no wrench.
 """
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -265,10 +265,10 @@ def _mismatch_reported(b):
 @pytest.mark.parametrize('time_mode', ['lockstep', 'realtime'])
 def test_controller_refuses_odometry_at_another_rate(bench, time_mode):
     """
-    A 200 Hz controller fed odometry every 10 ms (a 100 Hz plant): no wrench once measured.
+    A 200 Hz controller fed odometry every 10 ms (a 100 Hz plant): reported once measured.
 
-    Lockstep measures the first interval exactly; real time the lower quartile of the last
-    intervals, from 20 on. Then nothing is published, and ``/diagnostics`` says why.
+    Lockstep measures the first interval exactly, and then publishes nothing; real time
+    measures the median of the last intervals, from 20 on, and goes on controlling.
     """
     b = bench(DynamicControllerNode, [('time_mode', time_mode), ('control_rate_hz', 200.0),
                                       ('input_timeout_s', 0.0)])
@@ -299,7 +299,8 @@ def test_controller_refuses_odometry_at_another_rate(bench, time_mode):
             assert b.spin_until(lambda: len(wrenches) == 1), 'no period measured yet'
     assert b.spin_until(lambda: b.node.drops.accepted.get('cmd_vel', 0) == steps)
     assert b.node.rate_mismatch is not None and '10.000 ms' in b.node.rate_mismatch
-    answered = len(wrenches)
-    assert answered < steps
     assert b.spin_until(lambda: _mismatch_reported(b), 5.0)
-    assert len(wrenches) == answered, 'no wrench while the rates disagree'
+    if time_mode == 'lockstep':
+        assert len(wrenches) == 1, 'no wrench while the rates disagree'
+    else:
+        assert b.spin_until(lambda: len(wrenches) == steps), 'reported, not refused'

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field, replace
 import math
 
 from .errors import ParameterError
-from .model import wheel_torques
+from .model import braking_wrench, wheel_torques
 from .spec import CONTROLLERS, default, LAWS, PSI3_SOURCES, spec_dataclass  # noqa: F401
 
 _C = 'dynamic_controller'
@@ -279,6 +279,22 @@ class DynamicController:
         self.config = config
         g = config.gains
         self.mu_hat = tuple(_clip(m, 0.0, hi, self.xp) for m, hi in zip(self.mu_hat, g.mu_max))
+
+    def brake(self, twist):
+        """
+        Return the wrench ``(F, N)`` that brings the robot to rest: no command to follow.
+
+        ``-Mbar_o (v, w) / 0.5 s`` with the nominal model (:func:`.model.braking_wrench`,
+        what a motor driver's brake does), shaped to ``wheel_torque_limit``; the adaptive
+        state is left alone. The node sends it when ``cmd_vel`` has gone stale: the robust
+        law asked for ``v_c = 0`` would keep adapting, and its boundary layer chatter about
+        rest in a loaded real-time loop.
+        """
+        g, nom = self.config.gains, self.config.nominal
+        force, torque = braking_wrench(twist[0], twist[1], nom)
+        force, torque, _ = shape_wrench(force, torque, nom.wheel_radius, nom.half_axle_length,
+                                        g.wheel_torque_limit, g.saturation, self.xp)
+        return force, torque
 
     def measured_accel(self, twist, dt):
         """

@@ -25,7 +25,7 @@ import numpy as np
 from .errors import ParameterError
 
 TIME_MODES = ('lockstep', 'realtime')
-TIMEOUT_ACTIONS = ('zero', 'brake')
+TIMEOUT_ACTIONS = ('brake', 'zero')
 PLANT_MODES = ('dynamic', 'kinematic')
 CONTROLLERS = ('robust_adaptive', 'computed_torque', 'oracle', 'kinematic')
 LAWS = ('proof', 'printed_sign', 'printed')
@@ -109,9 +109,9 @@ _s = ParamSpec
 COMMON = [
     _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
        'realtime: wall-clock timers, newest data', choices=TIME_MODES, read_only=True),
-    _s('control_rate_hz', 100.0, 'control (and lockstep step) rate: the same in every node '
-       '(the controller refuses odometry that comes at another rate)', lo=1.0, hi=10000.0,
-       unit='Hz', read_only=True),
+    _s('control_rate_hz', 100.0, 'control (and lockstep step) rate, the same in every node: '
+       "the controller reports odometry at another rate, and in lockstep sends no wrench",
+       lo=1.0, hi=10000.0, unit='Hz', read_only=True),
     _s('world_frame_id', 'odom', 'world frame (REP 105) of poses: odometry and reference '
        'messages in another frame are dropped'),
     _s('base_frame_id', 'base_link', 'robot frame (REP 105) of twists, commands and wrenches; '
@@ -262,8 +262,9 @@ PLANT = COMMON + [
        'this wall time, and republish the state', lo=0.01, hi=1e4, unit='s'),
     _s('cmd_timeout_s', 0.5, 'realtime: apply the timeout action when no command arrived for '
        'this long (0 disables)', lo=0.0, hi=1e4, unit='s'),
-    _s('timeout_action', 'zero', 'realtime command timeout: zero (coast) or brake (drive '
-       'v, w to 0)', choices=TIMEOUT_ACTIONS),
+    _s('timeout_action', 'brake', 'realtime command timeout: brake (drive v, w to 0 with the '
+       "robot's own inertia, time constant 0.5 s, as a motor driver would) or zero (a zero "
+       'wrench: the robot coasts)', choices=TIMEOUT_ACTIONS),
     _s('pose_covariance_diag', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
        'odometry pose covariance diagonal x, y, z, roll, pitch, yaw', lo=0.0, hi=1e9,
        length=6),

@@ -18,7 +18,7 @@ def node_status(name, drops, extra=None, incompatible=(), previous_drops=0):
     Return the ``DiagnosticStatus`` of the node ``name``.
 
     ``drops`` is its :class:`~.inputs.DropCounter`; ``extra`` the node's own ``{key:
-    value}`` (keys ``_level`` and ``_message`` override the level and message);
+    value}`` (keys ``_level`` and ``_message`` override the level and lead the message);
     ``incompatible`` the endpoints that cannot talk to it; ``previous_drops`` the drop total
     of the last report: new drops or incompatible endpoints make the level WARN.
 
@@ -36,9 +36,9 @@ def node_status(name, drops, extra=None, incompatible=(), previous_drops=0):
         # the field is a byte: rclpy stores an int unchecked and serialises garbage
         level = bytes([level])
     st = DiagnosticStatus(name=name, hardware_id=HARDWARE_ID, level=level)
-    st.message = extra.pop('_message', None) or (
-        f'{len(incompatible)} incompatible endpoints' if incompatible else None) or (
-        f'{total} input messages dropped' if total else 'ok')
+    inputs = (f'{len(incompatible)} incompatible endpoints' if incompatible else None) or (
+        f'{total} input messages dropped' if total else None)
+    st.message = '; '.join(m for m in (extra.pop('_message', None), inputs) if m) or 'ok'
     values = [('dropped_total', total)]
     values += [(f'dropped {k}', v) for k, v in sorted(drops.counts.items())]
     values += [('accepted_total', drops.accepted_total)]
@@ -49,6 +49,20 @@ def node_status(name, drops, extra=None, incompatible=(), previous_drops=0):
         values += [(f'incompatible {i}', e) for i, e in enumerate(incompatible)]
     st.values = [KeyValue(key=k, value=str(v)) for k, v in values]
     return st
+
+
+def merge_status(status, more):
+    """
+    Add the ``{key: value}`` of ``more`` to ``status`` (both as :func:`node_status` takes them).
+
+    Of the two ``_level`` (with its ``_message``) the higher one is kept. Returns ``status``.
+    """
+    more = dict(more)
+    level, message = more.pop('_level', None), more.pop('_message', None)
+    status.update(more)
+    if level is not None and level > status.get('_level', -1):
+        status['_level'], status['_message'] = level, message
+    return status
 
 
 def status_values(status):

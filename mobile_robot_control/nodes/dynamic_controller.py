@@ -10,15 +10,23 @@ named vector: names ``e_v, e_w, mu_hat_0..3, rho_hat, eps_eff`` in ``position``)
 
 Lockstep: one control step per stamp once the three inputs of that stamp have arrived; a
 repeated stamp (the plant re-sent its state) re-sends the same wrench without adapting
-twice. Realtime: a step on each new ``cmd_vel``; a zero wrench when ``odom`` or ``cmd_vel``
-is older than ``input_timeout_s``.
+twice. Realtime: a step on each new ``cmd_vel``. Its watchdog (``input_timeout_s``): with
+``cmd_vel`` older than that (the commander gone) it answers each ``odom`` with the braking
+wrench of its nominal model (``DynamicController.brake``), bringing the robot to rest
+without adapting; with ``odom`` older than that it
+publishes nothing, so that the plant's own command timeout acts (a zero wrench would keep
+it from firing, and let the robot coast). One warning when it fires, WARN on
+``/diagnostics`` until the inputs are back.
 
-The plant's odometry sets the loop's rate: the controller measures its period (lockstep:
-exactly, from consecutive stamps; real time: the lower quartile of the last intervals, which
-lost messages cannot shorten) and, when it is not this node's ``control_rate_hz``, logs one
-error, reports ``control_rate_mismatch`` (ERROR) on ``/diagnostics`` and publishes no wrench
-until the two agree: a controller sampled at another rate than the plant holds its wrench
-would adapt and compensate dead time for the wrong period.
+The plant's odometry sets the loop's rate: the controller measures its period and, when it
+is not this node's ``control_rate_hz``, logs one error and reports ``control_rate_mismatch``
+(ERROR) on ``/diagnostics`` until the two agree. In lockstep the period is exact (consecutive
+stamps) and the controller publishes no wrench meanwhile: sampled at another rate than the
+plant holds its wrench, it would adapt and count dead time for the wrong period, and the
+plant would report the steps it waits for. In real time the period is the median of the
+last intervals, which odometry the node missed lengthens too (a loaded machine, a lossy
+link): there the mismatch is reported and the controller goes on, stamps giving each step's
+length, since stopping on an estimate would stop the robot whenever the machine is busy.
 """
 
 from collections import deque
@@ -31,11 +39,13 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 
 from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
+from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_ACCEL, MAX_SPEED, odom_groups, StampSync
 from .loop_node import LoopNode
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import input_qos, LOOP_QOS
+from .watchdog import Watchdog
 from ..core import params as P
 from ..core.dynamic import DynamicController
 from ..core.errors import ParameterError
@@ -43,7 +53,7 @@ from ..core.simulate import period_ns
 
 MAX_DEAD_PERIODS = 10  # realtime: the boundary layer counts at most this much dead time
 # realtime odometry period check: over the last RATE_WINDOW intervals (from RATE_MIN_SAMPLES
-# on), the lower quartile must lie within RATE_TOLERANCE times the control period
+# on), the median must lie within RATE_TOLERANCE times the control period
 RATE_WINDOW = 50
 RATE_MIN_SAMPLES = 20
 RATE_TOLERANCE = (0.6, 1.6)
@@ -74,7 +84,7 @@ class DynamicControllerNode(LoopNode):
         self.last_step_ns = None
         self.cached = None
         self.steps = 0
-        self.watchdog_active = False
+        self.watchdog = Watchdog(self.get_logger(), 'odom and cmd_vel')
         self.control_period_ns = period_ns(values['control_rate_hz'])
         self._odom_intervals = deque(maxlen=RATE_WINDOW)
         self._last_odom_ns = None
@@ -87,15 +97,18 @@ class DynamicControllerNode(LoopNode):
             self.get_logger().info('controller: kinematic: the plant follows cmd_vel '
                                    'directly; this node publishes no wrench')
         if not self.lockstep:
-            self.create_timer(0.05, self._watchdog,
+            self.create_timer(0.05, self._check_watchdog,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _status(self):
-        st = {'steps': self.steps, 'watchdog_zero_wrench': self.watchdog_active}
+        st = {'steps': self.steps}
+        if not self.lockstep:
+            merge_status(st, self.watchdog.status())
         if self.rate_mismatch is not None:
             st['control_rate_mismatch'] = self.rate_mismatch
             st['_level'] = 2
-            st['_message'] = f'control rate mismatch: {self.rate_mismatch}; no wrench'
+            st['_message'] = f'control rate mismatch: {self.rate_mismatch}' + (
+                '; no wrench' if self.lockstep else '')
         now = self._steady.now().nanoseconds
         window = [lat for t, lat in self.latencies_ns if now - t < STATS_WINDOW_S * 1e9]
         if window:
@@ -150,12 +163,18 @@ class DynamicControllerNode(LoopNode):
         if self.lockstep:
             self.sync.add(topic, stamp, value)
             ready = self.sync.ready()
-            if ready is not None and self.rate_mismatch is None:
+            if ready is not None and self.rate_mismatch is None:  # lockstep: refused
                 stamp, vals = ready
                 self._step(stamp, vals['cmd_vel'], vals['cmd_accel'], vals['odom'],
                            self.period_s)
         elif topic == 'cmd_vel':
             self._step_realtime(stamp)
+        elif topic == 'odom' and 'cmd_vel' in self.latest and \
+                'cmd_vel' in self._stale(self.get_clock().now().nanoseconds):
+            self._brake(stamp)  # the commander has gone
+
+    def _brake(self, stamp):
+        self._publish(stamp, self.controller.brake(self.latest['odom'][1]), None)
 
     def _check_rate(self, stamp):
         """Measure the odometry period; log and flag a mismatch with ours (and its end)."""
@@ -170,7 +189,7 @@ class DynamicControllerNode(LoopNode):
             self._odom_intervals.append(stamp - last)
             if len(self._odom_intervals) < RATE_MIN_SAMPLES:
                 return
-            measured = sorted(self._odom_intervals)[len(self._odom_intervals) // 4]
+            measured = sorted(self._odom_intervals)[len(self._odom_intervals) // 2]
             wrong = not RATE_TOLERANCE[0] <= measured / ours <= RATE_TOLERANCE[1]
         if wrong and self.rate_mismatch is None:
             self.rate_mismatch = (f'odometry every {measured * 1e-6:.3f} ms, control_rate_hz '
@@ -178,17 +197,17 @@ class DynamicControllerNode(LoopNode):
                                   f'({ours * 1e-6:.3f} ms)')
             self.get_logger().error(
                 f'{self.rate_mismatch}: the plant runs at another control_rate_hz (or '
-                'time_mode) than this node; no wrench until they agree (restart with the '
-                'same control_rate_hz)')
+                'time_mode) than this node' + (
+                    '; no wrench until they agree (restart with the same control_rate_hz)'
+                    if self.lockstep else ', or this node misses odometry'))
         elif not wrong and self.rate_mismatch is not None:
             self.get_logger().info('odometry period matches control_rate_hz again: '
                                    'controlling')
             self.rate_mismatch = None
 
     def _step_realtime(self, stamp):
-        if ('odom' not in self.latest or self.rate_mismatch is not None
-                or self._stale(self.get_clock().now().nanoseconds)):
-            return
+        if 'odom' not in self.latest or self._stale(self.get_clock().now().nanoseconds):
+            return  # a late command: the odometry's answer brakes
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:
             dt = min(max((stamp - self.last_step_ns) * 1e-9, 0.2 * dt), 5.0 * dt)
@@ -201,23 +220,27 @@ class DynamicControllerNode(LoopNode):
                    periods_late * self.period_s)
 
     def _stale(self, now):
+        """Return the inputs (of odom, cmd_vel) older than ``input_timeout_s`` or never seen."""
         timeout = self.params.values['input_timeout_s']
         if timeout <= 0.0:
-            return False
-        for topic in ('cmd_vel', 'odom'):
-            if topic not in self.latest or now - self.latest[topic][0] > timeout * 1e9:
-                return True
-        return False
+            return ()
+        return tuple(t for t in ('odom', 'cmd_vel')
+                     if t not in self.latest or now - self.latest[t][0] > timeout * 1e9)
 
-    def _watchdog(self):
-        if self.params.values['controller'] == 'kinematic' or not self.latest:
+    def _check_watchdog(self):
+        if self.params.values['controller'] == 'kinematic':
             return
         now = self.get_clock().now().nanoseconds
-        self.watchdog_active = self._stale(now)
-        if self.watchdog_active:
-            self.get_logger().warning('inputs older than input_timeout_s: zero wrench',
-                                      throttle_duration_sec=5.0)
-            self._publish(now, (0.0, 0.0), None)
+        stale = [t for t in self._stale(now) if t in self.latest]  # fired once they came
+        timeout = self.params.values['input_timeout_s']
+        reason = None
+        if 'odom' in stale:
+            reason = (f'odom older than {timeout:g} s (input_timeout_s): no wrench, the '
+                      "plant's command timeout acts")
+        elif 'cmd_vel' in stale:
+            reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to rest '
+                      '(nominal model)')
+        self.watchdog.update(reason, now)
 
     def _step(self, stamp, v_c, vdot_c, twist, dt, dead_time=0.0):
         if self.last_step_ns is not None and stamp == self.last_step_ns and self.cached:

@@ -10,20 +10,27 @@ Subscribes ``reference`` (any publisher: nav_msgs/Odometry), ``reference/accel``
 
 Lockstep: computes once ``reference`` and ``odom`` of the same stamp have arrived (and
 ``reference/accel`` too when ``reference_accel_required``), stamping outputs with it.
-Realtime: computes on each ``odom`` with the newest reference; stale inputs give zero.
+Realtime: computes on each ``odom`` with the newest reference. Its watchdog
+(``input_timeout_s``): with ``reference`` older than that, each ``odom`` gets a zero
+``v_c``; with ``odom`` older than that (the plant or its link gone), a zero ``v_c`` goes out
+20 times a second, stamped now. One warning when it fires, WARN on ``/diagnostics`` until
+the inputs are back.
 """
 
 import sys
 
 from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
 
 from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
+from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_ACCEL, odom_groups, StampSync
 from .loop_node import LoopNode
 from .parameters import ParamBinding
 from .qos import input_qos, LOOP_QOS
+from .watchdog import Watchdog
 from ..core import params as P
 from ..core.kinematic import commander_step
 
@@ -51,7 +58,17 @@ class KinematicCommanderNode(LoopNode):
         self.create_subscription(Odometry, 'odom', self._on_odom, inputs)
         self.latest = {}
         self.computed = 0
-        self.diagnostics.status = lambda: {'commands': self.computed}
+        self.watchdog = Watchdog(self.get_logger(), 'reference and odom')
+        self.diagnostics.status = self._status
+        if not self.lockstep:
+            self.create_timer(0.05, self._check_watchdog,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _status(self):
+        st = {'commands': self.computed}
+        if not self.lockstep:
+            merge_status(st, self.watchdog.status())
+        return st
 
     def _apply(self, values):
         self.gains = P.commander_gains(values)
@@ -90,15 +107,34 @@ class KinematicCommanderNode(LoopNode):
                 stamp, vals = ready
                 self._compute(stamp, vals['odom'], vals['reference'], vals.get('accel'))
 
+    def _stale(self, now):
+        """Return the inputs (of reference, odom) older than ``input_timeout_s``."""
+        timeout = self.params.values['input_timeout_s']
+        if timeout <= 0.0:
+            return ()
+        return tuple(t for t in ('reference', 'odom')
+                     if t in self.latest and now - self.latest[t][0] > timeout * 1e9)
+
+    def _check_watchdog(self):
+        now = self.get_clock().now().nanoseconds
+        stale = self._stale(now)
+        timeout = self.params.values['input_timeout_s']
+        reason = None
+        if 'odom' in stale:
+            reason = f'odom older than {timeout:g} s (input_timeout_s): zero v_c, 20 Hz'
+            self._publish_zero(now)  # no odometry comes to answer
+        elif 'reference' in stale:
+            reason = f'reference older than {timeout:g} s (input_timeout_s): zero v_c'
+        self.watchdog.update(reason, now)
+
     def _compute_realtime(self):
         now = self.get_clock().now().nanoseconds
-        timeout = self.params.values['input_timeout_s']
         if 'reference' not in self.latest:
             return
         ref_stamp, ref = self.latest['reference']
         odom_stamp, odom = self.latest['odom']
         accel = self.latest.get('accel', (None, None))[1]
-        if timeout > 0.0 and (now - ref_stamp > timeout * 1e9 or now - odom_stamp > timeout * 1e9):
+        if self._stale(now):
             self._publish_zero(now)
             return
         # stamped with the odometry it answers, so that latency is measurable downstream

@@ -13,7 +13,8 @@ stamped ``t_k``, holds it over one control period, and so on. While waiting it r
 state every ``step_timeout_s / 4`` (the others answer a repeated stamp idempotently) and
 reports a step that has waited longer than ``step_timeout_s``. Realtime: a wall timer at
 ``control_rate_hz``; when no command arrived for ``cmd_timeout_s`` the ``timeout_action``
-applies.
+applies (by default it brakes to rest), with one warning and ``/diagnostics`` at WARN until
+commands return.
 """
 
 from collections import deque
@@ -27,11 +28,13 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
 from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED, MAX_WRENCH
 from .loop_node import LoopNode
 from .parameters import ParamBinding
 from .qos import CLOCK_QOS, input_qos, LOOP_QOS
+from .watchdog import Watchdog
 from ..core import params as P
 from ..core.model import braking_wrench, Plant, wheel_speeds, wheel_torques
 from ..core.simulate import period_ns
@@ -69,6 +72,8 @@ class PlantSimulatorNode(LoopNode):
         else:
             self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench, inputs)
             self.input_topic = 'cmd_wrench'
+        self.watchdog = Watchdog(self.get_logger(), self.input_topic,
+                                 period_s=1.0 / values['control_rate_hz'])
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._steady = steady
         self.started = False
@@ -110,6 +115,8 @@ class PlantSimulatorNode(LoopNode):
         if self.timeouts:
             st['_level'] = 1
             st['_message'] = f'{self.timeouts} lockstep steps timed out'
+        if not self.lockstep:
+            merge_status(st, self.watchdog.status())
         return st
 
     # --- inputs -------------------------------------------------------------------------
@@ -209,6 +216,9 @@ class PlantSimulatorNode(LoopNode):
             else:
                 _, _, _, v, w = self.plant.odometry()
                 command = braking_wrench(v, w, self.plant.config.robot)
+        # fired once commands have come and stopped (before the first one the plant waits)
+        self.watchdog.update(self._timeout_reason(timeout) if stale and self._last_cmd_wall
+                             is not None else None, now)
         self.started = True
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
@@ -217,6 +227,16 @@ class PlantSimulatorNode(LoopNode):
         self._publish(self._prev_odom_ns, clock_ns=self.t_ns)
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
             self.done.set_result(True)
+
+    def _timeout_reason(self, timeout):
+        values = self.params.values
+        if values['mode'] == 'kinematic':
+            action = 'zero velocity'
+        elif values['timeout_action'] == 'zero':
+            action = 'zero wrench, coasting'
+        else:
+            action = 'braking to rest'
+        return f'no {self.input_topic} for {timeout:g} s (cmd_timeout_s): {action}'
 
     # --- shared -------------------------------------------------------------------------
     def _integrate(self, command, dt):

@@ -5,7 +5,8 @@ reference_cart: publishes the moving reference (a unicycle) on ``reference``.
 
 Lockstep: on every new ``/clock`` time the cart is advanced to it and published with that
 stamp. Realtime: a timer at ``control_rate_hz`` advances it by the node clock. In ``teleop``
-shape the cart integrates the velocity arriving on ``reference/cmd_vel``.
+shape the cart integrates the velocity arriving on ``reference/cmd_vel``; when none came for
+``teleop_timeout_s`` it stops (one warning, WARN on ``/diagnostics`` until commands return).
 """
 
 import sys
@@ -16,11 +17,13 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
 from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED
 from .loop_node import LoopNode
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import CLOCK_QOS, LOOP_QOS
+from .watchdog import Watchdog
 from ..core import params as P
 from ..core.errors import ParameterError
 from ..core.reference import load_waypoints, ReferenceCart
@@ -52,6 +55,9 @@ class ReferenceCartNode(LoopNode):
         self.create_subscription(TwistStamped if stamped else Twist, 'reference/cmd_vel',
                                  self._on_teleop, LOOP_QOS)
         self._last_teleop_ns = None
+        self.watchdog = Watchdog(self.get_logger(), 'reference/cmd_vel',
+                                 period_s=1.0 / self.params.values['control_rate_hz'])
+        self.diagnostics.status = lambda: merge_status({}, self.watchdog.status())
         self._last_ns = None
         self._t0_ns = None
         if self.params.values['time_mode'] == 'lockstep':
@@ -109,10 +115,13 @@ class ReferenceCartNode(LoopNode):
 
     def _teleop_watchdog(self, now_ns):
         timeout = self.params.values['teleop_timeout_s']
-        if (self.cart.config.shape == 'teleop' and timeout > 0.0
-                and self._last_teleop_ns is not None
-                and now_ns - self._last_teleop_ns > timeout * 1e9):
+        stale = (self.cart.config.shape == 'teleop' and timeout > 0.0
+                 and self._last_teleop_ns is not None
+                 and now_ns - self._last_teleop_ns > timeout * 1e9)
+        if stale:
             self.cart.set_command(0.0, 0.0)
+        self.watchdog.update(f'no reference/cmd_vel for {timeout:g} s (teleop_timeout_s): '
+                             'the reference stops' if stale else None, now_ns)
 
     def _on_clock(self, msg):
         t_ns = stamp_ns(msg.clock)
