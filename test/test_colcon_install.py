@@ -105,13 +105,18 @@ def test_installed_executable_runs_to_completion(install_tree):
     assert str(install_tree) in probe.stdout, 'the install tree, not the source, was run'
 
 
-# ros2 run with the shipped file and one -p each (issue 11, item 2): (parameter, -p value,
-# what `ros2 param get` prints)
+# ros2 run with the shipped file and one -p each (issue 11, items 2 and 4): (parameter,
+# -p value, what `ros2 param get` prints, what the node's start-up line says)
 CLI_OVERRIDES = {
-    'reference_cart': ('shape', 'teleop', 'String value is: teleop'),
-    'kinematic_commander': ('k1', '20.0', 'Double value is: 20.0'),
-    'dynamic_controller': ('wheel_torque_limit', '15.0', 'Double value is: 15.0'),
-    'plant_simulator': ('mass', '60.0', 'Double value is: 60.0'),
+    'reference_cart': ('shape', 'teleop', 'String value is: teleop',
+                       'lockstep, on each /clock: teleop from reference/cmd_vel (Twist'),
+    'kinematic_commander': ('k1', '20.0', 'Double value is: 20.0',
+                            'lockstep at 100 Hz: eq. 9 (reversible law): k1 = 20, k2 = 8'),
+    'dynamic_controller': ('wheel_torque_limit', '15.0', 'Double value is: 15.0',
+                           'wheel torque limit 15 N m'),
+    'plant_simulator': ('mass', '60.0', 'Double value is: 60.0',
+                        'lockstep at 100 Hz: dynamic plant on cmd_wrench, physics at 1000 Hz; '
+                        'm = 60 kg'),
 }
 # the plant waits for this many odometry subscribers: the loop stays still while tested
 HOLD = ['-p', 'start_min_subscribers:=100']
@@ -150,24 +155,26 @@ def test_ros2_run_with_the_shipped_file_and_a_p_override(install_tree, ros2_cli_
     """
     Each node by ``ros2 run`` with paper.yaml and one ``-p``: the override holds.
 
-    ``--params-file`` the installed ``paper.yaml``, ``-p`` one of its parameters:
-    ``ros2 param get`` shows the override; ``ros2 param set`` of a start-up parameter is
-    refused with the reason, that of a run-time one succeeds.
+    ``--params-file`` the installed ``paper.yaml``, ``-p`` one of its parameters: the node's
+    start-up line and ``ros2 param get`` show the override; ``ros2 param set`` of a start-up
+    parameter is refused with the reason, that of a run-time one succeeds.
     """
     env = _cli_env(install_tree, ros2_cli_env)
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'  # each line as it is logged
+
     prefix = _ros2(env, 'pkg', 'prefix', 'mobile_robot_control').stdout.strip()
     assert prefix == str(install_tree), 'ros2 run takes the install tree'
     params = install_tree / 'share' / 'mobile_robot_control' / 'config' / 'paper.yaml'
     procs = {}
     try:
-        for node, (name, value, _) in CLI_OVERRIDES.items():
+        for node, (name, value, _, _) in CLI_OVERRIDES.items():
             with open(tmp_path / f'{node}.log', 'w') as out:
                 procs[node] = subprocess.Popen(
                     ['ros2', 'run', 'mobile_robot_control', node, '--ros-args',
                      '--params-file', str(params), '-p', f'{name}:={value}',
                      *(HOLD if node == 'plant_simulator' else [])],
                     env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
-        for node, (name, _, shown) in CLI_OVERRIDES.items():
+        for node, (name, _, shown, _) in CLI_OVERRIDES.items():
             log = tmp_path / f'{node}.log'
             assert _param(env, 'get', node, name) == shown, (node, log.read_text())
         assert _param(env, 'get', 'kinematic_commander', 'k2') == 'Double value is: 8.0'
@@ -178,6 +185,10 @@ def test_ros2_run_with_the_shipped_file_and_a_p_override(install_tree, ros2_cli_
         assert _param(env, 'set', 'plant_simulator', 'mass', '70.0') == \
             'Set parameter successful'
         assert all(p.poll() is None for p in procs.values()), 'every node still runs'
+        for node, (_, _, _, said) in CLI_OVERRIDES.items():
+            out = (tmp_path / f'{node}.log').read_text()
+            startup = [line for line in out.splitlines() if f'[{node}]: lockstep' in line]
+            assert startup and said in startup[0], (node, out)
     finally:
         for p in procs.values():
             if p.poll() is None:

@@ -181,7 +181,7 @@ def test_order_and_node_sections_as_rcl_has_them(tmp_path):
 
 
 def test_one_process_p_reaches_every_node_that_has_the_name():
-    """bringup's four nodes: -p initial_pose moves the robot only, -p control_rate_hz all."""
+    """In bringup's four nodes: -p initial_pose moves the robot only, -p control_rate_hz all."""
     from mobile_robot_control.nodes.bringup import Loop
     ctx = Context()
     rclpy.init(context=ctx, args=['--ros-args', '--params-file',

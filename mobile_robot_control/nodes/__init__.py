@@ -5,6 +5,8 @@ Thin rclpy adapters over the core: one module per executable, and what they shar
 
 Shared, by responsibility: ``qos`` (profiles and compatibility rules), ``parameters``
 (declaring and checking from ``core/spec.py``), ``inputs`` (input checks, accepted and
-dropped counts, stamp sync), ``diagnostics`` (``/diagnostics``), ``loop_node`` (the base of
-the loop's four nodes), ``conversions`` (messages <-> numbers) and ``executor`` (``run()``).
+dropped counts, stamp sync), ``diagnostics`` (``/diagnostics``), ``watchdog`` (the input
+watchdogs' state, lines and status), ``loop_node`` (the base of the loop's four nodes: the
+node's time, its start-up line), ``conversions`` (messages <-> numbers) and ``executor``
+(``run()``).
 """

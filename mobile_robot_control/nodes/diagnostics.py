@@ -78,15 +78,18 @@ class Diagnostics:
     :param drops: its :class:`~.inputs.DropCounter`.
     :param status: returns the node's own ``{key: value}`` at each report (or ``None``).
     :param endpoints: returns the incompatible endpoints (``LoopNode.check_endpoints``).
+    :param now: returns the header stamp (``builtin_interfaces/Time``); default: the node's
+        clock (``use_sim_time`` honoured).
     """
 
     PERIOD_S = 1.0
 
-    def __init__(self, node, drops, status=None, endpoints=None):
+    def __init__(self, node, drops, status=None, endpoints=None, now=None):
         self.node = node
         self.drops = drops
         self.status = status
         self.endpoints = endpoints
+        self.now = now or (lambda: node.get_clock().now().to_msg())
         self._reported_drops = 0
         self.pub = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
         node.create_timer(self.PERIOD_S, self.publish,
@@ -101,6 +104,6 @@ class Diagnostics:
                          self._reported_drops)
         self._reported_drops = self.drops.total
         arr = DiagnosticArray()
-        arr.header.stamp = node.get_clock().now().to_msg()
+        arr.header.stamp = self.now()
         arr.status = [st]
         self.pub.publish(arr)

@@ -42,7 +42,7 @@ from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_ACCEL, MAX_SPEED, odom_groups, StampSync
-from .loop_node import LoopNode
+from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import input_qos, LOOP_QOS
 from .watchdog import Watchdog
@@ -93,12 +93,30 @@ class DynamicControllerNode(LoopNode):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.latencies_ns = deque(maxlen=100_000)
         self.diagnostics.status = self._status
-        if values['controller'] == 'kinematic':
-            self.get_logger().info('controller: kinematic: the plant follows cmd_vel '
-                                   'directly; this node publishes no wrench')
         if not self.lockstep:
             self.create_timer(0.05, self._check_watchdog,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.announce(timing(values), self._describe(values))
+
+    def _describe(self, values):
+        cfg = self.controller.config
+        if cfg.kind == 'kinematic':
+            return ('controller kinematic: the plant follows cmd_vel directly; this node '
+                    'publishes no wrench')
+        nom, g = cfg.nominal, cfg.gains
+        text = (f'controller {cfg.kind} ({g.law} law); nominal m_o = {nom.mass:g} kg, '
+                f'I_o = {nom.inertia:g} kg m^2, d_o = {nom.com_offset:g} m; '
+                f'k4 = {numbers(g.k4)}')
+        if cfg.kind == 'robust_adaptive':
+            text += (f', gamma = {numbers(g.gamma)}, sigma = {g.sigma:g}, eps = {g.eps:g}, '
+                     f'mu_init = {numbers(g.mu_init)}')
+        text += (f'; wheel torque limit {g.wheel_torque_limit:g} N m ({g.saturation})'
+                 if g.wheel_torque_limit > 0.0 else '; no wheel torque limit')
+        if not self.lockstep:
+            timeout = values['input_timeout_s']
+            text += (f'; input timeout {timeout:g} s' if timeout > 0.0
+                     else '; no input timeout')
+        return text
 
     def _status(self):
         st = {'steps': self.steps}
@@ -253,6 +271,8 @@ class DynamicControllerNode(LoopNode):
             return
         self.last_step_ns = stamp
         self.steps += 1
+        if self.lockstep:
+            self.sim_time_ns = stamp
         self.cached = (out.wrench, state)
         self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 

@@ -27,7 +27,7 @@ from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_ACCEL, odom_groups, StampSync
-from .loop_node import LoopNode
+from .loop_node import LoopNode, timing
 from .parameters import ParamBinding
 from .qos import input_qos, LOOP_QOS
 from .watchdog import Watchdog
@@ -63,6 +63,18 @@ class KinematicCommanderNode(LoopNode):
         if not self.lockstep:
             self.create_timer(0.05, self._check_watchdog,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.announce(timing(self.params.values), self._describe(self.params.values))
+
+    def _describe(self, values):
+        g = self.gains
+        text = (f'eq. 9 ({g.kinematic_law} law): k1 = {g.k1:g}, k2 = {g.k2:g}, k3 = {g.k3:g}, '
+                f'|v_c| <= {g.v_max:g} m/s, |w_c| <= {g.w_max:g} rad/s')
+        if self.lockstep:
+            return text + ('; waits for reference/accel' if values['reference_accel_required']
+                           else '; reference/accel optional')
+        timeout = values['input_timeout_s']
+        return text + (f'; input timeout {timeout:g} s' if timeout > 0.0
+                       else '; no input timeout')
 
     def _status(self):
         st = {'commands': self.computed}
@@ -147,6 +159,8 @@ class KinematicCommanderNode(LoopNode):
             self.drops.drop('cmd_vel', 'non-finite result withheld')
             return
         self.computed += 1
+        if self.lockstep:
+            self.sim_time_ns = stamp
         self._publish(stamp, out.v_c, out.vdot_c, out.e)
 
     def _publish_zero(self, stamp):

@@ -1,10 +1,16 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The base of the loop's four nodes: input accounting, ``/diagnostics``, an endpoint check."""
+"""
+The base of the loop's four nodes: input accounting, ``/diagnostics``, an endpoint check.
+
+And the node's time (:meth:`LoopNode.time_msg`) and its start-up line
+(:meth:`LoopNode.announce`).
+"""
 
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 
+from .conversions import ns_to_stamp
 from .diagnostics import Diagnostics
 from .inputs import DropCounter
 from .parameters import StartupParameters
@@ -33,7 +39,27 @@ class LoopNode(StartupParameters, Node):
     def __init__(self, node_name, **kwargs):
         super().__init__(node_name, **kwargs)
         self.drops = DropCounter.for_node(self)
-        self.diagnostics = Diagnostics(self, self.drops, endpoints=self.check_endpoints)
+        # lockstep: the simulated time this node has reached (the stamp of its last step)
+        self.sim_time_ns = None
+        self.diagnostics = Diagnostics(self, self.drops, endpoints=self.check_endpoints,
+                                       now=self.time_msg)
+
+    def time_msg(self):
+        """
+        Return the node's time now, as a stamp (``/diagnostics`` carries it).
+
+        Its ROS clock (with ``use_sim_time``, the time ``/clock`` gives); in lockstep without
+        ``use_sim_time``, the simulated time it has reached, which its outputs carry too: a
+        lockstep loop lives on the plant's time, whether its nodes listen to ``/clock`` or not.
+        """
+        if self.sim_time_ns is not None and not self.get_clock().ros_time_is_active:
+            return ns_to_stamp(self.sim_time_ns)
+        return self.get_clock().now().to_msg()
+
+    def announce(self, timing, what):
+        """Log the node's one start-up line: ``timing`` (time mode, rate), then ``what``."""
+        clock = ', use_sim_time' if self.get_clock().ros_time_is_active else ''
+        self.get_logger().info(f'{timing}{clock}: {what}')
 
     def create_publisher(self, *args, **kwargs):
         """Create a publisher without rclpy's default event handlers (see the class)."""
@@ -74,3 +100,13 @@ class LoopNode(StartupParameters, Node):
                                           f'{entry}')
         self._incompatible_seen = self._incompatible_seen | set(found)
         return sorted(found.values())
+
+
+def timing(values):
+    """Return the time mode and control rate of a node's parameter ``values``, for its line."""
+    return f"{values['time_mode']} at {values['control_rate_hz']:g} Hz"
+
+
+def numbers(values):
+    """Return a list of numbers as ``[a, b]`` with ``:g`` each (for start-up lines)."""
+    return '[' + ', '.join(f'{v:g}' for v in values) + ']'

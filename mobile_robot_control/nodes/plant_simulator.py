@@ -31,7 +31,7 @@ from .conversions import fill_odom, ns_to_stamp, stamp_ns
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED, MAX_WRENCH
-from .loop_node import LoopNode
+from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding
 from .qos import CLOCK_QOS, input_qos, LOOP_QOS
 from .watchdog import Watchdog
@@ -82,12 +82,38 @@ class PlantSimulatorNode(LoopNode):
         self._wait_since = None
         self._last_send = None
         self._step_reported = False  # the wait of the current step was reported
+        self._waiting_said = False  # lockstep: "waiting for N subscribers" is said once
+        self._wall_start_ns = None
         if self.lockstep:
             self.create_timer(0.01, self._lockstep_tick, clock=steady)
         else:
             self.create_timer(1.0 / values['control_rate_hz'], self._realtime_tick,
                               clock=steady)
             self._last_cmd_wall = None
+        self.announce(timing(values), self._describe(values))
+
+    def _describe(self, values):
+        rob, cfg = self.plant.config.robot, self.plant.config
+        x, y, yaw, v, w = self.plant.odometry()
+        text = (f"{values['mode']} plant on {self.input_topic}, physics at "
+                f"{values['physics_rate_hz']:g} Hz; m = {rob.mass:g} kg, I = {rob.inertia:g} "
+                f'kg m^2, d = {rob.com_offset:g} m, r = {rob.wheel_radius:g} m, '
+                f'R = {rob.half_axle_length:g} m')
+        if cfg.wheel_torque_limit > 0.0:
+            text += f', wheel torque limit {cfg.wheel_torque_limit:g} N m'
+        fr, dist = cfg.friction, cfg.disturbance
+        if any(fr.viscous) or any(fr.coulomb):
+            text += f'; friction {numbers(fr.viscous)} viscous, {numbers(fr.coulomb)} Coulomb'
+        if any(dist.constant) or any(dist.amplitude) or any(dist.step) or dist.has_noise:
+            text += '; disturbance'
+        text += f'; from ({x:g}, {y:g}, {yaw:g}) at ({v:g}, {w:g})'
+        duration = values['duration_s']
+        text += f', for {duration:g} s' if duration > 0.0 else ', until shut down'
+        if not self.lockstep:
+            timeout = values['cmd_timeout_s']
+            text += (f"; command timeout {timeout:g} s: {values['timeout_action']}"
+                     if timeout > 0.0 else '; no command timeout')
+        return text
 
     @property
     def t_ns(self):
@@ -165,8 +191,13 @@ class PlantSimulatorNode(LoopNode):
         now = self._steady.now().nanoseconds
         if not self.started:
             if not self._ready_to_start():
+                self._say_waiting()
                 return
             self.started = True
+            self._wall_start_ns = now
+            n = self.pub_odom.get_subscription_count()
+            self.get_logger().info(f'lockstep: starting at t = {self.t_ns * 1e-9:g} s ({n} '
+                                   f"subscriber{'s' if n != 1 else ''} of odom)")
             self._send(now)
             return
         timeout_ns = self.params.values['step_timeout_s'] * 1e9
@@ -181,13 +212,32 @@ class PlantSimulatorNode(LoopNode):
                     're-sending the state')
             self._send(now, first=False)
 
+    def _say_waiting(self):
+        if self._waiting_said:
+            return
+        self._waiting_said = True
+        need = self.params.values['start_min_subscribers']
+        waits = [f"{need} subscriber{'s' if need != 1 else ''} of odom (now "
+                 f'{self.pub_odom.get_subscription_count()})'] if need else []
+        waits.append(f'a publisher of {self.input_topic}')
+        if self.hold:
+            waits.append('the recorder')
+        self.get_logger().info(f"lockstep: waiting for {' and '.join(waits)}")
+
     def _advance(self, command):
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = self.params.values['duration_s']
         self._send(self._steady.now().nanoseconds)
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
-            self.done.set_result(True)
+            self._finish()
+
+    def _finish(self):
+        wall = (self._steady.now().nanoseconds - (self._wall_start_ns or 0)) * 1e-9
+        rate = f', {self.k / wall:.0f} steps/s' if wall > 0.0 else ''
+        self.get_logger().info(f'finished after {self.t_ns * 1e-9:g} s simulated ({self.k} '
+                               f'steps in {wall:.1f} s of wall time{rate})')
+        self.done.set_result(True)
 
     def _send(self, now, first=True):
         if first:
@@ -219,14 +269,15 @@ class PlantSimulatorNode(LoopNode):
         # fired once commands have come and stopped (before the first one the plant waits)
         self.watchdog.update(self._timeout_reason(timeout) if stale and self._last_cmd_wall
                              is not None else None, now)
-        self.started = True
+        if not self.started:
+            self.started, self._wall_start_ns = True, now
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = values['duration_s']
         self._prev_odom_ns = self.get_clock().now().nanoseconds
         self._publish(self._prev_odom_ns, clock_ns=self.t_ns)
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
-            self.done.set_result(True)
+            self._finish()
 
     def _timeout_reason(self, timeout):
         values = self.params.values
@@ -251,6 +302,8 @@ class PlantSimulatorNode(LoopNode):
 
     def _publish(self, header_ns, clock_ns=None):
         values = self.params.values
+        if self.lockstep:
+            self.sim_time_ns = header_ns
         x, y, yaw, v, w = self.plant.odometry()
         stamp = ns_to_stamp(header_ns)
         rob = self.plant.config.robot

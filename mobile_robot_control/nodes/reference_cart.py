@@ -20,7 +20,7 @@ from .conversions import fill_odom, ns_to_stamp, stamp_ns
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED
-from .loop_node import LoopNode
+from .loop_node import LoopNode, timing
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import CLOCK_QOS, LOOP_QOS
 from .watchdog import Watchdog
@@ -60,10 +60,33 @@ class ReferenceCartNode(LoopNode):
         self.diagnostics.status = lambda: merge_status({}, self.watchdog.status())
         self._last_ns = None
         self._t0_ns = None
-        if self.params.values['time_mode'] == 'lockstep':
+        values = self.params.values
+        if values['time_mode'] == 'lockstep':
             self.create_subscription(Clock, '/clock', self._on_clock, CLOCK_QOS)
         else:
-            self.create_timer(1.0 / self.params.values['control_rate_hz'], self._on_timer)
+            self.create_timer(1.0 / values['control_rate_hz'], self._on_timer)
+        self.announce('lockstep, on each /clock' if values['time_mode'] == 'lockstep'
+                      else timing(values), self._describe(values))
+
+    def _describe(self, values):
+        cfg = self.cart.config
+        x, y, yaw = self.cart.pose
+        if cfg.shape == 'teleop':
+            kind = 'TwistStamped' if values['teleop_stamped'] else 'Twist'
+            timeout = values['teleop_timeout_s']
+            what = f'teleop from reference/cmd_vel ({kind}' + (
+                f', timeout {timeout:g} s)' if timeout > 0.0 else ')')
+        elif cfg.shape == 'waypoints':
+            what = (f'waypoints: {len(cfg.waypoints) // 2} points at v_r = {cfg.v_r:g} m/s, '
+                    f'turning at {cfg.turn_rate:g} rad/s')
+        else:
+            what = f'{cfg.shape}: v_r = {cfg.v_r:g} m/s'
+            if cfg.shape in ('circle', 'spiral'):
+                unit = 'rad/s' if cfg.shape == 'circle' else 'rad/s^2'
+                what += f', w_r = {cfg.w_r:g} {unit}'
+            if cfg.shape in ('figure_eight', 'lane_change'):
+                what += f', period {cfg.period_s:g} s'
+        return f'{what}; from ({x:g}, {y:g}, {yaw:g})'
 
     @property
     def _body_frames(self):
@@ -129,6 +152,7 @@ class ReferenceCartNode(LoopNode):
             self.drops.drop('/clock', 'time went backwards')
             return
         self._teleop_watchdog(self.get_clock().now().nanoseconds)
+        self.sim_time_ns = t_ns
         self._publish(t_ns)
 
     def _on_timer(self):
