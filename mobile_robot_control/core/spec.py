@@ -110,7 +110,7 @@ COMMON = [
     _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
        'realtime: wall-clock timers, newest data', choices=TIME_MODES, read_only=True),
     _s('control_rate_hz', 100.0, 'control (and lockstep step) rate, the same in every node: '
-       "the controller reports odometry at another rate, and in lockstep sends no wrench",
+       'the controller reports odometry at another rate, and in lockstep sends no wrench',
        lo=1.0, hi=10000.0, unit='Hz', read_only=True),
     _s('world_frame_id', 'odom', 'world frame (REP 105) of poses: odometry and reference '
        'messages in another frame are dropped'),
@@ -128,7 +128,7 @@ REFERENCE = COMMON + [
     # not initial_pose: that is the robot's (plant_simulator), and a name two nodes share
     # must mean the same in both, for a /** section of a parameter file to set them
     _s('initial_pose_r', [0.0, 0.0, 0.0], 'reference start pose x, y, yaw in odom (the '
-       "waypoints shape starts at its first point)", lo=-1e6, hi=1e6, length=3,
+       'waypoints shape starts at its first point)', lo=-1e6, hi=1e6, length=3,
        unit='m, m, rad', read_only=True),
     _s('period_s', 60.0, 'figure_eight period; lane_change: duration of one lane change',
        lo=0.1, hi=1e5, unit='s'),

@@ -26,13 +26,18 @@ One spec per parameter, in
 read-only flags, the offline simulator reads the same names from the same parameter files,
 the core's configurations take their defaults and bounds from them, and
 `test/test_readme.py` checks these tables against the running nodes. "At run time: no"
-marks a parameter set at start-up only (`ros2 param set` refuses it; restart the node).
+marks a parameter set at start-up only: read-only in its descriptor, and `ros2 param set`
+refuses it with "set at start-up; restart the node". Every other one takes effect at the
+next step and resets nothing (the two exceptions, `controller` to or from `kinematic` and
+the `waypoints` shape's `shape` and `v_r`, are refused at run time with the same reason).
 Lists are checked element by element. A bad value is refused with a reason and the old value
 kept; at start-up the node prints one line naming the parameter and exits with status 2.
 
-How to set them (a parameter file, `-p name:=value`, `ros2 param set`): [usage.md](usage.md).
-How to record and replay: [recording.md](recording.md). `bringup` runs the four loop nodes
-below in one process, each reading its own section of the parameter file.
+How to set them (a parameter file, `-p name:=value` after it, `-p node:name:=value`,
+`ros2 param set`): [usage.md](usage.md#parameters). How to record and replay:
+[recording.md](recording.md). `bringup` runs the four loop nodes below in one process, each
+reading the parameter file (the shipped ones set every parameter under `/**:`: a name means
+the same in every node that declares it).
 """
 
 
