@@ -5,8 +5,9 @@ Thin rclpy adapters over the core: one module per executable, and what they shar
 
 Shared, by responsibility: ``qos`` (profiles and compatibility rules), ``parameters``
 (declaring and checking from ``core/spec.py``), ``inputs`` (input checks, accepted and
-dropped counts, stamp sync), ``diagnostics`` (``/diagnostics``), ``loop_node`` (the base of
-the loop's four nodes), ``conversions`` (messages <-> numbers), ``effort`` (the ros2_control
-effort command of the controller and the plant: joint order, the step's stamp in the layout)
-and ``executor`` (``run()``).
+dropped counts, stamp sync), ``diagnostics`` (``/diagnostics``), ``watchdog`` (the input
+watchdogs' state, lines and status), ``loop_node`` (the base of the loop's four nodes: the
+node's time, its start-up line), ``conversions`` (messages <-> numbers), ``effort`` (the
+ros2_control effort command of the controller and the plant: joint order, the step's stamp
+in the layout) and ``executor`` (``run()``).
 """

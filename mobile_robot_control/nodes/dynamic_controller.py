@@ -17,8 +17,22 @@ With ``command_interface: effort`` (or ``both``) it publishes the wheel torques
 Lockstep: one control step per stamp once the three inputs of that stamp have arrived; a
 repeated stamp (the plant re-sent its state) re-sends the same wrench without adapting
 twice (the effort command too: it carries the stamp in its layout, ``nodes/effort.py``).
-Realtime: a step on each new ``cmd_vel``; a zero wrench when ``odom`` or ``cmd_vel``
-is older than ``input_timeout_s``.
+Realtime: a step on each new ``cmd_vel``. Its watchdog (``input_timeout_s``): with
+``cmd_vel`` older than that (the commander gone) it answers each ``odom`` with the braking
+wrench of its nominal model (``DynamicController.brake``), bringing the robot to rest
+without adapting; with ``odom`` older than that it publishes nothing, so that the plant's
+own command timeout acts (a zero wrench would keep it from firing, and let the robot coast).
+One warning when it fires, WARN on ``/diagnostics`` until the inputs are back.
+
+The plant's odometry sets the loop's rate: the controller measures its period and, when it
+is not this node's ``control_rate_hz``, logs one error and reports ``control_rate_mismatch``
+(ERROR) on ``/diagnostics`` until the two agree. In lockstep the period is exact (consecutive
+stamps) and the controller publishes no wrench meanwhile: sampled at another rate than the
+plant holds its wrench, it would adapt and count dead time for the wrong period, and the
+plant would report the steps it waits for. In real time the period is the median of the
+last intervals, which odometry the node missed lengthens too (a loaded machine, a lossy
+link): there the mismatch is reported and the controller goes on, stamps giving each step's
+length, since stopping on an estimate would stop the robot whenever the machine is busy.
 """
 
 from collections import deque
@@ -33,16 +47,25 @@ from std_msgs.msg import Float64MultiArray
 
 from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
 from .effort import EffortInterface
+from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_ACCEL, MAX_SPEED, odom_groups, StampSync
-from .loop_node import LoopNode
-from .parameters import ParamBinding
+from .loop_node import LoopNode, numbers, timing
+from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import input_qos, LOOP_QOS
+from .watchdog import Watchdog
 from ..core import params as P
 from ..core.dynamic import DynamicController
 from ..core.model import wheel_torques
+from ..core.errors import ParameterError
+from ..core.simulate import period_ns
 
 MAX_DEAD_PERIODS = 10  # realtime: the boundary layer counts at most this much dead time
+# realtime odometry period check: over the last RATE_WINDOW intervals (from RATE_MIN_SAMPLES
+# on), the median must lie within RATE_TOLERANCE times the control period
+RATE_WINDOW = 50
+RATE_MIN_SAMPLES = 20
+RATE_TOLERANCE = (0.6, 1.6)
 STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last window
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
                'eps_eff', 'torque_demand', 'saturated']
@@ -54,7 +77,8 @@ class DynamicControllerNode(LoopNode):
     def __init__(self, name='dynamic_controller', **kwargs):
         super().__init__(name, **kwargs)
         self.params = ParamBinding(self, 'dynamic_controller', P.CONTROLLER,
-                                   builder=P.controller_config, apply=self._apply)
+                                   builder=P.controller_config, apply=self._apply,
+                                   runtime_check=self._runtime_check)
         values = self.params.values
         self.controller = DynamicController(P.controller_config(values))
         self.lockstep = values['time_mode'] == 'lockstep'
@@ -77,22 +101,50 @@ class DynamicControllerNode(LoopNode):
         self.cached = None
         self.steps = 0
         self.saturated_steps = 0
-        self.watchdog_active = False
+        self.watchdog = Watchdog(self.get_logger(), 'odom and cmd_vel')
+        self.control_period_ns = period_ns(values['control_rate_hz'])
+        self._odom_intervals = deque(maxlen=RATE_WINDOW)
+        self._last_odom_ns = None
+        self.rate_mismatch = None  # what is wrong, while the odometry period is not ours
         # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.latencies_ns = deque(maxlen=100_000)
         self.diagnostics.status = self._status
-        if values['controller'] == 'kinematic':
-            self.get_logger().info('controller: kinematic: the plant follows cmd_vel '
-                                   'directly; this node publishes no wrench')
         if not self.lockstep:
-            self.create_timer(0.05, self._watchdog,
+            self.create_timer(0.05, self._check_watchdog,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.announce(timing(values), self._describe(values))
+
+    def _describe(self, values):
+        cfg = self.controller.config
+        if cfg.kind == 'kinematic':
+            return ('controller kinematic: the plant follows cmd_vel directly; this node '
+                    'publishes no wrench')
+        nom, g = cfg.nominal, cfg.gains
+        text = (f'controller {cfg.kind} ({g.law} law); nominal m_o = {nom.mass:g} kg, '
+                f'I_o = {nom.inertia:g} kg m^2, d_o = {nom.com_offset:g} m; '
+                f'k4 = {numbers(g.k4)}')
+        if cfg.kind == 'robust_adaptive':
+            text += (f', gamma = {numbers(g.gamma)}, sigma = {g.sigma:g}, eps = {g.eps:g}, '
+                     f'mu_init = {numbers(g.mu_init)}')
+        text += (f'; wheel torque limit {g.wheel_torque_limit:g} N m ({g.saturation})'
+                 if g.wheel_torque_limit > 0.0 else '; no wheel torque limit')
+        if not self.lockstep:
+            timeout = values['input_timeout_s']
+            text += (f'; input timeout {timeout:g} s' if timeout > 0.0
+                     else '; no input timeout')
+        return text
 
     def _status(self):
-        st = {'steps': self.steps, 'watchdog_zero_wrench': self.watchdog_active,
-              'saturated_steps': self.saturated_steps,
+        st = {'steps': self.steps, 'saturated_steps': self.saturated_steps,
               'saturated': bool(self.cached and self.cached[1][-1] > 0.0)}
+        if not self.lockstep:
+            merge_status(st, self.watchdog.status())
+        if self.rate_mismatch is not None:
+            st['control_rate_mismatch'] = self.rate_mismatch
+            st['_level'] = 2
+            st['_message'] = f'control rate mismatch: {self.rate_mismatch}' + (
+                '; no wrench' if self.lockstep else '')
         now = self._steady.now().nanoseconds
         window = [lat for t, lat in self.latencies_ns if now - t < STATS_WINDOW_S * 1e9]
         if window:
@@ -108,7 +160,16 @@ class DynamicControllerNode(LoopNode):
         return 1.0 / self.params.values['control_rate_hz']
 
     def _apply(self, values):
+        # gains and model change at once; mu_hat and the acceleration filter go on
         self.controller.set_config(P.controller_config(values))
+
+    def _runtime_check(self, old, new):
+        # kinematic publishes no wrench and needs the plant in mode kinematic (a start-up
+        # parameter there): once running, the loop cannot switch to or from it
+        running = bool(self.latest)
+        if running and (old['controller'] == 'kinematic') != (new['controller'] == 'kinematic'):
+            raise ParameterError('controller', f"{old['controller']} -> {new['controller']}: "
+                                 f'{STARTUP_ONLY} (and the plant with mode kinematic)')
 
     def _body_frames(self):
         return (self.params.values['base_frame_id'], '')
@@ -133,19 +194,56 @@ class DynamicControllerNode(LoopNode):
         self.latest[topic] = (stamp, value)
         if self.params.values['controller'] == 'kinematic':
             return
+        if topic == 'odom':
+            self._check_rate(stamp)
         if self.lockstep:
             self.sync.add(topic, stamp, value)
             ready = self.sync.ready()
-            if ready is not None:
+            if ready is not None and self.rate_mismatch is None:  # lockstep: refused
                 stamp, vals = ready
                 self._step(stamp, vals['cmd_vel'], vals['cmd_accel'], vals['odom'],
                            self.period_s)
         elif topic == 'cmd_vel':
             self._step_realtime(stamp)
+        elif topic == 'odom' and 'cmd_vel' in self.latest and \
+                'cmd_vel' in self._stale(self.get_clock().now().nanoseconds):
+            self._brake(stamp)  # the commander has gone
+
+    def _brake(self, stamp):
+        self._publish(stamp, self.controller.brake(self.latest['odom'][1]), None)
+
+    def _check_rate(self, stamp):
+        """Measure the odometry period; log and flag a mismatch with ours (and its end)."""
+        last, self._last_odom_ns = self._last_odom_ns, stamp
+        if last is None or stamp <= last:
+            return  # the first, or a re-sent state
+        ours = self.control_period_ns
+        if self.lockstep:
+            measured = stamp - last  # every step arrives, in order
+            wrong = measured != ours
+        else:
+            self._odom_intervals.append(stamp - last)
+            if len(self._odom_intervals) < RATE_MIN_SAMPLES:
+                return
+            measured = sorted(self._odom_intervals)[len(self._odom_intervals) // 2]
+            wrong = not RATE_TOLERANCE[0] <= measured / ours <= RATE_TOLERANCE[1]
+        if wrong and self.rate_mismatch is None:
+            self.rate_mismatch = (f'odometry every {measured * 1e-6:.3f} ms, control_rate_hz '
+                                  f"{self.params.values['control_rate_hz']:g} "
+                                  f'({ours * 1e-6:.3f} ms)')
+            self.get_logger().error(
+                f'{self.rate_mismatch}: the plant runs at another control_rate_hz (or '
+                'time_mode) than this node' + (
+                    '; no wrench until they agree (restart with the same control_rate_hz)'
+                    if self.lockstep else ', or this node misses odometry'))
+        elif not wrong and self.rate_mismatch is not None:
+            self.get_logger().info('odometry period matches control_rate_hz again: '
+                                   'controlling')
+            self.rate_mismatch = None
 
     def _step_realtime(self, stamp):
         if 'odom' not in self.latest or self._stale(self.get_clock().now().nanoseconds):
-            return
+            return  # a late command: the odometry's answer brakes
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:
             dt = min(max((stamp - self.last_step_ns) * 1e-9, 0.2 * dt), 5.0 * dt)
@@ -158,23 +256,27 @@ class DynamicControllerNode(LoopNode):
                    periods_late * self.period_s)
 
     def _stale(self, now):
+        """Return the inputs (of odom, cmd_vel) older than ``input_timeout_s`` or never seen."""
         timeout = self.params.values['input_timeout_s']
         if timeout <= 0.0:
-            return False
-        for topic in ('cmd_vel', 'odom'):
-            if topic not in self.latest or now - self.latest[topic][0] > timeout * 1e9:
-                return True
-        return False
+            return ()
+        return tuple(t for t in ('odom', 'cmd_vel')
+                     if t not in self.latest or now - self.latest[t][0] > timeout * 1e9)
 
-    def _watchdog(self):
-        if self.params.values['controller'] == 'kinematic' or not self.latest:
+    def _check_watchdog(self):
+        if self.params.values['controller'] == 'kinematic':
             return
         now = self.get_clock().now().nanoseconds
-        self.watchdog_active = self._stale(now)
-        if self.watchdog_active:
-            self.get_logger().warning('inputs older than input_timeout_s: zero wrench',
-                                      throttle_duration_sec=5.0)
-            self._publish(now, (0.0, 0.0), None)
+        stale = [t for t in self._stale(now) if t in self.latest]  # fired once they came
+        timeout = self.params.values['input_timeout_s']
+        reason = None
+        if 'odom' in stale:
+            reason = (f'odom older than {timeout:g} s (input_timeout_s): no wrench, the '
+                      "plant's command timeout acts")
+        elif 'cmd_vel' in stale:
+            reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to rest '
+                      '(nominal model)')
+        self.watchdog.update(reason, now)
 
     def _step(self, stamp, v_c, vdot_c, twist, dt, dead_time=0.0):
         if self.last_step_ns is not None and stamp == self.last_step_ns and self.cached:
@@ -189,6 +291,8 @@ class DynamicControllerNode(LoopNode):
         self.last_step_ns = stamp
         self.steps += 1
         self.saturated_steps += int(saturated)
+        if self.lockstep:
+            self.sim_time_ns = stamp
         self.cached = (out.wrench, state)
         self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 

@@ -17,7 +17,8 @@ stamped ``t_k``, holds it over one control period, and so on. While waiting it r
 state every ``step_timeout_s / 4`` (the others answer a repeated stamp idempotently) and
 reports a step that has waited longer than ``step_timeout_s``. Realtime: a wall timer at
 ``control_rate_hz``; when no command arrived for ``cmd_timeout_s`` the ``timeout_action``
-applies.
+applies (by default it brakes to rest), with one warning and ``/diagnostics`` at
+WARN until commands return.
 
 An effort command (Float64MultiArray) has no header. The controller writes the stamp it
 answers into the array's layout (``nodes/effort.py``): with it, the lockstep plant takes a
@@ -40,11 +41,13 @@ from std_msgs.msg import Float64MultiArray
 
 from .conversions import fill_odom, ns_to_stamp, stamp_ns
 from .effort import effort_stamp_ns, EffortInterface, NO_HEADER
+from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED, MAX_WRENCH
-from .loop_node import LoopNode
+from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding
 from .qos import CLOCK_QOS, input_qos, LOOP_QOS
+from .watchdog import Watchdog
 from ..core import params as P
 from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds, \
     wheel_torques
@@ -94,6 +97,8 @@ class PlantSimulatorNode(LoopNode):
                                          self._on_effort, inputs)
                 self.input_topics.append(self.effort.topic)
         self.input_topic = self.input_topics[0]
+        self.watchdog = Watchdog(self.get_logger(), self.input_topic,
+                                 period_s=1.0 / values['control_rate_hz'])
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._steady = steady
         self.started = False
@@ -102,12 +107,38 @@ class PlantSimulatorNode(LoopNode):
         self._wait_since = None
         self._last_send = None
         self._step_reported = False  # the wait of the current step was reported
+        self._waiting_said = False  # lockstep: "waiting for N subscribers" is said once
+        self._wall_start_ns = None
         if self.lockstep:
             self.create_timer(0.01, self._lockstep_tick, clock=steady)
         else:
             self.create_timer(1.0 / values['control_rate_hz'], self._realtime_tick,
                               clock=steady)
             self._last_cmd_wall = None
+        self.announce(timing(values), self._describe(values))
+
+    def _describe(self, values):
+        rob, cfg = self.plant.config.robot, self.plant.config
+        x, y, yaw, v, w = self.plant.odometry()
+        text = (f"{values['mode']} plant on {self.input_topic}, physics at "
+                f"{values['physics_rate_hz']:g} Hz; m = {rob.mass:g} kg, I = {rob.inertia:g} "
+                f'kg m^2, d = {rob.com_offset:g} m, r = {rob.wheel_radius:g} m, '
+                f'R = {rob.half_axle_length:g} m')
+        if cfg.wheel_torque_limit > 0.0:
+            text += f', wheel torque limit {cfg.wheel_torque_limit:g} N m'
+        fr, dist = cfg.friction, cfg.disturbance
+        if any(fr.viscous) or any(fr.coulomb):
+            text += f'; friction {numbers(fr.viscous)} viscous, {numbers(fr.coulomb)} Coulomb'
+        if any(dist.constant) or any(dist.amplitude) or any(dist.step) or dist.has_noise:
+            text += '; disturbance'
+        text += f'; from ({x:g}, {y:g}, {yaw:g}) at ({v:g}, {w:g})'
+        duration = values['duration_s']
+        text += f', for {duration:g} s' if duration > 0.0 else ', until shut down'
+        if not self.lockstep:
+            timeout = values['cmd_timeout_s']
+            text += (f"; command timeout {timeout:g} s: {values['timeout_action']}"
+                     if timeout > 0.0 else '; no command timeout')
+        return text
 
     @property
     def t_ns(self):
@@ -115,12 +146,8 @@ class PlantSimulatorNode(LoopNode):
         return self.k * self.dt_ns
 
     def _apply(self, values):
-        # Changing the plant mid-run keeps its state; a new mode needs a restart.
-        state, t = self.plant.state, self.plant.t
-        self.plant = Plant(P.plant_config(values), pose=values['initial_pose'],
-                           twist=values['initial_twist'])
-        if self.started:
-            self.plant.state, self.plant.t = state, t
+        # the motion, the time and the noise stream go on (mode and seed are start-up ones)
+        self.plant.set_config(P.plant_config(values))
 
     def _status(self):
         st = {'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'steps': self.k,
@@ -139,6 +166,8 @@ class PlantSimulatorNode(LoopNode):
         if self.timeouts:
             st['_level'] = 1
             st['_message'] = f'{self.timeouts} lockstep steps timed out'
+        if not self.lockstep:
+            merge_status(st, self.watchdog.status())
         return st
 
     # --- inputs -------------------------------------------------------------------------
@@ -215,8 +244,13 @@ class PlantSimulatorNode(LoopNode):
         now = self._steady.now().nanoseconds
         if not self.started:
             if not self._ready_to_start():
+                self._say_waiting()
                 return
             self.started = True
+            self._wall_start_ns = now
+            n = self.pub_odom.get_subscription_count()
+            self.get_logger().info(f'lockstep: starting at t = {self.t_ns * 1e-9:g} s ({n} '
+                                   f"subscriber{'s' if n != 1 else ''} of odom)")
             self._send(now)
             return
         timeout_ns = self.params.values['step_timeout_s'] * 1e9
@@ -232,13 +266,32 @@ class PlantSimulatorNode(LoopNode):
                     're-sending the state')
             self._send(now, first=False)
 
+    def _say_waiting(self):
+        if self._waiting_said:
+            return
+        self._waiting_said = True
+        need = self.params.values['start_min_subscribers']
+        waits = [f"{need} subscriber{'s' if need != 1 else ''} of odom (now "
+                 f'{self.pub_odom.get_subscription_count()})'] if need else []
+        waits.append(f'a publisher of {self.input_topic}')
+        if self.hold:
+            waits.append('the recorder')
+        self.get_logger().info(f"lockstep: waiting for {' and '.join(waits)}")
+
     def _advance(self, command):
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = self.params.values['duration_s']
         self._send(self._steady.now().nanoseconds)
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
-            self.done.set_result(True)
+            self._finish()
+
+    def _finish(self):
+        wall = (self._steady.now().nanoseconds - (self._wall_start_ns or 0)) * 1e-9
+        rate = f', {self.k / wall:.0f} steps/s' if wall > 0.0 else ''
+        self.get_logger().info(f'finished after {self.t_ns * 1e-9:g} s simulated ({self.k} '
+                               f'steps in {wall:.1f} s of wall time{rate})')
+        self.done.set_result(True)
 
     def _send(self, now, first=True):
         if first:
@@ -267,14 +320,28 @@ class PlantSimulatorNode(LoopNode):
             else:
                 _, _, _, v, w = self.plant.odometry()
                 command = braking_wrench(v, w, self.plant.config.robot)
-        self.started = True
+        # fired once commands have come and stopped (before the first one the plant waits)
+        self.watchdog.update(self._timeout_reason(timeout) if stale and self._last_cmd_wall
+                             is not None else None, now)
+        if not self.started:
+            self.started, self._wall_start_ns = True, now
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = values['duration_s']
         self._prev_odom_ns = self.get_clock().now().nanoseconds
         self._publish(self._prev_odom_ns, clock_ns=self.t_ns)
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
-            self.done.set_result(True)
+            self._finish()
+
+    def _timeout_reason(self, timeout):
+        values = self.params.values
+        if values['mode'] == 'kinematic':
+            action = 'zero velocity'
+        elif values['timeout_action'] == 'zero':
+            action = 'zero wrench, coasting'
+        else:
+            action = 'braking to rest'
+        return f'no {self.input_topic} for {timeout:g} s (cmd_timeout_s): {action}'
 
     # --- shared -------------------------------------------------------------------------
     def _integrate(self, command, dt):
@@ -300,6 +367,8 @@ class PlantSimulatorNode(LoopNode):
 
     def _publish(self, header_ns, clock_ns=None):
         values = self.params.values
+        if self.lockstep:
+            self.sim_time_ns = header_ns
         x, y, yaw, v, w = self.plant.odometry()
         stamp = ns_to_stamp(header_ns)
         rob = self.plant.config.robot

@@ -5,7 +5,8 @@ reference_cart: publishes the moving reference (a unicycle) on ``reference``.
 
 Lockstep: on every new ``/clock`` time the cart is advanced to it and published with that
 stamp. Realtime: a timer at ``control_rate_hz`` advances it by the node clock. In ``teleop``
-shape the cart integrates the velocity arriving on ``reference/cmd_vel``.
+shape the cart integrates the velocity arriving on ``reference/cmd_vel``; when none came for
+``teleop_timeout_s`` it stops (one warning, WARN on ``/diagnostics`` until commands return).
 """
 
 import sys
@@ -16,11 +17,13 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
 from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED
-from .loop_node import LoopNode
-from .parameters import ParamBinding
+from .loop_node import LoopNode, timing
+from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import CLOCK_QOS, LOOP_QOS
+from .watchdog import Watchdog
 from ..core import params as P
 from ..core.errors import ParameterError
 from ..core.reference import load_waypoints, ReferenceCart
@@ -49,7 +52,8 @@ class ReferenceCartNode(LoopNode):
     def __init__(self, name='reference_cart', **kwargs):
         super().__init__(name, **kwargs)
         self.params = ParamBinding(self, 'reference_cart', P.REFERENCE,
-                                   builder=self._build, apply=self._apply)
+                                   builder=self._build, apply=self._apply,
+                                   runtime_check=self._runtime_check)
         self.cart = ReferenceCart(self._build(self.params.values))
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
@@ -58,12 +62,38 @@ class ReferenceCartNode(LoopNode):
         self.create_subscription(TwistStamped if stamped else Twist, 'reference/cmd_vel',
                                  self._on_teleop, LOOP_QOS)
         self._last_teleop_ns = None
+        self.watchdog = Watchdog(self.get_logger(), 'reference/cmd_vel',
+                                 period_s=1.0 / self.params.values['control_rate_hz'])
+        self.diagnostics.status = lambda: merge_status({}, self.watchdog.status())
         self._last_ns = None
         self._t0_ns = None
-        if self.params.values['time_mode'] == 'lockstep':
+        values = self.params.values
+        if values['time_mode'] == 'lockstep':
             self.create_subscription(Clock, '/clock', self._on_clock, CLOCK_QOS)
         else:
-            self.create_timer(1.0 / self.params.values['control_rate_hz'], self._on_timer)
+            self.create_timer(1.0 / values['control_rate_hz'], self._on_timer)
+        self.announce('lockstep, on each /clock' if values['time_mode'] == 'lockstep'
+                      else timing(values), self._describe(values))
+
+    def _describe(self, values):
+        cfg = self.cart.config
+        x, y, yaw = self.cart.pose
+        if cfg.shape == 'teleop':
+            kind = 'TwistStamped' if values['teleop_stamped'] else 'Twist'
+            timeout = values['teleop_timeout_s']
+            what = f'teleop from reference/cmd_vel ({kind}' + (
+                f', timeout {timeout:g} s)' if timeout > 0.0 else ')')
+        elif cfg.shape == 'waypoints':
+            what = (f'waypoints: {len(cfg.waypoints) // 2} points at v_r = {cfg.v_r:g} m/s, '
+                    f'turning at {cfg.turn_rate:g} rad/s')
+        else:
+            what = f'{cfg.shape}: v_r = {cfg.v_r:g} m/s'
+            if cfg.shape in ('circle', 'spiral'):
+                unit = 'rad/s' if cfg.shape == 'circle' else 'rad/s^2'
+                what += f', w_r = {cfg.w_r:g} {unit}'
+            if cfg.shape in ('figure_eight', 'lane_change'):
+                what += f', period {cfg.period_s:g} s'
+        return f'{what}; from ({x:g}, {y:g}, {yaw:g})'
 
     @property
     def _body_frames(self):
@@ -81,11 +111,22 @@ class ReferenceCartNode(LoopNode):
         return P.reference_config(values, wp)
 
     def _apply(self, values):
-        # A new shape or speed starts from the current pose and time.
+        # A new shape or speed goes on from the current pose, time and teleop command.
         cfg = self._build(values)
-        pose, t = self.cart.pose, self.cart.t
+        old = self.cart
         self.cart = ReferenceCart(cfg)
-        self.cart.pose, self.cart.t = pose, t
+        self.cart.pose, self.cart.t = old.pose, old.t
+        self.cart.set_command(*old.command)
+
+    @staticmethod
+    def _runtime_check(old, new):
+        # a waypoints path is planned from t = 0 at start-up: v_r and the shape stay
+        if 'waypoints' not in (old['shape'], new['shape']):
+            return
+        for name in ('shape', 'v_r'):
+            if new[name] != old[name]:
+                raise ParameterError(name, f'the waypoints path is planned at start-up: '
+                                     f'{STARTUP_ONLY}')
 
     def _on_teleop(self, msg):
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
@@ -104,10 +145,13 @@ class ReferenceCartNode(LoopNode):
 
     def _teleop_watchdog(self, now_ns):
         timeout = self.params.values['teleop_timeout_s']
-        if (self.cart.config.shape == 'teleop' and timeout > 0.0
-                and self._last_teleop_ns is not None
-                and now_ns - self._last_teleop_ns > timeout * 1e9):
+        stale = (self.cart.config.shape == 'teleop' and timeout > 0.0
+                 and self._last_teleop_ns is not None
+                 and now_ns - self._last_teleop_ns > timeout * 1e9)
+        if stale:
             self.cart.set_command(0.0, 0.0)
+        self.watchdog.update(f'no reference/cmd_vel for {timeout:g} s (teleop_timeout_s): '
+                             'the reference stops' if stale else None, now_ns)
 
     def _on_clock(self, msg):
         t_ns = stamp_ns(msg.clock)
@@ -117,6 +161,7 @@ class ReferenceCartNode(LoopNode):
         if not self.drops.accept('/clock', _NoHeader(msg.clock), []):
             return  # time went backwards
         self._teleop_watchdog(self.get_clock().now().nanoseconds)
+        self.sim_time_ns = t_ns
         self._publish(t_ns)
 
     def _on_timer(self):
