@@ -42,9 +42,10 @@ KEY_OF_MODULE = {
 }
 # import name -> its pip distribution, for the modules without a rosdep key
 PIP_ONLY = {'mcap': 'mcap'}
-# the tests' own helper modules and the benchmarks' (test_peers skips without its peers)
-LOCAL = {'mobile_robot_control', 'conftest', 'entry_points', 'lossy_relay', 'ros_helpers',
-         'ros_loop', 'peers'}
+# the package, and the tests' and benchmarks' own modules (imported by one another)
+LOCAL = {'mobile_robot_control'} | {
+    os.path.splitext(f)[0] for d in ('test', 'benchmarks')
+    for f in os.listdir(os.path.join(REPO, d)) if f.endswith('.py')}
 
 
 def _keys():
