@@ -74,6 +74,8 @@ def double_quoted(source):
 
 @pytest.mark.slow
 @pytest.mark.flake8
+# linting every file takes ~20 s on a quiet machine, minutes on a loaded one
+@pytest.mark.timeout(600)
 @pytest.mark.linter
 def test_flake8(monkeypatch):
     monkeypatch.chdir(REPO)

@@ -17,6 +17,8 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 @pytest.mark.slow
 @pytest.mark.linter
+# linting every file takes ~20 s on a quiet machine, minutes on a loaded one
+@pytest.mark.timeout(600)
 @pytest.mark.pep257
 def test_pep257(monkeypatch):
     monkeypatch.chdir(REPO)
