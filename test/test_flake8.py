@@ -14,10 +14,12 @@ escape; triple-quoted strings are free).
 """
 
 import io
+import json
 import os
+import subprocess
+import sys
 import tokenize
 
-from ament_flake8.main import main_with_errors
 import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -72,14 +74,31 @@ def double_quoted(source):
     return found
 
 
+def _ament_flake8(cwd):
+    """
+    Run ament_flake8 as its test template does, in a fresh interpreter; return (rc, errors).
+
+    flake8 forks worker processes: forked from this test process, where other tests have
+    started rclpy's middleware threads, they crashed (segmentation faults in the workers).
+    """
+    code = ('import json, sys\n'
+            'from ament_flake8.main import main_with_errors\n'
+            'rc, errors = main_with_errors(argv=[])\n'
+            'sys.stdout.write(json.dumps([rc, list(errors)]))\n')
+    out = subprocess.run([sys.executable, '-c', code], cwd=str(cwd), capture_output=True,
+                         text=True, check=False)
+    assert out.stdout, out.stderr
+    rc, errors = json.loads(out.stdout.strip().splitlines()[-1])
+    return rc, errors
+
+
 @pytest.mark.slow
 @pytest.mark.flake8
 # linting every file takes ~20 s on a quiet machine, minutes on a loaded one
 @pytest.mark.timeout(600)
 @pytest.mark.linter
-def test_flake8(monkeypatch):
-    monkeypatch.chdir(REPO)
-    rc, errors = main_with_errors(argv=[])
+def test_flake8():
+    rc, errors = _ament_flake8(REPO)
     assert rc == 0, \
         'Found %d code style errors / warnings:\n' % len(errors) + \
         '\n'.join(errors)
@@ -87,12 +106,11 @@ def test_flake8(monkeypatch):
 
 @pytest.mark.flake8
 @pytest.mark.linter
-def test_flake8_checks_99_columns(tmp_path, monkeypatch):
+def test_flake8_checks_99_columns(tmp_path):
     (tmp_path / 'fits.py').write_text("X = '" + 'a' * 93 + "'\n", encoding='utf-8')
     (tmp_path / 'long.py').write_text("X = '" + 'a' * 94 + "'\n", encoding='utf-8')
     assert len(open(tmp_path / 'fits.py').readline().rstrip('\n')) == 99
-    monkeypatch.chdir(tmp_path)
-    rc, errors = main_with_errors(argv=[])
+    rc, errors = _ament_flake8(tmp_path)
     assert rc == 1
     assert len(errors) == 1 and 'long.py:1:100: E501 line too long (100 > 99' in errors[0]
 
