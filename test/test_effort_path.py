@@ -144,6 +144,7 @@ def test_lockstep_effort_loop_equals_offline_simulation(plant_interface, resend)
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(400)   # four node processes stepping in lockstep: minutes on a busy machine
 def test_effort_loop_as_processes_equals_offline_simulation(ros_context):
     """Controller and plant as separate processes on the effort path only: the same numbers."""
     path = os.path.join(CONFIG, 'uncertain.yaml')
