@@ -41,7 +41,9 @@ from mobile_robot_control.core.batch import PlantBatch, simulate_batch
 sc = load_scenario(sys.argv[1])
 if 'robust_weighting' in sc.values['dynamic_controller']:
     # the same loop as the baseline's: its printed W = I (the new default weights per channel)
-    sc = sc.with_values('dynamic_controller', robust_weighting='identity')
+    sc = sc.with_values('dynamic_controller', robust_weighting='identity',
+                        wheel_torque_limit=0.0)
+    sc = sc.with_values('plant_simulator', wheel_torque_limit=0.0)
 what = sys.argv[2]
 if what == 'a':
     t0 = time.perf_counter()
@@ -95,7 +97,7 @@ def side_by_side(trees, scenario, args, repeats, label):
     out = {name: [] for name in trees}
     for i in range(repeats):
         for name, tree in trees.items():
-            out[name].append(measure(tree, scenario, args))
+            out[name].append(measure(tree, scenario.format(tree=tree), args))
             log(f'  {label} {name} run {i + 1}/{repeats}: {out[name][-1]["s"]:.3f} s')
     return out
 
@@ -112,7 +114,7 @@ def main(argv=None):
         base = extract(args.baseline, tmp)
         trees = {'baseline': base, 'current': REPO}
         # one scenario file for both: the baseline's uncertain.yaml (no torque limit then)
-        scenario = os.path.join(base, 'config', 'uncertain.yaml')
+        scenario = os.path.join('{tree}', 'config', 'uncertain.yaml')
         log(f'(a) simulate(), uncertain, 30 s: baseline {args.baseline} and current')
         a = side_by_side(trees, scenario, ['a'], args.repeats, '(a)')
         log(f'(b) simulate_batch(), N = {args.n}, {args.duration:g} s')
@@ -127,9 +129,9 @@ def main(argv=None):
         '',
         f'Each figure is the median of {args.repeats} fresh processes, baseline and current '
         'alternating in one run (`benchmarks/bench_baseline.py`; the baseline tree is '
-        '`git archive` of that commit). Both run the same file, the baseline\'s '
-        '`uncertain.yaml` (without the motor limit the current file adds), the current code '
-        'with `robust_weighting: identity`: the same loop, so the same numbers.',
+        '`git archive` of that commit). Each runs its own `uncertain.yaml`, the current one '
+        'without the motor limit it adds and with `robust_weighting: identity`: the same '
+        'loop, so the same numbers.',
         '',
         '| measurement | baseline | current | current / baseline | goal | |',
         '|---|---|---|---|---|---|',
