@@ -36,6 +36,9 @@ from mobile_robot_control.nodes.qos import LOOP_QOS
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 PARAMS = os.path.join(CONFIG, 'paper.yaml')
+# Each test's graph runs in a namespace of its own (the nodes' topics are relative): a node
+# of another test in the same ROS domain, still shutting down, cannot feed this one.
+NAMESPACE = f'/faults_{os.getpid()}'
 
 # --- 1. controller killed -------------------------------------------------------------------
 CMD_TIMEOUT_S = 0.3
@@ -77,7 +80,7 @@ class Observer(Node):
     """Records odometry (``truth``), reference poses and ``/diagnostics`` statuses."""
 
     def __init__(self, truth='odom', **kwargs):
-        super().__init__('fault_observer', **kwargs)
+        super().__init__('fault_observer', namespace=NAMESPACE, **kwargs)
         self.odom = []   # (stamp s, x, y, v, w)
         self.ref = []    # (stamp s, x, y)
         self.status = {}  # node name -> [DiagnosticStatus]
@@ -134,7 +137,8 @@ class NodeProcesses:
         """Start ``node`` in real time on the paper's parameters."""
         self.procs[node] = subprocess.Popen(
             [sys.executable, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
-             '--params-file', PARAMS, '-p', 'time_mode:=realtime', *self.args.get(node, ())])
+             '--params-file', PARAMS, '-p', 'time_mode:=realtime', '-r', f'__ns:={NAMESPACE}',
+             *self.args.get(node, ())])
         return self.procs[node]
 
     def start_loop(self, executor, observer):
@@ -268,7 +272,12 @@ def test_controller_killed_robot_brakes_and_new_controller_recovers(ros_context)
         spin_until(executor, lambda: observer.odom[-1][0] > t_stop + STOP_HOLD_S, 5.0)
         after = [o for o in observer.odom if o[0] >= t_stop]
         assert after[-1][0] > t_stop + STOP_HOLD_S, 'the plant keeps publishing'
-        assert all(stopped(o) for o in after), 'and the robot stays at rest'
+        moving = [o for o in after if not stopped(o)]
+        assert not moving, (
+            f'and the robot stays at rest: {len(moving)} of {len(after)} odometry messages '
+            f'moving, the first {moving[0][0] - t_stop:.2f} s after the stop (v {moving[0][3]:.3f}'
+            f' m/s, w {moving[0][4]:.3f} rad/s); publishers: cmd_wrench '
+            f'{observer.count_publishers("cmd_wrench")}, odom {observer.count_publishers("odom")}')
 
         nodes.start('dynamic_controller')
         t_restart = time.time()
@@ -306,7 +315,7 @@ def test_lossy_odometry_loop_stays_stable(ros_context):
     """
     executor = SingleThreadedExecutor(context=ros_context)
     observer = Observer(truth='odom_raw', context=ros_context)
-    relay = LossyRelay(DROP_FRACTION, seed=DROP_SEED, context=ros_context)
+    relay = LossyRelay(DROP_FRACTION, seed=DROP_SEED, namespace=NAMESPACE, context=ros_context)
     executor.add_node(observer)
     executor.add_node(relay)
     nodes = NodeProcesses({
