@@ -20,7 +20,10 @@ Shapes:
 * ``waypoints``: drive straight at ``v_r`` between points, turning in place at ``turn_rate``;
   a segment whose ``segment_directions`` entry is -1 is driven backwards (the cart faces
   away from the next point, ``v_r < 0``): a three-point turn, a parking manoeuvre,
-* ``teleop``: ``v_r, w_r`` come from outside (:meth:`ReferenceCart.set_command`).
+* ``teleop``: ``v_r, w_r`` come from outside (:meth:`ReferenceCart.set_command`),
+* ``excitation``: a multi-sine in ``v_r`` and ``w_r`` to record a run for identification
+  (:func:`excitation_profile`): both signs of ``v`` and ``w``, speed changes for ``vdot``,
+  turning for ``wdot``; the path closes after each period when its mean speed is 0.
 """
 
 import math
@@ -31,12 +34,21 @@ from .spec import SHAPES, spec_dataclass  # noqa: F401 (SHAPES re-exported)
 
 _R = 'reference_cart'
 BESSEL_J0_FIRST_ZERO = 2.404825557695773
+# The excitation's harmonics of 1 / period_s: odd ones in v_r, even ones in w_r, so that
+# v_r(t + P/2) = -v_r(t) and w_r(t + P/2) = w_r(t), and the heading repeats every P/2: the
+# second half-period retraces the first one's displacement backwards (the path closes when
+# the mean speed is 0). No sum or difference of two w_r harmonics is another one's double
+# or 12 (0.2 Hz at the default 60 s period, the uncertain plant's disturbance): see
+# docs/usage.md, identification.
+EXCITATION_SPEED_HARMONICS = (3, 7, 15, 29)
+EXCITATION_YAW_HARMONICS = (2, 8, 18, 28)
 # The cart is a unicycle: the ideal velocity plant of eq. 4 with d = 0, driven by (v_r, w_r).
 _UNICYCLE = plant_rhs(1.0, 1.0, 0.0, velocity_plant=True)
 
 
 @spec_dataclass(_R, ('shape', 'v_r', 'w_r', 'initial_pose', 'period_s', 'lane_change_heading',
-                     'turn_rate', 'segment_directions'))
+                     'turn_rate', 'segment_directions', 'speed_amplitude',
+                     'yaw_rate_amplitude'))
 class ReferenceConfig:
     """
     Shape and parameters of the reference cart (SI units).
@@ -62,6 +74,64 @@ class ReferenceConfig:
             if self.v_r <= 0.0:
                 raise ParameterError('v_r', 'must be > 0 for the waypoints shape')
         object.__setattr__(self, 'waypoints', pts)
+
+
+def _schroeder_phases(n):
+    """Return Schroeder's phases ``-pi k (k + 1) / n``: a low crest factor for n sines."""
+    return tuple(-math.pi * k * (k + 1) / n for k in range(n))
+
+
+def multisine_peak(harmonics, samples=20000):
+    """
+    Return ``max |sum_k sin(2 pi h_k s + phi_k)|`` over one period (Schroeder phases).
+
+    On a grid of ``samples`` points of ``s`` in ``[0, 1)`` (a lower bound of the peak).
+    """
+    phases = _schroeder_phases(len(harmonics))
+    return max(abs(sum(math.sin(2.0 * math.pi * h * i / samples + p)
+                       for h, p in zip(harmonics, phases))) for i in range(samples))
+
+
+# multisine_peak of the two harmonic sets, refined to 1e-12 offline (test_core_reference.py
+# checks them): computing them at import would cost a third of a second
+EXCITATION_PEAKS = (3.696642287491837, 3.756802049424746)
+
+
+def multisine(t, period_s, harmonics, amplitude, peak):
+    """
+    Return ``(s(t), s'(t))`` of ``s = (amplitude / peak) sum_k sin(2 pi h_k t / P + phi_k)``.
+
+    Schroeder phases ``phi_k``; ``peak`` is the sum's largest magnitude, so that
+    ``|s| <= amplitude``.
+    """
+    scale = amplitude / peak
+    om = 2.0 * math.pi / period_s
+    s = ds = 0.0
+    for h, p in zip(harmonics, _schroeder_phases(len(harmonics))):
+        a = om * h * t + p
+        s += math.sin(a)
+        ds += om * h * math.cos(a)
+    return scale * s, scale * ds
+
+
+def excitation_profile(t, v_mean, speed_amplitude, yaw_rate_amplitude, period_s):
+    """
+    Return ``(v_r, w_r, vdot_r, wdot_r)`` of the ``excitation`` shape at time ``t`` [s].
+
+    ``v_r = v_mean + multi-sine`` of :data:`EXCITATION_SPEED_HARMONICS` bounded by
+    ``speed_amplitude``, ``w_r`` the multi-sine of :data:`EXCITATION_YAW_HARMONICS` bounded
+    by ``yaw_rate_amplitude`` (harmonics of ``1 / period_s``, Schroeder phases). Over whole
+    periods every harmonic is orthogonal to the others, and the path of a zero-mean ``v_r``
+    closes after each period.
+
+    >>> [round(x, 6) + 0.0 for x in excitation_profile(0.0, 0.0, 0.6, 0.8, 60.0)]
+    [0.0, 0.0, -0.441922, -0.579794]
+    """
+    v, dv = multisine(t, period_s, EXCITATION_SPEED_HARMONICS, speed_amplitude,
+                      EXCITATION_PEAKS[0])
+    w, dw = multisine(t, period_s, EXCITATION_YAW_HARMONICS, yaw_rate_amplitude,
+                      EXCITATION_PEAKS[1])
+    return v_mean + v, w, dv, dw
 
 
 def _waypoint_schedule(cfg):
@@ -135,6 +205,9 @@ class ReferenceCart:
                 0.5 * a * om * om * math.cos(om * t)
         if shape == 'teleop':
             return self._command[0], self._command[1], 0.0, 0.0
+        if shape == 'excitation':
+            return excitation_profile(t, cfg.v_r, cfg.speed_amplitude, cfg.yaw_rate_amplitude,
+                                      cfg.period_s)
         for t0, dur, v, w in self._schedule:
             if t < t0 + dur:
                 return v, w, 0.0, 0.0

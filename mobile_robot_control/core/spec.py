@@ -33,7 +33,8 @@ PSI3_SOURCES = ('commanded', 'measured')
 SATURATIONS = ('scale', 'turn_priority')
 ROBUST_WEIGHTINGS = ('inertia', 'identity')
 KINEMATIC_LAWS = ('reversible', 'printed')
-SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'lane_change', 'waypoints', 'teleop')
+SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'lane_change', 'waypoints', 'teleop',
+          'excitation')
 
 
 @dataclass(frozen=True)
@@ -119,16 +120,23 @@ COMMON = [
 
 REFERENCE = COMMON + [
     _s('shape', 'circle', 'reference shape', choices=SHAPES),
-    _s('v_r', 0.5, 'reference forward speed v_r', lo=-10.0, hi=10.0, unit='m/s'),
+    _s('v_r', 0.5, 'reference forward speed v_r (excitation: the mean of v_r(t))', lo=-10.0,
+       hi=10.0, unit='m/s'),
     _s('w_r', 0.125, 'reference yaw rate w_r (spiral: its growth rate in rad/s^2)',
        lo=-10.0, hi=10.0, unit='rad/s'),
     _s('initial_pose', [0.0, 0.0, 0.0], 'reference start pose x, y, yaw in odom',
        lo=-1e6, hi=1e6, length=3, unit='m, m, rad', read_only=True),
-    _s('period_s', 60.0, 'figure_eight period; lane_change: duration of one lane change',
+    _s('period_s', 60.0, 'figure_eight period; lane_change: duration of one lane change; '
+       'excitation: period of the multi-sine (the path closes after each period when v_r = 0)',
        lo=0.1, hi=1e5, unit='s'),
     _s('lane_change_heading', 0.3, 'lane_change: largest heading excursion A of '
        'th = th0 +- A sin^2(pi t / period_s), alternately left and right', lo=0.0, hi=1.5,
        unit='rad'),
+    _s('speed_amplitude', 0.6, 'excitation: bound of the multi-sine v_r(t) - v_r (odd '
+       'harmonics of 1 / period_s: both signs of v, speed changes for vdot)', lo=0.0, hi=10.0,
+       unit='m/s'),
+    _s('yaw_rate_amplitude', 0.8, 'excitation: bound of the multi-sine w_r(t) (even harmonics '
+       'of 1 / period_s: turning both ways, wdot)', lo=0.0, hi=10.0, unit='rad/s'),
     _s('waypoints', [0.0], 'waypoints shape: flat list x0, y0, x1, y1, ... '
        '(ignored if waypoints_file is set)', lo=-1e6, hi=1e6, unit='m'),
     _s('waypoints_file', '', 'waypoints shape: text file of "x y" lines in metres'),

@@ -1,0 +1,46 @@
+# Excitation for identification: the uncertain plant (mass and inertia +30 %, friction, a
+# sinusoidal disturbance plus noise) driven along a multi-sine in v_r and w_r (both signs of
+# v and w, speed changes and turning) for two periods: record it, then `identify` the model.
+/**:
+  ros__parameters:
+    time_mode: lockstep
+    control_rate_hz: 100.0
+
+reference_cart:
+  ros__parameters:
+    shape: excitation
+    v_r: 0.0                   # m/s, mean speed: 0 closes the path after each period
+    speed_amplitude: 0.6       # m/s, |v_r| bound
+    yaw_rate_amplitude: 0.8    # rad/s, |w_r| bound
+    period_s: 60.0
+    initial_pose: [0.0, 0.0, 0.0]
+
+kinematic_commander:
+  ros__parameters:
+    reference_accel_required: true
+
+dynamic_controller:
+  ros__parameters:
+    controller: robust_adaptive
+    wheel_torque_limit: 20.0   # N m per wheel, as the plant's motors
+    nominal:
+      mass: 50.0
+      inertia: 6.0
+      com_offset: 0.1
+
+plant_simulator:
+  ros__parameters:
+    wheel_torque_limit: 20.0
+    mass: 65.0
+    inertia: 7.8
+    com_offset: 0.1
+    friction:
+      viscous: [5.0, 1.0]
+      coulomb: [10.0, 2.0]
+    disturbance:
+      amplitude: [20.0, 3.0]
+      frequency_hz: 0.2
+      noise_bound: [5.0, 1.0]
+      seed: 1
+    initial_pose: [0.0, 0.0, 0.0]
+    duration_s: 120.0
