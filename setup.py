@@ -26,6 +26,7 @@ CONSOLE_SCRIPTS = [
     'demo = mobile_robot_control.cli:demo_main',
     'compare_controllers = mobile_robot_control.cli:compare_main',
     'montecarlo = mobile_robot_control.cli:montecarlo_main',
+    'identify = mobile_robot_control.analysis.identify:main',
     'parameter_docs = mobile_robot_control.nodes.doc:main',
 ]
 

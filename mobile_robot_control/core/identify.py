@@ -677,9 +677,10 @@ class Identification:
         for name in NAMES + ('d', 'I'):
             est = self[name]
             exc = self.excitation.get(name)
+            # '-': a column that the twist's noise does not enter (its excitation is moot)
+            exc = '' if exc is None else '-' if math.isinf(exc) else _fmt_ratio(exc)
             rows.append((name, f'{est.value:.5g}', f'[{est.low:.5g}, {est.high:.5g}]',
-                         est.unit, '' if exc is None else _fmt_ratio(exc),
-                         ', '.join(est.flags) or 'ok'))
+                         est.unit, exc, ', '.join(est.flags) or 'ok'))
         widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
         lines = ['  '.join(c.ljust(wd) for c, wd in zip(r, widths)).rstrip() for r in rows]
         lines.insert(1, '  '.join('-' * wd for wd in widths))

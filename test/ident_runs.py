@@ -1,0 +1,122 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Bags of the plant simulator with known truth, for the identification tests.
+
+:func:`record_run` runs the lockstep loop offline (the very loop of ``core.simulate``, which
+a lockstep ROS run equals to rounding: ``test_nodes_equivalence.py``) and writes what the
+nodes publish, in their message types and stamps, with the package's MCAP writer: ``odom``
+and ``joint_states`` (the plant), ``reference``, ``cmd_vel``, ``cmd_wrench``. Optionally the
+odometry's twist carries white sensor noise, which the controller sees too (the plant
+itself has no such option): the run is then as a real robot's, where the wheel encoders'
+noise reaches the commands.
+"""
+
+from geometry_msgs.msg import TwistStamped, WrenchStamped
+from mobile_robot_control.bag.writer import BagWriter
+from mobile_robot_control.core.dynamic import DynamicController
+from mobile_robot_control.core.model import wheel_speeds, wheel_torques
+from mobile_robot_control.core.scenario import load_scenario
+from mobile_robot_control.core.simulate import build_loop, closed_loop, period_ns
+from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp
+from mobile_robot_control.nodes.qos import LOOP_QOS
+from nav_msgs.msg import Odometry
+import numpy as np
+from sensor_msgs.msg import JointState
+
+EXCITATION = dict(shape='excitation', v_r=0.0, speed_amplitude=0.6, yaw_rate_amplitude=0.8,
+                  period_s=60.0, initial_pose=[0.0, 0.0, 0.0])
+
+
+class NoisyOdometry:
+    """A plant whose odometry twist carries white noise of std ``noise = (v, w)``."""
+
+    def __init__(self, plant, noise, seed):
+        self.plant = plant
+        self.noise = noise
+        self.rng = np.random.default_rng(seed)
+        self.applied_before = (0.0, 0.0)   # the wrench of the period that ended now
+
+    def odometry(self):
+        x, y, yaw, v, w = self.plant.odometry()
+        nv, nw = self.rng.normal(0.0, 1.0, 2) * self.noise
+        return x, y, yaw, v + nv, w + nw
+
+    def step(self, command, duration):
+        out = self.plant.step(command, duration)
+        self.applied_before = self.plant.applied
+        return out
+
+
+def truth(scenario):
+    """Return the true ``theta`` of eq. 12 (and ``d``, ``I``) of a scenario's plant."""
+    plant = scenario.plant()
+    rob, fr, dist = plant.robot, plant.friction, plant.disturbance
+    m, d = rob.mass, rob.com_offset
+    return {'m': m, 'm d': m * d, 'I + m d^2': rob.inertia + m * d * d,
+            'f_v1': fr.viscous[0], 'f_c1': fr.coulomb[0], 'c_1': dist.constant[0],
+            'f_v2': fr.viscous[1], 'f_c2': fr.coulomb[1], 'c_2': dist.constant[1],
+            'd': d, 'I': rob.inertia}
+
+
+def scenario_for(path, reference=None, **plant):
+    """Load a scenario, with other ``reference_cart`` values and plant values if given."""
+    scenario = load_scenario(path)
+    if reference:
+        scenario = scenario.with_values('reference_cart', **reference)
+    if plant:
+        scenario = scenario.with_values('plant_simulator', **plant)
+    return scenario
+
+
+def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0):
+    """
+    Run ``scenario`` for ``duration_s`` offline and write its topics to the MCAP ``path``.
+
+    Stamps (header and ``log_time``) are the lockstep times ``k / control_rate_hz``.
+    ``odom_noise``: std of white noise on the odometry's ``(v, w)`` [m/s, rad/s], seen by
+    the controller and recorded (``joint_states`` velocities follow from the same noisy
+    twist). Returns the number of control periods written.
+    """
+    cart, gains, ctrl_cfg, plant = build_loop(scenario)
+    noisy = NoisyOdometry(plant, np.asarray(odom_noise, dtype=float), seed)
+    rob = plant.config.robot
+    r, half = rob.wheel_radius, rob.half_axle_length
+    dt_ns = period_ns(scenario.control_rate_hz)
+    steps = int(round(duration_s * 1e9 / dt_ns))
+    ctrl = DynamicController(ctrl_cfg)
+    qos = [LOOP_QOS]
+    wheel_angle = [0.0, 0.0]
+    with BagWriter(path, overwrite=True) as bag:
+        def sink(k, row):
+            t_ns = k * dt_ns
+            stamp = ns_to_stamp(t_ns)
+            v, w = row['twist']
+            odom = fill_odom(Odometry(), stamp, row['pose'], (v, w), 'odom', 'base_link')
+            joint = JointState()
+            joint.header.stamp = stamp
+            joint.name = ['right_wheel_joint', 'left_wheel_joint']
+            speeds = wheel_speeds(v, w, r, half)
+            wheel_angle[0] += speeds[0] * dt_ns * 1e-9
+            wheel_angle[1] += speeds[1] * dt_ns * 1e-9
+            joint.position = list(wheel_angle)
+            joint.velocity = [float(s) for s in speeds]
+            joint.effort = [float(e) for e in wheel_torques(*noisy.applied_before, r, half)]
+            ref = fill_odom(Odometry(), stamp, row['ref_pose'], row['ref_twist'], 'odom',
+                            'reference')
+            cmd = TwistStamped()
+            cmd.header.stamp = stamp
+            cmd.header.frame_id = 'base_link'
+            cmd.twist.linear.x, cmd.twist.angular.z = (float(c) for c in row['v_c'])
+            wrench = WrenchStamped()
+            wrench.header.stamp = stamp
+            wrench.header.frame_id = 'base_link'
+            wrench.wrench.force.x, wrench.wrench.torque.z = (float(c) for c in row['wrench'])
+            for topic, msg in (('/joint_states', joint), ('/odom', odom),
+                               ('/reference', ref), ('/cmd_vel', cmd),
+                               ('/cmd_wrench', wrench)):
+                bag.write_message(topic, msg, t_ns, t_ns, qos_profiles=qos)
+
+        closed_loop(cart, gains, ctrl, noisy, steps, dt_ns, sink, r, half,
+                    ctrl_cfg.kind == 'kinematic')
+    return steps + 1
