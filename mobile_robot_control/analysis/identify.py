@@ -60,9 +60,18 @@ def _topic(namespace, name):
     return f'/{ns}/{name}' if ns else f'/{name}'
 
 
-def _stamp(msg, log_time_ns):
-    ns = stamp_ns(msg.header.stamp)
-    return ns if ns > 0 else log_time_ns
+def _by_stamp(items):
+    """
+    Return ``{stamp_ns: values}`` of ``[(header_ns, log_ns, values), ...]``, first one kept.
+
+    Header stamps (a lockstep run's start at 0 is a stamp like any other); a topic whose
+    stamps are all zero (a driver that leaves them unset) goes by its receive times.
+    """
+    unstamped = all(h == 0 for h, _, _ in items)
+    out = {}
+    for header_ns, log_ns, values in items:
+        out.setdefault(log_ns if unstamped else header_ns, values)
+    return out, unstamped
 
 
 def _wheel_order(names):
@@ -115,24 +124,29 @@ def read_run(path, namespace='', source='auto', wheel_radius=None, half_axle_len
 
 
 def _read_odom(path, odom_topic, wrench_topic):
-    twist, wrench = {}, {}
+    items = {odom_topic: [], wrench_topic: []}
     for item in read_messages(path, topics=[odom_topic, wrench_topic]):
         msg = item.message
-        stamp = _stamp(msg, item.log_time_ns)
         if item.topic == odom_topic:
-            t = msg.twist.twist
-            twist.setdefault(stamp, (t.linear.x, t.angular.z))
+            values = (msg.twist.twist.linear.x, msg.twist.twist.angular.z)
         else:
-            wrench.setdefault(stamp, (msg.wrench.force.x, msg.wrench.torque.z))
+            values = (msg.wrench.force.x, msg.wrench.torque.z)
+        items[item.topic].append((stamp_ns(msg.header.stamp), item.log_time_ns, values))
+    twist, odom_unstamped = _by_stamp(items[odom_topic])
+    wrench, wrench_unstamped = _by_stamp(items[wrench_topic])
+    if odom_unstamped != wrench_unstamped:
+        raise UsageError(f'{path}: one of {odom_topic} and {wrench_topic} has header stamps, '
+                         'the other none: they cannot be aligned')
     ts, tu = sorted(twist), sorted(wrench)
     return {'t': np.array(ts, dtype=np.int64) * 1e-9, 'twist': np.array([twist[s] for s in ts]),
             't_u': np.array(tu, dtype=np.int64) * 1e-9,
             'wrench': np.array([wrench[s] for s in tu]), 'hold': 'forward',
-            'source': f'{odom_topic} twist, {wrench_topic} held from its stamp'}
+            'source': f'{odom_topic} twist, {wrench_topic} held from its stamp'
+                      + (' (receive times: no header stamps)' if odom_unstamped else '')}
 
 
 def _read_joints(path, topic, r, half):
-    rows = {}
+    items = []
     order = None
     for item in read_messages(path, topics=[topic]):
         msg = item.message
@@ -141,8 +155,9 @@ def _read_joints(path, topic, r, half):
         i, j = order
         if len(msg.velocity) <= max(i, j) or len(msg.effort) <= max(i, j):
             raise UsageError(f'{path}: {topic} lacks wheel velocities or efforts')
-        stamp = _stamp(msg, item.log_time_ns)
-        rows.setdefault(stamp, (msg.velocity[i], msg.velocity[j], msg.effort[i], msg.effort[j]))
+        items.append((stamp_ns(msg.header.stamp), item.log_time_ns,
+                      (msg.velocity[i], msg.velocity[j], msg.effort[i], msg.effort[j])))
+    rows, _ = _by_stamp(items)
     ts = sorted(rows)
     a = np.array([rows[s] for s in ts])
     v = 0.5 * r * (a[:, 0] + a[:, 1])
