@@ -16,13 +16,14 @@ import subprocess
 from conftest import CONFIG
 from entry_points import command, source_env
 from ident_runs import EXCITATION, record_run, scenario_for, truth
-from mobile_robot_control.analysis.identify import identify_bag
+from mobile_robot_control.analysis.identify import identify_bag, window
 from mobile_robot_control.bag.writer import BagWriter
 from mobile_robot_control.core import identify as ID
 from mobile_robot_control.core.metrics import metrics_of
 from mobile_robot_control.core.param_file import load_scenarios
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
+import numpy as np
 import pytest
 from std_msgs.msg import String
 
@@ -185,3 +186,13 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path):
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith('error: '), proc.stderr
         assert message in lines[0], proc.stderr
+
+
+def test_a_window_of_the_run():
+    t = np.arange(0.0, 10.0, 0.5)
+    run = {'t': t, 'twist': np.zeros((len(t), 2)), 't_u': t, 'wrench': np.ones((len(t), 2)),
+           'hold': 'forward', 'source': ''}
+    part = window(run, start_s=2.0, end_s=4.0)
+    assert part['t'].tolist() == [2.0, 2.5, 3.0, 3.5, 4.0]
+    assert part['t_u'][0] <= 2.0 and part['t_u'][-1] == 4.0   # the command acting at 2 s
+    assert window(run) is run
