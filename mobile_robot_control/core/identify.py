@@ -716,7 +716,7 @@ class Component:
     """
     A disturbance that the residual showed and that was added to the model (not eq. 12's).
 
-    ``kind`` is ``'step'`` (``at``: its time [s], on the run's clock) or ``'sinusoid'``
+    ``kind`` is ``'step'`` (``at``: its time [s] after the run's first sample) or ``'sinusoid'``
     (``at``: its frequency [Hz]); ``force`` and ``torque`` are the step's size or the
     sinusoid's amplitude in each channel, as :class:`Estimate`.
     """
@@ -728,7 +728,8 @@ class Component:
 
     def describe(self):
         """Return one line: what was found, where, and how large."""
-        where = f'at t = {self.at:.2f} s' if self.kind == 'step' else f'of {self.at:.4g} Hz'
+        where = f'{self.at:.2f} s after the start' if self.kind == 'step' else \
+            f'of {self.at:.4g} Hz'
         f, n = self.force, self.torque
         return (f'{self.kind} {where}: {f.value:.3g} N (+-{f.high - f.value:.2g}), '
                 f'{n.value:.3g} N m (+-{n.high - n.value:.2g})')
@@ -887,14 +888,30 @@ def _refine_frequency(reg, X, f, groups, confidence, iterations=5):
     return f
 
 
-def _components(reg, groups, confidence, max_components, min_share, max_inflation):
+def _large_enough(reg, X, cols, groups, confidence, min_size):
+    """Whether a component's size (a step, an amplitude) is ``min_size`` of a channel's RMS."""
+    n = reg.n
+    fit, _ = _weighted_fit(np.hstack([X, cols]), reg.y, n, groups, 'iid', confidence)
+    coef = fit.theta[X.shape[1]:]
+    half = len(coef) // 2
+    for c, part in enumerate((coef[:half], coef[half:])):
+        rows = reg.y[c * n:(c + 1) * n]
+        if math.hypot(*part) >= min_size * float(np.sqrt(np.mean(rows * rows))):
+            return True
+    return False
+
+
+def _components(reg, groups, confidence, max_components, min_share, max_inflation,
+                min_size=0.01):
     """
     Find the steps and sinusoids of the residual that the model lacks (greedy, largest first).
 
     A candidate is kept when it explains at least ``min_share`` of the weighted residual's
-    sum of squares and its columns are not mostly the motion's own (variance inflation
+    sum of squares, its columns are not mostly the motion's own (variance inflation
     against the model's columns below ``max_inflation``: a residual at the excitation's
-    frequencies is a model error, not a disturbance). Returns ``[(kind, at), ...]``.
+    frequencies is a model error, not a disturbance), and it is not negligible (a step or an
+    amplitude of at least ``min_size`` of a channel's RMS force). Returns
+    ``[(kind, at), ...]``.
     """
     n = reg.n
     found = []
@@ -915,6 +932,8 @@ def _components(reg, groups, confidence, max_components, min_share, max_inflatio
                 at = _refine_frequency(reg, X, at, groups, confidence)
             cols = _component_columns(reg, kind, at)
             if _max_inflation(X, cols, n) > max_inflation:
+                continue
+            if not _large_enough(reg, X, cols, groups, confidence, min_size):
                 continue
             found.append((kind, at))
             X = np.hstack([X, cols])
