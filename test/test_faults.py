@@ -133,12 +133,15 @@ class NodeProcesses:
         self.procs = {}
         self.retired = []
 
+    def command(self, node):
+        """Return the command line of ``node``: real time, paper's parameters, NAMESPACE."""
+        return [sys.executable, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
+                '--params-file', PARAMS, '-p', 'time_mode:=realtime', '-r', f'__ns:={NAMESPACE}',
+                *self.args.get(node, ())]
+
     def start(self, node):
         """Start ``node`` in real time on the paper's parameters."""
-        self.procs[node] = subprocess.Popen(
-            [sys.executable, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
-             '--params-file', PARAMS, '-p', 'time_mode:=realtime', '-r', f'__ns:={NAMESPACE}',
-             *self.args.get(node, ())])
+        self.procs[node] = subprocess.Popen(self.command(node))
         return self.procs[node]
 
     def start_loop(self, executor, observer):

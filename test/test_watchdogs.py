@@ -20,7 +20,6 @@ Waits end on what the test observes (odometry at rest, a status, a message), bou
 
 import os
 import subprocess
-import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -32,7 +31,7 @@ from rclpy.executors import SingleThreadedExecutor
 from mobile_robot_control.nodes.conversions import stamp_ns
 from mobile_robot_control.nodes.diagnostics import status_values
 from mobile_robot_control.nodes.qos import LOOP_QOS
-from test_faults import NodeProcesses, Observer, PARAMS, spin_until
+from test_faults import NAMESPACE, NodeProcesses, Observer, spin_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -64,10 +63,8 @@ class LoggedProcesses(NodeProcesses):
         self.logs[node] = path
         env = dict(os.environ, RCUTILS_LOGGING_BUFFERED_STREAM='0', PYTHONUNBUFFERED='1')
         with open(path, 'w') as out:
-            self.procs[node] = subprocess.Popen(
-                [sys.executable, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
-                 '--params-file', PARAMS, '-p', 'time_mode:=realtime',
-                 *self.args.get(node, ())], stdout=out, stderr=subprocess.STDOUT, env=env)
+            self.procs[node] = subprocess.Popen(self.command(node), stdout=out,
+                                                stderr=subprocess.STDOUT, env=env)
         return self.procs[node]
 
     def log(self, node, since=0):
@@ -94,7 +91,7 @@ class Watcher(Observer):
 
     def status_of(self, node, since_s=0.0):
         """Return the statuses of ``/<node>`` received after ``since_s`` (wall time)."""
-        return [st for t, st in self.stamped.get('/' + node, []) if t > since_s]
+        return [st for t, st in self.stamped.get(f'{NAMESPACE}/{node}', []) if t > since_s]
 
     def _on_diag(self, msg):
         super()._on_diag(msg)
