@@ -148,6 +148,13 @@ def _effort_specs(what):
     ]
 
 
+def _publish_tf(what, more=''):
+    """Return the spec of ``publish_tf``: ``what`` (a transform and its pose) on /tf."""
+    return _s('publish_tf', True, f'also publish {what}, with its stamp, on /tf (needs '
+              'tf2_msgs; without it the node says so once and publishes no /tf)' + more,
+              read_only=True)
+
+
 COMMON = [
     _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
        'realtime: wall-clock timers, newest data', choices=TIME_MODES, read_only=True),
@@ -198,6 +205,7 @@ REFERENCE = COMMON + [
     _s('teleop_stamped', False, 'teleop: reference/cmd_vel carries geometry_msgs/TwistStamped '
        '(true) or geometry_msgs/Twist (false)', read_only=True),
     _s('child_frame_id', 'reference', 'frame of the reference twist (the cart itself)'),
+    _publish_tf('the transform world_frame_id -> child_frame_id: the pose of reference'),
 ]
 
 COMMANDER = COMMON + [
@@ -322,6 +330,8 @@ PLANT = COMMON + [
     _s('twist_covariance_diag', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
        'odometry twist covariance diagonal', lo=0.0, hi=1e9, length=6),
     _s('publish_clock', True, 'publish /clock (lockstep: always; realtime: when true)'),
+    _publish_tf('the transform world_frame_id -> base_frame_id: the pose of odom',
+                '; false where another node publishes it (wheel_odometry closing the loop)'),
 ] + _effort_specs('dynamic mode, the input: wrench (taubar on cmd_wrench), effort (wheel '
                   'torques on effort_topic, through Bbar, as the wheels of a gz_ros2_control '
                   'robot) or both (either; lockstep: the first command of a step counts)')
@@ -491,8 +501,7 @@ WHEEL_ODOMETRY = [
        'position) instead of the mean of two samples of the wheel speeds (velocity)'),
     _s('initial_pose', [0.0, 0.0, 0.0], 'pose x, y, yaw of base_link in odom at the first '
        'joint_states', lo=-1e6, hi=1e6, length=3, unit='m, m, rad', read_only=True),
-    _s('publish_tf', True, 'also publish the odom -> base_link transform on /tf (needs '
-       'tf2_msgs; without it the node says so once and publishes odom only)', read_only=True),
+    _publish_tf('the transform world_frame_id -> base_frame_id: the pose of odom'),
     _s('pose_covariance_diag', [1e-3, 1e-3, 1e-6, 1e-6, 1e-6, 1e-3],
        'odometry pose covariance diagonal x, y, z, roll, pitch, yaw', lo=0.0, hi=1e9,
        length=6),

@@ -7,8 +7,9 @@ Subscribes ``cmd_wrench`` (WrenchStamped: ``force.x = F``, ``torque.z = N``) or,
 ``kinematic`` mode, ``cmd_vel`` (TwistStamped); publishes ``odom`` (nav_msgs/Odometry,
 ``odom`` -> ``base_link``, twist in ``base_link``), ``joint_states`` (wheel position,
 velocity, effort, as ``joint_state_broadcaster`` does, named by ``wheel_joints``) and
-``/clock``. With ``command_interface: effort`` it takes wheel torques instead of the wrench,
-as the wheels of a gz_ros2_control robot do: a ``std_msgs/Float64MultiArray`` on
+``/clock``, and ``odom`` -> ``base_link`` on ``/tf`` (``publish_tf``, when tf2_msgs is
+installed: ``nodes/tf.py``). With ``command_interface: effort`` it takes wheel torques
+instead of the wrench, as the wheels of a gz_ros2_control robot do: a ``std_msgs/Float64MultiArray`` on
 ``effort_topic`` in the ``effort_joints`` order (what a ``JointGroupEffortController``
 listens to), mapped to ``taubar = Bbar tau`` with the true wheel radius and half axle.
 
@@ -47,6 +48,7 @@ from .inputs import MAX_SPEED, MAX_WRENCH
 from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding
 from .qos import CLOCK_QOS, input_qos, LOOP_QOS
+from .tf import TfPublisher
 from .watchdog import Watchdog
 from ..core import params as P
 from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds, \
@@ -79,6 +81,7 @@ class PlantSimulatorNode(LoopNode):
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self.tf_publisher = TfPublisher(self, values['publish_tf'])
         inputs = input_qos(self.lockstep)
         self.wheel_joints = list(values['wheel_joints'])
         self.effort = None
@@ -396,6 +399,7 @@ class PlantSimulatorNode(LoopNode):
                 order.append((self.pub_clock, clock))
         for pub, m in order:
             pub.publish(m)
+        self.tf_publisher.publish(msg)
 
 
 def main(args=None):

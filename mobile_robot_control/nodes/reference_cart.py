@@ -3,6 +3,9 @@
 """
 reference_cart: publishes the moving reference (a unicycle) on ``reference``.
 
+And its pose on ``/tf``, ``odom`` -> ``child_frame_id`` (``publish_tf``, when tf2_msgs is
+installed: ``nodes/tf.py``).
+
 Lockstep: on every new ``/clock`` time the cart is advanced to it and published with that
 stamp. Realtime: a timer at ``control_rate_hz`` advances it by the node clock. In ``teleop``
 shape the cart integrates the velocity arriving on ``reference/cmd_vel``; when none came for
@@ -23,6 +26,7 @@ from .inputs import MAX_SPEED
 from .loop_node import LoopNode, timing
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import CLOCK_QOS, LOOP_QOS
+from .tf import TfPublisher
 from .watchdog import Watchdog
 from ..core import params as P
 from ..core.errors import ParameterError
@@ -58,6 +62,7 @@ class ReferenceCartNode(LoopNode):
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
                                                LOOP_QOS)
+        self.tf_publisher = TfPublisher(self, self.params.values['publish_tf'])
         stamped = self.params.values['teleop_stamped']
         self.create_subscription(TwistStamped if stamped else Twist, 'reference/cmd_vel',
                                  self._on_teleop, LOOP_QOS)
@@ -186,6 +191,7 @@ class ReferenceCartNode(LoopNode):
         msg = fill_odom(Odometry(), stamp, pose, twist, values['world_frame_id'],
                         values['child_frame_id'])
         self.pub_ref.publish(msg)
+        self.tf_publisher.publish(msg)
 
 
 def main(args=None):

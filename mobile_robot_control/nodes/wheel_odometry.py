@@ -19,7 +19,6 @@ without integrating again.
 
 import sys
 
-from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
@@ -28,21 +27,13 @@ from .executor import run
 from .loop_node import LoopNode
 from .parameters import ParamBinding
 from .qos import input_qos, LOOP_QOS
+from .tf import TfPublisher
 from ..core.spec import WHEEL_ODOMETRY
 from ..core.wheels import WheelOdometry
 
 # Magnitudes beyond these are not a wheel's: such a joint state is dropped as absurd.
 MAX_WHEEL_SPEED = 1e4   # rad/s
 MAX_WHEEL_ANGLE = 1e12  # rad (a wheel angle grows without bound)
-
-
-def _tf_message_class():
-    """Return ``tf2_msgs.msg.TFMessage``, or ``None`` when tf2_msgs is not installed."""
-    try:
-        from tf2_msgs.msg import TFMessage
-    except ImportError:
-        return None
-    return TFMessage
 
 
 class WheelOdometryNode(LoopNode):
@@ -58,21 +49,12 @@ class WheelOdometryNode(LoopNode):
         self.wheel_joints = list(values['wheel_joints'])
         self.published = 0
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
-        self.pub_tf = None
-        self._tf = None
-        if values['publish_tf']:
-            self._tf = _tf_message_class()
-            if self._tf is None:
-                self.get_logger().warning('tf2_msgs is not installed: no /tf (odom carries '
-                                          'the same pose); publish_tf:=false silences this')
-            else:
-                # what tf2_ros's TransformBroadcaster offers: reliable, volatile, keep-last 100
-                self.pub_tf = self.create_publisher(self._tf, '/tf', LOOP_QOS)
+        self.tf_publisher = TfPublisher(self, values['publish_tf'])
         self.create_subscription(JointState, 'joint_states', self._on_joints,
                                  input_qos(self.lockstep))
         self.diagnostics.status = lambda: {'odometry_updates': self.odometry.samples,
                                            'published': self.published,
-                                           'tf': self.pub_tf is not None}
+                                           'tf': self.tf_publisher.active}
 
     def _apply(self, values):
         od = self.odometry
@@ -114,14 +96,7 @@ class WheelOdometryNode(LoopNode):
             msg.twist.covariance[7 * i] = float(c)
         self.pub_odom.publish(msg)
         self.published += 1
-        if self.pub_tf is not None:
-            t = TransformStamped()
-            t.header = msg.header
-            t.child_frame_id = base
-            p = msg.pose.pose
-            t.transform.translation.x, t.transform.translation.y = p.position.x, p.position.y
-            t.transform.rotation = p.orientation
-            self.pub_tf.publish(self._tf(transforms=[t]))
+        self.tf_publisher.publish(msg)
 
 
 def main(args=None):

@@ -1,0 +1,75 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+``/tf`` of the nodes that own a pose: one planar transform per sample, as tf2_ros would send.
+
+The plant and ``wheel_odometry`` publish ``odom`` -> ``base_link``, the reference cart
+``odom`` -> its own frame: each the pose of the ``nav_msgs/Odometry`` it has just published,
+with the same stamp. ``tf2_msgs`` is not on the PyPI index (a Jazzy install has it; here
+``../shared/ros2-tools``): without it the node runs as before and says once that ``/tf`` is
+off. The message is allocated once and refilled for every sample: a node pays two field
+copies and one publish per step.
+"""
+
+from .qos import LOOP_QOS
+
+# what tf2_ros's TransformBroadcaster offers (DynamicBroadcasterQoS): reliable, volatile,
+# keep-last 100
+TF_QOS = LOOP_QOS
+TF_TOPIC = '/tf'
+
+
+def tf_message_class():
+    """Return ``tf2_msgs.msg.TFMessage``, or ``None`` when tf2_msgs is not installed."""
+    try:
+        from tf2_msgs.msg import TFMessage
+    except ImportError:
+        return None
+    return TFMessage
+
+
+class TfPublisher:
+    """
+    Publishes one transform on ``/tf`` from the pose of an ``Odometry`` message.
+
+    :param node: the node that publishes (its ``create_publisher`` is used).
+    :param enabled: the node's ``publish_tf`` parameter; false: no publisher, nothing said.
+    :param message_class: the ``TFMessage`` class, or ``None`` (tf2_msgs not installed);
+        by default :func:`tf_message_class`.
+
+    ``active`` says whether a ``/tf`` publisher exists; ``published`` counts the messages.
+    """
+
+    def __init__(self, node, enabled, message_class=False):
+        self.publisher = None
+        self.published = 0
+        if not enabled:
+            return
+        cls = tf_message_class() if message_class is False else message_class
+        if cls is None:
+            node.get_logger().warning('tf2_msgs is not installed: /tf is off (odom carries '
+                                      'the same pose); publish_tf:=false silences this')
+            return
+        from geometry_msgs.msg import TransformStamped
+        self._msg = cls(transforms=[TransformStamped()])
+        self._t = self._msg.transforms[0]
+        self.publisher = node.create_publisher(cls, TF_TOPIC, TF_QOS)
+
+    @property
+    def active(self):
+        """Whether this node publishes ``/tf``."""
+        return self.publisher is not None
+
+    def publish(self, odom):
+        """Publish ``odom.header.frame_id`` -> ``odom.child_frame_id`` at ``odom``'s pose."""
+        if self.publisher is None:
+            return
+        t = self._t
+        t.header = odom.header
+        t.child_frame_id = odom.child_frame_id
+        p = odom.pose.pose
+        t.transform.translation.x = p.position.x
+        t.transform.translation.y = p.position.y
+        t.transform.rotation = p.orientation
+        self.publisher.publish(self._msg)
+        self.published += 1
