@@ -86,6 +86,6 @@ def generate_launch_description():
                               description='run reference_cart (false: another node publishes '
                               'reference)'),
         DeclareLaunchArgument('use_sim_time', default_value='false',
-                              description="true in Gazebo (its /clock)"),
+                              description='true in Gazebo (its /clock)'),
         OpaqueFunction(function=_nodes),
     ])

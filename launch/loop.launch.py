@@ -98,7 +98,7 @@ def generate_launch_description():
         DeclareLaunchArgument('time_mode', default_value='',
                               description="lockstep or realtime; empty: the file's"),
         DeclareLaunchArgument('duration_s', default_value='',
-                              description="simulated seconds the plant runs, then the launch "
+                              description='simulated seconds the plant runs, then the launch '
                               "ends; empty: the file's (0: until shut down)"),
         DeclareLaunchArgument('record', default_value='false',
                               description='record every topic to bag (MCAP)'),

@@ -14,7 +14,7 @@ import re
 import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-ROOTS = ('mobile_robot_control', 'test', 'benchmarks')
+ROOTS = ('mobile_robot_control', 'test', 'benchmarks', 'launch')
 COPYRIGHT = re.compile(r'^# Copyright (19|20)\d\d(-(19|20)\d\d)? \S.*$')
 SPDX = '# SPDX-License-Identifier: Apache-2.0'
 

@@ -7,11 +7,13 @@ Subscribes ``cmd_wrench`` (WrenchStamped: ``force.x = F``, ``torque.z = N``) or,
 ``kinematic`` mode, ``cmd_vel`` (TwistStamped); publishes ``odom`` (nav_msgs/Odometry,
 ``odom`` -> ``base_link``, twist in ``base_link``), ``joint_states`` (wheel position,
 velocity, effort, as ``joint_state_broadcaster`` does, named by ``wheel_joints``) and
-``/clock``, and ``odom`` -> ``base_link`` on ``/tf`` (``publish_tf``, when tf2_msgs is
-installed: ``nodes/tf.py``). With ``command_interface: effort`` it takes wheel torques
-instead of the wrench, as the wheels of a gz_ros2_control robot do: a ``std_msgs/Float64MultiArray`` on
+``/clock``. With ``command_interface: effort`` it takes wheel torques instead of the wrench,
+as the wheels of a gz_ros2_control robot do: a ``std_msgs/Float64MultiArray`` on
 ``effort_topic`` in the ``effort_joints`` order (what a ``JointGroupEffortController``
 listens to), mapped to ``taubar = Bbar tau`` with the true wheel radius and half axle.
+
+``odom`` -> ``base_link`` goes on ``/tf`` too (``publish_tf``, when tf2_msgs is installed:
+``nodes/tf.py``), the pose of ``odom`` with its stamp.
 
 Lockstep: the plant owns time. It publishes its state at ``t_k``, waits for the command
 stamped ``t_k``, holds it over one control period, and so on. While waiting it re-sends the
