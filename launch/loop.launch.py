@@ -34,6 +34,11 @@ PACKAGE = 'mobile_robot_control'
 LOOP_NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller')
 # the plant's odom subscribers in the loop: kinematic_commander and dynamic_controller
 LOOP_ODOM_SUBSCRIBERS = 2
+# The recorder subscribes to nothing before each node's last-created publisher is there
+# (then its others are: discovery announces a node's endpoints in order), and to odom last:
+# the lockstep plant, waiting for the recorder's subscription of odom, starts once every
+# topic of the loop is recorded.
+RECORDER_GATE = ('reference/accel', 'tracking_error', 'controller_state', '/clock', 'odom')
 
 
 def _true(name, text):
@@ -69,7 +74,8 @@ def _nodes(context):
         plant_extra['start_min_subscribers'] = LOOP_ODOM_SUBSCRIBERS + 1
         actions.append(Node(package=PACKAGE, executable='recorder', name='recorder',
                             parameters=[{'output': os.path.abspath(arg['bag']),
-                                         'discovery_period_s': 0.01}], **common))
+                                         'discovery_period_s': 0.01,
+                                         'wait_for_topics': list(RECORDER_GATE)}], **common))
     plant = Node(package=PACKAGE, executable='plant_simulator', name='plant_simulator',
                  parameters=[arg['params_file'], plant_extra], **common)
     actions.append(plant)

@@ -460,6 +460,11 @@ RECORDER = [
        read_only=True),
     _s('discovery_period_s', 0.1, 'period of the graph scan for new topics', lo=0.001,
        hi=3600.0, unit='s'),
+    NameListSpec('wait_for_topics', [], 'subscribe to nothing until each of these topics has '
+                 'a publisher, then to every topic recorded, these last, in this order: list '
+                 "each node's last-created publisher and odom last, and a lockstep plant "
+                 'waiting for a subscriber of odom (start_min_subscribers) misses nothing',
+                 read_only=True),
 ]
 
 PLAYER = [

@@ -2,10 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """The executor the nodes spin on, and :func:`run`: the ``main()`` of every executable."""
 
+import signal
 import sys
+import threading
 
 import rclpy
-from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from ..core.errors import ParameterError
@@ -31,7 +32,8 @@ def run(node_factory, args=None):
     A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``).
 
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
-    stderr and the process exits with status 2.
+    stderr and the process exits with status 2. Once the node is done or interrupted, a
+    further SIGINT is ignored while it cleans up (:func:`_ignore_interrupts`).
     """
     rclpy.init(args=args)
     node = None
@@ -49,12 +51,28 @@ def run(node_factory, args=None):
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
+    except RuntimeError:  # RCLError is one
         if rclpy.ok():
-            raise  # a real error; after a shutdown signal, a late publish is not
+            raise  # a real error
+        # after a shutdown signal, a late publish is not, nor the pybind11 error of a take
+        # that the signal broke off ('Unable to convert call argument')
     finally:
+        _ignore_interrupts()
         if node is not None:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
     return 0
+
+
+def _ignore_interrupts():
+    """
+    Ignore SIGINT from now on: the node shuts down, cleans up and the process exits.
+
+    Ctrl-C on ``ros2 launch`` interrupts every process of the terminal's group, and launch
+    then sends each node a SIGINT of its own: a second one during the clean-up would break
+    it off, or, once Python has begun to exit (which resets its handler to the default),
+    kill the process (exit -2) instead of letting it finish cleanly.
+    """
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)

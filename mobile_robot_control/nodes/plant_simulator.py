@@ -80,10 +80,12 @@ class PlantSimulatorNode(LoopNode):
         self._prev_odom_ns = None
         self.done = Future()
         self.diagnostics.status = self._status
+        # /tf first and /clock last: a recorder that waits for /clock (loop.launch.py) has
+        # seen every other publisher of the plant by then
+        self.tf_publisher = TfPublisher(self, values['publish_tf'])
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
-        self.tf_publisher = TfPublisher(self, values['publish_tf'])
         inputs = input_qos(self.lockstep)
         self.wheel_joints = list(values['wheel_joints'])
         self.effort = None

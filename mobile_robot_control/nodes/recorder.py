@@ -90,12 +90,14 @@ class Recorder:
         ``None``: every topic discovered, hidden ones (a ``_`` token) excepted.
     :param overwrite: replace an existing file instead of raising.
     :param discovery_period_s: how often the graph is scanned for new topics.
+    :param wait_for_topics: subscribe to nothing until each of these topics has a publisher,
+        then to every topic recorded, these last, in their order (see the parameter).
     :raises BagWriteError: the file exists (and not ``overwrite``) or cannot be written.
     """
 
     def __init__(self, node, path, topics=None, overwrite=False,
                  discovery_period_s=DEFAULT_DISCOVERY_PERIOD_S, depth=RECORD_DEPTH,
-                 callback_group=None):
+                 callback_group=None, wait_for_topics=()):
         self.node = node
         self.path = str(path)
         self.depth = int(depth)
@@ -106,6 +108,7 @@ class Recorder:
         self._types = {}
         self._skipped = set()
         self._wanted = None
+        self._gate = list(dict.fromkeys(node.resolve_topic_name(t) for t in wait_for_topics))
         self.set_topics(topics)
         self._discovery_timer = None
         self._flush_timer = node.create_timer(FLUSH_POLL_PERIOD_S, self._writer.poll,
@@ -153,7 +156,16 @@ class Recorder:
         if self.closed:
             return []
         new = []
-        for topic, types in self.node.get_topic_names_and_types():
+        graph = self.node.get_topic_names_and_types()
+        if self._gate:
+            if not self._subscriptions and not all(
+                    self.node.count_publishers(t) > 0 for t in self._gate):
+                return new
+            # the gate topics last, in their order: a plant waiting for the last one's
+            # subscriber starts once every other topic is subscribed
+            rank = {t: i + 1 for i, t in enumerate(self._gate)}
+            graph = sorted(graph, key=lambda g: rank.get(g[0], 0))
+        for topic, types in graph:
             if topic in self._subscriptions or topic in self._skipped:
                 continue
             if self._wanted is not None:
@@ -235,19 +247,20 @@ class Recorder:
                 f'wrote {sum(counts.values())} messages on {len(counts)} topics to {self.path}')
 
 
-def check_topic_names(values):
-    """Raise :class:`ParameterError` unless every name of ``values['topics']`` is valid."""
-    for name in values['topics']:
+def check_topic_names(values, parameter='topics'):
+    """Raise :class:`ParameterError` unless every name of ``values[parameter]`` is valid."""
+    for name in values[parameter]:
         try:
             validate_topic_name(name)
         except InvalidTopicNameException as e:
-            raise ParameterError('topics', one_line(e)) from None
+            raise ParameterError(parameter, one_line(e)) from None
 
 
 def _check(values):
     if not values['output']:
         raise ParameterError('output', 'required: the path of the .mcap file to write')
     check_topic_names(values)
+    check_topic_names(values, 'wait_for_topics')
 
 
 class RecorderNode(Node):
@@ -275,7 +288,8 @@ class RecorderNode(Node):
         v = self.params.values
         try:
             self.recorder = Recorder(self, v['output'], v['topics'], overwrite=v['overwrite'],
-                                     discovery_period_s=v['discovery_period_s'])
+                                     discovery_period_s=v['discovery_period_s'],
+                                     wait_for_topics=v['wait_for_topics'])
         except BagWriteError as e:
             raise ParameterError('output', str(e)) from None
         # after the binding's callbacks have checked them: apply what was set, and only that

@@ -59,10 +59,11 @@ class ReferenceCartNode(LoopNode):
                                    builder=self._build, apply=self._apply,
                                    runtime_check=self._runtime_check)
         self.cart = ReferenceCart(self._build(self.params.values))
+        # /tf first: a recorder that waits for reference/accel has seen it by then
+        self.tf_publisher = TfPublisher(self, self.params.values['publish_tf'])
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
                                                LOOP_QOS)
-        self.tf_publisher = TfPublisher(self, self.params.values['publish_tf'])
         stamped = self.params.values['teleop_stamped']
         self.create_subscription(TwistStamped if stamped else Twist, 'reference/cmd_vel',
                                  self._on_teleop, LOOP_QOS)

@@ -1,0 +1,221 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The launch files with the real ``ros2 launch`` (issue 12, item 4).
+
+``ros2 launch`` comes from ``../shared/ros2-tools`` (on a Jazzy machine, from the ROS
+install); its ``install.sh`` registers this checkout in the venv's ament index, so that
+``ros2 launch mobile_robot_control ...`` finds ``launch/`` as a colcon install would
+(``test_colcon_install.py`` checks that colcon installs the launch files). ``ros2 launch``
+is started in a session of its own and signalled as a process group (ros2-tools README).
+Every launch runs in a namespace of its own.
+"""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+
+from mcap_ros2.reader import read_ros2_messages
+import pytest
+
+from conftest import REPO, ROS2_TOOLS, spin_until
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller', 'plant_simulator')
+DURATION = 2.0
+STEPS = int(round(DURATION * 100)) + 1  # paper.yaml: 100 Hz, t = 0 .. DURATION
+LOOP_TOPICS = ('odom', 'joint_states', 'clock', 'reference', 'reference/accel', 'cmd_vel',
+               'cmd_accel', 'cmd_wrench', 'controller_state', 'tracking_error')
+
+
+@pytest.fixture(scope='module')
+def launch_env(ros2_cli_env):
+    """The ``ros2`` environment with this checkout registered as the package's share."""
+    if not os.path.isdir(os.path.join(sys.prefix, 'lib', 'mobile_robot_control')):
+        pytest.skip(f'mobile_robot_control is not pip -e installed in {sys.prefix}')
+    proc = subprocess.run(['bash', os.path.join(ROS2_TOOLS, 'install.sh'), sys.prefix, REPO],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    env = dict(ros2_cli_env)
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
+    return env
+
+
+def _launch(env, log, *args):
+    return subprocess.Popen(['ros2', 'launch', 'mobile_robot_control', *args], env=env,
+                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def _stop(proc):
+    """SIGINT the launch's process group, then SIGKILL it if it does not end (bounded)."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+
+
+def _finished_cleanly(out, names):
+    """Whether launch says of each of ``names`` that its process finished cleanly."""
+    return all(f'[INFO] [{n}-' in out and any(
+        line.startswith(f'[INFO] [{n}-') and 'process has finished cleanly' in line
+        for line in out.splitlines()) for n in names) and 'process has died' not in out
+
+
+def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
+    """
+    duration_s set: the plant's end ends the launch, exit 0; the bag has the whole run.
+
+    Read back with the independent mcap_ros2 reader: every loop topic in the namespace has
+    one message per step, and ``/tf`` the plant's and the cart's transforms, each at the pose
+    of the odometry of the same stamp.
+    """
+    ns = f'launch_loop_{os.getpid()}'
+    bag = tmp_path / 'run.mcap'
+    log_path = tmp_path / 'launch.log'
+    with open(log_path, 'w') as log:
+        proc = _launch(launch_env, log, 'loop.launch.py', f'namespace:={ns}',
+                       f'duration_s:={DURATION}', 'record:=true', f'bag:={bag}')
+        try:
+            rc = proc.wait(timeout=240)
+        finally:
+            _stop(proc)
+    out = log_path.read_text()
+    assert rc == 0, out
+    assert 'plant_simulator has finished: shutting the loop down' in out, out
+    assert _finished_cleanly(out, NODES + ('recorder',)), out
+    messages = {}
+    with open(bag, 'rb') as f:
+        for m in read_ros2_messages(f):
+            messages.setdefault(m.channel.topic, []).append(m.ros_msg)
+    for topic in LOOP_TOPICS:
+        assert len(messages.get(f'/{ns}/{topic}', [])) == STEPS, (topic, sorted(messages))
+    odom = {(o.header.stamp.sec, o.header.stamp.nanosec): o.pose.pose
+            for o in messages[f'/{ns}/odom']}
+    ref = {(o.header.stamp.sec, o.header.stamp.nanosec): o.pose.pose
+           for o in messages[f'/{ns}/reference']}
+    transforms = [t for m in messages['/tf'] for t in m.transforms]
+    by_child = {}
+    for t in transforms:
+        assert t.header.frame_id == 'odom'
+        by_child.setdefault(t.child_frame_id, {})[(t.header.stamp.sec,
+                                                   t.header.stamp.nanosec)] = t.transform
+    assert sorted(by_child) == ['base_link', 'reference']
+    for child, poses in (('base_link', odom), ('reference', ref)):
+        tf = by_child[child]
+        assert sorted(tf) == sorted(poses) and len(tf) == STEPS
+        for stamp, pose in poses.items():
+            tr = tf[stamp]
+            assert (tr.translation.x, tr.translation.y, tr.translation.z) == \
+                (pose.position.x, pose.position.y, 0.0)
+            q = pose.orientation
+            assert (tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w) == \
+                (q.x, q.y, q.z, q.w)
+    assert math.hypot(*[odom[max(odom)].position.x - odom[min(odom)].position.x,
+                        odom[max(odom)].position.y - odom[min(odom)].position.y]) > 0.1, \
+        'the robot moved'
+
+
+def test_sigint_stops_the_realtime_loop_launch_with_exit_0(launch_env, tmp_path, ros_context):
+    """A running real-time launch (odometry and wrenches seen): SIGINT ends every node, 0."""
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    from mobile_robot_control.nodes.qos import LOOP_QOS
+
+    ns = f'launch_rt_{os.getpid()}'
+    probe = Node('launch_probe', namespace=ns, context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(probe)
+    odom, wrench = [], []
+    probe.create_subscription(Odometry, 'odom', odom.append, LOOP_QOS)
+    probe.create_subscription(WrenchStamped, 'cmd_wrench', wrench.append, LOOP_QOS)
+    log_path = tmp_path / 'launch.log'
+    try:
+        with open(log_path, 'w') as log:
+            proc = _launch(launch_env, log, 'loop.launch.py', f'namespace:={ns}',
+                           'time_mode:=realtime')
+            try:
+                assert spin_until(executor, lambda: len(odom) > 50 and len(wrench) > 50
+                                  or proc.poll() is not None, 120.0), log_path.read_text()
+                assert proc.poll() is None, log_path.read_text()
+                os.killpg(proc.pid, signal.SIGINT)
+                rc = proc.wait(timeout=60)
+            finally:
+                _stop(proc)
+    finally:
+        probe.destroy_node()
+        executor.shutdown()
+    out = log_path.read_text()
+    assert rc == 0, out
+    assert _finished_cleanly(out, NODES), out
+
+
+def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_path,
+                                                              ros_context):
+    """
+    controller.launch.py with the robot's topics remapped: the loop closes on them.
+
+    A stand-in for joint_state_broadcaster publishes resting wheels on the remapped
+    ``joint_states``; wheel_odometry answers on the remapped ``odom``, and the controller
+    sends wheel efforts (two, in the effort_joints order) on the given effort topic.
+    """
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+
+    from mobile_robot_control.nodes.qos import LOOP_QOS
+
+    ns = f'launch_robot_{os.getpid()}'
+    probe = Node('robot_stand_in', context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(probe)
+    efforts, odom = [], []
+    probe.create_subscription(Float64MultiArray, f'/{ns}/wheels/commands', efforts.append,
+                              LOOP_QOS)
+    probe.create_subscription(Odometry, f'/{ns}/wheel_odom', odom.append, LOOP_QOS)
+    joints = probe.create_publisher(JointState, f'/{ns}_robot/joint_states', LOOP_QOS)
+
+    def send():
+        m = JointState(name=['right_wheel_joint', 'left_wheel_joint'], velocity=[0.0, 0.0],
+                       position=[0.0, 0.0])
+        m.header.stamp = probe.get_clock().now().to_msg()
+        joints.publish(m)
+    probe.create_timer(0.01, send)
+    log_path = tmp_path / 'launch.log'
+    try:
+        with open(log_path, 'w') as log:
+            proc = _launch(launch_env, log, 'controller.launch.py', f'namespace:={ns}',
+                           'odom:=wheel_odom', 'effort_topic:=wheels/commands',
+                           f'joint_states:=/{ns}_robot/joint_states')
+            try:
+                assert spin_until(executor, lambda: len(efforts) > 10 and len(odom) > 10
+                                  or proc.poll() is not None, 120.0), log_path.read_text()
+                assert proc.poll() is None, log_path.read_text()
+                names = {n for n, s in probe.get_node_names_and_namespaces()
+                         if s == f'/{ns}'}
+                assert names == {'reference_cart', 'kinematic_commander',
+                                 'dynamic_controller', 'wheel_odometry'}
+                assert all(len(m.data) == 2 and all(map(math.isfinite, m.data))
+                           for m in efforts)
+                assert any(m.data[0] != 0.0 for m in efforts), 'the reference moves on'
+                os.killpg(proc.pid, signal.SIGINT)
+                rc = proc.wait(timeout=60)
+            finally:
+                _stop(proc)
+    finally:
+        probe.destroy_node()
+        executor.shutdown()
+    out = log_path.read_text()
+    assert rc == 0, out
+    assert _finished_cleanly(out, ('reference_cart', 'kinematic_commander',
+                                   'dynamic_controller', 'wheel_odometry')), out
