@@ -67,6 +67,11 @@ def _finished_cleanly(out, names):
         for line in out.splitlines()) for n in names) and 'process has died' not in out
 
 
+def _stamp(msg):
+    t = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+    return t.sec, t.nanosec
+
+
 def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
     """
     duration_s set: the plant's end ends the launch, exit 0; the bag has the whole run.
@@ -94,7 +99,9 @@ def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
         for m in read_ros2_messages(f):
             messages.setdefault(m.channel.topic, []).append(m.ros_msg)
     for topic in LOOP_TOPICS:
-        assert len(messages.get(f'/{ns}/{topic}', [])) == STEPS, (topic, sorted(messages))
+        # one message per step (a lockstep plant waiting for an answer re-sends its state)
+        stamps = {_stamp(m) for m in messages.get(f'/{ns}/{topic}', [])}
+        assert len(stamps) == STEPS, (topic, sorted(messages))
     odom = {(o.header.stamp.sec, o.header.stamp.nanosec): o.pose.pose
             for o in messages[f'/{ns}/odom']}
     ref = {(o.header.stamp.sec, o.header.stamp.nanosec): o.pose.pose

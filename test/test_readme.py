@@ -24,7 +24,8 @@ from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
-from mobile_robot_control.nodes.wheel_odometry import _tf_message_class, WheelOdometryNode
+from mobile_robot_control.nodes.tf import tf_message_class
+from mobile_robot_control.nodes.wheel_odometry import WheelOdometryNode
 
 pytestmark = pytest.mark.ros
 
@@ -151,8 +152,8 @@ def test_interfaces_list_the_topics_and_types_of_the_nodes(ros_context):
     """Every topic the loop's nodes create, with its type, is in the table, and no other."""
     from rclpy.parameter import Parameter
     documented = _documented_topics()
-    if _tf_message_class() is None:
-        documented.pop('/tf')  # wheel_odometry publishes it when tf2_msgs is installed
+    if tf_message_class() is None:
+        documented.pop('/tf')  # the nodes publish it when tf2_msgs is installed
     created = {}
     for cls, overrides in [(c, {}) for c in NODES.values()] + VARIANTS:
         n = cls(context=ros_context,

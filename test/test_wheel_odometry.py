@@ -28,7 +28,7 @@ from conftest import CONFIG, spin_until
 from mobile_robot_control.core.model import wheel_speeds
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
-from mobile_robot_control.nodes import wheel_odometry
+from mobile_robot_control.nodes import tf
 from mobile_robot_control.nodes.conversions import ns_to_stamp, odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
@@ -198,7 +198,7 @@ def test_position_feedback_integrates_the_wheel_angles(ros_context):
 
 def test_tf_carries_the_odometry_pose(ros_context):
     """With tf2_msgs installed: odom -> base_link on /tf, the pose of odom."""
-    tf_class = wheel_odometry._tf_message_class()
+    tf_class = tf.tf_message_class()
     if tf_class is None:
         pytest.skip('tf2_msgs is not installed (bash ../shared/ros2-tools/install.sh .venv . '
                     'and source .venv/ros2-tools.bash)')
@@ -209,7 +209,7 @@ def test_tf_carries_the_odometry_pose(ros_context):
     names = ['right_wheel_joint', 'left_wheel_joint']
     try:
         assert h.ready() and spin_until(
-            h.executor, lambda: node.pub_tf.get_subscription_count() > 0, 10.0)
+            h.executor, lambda: node.tf_publisher.publisher.get_subscription_count() > 0, 10.0)
         h.send(0, names, [2.0, 1.0])
         h.send(50_000_000, names, [2.0, 1.0])
         assert spin_until(h.executor, lambda: len(tfs) == 2 and len(h.odom) == 2, 10.0)
@@ -239,13 +239,13 @@ class _Logger:
 
 
 def test_without_tf2_msgs_the_node_says_so_once_and_publishes_odom(ros_context, monkeypatch):
-    monkeypatch.setattr(wheel_odometry, '_tf_message_class', lambda: None)
+    monkeypatch.setattr(tf, 'tf_message_class', lambda: None)
     logger = _Logger(rclpy.logging.get_logger('wheel_odometry'))
     monkeypatch.setattr(WheelOdometryNode, 'get_logger', lambda self: logger)
     node = WheelOdometryNode(context=ros_context)
     h = _Probe(ros_context, node)
     try:
-        assert node.pub_tf is None
+        assert not node.tf_publisher.active
         assert all(p.topic_name != '/tf' for p in node.publishers)
         assert h.ready()
         for k in range(3):
