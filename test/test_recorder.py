@@ -299,3 +299,45 @@ def test_recorder_node_parameters(ctx, tmp_path):
         RecorderNode(context=ctx)
     with pytest.raises(ParameterError, match='refusing to overwrite'):
         RecorderNode(context=ctx, output=str(path))
+
+
+def test_wait_for_topics_subscribes_all_at_once_the_gate_last(ctx, tmp_path):
+    """
+    wait_for_topics: nothing is recorded until each listed topic has a publisher.
+
+    Then every topic at once, the listed ones last and in their order: a lockstep plant
+    waiting for a subscriber of the last one (loop.launch.py: odom) misses nothing.
+    """
+    ns = '/' + unique('gate')
+    executor = SingleThreadedExecutor(context=ctx)
+    talker = Node('talker', namespace=ns, context=ctx)
+    a = talker.create_publisher(String, 'a', PUB_QOS)
+    odom = talker.create_publisher(String, 'odom', PUB_QOS)
+    node = Node('recorder', namespace=ns, context=ctx)
+    rec = Recorder(node, tmp_path / 'gate.mcap', topics=['odom', 'a', 'b', 'c'],
+                   discovery_period_s=0.01, wait_for_topics=['c', 'odom'])
+    for n in (talker, node):
+        executor.add_node(n)
+    try:
+        # the recorder's graph has a and odom (positive evidence), yet it records nothing
+        assert spin_until(executor, lambda: {f'{ns}/a', f'{ns}/odom'} <= {
+            t for t, _ in node.get_topic_names_and_types()} and
+            node.count_publishers(f'{ns}/odom') == 1)
+        rec.scan()
+        assert rec.topics == {}
+        b = talker.create_publisher(String, 'b', PUB_QOS)
+        c = talker.create_publisher(String, 'c', PUB_QOS)
+        assert spin_until(executor, lambda: len(rec.topics) == 4)
+        assert list(rec.topics) == [f'{ns}/a', f'{ns}/b', f'{ns}/c', f'{ns}/odom']
+        assert all(p.get_subscription_count() == 1 for p in (a, b, c, odom))
+    finally:
+        rec.close()
+        for n in (talker, node):
+            n.destroy_node()
+        executor.shutdown()
+
+
+def test_wait_for_topics_names_are_checked(ctx, tmp_path):
+    with pytest.raises(ParameterError, match='wait_for_topics'):
+        RecorderNode(context=ctx, output=str(tmp_path / 'x.mcap'), parameter_overrides=[
+            Parameter('wait_for_topics', value=['bad name'])])
