@@ -22,8 +22,12 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
-  <!-- wheel_odometry's /tf (without it the node publishes odom only) -->
+  <!-- /tf of the plant, the reference cart and wheel_odometry (without it: odom only) -->
   <exec_depend>tf2_msgs</exec_depend>
+  <!-- the launch files (launch/*.launch.py) and `ros2 launch` -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>ros2launch</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- the figures; it brings pillow (python3-pil), which the comparison uses when present -->

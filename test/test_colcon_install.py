@@ -77,7 +77,7 @@ def test_installed_commands_start(install_tree):
 
 
 def test_share_holds_package_xml_config_and_index_marker(install_tree):
-    """package.xml, the parameter files (ros2_control examples too), the index marker."""
+    """package.xml, the parameter files (ros2_control examples too), launch files, marker."""
     share = install_tree / 'share'
     assert (share / 'mobile_robot_control' / 'package.xml').is_file()
     configs = {os.path.basename(p) for p in glob.glob(str(share / 'mobile_robot_control' /
@@ -89,6 +89,11 @@ def test_share_holds_package_xml_config_and_index_marker(install_tree):
         sorted(os.listdir(os.path.join(REPO, 'config', 'ros2_control')))
     assert (share / 'ament_index' / 'resource_index' / 'packages' /
             'mobile_robot_control').is_file()
+    launch = share / 'mobile_robot_control' / 'launch'
+    assert sorted(p.name for p in launch.iterdir()) == \
+        sorted(os.path.basename(p) for p in glob.glob(os.path.join(REPO, 'launch',
+                                                                   '*.launch.py')))
+    assert (launch / 'loop.launch.py').is_file() and (launch / 'controller.launch.py').is_file()
 
 
 def test_installed_executable_runs_to_completion(install_tree):

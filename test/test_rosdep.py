@@ -32,7 +32,7 @@ KEY_OF_MODULE = {
     'geometry_msgs': 'geometry_msgs', 'nav_msgs': 'nav_msgs', 'sensor_msgs': 'sensor_msgs',
     'rosgraph_msgs': 'rosgraph_msgs', 'diagnostic_msgs': 'diagnostic_msgs',
     'rcl_interfaces': 'rcl_interfaces', 'ament_index_python': 'ament_index_python',
-    'tf2_msgs': 'tf2_msgs', 'numpy': 'python3-numpy', 'yaml': 'python3-yaml',
+    'tf2_msgs': 'tf2_msgs', 'launch': 'launch', 'launch_ros': 'launch_ros', 'numpy': 'python3-numpy', 'yaml': 'python3-yaml',
     'matplotlib': 'python3-matplotlib',
     'PIL': 'python3-matplotlib',  # optional (compare.py); Ubuntu's matplotlib depends on it
     # the tests
@@ -105,6 +105,7 @@ def test_package_xml_is_a_valid_format_3_manifest():
 
 
 @pytest.mark.parametrize('folder, tags', [('mobile_robot_control', ('exec_depend', 'depend')),
+                                          ('launch', ('exec_depend', 'depend')),
                                           ('test', DEPEND_TAGS)])
 def test_every_import_has_a_dependency(folder, tags):
     """A module the package (or a test) imports is a key of package.xml, or in the pip line."""
