@@ -200,8 +200,8 @@ def test_tf_carries_the_odometry_pose(ros_context):
     """With tf2_msgs installed: odom -> base_link on /tf, the pose of odom."""
     tf_class = tf.tf_message_class()
     if tf_class is None:
-        pytest.skip('tf2_msgs is not installed (bash ../shared/ros2-tools/install.sh .venv . '
-                    'and source .venv/ros2-tools.bash)')
+        pytest.skip('tf2_msgs is not installed here: test_tf.py runs this test with '
+                    '../shared/ros2-tools')
     node = WheelOdometryNode(context=ros_context)
     h = _Probe(ros_context, node)
     tfs = []
