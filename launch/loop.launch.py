@@ -12,8 +12,8 @@ One process per node, each with the scenario file (``params_file``, default the 
 
 ``time_mode``, ``duration_s`` and ``publish_tf`` are left to the file when empty (the
 default). With ``duration_s`` (> 0) the launch ends by itself when the plant has reached it:
-the plant's exit shuts the others down, and ``ros2 launch`` exits 0 (1 when the plant
-failed, e.g. a bad parameter). ``record:=true`` adds
+the plant's exit shuts the others down, and ``ros2 launch`` exits 0. A node that fails (a
+bad parameter, a bag that exists) ends the launch with exit status 1. ``record:=true`` adds
 the ``recorder`` (every topic of the graph, ``/tf`` too, to ``bag``), and the lockstep plant
 then waits for it to subscribe to ``odom`` before ``t = 0``. A ``namespace`` puts the robot
 and its lockstep ``/clock`` (``<namespace>/clock``) in it, as ``bringup``'s namespaces do.
@@ -78,17 +78,25 @@ def _nodes(context):
                                          'wait_for_topics': list(RECORDER_GATE)}], **common))
     plant = Node(package=PACKAGE, executable='plant_simulator', name='plant_simulator',
                  parameters=[arg['params_file'], plant_extra], **common)
-    actions.append(plant)
-    actions.append(RegisterEventHandler(OnProcessExit(target_action=plant,
-                                                      on_exit=_plant_exited)))
-    return actions
+    handlers = [RegisterEventHandler(OnProcessExit(target_action=node, on_exit=_failed))
+                for node in actions]
+    handlers.append(RegisterEventHandler(OnProcessExit(target_action=plant,
+                                                       on_exit=_plant_exited)))
+    return actions + [plant] + handlers
+
+
+def _failed(event, context):
+    """A node that fails (a bad parameter, an existing bag) ends the launch with exit 1."""
+    if event.returncode != 0:
+        # an exception in a handler makes launch shut everything down and exit 1; without
+        # this a lockstep plant would wait for the missing node for ever
+        raise RuntimeError(f'{event.action.name} failed (exit status {event.returncode})')
+    return None
 
 
 def _plant_exited(event, context):
     """End the launch with the plant: exit 0 after its duration, 1 when it failed."""
-    if event.returncode != 0:
-        # an exception in a handler makes launch shut everything down and exit 1
-        raise RuntimeError(f'plant_simulator failed (exit status {event.returncode})')
+    _failed(event, context)
     return [LogInfo(msg='plant_simulator has finished: shutting the loop down'),
             EmitEvent(event=Shutdown(reason='plant_simulator finished'))]
 

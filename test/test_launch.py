@@ -62,9 +62,8 @@ def _stop(proc):
 
 def _finished_cleanly(out, names):
     """Whether launch says of each of ``names`` that its process finished cleanly."""
-    return all(f'[INFO] [{n}-' in out and any(
-        line.startswith(f'[INFO] [{n}-') and 'process has finished cleanly' in line
-        for line in out.splitlines()) for n in names) and 'process has died' not in out
+    return all(any(line.startswith(f'[INFO] [{n}-') and 'process has finished cleanly' in line
+                   for line in out.splitlines()) for n in names)
 
 
 def _stamp(msg):
@@ -93,7 +92,7 @@ def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
     out = log_path.read_text()
     assert rc == 0, out
     assert 'plant_simulator has finished: shutting the loop down' in out, out
-    assert _finished_cleanly(out, NODES + ('recorder',)), out
+    assert _finished_cleanly(out, NODES + ('recorder',)) and 'has died' not in out, out
     messages = {}
     with open(bag, 'rb') as f:
         for m in read_ros2_messages(f):
@@ -126,6 +125,25 @@ def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
     assert math.hypot(*[odom[max(odom)].position.x - odom[min(odom)].position.x,
                         odom[max(odom)].position.y - odom[min(odom)].position.y]) > 0.1, \
         'the robot moved'
+
+
+def test_a_failing_node_ends_the_loop_launch_with_exit_1(launch_env, tmp_path):
+    """The recorder refuses an existing bag: the launch ends (no lockstep wait), exit 1."""
+    bag = tmp_path / 'exists.mcap'
+    bag.write_bytes(b'kept')
+    log_path = tmp_path / 'launch.log'
+    with open(log_path, 'w') as log:
+        proc = _launch(launch_env, log, 'loop.launch.py', f'namespace:=launch_fail_{os.getpid()}',
+                       f'duration_s:={DURATION}', 'record:=true', f'bag:={bag}')
+        try:
+            rc = proc.wait(timeout=120)
+        finally:
+            _stop(proc)
+    out = log_path.read_text()
+    assert rc == 1, out
+    assert 'refusing to overwrite' in out and 'recorder-4 failed (exit status 2)' in out, out
+    assert _finished_cleanly(out, NODES), 'the others were shut down: ' + out
+    assert bag.read_bytes() == b'kept'
 
 
 def test_sigint_stops_the_realtime_loop_launch_with_exit_0(launch_env, tmp_path, ros_context):
@@ -162,7 +180,7 @@ def test_sigint_stops_the_realtime_loop_launch_with_exit_0(launch_env, tmp_path,
         executor.shutdown()
     out = log_path.read_text()
     assert rc == 0, out
-    assert _finished_cleanly(out, NODES), out
+    assert _finished_cleanly(out, NODES) and 'has died' not in out, out
 
 
 def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_path,
@@ -226,3 +244,4 @@ def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_pa
     assert rc == 0, out
     assert _finished_cleanly(out, ('reference_cart', 'kinematic_commander',
                                    'dynamic_controller', 'wheel_odometry')), out
+    assert 'has died' not in out, out
