@@ -86,7 +86,7 @@ def _nodes(context):
 
 
 def _failed(event, context):
-    """A node that fails (a bad parameter, an existing bag) ends the launch with exit 1."""
+    """End the launch with exit 1 when a node fails (a bad parameter, an existing bag)."""
     if event.returncode != 0:
         # an exception in a handler makes launch shut everything down and exit 1; without
         # this a lockstep plant would wait for the missing node for ever

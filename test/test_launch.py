@@ -33,7 +33,7 @@ LOOP_TOPICS = ('odom', 'joint_states', 'clock', 'reference', 'reference/accel', 
 
 @pytest.fixture(scope='module')
 def launch_env(ros2_cli_env):
-    """The ``ros2`` environment with this checkout registered as the package's share."""
+    """Return the ``ros2`` environment, this checkout registered as the package's share."""
     if not os.path.isdir(os.path.join(sys.prefix, 'lib', 'mobile_robot_control')):
         pytest.skip(f'mobile_robot_control is not pip -e installed in {sys.prefix}')
     proc = subprocess.run(['bash', os.path.join(ROS2_TOOLS, 'install.sh'), sys.prefix, REPO],

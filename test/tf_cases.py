@@ -144,7 +144,7 @@ def test_publish_tf_false_creates_no_tf_publisher(ros_context):
 
 
 def test_recorded_tf_is_in_the_bag_and_the_player_republishes_it(tmp_path, ros_context):
-    """bringup --record writes /tf; the player sends the same transforms to a subscriber."""
+    """A bag of ``bringup --record`` has /tf; the player sends it again, the same."""
     from mobile_robot_control.nodes.player import PlayerNode
     bag = tmp_path / 'run.mcap'
     ns = f'/tf_bag_{os.getpid()}'
