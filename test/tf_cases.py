@@ -162,8 +162,9 @@ def test_recorded_tf_is_in_the_bag_and_the_player_republishes_it(tmp_path, ros_c
     want = {(t.header.frame_id, t.child_frame_id, stamp_ns(t.header.stamp)):
             (t.transform.translation.x, t.transform.translation.y, t.transform.rotation.z,
              t.transform.rotation.w) for m in recorded for t in m.transforms}
-    # (a lockstep plant waiting for an answer re-sends its state, /tf too: the same stamp)
-    assert len(want) == 2 * 101, 'both transforms of every step, t = 0 .. 1 s'
+    # once each: a lockstep plant waiting for an answer re-sends its state, but not its /tf
+    # (tf2 drops a repeated stamp with a TF_REPEATED_DATA warning)
+    assert len(want) == len(recorded) == 2 * 101, 'both transforms of every step, 0 .. 1 s'
     probe = TfProbe(context=ros_context)
     executor = SingleThreadedExecutor(context=ros_context)
     executor.add_node(probe)
@@ -188,7 +189,7 @@ def test_recorded_tf_is_in_the_bag_and_the_player_republishes_it(tmp_path, ros_c
 
 
 def test_tf_helper_refills_one_message(ros_context):
-    """One preallocated message, refilled from each odometry: a subscriber gets each pose."""
+    """One preallocated message, refilled from each odometry; a repeated stamp not sent."""
     node = Node('tf_helper', context=ros_context)
     probe = TfProbe(context=ros_context)
     executor = SingleThreadedExecutor(context=ros_context)
@@ -197,7 +198,7 @@ def test_tf_helper_refills_one_message(ros_context):
         pub = TfPublisher(node, True)
         first = pub._msg
         assert spin_until(executor, lambda: pub.publisher.get_subscription_count() == 1, 30.0)
-        for k, x in enumerate((1.0, 2.0)):
+        for k, x in ((0, 1.0), (0, 1.5), (1, 2.0)):
             m = Odometry()
             m.header.frame_id, m.child_frame_id = 'odom', 'base_link'
             m.header.stamp.sec = k

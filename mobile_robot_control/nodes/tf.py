@@ -7,8 +7,10 @@ The plant and ``wheel_odometry`` publish ``odom`` -> ``base_link``, the referenc
 ``odom`` -> its own frame: each the pose of the ``nav_msgs/Odometry`` it has just published,
 with the same stamp. ``tf2_msgs`` is not on the PyPI index (a Jazzy install has it; here
 ``../shared/ros2-tools``): without it the node runs as before and says once that ``/tf`` is
-off. The message is allocated once and refilled for every sample: a node pays two field
-copies and one publish per step.
+off. The message is allocated once and refilled for every sample: a node pays a few field
+copies and one publish per step. A repeated stamp (a lockstep plant re-sending its state
+while it waits, wheel_odometry answering it) is not sent again: tf2 would drop it with a
+``TF_REPEATED_DATA`` warning.
 """
 
 from .qos import LOOP_QOS
@@ -43,6 +45,7 @@ class TfPublisher:
     def __init__(self, node, enabled, message_class=False):
         self.publisher = None
         self.published = 0
+        self._last = None  # (sec, nanosec, frame, child) of the last transform sent
         if not enabled:
             return
         cls = tf_message_class() if message_class is False else message_class
@@ -61,11 +64,20 @@ class TfPublisher:
         return self.publisher is not None
 
     def publish(self, odom):
-        """Publish ``odom.header.frame_id`` -> ``odom.child_frame_id`` at ``odom``'s pose."""
+        """
+        Publish ``odom.header.frame_id`` -> ``odom.child_frame_id`` at ``odom``'s pose.
+
+        Unless the last transform sent had the same stamp and frames.
+        """
         if self.publisher is None:
             return
+        h = odom.header
+        key = (h.stamp.sec, h.stamp.nanosec, h.frame_id, odom.child_frame_id)
+        if key == self._last:
+            return
+        self._last = key
         t = self._t
-        t.header = odom.header
+        t.header = h
         t.child_frame_id = odom.child_frame_id
         p = odom.pose.pose
         t.transform.translation.x = p.position.x
