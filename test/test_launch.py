@@ -106,6 +106,7 @@ def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
     ref = {(o.header.stamp.sec, o.header.stamp.nanosec): o.pose.pose
            for o in messages[f'/{ns}/reference']}
     transforms = [t for m in messages['/tf'] for t in m.transforms]
+    assert len(transforms) == len(messages['/tf']) == 2 * STEPS, 'one per node and step'
     by_child = {}
     for t in transforms:
         assert t.header.frame_id == 'odom'
