@@ -12,6 +12,9 @@ as the wheels of a gz_ros2_control robot do: a ``std_msgs/Float64MultiArray`` on
 ``effort_topic`` in the ``effort_joints`` order (what a ``JointGroupEffortController``
 listens to), mapped to ``taubar = Bbar tau`` with the true wheel radius and half axle.
 
+``odom`` -> ``base_link`` goes on ``/tf`` too (``publish_tf``, when tf2_msgs is installed:
+``nodes/tf.py``), the pose of ``odom`` with its stamp.
+
 Lockstep: the plant owns time. It publishes its state at ``t_k``, waits for the command
 stamped ``t_k``, holds it over one control period, and so on. While waiting it re-sends the
 state every ``step_timeout_s / 4`` (the others answer a repeated stamp idempotently) and
@@ -47,6 +50,7 @@ from .inputs import MAX_SPEED, MAX_WRENCH
 from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding
 from .qos import CLOCK_QOS, input_qos, LOOP_QOS
+from .tf import TfPublisher
 from .watchdog import Watchdog
 from ..core import params as P
 from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds, \
@@ -76,6 +80,9 @@ class PlantSimulatorNode(LoopNode):
         self._prev_odom_ns = None
         self.done = Future()
         self.diagnostics.status = self._status
+        # /tf first and /clock last: a recorder that waits for /clock (loop.launch.py) has
+        # seen every other publisher of the plant by then
+        self.tf_publisher = TfPublisher(self, values['publish_tf'])
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
@@ -396,6 +403,7 @@ class PlantSimulatorNode(LoopNode):
                 order.append((self.pub_clock, clock))
         for pub, m in order:
             pub.publish(m)
+        self.tf_publisher.publish(msg)
 
 
 def main(args=None):
