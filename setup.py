@@ -21,6 +21,8 @@ CONSOLE_SCRIPTS = [
     'bringup = mobile_robot_control.nodes.bringup:main',
     'recorder = mobile_robot_control.nodes.recorder:main',
     'player = mobile_robot_control.nodes.player:main',
+    'path_visualizer = mobile_robot_control.nodes.path_visualizer:main',
+    'viewer = mobile_robot_control.nodes.viewer:main',
     # the commands that are not nodes
     'simulate = mobile_robot_control.cli:simulate_main',
     'report = mobile_robot_control.cli:report_main',

@@ -500,7 +500,38 @@ WHEEL_ODOMETRY = [
        'odometry twist covariance diagonal', lo=0.0, hi=1e9, length=6),
 ]
 
+
+
+# --- the live view (path_visualizer: nav_msgs/Path and markers; viewer: Foxglove WebSocket) --
+
+def _view_specs():
+    """Return the parameters path_visualizer and viewer share: what is drawn, how often."""
+    return [
+        _s('publish_rate_hz', 10.0, "rate of the drawings (paths, markers) on the node's "
+           'clock; only what changed is sent', lo=0.1, hi=1000.0, unit='Hz'),
+        _s('path_min_distance', 0.02, 'a pose joins a path when it lies this far from the '
+           'last one kept (0: every pose)', lo=0.0, hi=1e3, unit='m'),
+        _s('max_path_poses', 5000, 'the newest poses a path keeps (older ones are dropped)',
+           lo=1, hi=1_000_000),
+        _s('wheel_radius', 0.165, 'wheel radius r: the size of the drawn robot', lo=1e-4,
+           hi=10.0, unit='m'),
+        _s('half_axle_length', 0.28, 'half the distance between the wheels R: the size of the '
+           'drawn robot and cart', lo=1e-4, hi=10.0, unit='m'),
+    ]
+
+
+PATH_VISUALIZER = _view_specs()
+
+VIEWER = [
+    _s('host', '127.0.0.1', 'address the Foxglove WebSocket server listens on: 127.0.0.1 '
+       'this machine only; 0.0.0.0 (or an interface address) opens it to the network',
+       read_only=True),
+    _s('port', 8765, 'TCP port of the WebSocket server (8765: the Foxglove app default; 0: '
+       'any free port, the start-up line says which)', lo=0, hi=65535, read_only=True),
+] + _view_specs()
+
 # Every executable with parameters; NODE_SPECS stays the four nodes of the loop.
 ALL_SPECS = {**NODE_SPECS, 'recorder': RECORDER, 'player': PLAYER,
-             'wheel_odometry': WHEEL_ODOMETRY}
+             'wheel_odometry': WHEEL_ODOMETRY, 'path_visualizer': PATH_VISUALIZER,
+             'viewer': VIEWER}
 _INDEX.update({node: {s.name: s for s in specs} for node, specs in ALL_SPECS.items()})
