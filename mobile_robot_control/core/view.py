@@ -3,8 +3,9 @@
 """
 What a viewer draws: the path so far of a pose stream, and the robot and the reference cart.
 
-:class:`Trail` keeps the planar poses ``(x, y, yaw)`` offered to it, each with an opaque item
-(the node keeps the message it will publish, so that a path is not rebuilt pose by pose):
+:class:`Trail` keeps the planar poses ``(x, y, yaw)`` offered to it, each as an opaque item
+made only when the pose is kept (the node keeps the message it will publish, so that a path
+is not rebuilt pose by pose):
 a pose is kept when it lies at least ``min_distance`` from the last kept one (0 keeps every
 new pose), and only the newest ``max_poses`` are kept. A pose offered again with the stamp of
 the last one (a lockstep plant re-sent its state) is not kept twice; a stamp older than the
@@ -61,12 +62,12 @@ class Trail:
             self.version += 1
         self.min_distance = float(min_distance)
 
-    def offer(self, stamp_ns, pose, item):
+    def offer(self, stamp_ns, pose, make_item):
         """
-        Offer the pose ``(x, y, yaw)`` stamped ``stamp_ns``, carried by ``item``.
+        Offer the pose ``(x, y, yaw)`` stamped ``stamp_ns``; ``make_item()`` makes its item.
 
-        Return whether it was kept. Every offer updates :attr:`last` (the newest pose, which a
-        marker shows), kept or not.
+        Return whether it was kept (only then is ``make_item`` called). Every offer updates
+        :attr:`last` (the newest pose, which a marker shows), kept or not.
         """
         self.offered += 1
         if self._last_stamp is not None and stamp_ns < self._last_stamp:
@@ -79,7 +80,7 @@ class Trail:
         if self.last_kept is not None and self.min_distance > 0.0 and \
                 math.hypot(x - self.last_kept[0], y - self.last_kept[1]) < self.min_distance:
             return False
-        self.items.append(item)
+        self.items.append(make_item())
         self.last_kept = (x, y)
         self.version += 1
         return True

@@ -38,6 +38,9 @@ def _parse(argv):
                         help='simulated seconds to run (overrides plant duration_s)')
     parser.add_argument('--record', default=None, help='also record the loop to this MCAP')
     parser.add_argument('--overwrite', action='store_true', help='overwrite --record file')
+    parser.add_argument('--visualize', action=argparse.BooleanOptionalAction, default=True,
+                        help='run the path_visualizer too: path, reference_path, markers '
+                             '(default: on)')
     parser.add_argument('--quiet', action='store_true', help='no progress line')
     return parser.parse_args(remove_ros_args(argv)[1:])
 
@@ -94,10 +97,10 @@ class Loop:
         for n in self.nodes:
             executor.add_node(n)
 
-    def wait_for_listeners(self, executor, timeout_s):
-        """Spin until every publisher of the loop has a matched subscription (bounded)."""
+    def wait_for_listeners(self, executor, timeout_s, others=()):
+        """Spin until every publisher of the loop (and ``others``) has a match (bounded)."""
         import time
-        pubs = [p for n in self.nodes for p in n.publishers
+        pubs = [p for n in [*self.nodes, *others] for p in n.publishers
                 if p.topic_name not in ('/rosout', '/parameter_events', '/diagnostics')]
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
@@ -134,14 +137,20 @@ def main(args=None):
     executor = make_executor()
     loop = None
     recorder = None
+    visualizer = None
     try:
+        if opts.visualize:
+            from .path_visualizer import PathVisualizerNode
+            visualizer = PathVisualizerNode()
+            executor.add_node(visualizer)
         loop = Loop(executor, duration_s=opts.duration)
         if opts.record:
             from .recorder import RecorderNode
             loop.plant.hold = True
             recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
             executor.add_node(recorder)
-            if not loop.wait_for_listeners(executor, timeout_s=30.0):
+            others = [visualizer] if visualizer is not None else []
+            if not loop.wait_for_listeners(executor, timeout_s=30.0, others=others):
                 print('error: the recorder did not subscribe to every loop topic',
                       file=sys.stderr)
                 return 1
@@ -175,6 +184,8 @@ def main(args=None):
             recorder.destroy_node()
         if loop is not None:
             loop.destroy()
+        if visualizer is not None:
+            visualizer.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
 

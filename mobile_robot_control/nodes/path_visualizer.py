@@ -14,24 +14,30 @@ cart's poses); publishes, at ``publish_rate_hz`` on the node's clock and only wh
   ``odom`` pose, namespace ``reference`` (an arrow on a small box) at the newest ``reference``
   pose, each in the frame and with the stamp of its odometry.
 
-The loop does not wait for it: it only listens. Per message it stores one pose (a few
-microseconds); a path is published as the list of the stored messages, never rebuilt.
+The loop does not wait for it: it only listens. It reads the odometry from the raw CDR
+bytes (:mod:`.cdr`: a few microseconds, where rclpy's deserialisation of an Odometry takes
+about 40 times as long) and makes a message only for a pose it keeps; a path is published as
+the list of the kept messages, never rebuilt.
 """
 
 import math
 import sys
 
-from geometry_msgs.msg import PoseStamped
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
 from nav_msgs.msg import Odometry, Path
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
+from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .conversions import odom_to_tuple, stamp_ns
+from .cdr import odometry_from_cdr
+from .conversions import NS_PER_S
 from .executor import run
 from .inputs import MAX_POSITION_M
 from .parameters import ParamBinding, StartupParameters
 from .qos import LOOP_QOS
+from ..core.frames import quaternion_to_yaw
 from ..core.spec import PATH_VISUALIZER
 from ..core.view import cart_shapes, robot_shapes, Trail
 
@@ -40,20 +46,28 @@ STREAMS = ('odom', 'reference')
 PATH_TOPICS = {'odom': 'path', 'reference': 'reference_path'}
 
 
-def usable_pose(msg):
-    """Return why the pose of an Odometry cannot be drawn, or ``None`` when it can."""
-    p, q = msg.pose.pose.position, msg.pose.pose.orientation
-    values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+def usable_pose(view):
+    """Return why the pose of an :class:`~.cdr.OdometryView` cannot be drawn, or ``None``."""
+    values = view.position + view.orientation + view.twist
     if not all(math.isfinite(v) for v in values):
         return 'non-finite value'
-    if max(abs(p.x), abs(p.y), abs(p.z)) > MAX_POSITION_M:
+    if max(abs(v) for v in view.position) > MAX_POSITION_M:
         return f'absurd magnitude (> {MAX_POSITION_M:g})'
     return None
 
 
-def pose_stamped(msg):
-    """Return the pose of a nav_msgs/Odometry as a PoseStamped (its header, its pose)."""
-    return PoseStamped(header=msg.header, pose=msg.pose.pose)
+def header(view):
+    """Return the ``std_msgs/Header`` of an :class:`~.cdr.OdometryView`."""
+    return Header(stamp=Time(sec=view.stamp_ns // NS_PER_S, nanosec=view.stamp_ns % NS_PER_S),
+                  frame_id=view.frame_id)
+
+
+def pose_stamped(view):
+    """Return the pose of an :class:`~.cdr.OdometryView` as a ``geometry_msgs/PoseStamped``."""
+    (x, y, z), (qx, qy, qz, qw) = view.position, view.orientation
+    return PoseStamped(header=header(view),
+                       pose=Pose(position=Point(x=x, y=y, z=z),
+                                 orientation=Quaternion(x=qx, y=qy, z=qz, w=qw)))
 
 
 def shape_markers(shapes, ns, header):
@@ -84,17 +98,15 @@ class DrawingNode(StartupParameters, Node):
                                    apply=self._apply)
         v = self.params.values
         self.trails = {s: Trail(v['path_min_distance'], v['max_path_poses']) for s in STREAMS}
-        self.headers = {s: None for s in STREAMS}  # the newest accepted header per stream
-        self.twists = {s: (0.0, 0.0) for s in STREAMS}
-        self.child_frames = {s: '' for s in STREAMS}
+        self.views = {s: None for s in STREAMS}  # the newest accepted OdometryView per stream
         self.dropped = {}
         # without rclpy's default QoS-event handlers: each would join the wait set of every
         # wake-up of a bringup's executor (see loop_node.LoopNode)
         sub_events = SubscriptionEventCallbacks(use_default_callbacks=False)
         for stream in STREAMS:
             self.create_subscription(Odometry, stream,
-                                     lambda msg, s=stream: self._on_odometry(s, msg),
-                                     LOOP_QOS, event_callbacks=sub_events)
+                                     lambda data, s=stream: self._on_odometry(s, data),
+                                     LOOP_QOS, event_callbacks=sub_events, raw=True)
         self.timer = self.create_timer(1.0 / v['publish_rate_hz'], self.draw)
 
     def _check(self, values):
@@ -112,25 +124,35 @@ class DrawingNode(StartupParameters, Node):
     def redraw(self):
         """Make the next :meth:`draw` send everything again (a subclass's hook)."""
 
-    def _on_odometry(self, stream, msg):
-        why = usable_pose(msg)
-        if why is not None:
-            key = f'{stream}: {why}'
-            self.dropped[key] = self.dropped.get(key, 0) + 1
-            self.get_logger().warning(f'not drawing a pose of {stream}: {why} '
-                                      f'({self.dropped[key]} so far)',
-                                      throttle_duration_sec=5.0)
+    def _drop(self, stream, why):
+        key = f'{stream}: {why}'
+        self.dropped[key] = self.dropped.get(key, 0) + 1
+        self.get_logger().warning(f'not drawing a pose of {stream}: {why} '
+                                  f'({self.dropped[key]} so far)', throttle_duration_sec=5.0)
+
+    def _on_odometry(self, stream, data):
+        try:
+            view = odometry_from_cdr(data)
+        except (ValueError, UnicodeDecodeError) as e:
+            self._drop(stream, f'malformed message ({e})')
             return
-        pose, twist = odom_to_tuple(msg)
-        self.trails[stream].offer(stamp_ns(msg.header.stamp), pose, pose_stamped(msg))
-        self.headers[stream] = msg.header
-        self.twists[stream] = twist
-        self.child_frames[stream] = msg.child_frame_id
+        why = usable_pose(view)
+        if why is not None:
+            self._drop(stream, why)
+            return
+        yaw = quaternion_to_yaw(*view.orientation)
+        self.trails[stream].offer(view.stamp_ns, (view.position[0], view.position[1], yaw),
+                                  lambda: self.make_item(view))
+        self.views[stream] = view
+
+    def make_item(self, view):
+        """Return what a path keeps of a pose: a ``geometry_msgs/PoseStamped``."""
+        return pose_stamped(view)
 
     def newest(self):
         """Return ``{stream: (stamp_ns, (x, y, yaw))}`` of the newest pose, or ``None``."""
-        return {s: (stamp_ns(self.headers[s].stamp), self.trails[s].last)
-                if self.headers[s] is not None else None for s in STREAMS}
+        return {s: (self.views[s].stamp_ns, self.trails[s].last)
+                if self.views[s] is not None else None for s in STREAMS}
 
     def draw(self):
         """Send what changed since the last call (subclasses)."""
@@ -160,23 +182,22 @@ class PathVisualizerNode(DrawingNode):
         """Send the markers again at the next draw (the robot may have another size)."""
         self._sent['markers'] = None
 
-    def paths(self):
-        """Return ``{stream: nav_msgs/Path}`` of the poses kept so far (streams with any)."""
-        return {s: Path(header=self.headers[s], poses=list(self.trails[s].items))
-                for s in STREAMS if self.headers[s] is not None}
+    def path(self, stream):
+        """Return the ``nav_msgs/Path`` of the poses of ``stream`` kept so far."""
+        return Path(header=header(self.views[stream]), poses=list(self.trails[stream].items))
 
     def markers(self):
         """Return the MarkerArray of the robot and the cart at their newest poses."""
         v = self.params.values
         markers = []
-        if self.headers['odom'] is not None:
+        if self.views['odom'] is not None:
             markers += shape_markers(
                 robot_shapes(self.trails['odom'].last, v['wheel_radius'],
-                             v['half_axle_length']), 'robot', self.headers['odom'])
-        if self.headers['reference'] is not None:
+                             v['half_axle_length']), 'robot', header(self.views['odom']))
+        if self.views['reference'] is not None:
             markers += shape_markers(
                 cart_shapes(self.trails['reference'].last, v['half_axle_length']),
-                'reference', self.headers['reference'])
+                'reference', header(self.views['reference']))
         return MarkerArray(markers=markers)
 
     def draw(self):
@@ -184,10 +205,9 @@ class PathVisualizerNode(DrawingNode):
         sent = self._sent
         for s in STREAMS:
             version = self.trails[s].version
-            if self.headers[s] is not None and version != sent['path'][s]:
+            if self.views[s] is not None and version != sent['path'][s]:
                 sent['path'][s] = version
-                self.pub_path[s].publish(
-                    Path(header=self.headers[s], poses=list(self.trails[s].items)))
+                self.pub_path[s].publish(self.path(s))
                 self.published[PATH_TOPICS[s]] += 1
         newest = self.newest()
         if newest != sent['markers'] and any(newest.values()):

@@ -41,10 +41,10 @@ from foxglove.messages import ArrowPrimitive, Color, CubePrimitive, CylinderPrim
 from .executor import run
 from .path_visualizer import DrawingNode, PATH_TOPICS, STREAMS
 from ..core.errors import ParameterError
-from ..core.frames import yaw_to_quaternion
 from ..core.spec import VIEWER
 from ..core.view import cart_shapes, robot_shapes
 
+ENTITIES = {'odom': 'robot', 'reference': 'reference'}
 STATE_SCHEMA = {
     'type': 'object',
     'properties': {k: {'type': 'number'} for k in ('stamp', 'x', 'y', 'yaw', 'v', 'w')},
@@ -72,11 +72,6 @@ def _quaternion(q):
 def _pose(position, orientation):
     return Pose(position=Vector3(x=position[0], y=position[1], z=position[2]),
                 orientation=_quaternion(orientation))
-
-
-def _msg_pose(p):
-    return _pose((p.position.x, p.position.y, p.position.z),
-                 (p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
 
 
 def scene_entity(entity_id, frame_id, stamp_ns, shapes):
@@ -137,6 +132,10 @@ class ViewerNode(DrawingNode):
     def _check(self, values):
         check_host(values['host'])
 
+    def make_item(self, view):
+        """Return what a path keeps of a pose: a ``foxglove.Pose``."""
+        return _pose(view.position, view.orientation)
+
     def redraw(self):
         """Send the scene again at the next draw."""
         self._sent['newest'] = {s: None for s in STREAMS}
@@ -146,17 +145,12 @@ class ViewerNode(DrawingNode):
         v = self.params.values
         sent = self._sent
         for s in STREAMS:
-            header = self.headers[s]
-            if header is None:
-                continue
-            trail = self.trails[s]
-            if trail.version != sent['path'][s]:
+            view, trail = self.views[s], self.trails[s]
+            if view is not None and trail.version != sent['path'][s]:
                 sent['path'][s] = trail.version
-                stamp = _stamp_ns(header)
                 self.channels['path'][s].log(
-                    PosesInFrame(timestamp=_timestamp(stamp), frame_id=header.frame_id,
-                                 poses=[_msg_pose(p.pose) for p in trail.items]),
-                    log_time=stamp)
+                    PosesInFrame(timestamp=_timestamp(view.stamp_ns), frame_id=view.frame_id,
+                                 poses=list(trail.items)), log_time=view.stamp_ns)
                 self.logged[PATH_TOPICS[s]] += 1
         newest = self.newest()
         changed = [s for s in STREAMS if newest[s] is not None and newest[s] != sent['newest'][s]]
@@ -165,29 +159,29 @@ class ViewerNode(DrawingNode):
         sent['newest'] = newest
         entities, transforms = [], []
         for s in STREAMS:
-            if newest[s] is None:
+            view = self.views[s]
+            if view is None:
                 continue
-            stamp, pose = newest[s]
-            header = self.headers[s]
+            pose = self.trails[s].last
             shapes = robot_shapes(pose, v['wheel_radius'], v['half_axle_length']) \
                 if s == 'odom' else cart_shapes(pose, v['half_axle_length'])
-            entities.append(scene_entity('robot' if s == 'odom' else 'reference',
-                                         header.frame_id, stamp, shapes))
+            entities.append(scene_entity(ENTITIES[s], view.frame_id, view.stamp_ns, shapes))
             transforms.append(FrameTransform(
-                timestamp=_timestamp(stamp), parent_frame_id=header.frame_id,
-                child_frame_id=self.child_frames[s],
-                translation=Vector3(x=pose[0], y=pose[1], z=0.0),
-                rotation=_quaternion(yaw_to_quaternion(pose[2]))))
+                timestamp=_timestamp(view.stamp_ns), parent_frame_id=view.frame_id,
+                child_frame_id=view.child_frame_id,
+                translation=Vector3(x=view.position[0], y=view.position[1],
+                                    z=view.position[2]),
+                rotation=_quaternion(view.orientation)))
         log_time = max(newest[s][0] for s in changed)
         self.channels['markers'].log(SceneUpdate(entities=entities), log_time=log_time)
         self.channels['tf'].log(FrameTransforms(transforms=transforms), log_time=log_time)
         self.logged['markers'] += 1
         self.logged['tf'] += 1
         for s in changed:
-            stamp, (x, y, yaw) = newest[s]
-            vel, yaw_rate = self.twists[s]
-            self.channels['state'][s].log({'stamp': stamp * 1e-9, 'x': x, 'y': y, 'yaw': yaw,
-                                           'v': vel, 'w': yaw_rate}, log_time=stamp)
+            view, (x, y, yaw) = self.views[s], self.trails[s].last
+            self.channels['state'][s].log({'stamp': view.stamp_ns * 1e-9, 'x': x, 'y': y,
+                                           'yaw': yaw, 'v': view.twist[0],
+                                           'w': view.twist[1]}, log_time=view.stamp_ns)
             self.logged['state'] += 1
 
     def destroy_node(self):
@@ -196,10 +190,6 @@ class ViewerNode(DrawingNode):
             self.server.stop()
             self.server = None
         super().destroy_node()
-
-
-def _stamp_ns(header):
-    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
 def main(args=None):
