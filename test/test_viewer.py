@@ -1,0 +1,352 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+viewer (issue 12, item 7): the live run served to Foxglove over its WebSocket protocol.
+
+The real ``viewer`` executable runs as a subprocess; a real WebSocket client (the
+``websockets`` package) connects with the Foxglove SDK's subprotocol, reads ``serverInfo``
+and the advertised channels, subscribes and receives the messages while a lockstep loop
+runs (``bringup`` in another process). The JSON states equal the odometry a DDS subscriber
+of the test receives; the protobuf messages, decoded with the schema the server advertises
+(the ``protobuf`` package, as the Foxglove app does), hold the odometry's poses. The server
+listens on 127.0.0.1 only, offers no capability, and a client's attempts to publish or to
+set a parameter reach nothing in the ROS graph.
+"""
+
+import asyncio
+import base64
+import json
+import math
+import os
+import queue
+import re
+import struct
+import subprocess
+import threading
+import time
+
+from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+import websockets
+
+from conftest import CONFIG, spin_until
+from entry_points import command, source_env
+from mobile_robot_control.core.spec import default
+from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.qos import LOOP_QOS
+from ros_helpers import unique
+
+pytestmark = pytest.mark.ros
+
+SUBPROTOCOL = 'foxglove.sdk.v1'
+DURATION_S = 3.0
+PORT_LINE = re.compile(r'Foxglove WebSocket server on ws://([\d.]+):(\d+)')
+
+
+def test_the_default_is_this_machine_only_on_the_foxglove_port():
+    assert default('viewer', 'host') == '127.0.0.1'
+    assert default('viewer', 'port') == 8765
+
+
+class Viewer:
+    """The ``viewer`` executable in a namespace of its own, on a free port."""
+
+    def __init__(self, ns, *params):
+        self.ns = ns
+        args = ['--ros-args', '-p', 'port:=0', '-r', f'__ns:={ns}']
+        for p in params:
+            args += ['-p', p]
+        self.proc = subprocess.Popen(command('viewer') + args, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True,
+                                     env=dict(source_env(), PYTHONUNBUFFERED='1'))
+        self.lines = queue.Queue()
+        threading.Thread(target=self._read, daemon=True).start()
+        self.output = []
+        self.host, self.port = None, None
+        deadline = time.monotonic() + 60.0
+        while self.port is None and time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=0.5)
+            except queue.Empty:
+                if self.proc.poll() is not None:
+                    break
+                continue
+            self.output.append(line)
+            m = PORT_LINE.search(line)
+            if m:
+                self.host, self.port = m.group(1), int(m.group(2))
+        assert self.port, 'the viewer did not say its port:\n' + ''.join(self.output)
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.put(line)
+
+    @property
+    def url(self):
+        return f'ws://127.0.0.1:{self.port}'
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+
+@pytest.fixture(scope='module')
+def viewer():
+    v = Viewer('/' + unique('viewer'))
+    try:
+        yield v
+    finally:
+        v.stop()
+
+
+def _listening_addresses(port):
+    """Return the local addresses with a TCP socket listening on ``port`` (from /proc)."""
+    found = []
+    for name in ('/proc/net/tcp', '/proc/net/tcp6'):
+        if not os.path.exists(name):
+            continue
+        with open(name) as f:
+            for line in list(f)[1:]:
+                fields = line.split()
+                address, hex_port = fields[1].split(':')
+                if int(hex_port, 16) == port and fields[3] == '0A':  # LISTEN
+                    found.append(address)
+    return found
+
+
+def test_it_listens_on_localhost_only_by_default(viewer):
+    assert viewer.host == '127.0.0.1'
+    # 0100007F: 127.0.0.1 in the kernel's byte order; no wildcard (00000000) nor other address
+    assert _listening_addresses(viewer.port) == ['0100007F']
+
+
+class Collector(Node):
+    """The test's own DDS view of the loop: every odom and reference message."""
+
+    def __init__(self, **kwargs):
+        super().__init__('viewer_test_collector', **kwargs)
+        self.got = {'odom': {}, 'reference': {}}
+        for topic in self.got:
+            self.create_subscription(Odometry, topic,
+                                     lambda m, t=topic: self.got[t].setdefault(
+                                         stamp_ns(m.header.stamp), m), LOOP_QOS)
+
+
+def _message_class(channel):
+    """Return the protobuf class of an advertised channel, from its FileDescriptorSet."""
+    fds = descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(channel['schema']))
+    pool = descriptor_pool.DescriptorPool()
+    for f in fds.file:
+        pool.Add(f)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(channel['schemaName']))
+
+
+def _message_data(frame):
+    """Return ``(subscription id, log time, payload)`` of a binary Message Data frame."""
+    assert frame[0] == 0x01, f'opcode {frame[0]}'
+    sub_id, log_time = struct.unpack_from('<IQ', frame, 1)
+    return sub_id, log_time, frame[13:]
+
+
+async def _handshake(ws):
+    """Return ``(serverInfo, {topic: channel})`` after the first advertisements."""
+    info = json.loads(await ws.recv())
+    channels = {}
+    while len(channels) < 6:
+        msg = json.loads(await ws.recv())
+        if msg['op'] == 'advertise':
+            channels.update({c['topic']: c for c in msg['channels']})
+    return info, channels
+
+
+async def _watch_the_run(viewer, ns, start_loop, end_ns):
+    """Subscribe to three channels, start the loop, receive until the run's end is shown."""
+    async with websockets.connect(viewer.url, subprotocols=[SUBPROTOCOL]) as ws:
+        assert ws.subprotocol == SUBPROTOCOL
+        info, channels = await _handshake(ws)
+        wanted = {1: f'{ns}/odom', 2: f'{ns}/path', 3: f'{ns}/markers'}
+        await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+            {'id': i, 'channelId': channels[t]['id']} for i, t in wanted.items()]}))
+        loop = start_loop()
+        received = {t: [] for t in wanted.values()}
+        while not (received[wanted[1]] and received[wanted[1]][-1][0] == end_ns
+                   and received[wanted[2]] and received[wanted[3]]):
+            frame = await ws.recv()
+            if isinstance(frame, bytes):
+                sub_id, log_time, payload = _message_data(frame)
+                received[wanted[sub_id]].append((log_time, payload))
+        return info, channels, received, loop
+
+
+@pytest.mark.slow
+def test_a_client_receives_the_live_run(viewer):
+    ns = viewer.ns
+    ctx = Context()
+    rclpy.init(context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    collector = Collector(context=ctx, namespace=ns)
+    executor.add_node(collector)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    bringup = []
+
+    def start_loop():
+        bringup.append(subprocess.Popen(command('bringup') + [
+            '--duration', str(DURATION_S), '--no-visualize', '--quiet', '--ros-args',
+            '--params-file', os.path.join(CONFIG, 'paper.yaml'), '-p',
+            'start_min_subscribers:=4', '-r', f'__ns:={ns}'],  # commander, controller, us
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=source_env()))
+        return bringup[0]
+
+    try:
+        info, channels, received, loop = asyncio.run(asyncio.wait_for(
+            _watch_the_run(viewer, ns, start_loop, int(DURATION_S * 1e9)), 240.0))
+        _, err = loop.communicate(timeout=120)
+        assert loop.returncode == 0, err[-3000:]
+    finally:
+        for p in bringup:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        executor.shutdown()
+        rclpy.try_shutdown(context=ctx)
+        spinner.join(timeout=10)
+
+    assert info['op'] == 'serverInfo' and info['capabilities'] == []
+    assert set(channels) == {f'{ns}/{t}' for t in ('odom', 'reference', 'path',
+                                                   'reference_path', 'markers')} | {'/tf'}
+    assert channels[f'{ns}/path']['schemaName'] == 'foxglove.PosesInFrame'
+    assert channels[f'{ns}/markers']['schemaName'] == 'foxglove.SceneUpdate'
+    assert channels['/tf']['schemaName'] == 'foxglove.FrameTransforms'
+    assert channels[f'{ns}/odom']['encoding'] == 'json'
+
+    odom = collector.got['odom']
+    states = received[f'{ns}/odom']
+    assert len(states) > 3, 'the run is shown while it runs, not only at its end'
+    for log_time, payload in states:  # each state is a DDS odometry, logged at its stamp
+        s = json.loads(payload)
+        (x, y, yaw), (v, w) = odom_to_tuple(odom[log_time])
+        assert round(s['stamp'] * 1e9) == log_time
+        assert (s['x'], s['y'], s['v'], s['w']) == (x, y, v, w)
+        assert s['yaw'] == pytest.approx(yaw, abs=1e-12)
+    assert [t for t, _ in states] == sorted(t for t, _ in states)
+
+    positions = [(m.pose.pose.position.x, m.pose.pose.position.y)
+                 for _, m in sorted(odom.items())]
+    path_cls = _message_class(channels[f'{ns}/path'])
+    last_time, payload = received[f'{ns}/path'][-1]
+    path = path_cls.FromString(payload)
+    assert path.frame_id == 'odom' and len(path.poses) > 10
+    index = {p: i for i, p in enumerate(positions)}
+    kept = [index[(p.position.x, p.position.y)] for p in path.poses]
+    assert kept == sorted(kept) and kept[0] == 0, 'the path: odometry poses, in order'
+
+    scene_cls = _message_class(channels[f'{ns}/markers'])
+    for log_time, payload in received[f'{ns}/markers']:
+        scene = scene_cls.FromString(payload)
+        robot = next(e for e in scene.entities if e.id == 'robot')
+        at = odom[robot.timestamp.seconds * 1_000_000_000 + robot.timestamp.nanos]
+        body = robot.cubes[0].pose.position
+        assert (body.x, body.y) == (at.pose.pose.position.x, at.pose.pose.position.y)
+        assert robot.frame_id == 'odom' and len(robot.cylinders) == 2
+
+
+async def _try_to_write(viewer, ns):
+    """Advertise and publish as a client, call a service, set a parameter; return replies."""
+    async with websockets.connect(viewer.url, subprotocols=[SUBPROTOCOL]) as ws:
+        await _handshake(ws)
+        replies = []
+
+        async def reply():
+            while True:
+                msg = await ws.recv()
+                if isinstance(msg, str) and json.loads(msg)['op'] in ('status',
+                                                                      'serviceCallFailure'):
+                    replies.append(json.loads(msg)['message'])
+                    return
+
+        await ws.send(json.dumps({'op': 'advertise', 'channels': [
+            {'id': 7, 'topic': f'{ns}/cmd_wrench', 'encoding': 'cdr',
+             'schemaName': 'geometry_msgs/msg/WrenchStamped'}]}))
+        await reply()
+        await ws.send(bytes([0x01]) + struct.pack('<I', 7) + b'\x00\x01\x00\x00' + bytes(60))
+        await reply()
+        await ws.send(json.dumps({'op': 'setParameters', 'id': 'p',
+                                  'parameters': [{'name': 'host', 'value': '0.0.0.0'}]}))
+        await reply()
+        await ws.send(bytes([0x02]) + struct.pack('<III', 1, 1, 3) + b'cdr' + bytes(8))
+        await reply()
+        return replies
+
+
+def test_a_client_cannot_write_into_the_graph(viewer):
+    ns = viewer.ns
+    replies = asyncio.run(asyncio.wait_for(_try_to_write(viewer, ns), 60.0))
+    assert 'clientPublish' in replies[0] and 'Unknown channel' in replies[1]
+    assert 'parameters' in replies[2] and 'services' in replies[3]
+    ctx = Context()
+    rclpy.init(context=ctx)
+    probe = Node('viewer_probe', context=ctx, namespace=ns)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(probe)
+    try:
+        def viewer_seen():
+            return ('viewer', ns) in probe.get_node_names_and_namespaces()
+        assert spin_until(executor, viewer_seen, 30.0)
+        # the viewer's endpoints: its two subscriptions and what every rclpy node has
+        subs = dict(probe.get_subscriber_names_and_types_by_node('viewer', ns))
+        assert set(subs) >= {f'{ns}/odom', f'{ns}/reference'}
+        pubs = dict(probe.get_publisher_names_and_types_by_node('viewer', ns))
+        assert set(pubs) == {'/rosout', '/parameter_events'}, pubs
+        assert probe.count_publishers(f'{ns}/cmd_wrench') == 0
+        # and the parameter is the one it started with
+        client = probe.create_client(_get_parameters_type(), f'{ns}/viewer/get_parameters')
+        assert client.wait_for_service(timeout_sec=30.0)
+        future = client.call_async(_get_parameters_type().Request(names=['host']))
+        assert spin_until(executor, future.done, 30.0)
+        assert future.result().values[0].string_value == '127.0.0.1'
+    finally:
+        probe.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown(context=ctx)
+
+
+def _get_parameters_type():
+    from rcl_interfaces.srv import GetParameters
+    return GetParameters
+
+
+def test_a_bad_host_is_one_line_and_exit_2():
+    proc = subprocess.run(command('viewer') + ['--ros-args', '-p', 'host:=not a host', '-r',
+                                               f'__ns:=/{unique("viewer_bad")}'],
+                          capture_output=True, text=True, env=source_env(), timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if line.startswith('error:')]
+    assert len(lines) == 1 and 'host' in lines[0], proc.stderr
+
+
+def test_the_viewer_declares_its_table(ros_context):
+    from mobile_robot_control.core.spec import VIEWER
+    from mobile_robot_control.nodes.parameters import descriptor
+    from mobile_robot_control.nodes.viewer import ViewerNode
+    node = ViewerNode(context=ros_context, namespace='/' + unique('viewer_table'),
+                      parameter_overrides=[Parameter('port', value=0)])
+    try:
+        assert node.port > 0 and math.isfinite(node.port)
+        for spec in VIEWER:
+            declared = node.describe_parameter(spec.name)
+            assert declared.description == descriptor(spec).description
+            assert declared.read_only == spec.read_only
+    finally:
+        node.destroy_node()
