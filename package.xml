@@ -24,13 +24,16 @@
   <exec_depend>ament_index_python</exec_depend>
   <!-- wheel_odometry's /tf (without it the node publishes odom only) -->
   <exec_depend>tf2_msgs</exec_depend>
+  <!-- path_visualizer's markers -->
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- the figures; it brings pillow (python3-pil), which the comparison uses when present -->
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- Only keys that rosdep resolves for Jazzy on Ubuntu Noble (test/test_rosdep.py).
-       mcap (with zstandard and lz4, which it needs) has no key: the README's pip line
-       installs it. -->
+       mcap (with zstandard and lz4, which it needs) and foxglove-sdk (the viewer's Python
+       SDK; foxglove_sdk_vendor is the C++ one) have no key: the README's pip line installs
+       them. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
@@ -40,6 +43,9 @@
   <!-- independent readers of our MCAP files; both keys are pip rules -->
   <test_depend>python3-rosbags-pip</test_depend>
   <test_depend>mcap-ros2-support</test_depend>
+  <!-- the viewer's test: a real WebSocket client, and the decoder of its protobuf messages -->
+  <test_depend>python3-websockets</test_depend>
+  <test_depend>python3-protobuf</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

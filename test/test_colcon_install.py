@@ -19,7 +19,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 EXECUTABLES = sorted(console_scripts())
 NODES = ['reference_cart', 'kinematic_commander', 'dynamic_controller', 'plant_simulator',
-         'bringup', 'recorder', 'player', 'wheel_odometry']
+         'bringup', 'recorder', 'player', 'wheel_odometry', 'path_visualizer', 'viewer']
 
 
 @pytest.fixture(scope='module')

@@ -17,7 +17,7 @@ from entry_points import command, console_scripts, source_env, venv_executable
 import pytest
 
 NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller', 'plant_simulator',
-         'bringup', 'recorder', 'player', 'wheel_odometry')
+         'bringup', 'recorder', 'player', 'wheel_odometry', 'path_visualizer', 'viewer')
 # `make venv` installs the executables in .venv/lib/mobile_robot_control (setup.cfg)
 MADE_VENV = os.path.isdir(os.path.join(sys.prefix, 'lib', 'mobile_robot_control'))
 

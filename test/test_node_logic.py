@@ -370,7 +370,8 @@ def test_descriptor_says_what_the_spec_says(node, spec):
 def test_every_node_has_a_table_and_the_loop_nodes_stay_four():
     assert set(S.NODE_SPECS) == {'reference_cart', 'kinematic_commander',
                                  'dynamic_controller', 'plant_simulator'}
-    assert set(S.ALL_SPECS) == set(S.NODE_SPECS) | {'recorder', 'player', 'wheel_odometry'}
+    assert set(S.ALL_SPECS) == set(S.NODE_SPECS) | {'recorder', 'player', 'wheel_odometry',
+                                                    'path_visualizer', 'viewer'}
 
 
 def test_recorder_and_player_tables():

@@ -3,8 +3,8 @@
 """
 Every declared parameter of every node refuses out-of-range and wrong-typed values.
 
-The seven nodes with parameters: the loop's four, the recorder, the player and
-wheel_odometry. Each refusal carries a reason, and the node keeps its old value and keeps
+The nine nodes with parameters: the loop's four, the recorder, the player,
+wheel_odometry, path_visualizer and viewer. Each refusal carries a reason, and the node keeps its old value and keeps
 working (issue 6, item 4).
 """
 
@@ -26,6 +26,7 @@ from mobile_robot_control.core.spec import ALL_SPECS, NameListSpec
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
+from mobile_robot_control.nodes.path_visualizer import PathVisualizerNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.player import PlayerNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
@@ -37,7 +38,7 @@ pytestmark = pytest.mark.ros
 
 NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
          'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode,
-         'wheel_odometry': WheelOdometryNode}
+         'wheel_odometry': WheelOdometryNode, 'path_visualizer': PathVisualizerNode}
 
 
 def make_node(name, context, tmp_path):
@@ -49,6 +50,9 @@ def make_node(name, context, tmp_path):
         with BagWriter(path) as w:
             w.write_message('/walk_chatter', String(data='one'), 1000)
         return PlayerNode(context=context, parameter_overrides=[Parameter('bag', value=str(path))])
+    if name == 'viewer':  # on any free port: the default one may be taken
+        from mobile_robot_control.nodes.viewer import ViewerNode
+        return ViewerNode(context=context, parameter_overrides=[Parameter('port', value=0)])
     return NODES[name](context=context)
 
 

@@ -22,6 +22,7 @@ from entry_points import console_scripts
 from mobile_robot_control.nodes import doc
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
+from mobile_robot_control.nodes.path_visualizer import PathVisualizerNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
 from mobile_robot_control.nodes.wheel_odometry import _tf_message_class, WheelOdometryNode
@@ -33,7 +34,7 @@ BUILTIN = ('use_sim_time', 'start_type_description_service')
 BUILTIN_TOPICS = ('/parameter_events',)
 NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
          'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode,
-         'wheel_odometry': WheelOdometryNode}
+         'wheel_odometry': WheelOdometryNode, 'path_visualizer': PathVisualizerNode}
 # endpoints that exist only when asked for: the ros2_control effort interface (issue 11)
 VARIANTS = [(DynamicControllerNode, {'command_interface': 'both'}),
             (PlantSimulatorNode, {'command_interface': 'effort'})]

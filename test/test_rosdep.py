@@ -32,16 +32,17 @@ KEY_OF_MODULE = {
     'geometry_msgs': 'geometry_msgs', 'nav_msgs': 'nav_msgs', 'sensor_msgs': 'sensor_msgs',
     'rosgraph_msgs': 'rosgraph_msgs', 'diagnostic_msgs': 'diagnostic_msgs',
     'rcl_interfaces': 'rcl_interfaces', 'ament_index_python': 'ament_index_python',
-    'tf2_msgs': 'tf2_msgs', 'numpy': 'python3-numpy', 'yaml': 'python3-yaml',
+    'tf2_msgs': 'tf2_msgs', 'visualization_msgs': 'visualization_msgs', 'numpy': 'python3-numpy', 'yaml': 'python3-yaml',
     'matplotlib': 'python3-matplotlib',
     'PIL': 'python3-matplotlib',  # optional (compare.py); Ubuntu's matplotlib depends on it
     # the tests
     'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',
     'rosbags': 'python3-rosbags-pip', 'mcap_ros2': 'mcap-ros2-support',
     'ament_flake8': 'ament_flake8', 'ament_pep257': 'ament_pep257',
+    'websockets': 'python3-websockets', 'google': 'python3-protobuf',  # the viewer's client
 }
 # import name -> its pip distribution, for the modules without a rosdep key
-PIP_ONLY = {'mcap': 'mcap'}
+PIP_ONLY = {'mcap': 'mcap', 'foxglove': 'foxglove-sdk'}
 # the package, and the tests' and benchmarks' own modules (imported by one another)
 LOCAL = {'mobile_robot_control'} | {
     os.path.splitext(f)[0] for d in ('test', 'benchmarks')

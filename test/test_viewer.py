@@ -149,7 +149,10 @@ def _message_class(channel):
     pool = descriptor_pool.DescriptorPool()
     for f in fds.file:
         pool.Add(f)
-    return message_factory.GetMessageClass(pool.FindMessageTypeByName(channel['schemaName']))
+    descriptor = pool.FindMessageTypeByName(channel['schemaName'])
+    if hasattr(message_factory, 'GetMessageClass'):  # protobuf >= 4.22 (the pinned one)
+        return message_factory.GetMessageClass(descriptor)
+    return message_factory.MessageFactory(pool).GetPrototype(descriptor)  # Ubuntu's 3.21
 
 
 def _message_data(frame):

@@ -20,8 +20,8 @@ END = '<!-- end of parameter tables -->'
 INTRO = """\
 # Parameters
 
-Every parameter of the four loop nodes, the recorder, the player and wheel_odometry, as they
-declare it.
+Every parameter of the four loop nodes, the recorder, the player, wheel_odometry, and the
+path_visualizer and the viewer (the live view), as they declare it.
 One spec per parameter, in
 `mobile_robot_control/core/spec.py`: the nodes declare exactly these, with their ranges and
 read-only flags, the offline simulator reads the same names from the same parameter files,
