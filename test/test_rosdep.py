@@ -32,7 +32,8 @@ KEY_OF_MODULE = {
     'geometry_msgs': 'geometry_msgs', 'nav_msgs': 'nav_msgs', 'sensor_msgs': 'sensor_msgs',
     'rosgraph_msgs': 'rosgraph_msgs', 'diagnostic_msgs': 'diagnostic_msgs',
     'rcl_interfaces': 'rcl_interfaces', 'ament_index_python': 'ament_index_python',
-    'tf2_msgs': 'tf2_msgs', 'visualization_msgs': 'visualization_msgs', 'numpy': 'python3-numpy', 'yaml': 'python3-yaml',
+    'tf2_msgs': 'tf2_msgs', 'visualization_msgs': 'visualization_msgs',
+    'numpy': 'python3-numpy', 'yaml': 'python3-yaml',
     'matplotlib': 'python3-matplotlib',
     'PIL': 'python3-matplotlib',  # optional (compare.py); Ubuntu's matplotlib depends on it
     # the tests

@@ -501,8 +501,8 @@ WHEEL_ODOMETRY = [
 ]
 
 
-
 # --- the live view (path_visualizer: nav_msgs/Path and markers; viewer: Foxglove WebSocket) --
+
 
 def _view_specs():
     """Return the parameters path_visualizer and viewer share: what is drawn, how often."""

@@ -52,7 +52,7 @@ class Trail:
 
     @property
     def max_poses(self):
-        """The number of newest poses kept."""
+        """Return the number of newest poses kept."""
         return self.items.maxlen
 
     def set_limits(self, min_distance, max_poses):
