@@ -20,6 +20,8 @@ import math
 import os
 import queue
 import re
+import signal
+import socket
 import struct
 import subprocess
 import threading
@@ -353,3 +355,14 @@ def test_the_viewer_declares_its_table(ros_context):
             assert declared.read_only == spec.read_only
     finally:
         node.destroy_node()
+
+
+def test_sigint_stops_the_server_and_exits_0():
+    v = Viewer('/' + unique('viewer_sigint'))
+    try:
+        v.proc.send_signal(signal.SIGINT)
+        assert v.proc.wait(timeout=30) == 0
+    finally:
+        v.stop()
+    with pytest.raises(OSError):  # nothing listens on its port any more
+        socket.create_connection(('127.0.0.1', v.port), timeout=5).close()
