@@ -5,9 +5,9 @@ The few numbers an observer needs from a serialized ``nav_msgs/Odometry``, witho
 
 A node that only watches the loop (path_visualizer, viewer) subscribes with ``raw=True`` and
 reads the stamp, the frames, the pose and the planar twist straight from the CDR bytes:
-rclpy's full deserialisation of an Odometry (two 36-element covariances) costs about 40
-times as much, and in an in-process bringup every microsecond of a callback is a
-microsecond of each control step.
+rclpy's full deserialisation of an Odometry (two 36-element covariances) costs about 15
+times as much (measured: 200-300 us against 14-17 us), and in an in-process bringup every
+microsecond of a callback is a microsecond of each control step.
 
 The layout is the OMG CDR (XCDR1) one that ROS 2's rmw implementations write: a 4-byte
 encapsulation header (its second byte says the byte order), then the fields in order, each

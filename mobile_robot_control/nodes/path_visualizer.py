@@ -15,8 +15,8 @@ cart's poses); publishes, at ``publish_rate_hz`` on the node's clock and only wh
   pose, each in the frame and with the stamp of its odometry.
 
 The loop does not wait for it: it only listens. It reads the odometry from the raw CDR
-bytes (:mod:`.cdr`: a few microseconds, where rclpy's deserialisation of an Odometry takes
-about 40 times as long) and makes a message only for a pose it keeps; a path is published as
+bytes (:mod:`.cdr`: about 15 us, where rclpy's deserialisation of an Odometry takes about
+15 times as long) and makes a message only for a pose it keeps; a path is published as
 the list of the kept messages, never rebuilt.
 """
 
