@@ -5,17 +5,25 @@ bringup: the four loop nodes in one process on one executor (ROS composition pat
 
 Usage::
 
-    bringup [--duration S] [--record RUN.mcap] [--overwrite] [--quiet]
+    bringup [--duration S] [--record RUN.mcap] [--overwrite] [--no-visualize] [--quiet]
             --ros-args --params-file config/paper.yaml [-r __ns:=/robot_0]
 
-Every node reads its own section of the parameter file. ``controller: oracle`` gets the
+Every node reads its own section of the parameter file. Unless ``--no-visualize``, the
+path_visualizer (``path``, ``reference_path``, ``markers`` for RViz and Foxglove; recorded
+with ``--record``) runs beside them as a child process with the same ROS arguments: on the
+loop's executor its two subscriptions' wake-ups cost each step about 30 % more CPU
+(measured), in a process of its own nothing measurable. The plant holds ``t = 0`` until it
+listens. ``controller: oracle`` gets the
 plant's true ``mass, inertia, com_offset`` as its nominal model; ``controller: kinematic``
 switches the plant to the ideal velocity plant. Exits 0 when the plant has reached
 ``duration`` seconds of simulated time.
 """
 
 import argparse
+import signal
+import subprocess
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -97,10 +105,9 @@ class Loop:
         for n in self.nodes:
             executor.add_node(n)
 
-    def wait_for_listeners(self, executor, timeout_s, others=()):
-        """Spin until every publisher of the loop (and ``others``) has a match (bounded)."""
-        import time
-        pubs = [p for n in [*self.nodes, *others] for p in n.publishers
+    def wait_for_listeners(self, executor, timeout_s):
+        """Spin until every publisher of the loop has a matched subscription (bounded)."""
+        pubs = [p for n in self.nodes for p in n.publishers
                 if p.topic_name not in ('/rosout', '/parameter_events', '/diagnostics')]
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
@@ -115,9 +122,69 @@ class Loop:
             n.destroy_node()
 
 
+VISUALIZER = 'path_visualizer'
+VISUALIZER_START_TIMEOUT_S = 60.0
+
+
+def _die_with_parent():
+    """In the child: get SIGTERM when bringup dies, even by SIGKILL (Linux's prctl)."""
+    try:
+        import ctypes
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: stop_visualizer still stops it
+        pass
+
+
+def start_visualizer(argv):
+    """
+    Start the path_visualizer with bringup's ROS arguments (rclpy ignores the others).
+
+    Called before ``rclpy.init()``: the child's set-up runs before any thread exists.
+    """
+    return subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.path_visualizer',
+                             *argv[1:]], preexec_fn=_die_with_parent)
+
+
+def wait_for_visualizer(executor, loop, proc, recorder=None,
+                        timeout_s=VISUALIZER_START_TIMEOUT_S):
+    """
+    Spin until the path_visualizer listens to ``odom`` and ``reference`` (and is recorded).
+
+    Return ``None``, or why it did not come (it exited, or the time ran out).
+    """
+    plant = loop.plant
+    inputs = [plant.resolve_topic_name(t) for t in ('odom', 'reference')]
+    outputs = [plant.resolve_topic_name(t) for t in ('path', 'reference_path', 'markers')]
+
+    def ready():
+        listens = all(any(i.node_name == VISUALIZER for i in
+                          plant.get_subscriptions_info_by_topic(t)) for t in inputs)
+        recorded = recorder is None or set(outputs) <= set(recorder.recorder.topics)
+        return listens and recorded
+
+    deadline = time.monotonic() + timeout_s
+    while not ready():
+        if proc.poll() is not None:
+            return f'the path_visualizer exited with status {proc.returncode}'
+        if time.monotonic() > deadline:
+            return f'the path_visualizer did not start within {timeout_s:g} s'
+        executor.spin_once(timeout_sec=0.05)
+    return None
+
+
+def stop_visualizer(proc, timeout_s=10.0):
+    """Stop the path_visualizer: SIGINT, then SIGKILL if it has not exited in time."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
 def _drain(executor, recorder, quiet_s=0.3, timeout_s=5.0):
     """Spin until the recorder has received nothing new for ``quiet_s`` (bounded)."""
-    import time
     deadline = time.monotonic() + timeout_s
     last, since = None, time.monotonic()
     while time.monotonic() < deadline:
@@ -133,31 +200,31 @@ def main(args=None):
     """Run the closed loop in one process until the plant's duration is reached."""
     argv = sys.argv if args is None else ['bringup', *args]
     opts = _parse(argv)
+    visualizer = start_visualizer(argv) if opts.visualize else None
     rclpy.init(args=argv)
     executor = make_executor()
     loop = None
     recorder = None
-    visualizer = None
     try:
-        if opts.visualize:
-            from .path_visualizer import PathVisualizerNode
-            visualizer = PathVisualizerNode()
-            executor.add_node(visualizer)
         loop = Loop(executor, duration_s=opts.duration)
-        if opts.record:
-            from .recorder import RecorderNode
-            loop.plant.hold = True
-            recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
-            executor.add_node(recorder)
-            others = [visualizer] if visualizer is not None else []
-            if not loop.wait_for_listeners(executor, timeout_s=30.0, others=others):
-                print('error: the recorder did not subscribe to every loop topic',
-                      file=sys.stderr)
-                return 1
-            loop.plant.hold = False
+        loop.plant.hold = visualizer is not None or bool(opts.record)
         duration = loop.plant.params.values['duration_s']
         if duration <= 0.0:
             raise ParameterError('duration_s', 'bringup needs --duration or a plant duration_s')
+        if opts.record:
+            from .recorder import RecorderNode
+            recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
+            executor.add_node(recorder)
+            if not loop.wait_for_listeners(executor, timeout_s=30.0):
+                print('error: the recorder did not subscribe to every loop topic',
+                      file=sys.stderr)
+                return 1
+        if visualizer is not None:
+            why = wait_for_visualizer(executor, loop, visualizer, recorder)
+            if why is not None:
+                print(f'error: {why} (--no-visualize runs without it)', file=sys.stderr)
+                return 1
+        loop.plant.hold = False
         tty = sys.stderr.isatty()
         step = 1 if tty else max(1, int(duration // 10))
         last = -1
@@ -185,7 +252,7 @@ def main(args=None):
         if loop is not None:
             loop.destroy()
         if visualizer is not None:
-            visualizer.destroy_node()
+            stop_visualizer(visualizer)
         executor.shutdown()
         rclpy.try_shutdown()
 
