@@ -11,7 +11,9 @@ records them, and an independent reader (mcap_ros2) decodes Path and MarkerArray
 
 import math
 import os
+import signal
 import subprocess
+import time
 
 from builtin_interfaces.msg import Time
 from mcap_ros2.reader import read_ros2_messages
@@ -240,3 +242,52 @@ def test_bringup_records_the_drawings_and_an_independent_reader_decodes_them(tmp
         assert (robot[0].pose.position.x, robot[0].pose.position.y) == \
             (pose.position.x, pose.position.y)
         assert robot[0].type == Marker.CUBE and robot[0].color.a > 0.0
+
+
+def _children(pid):
+    try:
+        with open(f'/proc/{pid}/task/{pid}/children') as f:
+            return [int(c) for c in f.read().split()]
+    except OSError:
+        return []
+
+
+def _gone(pid):
+    """Whether process ``pid`` has exited (a zombie has: it only waits to be reaped)."""
+    try:
+        with open(f'/proc/{pid}/status') as f:
+            return any(line.startswith('State:') and 'Z' in line.split()[1] for line in f)
+    except OSError:
+        return True
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGKILL])
+def test_bringups_visualizer_stops_with_it(sig):
+    """The child process ends with bringup: on SIGINT it is stopped, on SIGKILL it follows."""
+    ns = '/' + unique('viz_stop')
+    proc = subprocess.Popen(command('bringup') + [
+        '--duration', '600', '--quiet', '--ros-args', '--params-file',
+        os.path.join(CONFIG, 'paper.yaml'), '-r', f'__ns:={ns}'],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=source_env())
+    child = None
+    try:
+        for line in proc.stdout:  # the loop starts once the visualizer listens
+            if 'lockstep: starting at t = 0' in line:
+                break
+        children = _children(proc.pid)
+        assert len(children) == 1, children
+        child = children[0]
+        proc.send_signal(sig)
+        proc.wait(timeout=60)
+        deadline = time.monotonic() + 30.0
+        while not _gone(child) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert _gone(child), f'the path_visualizer (pid {child}) outlived bringup'
+    finally:
+        for pid in [proc.pid] + ([child] if child else []):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        proc.wait()
