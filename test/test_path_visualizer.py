@@ -80,6 +80,7 @@ def _by_ns(markers, ns):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(400)
 def test_paths_grow_with_the_odometry_and_markers_stand_at_the_newest_poses():
     ns = '/' + unique('viz')
     ctx = Context()
@@ -213,6 +214,7 @@ def test_poses_that_cannot_be_drawn_are_dropped_and_counted(ros_context):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(400)
 def test_bringup_records_the_drawings_and_an_independent_reader_decodes_them(tmp_path):
     ns = '/' + unique('viz_bag')
     bag = tmp_path / 'run.mcap'

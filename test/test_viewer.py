@@ -195,6 +195,7 @@ async def _watch_the_run(viewer, ns, start_loop, end_ns):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(400)
 def test_a_client_receives_the_live_run(viewer):
     ns = viewer.ns
     ctx = Context()
