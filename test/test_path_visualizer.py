@@ -213,6 +213,25 @@ def test_poses_that_cannot_be_drawn_are_dropped_and_counted(ros_context):
         executor.shutdown()
 
 
+def test_rate_and_limits_change_at_run_time(ros_context):
+    viz = PathVisualizerNode(context=ros_context, namespace='/' + unique('viz_set'))
+    try:
+        for i in range(5):
+            viz.trails['odom'].offer(i, (float(i), 0.0, 0.0), lambda i=i: i)
+        results = viz.set_parameters([Parameter('publish_rate_hz', value=20.0),
+                                      Parameter('max_path_poses', value=2),
+                                      Parameter('path_min_distance', value=0.5)])
+        assert all(r.successful for r in results)
+        assert viz.timer.timer_period_ns == 50_000_000
+        assert list(viz.trails['odom'].items) == [3, 4]  # the newest kept
+        assert viz.trails['odom'].min_distance == 0.5
+        bad = viz.set_parameters([Parameter('publish_rate_hz', value=0.0)])[0]
+        assert not bad.successful and 'publish_rate_hz' in bad.reason
+        assert viz.timer.timer_period_ns == 50_000_000
+    finally:
+        viz.destroy_node()
+
+
 @pytest.mark.slow
 @pytest.mark.timeout(400)
 def test_bringup_records_the_drawings_and_an_independent_reader_decodes_them(tmp_path):

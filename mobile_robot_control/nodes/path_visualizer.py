@@ -100,8 +100,8 @@ class DrawingNode(StartupParameters, Node):
         self.trails = {s: Trail(v['path_min_distance'], v['max_path_poses']) for s in STREAMS}
         self.views = {s: None for s in STREAMS}  # the newest accepted OdometryView per stream
         self.dropped = {}
-        # without rclpy's default QoS-event handlers: each would join the wait set of every
-        # wake-up of a bringup's executor (see loop_node.LoopNode)
+        # without rclpy's default QoS-event handlers: each joins the wait set of every
+        # wake-up of the executor (see loop_node.LoopNode)
         sub_events = SubscriptionEventCallbacks(use_default_callbacks=False)
         for stream in STREAMS:
             self.create_subscription(Odometry, stream,
