@@ -26,6 +26,12 @@ def ns_to_stamp(ns):
     return Time(sec=int(ns // NS_PER_S), nanosec=int(ns % NS_PER_S))
 
 
+def set_stamp(stamp, ns):
+    """Set a ``builtin_interfaces/Time`` in place to integer nanoseconds; return it."""
+    stamp.sec, stamp.nanosec = divmod(int(ns), NS_PER_S)
+    return stamp
+
+
 def finite(*values):
     """Whether every value is a finite float."""
     return all(math.isfinite(v) for v in values)
@@ -40,16 +46,22 @@ def odom_to_tuple(msg):
 
 
 def fill_odom(msg, stamp, pose, twist, frame_id, child_frame_id):
-    """Fill a ``nav_msgs/Odometry`` with a planar pose ``(x, y, yaw)`` and twist ``(v, w)``."""
-    msg.header.stamp = stamp
+    """
+    Fill a ``nav_msgs/Odometry`` with a planar pose ``(x, y, yaw)`` and twist ``(v, w)``.
+
+    ``stamp`` is a ``builtin_interfaces/Time`` or integer nanoseconds (set in place: a node
+    fills one message it keeps, rather than building one each step).
+    """
+    if isinstance(stamp, int):
+        set_stamp(msg.header.stamp, stamp)
+    else:
+        msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     msg.child_frame_id = child_frame_id
-    msg.pose.pose.position.x = float(pose[0])
-    msg.pose.pose.position.y = float(pose[1])
-    msg.pose.pose.position.z = 0.0
-    qx, qy, qz, qw = yaw_to_quaternion(pose[2])
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = float(pose[0]), float(pose[1]), 0.0
     o = msg.pose.pose.orientation
-    o.x, o.y, o.z, o.w = qx, qy, qz, qw
-    msg.twist.twist.linear.x = float(twist[0])
-    msg.twist.twist.angular.z = float(twist[1])
+    o.x, o.y, o.z, o.w = yaw_to_quaternion(pose[2])
+    t = msg.twist.twist
+    t.linear.x, t.angular.z = float(twist[0]), float(twist[1])
     return msg

@@ -45,7 +45,7 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
+from .conversions import finite, odom_to_tuple, set_stamp, stamp_ns
 from .effort import EffortInterface
 from .diagnostics import merge_status
 from .executor import run
@@ -92,6 +92,8 @@ class DynamicControllerNode(LoopNode):
             self.pub_effort = self.create_publisher(Float64MultiArray, self.effort.topic,
                                                     LOOP_QOS)
         self.pub_state = self.create_publisher(JointState, 'controller_state', LOOP_QOS)
+        self._wrench_msg, self._state_msg = WrenchStamped(), JointState(name=STATE_NAMES)
+        self._state_msg.header = self._wrench_msg.header  # one header, shared
         inputs = input_qos(self.lockstep)
         self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs)
         self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs)
@@ -297,10 +299,11 @@ class DynamicControllerNode(LoopNode):
         self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 
     def _publish(self, t_ns, wrench, state, measure=False):
-        stamp = ns_to_stamp(t_ns)
-        msg = WrenchStamped()
-        msg.header.stamp = stamp
-        msg.header.frame_id = self.params.values['base_frame_id']
+        # kept messages filled in place; controller_state shares the wrench's header
+        msg, st = self._wrench_msg, self._state_msg
+        if msg.header.frame_id != self.params.values['base_frame_id']:
+            msg.header.frame_id = self.params.values['base_frame_id']
+        set_stamp(msg.header.stamp, t_ns)
         msg.wrench.force.x = float(wrench[0])
         msg.wrench.torque.z = float(wrench[1])
         if self.pub_wrench is not None:
@@ -314,10 +317,7 @@ class DynamicControllerNode(LoopNode):
             self.latencies_ns.append((self._steady.now().nanoseconds,
                                       self.get_clock().now().nanoseconds - t_ns))
         if state is not None:
-            st = JointState()
-            st.header = msg.header
-            st.name = STATE_NAMES
-            st.position = [float(x) for x in state]
+            st.position = state
             self.pub_state.publish(st)
 
 

@@ -10,7 +10,9 @@ the inputs of one lockstep step by stamp. Plain Python: tested without ``rclpy.i
 
 import math
 
-from .conversions import stamp_ns
+from .conversions import NS_PER_S
+
+_isfinite = math.isfinite
 
 # Magnitudes beyond these are not a robot's: such a message is dropped as absurd.
 MAX_POSITION_M = 1e6
@@ -62,35 +64,39 @@ class DropCounter:
         in magnitude by its limit; ``frames`` the accepted ``header.frame_id`` values (None:
         any).
         """
-        reason = self.drop_reason(topic, header, groups, frames, realtime)
+        reason, stamp = self._check(topic, header, groups, frames, realtime)
         if reason is not None:
             self.drop(topic, reason)
             return False
-        self.last_stamp[topic] = stamp_ns(header.stamp)
+        self.last_stamp[topic] = stamp
         self.accepted[topic] = self.accepted.get(topic, 0) + 1
         return True
 
     def drop_reason(self, topic, header, groups, frames=None, realtime=False):
         """Return why :meth:`accept` would drop a message, or ``None``; count nothing."""
+        return self._check(topic, header, groups, frames, realtime)[0]
+
+    def _check(self, topic, header, groups, frames, realtime):
+        """Return ``(reason or None, stamp in ns)`` (once per message: map, not generators)."""
         for values, limit in groups:
-            if not all(math.isfinite(v) for v in values):
-                return 'non-finite value'
+            if not all(map(_isfinite, values)):
+                return 'non-finite value', None
         for values, limit in groups:
-            if any(abs(v) > limit for v in values):
-                return f'absurd magnitude (> {limit:g})'
+            if values and max(map(abs, values)) > limit:
+                return f'absurd magnitude (> {limit:g})', None
         if frames is not None and header.frame_id not in frames:
             allowed = ' or '.join(repr(f) for f in frames)
-            return f'frame_id {header.frame_id!r} is not {allowed}'
-        stamp = stamp_ns(header.stamp)
+            return f'frame_id {header.frame_id!r} is not {allowed}', None
+        stamp = header.stamp.sec * NS_PER_S + header.stamp.nanosec
         if realtime:
             if stamp == 0:
-                return 'zero stamp'
+                return 'zero stamp', stamp
             if self.now_ns is not None and stamp > self.now_ns() + MAX_FUTURE_S * 1e9:
-                return 'stamp from the future'
+                return 'stamp from the future', stamp
         last = self.last_stamp.get(topic)
         if last is not None and stamp < last:
-            return 'stamp went backwards'
-        return None
+            return 'stamp went backwards', stamp
+        return None, stamp
 
     def drop(self, topic, reason):
         """Count one dropped message."""

@@ -23,7 +23,7 @@ from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 
-from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
+from .conversions import finite, odom_to_tuple, set_stamp, stamp_ns
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_ACCEL, odom_groups, StampSync
@@ -52,6 +52,8 @@ class KinematicCommanderNode(LoopNode):
         self.pub_cmd = self.create_publisher(TwistStamped, 'cmd_vel', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'cmd_accel', LOOP_QOS)
         self.pub_err = self.create_publisher(Vector3Stamped, 'tracking_error', LOOP_QOS)
+        self._out = (TwistStamped(), AccelStamped(), Vector3Stamped())
+        self._out[1].header = self._out[2].header = self._out[0].header  # one header, shared
         inputs = input_qos(self.lockstep)
         self.create_subscription(Odometry, 'reference', self._on_reference, inputs)
         self.create_subscription(AccelStamped, 'reference/accel', self._on_accel, inputs)
@@ -167,21 +169,18 @@ class KinematicCommanderNode(LoopNode):
         self._publish(stamp, (0.0, 0.0), (0.0, 0.0), None)
 
     def _publish(self, t_ns, v_c, vdot_c, e):
-        stamp = ns_to_stamp(t_ns)
-        cmd = TwistStamped()
-        cmd.header.stamp = stamp
-        cmd.header.frame_id = self.params.values['base_frame_id']
+        # kept messages filled in place; cmd_accel and tracking_error share cmd_vel's header
+        cmd, acc, err = self._out
+        if cmd.header.frame_id != self.params.values['base_frame_id']:
+            cmd.header.frame_id = self.params.values['base_frame_id']
+        set_stamp(cmd.header.stamp, t_ns)
         cmd.twist.linear.x, cmd.twist.angular.z = float(v_c[0]), float(v_c[1])
-        acc = AccelStamped()
-        acc.header = cmd.header
         acc.accel.linear.x, acc.accel.angular.z = float(vdot_c[0]), float(vdot_c[1])
         # cmd_accel first: the controller waits for both of the same stamp.
         self.pub_accel.publish(acc)
         self.pub_cmd.publish(cmd)
         if e is not None:
-            err = Vector3Stamped()
-            err.header = cmd.header
-            err.vector.x, err.vector.y, err.vector.z = (float(x) for x in e)
+            err.vector.x, err.vector.y, err.vector.z = float(e[0]), float(e[1]), float(e[2])
             self.pub_err.publish(err)
 
 

@@ -39,7 +39,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .conversions import fill_odom, set_stamp, stamp_ns
 from .effort import effort_stamp_ns, EffortInterface, NO_HEADER
 from .diagnostics import merge_status
 from .executor import run
@@ -79,6 +79,8 @@ class PlantSimulatorNode(LoopNode):
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self._odom_msg, self._joint_msg, self._clock_msg = Odometry(), JointState(), ClockMsg()
+        self._static_for = None
         inputs = input_qos(self.lockstep)
         self.wheel_joints = list(values['wheel_joints'])
         self.effort = None
@@ -365,37 +367,48 @@ class PlantSimulatorNode(LoopNode):
         for i in range(2):
             self.wheel_angle[i] += 0.5 * (s0[i] + s1[i]) * dt
 
+    def _static_fields(self, values):
+        """Fill the fields of the kept messages that change with the parameters only."""
+        self._static_for = values
+        odom, joint = self._odom_msg, self._joint_msg
+        odom.header.frame_id = values['world_frame_id']
+        odom.child_frame_id = values['base_frame_id']
+        for i, c in enumerate(values['pose_covariance_diag']):
+            odom.pose.covariance[7 * i] = float(c)
+        for i, c in enumerate(values['twist_covariance_diag']):
+            odom.twist.covariance[7 * i] = float(c)
+        joint.name = self.wheel_joints
+
     def _publish(self, header_ns, clock_ns=None):
+        # one message of each kind, kept and filled in place (the middleware serialises it
+        # at publish): no message objects built per step
         values = self.params.values
+        if values is not self._static_for:
+            self._static_fields(values)
         if self.lockstep:
             self.sim_time_ns = header_ns
         x, y, yaw, v, w = self.plant.odometry()
-        stamp = ns_to_stamp(header_ns)
         rob = self.plant.config.robot
-        joint = JointState()
-        joint.header.stamp = stamp
-        joint.name = self.wheel_joints
-        joint.position = list(self.wheel_angle)
-        joint.velocity = list(wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length))
-        joint.effort = list(wheel_torques(*self.plant.applied, rob.wheel_radius,
-                                          rob.half_axle_length))
-        msg = fill_odom(Odometry(), stamp, (x, y, yaw), (v, w),
-                        values['world_frame_id'], values['base_frame_id'])
-        for i, c in enumerate(values['pose_covariance_diag']):
-            msg.pose.covariance[7 * i] = float(c)
-        for i, c in enumerate(values['twist_covariance_diag']):
-            msg.twist.covariance[7 * i] = float(c)
-        clock = ClockMsg(clock=ns_to_stamp(header_ns if clock_ns is None else clock_ns))
+        odom, joint, clock = self._odom_msg, self._joint_msg, self._clock_msg
+        fill_odom(odom, header_ns, (x, y, yaw), (v, w), values['world_frame_id'],
+                  values['base_frame_id'])
+        joint.header.stamp = odom.header.stamp
+        joint.position = self.wheel_angle
+        joint.velocity = wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length)
+        joint.effort = wheel_torques(*self.plant.applied, rob.wheel_radius,
+                                     rob.half_axle_length)
+        set_stamp(clock.clock, header_ns if clock_ns is None else clock_ns)
         # the critical path goes first: /clock in lockstep (it moves the reference cart),
         # odom in real time (the commander answers it)
         if self.lockstep:
-            order = [(self.pub_clock, clock), (self.pub_joint, joint), (self.pub_odom, msg)]
+            self.pub_clock.publish(clock)
+            self.pub_joint.publish(joint)
+            self.pub_odom.publish(odom)
         else:
-            order = [(self.pub_odom, msg), (self.pub_joint, joint)]
+            self.pub_odom.publish(odom)
+            self.pub_joint.publish(joint)
             if values['publish_clock']:
-                order.append((self.pub_clock, clock))
-        for pub, m in order:
-            pub.publish(m)
+                self.pub_clock.publish(clock)
 
 
 def main(args=None):

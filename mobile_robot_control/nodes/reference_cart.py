@@ -16,7 +16,7 @@ from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
-from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .conversions import fill_odom, stamp_ns
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED
@@ -58,6 +58,7 @@ class ReferenceCartNode(LoopNode):
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
                                                LOOP_QOS)
+        self._out = (AccelStamped(), Odometry())
         stamped = self.params.values['teleop_stamped']
         self.create_subscription(TwistStamped if stamped else Twist, 'reference/cmd_vel',
                                  self._on_teleop, LOOP_QOS)
@@ -175,16 +176,14 @@ class ReferenceCartNode(LoopNode):
         t = (t_ns if t_rel_ns is None else t_rel_ns) * 1e-9
         pose, twist, accel = self.cart.advance(t)
         self._last_ns = t_ns
-        stamp = ns_to_stamp(t_ns)
         values = self.params.values
-        a = AccelStamped()
-        a.header.stamp = stamp
+        a, msg = self._out  # kept messages, filled in place
+        fill_odom(msg, t_ns, pose, twist, values['world_frame_id'], values['child_frame_id'])
+        a.header.stamp = msg.header.stamp
         a.header.frame_id = values['child_frame_id']
         a.accel.linear.x, a.accel.angular.z = float(accel[0]), float(accel[1])
         # accel first: a commander waiting for both finds it when the reference arrives.
         self.pub_accel.publish(a)
-        msg = fill_odom(Odometry(), stamp, pose, twist, values['world_frame_id'],
-                        values['child_frame_id'])
         self.pub_ref.publish(msg)
 
 
