@@ -7,7 +7,6 @@ from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -64,12 +63,17 @@ class Collector(Node):
         return np.array(keys), np.array([d[k] for k in keys])
 
 
-def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0):
-    """Run the in-process loop for ``duration_s`` of sim time; return the collector's data."""
+def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executor='single'):
+    """
+    Run the in-process loop for ``duration_s`` of sim time; return the collector's data.
+
+    ``executor``: the kind (``nodes.executor.make_executor``) the loop and collector spin on.
+    """
     from mobile_robot_control.nodes.bringup import Loop
+    from mobile_robot_control.nodes.executor import make_executor
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', params_file, *extra_args], context=ctx)
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = make_executor(executor, context=ctx)
     try:
         collector = Collector(context=ctx)
         executor.add_node(collector)

@@ -16,6 +16,7 @@ import pytest
 from conftest import CONFIG
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
+from mobile_robot_control.core.spec import EXECUTORS
 from ros_loop import run_bringup
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -43,10 +44,11 @@ def _compare(collector, result):
     np.testing.assert_allclose(cmd, result.v_c[:len(cs)], atol=TOL, rtol=0)
 
 
-def test_in_process_bringup_equals_offline_simulation():
-    """The four nodes on one executor reproduce simulate() on the uncertain scenario."""
+@pytest.mark.parametrize('executor', EXECUTORS)
+def test_in_process_bringup_equals_offline_simulation(executor):
+    """The four nodes on one executor (of either kind) reproduce simulate() (uncertain)."""
     path = os.path.join(CONFIG, 'uncertain.yaml')
-    finished, collector = run_bringup(path, DURATION)
+    finished, collector = run_bringup(path, DURATION, executor=executor)
     assert finished, 'the lockstep run reached its duration'
     result = simulate(load_scenario(path), DURATION)
     assert np.max(result.mu_hat) > 0.0, 'the adaptation is exercised'

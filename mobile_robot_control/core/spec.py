@@ -34,6 +34,7 @@ SATURATIONS = ('scale', 'turn_priority')
 ROBUST_WEIGHTINGS = ('inertia', 'identity')
 KINEMATIC_LAWS = ('reversible', 'printed')
 COMMAND_INTERFACES = ('wrench', 'effort', 'both')
+EXECUTORS = ('events', 'single')
 WHEEL_JOINTS = ['right_wheel_joint', 'left_wheel_joint']
 SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'lane_change', 'waypoints', 'teleop',
           'excitation')
@@ -148,7 +149,13 @@ def _effort_specs(what):
     ]
 
 
+# every executable that spins (nodes.executor.run, bringup): chosen at start-up
+EXECUTOR = _s('executor', 'events', "the rclpy executor the process spins on: events "
+              "(rclpy.experimental.EventsExecutor: less work per wake-up) or single "
+              "(SingleThreadedExecutor)", choices=EXECUTORS, read_only=True)
+
 COMMON = [
+    EXECUTOR,
     _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
        'realtime: wall-clock timers, newest data', choices=TIME_MODES, read_only=True),
     _s('control_rate_hz', 100.0, 'control (and lockstep step) rate, the same in every node: '
@@ -443,6 +450,7 @@ class NameListSpec(ParamSpec):
 
 
 RECORDER = [
+    EXECUTOR,
     _s('output', '', 'path of the MCAP file to write (required)', read_only=True),
     NameListSpec('topics', [], 'topic names to record, relative ones resolved in the node '
                  'namespace; empty: every topic discovered except hidden ones'),
@@ -453,6 +461,7 @@ RECORDER = [
 ]
 
 PLAYER = [
+    EXECUTOR,
     _s('bag', '', 'path of the MCAP file to play (required)', read_only=True),
     _s('rate', 1.0, 'playback speed factor (2 plays twice as fast)', lo=0.001, hi=1000.0),
     _s('start_offset_s', 0.0, 'part of the bag to skip from its first message', lo=0.0,
@@ -476,6 +485,7 @@ PLAYER = [
 # --- wheel odometry (a ros2_control robot's joint_states -> odom) --------------------------
 
 WHEEL_ODOMETRY = [
+    EXECUTOR,
     _s('time_mode', 'lockstep', "the loop's time mode: lockstep (joint_states keep the last 100, "
        'every sample answered) or realtime (the newest sample only)', choices=TIME_MODES,
        read_only=True),

@@ -23,7 +23,7 @@ from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import make_executor
+from .executor import executor_kind, make_executor, SLICE_S
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
@@ -44,7 +44,7 @@ def _parse(argv):
 
 class Loop:
     """
-    The four nodes of one robot, on a given executor.
+    The four nodes of one robot, on a given executor (or None: :meth:`add_to` later).
 
     ``namespace`` puts the robot in its own namespace (and its ``/clock`` at
     ``<namespace>/clock``); ``overrides`` is ``{node_name: {parameter: value}}`` on top of
@@ -91,6 +91,11 @@ class Loop:
             if not r.successful:
                 raise ParameterError('controller', f'{true_cfg.kind}: {r.reason}')
         self.nodes = [self.reference, self.commander, self.controller, self.plant]
+        if executor is not None:
+            self.add_to(executor)
+
+    def add_to(self, executor):
+        """Add every node of the loop to ``executor``."""
         for n in self.nodes:
             executor.add_node(n)
 
@@ -131,11 +136,14 @@ def main(args=None):
     argv = sys.argv if args is None else ['bringup', *args]
     opts = _parse(argv)
     rclpy.init(args=argv)
-    executor = make_executor()
+    executor = None
     loop = None
     recorder = None
     try:
-        loop = Loop(executor, duration_s=opts.duration)
+        loop = Loop(None, duration_s=opts.duration)
+        # one executor for the process: the plant's executor parameter (the file's /** one)
+        executor = make_executor(executor_kind(loop.plant))
+        loop.add_to(executor)
         if opts.record:
             from .recorder import RecorderNode
             loop.plant.hold = True
@@ -153,7 +161,9 @@ def main(args=None):
         step = 1 if tty else max(1, int(duration // 10))
         last = -1
         while not loop.plant.done.done():
-            executor.spin_once(timeout_sec=0.1)
+            executor.spin_once(timeout_sec=SLICE_S)  # slices: signals are served
+            if not rclpy.ok():
+                return 130  # SIGTERM: rclpy shut the context down
             sec = int(loop.plant.t_ns * 1e-9)
             if not opts.quiet and sec != last and sec % step == 0:
                 last = sec
@@ -175,7 +185,8 @@ def main(args=None):
             recorder.destroy_node()
         if loop is not None:
             loop.destroy()
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         rclpy.try_shutdown()
 
 

@@ -1,6 +1,20 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The executor the nodes spin on, and :func:`run`: the ``main()`` of every executable."""
+"""
+The executor the nodes spin on, :func:`spin`, and :func:`run`: the ``main()`` of every node.
+
+Two executors, chosen by the read-only ``executor`` parameter at start-up:
+
+- ``events``: rclpy's ``rclpy.experimental.EventsExecutor``. Its middleware events queue
+  replaces the wait set that ``SingleThreadedExecutor`` rebuilds from every entity of every
+  node on each wake-up, which is most of a step's cost in one process
+  (benchmarks/RESULTS.md). Its ``spin()`` runs in C++ and never returns to the interpreter,
+  so that SIGINT and SIGTERM were not served (measured: both ignored); :func:`spin` spins it
+  in slices of at most :data:`SLICE_S` instead, between which the interpreter runs rclpy's
+  signal handling: SIGINT raises ``KeyboardInterrupt``, SIGTERM (rclpy's handler shuts the
+  context down) ends the spin with ``ExternalShutdownException`` or ``rclpy.ok()`` false.
+- ``single``: ``rclpy.executors.SingleThreadedExecutor``, the classic one.
+"""
 
 import sys
 
@@ -10,40 +24,59 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
+from ..core.spec import EXECUTOR, EXECUTORS
+
+DEFAULT = EXECUTOR.default
+SLICE_S = 0.1   # longest time spin() stays in the executor without a look at signals
 
 
-def make_executor(context=None):
+def make_executor(kind=DEFAULT, context=None):
+    """Return an executor of ``kind`` (``events`` or ``single``) on ``context``."""
+    if kind not in EXECUTORS:
+        raise ParameterError('executor', f'{kind!r} is not one of {", ".join(EXECUTORS)}')
+    kw = {} if context is None else {'context': context}
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(**kw)
+    return SingleThreadedExecutor(**kw)
+
+
+def executor_kind(node):
+    """Return the ``executor`` parameter of ``node`` (the default if it has none)."""
+    if node.has_parameter('executor'):
+        return node.get_parameter('executor').value
+    return DEFAULT
+
+
+def spin(executor, done=None, context=None):
     """
-    Return the executor the nodes spin on: a ``SingleThreadedExecutor``.
+    Spin ``executor`` until ``done`` (an ``rclpy.task.Future``, or None) or shutdown.
 
-    rclpy's experimental EventsExecutor runs the lockstep loop about 3x faster in one process
-    (benchmarks/RESULTS.md), but in this rclpy it ignored SIGINT/SIGTERM and missed timers,
-    so the nodes do not use it.
+    In slices of :data:`SLICE_S` at most, so that signals are served with either executor.
     """
-    return SingleThreadedExecutor() if context is None else SingleThreadedExecutor(
-        context=context)
+    ok = (context or rclpy.get_default_context()).ok
+    while ok() and (done is None or not done.done()):
+        executor.spin_once(timeout_sec=SLICE_S)
 
 
 def run(node_factory, args=None):
     """
     Jazzy ``main()`` body: init, construct, spin, clean up; bad parameters exit 2.
 
-    A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``).
+    A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``). The
+    executor is the node's ``executor`` parameter.
 
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
     stderr and the process exits with status 2.
     """
     rclpy.init(args=args)
     node = None
-    executor = make_executor()
+    executor = None
     try:
         node = node_factory()
+        executor = make_executor(executor_kind(node))
         executor.add_node(node)
-        done = getattr(node, 'done', None)
-        if done is not None:
-            executor.spin_until_future_complete(done)
-        else:
-            executor.spin()
+        spin(executor, getattr(node, 'done', None))
     except (ParameterError, ScenarioError) as e:
         print(f'error: {e}', file=sys.stderr)
         return 2
@@ -55,6 +88,7 @@ def run(node_factory, args=None):
     finally:
         if node is not None:
             node.destroy_node()
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         rclpy.try_shutdown()
     return 0

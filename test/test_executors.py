@@ -1,0 +1,108 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The nodes on either executor (issue 14, item 2): timers on both clocks, SIGINT, SIGTERM.
+
+rclpy's EventsExecutor runs its ``spin()`` in C++ and never serves a signal; the nodes spin
+it in slices (``nodes.executor.spin``). Here the four loop nodes run as four processes in
+real time with ``-p executor:=<kind>``: the reference cart's wall-clock (ROS time) timer
+drives the loop and every node's steady-clock ``/diagnostics`` timer reports; then each
+process gets SIGINT or SIGTERM and must exit 0. The lockstep loop on both executors equals
+the offline simulator in test_nodes_equivalence.py.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+
+from conftest import CONFIG, spin_until
+from mobile_robot_control.core.spec import EXECUTOR, EXECUTORS
+from mobile_robot_control.nodes.executor import make_executor, SLICE_S
+from mobile_robot_control.nodes.qos import LOOP_QOS
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+NODES = ('plant_simulator', 'kinematic_commander', 'dynamic_controller', 'reference_cart')
+NAMESPACE = f'/executors_{os.getpid()}'
+REPORTS = 2          # /diagnostics reports (1 s steady timer) seen from each node
+ODOMETRY = 200       # odometry messages at 100 Hz: the loop runs
+EXIT_S = 10.0        # bound on the exit after the signal (a slice is SLICE_S)
+
+
+class Watcher(Node):
+    """Counts odometry and reference messages and /diagnostics reports per node."""
+
+    def __init__(self, **kwargs):
+        super().__init__('executor_watcher', namespace=NAMESPACE, **kwargs)
+        self.counts = {'odom': 0, 'reference': 0}
+        self.reports = {}
+        for topic in self.counts:
+            self.create_subscription(Odometry, topic, self._counter(topic), LOOP_QOS)
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
+
+    def _counter(self, topic):
+        def count(_):
+            self.counts[topic] += 1
+        return count
+
+    def _on_diag(self, msg):
+        for st in msg.status:
+            self.reports[st.name] = self.reports.get(st.name, 0) + 1
+
+
+def test_the_default_executor_is_one_of_the_kinds_and_a_wrong_kind_is_refused(ros_context):
+    """``make_executor`` builds both kinds; another name is a ParameterError."""
+    from mobile_robot_control.core.errors import ParameterError
+    assert EXECUTOR.default in EXECUTORS and SLICE_S <= 0.1
+    for kind in EXECUTORS:
+        ex = make_executor(kind, context=ros_context)
+        ex.shutdown()
+    with pytest.raises(ParameterError, match='executor'):
+        make_executor('multi')
+
+
+@pytest.mark.parametrize('kind', EXECUTORS)
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_context, kind,
+                                                                        sig):
+    """
+    Four real-time node processes on ``kind``: timers on both clocks fire; ``sig`` ends each.
+
+    Properties: 200 odometry and reference messages arrive (the reference cart's ROS-time
+    timer and the loop behind it run), two ``/diagnostics`` reports of every node (its
+    steady-clock timer), and each process exits with status 0 within 10 s of the signal.
+    """
+    executor = SingleThreadedExecutor(context=ros_context)
+    watcher = Watcher(context=ros_context)
+    executor.add_node(watcher)
+    params = os.path.join(CONFIG, 'paper.yaml')
+    procs = {}
+    try:
+        for node in NODES:
+            procs[node] = subprocess.Popen(
+                [sys.executable, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
+                 '--params-file', params, '-p', 'time_mode:=realtime', '-p',
+                 f'executor:={kind}', '-r', f'__ns:={NAMESPACE}'])
+        names = [f'{NAMESPACE}/{n}' for n in NODES]
+        assert spin_until(executor, lambda: min(watcher.counts.values()) >= ODOMETRY and all(
+            watcher.reports.get(n, 0) >= REPORTS for n in names), 60.0), \
+            f'the loop runs on {kind} ({watcher.counts}, reports {watcher.reports})'
+        assert all(p.poll() is None for p in procs.values()), 'every node still runs'
+        for p in procs.values():
+            p.send_signal(sig)
+        codes = {n: p.wait(timeout=EXIT_S) for n, p in procs.items()}
+        assert codes == {n: 0 for n in NODES}, f'exit statuses after {sig.name}: {codes}'
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.kill()
+                p.wait(timeout=5)
+        watcher.destroy_node()
+        executor.shutdown()
