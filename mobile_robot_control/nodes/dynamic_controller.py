@@ -316,7 +316,7 @@ class DynamicControllerNode(LoopNode):
         if measure:  # real time: odometry stamp -> wrench publish
             self.latencies_ns.append((self._steady.now().nanoseconds,
                                       self.get_clock().now().nanoseconds - t_ns))
-        if state is not None:
+        if state is not None and self.pub_state.get_subscription_count() > 0:  # only if heard
             st.position = state
             self.pub_state.publish(st)
 

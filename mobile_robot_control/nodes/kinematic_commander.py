@@ -179,7 +179,7 @@ class KinematicCommanderNode(LoopNode):
         # cmd_accel first: the controller waits for both of the same stamp.
         self.pub_accel.publish(acc)
         self.pub_cmd.publish(cmd)
-        if e is not None:
+        if e is not None and self.pub_err.get_subscription_count() > 0:  # only if heard
             err.vector.x, err.vector.y, err.vector.z = float(e[0]), float(e[1]), float(e[2])
             self.pub_err.publish(err)
 

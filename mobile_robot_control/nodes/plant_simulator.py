@@ -392,21 +392,27 @@ class PlantSimulatorNode(LoopNode):
         odom, joint, clock = self._odom_msg, self._joint_msg, self._clock_msg
         fill_odom(odom, header_ns, (x, y, yaw), (v, w), values['world_frame_id'],
                   values['base_frame_id'])
-        joint.header.stamp = odom.header.stamp
-        joint.position = self.wheel_angle
-        joint.velocity = wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length)
-        joint.effort = wheel_torques(*self.plant.applied, rob.wheel_radius,
-                                     rob.half_axle_length)
+        # joint_states is built and sent only while someone listens (wheel_odometry, a
+        # recorder, a ros2_control view): no subscriber, no work
+        joints = self.pub_joint.get_subscription_count() > 0
+        if joints:
+            joint.header.stamp = odom.header.stamp
+            joint.position = self.wheel_angle
+            joint.velocity = wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length)
+            joint.effort = wheel_torques(*self.plant.applied, rob.wheel_radius,
+                                         rob.half_axle_length)
         set_stamp(clock.clock, header_ns if clock_ns is None else clock_ns)
         # the critical path goes first: /clock in lockstep (it moves the reference cart),
         # odom in real time (the commander answers it)
         if self.lockstep:
             self.pub_clock.publish(clock)
-            self.pub_joint.publish(joint)
+            if joints:
+                self.pub_joint.publish(joint)
             self.pub_odom.publish(odom)
         else:
             self.pub_odom.publish(odom)
-            self.pub_joint.publish(joint)
+            if joints:
+                self.pub_joint.publish(joint)
             if values['publish_clock']:
                 self.pub_clock.publish(clock)
 
