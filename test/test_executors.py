@@ -106,3 +106,40 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
                 p.wait(timeout=5)
         watcher.destroy_node()
         executor.shutdown()
+
+
+@pytest.mark.parametrize('kind', EXECUTORS)
+def test_waiting_lockstep_plant_starts_on_matched_events_not_polling(ros_context, kind):
+    """
+    The lockstep plant waits without polling and starts on the middleware's matched events.
+
+    Its timers: ``/diagnostics`` (1 s) and the step watch, every ``step_timeout_s / 4`` (here
+    10 s; the plant polled the graph at 100 Hz before): the start that follows an odometry subscriber
+    and a ``cmd_wrench`` publisher within 5 s came from their matched events.
+    """
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.parameter import Parameter
+
+    from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+    executor = make_executor(kind, context=ros_context)
+    plant = PlantSimulatorNode(namespace=NAMESPACE, context=ros_context,
+                               parameter_overrides=[Parameter('step_timeout_s', value=40.0)])
+    probe = Node('matched_probe', namespace=NAMESPACE, context=ros_context)
+    odom = []
+    try:
+        executor.add_node(plant)
+        executor.add_node(probe)
+        periods = sorted(t.timer_period_ns for t in plant.timers)
+        assert periods == [1_000_000_000, 10_000_000_000], \
+            f'timers: /diagnostics (1 s) and the step watch (10 s) only, not {periods}'
+        executor.spin_once(timeout_sec=0.1)
+        assert not plant.started, 'nothing to start with'
+        probe.create_subscription(Odometry, 'odom', odom.append, LOOP_QOS)
+        probe.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS)
+        assert spin_until(executor, lambda: len(odom) > 0, 5.0), \
+            'the plant started (its first odometry) on the matched events'
+        assert plant.started
+    finally:
+        probe.destroy_node()
+        plant.destroy_node()
+        executor.shutdown()

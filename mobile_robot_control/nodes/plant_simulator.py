@@ -34,6 +34,7 @@ import sys
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
@@ -76,43 +77,57 @@ class PlantSimulatorNode(LoopNode):
         self._prev_odom_ns = None
         self.done = Future()
         self.diagnostics.status = self._status
-        self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
+        # lockstep start: on the middleware's matched events (a subscriber of odom, a
+        # publisher of the command), not by polling the graph
+        matched = PublisherEventCallbacks(matched=self._on_matched, use_default_callbacks=False)
+        self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS,
+                                              event_callbacks=matched)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
         self._odom_msg, self._joint_msg, self._clock_msg = Odometry(), JointState(), ClockMsg()
         self._static_for = None
         inputs = input_qos(self.lockstep)
+        events = SubscriptionEventCallbacks(matched=self._on_matched,
+                                            use_default_callbacks=False)
         self.wheel_joints = list(values['wheel_joints'])
         self.effort = None
         interface = values['command_interface']
         if values['mode'] == 'kinematic':
-            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, inputs)
+            subs = [self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, inputs,
+                                             event_callbacks=events)]
             self.input_topics = ['cmd_vel']
         else:
-            self.input_topics = []
+            self.input_topics, subs = [], []
             if interface in ('wrench', 'both'):
-                self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench, inputs)
+                subs.append(self.create_subscription(WrenchStamped, 'cmd_wrench',
+                                                     self._on_wrench, inputs,
+                                                     event_callbacks=events))
                 self.input_topics.append('cmd_wrench')
             if interface in ('effort', 'both'):
                 self.effort = EffortInterface(values)
-                self.create_subscription(Float64MultiArray, self.effort.topic,
-                                         self._on_effort, inputs)
+                subs.append(self.create_subscription(Float64MultiArray, self.effort.topic,
+                                                     self._on_effort, inputs,
+                                                     event_callbacks=events))
                 self.input_topics.append(self.effort.topic)
         self.input_topic = self.input_topics[0]
+        self._input_subs = subs
         self.watchdog = Watchdog(self.get_logger(), self.input_topic,
                                  period_s=1.0 / values['control_rate_hz'])
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._steady = steady
         self.started = False
         # bringup holds the start until its recorder listens to every loop topic
-        self.hold = False
+        self._hold = False
         self._wait_since = None
         self._last_send = None
         self._step_reported = False  # the wait of the current step was reported
         self._waiting_said = False  # lockstep: "waiting for N subscribers" is said once
         self._wall_start_ns = None
         if self.lockstep:
-            self.create_timer(0.01, self._lockstep_tick, clock=steady)
+            # the step watch (a missing command is re-sent after a quarter of the step
+            # timeout, reported after it); the start comes with the matched events
+            self._watch = self.create_timer(values['step_timeout_s'] / 4, self._lockstep_tick,
+                                            clock=steady)
         else:
             self.create_timer(1.0 / values['control_rate_hz'], self._realtime_tick,
                               clock=steady)
@@ -150,6 +165,22 @@ class PlantSimulatorNode(LoopNode):
     def _apply(self, values):
         # the motion, the time and the noise stream go on (mode and seed are start-up ones)
         self.plant.set_config(P.plant_config(values))
+        if self.lockstep and hasattr(self, '_watch'):
+            self._watch.timer_period_ns = round(values['step_timeout_s'] / 4 * 1e9)
+
+    @property
+    def hold(self):
+        """Whether the lockstep start is held (bringup: until its recorder listens)."""
+        return self._hold
+
+    @hold.setter
+    def hold(self, value):
+        self._hold = bool(value)
+        if not self._hold:
+            self._try_start()
+
+    def _on_matched(self, _status):
+        self._try_start()
 
     def _status(self):
         st = {'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'steps': self.k,
@@ -238,23 +269,31 @@ class PlantSimulatorNode(LoopNode):
     def _ready_to_start(self):
         need = self.params.values['start_min_subscribers']
         return (not self.hold and self.pub_odom.get_subscription_count() >= need
-                and any(self.count_publishers(t) > 0 for t in self.input_topics))
+                and any(sub.get_publisher_count() > 0 for sub in self._input_subs))
+
+    def _try_start(self):
+        """Lockstep: start when the graph is ready (else say once what it waits for)."""
+        if not self.lockstep or self.started or self.done.done() or not hasattr(self, '_watch'):
+            return False
+        if not self._ready_to_start():
+            self._say_waiting()
+            return False
+        now = self._steady.now().nanoseconds
+        self.started = True
+        self._wall_start_ns = now
+        n = self.pub_odom.get_subscription_count()
+        self.get_logger().info(f'lockstep: starting at t = {self.t_ns * 1e-9:g} s ({n} '
+                               f"subscriber{'s' if n != 1 else ''} of odom)")
+        self._send(now)
+        return True
 
     def _lockstep_tick(self):
         if self.done.done():
             return
-        now = self._steady.now().nanoseconds
         if not self.started:
-            if not self._ready_to_start():
-                self._say_waiting()
-                return
-            self.started = True
-            self._wall_start_ns = now
-            n = self.pub_odom.get_subscription_count()
-            self.get_logger().info(f'lockstep: starting at t = {self.t_ns * 1e-9:g} s ({n} '
-                                   f"subscriber{'s' if n != 1 else ''} of odom)")
-            self._send(now)
+            self._try_start()  # a fallback to the matched events, every step_timeout_s / 4
             return
+        now = self._steady.now().nanoseconds
         timeout_ns = self.params.values['step_timeout_s'] * 1e9
         if now - self._last_send > timeout_ns / 4:
             waited = now - self._wait_since
