@@ -119,13 +119,14 @@ def _cpu_s(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-def lockstep_four_processes(steps=1500, profile=None, cpu=None):
+def lockstep_four_processes(steps=1500, profile=None, cpu=None, extra_args=()):
     """
     Measure the steps per second of the four nodes as four processes (paper scenario).
 
     ``profile``: a path; the kinematic commander then runs under ``cProfile`` writing there.
     ``cpu``: a dict; filled with each process's CPU time per step [ms] between step 300 and
     200 steps before the end (start-up and shut-down excluded), the observer's included.
+    ``extra_args``: more ROS arguments for every node (e.g. ``-p executor:=single``).
     """
     ctx = Context()
     rclpy.init(context=ctx)
@@ -141,7 +142,8 @@ def lockstep_four_processes(steps=1500, profile=None, cpu=None):
                 if profile and node == 'kinematic_commander' else []
             procs.append(subprocess.Popen(
                 [sys.executable, *prof, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
-                 '--params-file', CONFIG, '--log-level', 'warn', *extra], env=_env()))
+                 '--params-file', CONFIG, '--log-level', 'warn', *extra, *extra_args],
+                env=_env()))
         marks = []
 
         def sample():
@@ -222,7 +224,7 @@ def _median_run(runs):
     return out
 
 
-def realtime(rate_hz, seconds=9.0):
+def realtime(rate_hz, seconds=9.0, extra_args=()):
     """Latency p50/p99 [ms] and missed periods of the four processes at ``rate_hz``."""
     ctx = Context()
     rclpy.init(context=ctx)
@@ -235,7 +237,8 @@ def realtime(rate_hz, seconds=9.0):
             procs.append(subprocess.Popen(
                 [sys.executable, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
                  '--params-file', CONFIG, '-p', 'time_mode:=realtime',
-                 '-p', f'control_rate_hz:={float(rate_hz)}', '--log-level', 'error'],
+                 '-p', f'control_rate_hz:={float(rate_hz)}', '--log-level', 'error',
+                 *extra_args],
                 env=_env()))
         _spin_for(ex, seconds)
         ctrl = diag.latest.get('/dynamic_controller', {})
@@ -256,6 +259,50 @@ def realtime(rate_hz, seconds=9.0):
         diag.destroy_node()
         ex.shutdown()
         rclpy.try_shutdown(context=ctx)
+
+
+def realtime_one_process(rate_hz, seconds=9.0, executor='events'):
+    """
+    Latency p50/p99 [ms] and missed periods of the in-process loop (bringup) at ``rate_hz``.
+
+    The four nodes on one executor of ``executor``'s kind, in real time; the statistics are
+    the nodes' own over their last 5 s (``_status()``, what they put on ``/diagnostics``).
+    """
+    from mobile_robot_control.nodes.bringup import Loop
+    ctx = Context()
+    rclpy.init(args=['--ros-args', '--params-file', CONFIG, '-p', 'time_mode:=realtime',
+                     '-p', f'control_rate_hz:={float(rate_hz)}', '--log-level', 'error'],
+               context=ctx)
+    ex = _executor(executor, ctx)
+    loop = None
+    try:
+        loop = Loop(ex, context=ctx)
+        _spin_for(ex, seconds)
+        plant, ctrl = loop.plant._status(), loop.controller._status()
+        steps, missed = int(plant.get('periods_last_5s', 0)), int(plant.get('missed_last_5s', 0))
+        if not steps or 'latency_p50_ms' not in ctrl:
+            raise RuntimeError(f'realtime {rate_hz} Hz in one process: no statistics')
+        return {'p50_ms': float(ctrl['latency_p50_ms']), 'p99_ms': float(ctrl['latency_p99_ms']),
+                'steps': steps, 'missed': missed, 'missed_pct': 100.0 * missed / steps}
+    finally:
+        if loop is not None:
+            loop.destroy()
+        ex.shutdown()
+        rclpy.try_shutdown(context=ctx)
+
+
+def waiting_plant_cpu_pct(seconds=5.0, settle_s=3.0):
+    """CPU share [%] of a lockstep plant process that waits for a loop that never comes."""
+    proc = subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.plant_simulator',
+                             '--ros-args', '--params-file', CONFIG, '--log-level', 'warn'],
+                            env=_env())
+    try:
+        time.sleep(settle_s)  # its start-up (imports, DDS) is not the waiting
+        c0, t0 = _cpu_s(proc.pid), time.monotonic()
+        time.sleep(seconds)
+        return 100.0 * (_cpu_s(proc.pid) - c0) / (time.monotonic() - t0)
+    finally:
+        _stop([proc])
 
 
 class _LatencyProbe(Node):

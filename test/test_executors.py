@@ -57,7 +57,8 @@ class Watcher(Node):
             self.reports[st.name] = self.reports.get(st.name, 0) + 1
 
 
-def test_the_default_executor_is_one_of_the_kinds_and_a_wrong_kind_is_refused(ros_context):
+def test_the_default_executor_is_one_of_the_kinds_and_a_wrong_kind_is_refused(
+        ros_context):
     """``make_executor`` builds both kinds; another name is a ParameterError."""
     from mobile_robot_control.core.errors import ParameterError
     assert EXECUTOR.default in EXECUTORS and SLICE_S <= 0.1
@@ -113,9 +114,10 @@ def test_waiting_lockstep_plant_starts_on_matched_events_not_polling(ros_context
     """
     The lockstep plant waits without polling and starts on the middleware's matched events.
 
-    Its timers: ``/diagnostics`` (1 s) and the step watch, every ``step_timeout_s / 4`` (here
-    10 s; the plant polled the graph at 100 Hz before): the start that follows an odometry subscriber
-    and a ``cmd_wrench`` publisher within 5 s came from their matched events.
+    Its timers: ``/diagnostics`` (1 s) and the step watch, every ``step_timeout_s / 4``
+    (here 10 s; the plant polled the graph at 100 Hz before): the start that follows an
+    odometry subscriber and a ``cmd_wrench`` publisher within 5 s came from their matched
+    events.
     """
     from geometry_msgs.msg import WrenchStamped
     from rclpy.parameter import Parameter

@@ -150,9 +150,9 @@ def _effort_specs(what):
 
 
 # every executable that spins (nodes.executor.run, bringup): chosen at start-up
-EXECUTOR = _s('executor', 'events', "the rclpy executor the process spins on: events "
-              "(rclpy.experimental.EventsExecutor: less work per wake-up) or single "
-              "(SingleThreadedExecutor)", choices=EXECUTORS, read_only=True)
+EXECUTOR = _s('executor', 'events', 'the rclpy executor the process spins on: events '
+              '(rclpy.experimental.EventsExecutor: less work per wake-up) or single '
+              '(SingleThreadedExecutor)', choices=EXECUTORS, read_only=True)
 
 COMMON = [
     EXECUTOR,
