@@ -38,6 +38,7 @@ length, since stopping on an estimate would stop the robot whenever the machine 
 from collections import deque
 import math
 import sys
+import time
 
 from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -108,8 +109,9 @@ class DynamicControllerNode(LoopNode):
         self._odom_intervals = deque(maxlen=RATE_WINDOW)
         self._last_odom_ns = None
         self.rate_mismatch = None  # what is wrong, while the odometry period is not ours
-        # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]
-        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]; steady
+        # time is time.monotonic_ns() (CLOCK_MONOTONIC, as rcl's steady clock, without an
+        # rclpy Time object per call)
         self.latencies_ns = deque(maxlen=100_000)
         self.diagnostics.status = self._status
         if not self.lockstep:
@@ -147,7 +149,7 @@ class DynamicControllerNode(LoopNode):
             st['_level'] = 2
             st['_message'] = f'control rate mismatch: {self.rate_mismatch}' + (
                 '; no wrench' if self.lockstep else '')
-        now = self._steady.now().nanoseconds
+        now = time.monotonic_ns()
         window = [lat for t, lat in self.latencies_ns if now - t < STATS_WINDOW_S * 1e9]
         if window:
             lat = sorted(window)
@@ -208,7 +210,7 @@ class DynamicControllerNode(LoopNode):
         elif topic == 'cmd_vel':
             self._step_realtime(stamp)
         elif topic == 'odom' and 'cmd_vel' in self.latest and \
-                'cmd_vel' in self._stale(self.get_clock().now().nanoseconds):
+                'cmd_vel' in self._stale(self.now_ns()):
             self._brake(stamp)  # the commander has gone
 
     def _brake(self, stamp):
@@ -244,7 +246,7 @@ class DynamicControllerNode(LoopNode):
             self.rate_mismatch = None
 
     def _step_realtime(self, stamp):
-        if 'odom' not in self.latest or self._stale(self.get_clock().now().nanoseconds):
+        if 'odom' not in self.latest or self._stale(self.now_ns()):
             return  # a late command: the odometry's answer brakes
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:
@@ -252,7 +254,7 @@ class DynamicControllerNode(LoopNode):
         accel = self.latest.get('cmd_accel', (0, (0.0, 0.0)))[1]
         # The plant holds this wrench from its first tick after it arrives: whole periods of
         # latency beyond the first are dead time, which widens the boundary layer (core).
-        late_s = (self.get_clock().now().nanoseconds - stamp) * 1e-9
+        late_s = (self.now_ns() - stamp) * 1e-9
         periods_late = min(max(math.floor(late_s / self.period_s), 0), MAX_DEAD_PERIODS)
         self._step(stamp, self.latest['cmd_vel'][1], accel, self.latest['odom'][1], dt,
                    periods_late * self.period_s)
@@ -268,7 +270,7 @@ class DynamicControllerNode(LoopNode):
     def _check_watchdog(self):
         if self.params.values['controller'] == 'kinematic':
             return
-        now = self.get_clock().now().nanoseconds
+        now = self.now_ns()
         stale = [t for t in self._stale(now) if t in self.latest]  # fired once they came
         timeout = self.params.values['input_timeout_s']
         reason = None
@@ -314,8 +316,8 @@ class DynamicControllerNode(LoopNode):
                 float(wrench[0]), float(wrench[1]), nominal.wheel_radius,
                 nominal.half_axle_length), t_ns))
         if measure:  # real time: odometry stamp -> wrench publish
-            self.latencies_ns.append((self._steady.now().nanoseconds,
-                                      self.get_clock().now().nanoseconds - t_ns))
+            self.latencies_ns.append((time.monotonic_ns(),
+                                      self.now_ns() - t_ns))
         if state is not None and self.pub_state.get_subscription_count() > 0:  # only if heard
             st.position = state
             self.pub_state.publish(st)

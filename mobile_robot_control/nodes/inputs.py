@@ -53,7 +53,8 @@ class DropCounter:
     def for_node(cls, node):
         """Return a counter with ``node``'s clock and warnings throttled to one per 5 s."""
         logger = node.get_logger()
-        return cls(now_ns=lambda: node.get_clock().now().nanoseconds,
+        now_ns = getattr(node, 'now_ns', None) or (lambda: node.get_clock().now().nanoseconds)
+        return cls(now_ns=now_ns,
                    warn=lambda text: logger.warning(text, throttle_duration_sec=5.0))
 
     def accept(self, topic, header, groups, frames=None, realtime=False):

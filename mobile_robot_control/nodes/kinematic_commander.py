@@ -130,7 +130,7 @@ class KinematicCommanderNode(LoopNode):
                      if t in self.latest and now - self.latest[t][0] > timeout * 1e9)
 
     def _check_watchdog(self):
-        now = self.get_clock().now().nanoseconds
+        now = self.now_ns()
         stale = self._stale(now)
         timeout = self.params.values['input_timeout_s']
         reason = None
@@ -142,7 +142,7 @@ class KinematicCommanderNode(LoopNode):
         self.watchdog.update(reason, now)
 
     def _compute_realtime(self):
-        now = self.get_clock().now().nanoseconds
+        now = self.now_ns()
         if 'reference' not in self.latest:
             return
         ref_stamp, ref = self.latest['reference']

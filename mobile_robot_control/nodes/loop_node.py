@@ -7,6 +7,8 @@ And the node's time (:meth:`LoopNode.time_msg`) and its start-up line
 (:meth:`LoopNode.announce`).
 """
 
+import time
+
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 
@@ -43,6 +45,25 @@ class LoopNode(StartupParameters, Node):
         self.sim_time_ns = None
         self.diagnostics = Diagnostics(self, self.drops, endpoints=self.check_endpoints,
                                        now=self.time_msg)
+        self._sim_clock = self.get_clock().ros_time_is_active
+        self.add_post_set_parameters_callback(self._on_use_sim_time)
+
+    def _on_use_sim_time(self, parameters):
+        if any(p.name == 'use_sim_time' for p in parameters):
+            self._sim_clock = self.get_clock().ros_time_is_active
+
+    def now_ns(self):
+        """
+        Return the node's ROS time now [ns], at the cost of one system call.
+
+        ``get_clock().now()`` builds an ``rclpy.time.Time`` per call (several microseconds,
+        a few times per message in real time); without ``use_sim_time`` the ROS clock is the
+        system clock (``CLOCK_REALTIME``, as ``time.time_ns()``), with it the ``/clock``
+        time from rclpy.
+        """
+        if self._sim_clock:
+            return self.get_clock().now().nanoseconds
+        return time.time_ns()
 
     def time_msg(self):
         """

@@ -30,6 +30,7 @@ time the newest command is held, as a wrench is.
 
 from collections import deque
 import sys
+import time
 
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -113,8 +114,9 @@ class PlantSimulatorNode(LoopNode):
         self._input_subs = subs
         self.watchdog = Watchdog(self.get_logger(), self.input_topic,
                                  period_s=1.0 / values['control_rate_hz'])
+        # the timers run on rcl's steady clock; the node reads it as time.monotonic_ns()
+        # (the same CLOCK_MONOTONIC, without an rclpy Time object per call)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._steady = steady
         self.started = False
         # bringup holds the start until its recorder listens to every loop topic
         self._hold = False
@@ -185,7 +187,7 @@ class PlantSimulatorNode(LoopNode):
     def _status(self):
         st = {'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'steps': self.k,
               'timed_out_steps': self.timeouts, 'missed_periods': self.missed}
-        now = self._steady.now().nanoseconds
+        now = time.monotonic_ns()
         ticks = [(t, m) for t, m in self._ticks if now - t < 5e9]
         if ticks:
             st['periods_last_5s'] = len(ticks)
@@ -240,8 +242,8 @@ class PlantSimulatorNode(LoopNode):
         else:
             # without a stamp, the arrival time stands for it (missed periods)
             self.command = command
-            self.command_ns = self.get_clock().now().nanoseconds if stamp is None else stamp
-            self._last_cmd_wall = self._steady.now().nanoseconds
+            self.command_ns = self.now_ns() if stamp is None else stamp
+            self._last_cmd_wall = time.monotonic_ns()
 
     def _on_command(self, msg, groups, command):
         frames = (self.params.values['base_frame_id'], '')
@@ -263,7 +265,7 @@ class PlantSimulatorNode(LoopNode):
             self._advance(command)
         else:
             self.command, self.command_ns = command, stamp
-            self._last_cmd_wall = self._steady.now().nanoseconds
+            self._last_cmd_wall = time.monotonic_ns()
 
     # --- lockstep -----------------------------------------------------------------------
     def _ready_to_start(self):
@@ -278,7 +280,7 @@ class PlantSimulatorNode(LoopNode):
         if not self._ready_to_start():
             self._say_waiting()
             return False
-        now = self._steady.now().nanoseconds
+        now = time.monotonic_ns()
         self.started = True
         self._wall_start_ns = now
         n = self.pub_odom.get_subscription_count()
@@ -293,7 +295,7 @@ class PlantSimulatorNode(LoopNode):
         if not self.started:
             self._try_start()  # a fallback to the matched events, every step_timeout_s / 4
             return
-        now = self._steady.now().nanoseconds
+        now = time.monotonic_ns()
         timeout_ns = self.params.values['step_timeout_s'] * 1e9
         if now - self._last_send > timeout_ns / 4:
             waited = now - self._wait_since
@@ -323,12 +325,12 @@ class PlantSimulatorNode(LoopNode):
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = self.params.values['duration_s']
-        self._send(self._steady.now().nanoseconds)
+        self._send(time.monotonic_ns())
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
             self._finish()
 
     def _finish(self):
-        wall = (self._steady.now().nanoseconds - (self._wall_start_ns or 0)) * 1e-9
+        wall = (time.monotonic_ns() - (self._wall_start_ns or 0)) * 1e-9
         rate = f', {self.k / wall:.0f} steps/s' if wall > 0.0 else ''
         self.get_logger().info(f'finished after {self.t_ns * 1e-9:g} s simulated ({self.k} '
                                f'steps in {wall:.1f} s of wall time{rate})')
@@ -346,7 +348,7 @@ class PlantSimulatorNode(LoopNode):
         if self.done.done():
             return
         values = self.params.values
-        now = self._steady.now().nanoseconds
+        now = time.monotonic_ns()
         timeout = values['cmd_timeout_s']
         command = self.command
         stale = (command is None or (timeout > 0.0 and now - self._last_cmd_wall > timeout * 1e9))
@@ -369,7 +371,7 @@ class PlantSimulatorNode(LoopNode):
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = values['duration_s']
-        self._prev_odom_ns = self.get_clock().now().nanoseconds
+        self._prev_odom_ns = self.now_ns()
         self._publish(self._prev_odom_ns, clock_ns=self.t_ns)
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
             self._finish()

@@ -142,7 +142,7 @@ class ReferenceCartNode(LoopNode):
         if not ok:
             return
         self.cart.set_command(v, w)
-        self._last_teleop_ns = self.get_clock().now().nanoseconds
+        self._last_teleop_ns = self.now_ns()
 
     def _teleop_watchdog(self, now_ns):
         timeout = self.params.values['teleop_timeout_s']
@@ -161,12 +161,12 @@ class ReferenceCartNode(LoopNode):
             return
         if not self.drops.accept('/clock', _NoHeader(msg.clock), []):
             return  # time went backwards
-        self._teleop_watchdog(self.get_clock().now().nanoseconds)
+        self._teleop_watchdog(self.now_ns())
         self.sim_time_ns = t_ns
         self._publish(t_ns)
 
     def _on_timer(self):
-        now = self.get_clock().now().nanoseconds
+        now = self.now_ns()
         if self._t0_ns is None:
             self._t0_ns = now
         self._teleop_watchdog(now)
