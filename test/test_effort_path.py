@@ -17,6 +17,7 @@ reversed here, so that a mix-up of the wheels would show.
 import os
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -80,10 +81,15 @@ def _check_against_offline(collector, result, efforts_reversed=True):
     np.testing.assert_allclose(odom[:, :3], result.pose, atol=TOL, rtol=0)
     np.testing.assert_allclose(odom[:, 3:], result.twist, atol=TOL, rtol=0)
     es, efforts = collector.series('efforts')
-    assert np.array_equal(es, t_ns[:-1]), 'one effort command for each step taken'
+    # one effort for each step taken; the answer to the final state may come or not (the
+    # plant has finished: a race with the end of the test)
+    assert np.array_equal(es[:len(t_ns) - 1], t_ns[:-1]) and len(es) in (len(t_ns) - 1,
+                                                                       len(t_ns)), \
+        'one effort command for each step taken'
     if efforts_reversed:
         efforts = efforts[:, ::-1]  # left first -> (right, left)
-    np.testing.assert_allclose(efforts, result.wheel_torque[:len(efforts)], atol=TOL, rtol=0)
+    np.testing.assert_allclose(efforts[:len(t_ns) - 1], result.wheel_torque[:len(t_ns) - 1],
+                               atol=TOL, rtol=0)
     ss, state = collector.series('state')
     np.testing.assert_allclose(state[:, 2:6], result.mu_hat[:len(ss)], atol=TOL, rtol=0)
     cs, cmd = collector.series('cmd')
@@ -119,7 +125,7 @@ def test_lockstep_effort_loop_equals_offline_simulation(plant_interface, resend)
         if resend:
             def resend_state():
                 if loop.plant.started and not loop.plant.done.done():
-                    loop.plant._send(loop.plant._steady.now().nanoseconds, first=False)
+                    loop.plant._send(time.monotonic_ns(), first=False)
             collector.create_timer(0.005, resend_state)
         expected = {'effort': [EFFORT_TOPIC], 'both': ['cmd_wrench', EFFORT_TOPIC]}
         assert loop.plant.input_topics == expected[plant_interface]

@@ -45,6 +45,13 @@ def odom_to_tuple(msg):
     return (p.x, p.y, quaternion_to_yaw(q.x, q.y, q.z, q.w)), (t.linear.x, t.angular.z)
 
 
+def view_to_tuple(view):
+    """:func:`odom_to_tuple` of a :class:`~.cdr.OdometryView`: ``((x, y, yaw), (v, w))``."""
+    p, q = view.position, view.orientation
+    return (p[0], p[1], quaternion_to_yaw(q[0], q[1], q[2], q[3])), \
+        (view.linear[0], view.angular[2])
+
+
 def fill_odom(msg, stamp, pose, twist, frame_id, child_frame_id):
     """
     Fill a ``nav_msgs/Odometry`` with a planar pose ``(x, y, yaw)`` and twist ``(v, w)``.

@@ -46,11 +46,12 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .conversions import finite, odom_to_tuple, set_stamp, stamp_ns
+from .cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
+from .conversions import finite, set_stamp
 from .effort import EffortInterface
 from .diagnostics import merge_status
 from .executor import run
-from .inputs import MAX_ACCEL, MAX_SPEED, odom_groups, StampSync
+from .inputs import MAX_ACCEL, MAX_SPEED, StampSync, view_groups
 from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import input_qos, LOOP_QOS
@@ -93,12 +94,15 @@ class DynamicControllerNode(LoopNode):
             self.pub_effort = self.create_publisher(Float64MultiArray, self.effort.topic,
                                                     LOOP_QOS)
         self.pub_state = self.create_publisher(JointState, 'controller_state', LOOP_QOS)
-        self._wrench_msg, self._state_msg = WrenchStamped(), JointState(name=STATE_NAMES)
-        self._state_msg.header = self._wrench_msg.header  # one header, shared
+        # cmd_wrench: CDR bytes from a template of the frame; controller_state (while
+        # subscribed): a kept message
+        self._writers = Writers(VectorsWriter)
+        self._state_msg = JointState(name=STATE_NAMES)
         inputs = input_qos(self.lockstep)
-        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs)
-        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs)
-        self.create_subscription(Odometry, 'odom', self._on_odom, inputs)
+        # raw: the numbers read from the CDR bytes, no message objects (nodes/cdr.py)
+        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs, raw=True)
+        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs, raw=True)
+        self.create_subscription(Odometry, 'odom', self._on_odom, inputs, raw=True)
         self.latest = {}
         self.last_step_ns = None
         self.cached = None
@@ -178,23 +182,28 @@ class DynamicControllerNode(LoopNode):
     def _body_frames(self):
         return (self.params.values['base_frame_id'], '')
 
-    def _on_cmd(self, msg):
-        v = (msg.twist.linear.x, msg.twist.angular.z)
-        self._input('cmd_vel', msg, [(v, MAX_SPEED)], self._body_frames(), v)
+    def _on_cmd(self, data):
+        got = self.read_cdr('cmd_vel', vectors_from_cdr, data)
+        if got is not None:
+            v = (got[2][0], got[3][2])
+            self._input('cmd_vel', got[0], got[1], [(v, MAX_SPEED)], self._body_frames(), v)
 
-    def _on_accel(self, msg):
-        a = (msg.accel.linear.x, msg.accel.angular.z)
-        self._input('cmd_accel', msg, [(a, MAX_ACCEL)], self._body_frames(), a)
+    def _on_accel(self, data):
+        got = self.read_cdr('cmd_accel', vectors_from_cdr, data)
+        if got is not None:
+            a = (got[2][0], got[3][2])
+            self._input('cmd_accel', got[0], got[1], [(a, MAX_ACCEL)], self._body_frames(), a)
 
-    def _on_odom(self, msg):
-        self._input('odom', msg, odom_groups(msg),
-                    (self.params.values['world_frame_id'],), odom_to_tuple(msg)[1])
+    def _on_odom(self, data):
+        view = self.read_cdr('odom', odometry_from_cdr, data)
+        if view is not None:
+            self._input('odom', view.stamp_ns, view.frame_id, view_groups(view),
+                        (self.params.values['world_frame_id'],), view.twist)
 
-    def _input(self, topic, msg, groups, frames, value):
-        if not self.drops.accept(topic, msg.header, groups, frames,
-                                 realtime=not self.lockstep):
+    def _input(self, topic, stamp, frame_id, groups, frames, value):
+        if not self.drops.accept_stamped(topic, stamp, frame_id, groups, frames,
+                                         realtime=not self.lockstep):
             return
-        stamp = stamp_ns(msg.header.stamp)
         self.latest[topic] = (stamp, value)
         if self.params.values['controller'] == 'kinematic':
             return
@@ -301,15 +310,10 @@ class DynamicControllerNode(LoopNode):
         self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 
     def _publish(self, t_ns, wrench, state, measure=False):
-        # kept messages filled in place; controller_state shares the wrench's header
-        msg, st = self._wrench_msg, self._state_msg
-        if msg.header.frame_id != self.params.values['base_frame_id']:
-            msg.header.frame_id = self.params.values['base_frame_id']
-        set_stamp(msg.header.stamp, t_ns)
-        msg.wrench.force.x = float(wrench[0])
-        msg.wrench.torque.z = float(wrench[1])
-        if self.pub_wrench is not None:
-            self.pub_wrench.publish(msg)  # first: the plant waits for it
+        frame = self.params.values['base_frame_id']
+        if self.pub_wrench is not None:  # first: the plant waits for it
+            self.pub_wrench.publish(self._writers.get(frame).pack(
+                t_ns, (float(wrench[0]), 0.0, 0.0, 0.0, 0.0, float(wrench[1]))))
         if self.pub_effort is not None:
             nominal = self.controller.config.nominal
             self.pub_effort.publish(self.effort.message(*wheel_torques(
@@ -319,6 +323,9 @@ class DynamicControllerNode(LoopNode):
             self.latencies_ns.append((time.monotonic_ns(),
                                       self.now_ns() - t_ns))
         if state is not None and self.pub_state.get_subscription_count() > 0:  # only if heard
+            st = self._state_msg
+            st.header.frame_id = frame
+            set_stamp(st.header.stamp, t_ns)
             st.position = state
             self.pub_state.publish(st)
 

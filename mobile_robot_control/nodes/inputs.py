@@ -29,6 +29,12 @@ def odom_groups(msg):
             ((t.linear.x, t.linear.y, t.angular.z), MAX_SPEED)]
 
 
+def view_groups(view):
+    """:func:`odom_groups` of a :class:`~.cdr.OdometryView` (an Odometry read from CDR)."""
+    return [(view.position, MAX_POSITION_M), (view.orientation, 1.0 + 1e-6),
+            ((view.linear[0], view.linear[1], view.angular[2]), MAX_SPEED)]
+
+
 class DropCounter:
     """
     Counts the inputs a node accepted, by topic, and those it dropped, by topic and reason.
@@ -65,7 +71,12 @@ class DropCounter:
         in magnitude by its limit; ``frames`` the accepted ``header.frame_id`` values (None:
         any).
         """
-        reason, stamp = self._check(topic, header, groups, frames, realtime)
+        stamp = header.stamp.sec * NS_PER_S + header.stamp.nanosec
+        return self.accept_stamped(topic, stamp, header.frame_id, groups, frames, realtime)
+
+    def accept_stamped(self, topic, stamp, frame_id, groups, frames=None, realtime=False):
+        """:meth:`accept` of a message's stamp [ns] and ``frame_id`` (one read from CDR)."""
+        reason = self._check(topic, stamp, frame_id, groups, frames, realtime)
         if reason is not None:
             self.drop(topic, reason)
             return False
@@ -75,29 +86,29 @@ class DropCounter:
 
     def drop_reason(self, topic, header, groups, frames=None, realtime=False):
         """Return why :meth:`accept` would drop a message, or ``None``; count nothing."""
-        return self._check(topic, header, groups, frames, realtime)[0]
+        stamp = header.stamp.sec * NS_PER_S + header.stamp.nanosec
+        return self._check(topic, stamp, header.frame_id, groups, frames, realtime)
 
-    def _check(self, topic, header, groups, frames, realtime):
-        """Return ``(reason or None, stamp in ns)`` (once per message: map, not generators)."""
+    def _check(self, topic, stamp, frame_id, groups, frames, realtime):
+        """Return why a message is dropped, or ``None`` (map over the values: no generators)."""
         for values, limit in groups:
             if not all(map(_isfinite, values)):
-                return 'non-finite value', None
+                return 'non-finite value'
         for values, limit in groups:
             if values and max(map(abs, values)) > limit:
-                return f'absurd magnitude (> {limit:g})', None
-        if frames is not None and header.frame_id not in frames:
+                return f'absurd magnitude (> {limit:g})'
+        if frames is not None and frame_id not in frames:
             allowed = ' or '.join(repr(f) for f in frames)
-            return f'frame_id {header.frame_id!r} is not {allowed}', None
-        stamp = header.stamp.sec * NS_PER_S + header.stamp.nanosec
+            return f'frame_id {frame_id!r} is not {allowed}'
         if realtime:
             if stamp == 0:
-                return 'zero stamp', stamp
+                return 'zero stamp'
             if self.now_ns is not None and stamp > self.now_ns() + MAX_FUTURE_S * 1e9:
-                return 'stamp from the future', stamp
+                return 'stamp from the future'
         last = self.last_stamp.get(topic)
         if last is not None and stamp < last:
-            return 'stamp went backwards', stamp
-        return None, stamp
+            return 'stamp went backwards'
+        return None
 
     def drop(self, topic, reason):
         """Count one dropped message."""

@@ -23,10 +23,11 @@ from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 
-from .conversions import finite, odom_to_tuple, set_stamp, stamp_ns
+from .cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
+from .conversions import finite, set_stamp, view_to_tuple
 from .diagnostics import merge_status
 from .executor import run
-from .inputs import MAX_ACCEL, odom_groups, StampSync
+from .inputs import MAX_ACCEL, StampSync, view_groups
 from .loop_node import LoopNode, timing
 from .parameters import ParamBinding
 from .qos import input_qos, LOOP_QOS
@@ -52,12 +53,16 @@ class KinematicCommanderNode(LoopNode):
         self.pub_cmd = self.create_publisher(TwistStamped, 'cmd_vel', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'cmd_accel', LOOP_QOS)
         self.pub_err = self.create_publisher(Vector3Stamped, 'tracking_error', LOOP_QOS)
-        self._out = (TwistStamped(), AccelStamped(), Vector3Stamped())
-        self._out[1].header = self._out[2].header = self._out[0].header  # one header, shared
+        # cmd_vel and cmd_accel: CDR bytes from one template of the frame (same layout);
+        # tracking_error (while subscribed): a kept message
+        self._writers = Writers(VectorsWriter)
+        self._err = Vector3Stamped()
         inputs = input_qos(self.lockstep)
-        self.create_subscription(Odometry, 'reference', self._on_reference, inputs)
-        self.create_subscription(AccelStamped, 'reference/accel', self._on_accel, inputs)
-        self.create_subscription(Odometry, 'odom', self._on_odom, inputs)
+        # raw: the numbers read from the CDR bytes, no message objects (nodes/cdr.py)
+        self.create_subscription(Odometry, 'reference', self._on_reference, inputs, raw=True)
+        self.create_subscription(AccelStamped, 'reference/accel', self._on_accel, inputs,
+                                 raw=True)
+        self.create_subscription(Odometry, 'odom', self._on_odom, inputs, raw=True)
         self.latest = {}
         self.computed = 0
         self.watchdog = Watchdog(self.get_logger(), 'reference and odom')
@@ -87,28 +92,36 @@ class KinematicCommanderNode(LoopNode):
     def _apply(self, values):
         self.gains = P.commander_gains(values)
 
-    def _accept(self, topic, msg, groups, frames):
+    def _accept(self, topic, stamp, frame_id, groups, frames):
         """Input rules of :meth:`.inputs.DropCounter.accept`; lockstep repeats of a stamp pass."""
-        return self.drops.accept(topic, msg.header, groups, frames, realtime=not self.lockstep)
+        return self.drops.accept_stamped(topic, stamp, frame_id, groups, frames,
+                                         realtime=not self.lockstep)
 
-    def _on_reference(self, msg):
-        if not self._accept('reference', msg, odom_groups(msg),
-                            (self.params.values['world_frame_id'],)):
+    def _on_reference(self, data):
+        view = self.read_cdr('reference', odometry_from_cdr, data)
+        if view is None or not self._accept('reference', view.stamp_ns, view.frame_id,
+                                            view_groups(view),
+                                            (self.params.values['world_frame_id'],)):
             return
-        pose, twist = odom_to_tuple(msg)
-        self._input('reference', stamp_ns(msg.header.stamp), (pose, twist))
+        self._input('reference', view.stamp_ns, view_to_tuple(view))
 
-    def _on_accel(self, msg):
-        a = (msg.accel.linear.x, msg.accel.angular.z)
-        if not self._accept('reference/accel', msg, [(a, MAX_ACCEL)], None):
+    def _on_accel(self, data):
+        got = self.read_cdr('reference/accel', vectors_from_cdr, data)
+        if got is None:
             return
-        self._input('accel', stamp_ns(msg.header.stamp), a)
+        stamp, frame_id, linear, angular = got
+        a = (linear[0], angular[2])
+        if not self._accept('reference/accel', stamp, frame_id, [(a, MAX_ACCEL)], None):
+            return
+        self._input('accel', stamp, a)
 
-    def _on_odom(self, msg):
-        if not self._accept('odom', msg, odom_groups(msg),
-                            (self.params.values['world_frame_id'],)):
+    def _on_odom(self, data):
+        view = self.read_cdr('odom', odometry_from_cdr, data)
+        if view is None or not self._accept('odom', view.stamp_ns, view.frame_id,
+                                            view_groups(view),
+                                            (self.params.values['world_frame_id'],)):
             return
-        self._input('odom', stamp_ns(msg.header.stamp), odom_to_tuple(msg))
+        self._input('odom', view.stamp_ns, view_to_tuple(view))
         if not self.lockstep:
             self._compute_realtime()
 
@@ -169,17 +182,16 @@ class KinematicCommanderNode(LoopNode):
         self._publish(stamp, (0.0, 0.0), (0.0, 0.0), None)
 
     def _publish(self, t_ns, v_c, vdot_c, e):
-        # kept messages filled in place; cmd_accel and tracking_error share cmd_vel's header
-        cmd, acc, err = self._out
-        if cmd.header.frame_id != self.params.values['base_frame_id']:
-            cmd.header.frame_id = self.params.values['base_frame_id']
-        set_stamp(cmd.header.stamp, t_ns)
-        cmd.twist.linear.x, cmd.twist.angular.z = float(v_c[0]), float(v_c[1])
-        acc.accel.linear.x, acc.accel.angular.z = float(vdot_c[0]), float(vdot_c[1])
+        frame = self.params.values['base_frame_id']
+        out = self._writers.get(frame)
         # cmd_accel first: the controller waits for both of the same stamp.
-        self.pub_accel.publish(acc)
-        self.pub_cmd.publish(cmd)
+        self.pub_accel.publish(out.pack(t_ns, (float(vdot_c[0]), 0.0, 0.0,
+                                               0.0, 0.0, float(vdot_c[1]))))
+        self.pub_cmd.publish(out.pack(t_ns, (float(v_c[0]), 0.0, 0.0, 0.0, 0.0, float(v_c[1]))))
         if e is not None and self.pub_err.get_subscription_count() > 0:  # only if heard
+            err = self._err
+            err.header.frame_id = frame
+            set_stamp(err.header.stamp, t_ns)
             err.vector.x, err.vector.y, err.vector.z = float(e[0]), float(e[1]), float(e[2])
             self.pub_err.publish(err)
 

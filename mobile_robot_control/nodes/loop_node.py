@@ -7,6 +7,7 @@ And the node's time (:meth:`LoopNode.time_msg`) and its start-up line
 (:meth:`LoopNode.announce`).
 """
 
+import struct
 import time
 
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -76,6 +77,19 @@ class LoopNode(StartupParameters, Node):
         if self.sim_time_ns is not None and not self.get_clock().ros_time_is_active:
             return ns_to_stamp(self.sim_time_ns)
         return self.get_clock().now().to_msg()
+
+    def read_cdr(self, topic, reader, data):
+        """
+        Return ``reader(data)`` of a raw subscription's bytes (``nodes.cdr``), or ``None``.
+
+        Bytes a reader cannot read are dropped and counted (DDS delivers only well-formed
+        samples of the topic's type between ROS nodes: this is a guard, not a path).
+        """
+        try:
+            return reader(data)
+        except (ValueError, struct.error, UnicodeDecodeError):
+            self.drops.drop(topic, 'malformed CDR bytes')
+            return None
 
     def announce(self, timing, what):
         """Log the node's one start-up line: ``timing`` (time mode, rate), then ``what``."""

@@ -41,7 +41,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .conversions import fill_odom, set_stamp, stamp_ns
+from .cdr import clock_bytes, OdometryWriter, vectors_from_cdr, Writers
+from .conversions import set_stamp
 from .effort import effort_stamp_ns, EffortInterface, NO_HEADER
 from .diagnostics import merge_status
 from .executor import run
@@ -53,6 +54,7 @@ from .watchdog import Watchdog
 from ..core import params as P
 from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds, \
     wheel_torques
+from ..core.frames import yaw_to_quaternion
 from ..core.simulate import period_ns
 
 
@@ -85,8 +87,8 @@ class PlantSimulatorNode(LoopNode):
                                               event_callbacks=matched)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
-        self._odom_msg, self._joint_msg, self._clock_msg = Odometry(), JointState(), ClockMsg()
-        self._static_for = None
+        self._odom_writers = Writers(OdometryWriter)
+        self._joint_msg = JointState()
         inputs = input_qos(self.lockstep)
         events = SubscriptionEventCallbacks(matched=self._on_matched,
                                             use_default_callbacks=False)
@@ -95,14 +97,14 @@ class PlantSimulatorNode(LoopNode):
         interface = values['command_interface']
         if values['mode'] == 'kinematic':
             subs = [self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, inputs,
-                                             event_callbacks=events)]
+                                             event_callbacks=events, raw=True)]
             self.input_topics = ['cmd_vel']
         else:
             self.input_topics, subs = [], []
             if interface in ('wrench', 'both'):
                 subs.append(self.create_subscription(WrenchStamped, 'cmd_wrench',
                                                      self._on_wrench, inputs,
-                                                     event_callbacks=events))
+                                                     event_callbacks=events, raw=True))
                 self.input_topics.append('cmd_wrench')
             if interface in ('effort', 'both'):
                 self.effort = EffortInterface(values)
@@ -206,16 +208,19 @@ class PlantSimulatorNode(LoopNode):
         return st
 
     # --- inputs -------------------------------------------------------------------------
-    def _on_wrench(self, msg):
-        w = msg.wrench
-        groups = [((w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z),
-                   MAX_WRENCH)]
-        self._on_command(msg, groups, (w.force.x, w.torque.z))
+    def _on_wrench(self, data):
+        got = self.read_cdr(self.input_topic, vectors_from_cdr, data)
+        if got is not None:
+            stamp, frame_id, force, torque = got
+            self._on_command(stamp, frame_id, [(force + torque, MAX_WRENCH)],
+                             (force[0], torque[2]))
 
-    def _on_twist(self, msg):
-        t = msg.twist
-        self._on_command(msg, [((t.linear.x, t.angular.z), MAX_SPEED)],
-                         (t.linear.x, t.angular.z))
+    def _on_twist(self, data):
+        got = self.read_cdr(self.input_topic, vectors_from_cdr, data)
+        if got is not None:
+            stamp, frame_id, linear, angular = got
+            v = (linear[0], angular[2])
+            self._on_command(stamp, frame_id, [(v, MAX_SPEED)], v)
 
     def _on_effort(self, msg):
         topic = self.effort.topic
@@ -245,17 +250,16 @@ class PlantSimulatorNode(LoopNode):
             self.command_ns = self.now_ns() if stamp is None else stamp
             self._last_cmd_wall = time.monotonic_ns()
 
-    def _on_command(self, msg, groups, command):
+    def _on_command(self, stamp, frame_id, groups, command):
         frames = (self.params.values['base_frame_id'], '')
-        stamp = stamp_ns(msg.header.stamp)
         if self.lockstep and stamp > self.t_ns:
             # Checked before accept(): a stamp ahead must not become the newest one seen, or
             # every command of the current step would then be dropped as going backwards.
             # Counted before the start and after the end too: every message taken is.
             self.drops.drop(self.input_topic, 'stamp ahead of the simulation')
             return
-        if not self.drops.accept(self.input_topic, msg.header, groups, frames,
-                                 realtime=not self.lockstep):
+        if not self.drops.accept_stamped(self.input_topic, stamp, frame_id, groups, frames,
+                                         realtime=not self.lockstep):
             return
         if self.lockstep:
             if not self.started or self.done.done():
@@ -408,52 +412,42 @@ class PlantSimulatorNode(LoopNode):
         for i in range(2):
             self.wheel_angle[i] += 0.5 * (s0[i] + s1[i]) * dt
 
-    def _static_fields(self, values):
-        """Fill the fields of the kept messages that change with the parameters only."""
-        self._static_for = values
-        odom, joint = self._odom_msg, self._joint_msg
-        odom.header.frame_id = values['world_frame_id']
-        odom.child_frame_id = values['base_frame_id']
-        for i, c in enumerate(values['pose_covariance_diag']):
-            odom.pose.covariance[7 * i] = float(c)
-        for i, c in enumerate(values['twist_covariance_diag']):
-            odom.twist.covariance[7 * i] = float(c)
-        joint.name = self.wheel_joints
-
     def _publish(self, header_ns, clock_ns=None):
-        # one message of each kind, kept and filled in place (the middleware serialises it
-        # at publish): no message objects built per step
+        # odom and /clock as CDR bytes packed into a template of the frames and covariances
+        # (nodes/cdr.py); joint_states, a kept message, only while someone listens
         values = self.params.values
-        if values is not self._static_for:
-            self._static_fields(values)
         if self.lockstep:
             self.sim_time_ns = header_ns
         x, y, yaw, v, w = self.plant.odometry()
         rob = self.plant.config.robot
-        odom, joint, clock = self._odom_msg, self._joint_msg, self._clock_msg
-        fill_odom(odom, header_ns, (x, y, yaw), (v, w), values['world_frame_id'],
-                  values['base_frame_id'])
+        writer = self._odom_writers.get(values['world_frame_id'], values['base_frame_id'],
+                                        tuple(values['pose_covariance_diag']),
+                                        tuple(values['twist_covariance_diag']))
+        odom = writer.pack(header_ns, (float(x), float(y), 0.0, *yaw_to_quaternion(yaw)),
+                           (float(v), 0.0, 0.0, 0.0, 0.0, float(w)))
         # joint_states is built and sent only while someone listens (wheel_odometry, a
         # recorder, a ros2_control view): no subscriber, no work
         joints = self.pub_joint.get_subscription_count() > 0
         if joints:
-            joint.header.stamp = odom.header.stamp
+            joint = self._joint_msg
+            set_stamp(joint.header.stamp, header_ns)
+            joint.name = self.wheel_joints
             joint.position = self.wheel_angle
             joint.velocity = wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length)
             joint.effort = wheel_torques(*self.plant.applied, rob.wheel_radius,
                                          rob.half_axle_length)
-        set_stamp(clock.clock, header_ns if clock_ns is None else clock_ns)
+        clock = clock_bytes(header_ns if clock_ns is None else clock_ns)
         # the critical path goes first: /clock in lockstep (it moves the reference cart),
         # odom in real time (the commander answers it)
         if self.lockstep:
             self.pub_clock.publish(clock)
             if joints:
-                self.pub_joint.publish(joint)
+                self.pub_joint.publish(self._joint_msg)
             self.pub_odom.publish(odom)
         else:
             self.pub_odom.publish(odom)
             if joints:
-                self.pub_joint.publish(joint)
+                self.pub_joint.publish(self._joint_msg)
             if values['publish_clock']:
                 self.pub_clock.publish(clock)
 

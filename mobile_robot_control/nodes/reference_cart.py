@@ -11,12 +11,11 @@ shape the cart integrates the velocity arriving on ``reference/cmd_vel``; when n
 
 import sys
 
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
-from .conversions import fill_odom, stamp_ns
+from .cdr import clock_from_cdr, OdometryWriter, VectorsWriter, Writers
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED
@@ -26,24 +25,13 @@ from .qos import CLOCK_QOS, LOOP_QOS
 from .watchdog import Watchdog
 from ..core import params as P
 from ..core.errors import ParameterError
+from ..core.frames import yaw_to_quaternion
 from ..core.reference import load_waypoints, ReferenceCart
 
 
 # lockstep: a /clock further ahead of the cart than this is dropped: integrating to it would
 # take the node for ever (RK4 sub-steps of at most 10 ms; the clock ends in year 2038)
 MAX_CLOCK_JUMP_S = 10.0
-
-
-class _NoHeader:
-    """A header for unstamped messages: no frame, no stamp to check (or the clock's)."""
-
-    frame_id = ''
-
-    def __init__(self, stamp=None):
-        self.stamp = Time() if stamp is None else stamp
-
-
-_NO_HEADER = _NoHeader()
 
 
 class ReferenceCartNode(LoopNode):
@@ -58,7 +46,9 @@ class ReferenceCartNode(LoopNode):
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
                                                LOOP_QOS)
-        self._out = (AccelStamped(), Odometry())
+        # reference and reference/accel: CDR bytes from templates of the frames (nodes/cdr.py)
+        self._ref_writers = Writers(OdometryWriter)
+        self._accel_writers = Writers(VectorsWriter)
         stamped = self.params.values['teleop_stamped']
         self.create_subscription(TwistStamped if stamped else Twist, 'reference/cmd_vel',
                                  self._on_teleop, LOOP_QOS)
@@ -70,7 +60,7 @@ class ReferenceCartNode(LoopNode):
         self._t0_ns = None
         values = self.params.values
         if values['time_mode'] == 'lockstep':
-            self.create_subscription(Clock, '/clock', self._on_clock, CLOCK_QOS)
+            self.create_subscription(Clock, '/clock', self._on_clock, CLOCK_QOS, raw=True)
         else:
             self.create_timer(1.0 / values['control_rate_hz'], self._on_timer)
         self.announce('lockstep, on each /clock' if values['time_mode'] == 'lockstep'
@@ -138,7 +128,7 @@ class ReferenceCartNode(LoopNode):
                                    frames=self._body_frames,
                                    realtime=self.params.values['time_mode'] == 'realtime')
         else:
-            ok = self.drops.accept('reference/cmd_vel', _NO_HEADER, groups)
+            ok = self.drops.accept_stamped('reference/cmd_vel', 0, '', groups)  # unstamped
         if not ok:
             return
         self.cart.set_command(v, w)
@@ -154,12 +144,14 @@ class ReferenceCartNode(LoopNode):
         self.watchdog.update(f'no reference/cmd_vel for {timeout:g} s (teleop_timeout_s): '
                              'the reference stops' if stale else None, now_ns)
 
-    def _on_clock(self, msg):
-        t_ns = stamp_ns(msg.clock)
+    def _on_clock(self, data):
+        t_ns = self.read_cdr('/clock', clock_from_cdr, data)
+        if t_ns is None:
+            return
         if t_ns * 1e-9 - self.cart.t > MAX_CLOCK_JUMP_S:
             self.drops.drop('/clock', f'time jumped ahead (> {MAX_CLOCK_JUMP_S:g} s)')
             return
-        if not self.drops.accept('/clock', _NoHeader(msg.clock), []):
+        if not self.drops.accept_stamped('/clock', t_ns, '', []):
             return  # time went backwards
         self._teleop_watchdog(self.now_ns())
         self.sim_time_ns = t_ns
@@ -177,14 +169,13 @@ class ReferenceCartNode(LoopNode):
         pose, twist, accel = self.cart.advance(t)
         self._last_ns = t_ns
         values = self.params.values
-        a, msg = self._out  # kept messages, filled in place
-        fill_odom(msg, t_ns, pose, twist, values['world_frame_id'], values['child_frame_id'])
-        a.header.stamp = msg.header.stamp
-        a.header.frame_id = values['child_frame_id']
-        a.accel.linear.x, a.accel.angular.z = float(accel[0]), float(accel[1])
+        world, child = values['world_frame_id'], values['child_frame_id']
         # accel first: a commander waiting for both finds it when the reference arrives.
-        self.pub_accel.publish(a)
-        self.pub_ref.publish(msg)
+        self.pub_accel.publish(self._accel_writers.get(child).pack(
+            t_ns, (float(accel[0]), 0.0, 0.0, 0.0, 0.0, float(accel[1]))))
+        self.pub_ref.publish(self._ref_writers.get(world, child).pack(
+            t_ns, (float(pose[0]), float(pose[1]), 0.0, *yaw_to_quaternion(pose[2])),
+            (float(twist[0]), 0.0, 0.0, 0.0, 0.0, float(twist[1]))))
 
 
 def main(args=None):
