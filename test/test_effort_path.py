@@ -83,9 +83,8 @@ def _check_against_offline(collector, result, efforts_reversed=True):
     es, efforts = collector.series('efforts')
     # one effort for each step taken; the answer to the final state may come or not (the
     # plant has finished: a race with the end of the test)
-    assert np.array_equal(es[:len(t_ns) - 1], t_ns[:-1]) and len(es) in (len(t_ns) - 1,
-                                                                       len(t_ns)), \
-        'one effort command for each step taken'
+    assert np.array_equal(es[:len(t_ns) - 1], t_ns[:-1]), 'one effort for each step taken'
+    assert len(es) in (len(t_ns) - 1, len(t_ns)), 'and perhaps one for the final state'
     if efforts_reversed:
         efforts = efforts[:, ::-1]  # left first -> (right, left)
     np.testing.assert_allclose(efforts[:len(t_ns) - 1], result.wheel_torque[:len(t_ns) - 1],

@@ -57,6 +57,8 @@ from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds,
 from ..core.frames import yaw_to_quaternion
 from ..core.simulate import period_ns
 
+START_GRACE_S = 0.01  # lockstep: from the graph ready (matched events) to t = 0
+
 
 class PlantSimulatorNode(LoopNode):
     """Thin adapter over :class:`mobile_robot_control.core.model.Plant`."""
@@ -118,7 +120,8 @@ class PlantSimulatorNode(LoopNode):
                                  period_s=1.0 / values['control_rate_hz'])
         # the timers run on rcl's steady clock; the node reads it as time.monotonic_ns()
         # (the same CLOCK_MONOTONIC, without an rclpy Time object per call)
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        steady = self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
+        self._start_timer = None
         self.started = False
         # bringup holds the start until its recorder listens to every loop topic
         self._hold = False
@@ -184,6 +187,16 @@ class PlantSimulatorNode(LoopNode):
             self._try_start()
 
     def _on_matched(self, _status):
+        # The publisher side of a match comes first; the subscriber's side (its first
+        # message delivered) a moment later: the start waits START_GRACE_S once ready.
+        if self._start_timer is None and self.lockstep and not self.started and \
+                self._ready_to_start():
+            self._start_timer = self.create_timer(START_GRACE_S, self._graced_start,
+                                                  clock=self._steady_clock)
+
+    def _graced_start(self):
+        self.destroy_timer(self._start_timer)
+        self._start_timer = None
         self._try_start()
 
     def _status(self):
