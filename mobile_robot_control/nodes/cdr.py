@@ -125,8 +125,9 @@ def _string_bytes(pos, text):
 class _Template:
     """A message's bytes with its frames written once; numbers packed in place per message."""
 
-    def __init__(self, frames, tail):
-        buf = bytearray(_LE + b'\x00' * 8)  # encapsulation, stamp
+    def __init__(self, frames, tail, prefix=b''):
+        self.stamp_at = 4 + len(prefix)  # after the encapsulation and a prefix (a count)
+        buf = bytearray(_LE + prefix + b'\x00' * 8)  # encapsulation, prefix, stamp
         for frame in frames:
             buf += _string_bytes(len(buf), frame)
         buf += b'\x00' * (_pad(len(buf), 8) - len(buf))
@@ -135,7 +136,7 @@ class _Template:
         self.buf = buf
 
     def _stamp(self, stamp_ns):
-        _STAMP[True].pack_into(self.buf, 4, *divmod(int(stamp_ns), NS_PER_S))
+        _STAMP[True].pack_into(self.buf, self.stamp_at, *divmod(int(stamp_ns), NS_PER_S))
 
 
 class OdometryWriter(_Template):
@@ -181,6 +182,24 @@ class VectorsWriter(_Template):
         """Return the bytes at ``stamp_ns`` of the six doubles (the two vectors in order)."""
         self._stamp(stamp_ns)
         _SIX[True].pack_into(self.buf, self.body, *six)
+        return bytes(self.buf)
+
+
+class TransformWriter(_Template):
+    """
+    Bytes of a ``tf2_msgs/TFMessage`` holding one transform ``frame_id -> child_frame_id``.
+
+    A sequence of one ``geometry_msgs/TransformStamped``: its length, then the header, the
+    child frame, the translation and the rotation.
+    """
+
+    def __init__(self, frame_id, child_frame_id):
+        super().__init__((frame_id, child_frame_id), b'\x00' * 56, prefix=_U32[True].pack(1))
+
+    def pack(self, stamp_ns, pose):
+        """Return the bytes at ``stamp_ns`` of ``pose = (x, y, z, qx, qy, qz, qw)``."""
+        self._stamp(stamp_ns)
+        _POSE[True].pack_into(self.buf, self.body, *pose)
         return bytes(self.buf)
 
 

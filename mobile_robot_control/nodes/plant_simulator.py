@@ -12,6 +12,9 @@ as the wheels of a gz_ros2_control robot do: a ``std_msgs/Float64MultiArray`` on
 ``effort_topic`` in the ``effort_joints`` order (what a ``JointGroupEffortController``
 listens to), mapped to ``taubar = Bbar tau`` with the true wheel radius and half axle.
 
+``odom`` -> ``base_link`` goes on ``/tf`` too (``publish_tf``, when tf2_msgs is installed:
+``nodes/tf.py``), the pose of ``odom`` with its stamp.
+
 Lockstep: the plant owns time. It publishes its state at ``t_k``, waits for the command
 stamped ``t_k``, holds it over one control period, and so on. While waiting it re-sends the
 state every ``step_timeout_s / 4`` (the others answer a repeated stamp idempotently) and
@@ -50,6 +53,7 @@ from .inputs import MAX_SPEED, MAX_WRENCH
 from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding
 from .qos import CLOCK_QOS, input_qos, LOOP_QOS
+from .tf import TfPublisher
 from .watchdog import Watchdog
 from ..core import params as P
 from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds, \
@@ -82,6 +86,9 @@ class PlantSimulatorNode(LoopNode):
         self._prev_odom_ns = None
         self.done = Future()
         self.diagnostics.status = self._status
+        # /tf first and /clock last: a recorder that waits for /clock (loop.launch.py) has
+        # seen every other publisher of the plant by then
+        self.tf_publisher = TfPublisher(self, values['publish_tf'])
         # lockstep start: on the middleware's matched events (a subscriber of odom, a
         # publisher of the command), not by polling the graph
         matched = PublisherEventCallbacks(matched=self._on_matched, use_default_callbacks=False)
@@ -436,8 +443,8 @@ class PlantSimulatorNode(LoopNode):
         writer = self._odom_writers.get(values['world_frame_id'], values['base_frame_id'],
                                         tuple(values['pose_covariance_diag']),
                                         tuple(values['twist_covariance_diag']))
-        odom = writer.pack(header_ns, (float(x), float(y), 0.0, *yaw_to_quaternion(yaw)),
-                           (float(v), 0.0, 0.0, 0.0, 0.0, float(w)))
+        odom_pose = (float(x), float(y), 0.0, *yaw_to_quaternion(yaw))
+        odom = writer.pack(header_ns, odom_pose, (float(v), 0.0, 0.0, 0.0, 0.0, float(w)))
         # joint_states is built and sent only while someone listens (wheel_odometry, a
         # recorder, a ros2_control view): no subscriber, no work
         joints = self.pub_joint.get_subscription_count() > 0
@@ -463,6 +470,8 @@ class PlantSimulatorNode(LoopNode):
                 self.pub_joint.publish(self._joint_msg)
             if values['publish_clock']:
                 self.pub_clock.publish(clock)
+        self.tf_publisher.publish_pose(header_ns, values['world_frame_id'],
+                                       values['base_frame_id'], odom_pose)
 
 
 def main(args=None):

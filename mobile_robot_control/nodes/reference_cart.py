@@ -3,6 +3,9 @@
 """
 reference_cart: publishes the moving reference (a unicycle) on ``reference``.
 
+And its pose on ``/tf``, ``odom`` -> ``child_frame_id`` (``publish_tf``, when tf2_msgs is
+installed: ``nodes/tf.py``).
+
 Lockstep: on every new ``/clock`` time the cart is advanced to it and published with that
 stamp. Realtime: a timer at ``control_rate_hz`` advances it by the node clock. In ``teleop``
 shape the cart integrates the velocity arriving on ``reference/cmd_vel``; when none came for
@@ -22,6 +25,7 @@ from .inputs import MAX_SPEED
 from .loop_node import LoopNode, timing
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import CLOCK_QOS, LOOP_QOS
+from .tf import TfPublisher
 from .watchdog import Watchdog
 from ..core import params as P
 from ..core.errors import ParameterError
@@ -43,6 +47,8 @@ class ReferenceCartNode(LoopNode):
                                    builder=self._build, apply=self._apply,
                                    runtime_check=self._runtime_check)
         self.cart = ReferenceCart(self._build(self.params.values))
+        # /tf first: a recorder that waits for reference/accel has seen it by then
+        self.tf_publisher = TfPublisher(self, self.params.values['publish_tf'])
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
                                                LOOP_QOS)
@@ -171,11 +177,13 @@ class ReferenceCartNode(LoopNode):
         values = self.params.values
         world, child = values['world_frame_id'], values['child_frame_id']
         # accel first: a commander waiting for both finds it when the reference arrives.
+        quaternion = yaw_to_quaternion(pose[2])
         self.pub_accel.publish(self._accel_writers.get(child).pack(
             t_ns, (float(accel[0]), 0.0, 0.0, 0.0, 0.0, float(accel[1]))))
+        odom_pose = (float(pose[0]), float(pose[1]), 0.0, *quaternion)
         self.pub_ref.publish(self._ref_writers.get(world, child).pack(
-            t_ns, (float(pose[0]), float(pose[1]), 0.0, *yaw_to_quaternion(pose[2])),
-            (float(twist[0]), 0.0, 0.0, 0.0, 0.0, float(twist[1]))))
+            t_ns, odom_pose, (float(twist[0]), 0.0, 0.0, 0.0, 0.0, float(twist[1]))))
+        self.tf_publisher.publish_pose(t_ns, world, child, odom_pose)
 
 
 def main(args=None):
