@@ -60,7 +60,7 @@ def test_odometry_reader_reads_what_rclpy_writes(stamp, frame, child, pose, twis
 @settings(max_examples=150, deadline=None)
 @given(STAMPS, FRAMES, FRAMES, SEVEN, SIX, COV, COV)
 def test_odometry_writer_writes_what_rclpy_reads(stamp, frame, child, pose, twist, pc, tc):
-    """rclpy deserializes the writer's bytes to the message with the same fields."""
+    """The writer's bytes deserialize (rclpy) to the message with the same fields."""
     writer = cdr.OdometryWriter(frame, child, pc, tc)
     data = writer.pack(stamp[0] * 1_000_000_000 + stamp[1], pose, twist)
     got = deserialize_message(data, Odometry)

@@ -28,7 +28,7 @@ pytestmark = pytest.mark.ros
 
 CASES = [os.path.join('test', 'tf_cases.py'),
          os.path.join('test', 'test_wheel_odometry.py') + '::test_tf_carries_the_odometry_pose']
-N_CASES = 5
+N_CASES = 9
 
 
 @pytest.mark.slow

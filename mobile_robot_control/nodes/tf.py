@@ -8,9 +8,9 @@ The plant and ``wheel_odometry`` publish ``odom`` -> ``base_link``, the referenc
 with the same stamp. ``tf2_msgs`` is not on the PyPI index (a Jazzy install has it; here
 ``../shared/ros2-tools``): without it the node runs as before and says once that ``/tf`` is
 off. The transform is packed as CDR bytes into a template of its frames
-(:class:`.cdr.TransformWriter`): a node pays one ``struct`` pack and one publish per step. A repeated stamp (a lockstep plant re-sending its state
-while it waits, wheel_odometry answering it) is not sent again: tf2 would drop it with a
-``TF_REPEATED_DATA`` warning.
+(:class:`.cdr.TransformWriter`): a node pays one ``struct`` pack and one publish per step.
+A repeated stamp (a lockstep plant re-sending its state while it waits, wheel_odometry
+answering it) is not sent again: tf2 would drop it with a ``TF_REPEATED_DATA`` warning.
 """
 
 from .cdr import NS_PER_S, TransformWriter, Writers
