@@ -219,7 +219,7 @@ def test_tf_helper_sends_one_transform_per_stamp(ros_context):
 @pytest.mark.parametrize('frame, child', [('odom', 'base_link'), ('', 'r'), ('map', 'abc'),
                                           ('odometry_frame', 'cart_7')])
 def test_transform_writer_bytes_are_the_tf_message(frame, child):
-    """TransformWriter's bytes deserialize (rclpy) to the TFMessage of the transform."""
+    """The bytes of TransformWriter deserialize (rclpy) to the TFMessage of the transform."""
     from geometry_msgs.msg import TransformStamped
     from rclpy.serialization import deserialize_message
     from tf2_msgs.msg import TFMessage
