@@ -9,6 +9,7 @@ Not collected by itself (no ``test_`` prefix): tf2_msgs is not on the PyPI index
 hand: ``source .venv/ros2-tools.bash && python -m pytest -q test/tf_cases.py``.
 """
 
+import math
 import os
 import subprocess
 import sys
@@ -188,15 +189,14 @@ def test_recorded_tf_is_in_the_bag_and_the_player_republishes_it(tmp_path, ros_c
     assert got == want
 
 
-def test_tf_helper_refills_one_message(ros_context):
-    """One preallocated message, refilled from each odometry; a repeated stamp not sent."""
+def test_tf_helper_sends_one_transform_per_stamp(ros_context):
+    """Each odometry's pose as one transform (CDR bytes); a repeated stamp is not sent."""
     node = Node('tf_helper', context=ros_context)
     probe = TfProbe(context=ros_context)
     executor = SingleThreadedExecutor(context=ros_context)
     executor.add_node(probe)
     try:
         pub = TfPublisher(node, True)
-        first = pub._msg
         assert spin_until(executor, lambda: pub.publisher.get_subscription_count() == 1, 30.0)
         for k, x in ((0, 1.0), (0, 1.5), (1, 2.0)):
             m = Odometry()
@@ -206,7 +206,7 @@ def test_tf_helper_refills_one_message(ros_context):
             m.pose.pose.orientation.w = 1.0
             pub.publish(m)
         assert spin_until(executor, lambda: len(probe.messages) == 2, 30.0)
-        assert pub._msg is first and len(first.transforms) == 1 and pub.published == 2
+        assert pub.published == 2
         assert probe.child('odom', 'base_link') == {
             0: (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
             1_000_000_000: (2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)}
@@ -214,3 +214,23 @@ def test_tf_helper_refills_one_message(ros_context):
         node.destroy_node()
         probe.destroy_node()
         executor.shutdown()
+
+
+@pytest.mark.parametrize('frame, child', [('odom', 'base_link'), ('', 'r'), ('map', 'abc'),
+                                          ('odometry_frame', 'cart_7')])
+def test_transform_writer_bytes_are_the_tf_message(frame, child):
+    """The bytes of TransformWriter deserialize (rclpy) to the TFMessage of the transform."""
+    from geometry_msgs.msg import TransformStamped
+    from rclpy.serialization import deserialize_message
+    from tf2_msgs.msg import TFMessage
+
+    from mobile_robot_control.nodes.cdr import TransformWriter
+    pose = (1.5, -2.25, 0.0, 0.0, 0.0, math.sin(0.3), math.cos(0.3))
+    data = TransformWriter(frame, child).pack(7_000_000_123, pose)
+    t = TransformStamped()
+    t.header.stamp.sec, t.header.stamp.nanosec = 7, 123
+    t.header.frame_id, t.child_frame_id = frame, child
+    tr, q = t.transform.translation, t.transform.rotation
+    tr.x, tr.y, tr.z, q.x, q.y, q.z, q.w = pose
+    want = TFMessage(transforms=[t])
+    assert deserialize_message(data, TFMessage) == want

@@ -31,7 +31,7 @@ from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import make_executor
+from .executor import executor_kind, make_executor, SLICE_S
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
@@ -55,7 +55,7 @@ def _parse(argv):
 
 class Loop:
     """
-    The four nodes of one robot, on a given executor.
+    The four nodes of one robot, on a given executor (or None: :meth:`add_to` later).
 
     ``namespace`` puts the robot in its own namespace (and its ``/clock`` at
     ``<namespace>/clock``); ``overrides`` is ``{node_name: {parameter: value}}`` on top of
@@ -102,6 +102,11 @@ class Loop:
             if not r.successful:
                 raise ParameterError('controller', f'{true_cfg.kind}: {r.reason}')
         self.nodes = [self.reference, self.commander, self.controller, self.plant]
+        if executor is not None:
+            self.add_to(executor)
+
+    def add_to(self, executor):
+        """Add every node of the loop to ``executor``."""
         for n in self.nodes:
             executor.add_node(n)
 
@@ -202,11 +207,14 @@ def main(args=None):
     opts = _parse(argv)
     visualizer = start_visualizer(argv) if opts.visualize else None
     rclpy.init(args=argv)
-    executor = make_executor()
+    executor = None
     loop = None
     recorder = None
     try:
-        loop = Loop(executor, duration_s=opts.duration)
+        loop = Loop(None, duration_s=opts.duration)
+        # one executor for the process: the plant's executor parameter (the file's /** one)
+        executor = make_executor(executor_kind(loop.plant))
+        loop.add_to(executor)
         loop.plant.hold = visualizer is not None or bool(opts.record)
         duration = loop.plant.params.values['duration_s']
         if duration <= 0.0:
@@ -229,7 +237,9 @@ def main(args=None):
         step = 1 if tty else max(1, int(duration // 10))
         last = -1
         while not loop.plant.done.done():
-            executor.spin_once(timeout_sec=0.1)
+            executor.spin_once(timeout_sec=SLICE_S)  # slices: signals are served
+            if not rclpy.ok():
+                return 130  # SIGTERM: rclpy shut the context down
             sec = int(loop.plant.t_ns * 1e-9)
             if not opts.quiet and sec != last and sec % step == 0:
                 last = sec
@@ -253,7 +263,8 @@ def main(args=None):
             loop.destroy()
         if visualizer is not None:
             stop_visualizer(visualizer)
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         rclpy.try_shutdown()
 
 

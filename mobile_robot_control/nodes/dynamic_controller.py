@@ -38,6 +38,7 @@ length, since stopping on an estimate would stop the robot whenever the machine 
 from collections import deque
 import math
 import sys
+import time
 
 from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -45,11 +46,12 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .conversions import finite, ns_to_stamp, odom_to_tuple, stamp_ns
+from .cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
+from .conversions import finite, set_stamp
 from .effort import EffortInterface
 from .diagnostics import merge_status
 from .executor import run
-from .inputs import MAX_ACCEL, MAX_SPEED, odom_groups, StampSync
+from .inputs import MAX_ACCEL, MAX_SPEED, StampSync, view_groups
 from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import input_qos, LOOP_QOS
@@ -92,10 +94,15 @@ class DynamicControllerNode(LoopNode):
             self.pub_effort = self.create_publisher(Float64MultiArray, self.effort.topic,
                                                     LOOP_QOS)
         self.pub_state = self.create_publisher(JointState, 'controller_state', LOOP_QOS)
+        # cmd_wrench: CDR bytes from a template of the frame; controller_state (while
+        # subscribed): a kept message
+        self._writers = Writers(VectorsWriter)
+        self._state_msg = JointState(name=STATE_NAMES)
         inputs = input_qos(self.lockstep)
-        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs)
-        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs)
-        self.create_subscription(Odometry, 'odom', self._on_odom, inputs)
+        # raw: the numbers read from the CDR bytes, no message objects (nodes/cdr.py)
+        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs, raw=True)
+        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs, raw=True)
+        self.create_subscription(Odometry, 'odom', self._on_odom, inputs, raw=True)
         self.latest = {}
         self.last_step_ns = None
         self.cached = None
@@ -106,8 +113,9 @@ class DynamicControllerNode(LoopNode):
         self._odom_intervals = deque(maxlen=RATE_WINDOW)
         self._last_odom_ns = None
         self.rate_mismatch = None  # what is wrong, while the odometry period is not ours
-        # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]
-        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # realtime: (steady time, odometry stamp -> wrench publish latency) [ns]; steady
+        # time is time.monotonic_ns() (CLOCK_MONOTONIC, as rcl's steady clock, without an
+        # rclpy Time object per call)
         self.latencies_ns = deque(maxlen=100_000)
         self.diagnostics.status = self._status
         if not self.lockstep:
@@ -145,7 +153,7 @@ class DynamicControllerNode(LoopNode):
             st['_level'] = 2
             st['_message'] = f'control rate mismatch: {self.rate_mismatch}' + (
                 '; no wrench' if self.lockstep else '')
-        now = self._steady.now().nanoseconds
+        now = time.monotonic_ns()
         window = [lat for t, lat in self.latencies_ns if now - t < STATS_WINDOW_S * 1e9]
         if window:
             lat = sorted(window)
@@ -174,23 +182,28 @@ class DynamicControllerNode(LoopNode):
     def _body_frames(self):
         return (self.params.values['base_frame_id'], '')
 
-    def _on_cmd(self, msg):
-        v = (msg.twist.linear.x, msg.twist.angular.z)
-        self._input('cmd_vel', msg, [(v, MAX_SPEED)], self._body_frames(), v)
+    def _on_cmd(self, data):
+        got = self.read_cdr('cmd_vel', vectors_from_cdr, data)
+        if got is not None:
+            v = (got[2][0], got[3][2])
+            self._input('cmd_vel', got[0], got[1], [(v, MAX_SPEED)], self._body_frames(), v)
 
-    def _on_accel(self, msg):
-        a = (msg.accel.linear.x, msg.accel.angular.z)
-        self._input('cmd_accel', msg, [(a, MAX_ACCEL)], self._body_frames(), a)
+    def _on_accel(self, data):
+        got = self.read_cdr('cmd_accel', vectors_from_cdr, data)
+        if got is not None:
+            a = (got[2][0], got[3][2])
+            self._input('cmd_accel', got[0], got[1], [(a, MAX_ACCEL)], self._body_frames(), a)
 
-    def _on_odom(self, msg):
-        self._input('odom', msg, odom_groups(msg),
-                    (self.params.values['world_frame_id'],), odom_to_tuple(msg)[1])
+    def _on_odom(self, data):
+        view = self.read_cdr('odom', odometry_from_cdr, data)
+        if view is not None:
+            self._input('odom', view.stamp_ns, view.frame_id, view_groups(view),
+                        (self.params.values['world_frame_id'],), view.twist)
 
-    def _input(self, topic, msg, groups, frames, value):
-        if not self.drops.accept(topic, msg.header, groups, frames,
-                                 realtime=not self.lockstep):
+    def _input(self, topic, stamp, frame_id, groups, frames, value):
+        if not self.drops.accept_stamped(topic, stamp, frame_id, groups, frames,
+                                         realtime=not self.lockstep):
             return
-        stamp = stamp_ns(msg.header.stamp)
         self.latest[topic] = (stamp, value)
         if self.params.values['controller'] == 'kinematic':
             return
@@ -206,7 +219,7 @@ class DynamicControllerNode(LoopNode):
         elif topic == 'cmd_vel':
             self._step_realtime(stamp)
         elif topic == 'odom' and 'cmd_vel' in self.latest and \
-                'cmd_vel' in self._stale(self.get_clock().now().nanoseconds):
+                'cmd_vel' in self._stale(self.now_ns()):
             self._brake(stamp)  # the commander has gone
 
     def _brake(self, stamp):
@@ -242,7 +255,7 @@ class DynamicControllerNode(LoopNode):
             self.rate_mismatch = None
 
     def _step_realtime(self, stamp):
-        if 'odom' not in self.latest or self._stale(self.get_clock().now().nanoseconds):
+        if 'odom' not in self.latest or self._stale(self.now_ns()):
             return  # a late command: the odometry's answer brakes
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:
@@ -250,7 +263,7 @@ class DynamicControllerNode(LoopNode):
         accel = self.latest.get('cmd_accel', (0, (0.0, 0.0)))[1]
         # The plant holds this wrench from its first tick after it arrives: whole periods of
         # latency beyond the first are dead time, which widens the boundary layer (core).
-        late_s = (self.get_clock().now().nanoseconds - stamp) * 1e-9
+        late_s = (self.now_ns() - stamp) * 1e-9
         periods_late = min(max(math.floor(late_s / self.period_s), 0), MAX_DEAD_PERIODS)
         self._step(stamp, self.latest['cmd_vel'][1], accel, self.latest['odom'][1], dt,
                    periods_late * self.period_s)
@@ -266,7 +279,7 @@ class DynamicControllerNode(LoopNode):
     def _check_watchdog(self):
         if self.params.values['controller'] == 'kinematic':
             return
-        now = self.get_clock().now().nanoseconds
+        now = self.now_ns()
         stale = [t for t in self._stale(now) if t in self.latest]  # fired once they came
         timeout = self.params.values['input_timeout_s']
         reason = None
@@ -297,27 +310,23 @@ class DynamicControllerNode(LoopNode):
         self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 
     def _publish(self, t_ns, wrench, state, measure=False):
-        stamp = ns_to_stamp(t_ns)
-        msg = WrenchStamped()
-        msg.header.stamp = stamp
-        msg.header.frame_id = self.params.values['base_frame_id']
-        msg.wrench.force.x = float(wrench[0])
-        msg.wrench.torque.z = float(wrench[1])
-        if self.pub_wrench is not None:
-            self.pub_wrench.publish(msg)  # first: the plant waits for it
+        frame = self.params.values['base_frame_id']
+        if self.pub_wrench is not None:  # first: the plant waits for it
+            self.pub_wrench.publish(self._writers.get(frame).pack(
+                t_ns, (float(wrench[0]), 0.0, 0.0, 0.0, 0.0, float(wrench[1]))))
         if self.pub_effort is not None:
             nominal = self.controller.config.nominal
             self.pub_effort.publish(self.effort.message(*wheel_torques(
                 float(wrench[0]), float(wrench[1]), nominal.wheel_radius,
                 nominal.half_axle_length), t_ns))
         if measure:  # real time: odometry stamp -> wrench publish
-            self.latencies_ns.append((self._steady.now().nanoseconds,
-                                      self.get_clock().now().nanoseconds - t_ns))
-        if state is not None:
-            st = JointState()
-            st.header = msg.header
-            st.name = STATE_NAMES
-            st.position = [float(x) for x in state]
+            self.latencies_ns.append((time.monotonic_ns(),
+                                      self.now_ns() - t_ns))
+        if state is not None and self.pub_state.get_subscription_count() > 0:  # only if heard
+            st = self._state_msg
+            st.header.frame_id = frame
+            set_stamp(st.header.stamp, t_ns)
+            st.position = state
             self.pub_state.publish(st)
 
 

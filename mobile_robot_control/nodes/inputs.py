@@ -10,7 +10,9 @@ the inputs of one lockstep step by stamp. Plain Python: tested without ``rclpy.i
 
 import math
 
-from .conversions import stamp_ns
+from .conversions import NS_PER_S
+
+_isfinite = math.isfinite
 
 # Magnitudes beyond these are not a robot's: such a message is dropped as absurd.
 MAX_POSITION_M = 1e6
@@ -25,6 +27,12 @@ def odom_groups(msg):
     p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
     return [((p.x, p.y, p.z), MAX_POSITION_M), ((q.x, q.y, q.z, q.w), 1.0 + 1e-6),
             ((t.linear.x, t.linear.y, t.angular.z), MAX_SPEED)]
+
+
+def view_groups(view):
+    """:func:`odom_groups` of a :class:`~.cdr.OdometryView` (an Odometry read from CDR)."""
+    return [(view.position, MAX_POSITION_M), (view.orientation, 1.0 + 1e-6),
+            ((view.linear[0], view.linear[1], view.angular[2]), MAX_SPEED)]
 
 
 class DropCounter:
@@ -51,7 +59,8 @@ class DropCounter:
     def for_node(cls, node):
         """Return a counter with ``node``'s clock and warnings throttled to one per 5 s."""
         logger = node.get_logger()
-        return cls(now_ns=lambda: node.get_clock().now().nanoseconds,
+        now_ns = getattr(node, 'now_ns', None) or (lambda: node.get_clock().now().nanoseconds)
+        return cls(now_ns=now_ns,
                    warn=lambda text: logger.warning(text, throttle_duration_sec=5.0))
 
     def accept(self, topic, header, groups, frames=None, realtime=False):
@@ -62,26 +71,35 @@ class DropCounter:
         in magnitude by its limit; ``frames`` the accepted ``header.frame_id`` values (None:
         any).
         """
-        reason = self.drop_reason(topic, header, groups, frames, realtime)
+        stamp = header.stamp.sec * NS_PER_S + header.stamp.nanosec
+        return self.accept_stamped(topic, stamp, header.frame_id, groups, frames, realtime)
+
+    def accept_stamped(self, topic, stamp, frame_id, groups, frames=None, realtime=False):
+        """:meth:`accept` of a message's stamp [ns] and ``frame_id`` (one read from CDR)."""
+        reason = self._check(topic, stamp, frame_id, groups, frames, realtime)
         if reason is not None:
             self.drop(topic, reason)
             return False
-        self.last_stamp[topic] = stamp_ns(header.stamp)
+        self.last_stamp[topic] = stamp
         self.accepted[topic] = self.accepted.get(topic, 0) + 1
         return True
 
     def drop_reason(self, topic, header, groups, frames=None, realtime=False):
         """Return why :meth:`accept` would drop a message, or ``None``; count nothing."""
+        stamp = header.stamp.sec * NS_PER_S + header.stamp.nanosec
+        return self._check(topic, stamp, header.frame_id, groups, frames, realtime)
+
+    def _check(self, topic, stamp, frame_id, groups, frames, realtime):
+        """Return why a message is dropped, or ``None`` (map over the values: no generators)."""
         for values, limit in groups:
-            if not all(math.isfinite(v) for v in values):
+            if not all(map(_isfinite, values)):
                 return 'non-finite value'
         for values, limit in groups:
-            if any(abs(v) > limit for v in values):
+            if values and max(map(abs, values)) > limit:
                 return f'absurd magnitude (> {limit:g})'
-        if frames is not None and header.frame_id not in frames:
+        if frames is not None and frame_id not in frames:
             allowed = ' or '.join(repr(f) for f in frames)
-            return f'frame_id {header.frame_id!r} is not {allowed}'
-        stamp = stamp_ns(header.stamp)
+            return f'frame_id {frame_id!r} is not {allowed}'
         if realtime:
             if stamp == 0:
                 return 'zero stamp'

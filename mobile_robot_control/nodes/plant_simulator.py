@@ -33,16 +33,19 @@ time the newest command is held, as a wrench is.
 
 from collections import deque
 import sys
+import time
 
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .conversions import fill_odom, ns_to_stamp, stamp_ns
+from .cdr import clock_bytes, OdometryWriter, vectors_from_cdr, Writers
+from .conversions import set_stamp
 from .effort import effort_stamp_ns, EffortInterface, NO_HEADER
 from .diagnostics import merge_status
 from .executor import run
@@ -55,7 +58,10 @@ from .watchdog import Watchdog
 from ..core import params as P
 from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds, \
     wheel_torques
+from ..core.frames import yaw_to_quaternion
 from ..core.simulate import period_ns
+
+START_GRACE_S = 0.01  # lockstep: from the graph ready (matched events) to t = 0
 
 
 class PlantSimulatorNode(LoopNode):
@@ -83,41 +89,59 @@ class PlantSimulatorNode(LoopNode):
         # /tf first and /clock last: a recorder that waits for /clock (loop.launch.py) has
         # seen every other publisher of the plant by then
         self.tf_publisher = TfPublisher(self, values['publish_tf'])
-        self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
+        # lockstep start: on the middleware's matched events (a subscriber of odom, a
+        # publisher of the command), not by polling the graph
+        matched = PublisherEventCallbacks(matched=self._on_matched, use_default_callbacks=False)
+        self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS,
+                                              event_callbacks=matched)
         self.pub_joint = self.create_publisher(JointState, 'joint_states', LOOP_QOS)
         self.pub_clock = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self._odom_writers = Writers(OdometryWriter)
+        self._joint_msg = JointState()
         inputs = input_qos(self.lockstep)
+        events = SubscriptionEventCallbacks(matched=self._on_matched,
+                                            use_default_callbacks=False)
         self.wheel_joints = list(values['wheel_joints'])
         self.effort = None
         interface = values['command_interface']
         if values['mode'] == 'kinematic':
-            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, inputs)
+            subs = [self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, inputs,
+                                             event_callbacks=events, raw=True)]
             self.input_topics = ['cmd_vel']
         else:
-            self.input_topics = []
+            self.input_topics, subs = [], []
             if interface in ('wrench', 'both'):
-                self.create_subscription(WrenchStamped, 'cmd_wrench', self._on_wrench, inputs)
+                subs.append(self.create_subscription(WrenchStamped, 'cmd_wrench',
+                                                     self._on_wrench, inputs,
+                                                     event_callbacks=events, raw=True))
                 self.input_topics.append('cmd_wrench')
             if interface in ('effort', 'both'):
                 self.effort = EffortInterface(values)
-                self.create_subscription(Float64MultiArray, self.effort.topic,
-                                         self._on_effort, inputs)
+                subs.append(self.create_subscription(Float64MultiArray, self.effort.topic,
+                                                     self._on_effort, inputs,
+                                                     event_callbacks=events))
                 self.input_topics.append(self.effort.topic)
         self.input_topic = self.input_topics[0]
+        self._input_subs = subs
         self.watchdog = Watchdog(self.get_logger(), self.input_topic,
                                  period_s=1.0 / values['control_rate_hz'])
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._steady = steady
+        # the timers run on rcl's steady clock; the node reads it as time.monotonic_ns()
+        # (the same CLOCK_MONOTONIC, without an rclpy Time object per call)
+        steady = self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
+        self._start_timer = None
         self.started = False
         # bringup holds the start until its recorder listens to every loop topic
-        self.hold = False
+        self._hold = False
         self._wait_since = None
         self._last_send = None
         self._step_reported = False  # the wait of the current step was reported
         self._waiting_said = False  # lockstep: "waiting for N subscribers" is said once
         self._wall_start_ns = None
         if self.lockstep:
-            self.create_timer(0.01, self._lockstep_tick, clock=steady)
+            # the step watch (a missing command is re-sent after a quarter of the step
+            # timeout, reported after it); the start comes with the matched events
+            self._watch = self.create_timer(values['step_timeout_s'] / 4, self._lockstep_tick,
+                                            clock=steady)
         else:
             self.create_timer(1.0 / values['control_rate_hz'], self._realtime_tick,
                               clock=steady)
@@ -155,11 +179,37 @@ class PlantSimulatorNode(LoopNode):
     def _apply(self, values):
         # the motion, the time and the noise stream go on (mode and seed are start-up ones)
         self.plant.set_config(P.plant_config(values))
+        if self.lockstep and hasattr(self, '_watch'):
+            self._watch.timer_period_ns = round(values['step_timeout_s'] / 4 * 1e9)
+
+    @property
+    def hold(self):
+        """Whether the lockstep start is held (bringup: until its recorder listens)."""
+        return self._hold
+
+    @hold.setter
+    def hold(self, value):
+        self._hold = bool(value)
+        if not self._hold:
+            self._try_start()
+
+    def _on_matched(self, _status):
+        # The publisher side of a match comes first; the subscriber's side (its first
+        # message delivered) a moment later: the start waits START_GRACE_S once ready.
+        if self._start_timer is None and self.lockstep and not self.started and \
+                self._ready_to_start():
+            self._start_timer = self.create_timer(START_GRACE_S, self._graced_start,
+                                                  clock=self._steady_clock)
+
+    def _graced_start(self):
+        self.destroy_timer(self._start_timer)
+        self._start_timer = None
+        self._try_start()
 
     def _status(self):
         st = {'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'steps': self.k,
               'timed_out_steps': self.timeouts, 'missed_periods': self.missed}
-        now = self._steady.now().nanoseconds
+        now = time.monotonic_ns()
         ticks = [(t, m) for t, m in self._ticks if now - t < 5e9]
         if ticks:
             st['periods_last_5s'] = len(ticks)
@@ -178,16 +228,19 @@ class PlantSimulatorNode(LoopNode):
         return st
 
     # --- inputs -------------------------------------------------------------------------
-    def _on_wrench(self, msg):
-        w = msg.wrench
-        groups = [((w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z),
-                   MAX_WRENCH)]
-        self._on_command(msg, groups, (w.force.x, w.torque.z))
+    def _on_wrench(self, data):
+        got = self.read_cdr(self.input_topic, vectors_from_cdr, data)
+        if got is not None:
+            stamp, frame_id, force, torque = got
+            self._on_command(stamp, frame_id, [(force + torque, MAX_WRENCH)],
+                             (force[0], torque[2]))
 
-    def _on_twist(self, msg):
-        t = msg.twist
-        self._on_command(msg, [((t.linear.x, t.angular.z), MAX_SPEED)],
-                         (t.linear.x, t.angular.z))
+    def _on_twist(self, data):
+        got = self.read_cdr(self.input_topic, vectors_from_cdr, data)
+        if got is not None:
+            stamp, frame_id, linear, angular = got
+            v = (linear[0], angular[2])
+            self._on_command(stamp, frame_id, [(v, MAX_SPEED)], v)
 
     def _on_effort(self, msg):
         topic = self.effort.topic
@@ -214,20 +267,19 @@ class PlantSimulatorNode(LoopNode):
         else:
             # without a stamp, the arrival time stands for it (missed periods)
             self.command = command
-            self.command_ns = self.get_clock().now().nanoseconds if stamp is None else stamp
-            self._last_cmd_wall = self._steady.now().nanoseconds
+            self.command_ns = self.now_ns() if stamp is None else stamp
+            self._last_cmd_wall = time.monotonic_ns()
 
-    def _on_command(self, msg, groups, command):
+    def _on_command(self, stamp, frame_id, groups, command):
         frames = (self.params.values['base_frame_id'], '')
-        stamp = stamp_ns(msg.header.stamp)
         if self.lockstep and stamp > self.t_ns:
             # Checked before accept(): a stamp ahead must not become the newest one seen, or
             # every command of the current step would then be dropped as going backwards.
             # Counted before the start and after the end too: every message taken is.
             self.drops.drop(self.input_topic, 'stamp ahead of the simulation')
             return
-        if not self.drops.accept(self.input_topic, msg.header, groups, frames,
-                                 realtime=not self.lockstep):
+        if not self.drops.accept_stamped(self.input_topic, stamp, frame_id, groups, frames,
+                                         realtime=not self.lockstep):
             return
         if self.lockstep:
             if not self.started or self.done.done():
@@ -237,29 +289,37 @@ class PlantSimulatorNode(LoopNode):
             self._advance(command)
         else:
             self.command, self.command_ns = command, stamp
-            self._last_cmd_wall = self._steady.now().nanoseconds
+            self._last_cmd_wall = time.monotonic_ns()
 
     # --- lockstep -----------------------------------------------------------------------
     def _ready_to_start(self):
         need = self.params.values['start_min_subscribers']
         return (not self.hold and self.pub_odom.get_subscription_count() >= need
-                and any(self.count_publishers(t) > 0 for t in self.input_topics))
+                and any(sub.get_publisher_count() > 0 for sub in self._input_subs))
+
+    def _try_start(self):
+        """Lockstep: start when the graph is ready (else say once what it waits for)."""
+        if not self.lockstep or self.started or self.done.done() or not hasattr(self, '_watch'):
+            return False
+        if not self._ready_to_start():
+            self._say_waiting()
+            return False
+        now = time.monotonic_ns()
+        self.started = True
+        self._wall_start_ns = now
+        n = self.pub_odom.get_subscription_count()
+        self.get_logger().info(f'lockstep: starting at t = {self.t_ns * 1e-9:g} s ({n} '
+                               f"subscriber{'s' if n != 1 else ''} of odom)")
+        self._send(now)
+        return True
 
     def _lockstep_tick(self):
         if self.done.done():
             return
-        now = self._steady.now().nanoseconds
         if not self.started:
-            if not self._ready_to_start():
-                self._say_waiting()
-                return
-            self.started = True
-            self._wall_start_ns = now
-            n = self.pub_odom.get_subscription_count()
-            self.get_logger().info(f'lockstep: starting at t = {self.t_ns * 1e-9:g} s ({n} '
-                                   f"subscriber{'s' if n != 1 else ''} of odom)")
-            self._send(now)
+            self._try_start()  # a fallback to the matched events, every step_timeout_s / 4
             return
+        now = time.monotonic_ns()
         timeout_ns = self.params.values['step_timeout_s'] * 1e9
         if now - self._last_send > timeout_ns / 4:
             waited = now - self._wait_since
@@ -289,12 +349,12 @@ class PlantSimulatorNode(LoopNode):
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = self.params.values['duration_s']
-        self._send(self._steady.now().nanoseconds)
+        self._send(time.monotonic_ns())
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
             self._finish()
 
     def _finish(self):
-        wall = (self._steady.now().nanoseconds - (self._wall_start_ns or 0)) * 1e-9
+        wall = (time.monotonic_ns() - (self._wall_start_ns or 0)) * 1e-9
         rate = f', {self.k / wall:.0f} steps/s' if wall > 0.0 else ''
         self.get_logger().info(f'finished after {self.t_ns * 1e-9:g} s simulated ({self.k} '
                                f'steps in {wall:.1f} s of wall time{rate})')
@@ -312,7 +372,7 @@ class PlantSimulatorNode(LoopNode):
         if self.done.done():
             return
         values = self.params.values
-        now = self._steady.now().nanoseconds
+        now = time.monotonic_ns()
         timeout = values['cmd_timeout_s']
         command = self.command
         stale = (command is None or (timeout > 0.0 and now - self._last_cmd_wall > timeout * 1e9))
@@ -335,7 +395,7 @@ class PlantSimulatorNode(LoopNode):
         self._integrate(command, self.dt_ns * 1e-9)
         self.k += 1
         duration = values['duration_s']
-        self._prev_odom_ns = self.get_clock().now().nanoseconds
+        self._prev_odom_ns = self.now_ns()
         self._publish(self._prev_odom_ns, clock_ns=self.t_ns)
         if duration > 0.0 and self.t_ns >= round(duration * 1e9):
             self._finish()
@@ -373,37 +433,45 @@ class PlantSimulatorNode(LoopNode):
             self.wheel_angle[i] += 0.5 * (s0[i] + s1[i]) * dt
 
     def _publish(self, header_ns, clock_ns=None):
+        # odom and /clock as CDR bytes packed into a template of the frames and covariances
+        # (nodes/cdr.py); joint_states, a kept message, only while someone listens
         values = self.params.values
         if self.lockstep:
             self.sim_time_ns = header_ns
         x, y, yaw, v, w = self.plant.odometry()
-        stamp = ns_to_stamp(header_ns)
         rob = self.plant.config.robot
-        joint = JointState()
-        joint.header.stamp = stamp
-        joint.name = self.wheel_joints
-        joint.position = list(self.wheel_angle)
-        joint.velocity = list(wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length))
-        joint.effort = list(wheel_torques(*self.plant.applied, rob.wheel_radius,
-                                          rob.half_axle_length))
-        msg = fill_odom(Odometry(), stamp, (x, y, yaw), (v, w),
-                        values['world_frame_id'], values['base_frame_id'])
-        for i, c in enumerate(values['pose_covariance_diag']):
-            msg.pose.covariance[7 * i] = float(c)
-        for i, c in enumerate(values['twist_covariance_diag']):
-            msg.twist.covariance[7 * i] = float(c)
-        clock = ClockMsg(clock=ns_to_stamp(header_ns if clock_ns is None else clock_ns))
+        writer = self._odom_writers.get(values['world_frame_id'], values['base_frame_id'],
+                                        tuple(values['pose_covariance_diag']),
+                                        tuple(values['twist_covariance_diag']))
+        odom_pose = (float(x), float(y), 0.0, *yaw_to_quaternion(yaw))
+        odom = writer.pack(header_ns, odom_pose, (float(v), 0.0, 0.0, 0.0, 0.0, float(w)))
+        # joint_states is built and sent only while someone listens (wheel_odometry, a
+        # recorder, a ros2_control view): no subscriber, no work
+        joints = self.pub_joint.get_subscription_count() > 0
+        if joints:
+            joint = self._joint_msg
+            set_stamp(joint.header.stamp, header_ns)
+            joint.name = self.wheel_joints
+            joint.position = self.wheel_angle
+            joint.velocity = wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length)
+            joint.effort = wheel_torques(*self.plant.applied, rob.wheel_radius,
+                                         rob.half_axle_length)
+        clock = clock_bytes(header_ns if clock_ns is None else clock_ns)
         # the critical path goes first: /clock in lockstep (it moves the reference cart),
         # odom in real time (the commander answers it)
         if self.lockstep:
-            order = [(self.pub_clock, clock), (self.pub_joint, joint), (self.pub_odom, msg)]
+            self.pub_clock.publish(clock)
+            if joints:
+                self.pub_joint.publish(self._joint_msg)
+            self.pub_odom.publish(odom)
         else:
-            order = [(self.pub_odom, msg), (self.pub_joint, joint)]
+            self.pub_odom.publish(odom)
+            if joints:
+                self.pub_joint.publish(self._joint_msg)
             if values['publish_clock']:
-                order.append((self.pub_clock, clock))
-        for pub, m in order:
-            pub.publish(m)
-        self.tf_publisher.publish(msg)
+                self.pub_clock.publish(clock)
+        self.tf_publisher.publish_pose(header_ns, values['world_frame_id'],
+                                       values['base_frame_id'], odom_pose)
 
 
 def main(args=None):

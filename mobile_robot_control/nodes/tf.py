@@ -7,12 +7,13 @@ The plant and ``wheel_odometry`` publish ``odom`` -> ``base_link``, the referenc
 ``odom`` -> its own frame: each the pose of the ``nav_msgs/Odometry`` it has just published,
 with the same stamp. ``tf2_msgs`` is not on the PyPI index (a Jazzy install has it; here
 ``../shared/ros2-tools``): without it the node runs as before and says once that ``/tf`` is
-off. The message is allocated once and refilled for every sample: a node pays a few field
-copies and one publish per step. A repeated stamp (a lockstep plant re-sending its state
-while it waits, wheel_odometry answering it) is not sent again: tf2 would drop it with a
-``TF_REPEATED_DATA`` warning.
+off. The transform is packed as CDR bytes into a template of its frames
+(:class:`.cdr.TransformWriter`): a node pays one ``struct`` pack and one publish per step.
+A repeated stamp (a lockstep plant re-sending its state while it waits, wheel_odometry
+answering it) is not sent again: tf2 would drop it with a ``TF_REPEATED_DATA`` warning.
 """
 
+from .cdr import NS_PER_S, TransformWriter, Writers
 from .qos import LOOP_QOS
 
 # what tf2_ros's TransformBroadcaster offers (DynamicBroadcasterQoS): reliable, volatile,
@@ -45,7 +46,7 @@ class TfPublisher:
     def __init__(self, node, enabled, message_class=False):
         self.publisher = None
         self.published = 0
-        self._last = None  # (sec, nanosec, frame, child) of the last transform sent
+        self._last = None  # (stamp, frame, child) of the last transform sent
         if not enabled:
             return
         cls = tf_message_class() if message_class is False else message_class
@@ -53,9 +54,7 @@ class TfPublisher:
             node.get_logger().warning('tf2_msgs is not installed: /tf is off (odom carries '
                                       'the same pose); publish_tf:=false silences this')
             return
-        from geometry_msgs.msg import TransformStamped
-        self._msg = cls(transforms=[TransformStamped()])
-        self._t = self._msg.transforms[0]
+        self._writers = Writers(TransformWriter)  # CDR bytes, packed per transform
         self.publisher = node.create_publisher(cls, TF_TOPIC, TF_QOS)
 
     @property
@@ -71,17 +70,23 @@ class TfPublisher:
         """
         if self.publisher is None:
             return
-        h = odom.header
-        key = (h.stamp.sec, h.stamp.nanosec, h.frame_id, odom.child_frame_id)
+        h, p = odom.header, odom.pose.pose
+        self.publish_pose(h.stamp.sec * NS_PER_S + h.stamp.nanosec, h.frame_id,
+                          odom.child_frame_id,
+                          (p.position.x, p.position.y, p.position.z, p.orientation.x,
+                           p.orientation.y, p.orientation.z, p.orientation.w))
+
+    def publish_pose(self, stamp_ns, frame_id, child_frame_id, pose):
+        """
+        Publish ``frame_id -> child_frame_id`` at ``pose = (x, y, z, qx, qy, qz, qw)``.
+
+        Unless the last transform sent had the same stamp and frames.
+        """
+        if self.publisher is None:
+            return
+        key = (stamp_ns, frame_id, child_frame_id)
         if key == self._last:
             return
         self._last = key
-        t = self._t
-        t.header = h
-        t.child_frame_id = odom.child_frame_id
-        p = odom.pose.pose
-        t.transform.translation.x = p.position.x
-        t.transform.translation.y = p.position.y
-        t.transform.rotation = p.orientation
-        self.publisher.publish(self._msg)
+        self.publisher.publish(self._writers.get(frame_id, child_frame_id).pack(stamp_ns, pose))
         self.published += 1
