@@ -42,6 +42,7 @@ from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.effort import effort_stamp_ns, EffortInterface
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
+from ros_helpers import unique
 from ros_loop import Collector
 
 pytestmark = pytest.mark.ros
@@ -155,17 +156,20 @@ def test_effort_loop_as_processes_equals_offline_simulation(ros_context):
     path = os.path.join(CONFIG, 'uncertain.yaml')
     duration = 3.0
     executor = SingleThreadedExecutor(context=ros_context)
-    collector = EffortCollector(context=ros_context)
+    # a namespace of its own: no node of another test in this ROS domain can count as one of
+    # the plant's three odometry subscribers (it would start before the collector hears it)
+    ns = '/' + unique('effort_processes')
+    collector = EffortCollector(context=ros_context, namespace=ns)
     executor.add_node(collector)
     effort = ['-p', 'command_interface:=effort', '-p',
-              'effort_joints:=[left_wheel_joint, right_wheel_joint]']
+              'effort_joints:=[left_wheel_joint, right_wheel_joint]', '-r', f'__ns:={ns}']
     procs = []
     try:
         for node, extra in (('reference_cart', []), ('kinematic_commander', []),
                             ('dynamic_controller', effort)):
             procs.append(subprocess.Popen(
                 [sys.executable, '-m', f'mobile_robot_control.nodes.{node}',
-                 '--ros-args', '--params-file', path, *extra]))
+                 '--ros-args', '--params-file', path, '-r', f'__ns:={ns}', *extra]))
         assert spin_until(executor, lambda: collector.matched(
             'reference', 'cmd_vel', EFFORT_TOPIC, 'controller_state'), 60.0)
         assert collector.subs['cmd_wrench'].get_publisher_count() == 0, 'efforts only'

@@ -112,7 +112,8 @@ def test_four_processes_say_what_they_do(tmp_path):
     finally:
         _stop(procs)
     for node, path in logs.items():
-        info = [text for level, name, text in _lines(path) if name == node]
+        # the INFO lines (without tf2_msgs, the plant and the cart warn once that /tf is off)
+        info = [text for level, name, text in _lines(path) if name == node and level == 'INFO']
         startup = [text for text in info if text.startswith(('lockstep at', 'lockstep, on'))]
         assert len(startup) == 1, (node, info)
         for part in STARTUP[node]:

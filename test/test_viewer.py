@@ -16,7 +16,6 @@ set a parameter reach nothing in the ROS graph.
 import asyncio
 import base64
 import json
-import math
 import os
 import queue
 import re
@@ -34,7 +33,6 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 import websockets
 
 from conftest import CONFIG, spin_until
@@ -343,19 +341,35 @@ def test_a_bad_host_is_one_line_and_exit_2():
 
 
 def test_the_viewer_declares_its_table(ros_context):
+    """
+    The viewer process declares every parameter of its table (description, read-only).
+
+    Asked over its real parameter services from this process: the server runs in the viewer
+    process only (a foxglove server started in the test process left runtime threads behind,
+    and a later test's node could not be destroyed).
+    """
+    from rclpy.parameter_client import AsyncParameterClient
+
     from mobile_robot_control.core.spec import VIEWER
     from mobile_robot_control.nodes.parameters import descriptor
-    from mobile_robot_control.nodes.viewer import ViewerNode
-    node = ViewerNode(context=ros_context, namespace='/' + unique('viewer_table'),
-                      parameter_overrides=[Parameter('port', value=0)])
+    v = Viewer('/' + unique('viewer_table'))
+    probe = Node('viewer_table_probe', context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(probe)
     try:
-        assert node.port > 0 and math.isfinite(node.port)
-        for spec in VIEWER:
-            declared = node.describe_parameter(spec.name)
-            assert declared.description == descriptor(spec).description
-            assert declared.read_only == spec.read_only
+        client = AsyncParameterClient(probe, f'{v.ns}/viewer')
+        assert spin_until(executor, client.services_are_ready, 30.0), 'its parameter services'
+        future = client.describe_parameters([spec.name for spec in VIEWER])
+        assert spin_until(executor, future.done, 30.0)
+        declared = future.result().descriptors
+        assert [d.name for d in declared] == [spec.name for spec in VIEWER]
+        for spec, d in zip(VIEWER, declared):
+            assert d.description == descriptor(spec).description, spec.name
+            assert d.read_only == spec.read_only, spec.name
     finally:
-        node.destroy_node()
+        v.stop()
+        probe.destroy_node()
+        executor.shutdown()
 
 
 def test_sigint_stops_the_server_and_exits_0():

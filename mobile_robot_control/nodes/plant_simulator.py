@@ -147,6 +147,7 @@ class PlantSimulatorNode(LoopNode):
                               clock=steady)
             self._last_cmd_wall = None
         self.announce(timing(values), self._describe(values))
+        self._try_start()  # lockstep: says what it waits for (the graph is not matched yet)
 
     def _describe(self, values):
         rob, cfg = self.plant.config.robot, self.plant.config
