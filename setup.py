@@ -28,6 +28,7 @@ CONSOLE_SCRIPTS = [
     'compare_controllers = mobile_robot_control.cli:compare_main',
     'montecarlo = mobile_robot_control.cli:montecarlo_main',
     'identify = mobile_robot_control.analysis.identify:main',
+    'tune = mobile_robot_control.analysis.tune:main',
     'parameter_docs = mobile_robot_control.nodes.doc:main',
 ]
 
@@ -40,6 +41,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/ros2_control', glob('config/ros2_control/*')),
+        ('share/' + package_name + '/config/studies', glob('config/studies/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -5,7 +5,8 @@ Monte Carlo study: N randomly perturbed plants per controller, with the batch si
 
 ``montecarlo --n 1000 --seed 1 --out docs/results``
 draws N plants (mass, inertia, viscous and Coulomb friction, constant, sinusoidal and noise
-disturbance: the ranges of :data:`RANGES`, uniform) from ``numpy.random.default_rng(seed)``,
+disturbance: the ranges of :data:`RANGES` scaled to the scenario's nominal model, or those
+of a ``--ranges`` file, :func:`load_ranges`; uniform) from ``numpy.random.default_rng(seed)``,
 runs every controller on the same N plants with
 :func:`~mobile_robot_control.core.batch.simulate_batch` (reference, gains and nominal model
 of the base scenario, ``uncertain.yaml`` by default), and writes into ``--out``:
@@ -18,12 +19,17 @@ of the base scenario, ``uncertain.yaml`` by default), and writes into ``--out``:
   and the histogram of the paired ratio;
 * ``montecarlo.json``: the summary.
 
-Progress goes to stderr.
+The plants are drawn up front and run in batches of ``--batch-size`` on a local Dask cluster
+(``--workers N``, default one per core), on a running scheduler (``--scheduler
+tcp://host:8786``) or in this process (``--workers 0`` or ``--no-dask``): the same numbers
+each way (:mod:`.distributed`). Progress (a line per finished batch) goes to stderr. A bad
+file or option is one line on stderr and exit code 2.
 """
 
 import argparse
 import io
 import json
+import math
 import os
 import sys
 import time
@@ -35,10 +41,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .compare import config_dir, LABELS, save_png  # noqa: E402
-from ..core.batch import PlantBatch, simulate_batch  # noqa: E402
+from .distributed import BatchRunner, ClusterError, DEFAULT_BATCH_SIZE  # noqa: E402
+from ..core.batch import PER_ROBOT, PlantBatch  # noqa: E402
+from ..core import params as P  # noqa: E402
 from ..core.dynamic import CONTROLLERS  # noqa: E402
+from ..core.errors import ParameterError  # noqa: E402
 from ..core.metrics import metrics_of  # noqa: E402
-from ..core.scenario import load_scenario  # noqa: E402
+from ..core.scenario import load_scenario, ScenarioError  # noqa: E402
 from ..core.simulate import simulate  # noqa: E402
 
 # plant_simulator parameter -> (low, high) per component, drawn uniformly, for the reference
@@ -92,6 +101,58 @@ def scaled_ranges(scenario):
     return out
 
 
+class RangesError(ValueError):
+    """A ranges file that cannot be used (one line, exit code 2)."""
+
+
+def load_ranges(path):
+    """
+    Return ``{parameter: ((low, high), ...)}`` of a ranges file (``config/studies/*.yaml``).
+
+    The file has one mapping ``ranges:`` of ``plant_simulator`` parameter names (dotted, as
+    in :data:`RANGES`) to ``[low, high]``, or to one ``[low, high]`` per component of a
+    two-component parameter. Each bound must be finite, ``low <= high``, and inside the
+    parameter's declared range; ``disturbance.seed`` is drawn per plant, not given. Raise
+    :class:`RangesError` naming the file and the entry.
+    """
+    import yaml
+    try:
+        with open(path, encoding='utf-8') as f:
+            doc = yaml.safe_load(f)
+    except OSError as e:
+        raise RangesError(f'cannot read ranges file {path}: {e.strerror or e}') from None
+    except yaml.YAMLError as e:
+        raise RangesError(f'{path}: not YAML ({str(e).splitlines()[0]})') from None
+    if not isinstance(doc, dict) or not isinstance(doc.get('ranges'), dict) \
+            or not doc['ranges']:
+        raise RangesError(f'{path}: expected a mapping "ranges:" of parameter: [low, high]')
+    specs = {s.name: s for s in P.PLANT}
+    out = {}
+    for name, value in doc['ranges'].items():
+        where = f'{path}: ranges.{name}'
+        if name not in PER_ROBOT or name == 'disturbance.seed':
+            raise RangesError(f'{where}: not a per-plant parameter (one of '
+                              f"{', '.join(k for k in PER_ROBOT if k != 'disturbance.seed')})")
+        width = PER_ROBOT[name]
+        comps = [value] if width == 1 else value
+        ok = isinstance(comps, list) and len(comps) == width and all(
+            isinstance(c, list) and len(c) == 2 and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) for x in c)
+            for c in comps)
+        if not ok:
+            shape = '[low, high]' if width == 1 else '[[low, high], [low, high]]'
+            raise RangesError(f'{where}: expected {shape}, got {value!r}')
+        spec = specs[name]
+        for lo, hi in comps:
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+                raise RangesError(f'{where}: [{lo}, {hi}] is not a range (finite, low <= high)')
+            if (spec.lo is not None and lo < spec.lo) or (spec.hi is not None and hi > spec.hi):
+                raise RangesError(f'{where}: [{lo}, {hi}] leaves the parameter\'s range '
+                                  f'[{spec.lo}, {spec.hi}]')
+        out[name] = tuple((float(lo), float(hi)) for lo, hi in comps)
+    return out
+
+
 def draw_plants(base, n, seed, ranges=None):
     """Return a :class:`PlantBatch` of ``n`` plants drawn from ``ranges`` with ``seed``."""
     rng = np.random.default_rng(seed)
@@ -106,16 +167,6 @@ def draw_plants(base, n, seed, ranges=None):
 def log(msg):
     """Print a progress line on stderr."""
     print(msg, file=sys.stderr, flush=True)
-
-
-def _progress(label):
-    state = {'last': -10.0}
-
-    def report(t, duration):
-        if t - state['last'] >= 5.0 - 1e-9:
-            state['last'] = t
-            log(f'  {label}: {t:4.0f} / {duration:g} s simulated')
-    return report
 
 
 def _stats(x):
@@ -158,7 +209,7 @@ def _at_rate(scenario, rate):
     return scenario
 
 
-def _missing_section(ratio, results, plants, scenario, duration):
+def _missing_section(ratio, results, plants, scenario, duration, runner):
     """Describe the plants whose paired ratio misses 1/5; re-run them at 1 kHz control."""
     bad = ratio > 0.2
     ra = results['robust_adaptive'].metrics['vel_err_rms_steady']
@@ -192,7 +243,8 @@ def _missing_section(ratio, results, plants, scenario, duration):
     sub = PlantBatch.from_values([plants.values(int(i)) for i in idx])
     fast = _at_rate(scenario, 1000.0)
     log(f're-running the {idx.size} plants above 1/5 with control at 1 kHz')
-    v = {c: simulate_batch(fast, duration, sub, controller=c).metrics['vel_err_rms_steady']
+    v = {c: runner.simulate(fast, duration, sub, controller=c,
+                            label=c).metrics['vel_err_rms_steady']
          for c in ('robust_adaptive', 'computed_torque')}
     q = v['robust_adaptive'] / v['computed_torque']
     out += ['', f'The tuning that fixes it: the same {idx.size} plants with the control rate '
@@ -237,10 +289,10 @@ def figure(results, ratio, n, seed, duration, path):
     save_png(fig, path)
 
 
-def paired(scenario, plants, duration, label):
+def paired(scenario, plants, duration, label, runner):
     """Run robust adaptive and computed torque on ``plants``; return a summary dict."""
     t0 = time.perf_counter()
-    res = {c: simulate_batch(scenario, duration, plants, controller=c)
+    res = {c: runner.simulate(scenario, duration, plants, controller=c, label=f'{label} {c}')
            for c in ('robust_adaptive', 'computed_torque')}
     log(f'  {label}: {time.perf_counter() - t0:.1f} s wall')
     ra, ct = (res[c].metrics for c in ('robust_adaptive', 'computed_torque'))
@@ -253,7 +305,7 @@ def paired(scenario, plants, duration, label):
                             + res['computed_torque'].diverged.sum())}
 
 
-def extra_section(scenario, path, args, summary):
+def extra_section(scenario, path, args, summary, runner):
     """Paired ratios on more scenarios and at other control rates (same seed, same n)."""
     rows = []
     for name in args.extra_scenarios:
@@ -262,13 +314,13 @@ def extra_section(scenario, path, args, summary):
                              scaled_ranges(sc))
         rows.append((f'`{name}`, 100 Hz' if sc.control_rate_hz == 100.0 else
                      f'`{name}`, {sc.control_rate_hz:g} Hz', sc,
-                     paired(sc, plants, args.duration, name)))
+                     paired(sc, plants, args.duration, name, runner)))
     base_plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed,
-                              scaled_ranges(scenario))
+                              args.ranges_values or scaled_ranges(scenario))
     for rate in args.rates:
         sc = _at_rate(scenario, rate)
         rows.append((f'`{os.path.basename(path)[:-5]}`, {rate:g} Hz', sc,
-                     paired(sc, base_plants, args.duration, f'{rate:g} Hz')))
+                     paired(sc, base_plants, args.duration, f'{rate:g} Hz', runner)))
     md = ['', '## Other scenarios and control rates', '',
           f'The same study with robust adaptive and computed torque only, {args.n} plants per '
           f'row, seed {args.seed}: each scenario with the ranges above scaled to its nominal '
@@ -290,6 +342,28 @@ def extra_section(scenario, path, args, summary):
     return md + ['']
 
 
+def add_cluster_options(ap):
+    """Add ``--workers``, ``--no-dask``, ``--scheduler`` and ``--batch-size`` to a parser."""
+    g = ap.add_argument_group('where the plants run (Dask distributed)')
+    g.add_argument('--workers', type=int, default=None,
+                   help='worker processes of a local Dask cluster (default: one per core); '
+                        '0: in this process')
+    g.add_argument('--no-dask', action='store_true', help='run in this process (--workers 0)')
+    g.add_argument('--scheduler', default=None,
+                   help='address of a running Dask scheduler (tcp://host:8786) instead of a '
+                        'local cluster')
+    g.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE,
+                   help='plants per batch of the batch simulator (one task each)')
+
+
+def runner_of(args):
+    """Return the :class:`~.distributed.BatchRunner` the cluster options ask for."""
+    if args.no_dask and args.scheduler:
+        raise ClusterError('--no-dask and --scheduler exclude each other')
+    return BatchRunner(workers=0 if args.no_dask else args.workers, scheduler=args.scheduler,
+                       batch_size=args.batch_size, progress=log)
+
+
 def main(argv=None):
     """Run the Monte Carlo study; return the exit status."""
     ap = argparse.ArgumentParser(prog='montecarlo',
@@ -308,20 +382,35 @@ def main(argv=None):
                     help='more scenarios (names in config/) for the paired-ratio table')
     ap.add_argument('--rates', nargs='*', type=float, default=list(RATES),
                     help='control rates [Hz] of the base scenario for the same table')
+    ap.add_argument('--ranges', default=None,
+                    help='ranges file of the uncertain parameters (config/studies/*.yaml; '
+                         'default: RANGES scaled to the scenario\'s nominal model)')
+    add_cluster_options(ap)
     args = ap.parse_args(argv)
     if args.n < 1:
         ap.error('--n must be >= 1')
-    path = args.scenario or os.path.join(config_dir(), 'uncertain.yaml')
-    scenario = load_scenario(path)
-    plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed,
-                         scaled_ranges(scenario))
+    try:
+        runner = runner_of(args)
+        args.ranges_values = load_ranges(args.ranges) if args.ranges else None
+        path = args.scenario or os.path.join(config_dir(), 'uncertain.yaml')
+        scenario = load_scenario(path)
+        with runner:
+            return _study(args, path, scenario, runner)
+    except (ClusterError, RangesError, ScenarioError, ParameterError) as e:
+        print(f'error: {e}', file=sys.stderr)
+        return 2
+
+
+def _study(args, path, scenario, runner):
+    ranges = args.ranges_values or scaled_ranges(scenario)
+    plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed, ranges)
     os.makedirs(args.out, exist_ok=True)
+    log(f'{args.n} plants in batches of {args.batch_size} on {runner.describe()}')
     results, wall = {}, {}
     for c in args.controllers:
         log(f'{c}: {args.n} plants, {args.duration:g} s')
         t0 = time.perf_counter()
-        results[c] = simulate_batch(scenario, args.duration, plants, controller=c,
-                                    progress=_progress(c))
+        results[c] = runner.simulate(scenario, args.duration, plants, controller=c, label=c)
         wall[c] = time.perf_counter() - t0
         log(f'  {c}: {wall[c]:.1f} s wall')
     ratio = None
@@ -331,7 +420,7 @@ def main(argv=None):
     figure(results, ratio, args.n, args.seed, args.duration,
            os.path.join(args.out, 'montecarlo.png'))
     summary = {'n': args.n, 'seed': args.seed, 'duration_s': args.duration,
-               'scenario': os.path.basename(path), 'ranges': scaled_ranges(scenario),
+               'scenario': os.path.basename(path), 'ranges': ranges,
                'controllers': {}}
     rel = os.path.relpath(path) if not os.path.isabs(args.scenario or '') else path
     md = ['# Monte Carlo over perturbed plants', '',
@@ -345,7 +434,7 @@ def main(argv=None):
           f'--duration {args.duration:g} --out {args.out}`'
           + (f' with `--scenario {rel}`' if args.scenario else '') + '.', '',
           '## Ranges (uniform, per plant)', '', '| parameter | unit | range |', '|---|---|---|']
-    for name, comps in scaled_ranges(scenario).items():
+    for name, comps in ranges.items():
         rng_text = ', '.join(f'[{lo:.3g}, {hi:.3g}]' for lo, hi in comps)
         md.append(f'| `{name}` | {UNITS[name]} | {rng_text} |')
     md += ['', 'Centre of mass offset, wheel radius and axle: as the base scenario. '
@@ -375,7 +464,7 @@ def main(argv=None):
                f"worst {summary['ratio']['max']:.3f} (plant {worst_r}); "
                f'{100 * frac:.1f} % of the plants meet the 1/5 goal.']
         if np.any(r > 0.2):
-            md += _missing_section(ratio, results, plants, scenario, args.duration)
+            md += _missing_section(ratio, results, plants, scenario, args.duration, runner)
     md += ['', '## Worst cases', '']
     checks = {}
     for c, res in results.items():
@@ -397,7 +486,7 @@ def main(argv=None):
         summary['controllers'][c]['worst_plant'] = {'index': i, 'values': {
             k: vals[k] for k in list(RANGES) + ['disturbance.seed']}}
     if args.extra_scenarios or args.rates:
-        md += extra_section(scenario, path, args, summary)
+        md += extra_section(scenario, path, args, summary, runner)
     md += ['![Monte Carlo: steady errors per controller and the paired ratio](montecarlo.png)',
            '']
     with open(os.path.join(args.out, 'montecarlo.md'), 'w', encoding='utf-8') as f:

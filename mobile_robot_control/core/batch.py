@@ -254,7 +254,10 @@ class BatchResult:
 
     ``metrics``: the keys of :func:`~.metrics.compute_metrics`, each an ``(N,)`` array
     (``mu_hat_final`` is ``(N, 4)``), computed online over every control instant (NaN for a
-    diverged robot). ``series``: the recorded :data:`~.simulate.SERIES` (``(K, N[, w])``,
+    diverged robot), and two of the motor limit: ``torque_demand_peak``, the largest
+    ``max(|tau_R|, |tau_L|) / wheel_torque_limit`` the controller asked for before shaping
+    (0 without a limit; above 1 the command was shaped), and ``saturated_fraction``, the share
+    of control instants at which it was above 1. ``series``: the recorded :data:`~.simulate.SERIES` (``(K, N[, w])``,
     shared ones ``(K[, w])``), empty unless asked for. ``diverged``: ``(N,)`` bool;
     ``diverged_at``: the time [s] it was detected (NaN otherwise).
     """
@@ -318,6 +321,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     diverged = np.zeros(n, dtype=bool)
     diverged_at = np.full(n, np.nan)
     last = {}
+    demand = {'peak': np.zeros(n), 'saturated': np.zeros(n), 'count': 0}
 
     def sink(k, row):
         pose, ref = row['pose'], row['ref_pose']
@@ -326,6 +330,10 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
         acc.add(row['t'], ep[None], (v_c[0] - tw[0])[None], (v_c[1] - tw[1])[None],
                 (np.asarray(tau[0])[None], np.asarray(tau[1])[None]))
         last.update(mu_hat=row['mu_hat'], rho_hat=row['rho_hat'])
+        dem = np.asarray(row['torque_demand'], dtype=float)
+        np.maximum(demand['peak'], dem, out=demand['peak'])
+        demand['saturated'] += dem > 1.0
+        demand['count'] += 1
         for key in names:
             val = row[key]
             if key in SHARED_SERIES or SERIES[key] == 1:
@@ -349,6 +357,8 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     metrics['duration_s'] = t_end
     metrics['mu_hat_final'] = np.stack([np.asarray(m) + zeros for m in last['mu_hat']], axis=1)
     metrics['rho_hat_final'] = np.asarray(last['rho_hat']) + zeros   # as recorded at t_end
+    metrics['torque_demand_peak'] = demand['peak']
+    metrics['saturated_fraction'] = demand['saturated'] / max(1, demand['count'])
     if diverged.any():
         for key, arr in metrics.items():
             if isinstance(arr, np.ndarray) and arr.shape[:1] == (n,):
