@@ -91,7 +91,7 @@ def test_montecarlo_writes_distribution_worst_case_and_seed(tmp_path):
     out = tmp_path / 'mc'
     rc = montecarlo.main(['--n', '6', '--seed', '7', '--duration', '3', '--out', str(out),
                           '--controllers', 'robust_adaptive', 'computed_torque',
-                          '--extra-scenarios', 'indoor', '--rates', '50'])
+                          '--extra-scenarios', 'indoor', '--rates', '50', '--no-dask'])
     assert rc == 0
     md = (out / 'montecarlo.md').read_text()
     assert 'seed **7**' in md and '--seed 7' in md

@@ -257,7 +257,8 @@ class BatchResult:
     diverged robot), and two of the motor limit: ``torque_demand_peak``, the largest
     ``max(|tau_R|, |tau_L|) / wheel_torque_limit`` the controller asked for before shaping
     (0 without a limit; above 1 the command was shaped), and ``saturated_fraction``, the share
-    of control instants at which it was above 1. ``series``: the recorded :data:`~.simulate.SERIES` (``(K, N[, w])``,
+    of control instants at which it was above 1 (``saturated_fraction_steady``: of those in
+    the steady window). ``series``: the recorded :data:`~.simulate.SERIES` (``(K, N[, w])``,
     shared ones ``(K[, w])``), empty unless asked for. ``diverged``: ``(N,)`` bool;
     ``diverged_at``: the time [s] it was detected (NaN otherwise).
     """
@@ -321,7 +322,8 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     diverged = np.zeros(n, dtype=bool)
     diverged_at = np.full(n, np.nan)
     last = {}
-    demand = {'peak': np.zeros(n), 'saturated': np.zeros(n), 'count': 0}
+    demand = {'peak': np.zeros(n), 'saturated': np.zeros(n), 'count': 0,
+              'steady': np.zeros(n), 'steady_count': 0}
 
     def sink(k, row):
         pose, ref = row['pose'], row['ref_pose']
@@ -334,6 +336,9 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
         np.maximum(demand['peak'], dem, out=demand['peak'])
         demand['saturated'] += dem > 1.0
         demand['count'] += 1
+        if row['t'] >= steady_from_s:
+            demand['steady'] += dem > 1.0
+            demand['steady_count'] += 1
         for key in names:
             val = row[key]
             if key in SHARED_SERIES or SERIES[key] == 1:
@@ -359,6 +364,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     metrics['rho_hat_final'] = np.asarray(last['rho_hat']) + zeros   # as recorded at t_end
     metrics['torque_demand_peak'] = demand['peak']
     metrics['saturated_fraction'] = demand['saturated'] / max(1, demand['count'])
+    metrics['saturated_fraction_steady'] = demand['steady'] / max(1, demand['steady_count'])
     if diverged.any():
         for key, arr in metrics.items():
             if isinstance(arr, np.ndarray) and arr.shape[:1] == (n,):
