@@ -41,7 +41,7 @@ def test_tuned_gains_beat_the_shipped_ones_on_the_held_out_set(small):
     assert after['torque_peak'] <= limit * (1 + 1e-9)
     assert after['diverged'] == 0
     # the steady-window saturation bound that J penalises holds on the held-out set too
-    assert after['saturated_p95'] <= result['max_saturated']
+    assert after['saturated_max'] <= result['max_saturated']
     # the training set is not the held-out set
     assert result['holdout_seed'] != result['seed']
     md = (out / 'tuning.md').read_text()

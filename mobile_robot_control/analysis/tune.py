@@ -6,7 +6,7 @@
 Usage::
 
     tune [--scenario FILE] [--ranges FILE] [--gains k4 gamma sigma eps [k1 k2 k3]]
-         [--trials 40] [--plants 64] [--duration 20] [--seed 1]
+         [--trials 40] [--plants 128] [--duration 20] [--seed 1]
          [--holdout 500] [--holdout-seed 1001] [--quantile 95]
          [--metric vel_err_rms_steady] [--max-saturated 0.05]
          [--out tuned.yaml] [--report DIR] [--workers N | --no-dask | --scheduler ADDR]
@@ -14,7 +14,7 @@ Usage::
 The objective, minimised by Optuna's TPE sampler (seeded: the same seed gives the same
 trials and the same result), is
 
-    J(gains) = Q_q(metric) * (1 + 10 * max(0, Q_q(saturated fraction) - max_saturated))
+    J(gains) = Q_q(metric) * (1 + 10 * max(0, max(saturated fraction) - max_saturated))
 
 over ``--plants`` plants drawn from the ranges with ``--seed`` (:func:`.montecarlo.draw_plants`:
 the Monte Carlo's ranges scaled to the scenario's nominal model, or a ``--ranges`` file),
@@ -24,8 +24,9 @@ reference, nominal model and motor limit. ``Q_q`` is the ``q``-th percentile ove
 (``vel_err_rms_steady``; or ``pos_err_rms_steady``); a plant that diverges counts as an error
 of 1e3. The saturated fraction is the share of the steady window's control instants at which
 the controller asked more than ``wheel_torque_limit`` of a wheel (it shapes every command to
-the limit: the applied torque never exceeds it; the penalty keeps the tuned loop from living
-on the limit once the start-up transient is over).
+the limit: the applied torque never exceeds it); its largest value over the plants is
+penalised, so that no plant's tuned loop lives on the limit once the start-up transient is
+over.
 
 Search space (log-uniform): ``K4 = diag(k_v, k_w)`` with ``k_j dt / Mbar_o[j]`` in
 [0.005, 1.5] (the share of a velocity error that one control period removes, eq. 17),
@@ -150,12 +151,12 @@ def evaluate(runner, scenario, plants, duration, metric, quantile, label):
             'demand_peak': np.nan_to_num(m['torque_demand_peak'], nan=np.inf),
             'diverged': int(res.diverged.sum()),
             'q_error': float(np.percentile(err, quantile)),
-            'q_saturated': float(np.percentile(sat, quantile))}
+            'max_saturated': float(np.max(sat))}
 
 
 def objective_value(ev, max_saturated):
     """Return ``J`` of the module docstring from :func:`evaluate`'s result."""
-    excess = max(0.0, ev['q_saturated'] - max_saturated)
+    excess = max(0.0, ev['max_saturated'] - max_saturated)
     return ev['q_error'] * (1.0 + SATURATION_WEIGHT * excess)
 
 
@@ -192,11 +193,11 @@ def optimise(runner, scenario, plants, args, space):
                       args.metric, args.quantile, f'trial {trial.number}')
         j = objective_value(ev, args.max_saturated)
         history.append({'trial': trial.number, 'objective': j, 'q_error': ev['q_error'],
-                        'q_saturated': ev['q_saturated'], 'diverged': ev['diverged'],
+                        'max_saturated': ev['max_saturated'], 'diverged': ev['diverged'],
                         'values': values})
         best = min(h['objective'] for h in history)
         log(f'trial {trial.number + 1}/{args.trials}: J = {j:.5g} (Q{args.quantile:g} error '
-            f"{ev['q_error']:.4g}, saturated {ev['q_saturated']:.3f}), best {best:.5g}, "
+            f"{ev['q_error']:.4g}, most saturated {ev['max_saturated']:.3f}), best {best:.5g}, "
             f'{time.perf_counter() - t0:.1f} s')
         return j
 
@@ -270,14 +271,15 @@ def report(args, path, history, best, held, wall, runner, limit):
         + (f' --ranges {args.ranges}' if args.ranges else '') + '`'
         f' ({wall:.0f} s wall on {runner.describe()}).', '',
         f'Objective: `J = Q{q:g}({args.metric}) * (1 + {SATURATION_WEIGHT:g} * '
-        f'max(0, Q{q:g}(saturated fraction) - {args.max_saturated:g}))` over {args.plants} '
+        f'max(0, max(saturated fraction) - {args.max_saturated:g}))` over {args.plants} '
         f'plants drawn with seed {args.seed}, {args.duration:g} s each (steady window: the '
         'second half), minimised by Optuna\'s TPE sampler with that seed; the scenario\'s '
         'gains are trial 1. The motor limit '
         f'({limit:g} N m per wheel) holds by construction: the controller shapes every '
         'command to it; the saturated fraction is the share of control instants at which it '
-        'had to (in the steady window for J; the start-up transient, from an initial pose '
-        'off the reference, saturates with any gains). The result, checked on a held-out '
+        'had to (in the steady window for J, its largest value over the plants; the start-up '
+        'transient, from an initial pose off the reference, saturates with any gains). The '
+        'result, checked on a held-out '
         'set of '
         f'{args.holdout} plants drawn with seed {args.holdout_seed}:', '',
         f'| gains | median | p{q:g} | worst | applied torque peak [N m] | demanded peak / '
@@ -314,7 +316,7 @@ def _parser():
     ap.add_argument('--gains', nargs='+', default=list(DEFAULT_GAINS), choices=GAINS,
                     help='the gains to tune (k1 k2 k3: the kinematic gains of eq. 9)')
     ap.add_argument('--trials', type=int, default=40, help='optimiser trials')
-    ap.add_argument('--plants', type=int, default=64, help='training plants')
+    ap.add_argument('--plants', type=int, default=128, help='training plants')
     ap.add_argument('--duration', type=float, default=20.0, help='simulated time [s]')
     ap.add_argument('--seed', type=int, default=1, help='seed of the training plants and TPE')
     ap.add_argument('--holdout', type=int, default=500, help='held-out plants')
@@ -324,8 +326,8 @@ def _parser():
                     help='percentile over the plants that J minimises')
     ap.add_argument('--metric', default='vel_err_rms_steady', choices=list(METRICS))
     ap.add_argument('--max-saturated', type=float, default=0.05,
-                    help='share of saturated control instants (at the quantile) above which '
-                         'J is penalised')
+                    help='share of saturated steady-window control instants (on the most '
+                         'saturated plant) above which J is penalised')
     ap.add_argument('--out', default='tuned.yaml', help='parameter file of the tuned gains')
     ap.add_argument('--report', default=None,
                     help='folder for tuning.md, tuning.png and tuning.json')

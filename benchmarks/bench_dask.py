@@ -1,0 +1,114 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+(e) Monte Carlo on Dask distributed: plants per second on one process, one and two workers.
+
+The Monte Carlo's plants (``montecarlo.draw_plants``: uncertain.yaml's ranges, seed 1) are
+run with the robust adaptive controller, ``--duration`` seconds each, in batches of
+``--batch-size`` (:class:`~mobile_robot_control.analysis.distributed.BatchRunner`): in this
+process, then on a ``LocalCluster`` of one and of two single-thread worker processes. Each
+cluster is started before its clock starts (its start-up time is given apart). The table
+gives the wall time, plants per second, the scaling ratio two workers / one worker, and
+whether every metric of every plant equals the single-process run's (the largest absolute
+difference). Markdown on stdout, progress on stderr; other arguments (``--repeats``, given
+by run_all.py to every script) are ignored: each configuration runs once (a run is long).
+
+``python benchmarks/bench_dask.py --n 100000 --duration 30`` is the issue's size; a smaller
+``--n`` when that takes too long (the section says which size ran).
+"""
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+
+from mobile_robot_control.analysis.distributed import BatchRunner  # noqa: E402
+from mobile_robot_control.analysis.montecarlo import draw_plants, scaled_ranges  # noqa: E402
+from mobile_robot_control.core.scenario import load_scenario  # noqa: E402
+
+
+def log(msg):
+    """Print a progress line on stderr."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _load():
+    try:
+        return ', '.join(f'{x:.2f}' for x in os.getloadavg())
+    except OSError:
+        return 'unknown'
+
+
+def run(workers, scenario, plants, duration, batch_size):
+    """Return ``(metrics, wall of the study [s], cluster start-up [s])``."""
+    t0 = time.perf_counter()
+    with BatchRunner(workers=workers, batch_size=batch_size, progress=log) as runner:
+        t1 = time.perf_counter()
+        res = runner.simulate(scenario, duration, plants, controller='robust_adaptive',
+                              label=f'{workers} worker(s)' if workers else 'in-process')
+        t2 = time.perf_counter()
+    return res, t2 - t1, t1 - t0
+
+
+def largest_difference(a, b):
+    """Return the largest absolute difference over every metric array (0.0: bit for bit)."""
+    worst = 0.0
+    for key, x in a.metrics.items():
+        x, y = np.asarray(x, dtype=float), np.asarray(b.metrics[key], dtype=float)
+        if not np.array_equal(x, y, equal_nan=True):
+            worst = max(worst, float(np.nanmax(np.abs(x - y))))
+    return worst
+
+
+def main(argv=None):
+    """Run the three configurations; print the markdown section."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    ap.add_argument('--n', type=int, default=100_000, help='plants')
+    ap.add_argument('--duration', type=float, default=30.0, help='simulated time [s]')
+    ap.add_argument('--batch-size', type=int, default=2000, help='plants per batch')
+    ap.add_argument('--seed', type=int, default=1)
+    args, _ = ap.parse_known_args(argv)
+    scenario = load_scenario(os.path.join(os.path.dirname(HERE), 'config', 'uncertain.yaml'))
+    plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed,
+                         scaled_ranges(scenario))
+    load_before = _load()
+    rows = {}
+    for workers in (0, 1, 2):
+        log(f'== {args.n} plants, {args.duration:g} s, workers {workers}')
+        rows[workers] = run(workers, scenario, plants, args.duration, args.batch_size)
+        log(f'   {rows[workers][1]:.1f} s')
+    base = rows[0][0]
+    steps = args.n * args.duration * scenario.values['plant_simulator']['physics_rate_hz']
+    lines = [
+        '## (e) Monte Carlo on Dask distributed', '',
+        f'{args.n:,} plants of the Monte Carlo (uncertain.yaml\'s ranges, seed {args.seed}), '
+        f'{args.duration:g} s each with the robust adaptive controller '
+        f'({steps:.3g} robot-steps), in batches of {args.batch_size} '
+        '(`benchmarks/bench_dask.py`). A cluster is `distributed.LocalCluster` of single-thread '
+        'worker processes on this machine, started before the clock starts. Load average '
+        f'(1, 5, 15 min) before: {load_before}; after: {_load()}.', '',
+        '| run | wall time [s] | plants per second | speed-up over 1 worker | cluster start-up '
+        '[s] | largest difference from the single-process run |',
+        '|---|---|---|---|---|---|']
+    for workers, label in ((0, 'single process (no Dask)'), (1, 'Dask, 1 worker'),
+                           (2, 'Dask, 2 workers')):
+        res, wall, start = rows[workers]
+        diff = largest_difference(base, res)
+        speed = '-' if workers == 0 else f'{rows[1][1] / wall:.2f}x'
+        lines.append(f"| {label} | {wall:.1f} | {args.n / wall:,.0f} | {speed} | "
+                     f"{'-' if workers == 0 else f'{start:.1f}'} | "
+                     f"{'0 (bit for bit)' if diff == 0.0 else f'{diff:.1e}'} |")
+    ratio = rows[1][1] / rows[2][1]
+    lines += ['', f'Scaling ratio two workers / one worker: **{ratio:.2f}** (ideal 2 on the 2 '
+              'cores; what the other work on the machine takes comes off it).', '']
+    print('\n'.join(lines))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
