@@ -40,8 +40,9 @@ def test_tuned_gains_beat_the_shipped_ones_on_the_held_out_set(small):
     limit = load_scenarios([UNCERTAIN]).values['dynamic_controller']['wheel_torque_limit']
     assert after['torque_peak'] <= limit * (1 + 1e-9)
     assert after['diverged'] == 0
-    # the steady-window saturation bound that J penalises holds on the held-out set too
-    assert after['saturated_max'] <= result['max_saturated']
+    # J penalises living on the limit: on the held-out set the tuned loop is saturated in
+    # the steady window no more often than the shipped one
+    assert after['saturated_max'] <= before['saturated_max'], (before, after)
     # the training set is not the held-out set
     assert result['holdout_seed'] != result['seed']
     md = (out / 'tuning.md').read_text()
