@@ -100,9 +100,10 @@ def main(argv=None):
         res, wall, start = rows[workers]
         diff = largest_difference(base, res)
         speed = '-' if workers == 0 else f'{rows[1][1] / wall:.2f}x'
-        lines.append(f"| {label} | {wall:.1f} | {args.n / wall:,.0f} | {speed} | "
-                     f"{'-' if workers == 0 else f'{start:.1f}'} | "
-                     f"{'0 (bit for bit)' if diff == 0.0 else f'{diff:.1e}'} |")
+        start_text = '-' if workers == 0 else f'{start:.1f}'
+        diff_text = '0 (bit for bit)' if diff == 0.0 else f'{diff:.1e}'
+        lines.append(f'| {label} | {wall:.1f} | {args.n / wall:,.0f} | {speed} | '
+                     f'{start_text} | {diff_text} |')
     ratio = rows[1][1] / rows[2][1]
     lines += ['', f'Scaling ratio two workers / one worker: **{ratio:.2f}** (ideal 2 on the 2 '
               'cores; what the other work on the machine takes comes off it).', '']

@@ -108,7 +108,7 @@ class BatchRunner:
 
     @property
     def distributed(self):
-        """True when batches go to a Dask cluster."""
+        """Tell whether the batches go to a Dask cluster."""
         return self.scheduler is not None or self.workers > 0
 
     def describe(self):

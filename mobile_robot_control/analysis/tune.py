@@ -397,7 +397,7 @@ def run(args):
     header = [f'Gains tuned by `tune` for {os.path.basename(path)} (seed {args.seed}, '
               f'{args.trials} trials, {args.plants} plants, {args.duration:g} s):',
               f'minimises Q{args.quantile:g} of {args.metric} over the plants of the ranges.',
-              f"Held-out ({args.holdout} plants, seed {args.holdout_seed}): {q} "
+              f'Held-out ({args.holdout} plants, seed {args.holdout_seed}): {q} '
               f"{s0[q]:.4g} -> {s1[q]:.4g}, worst {s0['worst']:.4g} -> {s1['worst']:.4g}.",
               'Give it after the scenario: --params-file scenario.yaml --params-file '
               'this.yaml']
