@@ -41,7 +41,7 @@ KEY_OF_MODULE = {
     'ament_flake8': 'ament_flake8', 'ament_pep257': 'ament_pep257',
 }
 # import name -> its pip distribution, for the modules without a rosdep key
-PIP_ONLY = {'mcap': 'mcap'}
+PIP_ONLY = {'mcap': 'mcap', 'dask': 'dask', 'optuna': 'optuna'}
 # the package, and the tests' and benchmarks' own modules (imported by one another)
 LOCAL = {'mobile_robot_control'} | {
     os.path.splitext(f)[0] for d in ('test', 'benchmarks')
