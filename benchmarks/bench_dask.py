@@ -13,8 +13,9 @@ whether every metric of every plant equals the single-process run's (the largest
 difference). Markdown on stdout, progress on stderr; other arguments (``--repeats``, given
 by run_all.py to every script) are ignored: each configuration runs once (a run is long).
 
-``python benchmarks/bench_dask.py --n 100000 --duration 30`` is the issue's size; a smaller
-``--n`` when that takes too long (the section says which size ran).
+The default, 10,000 plants of 30 s (3e8 robot-steps per configuration), takes some 10 min
+on the 2-core machine; ``--n 100000`` is issue 13's size (about ten times that: an hour and
+more here). The section says which size ran.
 """
 
 import argparse
@@ -68,9 +69,9 @@ def largest_difference(a, b):
 def main(argv=None):
     """Run the three configurations; print the markdown section."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    ap.add_argument('--n', type=int, default=100_000, help='plants')
+    ap.add_argument('--n', type=int, default=10_000, help='plants')
     ap.add_argument('--duration', type=float, default=30.0, help='simulated time [s]')
-    ap.add_argument('--batch-size', type=int, default=2000, help='plants per batch')
+    ap.add_argument('--batch-size', type=int, default=1000, help='plants per batch')
     ap.add_argument('--seed', type=int, default=1)
     args, _ = ap.parse_known_args(argv)
     scenario = load_scenario(os.path.join(os.path.dirname(HERE), 'config', 'uncertain.yaml'))
