@@ -28,6 +28,7 @@ def test_batches_are_consecutive_and_cover_every_plant():
         distributed.split(3, 0)
 
 
+@pytest.mark.slow
 def test_batches_in_process_equal_one_whole_batch():
     """Cut into batches and joined, the metrics equal the whole batch's, bit for bit."""
     sc = load_scenario(UNCERTAIN)
@@ -101,6 +102,7 @@ def test_a_bad_scheduler_address_is_one_line_and_exit_2(tmp_path, name, address,
     assert not (tmp_path / 'out').exists() or not os.listdir(tmp_path / 'out')
 
 
+@pytest.mark.slow
 def test_the_core_does_not_import_dask_or_optuna():
     """Importing the core and the batch simulator leaves dask and optuna unimported."""
     code = ('import sys, mobile_robot_control.core.batch, mobile_robot_control.core.simulate, '

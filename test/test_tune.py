@@ -139,6 +139,7 @@ def test_a_bad_ranges_file_is_refused_with_the_reason(tmp_path, text, reason, ca
     assert not (tmp_path / 't.yaml').exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('args, reason', [
     (['--ranges', '/nonexistent/ranges.yaml'], 'cannot read ranges file'),
     (['--scenario', '/nonexistent/scenario.yaml'], '/nonexistent/scenario.yaml'),
