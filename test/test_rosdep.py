@@ -44,7 +44,7 @@ KEY_OF_MODULE = {
     'websockets': 'python3-websockets', 'google': 'python3-protobuf',  # the viewer's client
 }
 # import name -> its pip distribution, for the modules without a rosdep key
-PIP_ONLY = {'mcap': 'mcap', 'foxglove': 'foxglove-sdk'}
+PIP_ONLY = {'mcap': 'mcap', 'foxglove': 'foxglove-sdk', 'dask': 'dask', 'optuna': 'optuna'}
 # the package, and the tests' and benchmarks' own modules (imported by one another)
 LOCAL = {'mobile_robot_control'} | {
     os.path.splitext(f)[0] for d in ('test', 'benchmarks')
