@@ -110,13 +110,19 @@ class Loop:
         for n in self.nodes:
             executor.add_node(n)
 
-    def wait_for_listeners(self, executor, timeout_s):
-        """Spin until every publisher of the loop has a matched subscription (bounded)."""
+    def wait_for_listeners(self, executor, timeout_s, recorder=None):
+        """
+        Spin until every publisher of the loop has a matched subscription (bounded).
+
+        With ``recorder`` (a :class:`~.recorder.Recorder`), until it hears every loop topic
+        itself, matched from its side: ``odom`` has other subscribers long before.
+        """
         pubs = [p for n in self.nodes for p in n.publishers
                 if p.topic_name not in ('/rosout', '/parameter_events', '/diagnostics')]
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            if all(p.get_subscription_count() > 0 for p in pubs):
+            if all(p.get_subscription_count() > 0 for p in pubs) and (
+                    recorder is None or all(recorder.hears(p.topic_name) for p in pubs)):
                 return True
             executor.spin_once(timeout_sec=0.05)
         return False
@@ -223,7 +229,7 @@ def main(args=None):
             from .recorder import RecorderNode
             recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
             executor.add_node(recorder)
-            if not loop.wait_for_listeners(executor, timeout_s=30.0):
+            if not loop.wait_for_listeners(executor, timeout_s=30.0, recorder=recorder.recorder):
                 print('error: the recorder did not subscribe to every loop topic',
                       file=sys.stderr)
                 return 1

@@ -147,7 +147,13 @@ class PlantSimulatorNode(LoopNode):
                               clock=steady)
             self._last_cmd_wall = None
         self.announce(timing(values), self._describe(values))
-        self._try_start()  # lockstep: says what it waits for (the graph is not matched yet)
+        if self.lockstep:
+            # in one process the graph may be ready already: start from the executor (after
+            # the grace), so that a hold set right after construction (bringup) still holds
+            if self._ready_to_start():
+                self._on_matched(None)
+            else:
+                self._say_waiting()
 
     def _describe(self, values):
         rob, cfg = self.plant.config.robot, self.plant.config
@@ -192,13 +198,14 @@ class PlantSimulatorNode(LoopNode):
     def hold(self, value):
         self._hold = bool(value)
         if not self._hold:
-            self._try_start()
+            self._on_matched(None)
 
     def _on_matched(self, _status):
         # The publisher side of a match comes first; the subscriber's side (its first
-        # message delivered) a moment later: the start waits START_GRACE_S once ready.
+        # message delivered) a moment later: the start waits START_GRACE_S once ready
+        # (after a match, or the end of a hold).
         if self._start_timer is None and self.lockstep and not self.started and \
-                self._ready_to_start():
+                hasattr(self, '_watch') and self._ready_to_start():
             self._start_timer = self.create_timer(START_GRACE_S, self._graced_start,
                                                   clock=self._steady_clock)
 

@@ -95,6 +95,11 @@ class Recorder:
     :raises BagWriteError: the file exists (and not ``overwrite``) or cannot be written.
     """
 
+    def hears(self, topic):
+        """Whether ``topic`` is subscribed and matched to a publisher (from this side)."""
+        sub = self._subscriptions.get(topic)
+        return sub is not None and sub.get_publisher_count() > 0
+
     def __init__(self, node, path, topics=None, overwrite=False,
                  discovery_period_s=DEFAULT_DISCOVERY_PERIOD_S, depth=RECORD_DEPTH,
                  callback_group=None, wait_for_topics=()):
