@@ -227,10 +227,14 @@ def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_pa
                 assert spin_until(executor, lambda: len(efforts) > 10 and len(odom) > 10
                                   or proc.poll() is not None, 120.0), log_path.read_text()
                 assert proc.poll() is None, log_path.read_text()
-                names = {n for n, s in probe.get_node_names_and_namespaces()
-                         if s == f'/{ns}'}
-                assert names == {'reference_cart', 'kinematic_commander',
-                                 'dynamic_controller', 'wheel_odometry'}
+                want = {'reference_cart', 'kinematic_commander', 'dynamic_controller',
+                        'wheel_odometry'}
+
+                def names():
+                    return {n for n, s in probe.get_node_names_and_namespaces()
+                            if s == f'/{ns}'}
+                # node discovery may lag the data: wait (bounded) for the graph to show them
+                assert spin_until(executor, lambda: names() == want, 30.0), names()
                 assert all(len(m.data) == 2 and all(map(math.isfinite, m.data))
                            for m in efforts)
                 assert any(m.data[0] != 0.0 for m in efforts), 'the reference moves on'
