@@ -38,6 +38,7 @@ import sys
 import numpy as np
 
 from ..bag.reader import BagError, channels, read_messages
+from ..cli import UsageError, write_text
 from ..core import identify as ID
 from ..core.dynamic import NominalParams
 from ..core.errors import ParameterError
@@ -49,10 +50,6 @@ from ..nodes.conversions import stamp_ns
 EXIT_NOT_IDENTIFIED = 1
 EXIT_USAGE = 2
 SOURCES = ('auto', 'odom', 'joint_states')
-
-
-class UsageError(Exception):
-    """An input that cannot be used: one line on stderr, exit code 2."""
 
 
 def _topic(namespace, name):
@@ -239,17 +236,6 @@ def _positive(name, value):
         raise UsageError(f'{name} must be > 0, got {value}')
 
 
-def _write(path, text):
-    parent = os.path.dirname(os.path.abspath(path))
-    try:
-        os.makedirs(parent, exist_ok=True)
-        with open(path, 'w', encoding='utf-8') as f:
-            f.write(text)
-    except OSError as e:
-        raise UsageError(f'cannot write {path}: {e.strerror or e}') from None
-    print(f'wrote {path}', file=sys.stderr)
-
-
 def _run(args):
     for name in ('coulomb_speed', 'cutoff', 'block'):
         _positive('--' + name.replace('_', '-'), getattr(args, name))
@@ -283,7 +269,7 @@ def _run(args):
         except ID.IdentificationError as e:
             print(f'error: {e}', file=sys.stderr)
             return EXIT_NOT_IDENTIFIED
-        _write(args.out, text)
+        write_text(args.out, text)
     if args.merged:
         nominal = ident.nominal()
         if not nominal:
@@ -293,7 +279,7 @@ def _run(args):
         header = [f'{os.path.basename(args.scenario)} with the nominal model identified from '
                   f'{os.path.basename(args.bag)} (identify):'] + \
             [f'  {k} = {v!r}' for k, v in nominal.items()]
-        _write(args.merged, scenario_text(merged, header, args.namespace))
+        write_text(args.merged, scenario_text(merged, header, args.namespace))
     return code
 
 

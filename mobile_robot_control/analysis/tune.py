@@ -58,6 +58,7 @@ import numpy as np
 from .distributed import ClusterError, log
 from .montecarlo import add_cluster_options, draw_plants, load_ranges, RangesError, \
     runner_of, scaled_ranges
+from ..cli import UsageError, write_text
 from ..core.errors import ParameterError
 from ..core.scenario import load_scenario, ScenarioError
 from ..paths import config_dir
@@ -73,10 +74,6 @@ K4_SHARE = (0.005, 1.5)
 FIXED_BOUNDS = {'gamma': (1.0, 1e5), 'sigma': (1e-6, 1.0), 'eps': (1e-5, 1.0)}
 KINEMATIC_SCALE = (0.1, 5.0)
 DIGITS = 4
-
-
-class UsageError(Exception):
-    """An option that cannot be used: one line on stderr, exit code 2."""
 
 
 def _round(x, digits=DIGITS):
@@ -352,17 +349,6 @@ def _check(args):
     args.gains = list(dict.fromkeys(args.gains))
 
 
-def _write(path, text):
-    parent = os.path.dirname(os.path.abspath(path))
-    try:
-        os.makedirs(parent, exist_ok=True)
-        with open(path, 'w', encoding='utf-8') as f:
-            f.write(text)
-    except OSError as e:
-        raise UsageError(f'cannot write {path}: {e.strerror or e}') from None
-    log(f'wrote {path}')
-
-
 def run(args):
     """Tune; write the outputs; return the result dict (also what ``tuning.json`` holds)."""
     _check(args)
@@ -401,7 +387,7 @@ def run(args):
               f"{s0[q]:.4g} -> {s1[q]:.4g}, worst {s0['worst']:.4g} -> {s1['worst']:.4g}.",
               'Give it after the scenario: --params-file scenario.yaml --params-file '
               'this.yaml']
-    _write(args.out, parameter_file(best['values'], header))
+    write_text(args.out, parameter_file(best['values'], header))
     result = {'scenario': os.path.basename(path), 'seed': args.seed,
               'holdout_seed': args.holdout_seed, 'trials': args.trials, 'plants': args.plants,
               'holdout': args.holdout, 'duration_s': args.duration, 'metric': args.metric,
@@ -413,12 +399,12 @@ def run(args):
     if args.report:
         os.makedirs(args.report, exist_ok=True)
         figure(history, held, args, os.path.join(args.report, 'tuning.png'))
-        _write(os.path.join(args.report, 'tuning.md'),
-               report(args, path, history, best, held, wall, runner, limit))
+        write_text(os.path.join(args.report, 'tuning.md'),
+                   report(args, path, history, best, held, wall, runner, limit))
         buf = io.StringIO()
         json.dump({k: v for k, v in result.items() if k != 'wall_s'}, buf, indent=1,
                   sort_keys=True)
-        _write(os.path.join(args.report, 'tuning.json'), buf.getvalue() + '\n')
+        write_text(os.path.join(args.report, 'tuning.json'), buf.getvalue() + '\n')
     log(f"held-out {q}: {s0[q]:.4g} -> {s1[q]:.4g}, worst {s0['worst']:.4g} -> "
         f"{s1['worst']:.4g}; torque peak {s1['torque_peak']:.4g} N m (limit {limit:g})")
     return result
