@@ -204,3 +204,17 @@ def plain(obj, like):
     if len(items) != len(likes):
         return {'length': len(items)}
     return [plain(o, k) for o, k in zip(items, likes)]
+
+
+class WarningLogger:
+    """A node's logger that keeps the warnings it is given."""
+
+    def __init__(self, real):
+        self.real, self.warnings = real, []
+
+    def warning(self, text, **kwargs):
+        self.warnings.append(text)
+        return self.real.warning(text, **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self.real, name)

@@ -20,6 +20,7 @@ import rclpy
 from rclpy.node import Node
 
 from conftest import REPO
+from ros_helpers import WarningLogger
 from mobile_robot_control.nodes import tf
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
@@ -43,25 +44,11 @@ def test_tf_with_a_real_tf2_msgs_subscriber(ros2_cli_env):
     assert f'{N_CASES} passed' in out and 'skipped' not in out, out
 
 
-class _Logger:
-    """A node's logger that keeps the warnings it is given."""
-
-    def __init__(self, real):
-        self.real, self.warnings = real, []
-
-    def warning(self, text, **kwargs):
-        self.warnings.append(text)
-        return self.real.warning(text, **kwargs)
-
-    def __getattr__(self, name):
-        return getattr(self.real, name)
-
-
 @pytest.mark.parametrize('cls', [PlantSimulatorNode, ReferenceCartNode])
 def test_without_tf2_msgs_the_node_says_so_once_and_has_no_tf(cls, ros_context, monkeypatch):
     """No tf2_msgs: one warning naming it, no /tf publisher, and the node publishes."""
     monkeypatch.setattr(tf, 'tf_message_class', lambda: None)
-    logger = _Logger(rclpy.logging.get_logger(cls.__name__))
+    logger = WarningLogger(rclpy.logging.get_logger(cls.__name__))
     monkeypatch.setattr(cls, 'get_logger', lambda self: logger)
     node = cls(context=ros_context)
     assert not node.tf_publisher.active
@@ -77,7 +64,7 @@ def test_publish_tf_false_says_nothing(ros_context, monkeypatch):
     """publish_tf: false asks for no /tf: no warning, even without tf2_msgs."""
     monkeypatch.setattr(tf, 'tf_message_class', lambda: None)
     node = Node('tf_off', context=ros_context)
-    logger = _Logger(node.get_logger())
+    logger = WarningLogger(node.get_logger())
     monkeypatch.setattr(Node, 'get_logger', lambda self: logger)
     try:
         assert not tf.TfPublisher(node, False).active

@@ -25,6 +25,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from conftest import CONFIG, spin_until
+from ros_helpers import WarningLogger
 from mobile_robot_control.core.model import wheel_speeds
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
@@ -224,23 +225,9 @@ def test_tf_carries_the_odometry_pose(ros_context):
         h.close()
 
 
-class _Logger:
-    """A node's logger that keeps the warnings it is given."""
-
-    def __init__(self, real):
-        self.real, self.warnings = real, []
-
-    def warning(self, text, **kwargs):
-        self.warnings.append(text)
-        return self.real.warning(text, **kwargs)
-
-    def __getattr__(self, name):
-        return getattr(self.real, name)
-
-
 def test_without_tf2_msgs_the_node_says_so_once_and_publishes_odom(ros_context, monkeypatch):
     monkeypatch.setattr(tf, 'tf_message_class', lambda: None)
-    logger = _Logger(rclpy.logging.get_logger('wheel_odometry'))
+    logger = WarningLogger(rclpy.logging.get_logger('wheel_odometry'))
     monkeypatch.setattr(WheelOdometryNode, 'get_logger', lambda self: logger)
     node = WheelOdometryNode(context=ros_context)
     h = _Probe(ros_context, node)
