@@ -5,7 +5,8 @@ Test isolation: a ROS domain of our own, discovery on localhost only.
 
 At import, before any test creates a ROS context, the session takes the first free
 ``ROS_DOMAIN_ID`` in 1..100 by holding an exclusive lock on a file in the temp directory,
-so that two test runs on one machine never hear each other. Subprocesses inherit it.
+so that two test runs on one machine never hear each other. Subprocesses inherit it. A test
+that SIGKILLs nodes takes another domain for itself (:func:`own_domain`).
 """
 
 import fcntl
@@ -17,11 +18,11 @@ import time
 
 import pytest
 
-_LOCK = None
+_LOCKS = []  # the domains this session holds, to its end
 
 
 def _claim_domain():
-    global _LOCK
+    """Take the first free ``ROS_DOMAIN_ID`` in 1..100, held until the session ends."""
     start = os.getpid() % 100
     for i in range(100):
         domain = 1 + (start + i) % 100
@@ -32,7 +33,7 @@ def _claim_domain():
         except OSError:
             f.close()
             continue
-        _LOCK = f
+        _LOCKS.append(f)
         return domain
     raise RuntimeError('no free ROS_DOMAIN_ID in 1..100')
 
@@ -46,6 +47,22 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(REPO, 'config')
 FIXTURES = os.path.join(os.path.dirname(REPO), 'shared', 'fixtures', 'external')
 ROS2_TOOLS = os.path.join(os.path.dirname(REPO), 'shared', 'ros2-tools')
+
+
+@pytest.fixture
+def own_domain(monkeypatch):
+    """
+    Give the test a ROS domain of its own, used by no other test of the session; return it.
+
+    For the tests that SIGKILL a node: a process killed while it has Fast DDS's shared memory
+    open can leave that memory (``/dev/shm``, named after the domain's ports) in a state
+    that blocks other participants of its domain (eProsima/Fast-DDS#1144). The test's
+    subprocesses inherit the domain, and the contexts created after this fixture (list it
+    first) use it; the session's domain stays clean for the tests that follow.
+    """
+    domain = _claim_domain()
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+    return domain
 
 
 @pytest.fixture(scope='session')

@@ -234,7 +234,7 @@ def _settled(observer, bound, since_s=-math.inf, every_s=0.2):
     return check
 
 
-def test_controller_killed_robot_brakes_and_new_controller_recovers(ros_context):
+def test_controller_killed_robot_brakes_and_new_controller_recovers(own_domain, ros_context):
     """
     SIGKILL the controller: the plant brakes to rest; a new controller restores tracking.
 
@@ -245,6 +245,7 @@ def test_controller_killed_robot_brakes_and_new_controller_recovers(ros_context)
     and above it after (the cart ran on), is back below 0.15 m within 20 s of starting a new
     controller process (which starts from ``mu_init``).
     """
+    assert ros_context.get_domain_id() == own_domain  # the SIGKILL's domain is its own
     executor = SingleThreadedExecutor(context=ros_context)
     observer = Observer(context=ros_context)
     executor.add_node(observer)
@@ -265,22 +266,27 @@ def test_controller_killed_robot_brakes_and_new_controller_recovers(ros_context)
         def stopped(o):
             return abs(o[3]) < STOP_SPEED_M_S and abs(o[4]) < STOP_YAW_RATE_RAD_S
 
-        def first_stop():
-            return next((o[0] for o in observer.odom if o[0] > t_kill and stopped(o)), None)
-        spin_until(executor, lambda: first_stop() is not None, STOP_DEADLINE_S + 5.0)
-        t_stop = first_stop()
-        assert t_stop is not None, 'the robot stops'
-        assert t_stop - t_kill <= STOP_DEADLINE_S, \
-            f'stopped {t_stop - t_kill:.2f} s after the kill (bound {STOP_DEADLINE_S} s)'
-        spin_until(executor, lambda: observer.odom[-1][0] > t_stop + STOP_HOLD_S, 5.0)
-        after = [o for o in observer.odom if o[0] >= t_stop]
-        assert after[-1][0] > t_stop + STOP_HOLD_S, 'the plant keeps publishing'
-        moving = [o for o in after if not stopped(o)]
+        # At rest over [deadline, deadline + hold]: not "from the first stop on", since the
+        # wrench held for cmd_timeout_s can carry v or w through zero (a stop) before the
+        # brake takes over; a controller killed mid-correction held a saturated one in CI.
+        t_rest = t_kill + STOP_DEADLINE_S
+        spin_until(executor, lambda: observer.odom[-1][0] > t_rest + STOP_HOLD_S,
+                   STOP_DEADLINE_S + STOP_HOLD_S + 5.0)
+        after = [o for o in observer.odom if o[0] > t_kill]
+        window = [o for o in after if t_rest <= o[0] <= t_rest + STOP_HOLD_S]
+        assert after[-1][0] > t_rest + STOP_HOLD_S and window, 'the plant keeps publishing'
+        moving = [o for o in window if not stopped(o)]
+        peak_v = max(abs(o[3]) for o in after)
+        peak_w = max(abs(o[4]) for o in after)
         assert not moving, (
-            f'and the robot stays at rest: {len(moving)} of {len(after)} odometry messages '
-            f'moving, the first {moving[0][0] - t_stop:.2f} s after the stop (v {moving[0][3]:.3f}'
-            f' m/s, w {moving[0][4]:.3f} rad/s); publishers: cmd_wrench '
-            f'{observer.count_publishers("cmd_wrench")}, odom {observer.count_publishers("odom")}')
+            f'the robot is at rest from {STOP_DEADLINE_S} s after the kill for {STOP_HOLD_S} s: '
+            f'{len(moving)} of {len(window)} odometry messages moving, the first '
+            f'{moving[0][0] - t_kill:.2f} s after the kill (v {moving[0][3]:.3f} m/s, w '
+            f'{moving[0][4]:.3f} rad/s; peaks after the kill {peak_v:.2f} m/s, {peak_w:.2f} '
+            f'rad/s); publishers: cmd_wrench {observer.count_publishers("cmd_wrench")}, odom '
+            f'{observer.count_publishers("odom")}')
+        t_stop = next(o[0] for o in after if stopped(o)
+                      and all(stopped(p) for p in after if p[0] >= o[0]))
 
         nodes.start('dynamic_controller')
         t_restart = time.time()

@@ -284,8 +284,12 @@ def _gone(pid):
 
 @pytest.mark.slow
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGKILL])
-def test_bringups_visualizer_stops_with_it(sig):
-    """The child process ends with bringup: on SIGINT it is stopped, on SIGKILL it follows."""
+def test_bringups_visualizer_stops_with_it(own_domain, sig):
+    """
+    The child process ends with bringup: on SIGINT it is stopped, on SIGKILL it follows.
+
+    In a domain of the test's own, which the processes inherit (``conftest.own_domain``).
+    """
     ns = '/' + unique('viz_stop')
     proc = subprocess.Popen(command('bringup') + [
         '--duration', '600', '--quiet', '--ros-args', '--params-file',

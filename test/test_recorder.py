@@ -214,7 +214,8 @@ def test_recorder_process_closes_the_file_on_a_signal(ctx, tmp_path, sig):
 
 
 @pytest.mark.slow
-def test_sigkill_leaves_a_file_whose_complete_chunks_read_back(ctx, tmp_path):
+def test_sigkill_leaves_a_file_whose_complete_chunks_read_back(own_domain, ctx, tmp_path):
+    assert ctx.get_domain_id() == own_domain  # the SIGKILL's domain is its own
     ns = '/' + unique('kill')
     executor = SingleThreadedExecutor(context=ctx)
     talker, pubs = _talker(ctx, ns, ('cmd_vel',))

@@ -128,8 +128,13 @@ def _first_stop(watcher, t_from, hold_s=0.5):
 
 
 @pytest.fixture
-def loop(ros_context, tmp_path):
-    """Yield ``(executor, watcher, processes)``: the loop started, moving; all stopped after."""
+def loop(own_domain, ros_context, tmp_path):
+    """
+    Yield ``(executor, watcher, processes)``: the loop started, moving; all stopped after.
+
+    In a domain of the test's own: the tests SIGKILL nodes (``conftest.own_domain``).
+    """
+    assert ros_context.get_domain_id() == own_domain
     executor = SingleThreadedExecutor(context=ros_context)
     watcher = Watcher(context=ros_context)
     executor.add_node(watcher)

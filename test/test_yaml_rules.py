@@ -40,6 +40,30 @@ NOT_SET_KEEPS_THE_DEFAULT = pytest.mark.skipif(
     reason='the nodes refuse a value that is not set before nodes/parameters.py')
 
 
+@pytest.fixture(scope='module')
+def ros_context():
+    """
+    Yield one rclpy context for the module, held by an anchor node (overrides conftest's).
+
+    The module reads some 200 files through rcl, each by a node of its own; with a context
+    per test, each would create and destroy a DDS participant (rmw_fastrtps makes one with a
+    context's first node and destroys it with its last). One participant for all of them:
+    the module exercises rcl's parameter parsing, not the middleware's start-up.
+    """
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.node import Node
+    ctx = Context()
+    rclpy.init(context=ctx)
+    anchor = Node('yaml_rules_anchor', context=ctx, start_parameter_services=False,
+                  enable_rosout=False)
+    try:
+        yield ctx
+    finally:
+        anchor.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
 def _canon(value):
     """Return a value comparable across both readers (NaN equal to NaN, -0.0 to itself)."""
     if isinstance(value, float):
