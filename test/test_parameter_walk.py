@@ -33,6 +33,8 @@ from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.recorder import RecorderNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
 from mobile_robot_control.nodes.wheel_odometry import WheelOdometryNode
+from ros_helpers import unique
+from viewer_process import Viewer
 
 pytestmark = pytest.mark.ros
 
@@ -50,9 +52,6 @@ def make_node(name, context, tmp_path):
         with BagWriter(path) as w:
             w.write_message('/walk_chatter', String(data='one'), 1000)
         return PlayerNode(context=context, parameter_overrides=[Parameter('bag', value=str(path))])
-    if name == 'viewer':  # on any free port: the default one may be taken
-        from mobile_robot_control.nodes.viewer import ViewerNode
-        return ViewerNode(context=context, parameter_overrides=[Parameter('port', value=0)])
     return NODES[name](context=context)
 
 
@@ -92,7 +91,11 @@ def _value(node, name):
     return list(v) if hasattr(v, '__len__') and not isinstance(v, str) else v
 
 
-@pytest.mark.parametrize('node_name', sorted(ALL_SPECS))
+# the viewer is walked in its own process (test_the_viewer_process_refuses_bad_values)
+IN_PROCESS = sorted(set(ALL_SPECS) - {'viewer'})
+
+
+@pytest.mark.parametrize('node_name', IN_PROCESS)
 def test_every_parameter_refuses_bad_values(ros_context, tmp_path, node_name):
     """Out of range, wrong type, non-finite, wrong length, bad choice: all refused."""
     node = make_node(node_name, ros_context, tmp_path)
@@ -115,6 +118,44 @@ def test_every_parameter_refuses_bad_values(ros_context, tmp_path, node_name):
         assert refused >= 3 * len(ALL_SPECS[node_name])
     finally:
         node.destroy_node()
+
+
+def test_the_viewer_process_refuses_bad_values(ros_context):
+    """
+    The viewer, walked over its parameter services: every bad value refused, with a reason.
+
+    In a process of its own: a Foxglove server started in the test process would leave the
+    SDK's threads behind (``viewer_process.py``). Its values are unchanged after the walk.
+    """
+    from rclpy.parameter_client import AsyncParameterClient
+    v = Viewer('/' + unique('viewer_walk'))
+    probe = Node('viewer_walk_probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(probe)
+
+    def call(future):
+        assert spin_until(ex, future.done, 30.0), 'the viewer answers'
+        return future.result()
+    try:
+        client = AsyncParameterClient(probe, f'{v.ns}/viewer')
+        assert spin_until(ex, client.services_are_ready, 30.0), 'its parameter services'
+        names = [spec.name for spec in ALL_SPECS['viewer']]
+        before = call(client.get_parameters(names)).values
+        refused = 0
+        for spec in ALL_SPECS['viewer']:
+            for label, value in bad_values(spec):
+                result = call(client.set_parameters([Parameter(spec.name, value=value)]))
+                result = result.results[0]
+                assert not result.successful, f'{spec.name} accepted {label} {value!r}'
+                assert result.reason.strip(), f'{spec.name}: refused without a reason'
+                refused += 1
+        assert call(client.get_parameters(names)).values == before, 'the old values kept'
+        assert refused >= 3 * len(names)
+        assert v.proc.poll() is None, 'and the viewer runs on'
+    finally:
+        v.stop()
+        probe.destroy_node()
+        ex.shutdown()
 
 
 def test_commander_keeps_working_after_refusals(ros_context):

@@ -17,14 +17,11 @@ import asyncio
 import base64
 import json
 import os
-import queue
-import re
 import signal
 import socket
 import struct
 import subprocess
 import threading
-import time
 
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 from nav_msgs.msg import Odometry
@@ -41,64 +38,17 @@ from mobile_robot_control.core.spec import default
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from ros_helpers import unique
+from viewer_process import Viewer
 
 pytestmark = pytest.mark.ros
 
 SUBPROTOCOL = 'foxglove.sdk.v1'
 DURATION_S = 3.0
-PORT_LINE = re.compile(r'Foxglove WebSocket server on ws://([\d.]+):(\d+)')
 
 
 def test_the_default_is_this_machine_only_on_the_foxglove_port():
     assert default('viewer', 'host') == '127.0.0.1'
     assert default('viewer', 'port') == 8765
-
-
-class Viewer:
-    """The ``viewer`` executable in a namespace of its own, on a free port."""
-
-    def __init__(self, ns, *params):
-        self.ns = ns
-        args = ['--ros-args', '-p', 'port:=0', '-r', f'__ns:={ns}']
-        for p in params:
-            args += ['-p', p]
-        self.proc = subprocess.Popen(command('viewer') + args, stdout=subprocess.PIPE,
-                                     stderr=subprocess.STDOUT, text=True,
-                                     env=dict(source_env(), PYTHONUNBUFFERED='1'))
-        self.lines = queue.Queue()
-        threading.Thread(target=self._read, daemon=True).start()
-        self.output = []
-        self.host, self.port = None, None
-        deadline = time.monotonic() + 60.0
-        while self.port is None and time.monotonic() < deadline:
-            try:
-                line = self.lines.get(timeout=0.5)
-            except queue.Empty:
-                if self.proc.poll() is not None:
-                    break
-                continue
-            self.output.append(line)
-            m = PORT_LINE.search(line)
-            if m:
-                self.host, self.port = m.group(1), int(m.group(2))
-        assert self.port, 'the viewer did not say its port:\n' + ''.join(self.output)
-
-    def _read(self):
-        for line in self.proc.stdout:
-            self.lines.put(line)
-
-    @property
-    def url(self):
-        return f'ws://127.0.0.1:{self.port}'
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
 
 
 @pytest.fixture(scope='module')
