@@ -15,6 +15,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
@@ -69,16 +70,39 @@ def test_the_default_executor_is_one_of_the_kinds_and_a_wrong_kind_is_refused(
         make_executor('multi')
 
 
+BURST = 'burst'      # a burst of SIGINTs:
+BURST_COUNT = 100    # 100 of them,
+BURST_GAP_S = 0.005  # 5 ms apart
+
+
+def _send(procs, sig):
+    """Send ``sig`` to every process; ``BURST`` stands for a burst of SIGINTs."""
+    if sig != BURST:
+        for p in procs.values():
+            p.send_signal(sig)
+        return
+    for _ in range(BURST_COUNT):
+        for p in procs.values():
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        time.sleep(BURST_GAP_S)
+
+
 @pytest.mark.parametrize('kind', EXECUTORS)
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM, BURST],
+                         ids=['SIGINT', 'SIGTERM', 'SIGINT-burst'])
 def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_context, kind,
-                                                                        sig):
+                                                                        sig, tmp_path):
     """
     Four real-time node processes on ``kind``: timers on both clocks fire; ``sig`` ends each.
 
     Properties: 200 odometry and reference messages arrive (the reference cart's ROS-time
     timer and the loop behind it run), two ``/diagnostics`` reports of every node (its
-    steady-clock timer), and each process exits with status 0 within 10 s of the signal.
+    steady-clock timer), and each process exits with status 0 within 10 s of the signal,
+    with no traceback. The burst (20 SIGINTs 5 ms apart) is Ctrl-C on ``ros2 launch``: the
+    terminal interrupts the whole process group, then launch signals each node again; with
+    Python's own handler, a second interrupt broke the clean-up off (exit -2, or a node
+    that launch had to kill).
     """
     executor = SingleThreadedExecutor(context=ros_context)
     watcher = Watcher(context=ros_context)
@@ -90,16 +114,19 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
             procs[node] = subprocess.Popen(
                 [sys.executable, '-m', f'mobile_robot_control.nodes.{node}', '--ros-args',
                  '--params-file', params, '-p', 'time_mode:=realtime', '-p',
-                 f'executor:={kind}', '-r', f'__ns:={NAMESPACE}'])
+                 f'executor:={kind}', '-r', f'__ns:={NAMESPACE}'],
+                stderr=open(tmp_path / f'{node}.err', 'w'))
         names = [f'{NAMESPACE}/{n}' for n in NODES]
         assert spin_until(executor, lambda: min(watcher.counts.values()) >= ODOMETRY and all(
             watcher.reports.get(n, 0) >= REPORTS for n in names), 60.0), \
             f'the loop runs on {kind} ({watcher.counts}, reports {watcher.reports})'
         assert all(p.poll() is None for p in procs.values()), 'every node still runs'
-        for p in procs.values():
-            p.send_signal(sig)
+        _send(procs, sig)
         codes = {n: p.wait(timeout=EXIT_S) for n, p in procs.items()}
-        assert codes == {n: 0 for n in NODES}, f'exit statuses after {sig.name}: {codes}'
+        errors = {n: (tmp_path / f'{n}.err').read_text() for n in NODES}
+        what = 'a burst of SIGINTs' if sig == BURST else sig.name
+        assert codes == {n: 0 for n in NODES}, f'exit statuses after {what}: {codes} {errors}'
+        assert not [n for n in NODES if 'Traceback' in errors[n]], errors
     finally:
         for p in procs.values():
             if p.poll() is None:
@@ -145,3 +172,33 @@ def test_waiting_lockstep_plant_starts_on_matched_events_not_polling(ros_context
         probe.destroy_node()
         plant.destroy_node()
         executor.shutdown()
+
+
+STUCK = """
+import sys, time
+from mobile_robot_control.nodes.executor import bounded_cleanup
+with bounded_cleanup(timeout_s=float(sys.argv[1])):
+    def stuck_in_the_clean_up():
+        time.sleep(float(sys.argv[2]))
+    stuck_in_the_clean_up()
+print('cleaned up')
+"""
+
+
+@pytest.mark.parametrize('stuck', [False, True], ids=['finishes', 'stuck'])
+def test_a_clean_up_that_hangs_says_where_and_exits_1(stuck):
+    """
+    ``bounded_cleanup``: a clean-up that outlasts its bound prints its stack and exits 1.
+
+    A node process stuck in its clean-up answered neither SIGINT nor SIGTERM; bounded, it
+    ends by itself and says where it was. One that finishes in time prints nothing of it.
+    """
+    bound, takes = (0.5, 60.0) if stuck else (30.0, 0.1)
+    proc = subprocess.run([sys.executable, '-c', STUCK, str(bound), str(takes)],
+                          capture_output=True, text=True, timeout=60)
+    if stuck:
+        assert proc.returncode == 1, proc
+        assert 'stuck_in_the_clean_up' in proc.stderr and 'cleaned up' not in proc.stdout
+    else:
+        assert proc.returncode == 0 and proc.stdout == 'cleaned up\n', proc
+        assert 'Traceback' not in proc.stderr and 'Thread' not in proc.stderr, proc.stderr

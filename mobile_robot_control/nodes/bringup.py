@@ -31,7 +31,8 @@ from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import executor_kind, make_executor, SLICE_S
+from .executor import bounded_cleanup, executor_kind, ignore_interrupts, interrupt_once, \
+    make_executor, SLICE_S
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
@@ -212,6 +213,7 @@ def main(args=None):
     argv = sys.argv if args is None else ['bringup', *args]
     opts = _parse(argv)
     visualizer = start_visualizer(argv) if opts.visualize else None
+    interrupt_once()
     rclpy.init(args=argv)
     executor = None
     loop = None
@@ -262,16 +264,18 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         return 130
     finally:
-        if recorder is not None:
-            recorder.close()
-            recorder.destroy_node()
-        if loop is not None:
-            loop.destroy()
+        with bounded_cleanup():
+            if executor is not None:
+                executor.shutdown()
+            if recorder is not None:
+                recorder.close()
+                recorder.destroy_node()
+            if loop is not None:
+                loop.destroy()
+            rclpy.try_shutdown()
         if visualizer is not None:
-            stop_visualizer(visualizer)
-        if executor is not None:
-            executor.shutdown()
-        rclpy.try_shutdown()
+            stop_visualizer(visualizer)  # bounded by itself
+        ignore_interrupts()
 
 
 if __name__ == '__main__':

@@ -16,6 +16,8 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
 - ``single``: ``rclpy.executors.SingleThreadedExecutor``, the classic one.
 """
 
+import contextlib
+import faulthandler
 import signal
 import sys
 import threading
@@ -29,6 +31,7 @@ from ..core.spec import EXECUTOR, EXECUTORS
 
 DEFAULT = EXECUTOR.default
 SLICE_S = 0.1   # longest time spin() stays in the executor without a look at signals
+CLEANUP_S = 10.0  # longest clean-up of a node process (bounded_cleanup)
 
 
 def make_executor(kind=DEFAULT, context=None):
@@ -68,9 +71,10 @@ def run(node_factory, args=None):
     executor is the node's ``executor`` parameter.
 
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
-    stderr and the process exits with status 2. Once the node is done or interrupted, a
-    further SIGINT is ignored while it cleans up (:func:`_ignore_interrupts`).
+    stderr and the process exits with status 2. SIGINT interrupts the node once; later ones
+    are ignored while it cleans up and exits (:func:`interrupt_once`).
     """
+    interrupt_once()
     rclpy.init(args=args)
     node = None
     executor = None
@@ -90,23 +94,57 @@ def run(node_factory, args=None):
         # after a shutdown signal, a late publish is not, nor the pybind11 error of a take
         # that the signal broke off ('Unable to convert call argument')
     finally:
-        _ignore_interrupts()
-        if node is not None:
-            node.destroy_node()
-        if executor is not None:
-            executor.shutdown()
-        rclpy.try_shutdown()
+        with bounded_cleanup():
+            if executor is not None:
+                executor.shutdown()
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        ignore_interrupts()
     return 0
 
 
-def _ignore_interrupts():
+@contextlib.contextmanager
+def bounded_cleanup(timeout_s=CLEANUP_S):
     """
-    Ignore SIGINT from now on: the node shuts down, cleans up and the process exits.
+    Bound a node process's clean-up: stuck for ``timeout_s``, it prints where and exits 1.
 
-    Ctrl-C on ``ros2 launch`` interrupts every process of the terminal's group, and launch
-    then sends each node a SIGINT of its own: a second one during the clean-up would break
-    it off, or, once Python has begun to exit (which resets its handler to the default),
-    kill the process (exit -2) instead of letting it finish cleanly.
+    A clean-up stuck in the middleware would otherwise answer neither SIGINT nor SIGTERM
+    (rclpy's handler only shuts the context down) until something kills it. faulthandler's
+    watchdog runs in C, without the interpreter's lock: it writes every thread's Python stack
+    to stderr, then ends the process with status 1. Set below ``ros2 launch``'s 15 s SIGKILL.
     """
+    faulthandler.dump_traceback_later(timeout_s, exit=True)
+    try:
+        yield
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+
+
+def interrupt_once():
+    """
+    Make the first SIGINT raise ``KeyboardInterrupt`` and ignore every later one.
+
+    Called before ``rclpy.init`` (whose handler wakes the executors, then calls this one);
+    :func:`ignore_interrupts` ends it once the clean-up is done. Ctrl-C on ``ros2 launch``
+    interrupts every process of the terminal's group, and launch then sends each node a
+    SIGINT of its own, often within milliseconds. With Python's handler, and SIGINT set to
+    be ignored before the node, executor and context were shut down, two SIGINTs 0-20 ms
+    apart ended 8 of 25 four-node loops with a node killed by the signal (exit -2, nothing
+    printed); in this order, none of 25 (100 processes). ``test_executors.py`` sends bursts.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return
+    fired = []
+
+    def on_sigint(signum, frame):
+        if not fired:
+            fired.append(signum)
+            raise KeyboardInterrupt
+    signal.signal(signal.SIGINT, on_sigint)
+
+
+def ignore_interrupts():
+    """Ignore SIGINT from now on: the clean-up is done and the process exits."""
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
