@@ -35,7 +35,7 @@ $(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
 	touch $@
 
 test: $(PKG_STAMP)
-	$(PY) -m pytest -q test
+	$(PY) -m pytest -q --durations=30 test
 
 test-fast: $(PKG_STAMP)
 	$(PY) -m pytest -q -m "not ros and not slow" test
