@@ -49,6 +49,12 @@ FIXTURES = os.path.join(os.path.dirname(REPO), 'shared', 'fixtures', 'external')
 ROS2_TOOLS = os.path.join(os.path.dirname(REPO), 'shared', 'ros2-tools')
 
 
+def pytest_unconfigure(config):
+    """Release the session's domains (their locks) as it ends."""
+    while _LOCKS:
+        _LOCKS.pop().close()
+
+
 @pytest.fixture
 def own_domain(monkeypatch):
     """

@@ -103,6 +103,7 @@ def test_our_reader_gives_back_every_message(sample_bag):
                                                       DurabilityPolicy.VOLATILE, 10)
 
 
+@pytest.mark.slow
 def test_rosbags_reads_every_message(sample_bag):
     path, written = sample_bag
     with AnyReader([pathlib.Path(path)]) as r:

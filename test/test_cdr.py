@@ -44,6 +44,7 @@ def _odometry(stamp, frame, child, pose, twist, pose_cov=(0.0,) * 6, twist_cov=(
     return m
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(STAMPS, FRAMES, FRAMES, SEVEN, SIX)
 def test_odometry_reader_reads_what_rclpy_writes(stamp, frame, child, pose, twist):
@@ -57,6 +58,7 @@ def test_odometry_reader_reads_what_rclpy_writes(stamp, frame, child, pose, twis
     assert view.twist == (twist[0], twist[5])
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(STAMPS, FRAMES, FRAMES, SEVEN, SIX, COV, COV)
 def test_odometry_writer_writes_what_rclpy_reads(stamp, frame, child, pose, twist, pc, tc):

@@ -16,6 +16,8 @@ from mobile_robot_control.core.simulate import SERIES, simulate
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # each test runs the simulator as a process
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(REPO, 'config')
 

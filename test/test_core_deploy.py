@@ -41,6 +41,7 @@ def _both_limits(sc, limit):
         'dynamic_controller', wheel_torque_limit=limit)
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(force=big, torque=big, limit=st.floats(0.01, 100.0),
        mode=st.sampled_from(['scale', 'turn_priority']))
@@ -64,6 +65,7 @@ def test_shaped_command_never_exceeds_the_wheel_torque_limit(force, torque, limi
             assert n == pytest.approx(torque, rel=1e-9, abs=1e-9)
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(v_c=st.floats(-3, 3), w_c=st.floats(-3, 3), v=st.floats(-3, 3), w=st.floats(-3, 3),
        vdot_c=st.floats(-50, 50), wdot_c=st.floats(-50, 50),

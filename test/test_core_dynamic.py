@@ -56,6 +56,7 @@ def _vel_err(scenario, duration_s, **changes):
     return value if math.isfinite(value) else math.inf
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(v_c=vel, w_c=vel, vdot_c=acc, wdot_c=acc, v=vel, w=vel, a=st.floats(0.0, 200.0),
        mu=st.tuples(mu_value, mu_value, mu_value, mu_value),
@@ -71,6 +72,7 @@ def test_control_law_is_finite_and_keeps_mu_in_bounds(v_c, w_c, vdot_c, wdot_c, 
     assert rho >= 0.0 and eps_eff >= gains.eps
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(v_c=vel, w_c=vel, v=vel, w=vel, rho_mu=mu_value, dt=st.floats(1e-4, 0.1))
 def test_boundary_layer_keeps_the_sampled_gain_bounded(v_c, w_c, v, w, rho_mu, dt):
@@ -83,6 +85,7 @@ def test_boundary_layer_keeps_the_sampled_gain_bounded(v_c, w_c, v, w, rho_mu, d
     assert rho / eps_eff <= m_min / dt * (1 + 1e-12)
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(v_c=vel, w_c=vel, vdot_c=acc, wdot_c=acc, v=vel, w=vel,
        mu=st.tuples(mu_value, mu_value, mu_value, mu_value))
@@ -212,6 +215,7 @@ def test_oracle_equals_computed_torque_when_the_model_is_exact(paper):
     assert np.array_equal(ct.wrench, oracle.wrench)
 
 
+@pytest.mark.slow
 @OVERFLOW_OK
 @pytest.mark.parametrize('law', ['printed_sign', 'printed'])
 @pytest.mark.parametrize('scenario_name', ['paper', 'uncertain'])
@@ -223,6 +227,7 @@ def test_printed_law_is_worse(scenario_name, law):
     assert _vel_err(scenario, 10.0, law=law) >= 10.0 * proof
 
 
+@pytest.mark.slow
 @OVERFLOW_OK
 @pytest.mark.parametrize('scenario_name', ['paper', 'uncertain'])
 def test_boundary_layer_safeguard_is_needed_at_100_hz(scenario_name):

@@ -105,6 +105,7 @@ def test_noise_std_of_white_noise():
     assert ID.noise_std(x) == pytest.approx(0.01, rel=0.03)
 
 
+@pytest.mark.slow
 def test_correlated_residuals_block_intervals_cover_iid_ones_do_not():
     """Residuals correlated over ~50 rows: the textbook interval is optimistic, blocks not."""
     rng = np.random.default_rng(7)
@@ -164,6 +165,7 @@ def test_the_input_may_be_sampled_after_the_period(clean_run):
         assert ident.value(name) == pytest.approx(value, rel=2e-3, abs=2e-3), name
 
 
+@pytest.mark.slow
 def test_steps_and_sinusoids_of_the_residual_are_found_and_modelled():
     dist = Disturbance(constant=(3.0, -0.5), amplitude=(15.0, 2.0), frequency_hz=0.37,
                        step=(20.0, 3.0), step_time_s=25.0)
@@ -183,6 +185,7 @@ def test_steps_and_sinusoids_of_the_residual_are_found_and_modelled():
     assert abs(alone.value('f_c1') - 10.0) > 10 * abs(ident.value('f_c1') - 10.0)
 
 
+@pytest.mark.slow
 def test_measurement_noise_estimate_and_recovery():
     """
     White noise on the twist: estimated from what the input does not explain; tolerances.
@@ -208,6 +211,7 @@ def test_measurement_noise_estimate_and_recovery():
         assert plain.value(name) == pytest.approx(truth[name], rel=0.05), name
 
 
+@pytest.mark.slow
 def test_without_yaw_excitation_the_yaw_inertia_is_flagged_not_answered():
     t, twist, wrench = open_loop_run(yaw=False)
     ident = ID.identify(t, twist, t, wrench)

@@ -24,6 +24,7 @@ force = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False, allow_infinity
 angle = st.floats(min_value=-10.0, max_value=10.0, allow_nan=False, allow_infinity=False)
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(m=positive, inertia=positive, d=offset)
 def test_mbar_symmetric_positive_definite(m, inertia, d):
@@ -33,6 +34,7 @@ def test_mbar_symmetric_positive_definite(m, inertia, d):
     assert mb[1, 1] == pytest.approx(inertia + m * d * d)
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(m=positive, d=offset, w=speed)
 def test_mbar_dot_minus_two_vbar_is_skew(m, d, w):
@@ -43,6 +45,7 @@ def test_mbar_dot_minus_two_vbar_is_skew(m, d, w):
     assert x @ n @ x == pytest.approx(0.0, abs=1e-9 * (1.0 + abs(m * d * w)))
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(r=st.floats(1e-3, 5.0), half_axle=st.floats(1e-3, 5.0), f=force, n=force)
 def test_bbar_inverse_round_trip(r, half_axle, f, n):
@@ -55,6 +58,7 @@ def test_bbar_inverse_round_trip(r, half_axle, f, n):
     assert n2 == pytest.approx(n, rel=1e-9, abs=1e-9)
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(m=positive, inertia=positive, d=offset, th=angle, v=speed, w=speed, f=force, n=force)
 def test_derivative_is_eq_12_and_eq_4(m, inertia, d, th, v, w, f, n):

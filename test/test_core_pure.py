@@ -9,6 +9,7 @@ import subprocess
 import sys
 
 import mobile_robot_control.core as core
+import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -28,6 +29,7 @@ FORBIDDEN_WINGS = ('mobile_robot_control.nodes', 'mobile_robot_control.bag',
                    'mobile_robot_control.analysis', 'mobile_robot_control.cli')
 
 
+@pytest.mark.slow
 def test_importing_the_core_loads_no_ros():
     env = dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
     out = subprocess.run([sys.executable, '-c', PROBE], capture_output=True, text=True,

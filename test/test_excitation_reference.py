@@ -29,6 +29,7 @@ def test_the_stored_peaks_are_the_multisines_peaks():
         assert grid <= peak < grid + 1e-5
 
 
+@pytest.mark.slow
 def test_excitation_is_bounded_by_its_amplitudes_and_reaches_them():
     cfg = ReferenceConfig(shape='excitation', v_r=0.1, speed_amplitude=0.6,
                           yaw_rate_amplitude=0.8, period_s=60.0)
@@ -60,6 +61,7 @@ def test_excitation_accelerations_are_the_derivatives():
         assert dw == pytest.approx((after[1] - before[1]) / (2 * h), abs=1e-6)
 
 
+@pytest.mark.slow
 def test_excitation_path_closes_after_each_period():
     """Odd harmonics in v, even ones in w: the second half-period retraces the first."""
     cfg = ReferenceConfig(shape='excitation', v_r=0.0, period_s=30.0,

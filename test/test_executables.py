@@ -42,6 +42,7 @@ def test_every_executable_is_on_the_venv_path():
         assert os.path.realpath(path) == os.path.realpath(os.path.join(lib, name)), name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('name', sorted(set(console_scripts()) - set(NODES)))
 def test_every_command_answers_help(name):
     """The commands that are not nodes print their usage under their own name."""

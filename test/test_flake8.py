@@ -104,6 +104,7 @@ def test_flake8():
         '\n'.join(errors)
 
 
+@pytest.mark.slow
 @pytest.mark.flake8
 @pytest.mark.linter
 def test_flake8_checks_99_columns(tmp_path):

@@ -50,6 +50,7 @@ def test_stamp_round_trip(ns):
     assert stamp_ns(stamp) == ns
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(st.floats(-1e5, 1e5), st.floats(-1e5, 1e5), st.floats(-10.0, 10.0),
        st.floats(-50.0, 50.0), st.floats(-10.0, 10.0))

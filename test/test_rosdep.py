@@ -107,6 +107,7 @@ def test_package_xml_is_a_valid_format_3_manifest():
     assert package.get_build_type() == 'ament_python'
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('folder, tags', [('mobile_robot_control', ('exec_depend', 'depend')),
                                           ('launch', ('exec_depend', 'depend')),
                                           ('test', DEPEND_TAGS)])
