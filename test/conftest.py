@@ -83,8 +83,11 @@ def ros2_cli_env():
     install = os.path.join(ROS2_TOOLS, 'install.sh')
     if not os.path.isfile(install):
         pytest.skip(f'no ros2 command line here ({ROS2_TOOLS} is absent)')
-    proc = subprocess.run(['bash', install, sys.prefix], capture_output=True, text=True,
-                          timeout=600)
+    # one install at a time: the test workers of `make test` (pytest-xdist) share the venv
+    with open(os.path.join(sys.prefix, '.ros2-tools.lock'), 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        proc = subprocess.run(['bash', install, sys.prefix], capture_output=True, text=True,
+                              timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     script = os.path.join(sys.prefix, 'ros2-tools.bash')
     proc = subprocess.run(['bash', '-c', f'source "{script}" && env -0'], capture_output=True,

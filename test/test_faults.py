@@ -33,7 +33,7 @@ from lossy_relay import DROP_REASON, LossyRelay
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
 
-pytestmark = [pytest.mark.ros, pytest.mark.slow]
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real time: alone
 
 PARAMS = os.path.join(CONFIG, 'paper.yaml')
 # Each test's graph runs in a namespace of its own (the nodes' topics are relative): a node

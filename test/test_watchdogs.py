@@ -33,7 +33,7 @@ from mobile_robot_control.nodes.diagnostics import status_values
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from test_faults import NAMESPACE, NodeProcesses, Observer, spin_until
 
-pytestmark = [pytest.mark.ros, pytest.mark.slow]
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real time: alone
 
 MOVING_M_S = 0.3         # the cart drives at 0.5 m/s: the robot follows it
 TIMEOUT_S = 0.5          # the default cmd_timeout_s and input_timeout_s
