@@ -60,7 +60,8 @@ def own_domain(monkeypatch):
     """
     Give the test a ROS domain of its own, used by no other test of the session; return it.
 
-    For the tests that SIGKILL a node: a process killed while it has Fast DDS's shared memory
+    For a test that must be alone on an absolute topic (``/clock``), and the tests that
+    SIGKILL a node: a process killed while it has Fast DDS's shared memory
     open can leave that memory (``/dev/shm``, named after the domain's ports) in a state
     that blocks other participants of its domain (eProsima/Fast-DDS#1144). The test's
     subprocesses inherit the domain, and the contexts created after this fixture (list it

@@ -71,7 +71,7 @@ def test_the_default_executor_is_one_of_the_kinds_and_a_wrong_kind_is_refused(
 
 
 BURST = 'burst'      # a burst of SIGINTs:
-BURST_COUNT = 100    # 100 of them,
+BURST_COUNT = 20     # 20 of them,
 BURST_GAP_S = 0.005  # 5 ms apart
 
 
@@ -89,8 +89,7 @@ def _send(procs, sig):
 
 
 @pytest.mark.parametrize('kind', EXECUTORS)
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM, BURST],
-                         ids=['SIGINT', 'SIGTERM', 'SIGINT-burst'])
+@pytest.mark.parametrize('sig', [signal.SIGTERM, BURST], ids=['SIGTERM', 'SIGINT-burst'])
 def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_context, kind,
                                                                         sig, tmp_path):
     """
@@ -99,7 +98,8 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
     Properties: 200 odometry and reference messages arrive (the reference cart's ROS-time
     timer and the loop behind it run), two ``/diagnostics`` reports of every node (its
     steady-clock timer), and each process exits with status 0 within 10 s of the signal,
-    with no traceback. The burst (20 SIGINTs 5 ms apart) is Ctrl-C on ``ros2 launch``: the
+    with no traceback. The burst (a first SIGINT, then 19 more 5 ms apart, which cover a
+    single one) is Ctrl-C on ``ros2 launch``: the
     terminal interrupts the whole process group, then launch signals each node again; with
     Python's own handler, a second interrupt broke the clean-up off (exit -2, or a node
     that launch had to kill).

@@ -87,7 +87,10 @@ def _check_file(path, pubs, t_before, t_after, count=N):
     assert {t: n + 1 for t, n in seen.items()} == {t: count for t in pubs}
 
 
-def test_records_published_messages_in_process(ctx, tmp_path):
+def test_records_published_messages_in_process(own_domain, ctx, tmp_path):
+    # a domain of its own: /clock is absolute, and a node another test left behind in the
+    # session's domain would be a second publisher of it (seen with pytest-xdist's order)
+    assert ctx.get_domain_id() == own_domain
     ns = '/' + unique('rec')
     executor = SingleThreadedExecutor(context=ctx)
     talker, pubs = _talker(ctx, ns)
