@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The colcon install tree: what ``ros2 run`` would exec on a Jazzy machine (issue 3, item 7)."""
 
+from concurrent.futures import ThreadPoolExecutor
 import glob
 import os
 import shutil
@@ -182,16 +183,25 @@ def test_ros2_run_with_the_shipped_file_and_a_p_override(install_tree, ros2_cli_
                      '--params-file', str(params), '-p', f'{name}:={value}',
                      *(HOLD if node == 'plant_simulator' else [])],
                     env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
-        for node, (name, _, shown, _) in CLI_OVERRIDES.items():
-            log = tmp_path / f'{node}.log'
-            assert _param(env, 'get', node, name) == shown, (node, log.read_text())
-        assert _param(env, 'get', 'kinematic_commander', 'k2') == 'Double value is: 8.0'
-        for name, value in (('mode', 'kinematic'), ('control_rate_hz', '200.0')):
-            assert _param(env, 'set', 'plant_simulator', name, value) == (
-                f"Setting parameter failed: '{name}' is read-only: set at start-up; restart "
-                'the node')
-        assert _param(env, 'set', 'plant_simulator', 'mass', '70.0') == \
-            'Set parameter successful'
+        # each `ros2 param` call discovers the graph anew (seconds): the gets run side by
+        # side, then the sets (one of them changes a value that a get reads)
+        gets = [(node, name, shown) for node, (name, _, shown, _) in CLI_OVERRIDES.items()]
+        gets.append(('kinematic_commander', 'k2', 'Double value is: 8.0'))
+        refused = "Setting parameter failed: '{}' is read-only: set at start-up; restart the node"
+        sets = [('mode', 'kinematic', refused.format('mode')),
+                ('control_rate_hz', '200.0', refused.format('control_rate_hz')),
+                ('mass', '70.0', 'Set parameter successful')]
+        with ThreadPoolExecutor(max_workers=len(gets)) as pool:
+            got = [pool.submit(_param, env, 'get', node, name) for node, name, _ in gets]
+            answers = [f.result() for f in got]
+        for (node, name, shown), answer in zip(gets, answers):
+            assert answer == shown, (node, name, (tmp_path / f'{node}.log').read_text())
+        with ThreadPoolExecutor(max_workers=len(sets)) as pool:
+            got = [pool.submit(_param, env, 'set', 'plant_simulator', name, value)
+                   for name, value, _ in sets]
+            answers = [f.result() for f in got]
+        for (name, _, said), answer in zip(sets, answers):
+            assert answer == said, name
         assert all(p.poll() is None for p in procs.values()), 'every node still runs'
         for node, (_, _, _, said) in CLI_OVERRIDES.items():
             out = (tmp_path / f'{node}.log').read_text()

@@ -28,7 +28,7 @@ from mobile_robot_control.core.spec import EXECUTOR, EXECUTORS
 from mobile_robot_control.nodes.executor import make_executor, SLICE_S
 from mobile_robot_control.nodes.qos import LOOP_QOS
 
-pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real time: alone
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 NODES = ('plant_simulator', 'kinematic_commander', 'dynamic_controller', 'reference_cart')
 NAMESPACE = f'/executors_{os.getpid()}'

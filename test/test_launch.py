@@ -147,7 +147,6 @@ def test_a_failing_node_ends_the_loop_launch_with_exit_1(launch_env, tmp_path):
     assert bag.read_bytes() == b'kept'
 
 
-@pytest.mark.serial  # real time: alone
 def test_sigint_stops_the_realtime_loop_launch_with_exit_0(launch_env, tmp_path, ros_context):
     """A running real-time launch (odometry and wrenches seen): SIGINT ends every node, 0."""
     from geometry_msgs.msg import WrenchStamped
