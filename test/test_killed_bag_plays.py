@@ -44,8 +44,14 @@ def _killed_bag(tmp_path, n_flushed=30, n_open=7):
 
 
 @pytest.mark.slow
-def test_player_recovers_the_complete_chunks_of_a_killed_recording(ros_context, tmp_path):
-    """Every message of the complete chunks arrives, with its recorded values."""
+def test_player_recovers_the_complete_chunks_of_a_killed_recording(
+        own_domain, ros_context, tmp_path):
+    """
+    Every message of the complete chunks arrives, with its recorded values.
+
+    In a domain of its own: the bag plays on /cmd_vel, and a subscriber another test left
+    there would let the player start before this one listens (seen under pytest-xdist).
+    """
     killed, n = _killed_bag(tmp_path)
     want = [m[2] for m in read_messages(str(killed), recover=True)]
     assert len(want) == n

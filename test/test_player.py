@@ -46,7 +46,8 @@ def recorded():
 
 
 @pytest.fixture
-def ctx():
+def ctx(own_domain):
+    """A context in a domain of the test's own: the bags play on absolute topics (/odom)."""
     c = make_context()
     yield c
     shutdown_context(c)
