@@ -34,12 +34,12 @@ $(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
 	find $(VENV)/bin -xtype l -lname '../lib/mobile_robot_control/*' -delete
 	touch $@
 
-# two workers (pytest-xdist; an idle one takes tests from the busy one) for all that tolerates
-# a loaded machine, then the real-time tests with load-sensitive bounds (marked serial) alone;
-# both must pass
+# first the real-time tests with load-sensitive bounds (marked serial) alone, on a quiet
+# machine; then all the rest on two workers (pytest-xdist; an idle one takes tests from the
+# busy one); both must pass
 test: $(PKG_STAMP)
-	$(PY) -m pytest -q -n 2 --dist worksteal --durations=30 -m "not serial" test; a=$$?; \
-	$(PY) -m pytest -q --durations=10 -m serial test; b=$$?; \
+	$(PY) -m pytest -q --durations=10 -m serial test; a=$$?; \
+	$(PY) -m pytest -q -n 2 --dist worksteal --durations=30 -m "not serial" test; b=$$?; \
 	test $$a -eq 0 && test $$b -eq 0
 
 test-fast: $(PKG_STAMP)
