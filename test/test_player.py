@@ -47,7 +47,7 @@ def recorded():
 
 @pytest.fixture
 def ctx(own_domain):
-    """A context in a domain of the test's own: the bags play on absolute topics (/odom)."""
+    """Return a context in a domain of the test's own: bags play on absolute topics (/odom)."""
     c = make_context()
     yield c
     shutdown_context(c)

@@ -51,7 +51,7 @@ TALKER_QOS = ('- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n  de
 
 @pytest.fixture
 def ctx(own_domain):
-    """A context in a domain of the test's own: the bags play on absolute topics (/odom)."""
+    """Return a context in a domain of the test's own: bags play on absolute topics (/odom)."""
     c = make_context()
     yield c
     shutdown_context(c)
