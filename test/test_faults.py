@@ -198,6 +198,12 @@ def _p(node, name, value):
     return ['-p', f'{node}:{name}:={value}']
 
 
+def rest_since(odom, stopped):
+    """Return the first time of ``odom`` from which every sample is ``stopped`` (or None)."""
+    last_moving = next((o[0] for o in reversed(odom) if not stopped(o)), None)
+    return next((o[0] for o in odom if last_moving is None or o[0] > last_moving), None)
+
+
 def spin_until(executor, predicate, timeout_s, period_s=0.1):
     """
     Spin until ``predicate()`` holds or ``timeout_s`` pass; return its last value.
@@ -285,8 +291,8 @@ def test_controller_killed_robot_brakes_and_new_controller_recovers(own_domain, 
             f'{moving[0][4]:.3f} rad/s; peaks after the kill {peak_v:.2f} m/s, {peak_w:.2f} '
             f'rad/s); publishers: cmd_wrench {observer.count_publishers("cmd_wrench")}, odom '
             f'{observer.count_publishers("odom")}')
-        t_stop = next(o[0] for o in after if stopped(o)
-                      and all(stopped(p) for p in after if p[0] >= o[0]))
+        t_stop = rest_since(after, stopped)
+        assert t_stop is not None
 
         nodes.start('dynamic_controller')
         t_restart = time.time()

@@ -31,7 +31,7 @@ from rclpy.executors import SingleThreadedExecutor
 from mobile_robot_control.nodes.conversions import stamp_ns
 from mobile_robot_control.nodes.diagnostics import status_values
 from mobile_robot_control.nodes.qos import LOOP_QOS
-from test_faults import NAMESPACE, NodeProcesses, Observer, spin_until
+from test_faults import NAMESPACE, NodeProcesses, Observer, rest_since, spin_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real time: alone
 
@@ -116,12 +116,7 @@ def _stopped(o):
 def _first_stop(watcher, t_from, hold_s=0.5):
     """Return the first odometry time after ``t_from`` from which ``hold_s`` are at rest."""
     odom = [o for o in watcher.odom if o[0] > t_from]
-    moving_after = None  # the last moving sample seen, scanning backwards
-    for o in reversed(odom):
-        if not _stopped(o):
-            moving_after = o[0]
-            break
-    start = next((o[0] for o in odom if moving_after is None or o[0] > moving_after), None)
+    start = rest_since(odom, _stopped)
     if start is None or odom[-1][0] < start + hold_s:
         return None
     return start

@@ -31,8 +31,7 @@ from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import bounded_cleanup, executor_kind, ignore_interrupts, interrupt_once, \
-    make_executor, SLICE_S
+from .executor import clean_up, executor_kind, interrupt_once, make_executor, SLICE_S
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
@@ -264,18 +263,10 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         return 130
     finally:
-        with bounded_cleanup():
-            if executor is not None:
-                executor.shutdown()
-            if recorder is not None:
-                recorder.close()
-                recorder.destroy_node()
-            if loop is not None:
-                loop.destroy()
-            rclpy.try_shutdown()
+        clean_up(executor, recorder and recorder.close, recorder and recorder.destroy_node,
+                 loop and loop.destroy)
         if visualizer is not None:
             stop_visualizer(visualizer)  # bounded by itself
-        ignore_interrupts()
 
 
 if __name__ == '__main__':

@@ -94,14 +94,24 @@ def run(node_factory, args=None):
         # after a shutdown signal, a late publish is not, nor the pybind11 error of a take
         # that the signal broke off ('Unable to convert call argument')
     finally:
-        with bounded_cleanup():
-            if executor is not None:
-                executor.shutdown()
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
-        ignore_interrupts()
+        clean_up(executor, node.destroy_node if node is not None else None)
     return 0
+
+
+def clean_up(executor, *steps):
+    """
+    End a node process: the executor first, then ``steps`` (None: skipped), then rclpy.
+
+    Bounded (:func:`bounded_cleanup`); SIGINT is ignored from then on (:func:`interrupt_once`).
+    """
+    with bounded_cleanup():
+        if executor is not None:
+            executor.shutdown()
+        for step in steps:
+            if step is not None:
+                step()
+        rclpy.try_shutdown()
+    ignore_interrupts()
 
 
 @contextlib.contextmanager
