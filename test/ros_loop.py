@@ -2,34 +2,49 @@
 # SPDX-License-Identifier: Apache-2.0
 """Helpers of the node tests: a collector node and a lockstep run of the loop."""
 
+import time
+
 import numpy as np
 from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import rclpy
 from rclpy.context import Context
 from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile
 from sensor_msgs.msg import JointState
 
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
 
+# The observer keeps every sample it is sent: it is not in the loop's pacing, so a test
+# process slower than the four nodes falls behind them, and with keep-last 100 it lost the
+# samples it had not yet taken (a lockstep run of 501 steps then never reached its count).
+OBSERVER_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=LOOP_QOS.reliability,
+                          durability=LOOP_QOS.durability)
+
 
 class Collector(Node):
-    """Subscribes the loop's outputs and keeps the last message of each stamp."""
+    """
+    Subscribes the loop's outputs and keeps the last message of each stamp.
 
-    def __init__(self, namespace='', **kwargs):
+    ``odom_delay_s`` makes it a slow observer: it sleeps that long on every odometry message,
+    so that the loop runs ahead of it (a recorder on a loaded machine).
+    """
+
+    def __init__(self, namespace='', odom_delay_s=0.0, **kwargs):
         super().__init__('collector', namespace=namespace, **kwargs)
+        self.odom_delay_s = odom_delay_s
         self.odom, self.wrench, self.state, self.cmd, self.ref, self.err = ({} for _ in range(6))
         self.subs = {
-            'odom': self.create_subscription(Odometry, 'odom', self._odom, LOOP_QOS),
-            'reference': self.create_subscription(Odometry, 'reference', self._ref, LOOP_QOS),
+            'odom': self.create_subscription(Odometry, 'odom', self._odom, OBSERVER_QOS),
+            'reference': self.create_subscription(Odometry, 'reference', self._ref, OBSERVER_QOS),
             'cmd_wrench': self.create_subscription(WrenchStamped, 'cmd_wrench', self._wrench,
-                                                   LOOP_QOS),
+                                                   OBSERVER_QOS),
             'controller_state': self.create_subscription(JointState, 'controller_state',
-                                                         self._state, LOOP_QOS),
-            'cmd_vel': self.create_subscription(TwistStamped, 'cmd_vel', self._cmd, LOOP_QOS),
+                                                         self._state, OBSERVER_QOS),
+            'cmd_vel': self.create_subscription(TwistStamped, 'cmd_vel', self._cmd, OBSERVER_QOS),
             'tracking_error': self.create_subscription(Vector3Stamped, 'tracking_error',
-                                                       self._err, LOOP_QOS),
+                                                       self._err, OBSERVER_QOS),
         }
 
     def matched(self, *names):
@@ -37,6 +52,8 @@ class Collector(Node):
         return all(self.subs[n].get_publisher_count() > 0 for n in names)
 
     def _odom(self, m):
+        if self.odom_delay_s:
+            time.sleep(self.odom_delay_s)
         pose, twist = odom_to_tuple(m)
         self.odom[stamp_ns(m.header.stamp)] = (*pose, *twist)
 

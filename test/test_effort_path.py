@@ -43,7 +43,7 @@ from mobile_robot_control.nodes.effort import effort_stamp_ns, EffortInterface
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from ros_helpers import unique
-from ros_loop import Collector
+from ros_loop import Collector, OBSERVER_QOS
 
 pytestmark = pytest.mark.ros
 
@@ -61,9 +61,9 @@ class EffortCollector(Collector):
         self.efforts, self.joints = {}, {}
         self.effort_messages = 0
         self.subs[EFFORT_TOPIC] = self.create_subscription(
-            Float64MultiArray, EFFORT_TOPIC, self._effort, LOOP_QOS)
+            Float64MultiArray, EFFORT_TOPIC, self._effort, OBSERVER_QOS)
         self.subs['joint_states'] = self.create_subscription(
-            JointState, 'joint_states', self._joints, LOOP_QOS)
+            JointState, 'joint_states', self._joints, OBSERVER_QOS)
 
     def _effort(self, m):
         # the stamp the controller answered, from the layout (a re-sent one: the same data)

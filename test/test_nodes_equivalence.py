@@ -56,7 +56,14 @@ def test_in_process_bringup_equals_offline_simulation(executor):
 
 
 def test_four_processes_equal_offline_simulation(ros_context):
-    """The four nodes as four processes reproduce simulate() too."""
+    """
+    The four nodes as four processes reproduce simulate() too, seen by a slow observer.
+
+    The observer sleeps 5 ms on every odometry message, longer than a lockstep step of the
+    four nodes takes: it falls behind the loop by hundreds of steps and must still hear each
+    one (it keeps all it is sent). With keep-last 100 it lost steps and the run never reached
+    its count (CI, a loaded machine).
+    """
     import subprocess
     import sys
 
@@ -67,7 +74,7 @@ def test_four_processes_equal_offline_simulation(ros_context):
 
     path = os.path.join(CONFIG, 'uncertain.yaml')
     executor = SingleThreadedExecutor(context=ros_context)
-    collector = Collector(context=ros_context)
+    collector = Collector(context=ros_context, odom_delay_s=0.005)
     executor.add_node(collector)
     procs = []
     try:
@@ -84,7 +91,9 @@ def test_four_processes_equal_offline_simulation(ros_context):
              '-p', 'start_min_subscribers:=3'])
         procs.append(plant)
         n_expected = int(round(DURATION * 100)) + 1
-        assert spin_until(executor, lambda: len(collector.odom) >= n_expected, 120.0)
+        heard = spin_until(executor, lambda: len(collector.odom) >= n_expected, 90.0)
+        assert heard, (f'{len(collector.odom)} of {n_expected} odometry steps heard; exit '
+                       f'codes (None: running): {[p.poll() for p in procs]}')
         assert plant.wait(timeout=30) == 0, 'the plant exits 0 at its duration'
         spin_until(executor, lambda: False, 0.3)
     finally:
