@@ -19,7 +19,7 @@ from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header, String
 
 from mobile_robot_control.core import spec as S
@@ -309,9 +309,10 @@ def test_the_recorder_asks_what_every_publisher_offers():
     def offers(*profiles):
         return [SimpleNamespace(qos_profile=p) for p in profiles]
     got = adapt_request_to_offers(offers(_qos(REL, TL), _qos(REL, TL)))
-    assert (got.reliability, got.durability, got.depth) == (REL, TL, 100)
+    assert (got.reliability, got.durability, got.history) == (REL, TL, HistoryPolicy.KEEP_ALL)
     got = adapt_request_to_offers(offers(_qos(REL, TL), _qos(BE, VOL)), depth=7)
-    assert (got.reliability, got.durability, got.depth) == (BE, VOL, 7)
+    assert (got.reliability, got.durability, got.history, got.depth) == (
+        BE, VOL, HistoryPolicy.KEEP_LAST, 7)
     for offered in (_qos(REL, TL), _qos(BE, VOL)):
         assert incompatibility(offered, got) is None
     got = adapt_request_to_offers([])

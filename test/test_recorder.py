@@ -186,6 +186,33 @@ def _start_recorder(executor, path, topics, pubs):
     return proc
 
 
+def test_a_recorder_far_behind_loses_none_of_a_reliable_topic(ctx, tmp_path):
+    """A burst of 3 x 100 reliable messages the recorder takes none of until it ends: all kept."""
+    ns = '/' + unique('behind')
+    executor = SingleThreadedExecutor(context=ctx)
+    talker = Node('talker', namespace=ns, context=ctx)
+    pub = talker.create_publisher(String, 'burst', PUB_QOS)  # keep-last 100, as the loop
+    rec_node = Node('recorder_behind', namespace=ns, context=ctx)
+    rec = Recorder(rec_node, tmp_path / 'behind.mcap', topics=['burst'])
+    n = 3 * PUB_QOS.depth
+    for node in (talker, rec_node):
+        executor.add_node(node)
+    try:
+        assert spin_until(executor, lambda: rec.hears(f'{ns}/burst')
+                          and pub.get_subscription_count() == 1)
+        for i in range(n):  # no spin in between: the recorder falls n messages behind
+            pub.publish(String(data=str(i)))
+        assert spin_until(executor, lambda: rec.message_counts.get(f'{ns}/burst', 0) >= n,
+                          20.0), f'{rec.message_counts} of {n} recorded'
+    finally:
+        rec.close()
+        for node in (talker, rec_node):
+            node.destroy_node()
+        executor.shutdown()
+    got = [m.ros_msg.data for m in read_ros2_messages(str(tmp_path / 'behind.mcap'))]
+    assert got == [str(i) for i in range(n)], 'every message, in order'
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_recorder_process_closes_the_file_on_a_signal(ctx, tmp_path, sig):

@@ -27,7 +27,7 @@ REALTIME_INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
-RECORD_DEPTH = 100  # the recorder's keep-last depth
+RECORD_DEPTH = 100  # the recorder's keep-last depth of a best-effort topic
 
 
 def input_qos(lockstep):
@@ -84,7 +84,10 @@ def adapt_request_to_offers(infos, depth=RECORD_DEPTH):
     Return the subscription QoS that receives from every publisher in ``infos``.
 
     As rosbag2: reliable only if all publishers are reliable, transient-local only if all
-    are (then their latched messages are received too); keep-last ``depth``.
+    are (then their latched messages are received too). A reliable topic is kept whole
+    (keep-all): a recorder that falls behind its publishers, a lockstep loop that runs faster
+    than a bag is written, loses none of what it was sent (with keep-last 100 it lost all but
+    the newest 100). A best-effort topic keeps the newest ``depth``.
     """
     profiles = [i.qos_profile for i in infos]
     reliable = bool(profiles) and all(
@@ -92,7 +95,7 @@ def adapt_request_to_offers(infos, depth=RECORD_DEPTH):
     latched = bool(profiles) and all(
         p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST, depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
