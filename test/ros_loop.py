@@ -16,9 +16,10 @@ from sensor_msgs.msg import JointState
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
 
-# The observer keeps every sample it is sent: it is not in the loop's pacing, so a test
-# process slower than the four nodes falls behind them, and with keep-last 100 it lost the
-# samples it had not yet taken (a lockstep run of 501 steps then never reached its count).
+# An observer of nodes in other processes keeps every sample it is sent: it is not in the
+# loop's pacing, so a test process slower than the four nodes falls behind them, and with
+# keep-last 100 it lost the samples it had not yet taken (a lockstep run of 501 steps then
+# never reached its count).
 OBSERVER_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=LOOP_QOS.reliability,
                           durability=LOOP_QOS.durability)
 
@@ -27,24 +28,28 @@ class Collector(Node):
     """
     Subscribes the loop's outputs and keeps the last message of each stamp.
 
-    ``odom_delay_s`` makes it a slow observer: it sleeps that long on every odometry message,
-    so that the loop runs ahead of it (a recorder on a loaded machine).
+    ``keep_all``: for nodes in other processes, which the observer does not pace (it keeps all
+    it is sent); on the nodes' own executor it is paced with them, and keep-last 100 bounds
+    the work of a test that floods the loop with re-sent states. ``odom_delay_s`` makes it a
+    slow observer: it sleeps that long on every odometry message, so that the loop runs ahead
+    of it (a recorder on a loaded machine).
     """
 
-    def __init__(self, namespace='', odom_delay_s=0.0, **kwargs):
+    def __init__(self, namespace='', odom_delay_s=0.0, keep_all=False, **kwargs):
         super().__init__('collector', namespace=namespace, **kwargs)
         self.odom_delay_s = odom_delay_s
+        self.qos = qos = OBSERVER_QOS if keep_all else LOOP_QOS
         self.odom, self.wrench, self.state, self.cmd, self.ref, self.err = ({} for _ in range(6))
         self.subs = {
-            'odom': self.create_subscription(Odometry, 'odom', self._odom, OBSERVER_QOS),
-            'reference': self.create_subscription(Odometry, 'reference', self._ref, OBSERVER_QOS),
+            'odom': self.create_subscription(Odometry, 'odom', self._odom, qos),
+            'reference': self.create_subscription(Odometry, 'reference', self._ref, qos),
             'cmd_wrench': self.create_subscription(WrenchStamped, 'cmd_wrench', self._wrench,
-                                                   OBSERVER_QOS),
+                                                   qos),
             'controller_state': self.create_subscription(JointState, 'controller_state',
-                                                         self._state, OBSERVER_QOS),
-            'cmd_vel': self.create_subscription(TwistStamped, 'cmd_vel', self._cmd, OBSERVER_QOS),
+                                                         self._state, qos),
+            'cmd_vel': self.create_subscription(TwistStamped, 'cmd_vel', self._cmd, qos),
             'tracking_error': self.create_subscription(Vector3Stamped, 'tracking_error',
-                                                       self._err, OBSERVER_QOS),
+                                                       self._err, qos),
         }
 
     def matched(self, *names):

@@ -43,7 +43,7 @@ from mobile_robot_control.nodes.effort import effort_stamp_ns, EffortInterface
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from ros_helpers import unique
-from ros_loop import Collector, OBSERVER_QOS
+from ros_loop import Collector
 
 pytestmark = pytest.mark.ros
 
@@ -61,9 +61,9 @@ class EffortCollector(Collector):
         self.efforts, self.joints = {}, {}
         self.effort_messages = 0
         self.subs[EFFORT_TOPIC] = self.create_subscription(
-            Float64MultiArray, EFFORT_TOPIC, self._effort, OBSERVER_QOS)
+            Float64MultiArray, EFFORT_TOPIC, self._effort, self.qos)
         self.subs['joint_states'] = self.create_subscription(
-            JointState, 'joint_states', self._joints, OBSERVER_QOS)
+            JointState, 'joint_states', self._joints, self.qos)
 
     def _effort(self, m):
         # the stamp the controller answered, from the layout (a re-sent one: the same data)
@@ -159,7 +159,7 @@ def test_effort_loop_as_processes_equals_offline_simulation(ros_context):
     # a namespace of its own: no node of another test in this ROS domain can count as one of
     # the plant's three odometry subscribers (it would start before the collector hears it)
     ns = '/' + unique('effort_processes')
-    collector = EffortCollector(context=ros_context, namespace=ns)
+    collector = EffortCollector(context=ros_context, namespace=ns, keep_all=True)
     executor.add_node(collector)
     effort = ['-p', 'command_interface:=effort', '-p',
               'effort_joints:=[left_wheel_joint, right_wheel_joint]', '-r', f'__ns:={ns}']

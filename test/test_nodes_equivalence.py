@@ -74,7 +74,7 @@ def test_four_processes_equal_offline_simulation(ros_context):
 
     path = os.path.join(CONFIG, 'uncertain.yaml')
     executor = SingleThreadedExecutor(context=ros_context)
-    collector = Collector(context=ros_context, odom_delay_s=0.005)
+    collector = Collector(context=ros_context, odom_delay_s=0.005, keep_all=True)
     executor.add_node(collector)
     procs = []
     try:
