@@ -268,15 +268,16 @@ def integrate(f, x, t_start, h, n, inputs, noise=None):
                               (u2[0] - nf, u2[1] - nt))
             else:
                 u0 = u1 = u2 = (inputs[0] - nf, inputs[1] - nt)
-        k1 = f(th, v, w, u0[0], u0[1])
-        k2 = f(th + hh * k1[2], v + hh * k1[3], w + hh * k1[4], u1[0], u1[1])
-        k3 = f(th + hh * k2[2], v + hh * k2[3], w + hh * k2[4], u1[0], u1[1])
-        k4 = f(th + h * k3[2], v + h * k3[3], w + h * k3[4], u2[0], u2[1])
-        xc = xc + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
-        yc = yc + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
-        th = th + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
-        v = v + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
-        w = w + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
+        # the four stages, unpacked (x', y', th', v', w'): the hot loop of every simulation
+        a1, b1, c1, d1, e1 = f(th, v, w, u0[0], u0[1])
+        a2, b2, c2, d2, e2 = f(th + hh * c1, v + hh * d1, w + hh * e1, u1[0], u1[1])
+        a3, b3, c3, d3, e3 = f(th + hh * c2, v + hh * d2, w + hh * e2, u1[0], u1[1])
+        a4, b4, c4, d4, e4 = f(th + h * c3, v + h * d3, w + h * e3, u2[0], u2[1])
+        xc = xc + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        yc = yc + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+        th = th + h6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
+        v = v + h6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+        w = w + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4)
     return (xc, yc, th, v, w)
 
 
