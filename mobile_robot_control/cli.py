@@ -235,6 +235,9 @@ def report_main(argv=None, prog='report'):
     p.add_argument('--scenario', default=None,
                    help="scenario file (for the wheel radius and axle; default: the package's "
                         'robot)')
+    p.add_argument('--overview-only', action='store_true',
+                   help='write overview.png alone per robot, not Figs. 2-7 (a bag of many '
+                        'robots: a seventh of the drawing time)')
     args = p.parse_args(argv)
 
     def body():
@@ -243,7 +246,8 @@ def report_main(argv=None, prog='report'):
         robot = load_scenario(resolve_scenario(args.scenario)).plant().robot \
             if args.scenario else None
         try:
-            metrics = write_report(args.bag, args.out, robot=robot)
+            metrics = write_report(args.bag, args.out, robot=robot,
+                                   paper_figures=not args.overview_only)
         except BagError as e:
             raise UsageError(str(e)) from None
         except ValueError as e:

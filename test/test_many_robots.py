@@ -105,7 +105,8 @@ def test_each_robot_has_its_own_metrics_as_when_alone(five_robot_run, namespaced
     bag, clocks = five_robot_run
     assert clocks == [int(DURATION * 1e9)] * ROBOTS, 'each robot ran on its own clock'
     out = tmp_path / 'report'
-    metrics = write_report(str(bag), str(out))
+    # overview.png alone: Figs. 2-7 of five robots took 20 s here (test_report_demo draws them)
+    metrics = write_report(str(bag), str(out), paper_figures=False)
     assert sorted(metrics) == [f'/robot_{i}' for i in range(ROBOTS)]
     finals = set()
     for i in range(ROBOTS):
@@ -118,6 +119,7 @@ def test_each_robot_has_its_own_metrics_as_when_alone(five_robot_run, namespaced
         sub = out / f'robot_{i}'
         assert json.loads((sub / 'metrics.json').read_text())['iae'] == got['iae']
         assert (sub / 'overview.png').stat().st_size > 5_000
+        assert sorted(p.name for p in sub.glob('*.png')) == ['overview.png']
     assert len(finals) == ROBOTS, 'the robots really differ'
     assert '## Robot `/robot_4`' in (out / 'report.md').read_text()
 

@@ -68,6 +68,19 @@ def test_report_cli_regenerates_the_report(demo_run, tmp_path):
     assert all((tmp_path / name).exists() for name in FIGURES)
 
 
+def test_report_overview_only_writes_the_overview_and_the_same_metrics(demo_run, tmp_path):
+    """``report --overview-only``: overview.png, metrics.json and report.md; no Figs. 2-7."""
+    from mobile_robot_control.cli import report_main
+    out, _ = demo_run
+    assert report_main([str(out / 'run.mcap'), '--out', str(tmp_path), '--scenario',
+                        os.path.join(CONFIG, 'uncertain.yaml'), '--overview-only']) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['metrics.json', 'overview.png',
+                                                          'report.md']
+    assert json.loads((tmp_path / 'metrics.json').read_text()) == \
+        json.loads((out / 'metrics.json').read_text())
+    assert '![overview.png](overview.png)' in (tmp_path / 'report.md').read_text()
+
+
 @pytest.mark.parametrize('content', [b'', b'not an mcap file at all', b'\x89MCAP0\r\n\x01'])
 def test_report_on_a_bad_file_is_one_line_and_exit_2(tmp_path, content):
     """Empty, non-MCAP or truncated input: one line on stderr, exit code 2, no traceback."""

@@ -86,11 +86,16 @@ def _zoom_velocity(ax, s):
     ax.set_ylim(lo - pad, hi + pad)
 
 
-def write_figures(series, out_dir, title=''):
-    """Write Figs. 2-7 and ``overview.png`` into ``out_dir``; return the file paths."""
+def write_figures(series, out_dir, title='', paper=True):
+    """
+    Write Figs. 2-7 and ``overview.png`` into ``out_dir``; return the file paths.
+
+    ``paper=False``: ``overview.png`` alone (it holds every panel of Figs. 2-7), about a
+    seventh of the drawing time: for bags of many robots.
+    """
     os.makedirs(out_dir, exist_ok=True)
     paths = []
-    for name, draw in PAPER_FIGURES:
+    for name, draw in PAPER_FIGURES if paper else ():
         fig, ax = plt.subplots(figsize=(6.0, 4.5))
         draw(ax, series)
         if 'velocity' in name:

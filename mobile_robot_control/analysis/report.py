@@ -13,6 +13,7 @@ The bag is read and every robot's series and metrics computed before anything is
 a report that fails creates nothing (and removes the output folder if it created it).
 """
 
+import functools
 import json
 import os
 import shutil
@@ -88,9 +89,11 @@ def metrics_of_series(series):
                            series['rho_hat'])
 
 
-def write_report(path, out_dir, robot=None, title=None):
+def write_report(path, out_dir, robot=None, title=None, paper_figures=True):
     """
     Write figures, ``metrics.json`` and ``report.md`` for every robot in the bag.
+
+    ``paper_figures=False`` writes ``overview.png`` alone per robot, not Figs. 2-7.
 
     Returns ``{namespace: metrics}``. One robot at the root goes straight into ``out_dir``;
     namespaced robots get a sub-folder each. Raises :class:`~..bag.reader.BagError` or
@@ -106,7 +109,8 @@ def write_report(path, out_dir, robot=None, title=None):
         raise ValueError(f'{out_dir}: exists and is not a folder')
     created = not os.path.exists(out_dir)
     try:
-        return _write(path, out_dir, runs, title, write_figures)
+        return _write(path, out_dir, runs, title,
+                      functools.partial(write_figures, paper=paper_figures))
     except BaseException:
         if created:
             shutil.rmtree(out_dir, ignore_errors=True)
