@@ -109,7 +109,8 @@ def main(argv=None):
     """Print the markdown section of the before/after comparison."""
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--baseline', default=DEFAULT_BASELINE, help='git revision to compare')
-    ap.add_argument('--repeats', type=int, default=5, help='fresh processes per tree and measurement')
+    ap.add_argument('--repeats', type=int, default=5,
+                    help='fresh processes per tree and measurement')
     ap.add_argument('--n', type=int, default=10000, help='robots of (b)')
     ap.add_argument('--duration', type=float, default=1.0, help='simulated time of (b) [s]')
     args = ap.parse_args(argv)
@@ -150,7 +151,7 @@ def main(argv=None):
         f"({med['baseline']:.3f}) | {best['current']:.3f} ({med['current']:.3f}) | "
         f"{ratio:.2f} ({med['current'] / med['baseline']:.2f}) | <= {GOAL_A_RATIO:.2f} | "
         f"{'met' if met_a else 'MISSED'} |",
-        f"| (b) `simulate_batch()` N = {args.n:,}, us per robot-step | "
+        f'| (b) `simulate_batch()` N = {args.n:,}, us per robot-step | '
         f"{us_best['baseline']:.3f} ({us['baseline']:.3f}) | {us_best['current']:.3f} "
         f"({us['current']:.3f}) | {us_best['current'] / us_best['baseline']:.2f} | "
         f"< {GOAL_B_US} us | {'met' if met_b else 'MISSED'} |",
