@@ -16,10 +16,10 @@ from sensor_msgs.msg import JointState
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
 
-# An observer of nodes in other processes keeps every sample it is sent: it is not in the
-# loop's pacing, so a test process slower than the four nodes falls behind them, and with
-# keep-last 100 it lost the samples it had not yet taken (a lockstep run of 501 steps then
-# never reached its count).
+# A test's subscriber that must not lose what it was sent keeps it all. An observer of nodes
+# in other processes is not in the loop's pacing, so a test process slower than the nodes
+# falls behind them, and with keep-last 100 it lost the samples it had not yet taken (a
+# lockstep run of 501 steps then never reached its count; the viewer test lost odometry).
 OBSERVER_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=LOOP_QOS.reliability,
                           durability=LOOP_QOS.durability)
 

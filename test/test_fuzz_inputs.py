@@ -33,7 +33,6 @@ import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from mobile_robot_control.nodes.conversions import ns_to_stamp
@@ -42,6 +41,7 @@ from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNod
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import CLOCK_QOS, LOOP_QOS
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+from ros_loop import OBSERVER_QOS
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -53,7 +53,6 @@ SLOW_CALLBACK_S = 0.5
 TAKE_TIMEOUT_S = 10.0
 # a moderate count for the suite; FUZZ_EXAMPLES=500 explores further (then not derandomized)
 EXAMPLES = int(os.environ.get('FUZZ_EXAMPLES', '8'))
-KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 NOT_CHECKED = ('/rosout', '/parameter_events', '/diagnostics')  # text, not numbers
 
 # the float fields each message type carries, in the order the generated values fill them
@@ -205,7 +204,7 @@ class Harness:
             if pub.topic_name not in NOT_CHECKED:
                 self.probe.create_subscription(
                     pub.msg_type, pub.topic_name,
-                    lambda m, t=pub.topic_name: self.outputs.append((t, m)), KEEP_ALL)
+                    lambda m, t=pub.topic_name: self.outputs.append((t, m)), OBSERVER_QOS)
         assert self.spin_until(lambda: all(p.get_subscription_count() > 0
                                            for p in self.pubs.values()))
         if isinstance(self.node, PlantSimulatorNode) and self.lockstep:

@@ -24,10 +24,11 @@ import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from ros_helpers import FIXTURE_BAG, make_context, node_command, shutdown_context, \
     spin_until, unique
+# everything the player sends is kept: the test is about discovery, not queue depth
+from ros_loop import OBSERVER_QOS
 from std_msgs.msg import String
 
 from mobile_robot_control.bag.reader import read_raw
@@ -40,8 +41,6 @@ from mobile_robot_control.nodes.player import PlayerNode
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-# Everything the player sends is kept: the test is about discovery, not queue depth.
-KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 # rosbag2's talker bag: reliable, volatile, integer enums (metadata version 4)
 TALKER_QOS = ('- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n  deadline:\n'
               '    sec: 0\n    nsec: 0\n  lifespan:\n    sec: 0\n    nsec: 0\n  liveliness: 1\n'
@@ -102,7 +101,7 @@ def talker_bag(path, n=10, period_ns=100_000_000, summary_channels=True):
 
 
 def _listen(node, topic, msg_type, got):
-    node.create_subscription(msg_type, topic, got.append, KEEP_ALL, raw=True)
+    node.create_subscription(msg_type, topic, got.append, OBSERVER_QOS, raw=True)
 
 
 def _play_to_running_subscriber(ctx, bag, topic, msg_type, *params, want=None):
@@ -173,7 +172,7 @@ def test_topics_match_with_or_without_a_leading_slash(ctx, tmp_path, bag_names, 
     executor = SingleThreadedExecutor(context=ctx)
     listener = Node('listener', context=ctx)
     got = []
-    listener.create_subscription(String, '/topic', got.append, KEEP_ALL)
+    listener.create_subscription(String, '/topic', got.append, OBSERVER_QOS)
     player = PlayerNode(context=ctx, parameter_overrides=[
         Parameter('bag', value=str(bag)), Parameter('topics', value=topics),
         Parameter('rate', value=100.0)])
@@ -237,7 +236,7 @@ def test_discovery_pending_names_the_topics(ctx, tmp_path):
     try:
         assert player.discovery_pending() == ([], ['/odom'])
         got = []
-        listener.create_subscription(Odometry, '/odom', got.append, KEEP_ALL)
+        listener.create_subscription(Odometry, '/odom', got.append, OBSERVER_QOS)
         # the wait ends with the subscription (not after an hour)
         assert spin_until(executor, lambda: player.done.done() and len(got) == 3, 30.0)
         assert player.discovery_pending() == ([], [])

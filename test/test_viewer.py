@@ -30,15 +30,14 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile
 import websockets
 
 from conftest import CONFIG, spin_until
 from entry_points import command, source_env
 from mobile_robot_control.core.spec import default
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
-from mobile_robot_control.nodes.qos import LOOP_QOS
 from ros_helpers import unique
+from ros_loop import OBSERVER_QOS
 from viewer_process import Viewer
 
 pytestmark = pytest.mark.ros
@@ -82,12 +81,6 @@ def test_it_listens_on_localhost_only_by_default(viewer):
     assert _listening_addresses(viewer.port) == ['0100007F']
 
 
-# The test's own subscriber keeps every message (the loop's depth of 100 lost some while this
-# process, on a loaded machine, fell behind the lockstep run)
-KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=LOOP_QOS.reliability,
-                      durability=LOOP_QOS.durability)
-
-
 class Collector(Node):
     """The test's own DDS view of the loop: every odom and reference message."""
 
@@ -97,7 +90,7 @@ class Collector(Node):
         for topic in self.got:
             self.create_subscription(Odometry, topic,
                                      lambda m, t=topic: self.got[t].setdefault(
-                                         stamp_ns(m.header.stamp), m), KEEP_ALL)
+                                         stamp_ns(m.header.stamp), m), OBSERVER_QOS)
 
 
 def _message_class(channel):
