@@ -202,3 +202,119 @@ def test_a_clean_up_that_hangs_says_where_and_exits_1(stuck):
     else:
         assert proc.returncode == 0 and proc.stdout == 'cleaned up\n', proc
         assert 'Traceback' not in proc.stderr and 'Thread' not in proc.stderr, proc.stderr
+
+
+def _blocked(status):
+    """Return the set of signal numbers in the ``SigBlk`` mask of a /proc status text."""
+    mask = int(next(line.split()[1] for line in status.splitlines()
+                    if line.startswith('SigBlk:')), 16)
+    return {s for s in range(1, 65) if mask & (1 << (s - 1))}
+
+
+@pytest.mark.skipif(not os.path.isdir('/proc/self/task'), reason='needs Linux /proc')
+@pytest.mark.parametrize('kind', EXECUTORS)
+def test_only_the_main_thread_of_a_node_process_takes_sigint_and_sigterm(kind, tmp_path):
+    """
+    In a running node process, every thread but the main one blocks SIGINT and SIGTERM.
+
+    The kernel gives a signal sent to the process to any thread that does not block it; the
+    middleware's threads (several) inherit the mask of the thread that started them. The
+    node process then ends on SIGINT with status 0.
+    """
+    err = tmp_path / 'node.err'
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'mobile_robot_control.nodes.kinematic_commander', '--ros-args',
+         '-p', 'time_mode:=realtime', '-p', f'executor:={kind}', '-r',
+         f'__ns:={NAMESPACE}_mask'], stderr=open(err, 'w'))
+    try:
+        deadline = time.monotonic() + 60.0
+        while 'realtime at' not in err.read_text() and proc.poll() is None:
+            assert time.monotonic() < deadline, err.read_text()
+            time.sleep(0.05)
+        tasks = f'/proc/{proc.pid}/task'
+        stop = {signal.SIGINT, signal.SIGTERM}
+        # the start line is logged while the node is built, the main thread's block on
+        while stop & _blocked(open(f'{tasks}/{proc.pid}/status').read()):
+            assert proc.poll() is None and time.monotonic() < deadline, \
+                f'the main thread takes both signals once started: {err.read_text()}'
+            time.sleep(0.05)
+        masks = {int(t): _blocked(open(f'{tasks}/{t}/status').read()) for t in os.listdir(tasks)}
+        others = {t: m for t, m in masks.items() if t != proc.pid}
+        assert len(others) >= 2, f'the middleware runs threads: {sorted(masks)}'
+        takers = [t for t, m in others.items() if stop - m]
+        assert not takers, 'threads that take SIGINT or SIGTERM: ' + ', '.join(
+            f'{t} ({open(f"{tasks}/{t}/comm").read().strip()})' for t in takers)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=EXIT_S) == 0, err.read_text()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=5)
+
+
+HELD = """
+import os, signal, time
+from mobile_robot_control.nodes.executor import clean_up
+def step():
+    print('cleaning up', flush=True)
+    os.kill(os.getpid(), signal.SIGTERM)
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.2)
+    print('cleaned up', flush=True)
+clean_up(None, step)
+print('exits', flush=True)
+"""
+
+
+def test_a_signal_during_the_clean_up_neither_breaks_it_off_nor_ends_the_process():
+    """
+    SIGTERM and SIGINT sent during ``clean_up`` are held: it finishes and the process exits 0.
+
+    Here without rclpy's handlers: SIGTERM's default action killed the process in the
+    middle of its clean-up (status -15), and SIGINT's ``KeyboardInterrupt`` broke it off.
+    """
+    proc = subprocess.run([sys.executable, '-c', HELD], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc
+    assert proc.stdout == 'cleaning up\ncleaned up\nexits\n', proc
+
+
+SLOW = """
+import sys, time
+from rclpy.node import Node
+from mobile_robot_control.nodes.executor import run
+
+class SlowCallback(Node):
+    def __init__(self):
+        super().__init__('slow_callback')
+        self.create_timer(0.05, self.tick)
+
+    def tick(self):
+        print('in the callback', flush=True)
+        time.sleep(1.0)
+        print('callback finished', flush=True)
+
+sys.exit(run(SlowCallback))
+"""
+
+
+def test_sigint_ends_the_spin_after_the_running_callback_not_inside_it():
+    """
+    A SIGINT that arrives during a callback lets it finish; the spin ends; the process exits 0.
+
+    Before, the first SIGINT raised ``KeyboardInterrupt`` wherever the interpreter was: in
+    the callback (which never finished), or in rclpy's executor between two of its lines.
+    """
+    proc = subprocess.Popen([sys.executable, '-c', SLOW], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline() == 'in the callback\n'
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=EXIT_S)
+        assert proc.returncode == 0, err
+        assert out == 'callback finished\n', (out, err)
+        assert 'Traceback' not in err, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=5)

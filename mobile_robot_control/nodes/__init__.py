@@ -11,3 +11,11 @@ node's time, its start-up line), ``conversions`` (messages <-> numbers), ``effor
 ros2_control effort command of the controller and the plant: joint order, the step's stamp
 in the layout) and ``executor`` (``run()``).
 """
+
+import importlib as _importlib
+
+from .signals import signals_to_the_main_thread as _signals_to_the_main_thread
+
+with _signals_to_the_main_thread():  # the threads that numpy (OpenBLAS's workers) and rclpy
+    for _library in ('numpy', 'rclpy'):  # (the middleware's) start as they load: see signals
+        _importlib.import_module(_library)

@@ -31,7 +31,8 @@ from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import clean_up, executor_kind, interrupt_once, make_executor, SLICE_S
+from .executor import (clean_up, executor_kind, interrupt_once, make_executor,
+                       signals_to_the_main_thread, SLICE_S)
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
@@ -213,23 +214,28 @@ def main(args=None):
     opts = _parse(argv)
     visualizer = start_visualizer(argv) if opts.visualize else None
     interrupt_once()
-    rclpy.init(args=argv)
+    with signals_to_the_main_thread():
+        rclpy.init(args=argv)
     executor = None
     loop = None
     recorder = None
     try:
-        loop = Loop(None, duration_s=opts.duration)
-        # one executor for the process: the plant's executor parameter (the file's /** one)
-        executor = make_executor(executor_kind(loop.plant))
-        loop.add_to(executor)
-        loop.plant.hold = visualizer is not None or bool(opts.record)
-        duration = loop.plant.params.values['duration_s']
-        if duration <= 0.0:
-            raise ParameterError('duration_s', 'bringup needs --duration or a plant duration_s')
+        with signals_to_the_main_thread():  # the middleware's threads start here
+            loop = Loop(None, duration_s=opts.duration)
+            # one executor for the process: the plant's executor parameter (the file's /** one)
+            executor = make_executor(executor_kind(loop.plant))
+            loop.add_to(executor)
+            loop.plant.hold = visualizer is not None or bool(opts.record)
+            duration = loop.plant.params.values['duration_s']
+            if duration <= 0.0:
+                raise ParameterError('duration_s',
+                                     'bringup needs --duration or a plant duration_s')
+            if opts.record:
+                from .recorder import RecorderNode
+                recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
+                executor.add_node(recorder)
+            executor.spin_once(timeout_sec=0.0)  # the EventsExecutor starts its timers' thread
         if opts.record:
-            from .recorder import RecorderNode
-            recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
-            executor.add_node(recorder)
             if not loop.wait_for_listeners(executor, timeout_s=30.0, recorder=recorder.recorder):
                 print('error: the recorder did not subscribe to every loop topic',
                       file=sys.stderr)

@@ -10,9 +10,9 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
   node on each wake-up, which is most of a step's cost in one process
   (benchmarks/RESULTS.md). Its ``spin()`` runs in C++ and never returns to the interpreter,
   so that SIGINT and SIGTERM were not served (measured: both ignored); :func:`spin` spins it
-  in slices of at most :data:`SLICE_S` instead, between which the interpreter runs rclpy's
-  signal handling: SIGINT raises ``KeyboardInterrupt``, SIGTERM (rclpy's handler shuts the
-  context down) ends the spin with ``ExternalShutdownException`` or ``rclpy.ok()`` false.
+  in slices of at most :data:`SLICE_S` instead, between which the interpreter runs the
+  signal handlers: SIGINT ends the spin (:func:`interrupt_once`), SIGTERM (rclpy's handler
+  shuts the context down) with ``ExternalShutdownException`` or ``rclpy.ok()`` false.
 - ``single``: ``rclpy.executors.SingleThreadedExecutor``, the classic one.
 """
 
@@ -28,6 +28,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
 from ..core.spec import EXECUTOR, EXECUTORS
+from .signals import hold_signals, signals_to_the_main_thread
 
 DEFAULT = EXECUTOR.default
 SLICE_S = 0.1   # longest time spin() stays in the executor without a look at signals
@@ -54,12 +55,13 @@ def executor_kind(node):
 
 def spin(executor, done=None, context=None):
     """
-    Spin ``executor`` until ``done`` (an ``rclpy.task.Future``, or None) or shutdown.
+    Spin ``executor`` until ``done`` (an ``rclpy.task.Future``, or None), shutdown or SIGINT.
 
-    In slices of :data:`SLICE_S` at most, so that signals are served with either executor.
+    In slices of :data:`SLICE_S` at most, so that signals are served with either executor;
+    a SIGINT taken by :func:`interrupt_once` ends it after the callback that runs.
     """
     ok = (context or rclpy.get_default_context()).ok
-    while ok() and (done is None or not done.done()):
+    while ok() and not interrupted() and (done is None or not done.done()):
         executor.spin_once(timeout_sec=SLICE_S)
 
 
@@ -71,17 +73,22 @@ def run(node_factory, args=None):
     executor is the node's ``executor`` parameter.
 
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
-    stderr and the process exits with status 2. SIGINT interrupts the node once; later ones
-    are ignored while it cleans up and exits (:func:`interrupt_once`).
+    stderr and the process exits with status 2. The first SIGINT ends the spin after the
+    callback that runs, later ones are ignored (:func:`interrupt_once`), and the clean-up
+    holds both SIGINT and SIGTERM (:func:`clean_up`). The middleware's threads never take
+    a signal (:func:`signals_to_the_main_thread`).
     """
-    interrupt_once()
-    rclpy.init(args=args)
+    interrupt_once(raise_interrupt=False)
+    with signals_to_the_main_thread():
+        rclpy.init(args=args)
     node = None
     executor = None
     try:
-        node = node_factory()
-        executor = make_executor(executor_kind(node))
-        executor.add_node(node)
+        with signals_to_the_main_thread():  # the middleware's threads start here
+            node = node_factory()
+            executor = make_executor(executor_kind(node))
+            executor.add_node(node)
+            executor.spin_once(timeout_sec=0.0)  # the EventsExecutor starts its timers' thread
         spin(executor, getattr(node, 'done', None))
     except (ParameterError, ScenarioError) as e:
         print(f'error: {e}', file=sys.stderr)
@@ -102,8 +109,11 @@ def clean_up(executor, *steps):
     """
     End a node process: the executor first, then ``steps`` (None: skipped), then rclpy.
 
-    Bounded (:func:`bounded_cleanup`); SIGINT is ignored from then on (:func:`interrupt_once`).
+    Bounded (:func:`bounded_cleanup`). SIGINT and SIGTERM are held from its start
+    (:func:`hold_signals`): a signal that arrives during the clean-up neither breaks it off
+    nor interrupts the middleware's teardown; the process exits without taking it.
     """
+    hold_signals()
     with bounded_cleanup():
         if executor is not None:
             executor.shutdown()
@@ -131,9 +141,24 @@ def bounded_cleanup(timeout_s=CLEANUP_S):
         faulthandler.cancel_dump_traceback_later()
 
 
-def interrupt_once():
+_INTERRUPTED = []  # the first SIGINT of the process, once taken (interrupt_once)
+
+
+def interrupted():
+    """Return True once the process has taken a SIGINT (:func:`interrupt_once`)."""
+    return bool(_INTERRUPTED)
+
+
+def interrupt_once(raise_interrupt=True):
     """
-    Make the first SIGINT raise ``KeyboardInterrupt`` and ignore every later one.
+    Take the first SIGINT (:func:`interrupted`) and ignore every later one.
+
+    ``raise_interrupt``: the first one raises ``KeyboardInterrupt`` (``bringup``, whose
+    loops do not look at :func:`interrupted`); False (:func:`run`): it only marks the
+    process interrupted, and :func:`spin` ends between two callbacks. A
+    ``KeyboardInterrupt`` falls wherever the interpreter is, inside rclpy's executor too:
+    seen once in about 220 node processes given a burst, a half-built ``rclpy.task.Task``
+    whose ``__del__`` printed a traceback at exit; and it broke a callback off midway.
 
     Called before ``rclpy.init`` (whose handler wakes the executors, then calls this one);
     :func:`ignore_interrupts` ends it once the clean-up is done. Ctrl-C on ``ros2 launch``
@@ -145,12 +170,12 @@ def interrupt_once():
     """
     if threading.current_thread() is not threading.main_thread():
         return
-    fired = []
 
     def on_sigint(signum, frame):
-        if not fired:
-            fired.append(signum)
-            raise KeyboardInterrupt
+        if not _INTERRUPTED:
+            _INTERRUPTED.append(signum)
+            if raise_interrupt:
+                raise KeyboardInterrupt
     signal.signal(signal.SIGINT, on_sigint)
 
 
