@@ -11,11 +11,14 @@ process gets SIGINT or SIGTERM and must exit 0. The lockstep loop on both execut
 the offline simulator in test_nodes_equivalence.py.
 """
 
+import inspect
 import os
+import re
 import signal
 import subprocess
 import sys
 import time
+import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
@@ -25,7 +28,7 @@ from rclpy.node import Node
 
 from conftest import CONFIG, spin_until
 from mobile_robot_control.core.spec import EXECUTOR, EXECUTORS
-from mobile_robot_control.nodes.executor import make_executor, SLICE_S
+from mobile_robot_control.nodes.executor import CLEANUP_S, make_executor, SLICE_S
 from mobile_robot_control.nodes.qos import LOOP_QOS
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -34,7 +37,7 @@ NODES = ('plant_simulator', 'kinematic_commander', 'dynamic_controller', 'refere
 NAMESPACE = f'/executors_{os.getpid()}'
 REPORTS = 2          # /diagnostics reports (1 s steady timer) seen from each node
 ODOMETRY = 200       # odometry messages at 100 Hz: the loop runs
-EXIT_S = 10.0        # bound on the exit after the signal (a slice is SLICE_S)
+EXIT_S = CLEANUP_S + 5.0  # bound on the exit after the signal (the clean-up's, and a margin)
 
 
 class Watcher(Node):
@@ -88,6 +91,24 @@ def _send(procs, sig):
         time.sleep(BURST_GAP_S)
 
 
+def _in_the_participant_deletion(err):
+    """
+    Whether ``err`` is the clean-up watchdog's dump with rclpy's last ``rcl_node_fini`` innermost.
+
+    That call deletes the process's DDS participant, where Fast DDS 2.14.5 can livelock when
+    peers leave at the same moment (``bounded_cleanup``'s docstring says what gdb showed):
+    about one node process in two hundred here. Any other stack, or status, is a failure.
+    """
+    from rclpy.node import Node
+    source, first = inspect.getsourcelines(Node.destroy_node)
+    line = first + next(i for i, text in enumerate(source)
+                        if '__node.destroy_when_not_in_use()' in text)
+    dump = re.split(r'Timeout \(\d+:\d\d:\d\d\)!', err, maxsplit=1)
+    frames = [f.strip() for f in dump[-1].splitlines() if f.strip().startswith('File ')]
+    return len(dump) == 2 and bool(frames) and \
+        frames[0].endswith(f'line {line} in destroy_node') and 'rclpy' in frames[0]
+
+
 @pytest.mark.parametrize('kind', EXECUTORS)
 @pytest.mark.parametrize('sig', [signal.SIGTERM, BURST], ids=['SIGTERM', 'SIGINT-burst'])
 def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_context, kind,
@@ -97,10 +118,13 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
 
     Properties: 200 odometry and reference messages arrive (the reference cart's ROS-time
     timer and the loop behind it run), two ``/diagnostics`` reports of every node (its
-    steady-clock timer), and each process exits with status 0 within 10 s of the signal,
-    with no traceback. The burst (a first SIGINT, then 19 more 5 ms apart, which cover a
-    single one) is Ctrl-C on ``ros2 launch``: the
-    terminal interrupts the whole process group, then launch signals each node again; with
+    steady-clock timer), and each process exits within ``EXIT_S`` of the signal, with no
+    traceback, and with status 0; except at most one process of the four, and only if the
+    clean-up watchdog ended it (status 1) inside the middleware's participant deletion
+    (:func:`_in_the_participant_deletion`: a Fast DDS livelock, seen once in about 200
+    processes, which the test reports as a warning). The burst (a first SIGINT, then 19
+    more 5 ms apart, which cover a single one) is Ctrl-C on ``ros2 launch``: the terminal
+    interrupts the whole process group, then launch signals each node again; with
     Python's own handler, a second interrupt broke the clean-up off (exit -2, or a node
     that launch had to kill).
     """
@@ -125,8 +149,14 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
         codes = {n: p.wait(timeout=EXIT_S) for n, p in procs.items()}
         errors = {n: (tmp_path / f'{n}.err').read_text() for n in NODES}
         what = 'a burst of SIGINTs' if sig == BURST else sig.name
-        assert codes == {n: 0 for n in NODES}, f'exit statuses after {what}: {codes} {errors}'
+        stuck = [n for n in NODES if codes[n] == 1 and _in_the_participant_deletion(errors[n])]
+        assert len(stuck) <= 1, f'{stuck} stuck in the middleware after {what}: {errors}'
+        assert {n: c for n, c in codes.items() if n not in stuck} == {
+            n: 0 for n in NODES if n not in stuck}, f'exit statuses after {what}: {codes} {errors}'
         assert not [n for n in NODES if 'Traceback' in errors[n]], errors
+        if stuck:
+            warnings.warn(f'{stuck[0]}: the Fast DDS participant deletion livelock (see '
+                          'nodes/executor.py bounded_cleanup); the watchdog ended it, status 1')
     finally:
         for p in procs.values():
             if p.poll() is None:

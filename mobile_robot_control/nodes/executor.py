@@ -133,6 +133,15 @@ def bounded_cleanup(timeout_s=CLEANUP_S):
     (rclpy's handler only shuts the context down) until something kills it. faulthandler's
     watchdog runs in C, without the interpreter's lock: it writes every thread's Python stack
     to stderr, then ends the process with status 1. Set below ``ros2 launch``'s 15 s SIGKILL.
+
+    Where it was seen: in rclpy's ``destroy_node``, at the node's last ``rcl_node_fini``,
+    which deletes the process's DDS participant. gdb showed Fast DDS 2.14.5's
+    ``DomainParticipant::set_listener(nullptr)`` (in ``rmw_fastrtps_shared_cpp``'s
+    ``destroy_participant``) spinning on ``steady_clock::now`` until no participant-listener
+    callback runs, while the receive thread that runs one (a peer participant's removal: the
+    peers end at the same moment) waits for the lock that loop holds. About one node process
+    in two hundred, when all of a loop's processes end at once (bursts of SIGINTs, under
+    load); nothing in this package can release it.
     """
     faulthandler.dump_traceback_later(timeout_s, exit=True)
     try:

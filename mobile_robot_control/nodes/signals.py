@@ -51,11 +51,10 @@ def hold_signals():
     Block SIGINT and SIGTERM in the main thread from now on: the clean-up has begun.
 
     With every other thread blocking them too, none takes them: a signal sent during the
-    clean-up waits until the process has exited. Measured before (test_executors.py, bursts
-    of 20 SIGINTs 5 ms apart, Ctrl-C on ``ros2 launch``): about one node process in two
-    hundred stayed in the middleware's teardown (``destroy_node``) until the
-    ``bounded_cleanup`` watchdog ended it with status 1. The watchdog still bounds the
-    clean-up; SIGKILL still ends it.
+    clean-up waits until the process has exited, and neither breaks the clean-up off (a
+    ``KeyboardInterrupt``, or SIGTERM's default action once rclpy has put its handler away)
+    nor interrupts a system call of the middleware's teardown. The ``bounded_cleanup``
+    watchdog still bounds the clean-up; SIGKILL still ends it.
     """
     if _can():
         signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
