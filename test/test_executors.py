@@ -91,6 +91,13 @@ def _send(procs, sig):
         time.sleep(BURST_GAP_S)
 
 
+def _end(proc):
+    """Kill ``proc`` if a failed test left it running (bounded)."""
+    if proc.poll() is None:
+        proc.kill()
+        proc.wait(timeout=5)
+
+
 def _in_the_participant_deletion(err):
     """
     Whether ``err`` is the clean-up watchdog's dump with rclpy's last ``rcl_node_fini`` innermost.
@@ -159,9 +166,7 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
                           'nodes/executor.py bounded_cleanup); the watchdog ended it, status 1')
     finally:
         for p in procs.values():
-            if p.poll() is None:
-                p.kill()
-                p.wait(timeout=5)
+            _end(p)
         watcher.destroy_node()
         executor.shutdown()
 
@@ -234,10 +239,10 @@ def test_a_clean_up_that_hangs_says_where_and_exits_1(stuck):
         assert 'Traceback' not in proc.stderr and 'Thread' not in proc.stderr, proc.stderr
 
 
-def _blocked(status):
-    """Return the set of signal numbers in the ``SigBlk`` mask of a /proc status text."""
-    mask = int(next(line.split()[1] for line in status.splitlines()
-                    if line.startswith('SigBlk:')), 16)
+def _blocked(task):
+    """Return the signal numbers in the ``SigBlk`` mask of a thread's /proc directory."""
+    with open(f'{task}/status') as status:
+        mask = int(next(line.split()[1] for line in status if line.startswith('SigBlk:')), 16)
     return {s for s in range(1, 65) if mask & (1 << (s - 1))}
 
 
@@ -264,11 +269,11 @@ def test_only_the_main_thread_of_a_node_process_takes_sigint_and_sigterm(kind, t
         tasks = f'/proc/{proc.pid}/task'
         stop = {signal.SIGINT, signal.SIGTERM}
         # the start line is logged while the node is built, the main thread's block on
-        while stop & _blocked(open(f'{tasks}/{proc.pid}/status').read()):
+        while stop & _blocked(f'{tasks}/{proc.pid}'):
             assert proc.poll() is None and time.monotonic() < deadline, \
                 f'the main thread takes both signals once started: {err.read_text()}'
             time.sleep(0.05)
-        masks = {int(t): _blocked(open(f'{tasks}/{t}/status').read()) for t in os.listdir(tasks)}
+        masks = {int(t): _blocked(f'{tasks}/{t}') for t in os.listdir(tasks)}
         others = {t: m for t, m in masks.items() if t != proc.pid}
         assert len(others) >= 2, f'the middleware runs threads: {sorted(masks)}'
         takers = [t for t, m in others.items() if stop - m]
@@ -277,9 +282,7 @@ def test_only_the_main_thread_of_a_node_process_takes_sigint_and_sigterm(kind, t
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=EXIT_S) == 0, err.read_text()
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=5)
+        _end(proc)
 
 
 HELD = """
@@ -345,6 +348,4 @@ def test_sigint_ends_the_spin_after_the_running_callback_not_inside_it():
         assert out == 'callback finished\n', (out, err)
         assert 'Traceback' not in err, err
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=5)
+        _end(proc)

@@ -121,7 +121,6 @@ def clean_up(executor, *steps):
             if step is not None:
                 step()
         rclpy.try_shutdown()
-    ignore_interrupts()
 
 
 @contextlib.contextmanager
@@ -170,7 +169,7 @@ def interrupt_once(raise_interrupt=True):
     whose ``__del__`` printed a traceback at exit; and it broke a callback off midway.
 
     Called before ``rclpy.init`` (whose handler wakes the executors, then calls this one);
-    :func:`ignore_interrupts` ends it once the clean-up is done. Ctrl-C on ``ros2 launch``
+    from the clean-up on, SIGINT is held (:func:`clean_up`). Ctrl-C on ``ros2 launch``
     interrupts every process of the terminal's group, and launch then sends each node a
     SIGINT of its own, often within milliseconds. With Python's handler, and SIGINT set to
     be ignored before the node, executor and context were shut down, two SIGINTs 0-20 ms
@@ -186,9 +185,3 @@ def interrupt_once(raise_interrupt=True):
             if raise_interrupt:
                 raise KeyboardInterrupt
     signal.signal(signal.SIGINT, on_sigint)
-
-
-def ignore_interrupts():
-    """Ignore SIGINT from now on: the clean-up is done and the process exits."""
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -54,7 +54,10 @@ def hold_signals():
     clean-up waits until the process has exited, and neither breaks the clean-up off (a
     ``KeyboardInterrupt``, or SIGTERM's default action once rclpy has put its handler away)
     nor interrupts a system call of the middleware's teardown. The ``bounded_cleanup``
-    watchdog still bounds the clean-up; SIGKILL still ends it.
+    watchdog still bounds the clean-up; SIGKILL still ends it. Without per-thread masks (not
+    POSIX), SIGINT is ignored instead.
     """
     if _can():
         signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    elif threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
