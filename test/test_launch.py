@@ -106,7 +106,11 @@ def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
     ref = {(o.header.stamp.sec, o.header.stamp.nanosec): o.pose.pose
            for o in messages[f'/{ns}/reference']}
     transforms = [t for m in messages['/tf'] for t in m.transforms]
-    assert len(transforms) == len(messages['/tf']) == 2 * STEPS, 'one per node and step'
+    sent = {(child, stamp) for child, poses in (('base_link', odom), ('reference', ref))
+            for stamp in poses}
+    got = {(t.child_frame_id, (t.header.stamp.sec, t.header.stamp.nanosec)) for t in transforms}
+    assert len(transforms) == len(messages['/tf']) == 2 * STEPS, \
+        ('one per node and step', 'missing', sorted(sent - got), 'extra', sorted(got - sent))
     by_child = {}
     for t in transforms:
         assert t.header.frame_id == 'odom'

@@ -11,6 +11,7 @@ import warnings
 from mcap.reader import NonSeekingReader
 from mcap_ros2.reader import read_ros2_messages
 import pytest
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -211,6 +212,41 @@ def test_a_recorder_far_behind_loses_none_of_a_reliable_topic(ctx, tmp_path):
         executor.shutdown()
     got = [m.ros_msg.data for m in read_ros2_messages(str(tmp_path / 'behind.mcap'))]
     assert got == [str(i) for i in range(n)], 'every message, in order'
+
+
+def test_closing_writes_what_has_arrived_but_was_not_taken(ctx, tmp_path):
+    """
+    Messages in the recorder's queues when it closes (its spin ended: a signal) are written.
+
+    The talker waits until the recorder's reader has acknowledged each message (they are in
+    its queue), and the recorder is closed without having spun once after: every one is in
+    the file, in order. A launch's shutdown signals the recorder while the last messages of
+    the run are in flight; before, they were dropped with the queue.
+    """
+    ns = '/' + unique('queued')
+    executor = SingleThreadedExecutor(context=ctx)
+    talker = Node('talker', namespace=ns, context=ctx)
+    pub = talker.create_publisher(String, 'last', PUB_QOS)
+    rec_node = Node('recorder_queued', namespace=ns, context=ctx)
+    rec = Recorder(rec_node, tmp_path / 'queued.mcap', topics=['last'])
+    n = 5
+    executor.add_node(talker)
+    executor.add_node(rec_node)
+    try:
+        assert spin_until(executor, lambda: rec.hears(f'{ns}/last')
+                          and pub.get_subscription_count() == 1)
+        executor.remove_node(rec_node)  # from here on nothing takes the recorder's messages
+        for i in range(n):
+            pub.publish(String(data=str(i)))
+        assert pub.wait_for_all_acked(Duration(seconds=20.0)), 'acknowledged by the reader'
+        assert rec.message_counts.get(f'{ns}/last', 0) == 0, 'none taken before the close'
+    finally:
+        rec.close()
+        for node in (talker, rec_node):
+            node.destroy_node()
+        executor.shutdown()
+    got = [m.ros_msg.data for m in read_ros2_messages(str(tmp_path / 'queued.mcap'))]
+    assert got == [str(i) for i in range(n)], 'every message that had arrived, in order'
 
 
 @pytest.mark.slow

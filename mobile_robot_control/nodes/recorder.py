@@ -14,7 +14,8 @@ with raw subscriptions: ``log_time`` is the receive time on the node's clock (si
 ``std_msgs/Header``, else ``log_time``. The subscription asks for reliable and
 transient-local delivery when every publisher offers it (as rosbag2 does), and the channel
 stores the QoS the publishers offered. The file is closed cleanly on shutdown, SIGINT or
-SIGTERM; a killed recorder leaves a file whose complete chunks can be read.
+SIGTERM, after the messages that have arrived and not been taken are written; a killed
+recorder leaves a file whose complete chunks can be read.
 """
 
 import functools
@@ -110,6 +111,7 @@ class Recorder:
         self._lock = threading.Lock()
         self._writer = BagWriter(self.path, overwrite=overwrite)
         self._subscriptions = {}
+        self._channels = {}  # topic: the first arguments of _on_message
         self._types = {}
         self._skipped = set()
         self._wanted = None
@@ -205,7 +207,8 @@ class Recorder:
             except SchemaError as e:
                 self._warn_once(topic, str(e))
                 return False
-        callback = functools.partial(self._on_message, channel, header_kind(cls), cls)
+        self._channels[topic] = (channel, header_kind(cls), cls)
+        callback = functools.partial(self._on_message, *self._channels[topic])
         self._subscriptions[topic] = self.node.create_subscription(
             cls, topic, callback, adapt_request_to_offers(infos, self.depth), raw=True,
             callback_group=self.callback_group)
@@ -230,8 +233,30 @@ class Recorder:
                 self._writer.write(channel, data, log_time,
                                    log_time if publish_time is None else publish_time)
 
+    def _drain(self):
+        """
+        Write the messages that have arrived and not been taken.
+
+        The spin has ended (a signal, a launch's shutdown) while the last messages of a run
+        were in the subscriptions' queues: they are the run's end, not to be lost.
+        """
+        for topic, sub in self._subscriptions.items():
+            channel = self._channels[topic]
+            while True:
+                try:
+                    with sub.handle:
+                        taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                except Exception:  # the subscription or its context is already gone
+                    break
+                if taken is None:
+                    break
+                self._on_message(*channel, taken[0])
+
     def close(self):
         """Stop recording and finish the file (summary and index); idempotent."""
+        if self.closed:
+            return
+        self._drain()
         with self._lock:
             if self.closed:
                 return
