@@ -27,8 +27,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from conftest import CONFIG, spin_until
+from ros_helpers import isolate, start_node
 from mobile_robot_control.core.spec import EXECUTOR, EXECUTORS
-from mobile_robot_control.nodes.executor import CLEANUP_S, make_executor, SLICE_S
+from mobile_robot_control.nodes.executor import CLEANUP_S, DELIVER_S, make_executor, SLICE_S
 from mobile_robot_control.nodes.qos import LOOP_QOS
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -349,3 +350,53 @@ def test_sigint_ends_the_spin_after_the_running_callback_not_inside_it():
         assert 'Traceback' not in err, err
     finally:
         _end(proc)
+
+
+LISTENER = """
+import sys
+import rclpy
+from nav_msgs.msg import Odometry
+from mobile_robot_control.nodes.qos import LOOP_QOS
+rclpy.init()
+node = rclpy.create_node('stopped_listener', namespace=sys.argv[1])
+heard = []
+def on_odom(_):
+    if not heard:
+        heard.append(1)
+        print('heard', flush=True)
+node.create_subscription(Odometry, 'odom', on_odom, LOOP_QOS)
+rclpy.spin(node)
+"""
+
+
+def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledged():
+    """
+    At its end (``duration_s``) the plant gives its subscribers a bounded time to acknowledge.
+
+    A subscriber that has stopped (SIGSTOP: it acknowledges nothing) holds the plant
+    :data:`DELIVER_S` at most; the plant says which topic was not acknowledged and exits 0.
+    Before, the plant left at once: a reliable message lost on its way (an overflowing
+    queue under load) was never sent again, and a recording of the run lacked its last step.
+    """
+    ns = f'/acked_{os.getpid()}'
+    isolate()
+    listener = subprocess.Popen([sys.executable, '-c', LISTENER, ns], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True,
+                                env=dict(os.environ, PYTHONUNBUFFERED='1'))
+    plant = None
+    try:
+        plant = start_node('plant_simulator', '-r', f'__ns:={ns}', '-p',
+                           'time_mode:=realtime', '-p', 'duration_s:=2.0')
+        assert listener.stdout.readline() == 'heard\n', 'the listener hears the plant'
+        listener.send_signal(signal.SIGSTOP)
+        out, err = plant.communicate(timeout=60)
+        assert plant.returncode == 0, err
+        assert 'Traceback' not in err, err
+        said = [line for line in err.splitlines() if 'not acknowledged' in line]
+        assert len(said) == 1 and f'{ns}/odom' in said[0], err
+        assert f'{DELIVER_S:g} s' in said[0], said
+    finally:
+        listener.send_signal(signal.SIGCONT)
+        for proc in (listener, plant):
+            if proc is not None:
+                _end(proc)

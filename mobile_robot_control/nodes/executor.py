@@ -21,8 +21,10 @@ import faulthandler
 import signal
 import sys
 import threading
+import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from ..core.errors import ParameterError
@@ -33,6 +35,7 @@ from .signals import hold_signals, signals_to_the_main_thread
 DEFAULT = EXECUTOR.default
 SLICE_S = 0.1   # longest time spin() stays in the executor without a look at signals
 CLEANUP_S = 10.0  # longest clean-up of a node process (bounded_cleanup)
+DELIVER_S = 1.0  # longest wait, at a node's own end, for its last messages to be acknowledged
 
 
 def make_executor(kind=DEFAULT, context=None):
@@ -69,8 +72,9 @@ def run(node_factory, args=None):
     """
     Jazzy ``main()`` body: init, construct, spin, clean up; bad parameters exit 2.
 
-    A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``). The
-    executor is the node's ``executor`` parameter.
+    A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``); it then
+    gives its subscribers :data:`DELIVER_S` at most to acknowledge its last messages
+    (:func:`deliver`). The executor is the node's ``executor`` parameter.
 
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
     stderr and the process exits with status 2. The first SIGINT ends the spin after the
@@ -89,7 +93,10 @@ def run(node_factory, args=None):
             executor = make_executor(executor_kind(node))
             executor.add_node(node)
             executor.spin_once(timeout_sec=0.0)  # the EventsExecutor starts its timers' thread
-        spin(executor, getattr(node, 'done', None))
+        done = getattr(node, 'done', None)
+        spin(executor, done)
+        if done is not None and done.done() and rclpy.ok():
+            said_undelivered(node, deliver(node))
     except (ParameterError, ScenarioError) as e:
         print(f'error: {e}', file=sys.stderr)
         return 2
@@ -103,6 +110,33 @@ def run(node_factory, args=None):
     finally:
         clean_up(executor, node.destroy_node if node is not None else None)
     return 0
+
+
+def deliver(node, timeout_s=DELIVER_S):
+    """
+    Wait until every subscriber has acknowledged the messages of ``node``'s publishers.
+
+    At most ``timeout_s`` in all; return the topics whose messages were not all acknowledged.
+    :func:`run` calls it when a node has ended by itself (its ``done``): a reliable message
+    lost on its way (a queue that overflowed under load) is sent again only while its
+    publisher exists, so that the last step of a run would otherwise be missing from what
+    its subscribers (a recorder) received. Best-effort publishers have nothing to wait for.
+    """
+    deadline = time.monotonic() + timeout_s
+    late = []
+    for pub in list(node.publishers):
+        left = max(0.0, deadline - time.monotonic())
+        if not pub.wait_for_all_acked(Duration(seconds=left)):
+            late.append(pub.topic_name)
+    return late
+
+
+def said_undelivered(node, topics, timeout_s=DELIVER_S):
+    """Warn once that the last messages on ``topics`` were not acknowledged (if any)."""
+    if topics:
+        node.get_logger().warning(
+            f'ending: the last messages on {", ".join(topics)} were not acknowledged by every '
+            f'subscriber within {timeout_s:g} s (a subscriber stopped or gone)')
 
 
 def clean_up(executor, *steps):
