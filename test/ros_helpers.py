@@ -9,9 +9,11 @@ conftest) picks one at random in 1..100 for the process. Discovery is limited to
 localhost; subprocesses inherit both variables.
 """
 
+import inspect
 import itertools
 import os
 import random
+import re
 import subprocess
 import sys
 import time
@@ -218,3 +220,21 @@ class WarningLogger:
 
     def __getattr__(self, name):
         return getattr(self.real, name)
+
+
+def in_the_participant_deletion(err):
+    """
+    Whether ``err`` is the clean-up watchdog's dump with rclpy's last ``rcl_node_fini`` innermost.
+
+    That call deletes the process's DDS participant, where Fast DDS 2.14.5 can livelock when
+    peers leave at the same moment (``bounded_cleanup``'s docstring says what gdb showed):
+    about one node process in two hundred here. Any other stack, or status, is a failure.
+    """
+    from rclpy.node import Node
+    source, first = inspect.getsourcelines(Node.destroy_node)
+    line = first + next(i for i, text in enumerate(source)
+                        if '__node.destroy_when_not_in_use()' in text)
+    dump = re.split(r'Timeout \(\d+:\d\d:\d\d\)!', err, maxsplit=1)
+    frames = [f.strip() for f in dump[-1].splitlines() if f.strip().startswith('File ')]
+    return len(dump) == 2 and bool(frames) and \
+        frames[0].endswith(f'line {line} in destroy_node') and 'rclpy' in frames[0]

@@ -11,9 +11,7 @@ process gets SIGINT or SIGTERM and must exit 0. The lockstep loop on both execut
 the offline simulator in test_nodes_equivalence.py.
 """
 
-import inspect
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -27,7 +25,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from conftest import CONFIG, spin_until
-from ros_helpers import isolate, start_node
+from ros_helpers import in_the_participant_deletion, isolate, start_node
 from mobile_robot_control.core.spec import EXECUTOR, EXECUTORS
 from mobile_robot_control.nodes.executor import CLEANUP_S, DELIVER_S, make_executor, SLICE_S
 from mobile_robot_control.nodes.qos import LOOP_QOS
@@ -99,24 +97,6 @@ def _end(proc):
         proc.wait(timeout=5)
 
 
-def _in_the_participant_deletion(err):
-    """
-    Whether ``err`` is the clean-up watchdog's dump with rclpy's last ``rcl_node_fini`` innermost.
-
-    That call deletes the process's DDS participant, where Fast DDS 2.14.5 can livelock when
-    peers leave at the same moment (``bounded_cleanup``'s docstring says what gdb showed):
-    about one node process in two hundred here. Any other stack, or status, is a failure.
-    """
-    from rclpy.node import Node
-    source, first = inspect.getsourcelines(Node.destroy_node)
-    line = first + next(i for i, text in enumerate(source)
-                        if '__node.destroy_when_not_in_use()' in text)
-    dump = re.split(r'Timeout \(\d+:\d\d:\d\d\)!', err, maxsplit=1)
-    frames = [f.strip() for f in dump[-1].splitlines() if f.strip().startswith('File ')]
-    return len(dump) == 2 and bool(frames) and \
-        frames[0].endswith(f'line {line} in destroy_node') and 'rclpy' in frames[0]
-
-
 @pytest.mark.parametrize('kind', EXECUTORS)
 @pytest.mark.parametrize('sig', [signal.SIGTERM, BURST], ids=['SIGTERM', 'SIGINT-burst'])
 def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_context, kind,
@@ -129,7 +109,7 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
     steady-clock timer), and each process exits within ``EXIT_S`` of the signal, with no
     traceback, and with status 0; except at most one process of the four, and only if the
     clean-up watchdog ended it (status 1) inside the middleware's participant deletion
-    (:func:`_in_the_participant_deletion`: a Fast DDS livelock, seen once in about 200
+    (``ros_helpers.in_the_participant_deletion``: a Fast DDS livelock, seen once in about 200
     processes, which the test reports as a warning). The burst (a first SIGINT, then 19
     more 5 ms apart, which cover a single one) is Ctrl-C on ``ros2 launch``: the terminal
     interrupts the whole process group, then launch signals each node again; with
@@ -157,7 +137,7 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
         codes = {n: p.wait(timeout=EXIT_S) for n, p in procs.items()}
         errors = {n: (tmp_path / f'{n}.err').read_text() for n in NODES}
         what = 'a burst of SIGINTs' if sig == BURST else sig.name
-        stuck = [n for n in NODES if codes[n] == 1 and _in_the_participant_deletion(errors[n])]
+        stuck = [n for n in NODES if codes[n] == 1 and in_the_participant_deletion(errors[n])]
         assert len(stuck) <= 1, f'{stuck} stuck in the middleware after {what}: {errors}'
         assert {n: c for n, c in codes.items() if n not in stuck} == {
             n: 0 for n in NODES if n not in stuck}, f'exit statuses after {what}: {codes} {errors}'

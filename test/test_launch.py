@@ -13,14 +13,17 @@ Every launch runs in a namespace of its own.
 
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
+import warnings
 
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 
 from conftest import REPO, ROS2_TOOLS, spin_until
+from ros_helpers import in_the_participant_deletion
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -66,6 +69,39 @@ def _finished_cleanly(out, names):
                    for line in out.splitlines()) for n in names)
 
 
+def _output_of(out, name):
+    """The lines ``ros2 launch`` printed of the process ``name``, without their prefix."""
+    prefix = re.compile(rf'^\[{re.escape(name)}-\d+\] ?')
+    return '\n'.join(prefix.sub('', line) for line in out.splitlines() if prefix.match(line))
+
+
+def _died_with_1(out, name):
+    """Whether launch says that the process ``name`` died with exit code 1."""
+    return any(line.startswith(f'[ERROR] [{name}-') and 'process has died' in line
+               and 'exit code 1,' in line for line in out.splitlines())
+
+
+def _assert_ended_cleanly(rc, out, names):
+    """
+    Exit 0, each of ``names`` finished cleanly, none died; except the middleware's livelock.
+
+    At most one of them may instead have died with status 1 inside the DDS participant's
+    deletion, ended by the clean-up watchdog (``ros_helpers.in_the_participant_deletion``:
+    Fast DDS 2.14.5, when peers leave at the same moment); the launch then exits 1
+    (``loop.launch.py`` reports a failed node), and the test warns. Anything else fails.
+    """
+    stuck = [n for n in names
+             if _died_with_1(out, n) and in_the_participant_deletion(_output_of(out, n))]
+    assert len(stuck) <= 1, (stuck, out)
+    assert _finished_cleanly(out, [n for n in names if n not in stuck]), out
+    if not stuck:
+        assert rc == 0 and 'has died' not in out, out
+        return
+    assert rc == 1 and out.count('process has died') == 1, out
+    warnings.warn(f'{stuck[0]}: the Fast DDS participant deletion livelock (see '
+                  'nodes/executor.py bounded_cleanup); the watchdog ended it, status 1')
+
+
 def _stamp(msg):
     t = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
     return t.sec, t.nanosec
@@ -90,9 +126,8 @@ def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
         finally:
             _stop(proc)
     out = log_path.read_text()
-    assert rc == 0, out
     assert 'plant_simulator has finished: shutting the loop down' in out, out
-    assert _finished_cleanly(out, NODES + ('recorder',)) and 'has died' not in out, out
+    _assert_ended_cleanly(rc, out, NODES + ('recorder',))
     messages = {}
     with open(bag, 'rb') as f:
         for m in read_ros2_messages(f):
@@ -152,7 +187,11 @@ def test_a_failing_node_ends_the_loop_launch_with_exit_1(launch_env, tmp_path):
 
 
 def test_sigint_stops_the_realtime_loop_launch_with_exit_0(launch_env, tmp_path, ros_context):
-    """A running real-time launch (odometry and wrenches seen): SIGINT ends every node, 0."""
+    """
+    A running real-time launch (odometry and wrenches seen): SIGINT ends every node, 0.
+
+    Except the middleware's livelock in one node's clean-up (:func:`_assert_ended_cleanly`).
+    """
     from geometry_msgs.msg import WrenchStamped
     from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
@@ -183,9 +222,7 @@ def test_sigint_stops_the_realtime_loop_launch_with_exit_0(launch_env, tmp_path,
     finally:
         probe.destroy_node()
         executor.shutdown()
-    out = log_path.read_text()
-    assert rc == 0, out
-    assert _finished_cleanly(out, NODES) and 'has died' not in out, out
+    _assert_ended_cleanly(rc, log_path.read_text(), NODES)
 
 
 def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_path,
@@ -249,8 +286,5 @@ def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_pa
     finally:
         probe.destroy_node()
         executor.shutdown()
-    out = log_path.read_text()
-    assert rc == 0, out
-    assert _finished_cleanly(out, ('reference_cart', 'kinematic_commander',
-                                   'dynamic_controller', 'wheel_odometry')), out
-    assert 'has died' not in out, out
+    _assert_ended_cleanly(rc, log_path.read_text(), ('reference_cart', 'kinematic_commander',
+                                                     'dynamic_controller', 'wheel_odometry'))
