@@ -332,6 +332,51 @@ def test_sigint_ends_the_spin_after_the_running_callback_not_inside_it():
         _end(proc)
 
 
+PUBLISHING = """
+import sys, time
+from rclpy.node import Node
+from std_msgs.msg import String
+from mobile_robot_control.nodes.executor import run
+
+class SlowPublisher(Node):
+    def __init__(self):
+        super().__init__('slow_publisher')
+        self.pub = self.create_publisher(String, 'slow', 10)
+        self.create_timer(0.05, self.tick)
+
+    def tick(self):
+        print('in the callback', flush=True)
+        time.sleep(1.0)
+        self.pub.publish(String(data='the end of the step'))
+        print('published', flush=True)
+
+sys.exit(run(SlowPublisher))
+"""
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_lets_the_running_callback_publish_then_ends_the_spin(sig):
+    """
+    SIGINT or SIGTERM during a callback: it still publishes, then the process exits 0.
+
+    Before, rclpy's own handler shut the context down from its signal thread at once: the
+    callback's publish failed ("publisher's context is invalid") and the executor logged
+    it as FATAL, on every Ctrl-C that came in the middle of a step.
+    """
+    isolate()
+    proc = subprocess.Popen([sys.executable, '-c', PUBLISHING], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline() == 'in the callback\n'
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=EXIT_S)
+        assert proc.returncode == 0, err
+        assert out == 'published\n', (out, err)
+        assert 'context is invalid' not in err and 'Exception in' not in err, err
+    finally:
+        _end(proc)
+
+
 LISTENER = """
 import sys
 import rclpy

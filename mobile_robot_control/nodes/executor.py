@@ -11,8 +11,7 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
   (benchmarks/RESULTS.md). Its ``spin()`` runs in C++ and never returns to the interpreter,
   so that SIGINT and SIGTERM were not served (measured: both ignored); :func:`spin` spins it
   in slices of at most :data:`SLICE_S` instead, between which the interpreter runs the
-  signal handlers: SIGINT ends the spin (:func:`interrupt_once`), SIGTERM (rclpy's handler
-  shuts the context down) with ``ExternalShutdownException`` or ``rclpy.ok()`` false.
+  signal handlers: the first SIGINT or SIGTERM ends the spin (:func:`interrupt_once`).
 - ``single``: ``rclpy.executors.SingleThreadedExecutor``, the classic one.
 """
 
@@ -26,11 +25,12 @@ import time
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
 from ..core.spec import EXECUTOR, EXECUTORS
-from .signals import hold_signals, signals_to_the_main_thread
+from .signals import hold_signals, signals_to_the_main_thread, STOP_SIGNALS
 
 DEFAULT = EXECUTOR.default
 SLICE_S = 0.1   # longest time spin() stays in the executor without a look at signals
@@ -77,14 +77,18 @@ def run(node_factory, args=None):
     (:func:`deliver`). The executor is the node's ``executor`` parameter.
 
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
-    stderr and the process exits with status 2. The first SIGINT ends the spin after the
-    callback that runs, later ones are ignored (:func:`interrupt_once`), and the clean-up
-    holds both SIGINT and SIGTERM (:func:`clean_up`). The middleware's threads never take
+    stderr and the process exits with status 2. The first SIGINT or SIGTERM ends the spin
+    after the callback that runs, later ones are ignored (:func:`interrupt_once`), and the
+    clean-up holds both (:func:`clean_up`). rclpy's own handlers are not installed: they
+    shut the context down at once, from their own thread, so that the running callback's
+    publish failed and the executor logged it as FATAL. The middleware's threads never take
     a signal (:func:`signals_to_the_main_thread`).
     """
-    interrupt_once(raise_interrupt=False)
+    interrupt_once(raise_interrupt=False, signals=STOP_SIGNALS)
     with signals_to_the_main_thread():
-        rclpy.init(args=args)
+        # without rclpy's handlers: they shut the context down from their own thread at
+        # once, and the callback that runs fails to publish its step
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     executor = None
     try:
@@ -183,17 +187,17 @@ def bounded_cleanup(timeout_s=CLEANUP_S):
         faulthandler.cancel_dump_traceback_later()
 
 
-_INTERRUPTED = []  # the first SIGINT of the process, once taken (interrupt_once)
+_INTERRUPTED = []  # the first stop signal of the process, once taken (interrupt_once)
 
 
 def interrupted():
-    """Return True once the process has taken a SIGINT (:func:`interrupt_once`)."""
+    """Return True once the process has taken a stop signal (:func:`interrupt_once`)."""
     return bool(_INTERRUPTED)
 
 
-def interrupt_once(raise_interrupt=True):
+def interrupt_once(raise_interrupt=True, signals=(signal.SIGINT,)):
     """
-    Take the first SIGINT (:func:`interrupted`) and ignore every later one.
+    Take the first of ``signals`` (:func:`interrupted`) and ignore every later one.
 
     ``raise_interrupt``: the first one raises ``KeyboardInterrupt`` (``bringup``, whose
     loops do not look at :func:`interrupted`); False (:func:`run`): it only marks the
@@ -202,8 +206,10 @@ def interrupt_once(raise_interrupt=True):
     seen once in about 220 node processes given a burst, a half-built ``rclpy.task.Task``
     whose ``__del__`` printed a traceback at exit; and it broke a callback off midway.
 
-    Called before ``rclpy.init`` (whose handler wakes the executors, then calls this one);
-    from the clean-up on, SIGINT is held (:func:`clean_up`). Ctrl-C on ``ros2 launch``
+    Called before ``rclpy.init``: in ``bringup`` rclpy's handler wakes the executors, then
+    calls this one; :func:`run` installs no rclpy handler, takes SIGTERM here too, and its
+    spin looks at :func:`interrupted` every :data:`SLICE_S`. From the clean-up on, both
+    signals are held (:func:`clean_up`). Ctrl-C on ``ros2 launch``
     interrupts every process of the terminal's group, and launch then sends each node a
     SIGINT of its own, often within milliseconds. With Python's handler, and SIGINT set to
     be ignored before the node, executor and context were shut down, two SIGINTs 0-20 ms
@@ -213,9 +219,10 @@ def interrupt_once(raise_interrupt=True):
     if threading.current_thread() is not threading.main_thread():
         return
 
-    def on_sigint(signum, frame):
+    def on_signal(signum, frame):
         if not _INTERRUPTED:
             _INTERRUPTED.append(signum)
             if raise_interrupt:
                 raise KeyboardInterrupt
-    signal.signal(signal.SIGINT, on_sigint)
+    for signum in signals:
+        signal.signal(signum, on_signal)
