@@ -425,3 +425,33 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
         for proc in (listener, plant):
             if proc is not None:
                 _end(proc)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_bringup_stopped_by_a_signal_mid_run_exits_130_without_a_failed_callback(sig):
+    """
+    ``bringup`` (the four nodes on one executor, always busy in lockstep) stopped mid-run.
+
+    It exits 130 (an interrupted run) after the callback that runs; before, rclpy's handler
+    shut the context down under it and the callback's publish failed, logged as FATAL.
+    """
+    isolate()
+    proc = subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.bringup',
+                             '--duration', '60', '--no-visualize', '--ros-args',
+                             '--params-file', os.path.join(CONFIG, 'paper.yaml')],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        seen = []
+        for line in proc.stderr:  # a line every 6 s of simulated time
+            seen.append(line)
+            if line.startswith('sim time') and float(line.split()[2]) >= 24.0:
+                break  # the loop has run for a while
+        assert seen and seen[-1].startswith('sim time'), seen
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=EXIT_S)
+        assert proc.returncode == 130, err
+        err = ''.join(seen) + err
+        assert 'context is invalid' not in err and 'Exception in' not in err, err
+        assert 'Traceback' not in err, err
+    finally:
+        _end(proc)

@@ -70,7 +70,7 @@ def _finished_cleanly(out, names):
 
 
 def _output_of(out, name):
-    """The lines ``ros2 launch`` printed of the process ``name``, without their prefix."""
+    """Return the lines ``ros2 launch`` printed of the process ``name``, without their prefix."""
     prefix = re.compile(rf'^\[{re.escape(name)}-\d+\] ?')
     return '\n'.join(prefix.sub('', line) for line in out.splitlines() if prefix.match(line))
 

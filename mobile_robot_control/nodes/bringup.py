@@ -28,14 +28,15 @@ import time
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import (clean_up, executor_kind, interrupt_once, make_executor,
-                       signals_to_the_main_thread, SLICE_S)
+from .executor import clean_up, executor_kind, interrupt_once, make_executor, spin_slice
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
+from .signals import signals_to_the_main_thread
 from ..core.dynamic import substitute_baseline
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
@@ -125,7 +126,7 @@ class Loop:
             if all(p.get_subscription_count() > 0 for p in pubs) and (
                     recorder is None or all(recorder.hears(p.topic_name) for p in pubs)):
                 return True
-            executor.spin_once(timeout_sec=0.05)
+            spin_slice(executor, 0.05)
         return False
 
     def destroy(self):
@@ -180,7 +181,7 @@ def wait_for_visualizer(executor, loop, proc, recorder=None,
             return f'the path_visualizer exited with status {proc.returncode}'
         if time.monotonic() > deadline:
             return f'the path_visualizer did not start within {timeout_s:g} s'
-        executor.spin_once(timeout_sec=0.05)
+        spin_slice(executor, 0.05)
     return None
 
 
@@ -200,7 +201,7 @@ def _drain(executor, recorder, quiet_s=0.3, timeout_s=5.0):
     deadline = time.monotonic() + timeout_s
     last, since = None, time.monotonic()
     while time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
+        spin_slice(executor, 0.05)
         counts = sum(recorder.recorder.message_counts.values())
         if counts != last:
             last, since = counts, time.monotonic()
@@ -215,7 +216,8 @@ def main(args=None):
     visualizer = start_visualizer(argv) if opts.visualize else None
     interrupt_once()
     with signals_to_the_main_thread():
-        rclpy.init(args=argv)
+        # without rclpy's handlers, which shut the context down under the running callback
+        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     executor = None
     loop = None
     recorder = None
@@ -250,9 +252,7 @@ def main(args=None):
         step = 1 if tty else max(1, int(duration // 10))
         last = -1
         while not loop.plant.done.done():
-            executor.spin_once(timeout_sec=SLICE_S)  # slices: signals are served
-            if not rclpy.ok():
-                return 130  # SIGTERM: rclpy shut the context down
+            spin_slice(executor)  # slices: a stop signal ends the run between callbacks
             sec = int(loop.plant.t_ns * 1e-9)
             if not opts.quiet and sec != last and sec % step == 0:
                 last = sec

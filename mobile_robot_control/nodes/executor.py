@@ -61,11 +61,24 @@ def spin(executor, done=None, context=None):
     Spin ``executor`` until ``done`` (an ``rclpy.task.Future``, or None), shutdown or SIGINT.
 
     In slices of :data:`SLICE_S` at most, so that signals are served with either executor;
-    a SIGINT taken by :func:`interrupt_once` ends it after the callback that runs.
+    a SIGINT or SIGTERM taken by :func:`interrupt_once` ends it after the callback that runs.
     """
     ok = (context or rclpy.get_default_context()).ok
     while ok() and not interrupted() and (done is None or not done.done()):
         executor.spin_once(timeout_sec=SLICE_S)
+
+
+def spin_slice(executor, timeout_s=SLICE_S):
+    """
+    Spin ``executor`` once (at most ``timeout_s``), then stop if a stop signal was taken.
+
+    For programs that spin in loops of their own (``bringup``): the signal, taken by
+    :func:`interrupt_once` without raising, becomes a ``KeyboardInterrupt`` here, between
+    two callbacks, never inside one.
+    """
+    executor.spin_once(timeout_sec=timeout_s)
+    if interrupted():
+        raise KeyboardInterrupt
 
 
 def run(node_factory, args=None):
@@ -84,7 +97,7 @@ def run(node_factory, args=None):
     publish failed and the executor logged it as FATAL. The middleware's threads never take
     a signal (:func:`signals_to_the_main_thread`).
     """
-    interrupt_once(raise_interrupt=False, signals=STOP_SIGNALS)
+    interrupt_once()
     with signals_to_the_main_thread():
         # without rclpy's handlers: they shut the context down from their own thread at
         # once, and the callback that runs fails to publish its step
@@ -195,26 +208,26 @@ def interrupted():
     return bool(_INTERRUPTED)
 
 
-def interrupt_once(raise_interrupt=True, signals=(signal.SIGINT,)):
+def interrupt_once():
     """
-    Take the first of ``signals`` (:func:`interrupted`) and ignore every later one.
+    Take the first SIGINT or SIGTERM (:func:`interrupted`) and ignore every later one.
 
-    ``raise_interrupt``: the first one raises ``KeyboardInterrupt`` (``bringup``, whose
-    loops do not look at :func:`interrupted`); False (:func:`run`): it only marks the
-    process interrupted, and :func:`spin` ends between two callbacks. A
-    ``KeyboardInterrupt`` falls wherever the interpreter is, inside rclpy's executor too:
+    It only marks the process interrupted: :func:`spin` (a node process) and
+    :func:`spin_slice` (``bringup``) end between two callbacks. A ``KeyboardInterrupt``
+    raised by the handler fell wherever the interpreter was, inside rclpy's executor too:
     seen once in about 220 node processes given a burst, a half-built ``rclpy.task.Task``
     whose ``__del__`` printed a traceback at exit; and it broke a callback off midway.
 
-    Called before ``rclpy.init``: in ``bringup`` rclpy's handler wakes the executors, then
-    calls this one; :func:`run` installs no rclpy handler, takes SIGTERM here too, and its
-    spin looks at :func:`interrupted` every :data:`SLICE_S`. From the clean-up on, both
-    signals are held (:func:`clean_up`). Ctrl-C on ``ros2 launch``
-    interrupts every process of the terminal's group, and launch then sends each node a
-    SIGINT of its own, often within milliseconds. With Python's handler, and SIGINT set to
-    be ignored before the node, executor and context were shut down, two SIGINTs 0-20 ms
-    apart ended 8 of 25 four-node loops with a node killed by the signal (exit -2, nothing
-    printed); in this order, none of 25 (100 processes). ``test_executors.py`` sends bursts.
+    Called before ``rclpy.init``, which is then told to install no handler of its own:
+    rclpy's handlers shut the context down at once, from their own thread, under the
+    callback that runs (its publish failed, logged as FATAL; ``bringup`` exited 1 with a
+    traceback). From the clean-up on, both signals are held (:func:`clean_up`). Ctrl-C on
+    ``ros2 launch`` interrupts every process of the terminal's group, and launch then sends
+    each node a SIGINT of its own, often within milliseconds. With Python's handler, and
+    SIGINT set to be ignored before the node, executor and context were shut down, two
+    SIGINTs 0-20 ms apart ended 8 of 25 four-node loops with a node killed by the signal
+    (exit -2, nothing printed); in this order, none of 25 (100 processes).
+    ``test_executors.py`` sends bursts.
     """
     if threading.current_thread() is not threading.main_thread():
         return
@@ -222,7 +235,5 @@ def interrupt_once(raise_interrupt=True, signals=(signal.SIGINT,)):
     def on_signal(signum, frame):
         if not _INTERRUPTED:
             _INTERRUPTED.append(signum)
-            if raise_interrupt:
-                raise KeyboardInterrupt
-    for signum in signals:
+    for signum in STOP_SIGNALS:
         signal.signal(signum, on_signal)
