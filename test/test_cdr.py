@@ -19,6 +19,7 @@ from nav_msgs.msg import Odometry
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 
 from mobile_robot_control.nodes import cdr
 
@@ -113,6 +114,19 @@ def _big_endian_vectors(ns, frame, six):
     return buf + struct.pack('>6d', *six)
 
 
+@pytest.mark.slow
+@settings(max_examples=150, deadline=None)
+@given(STAMPS, FRAMES, st.lists(FRAMES, max_size=4), st.data())
+def test_joint_state_reader_reads_what_rclpy_writes(stamp, frame, names, data):
+    """Any names, and arrays of any length each (empty ones too): read back exactly."""
+    arrays = [data.draw(st.lists(NUMBERS, max_size=5)) for _ in range(3)]
+    m = JointState(name=names, position=arrays[0], velocity=arrays[1], effort=arrays[2])
+    m.header.stamp = Time(sec=stamp[0], nanosec=stamp[1])
+    m.header.frame_id = frame
+    view = cdr.joint_state_from_cdr(serialize_message(m))
+    assert view == (stamp[0] * 10**9 + stamp[1], frame, tuple(names), *map(tuple, arrays))
+
+
 def test_big_endian_data_is_read_too():
     """An encapsulation of 0x0000 (CDR big-endian) is read in that byte order."""
     six = (1.0, -2.0, 3.5, math.pi, 0.0, -0.0)
@@ -128,3 +142,7 @@ def test_truncated_bytes_raise_value_error(cut):
         cdr.odometry_from_cdr(data[:cut])
     with pytest.raises((ValueError, struct.error)):
         cdr.vectors_from_cdr(cdr.VectorsWriter('base_link').pack(1, (0.0,) * 6)[:cut + 20])
+    joints = serialize_message(JointState(name=['right', 'left'], position=[1.0, 2.0],
+                                          velocity=[3.0, 4.0], effort=[5.0, 6.0]))
+    with pytest.raises((ValueError, struct.error)):
+        cdr.joint_state_from_cdr(joints[:len(joints) - 1 - cut])

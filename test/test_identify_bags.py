@@ -174,9 +174,16 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path):
     chatter = tmp_path / 'chatter.mcap'
     with BagWriter(str(chatter)) as w:
         w.write_message('/chatter', String(data='x'), 1000)
+    wrong = tmp_path / 'wrong_types.mcap'  # odom and joint_states of other types
+    with BagWriter(str(wrong)) as w:
+        for topic in ('/odom', '/cmd_wrench', '/joint_states'):
+            w.write_message(topic, String(data='x'), 1000)
     text = tmp_path / 'not.mcap'
     text.write_text('hello')
     for args, message in (([chatter], 'no /odom with /cmd_wrench, nor /joint_states'),
+                          ([wrong], '/odom is std_msgs/msg/String, not nav_msgs/msg/Odometry'),
+                          ([wrong, '--source', 'joint_states'],
+                           '/joint_states is std_msgs/msg/String, not sensor_msgs/msg/JointState'),
                           ([chatter, '--source', 'odom'], 'no /odom or /cmd_wrench messages'),
                           ([text], 'not an MCAP file'),
                           ([tmp_path / 'missing.mcap'], 'no such file'),

@@ -33,11 +33,12 @@ cannot be read or lacks the topics is one line on stderr and exit code 2.
 import argparse
 import math
 import os
+import struct
 import sys
 
 import numpy as np
 
-from ..bag.reader import BagError, channels, read_messages
+from ..bag.reader import BagError, channels, normalize_topic, read_raw
 from ..cli import UsageError, write_text
 from ..core import identify as ID
 from ..core.dynamic import NominalParams
@@ -45,11 +46,14 @@ from ..core.errors import ParameterError
 from ..core.model import generalized_force
 from ..core.param_file import scenario_text
 from ..core.scenario import load_scenario, ScenarioError
-from ..nodes.conversions import stamp_ns
+from ..nodes.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
 
 EXIT_NOT_IDENTIFIED = 1
 EXIT_USAGE = 2
 SOURCES = ('auto', 'odom', 'joint_states')
+ODOMETRY = 'nav_msgs/msg/Odometry'
+WRENCH = 'geometry_msgs/msg/WrenchStamped'
+JOINT_STATE = 'sensor_msgs/msg/JointState'
 
 
 def _topic(namespace, name):
@@ -120,15 +124,35 @@ def read_run(path, namespace='', source='auto', wheel_radius=None, half_axle_len
         raise UsageError(str(e)) from None
 
 
+def _odom_twist(data):
+    view = odometry_from_cdr(data)
+    return view.stamp_ns, view.twist
+
+
+def _wrench_pair(data):
+    stamp, _, force, torque = vectors_from_cdr(data)
+    return stamp, (force[0], torque[2])
+
+
 def _read_odom(path, odom_topic, wrench_topic):
+    # the numbers straight from the CDR bytes (nodes/cdr.py): deserialising each message
+    # into rclpy objects was most of the time of an identification; file order, then a
+    # stable sort by receive time: the log-time order, without the merge of the chunks
+    read = {odom_topic: (ODOMETRY, _odom_twist), wrench_topic: (WRENCH, _wrench_pair)}
+    rows = []
+    for m in read_raw(path, topics=[odom_topic, wrench_topic], log_time_order=False):
+        msgtype, parse = read[normalize_topic(m.topic)]
+        if m.msgtype != msgtype:
+            raise UsageError(f'{path}: {m.topic} is {m.msgtype or "of no type"}, not {msgtype}')
+        try:
+            stamp, values = parse(m.data)
+        except (ValueError, struct.error) as e:
+            raise UsageError(f'{path}: cannot read a message on {m.topic} ({e})') from None
+        rows.append((m.log_time_ns, normalize_topic(m.topic), stamp, values))
+    rows.sort(key=lambda row: row[0])
     items = {odom_topic: [], wrench_topic: []}
-    for item in read_messages(path, topics=[odom_topic, wrench_topic]):
-        msg = item.message
-        if item.topic == odom_topic:
-            values = (msg.twist.twist.linear.x, msg.twist.twist.angular.z)
-        else:
-            values = (msg.wrench.force.x, msg.wrench.torque.z)
-        items[item.topic].append((stamp_ns(msg.header.stamp), item.log_time_ns, values))
+    for log_ns, topic, stamp, values in rows:
+        items[topic].append((stamp, log_ns, values))
     twist, odom_unstamped = _by_stamp(items[odom_topic])
     wrench, wrench_unstamped = _by_stamp(items[wrench_topic])
     if odom_unstamped != wrench_unstamped:
@@ -143,17 +167,25 @@ def _read_odom(path, odom_topic, wrench_topic):
 
 
 def _read_joints(path, topic, r, half):
-    items = []
+    rows = []
     order = None
-    for item in read_messages(path, topics=[topic]):
-        msg = item.message
+    for m in read_raw(path, topics=[topic], log_time_order=False):  # as _read_odom
+        if m.msgtype != JOINT_STATE:
+            raise UsageError(f'{path}: {m.topic} is {m.msgtype or "of no type"}, '
+                             f'not {JOINT_STATE}')
+        try:
+            msg = joint_state_from_cdr(m.data)
+        except (ValueError, struct.error) as e:
+            raise UsageError(f'{path}: cannot read a message on {m.topic} ({e})') from None
         if order is None:
             order = _wheel_order(list(msg.name))
         i, j = order
         if len(msg.velocity) <= max(i, j) or len(msg.effort) <= max(i, j):
             raise UsageError(f'{path}: {topic} lacks wheel velocities or efforts')
-        items.append((stamp_ns(msg.header.stamp), item.log_time_ns,
-                      (msg.velocity[i], msg.velocity[j], msg.effort[i], msg.effort[j])))
+        rows.append((m.log_time_ns, msg.stamp_ns,
+                     (msg.velocity[i], msg.velocity[j], msg.effort[i], msg.effort[j])))
+    rows.sort(key=lambda row: row[0])
+    items = [(stamp, log_ns, values) for log_ns, stamp, values in rows]
     rows, _ = _by_stamp(items)
     ts = sorted(rows)
     a = np.array([rows[s] for s in ts])

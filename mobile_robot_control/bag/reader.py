@@ -498,8 +498,12 @@ def channels(path, recover=False, on_warning=None):
     return list(info(path, recover=recover, on_warning=on_warning).channels)
 
 
-def _iter_raw(bag, topics, start_time_ns, recover):
-    """Yield ``(channel, schema, message)`` in log-time order where the file is indexed."""
+def _iter_raw(bag, topics, start_time_ns, recover, log_time_order=True):
+    """
+    Yield ``(channel, schema, message)`` in log-time order where the file is indexed.
+
+    ``log_time_order`` false: in file order (no merge of the chunks by time).
+    """
     if isinstance(topics, str):
         topics = [topics]
     wanted = None if topics is None else {normalize_topic(t) for t in topics}
@@ -511,7 +515,7 @@ def _iter_raw(bag, topics, start_time_ns, recover):
             if not names:
                 return
         it = bag.reader.iter_messages(topics=names, starting_at=start_time_ns,
-                                      log_time_order=True)
+                                      log_time_order=log_time_order)
         while True:
             try:
                 schema, channel, message = next(it)
@@ -533,7 +537,8 @@ def _iter_raw(bag, topics, start_time_ns, recover):
         yield channel, schemas.get(channel.schema_id), record
 
 
-def read_raw(path, topics=None, start_time_ns=None, recover=False, on_warning=None):
+def read_raw(path, topics=None, start_time_ns=None, recover=False, on_warning=None,
+             log_time_order=True):
     """
     Yield every message of a bag as a :class:`RawMessage` (CDR bytes).
 
@@ -542,12 +547,15 @@ def read_raw(path, topics=None, start_time_ns=None, recover=False, on_warning=No
     :param start_time_ns: skip messages logged before this time.
     :param recover: read a file without footer up to its last complete chunk.
     :param on_warning: called with the text of each warning (default: :class:`BagWarning`).
+    :param log_time_order: false: in file order, which a stable sort by ``log_time_ns``
+        turns into the log-time order (ties in file order, as the merge breaks them).
 
     Messages come in log-time order when the file is indexed, else in file order.
     """
     bag = _Bag(path, recover, on_warning)
     try:
-        for channel, schema, message in _iter_raw(bag, topics, start_time_ns, recover):
+        for channel, schema, message in _iter_raw(bag, topics, start_time_ns, recover,
+                                                  log_time_order):
             yield RawMessage(channel.topic, _msgtype(schema), message.data, message.log_time,
                              message.publish_time)
     finally:

@@ -10,7 +10,8 @@ message back the same way. A control step of the loop moves eight messages in an
 so that this conversion, not the middleware, was most of a step's cost
 (``benchmarks/RESULTS.md``, (e)). The loop nodes therefore subscribe with ``raw=True`` and
 read the few numbers they use straight from the bytes, and publish bytes they pack from a
-template built once for their frames (``Publisher.publish`` takes ``bytes``).
+template built once for their frames (``Publisher.publish`` takes ``bytes``). ``identify``
+reads the odometry, wrenches and joint states of a bag the same way (six times faster).
 
 The layout is the OMG CDR (XCDR1) one that ROS 2's rmw implementations write and read: a
 4-byte encapsulation header (its second byte: 1 little-endian, 0 big-endian), then the fields
@@ -106,6 +107,45 @@ def vectors_from_cdr(data):
         raise ValueError('CDR data ends inside the vectors')
     six = _SIX[le].unpack_from(data, pos)
     return stamp, frame_id, six[:3], six[3:]
+
+
+class JointStateView(NamedTuple):
+    """What :func:`joint_state_from_cdr` reads: stamp [ns], frame, and the four arrays."""
+
+    stamp_ns: int
+    frame_id: str
+    name: tuple
+    position: tuple
+    velocity: tuple
+    effort: tuple
+
+
+def _doubles(data, pos, le):
+    """Return ``(values, position after them)`` of the ``sequence<double>`` at ``pos``."""
+    pos = _pad(pos, 4)
+    (n,) = _U32[le].unpack_from(data, pos)
+    pos = _pad(pos + 4, 8) if n else pos + 4
+    if pos + 8 * n > len(data):
+        raise ValueError('CDR sequence runs past the data')
+    return struct.unpack_from(('<' if le else '>') + f'{n}d', data, pos), pos + 8 * n
+
+
+def joint_state_from_cdr(data):
+    """Return the :class:`JointStateView` of the CDR bytes of a ``sensor_msgs/JointState``."""
+    le, stamp, frame_id, pos = _header(data)
+    pos = _pad(pos, 4)
+    (n,) = _U32[le].unpack_from(data, pos)
+    pos += 4
+    if 5 * n > len(data) - pos:  # a string takes 5 bytes at least
+        raise ValueError('CDR sequence runs past the data')
+    names = []
+    for _ in range(n):
+        name, pos = _string_end(data, pos, le)
+        names.append(name)
+    position, pos = _doubles(data, pos, le)
+    velocity, pos = _doubles(data, pos, le)
+    effort, _ = _doubles(data, pos, le)
+    return JointStateView(stamp, frame_id, tuple(names), position, velocity, effort)
 
 
 def clock_from_cdr(data):
