@@ -11,7 +11,7 @@ so that this conversion, not the middleware, was most of a step's cost
 (``benchmarks/RESULTS.md``, (e)). The loop nodes therefore subscribe with ``raw=True`` and
 read the few numbers they use straight from the bytes, and publish bytes they pack from a
 template built once for their frames (``Publisher.publish`` takes ``bytes``). ``identify``
-reads the odometry, wrenches and joint states of a bag the same way (six times faster).
+reads the odometry, wrenches and joint states of a bag the same way.
 
 The layout is the OMG CDR (XCDR1) one that ROS 2's rmw implementations write and read: a
 4-byte encapsulation header (its second byte: 1 little-endian, 0 big-endian), then the fields
