@@ -31,7 +31,7 @@ def _chatter(path):
 
 
 BAD = ['missing.mcap', 'chatter.mcap', 'empty.mcap', 'text.mcap', 'truncated.mcap',
-       'damaged.mcap']  # chatter: a good MCAP without odom to report on
+       'damaged.mcap', 'wrong_type.mcap']  # chatter: a good MCAP without odom to report on
 
 
 def _bad_inputs(tmp_path):
@@ -42,7 +42,9 @@ def _bad_inputs(tmp_path):
              'truncated.mcap': good[:len(good) // 2], 'damaged.mcap': bytes(damaged)}
     for name, content in files.items():
         (tmp_path / name).write_bytes(content)
-    assert set(BAD) == {'missing.mcap', 'chatter.mcap', *files}
+    with BagWriter(str(tmp_path / 'wrong_type.mcap')) as w:  # odom that is no Odometry
+        w.write_message('/odom', String(data='x'), 1000)
+    assert set(BAD) == {'missing.mcap', 'chatter.mcap', 'wrong_type.mcap', *files}
 
 
 @pytest.mark.parametrize('name', BAD)
@@ -53,6 +55,8 @@ def test_a_failing_report_creates_nothing(tmp_path, capsys, name):
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and 'Traceback' not in err, err
     assert not (tmp_path / 'out').exists(), f'{name}: the output folder was created'
+    if name == 'wrong_type.mcap':
+        assert '/odom is std_msgs/msg/String, not nav_msgs/msg/Odometry' in err, err
 
 
 @pytest.mark.slow

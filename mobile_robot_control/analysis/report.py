@@ -17,20 +17,43 @@ import functools
 import json
 import os
 import shutil
+import struct
 
 import numpy as np
 
-from ..bag.reader import channels, normalize_topic, read_messages
+from ..bag.reader import channels, normalize_topic, read_raw
 from ..core.metrics import compute_metrics, format_table
 from ..core.model import RobotParams, wheel_torques
-from ..nodes.conversions import odom_to_tuple, stamp_ns
+from ..nodes.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
+from ..nodes.conversions import view_to_tuple
 
 LOOP_TOPICS = ('odom', 'reference', 'cmd_vel', 'cmd_wrench', 'controller_state')
 
 
-def _pose_twist(msg):
-    pose, twist = odom_to_tuple(msg)
-    return (*pose, *twist)
+def _pose_twist(data):
+    view = odometry_from_cdr(data)
+    pose, twist = view_to_tuple(view)
+    return view.stamp_ns, (*pose, *twist)
+
+
+def _planar(data):
+    """``(stamp, (linear or force x, angular or torque z))`` of a stamped vector pair."""
+    stamp, _, a, b = vectors_from_cdr(data)
+    return stamp, (a[0], b[2])
+
+
+def _state(data):
+    view = joint_state_from_cdr(data)
+    return view.stamp_ns, dict(zip(view.name, view.position))
+
+
+_READERS = {  # LOOP_TOPICS: (type, reader of the CDR bytes -> (stamp_ns, values))
+    'odom': ('nav_msgs/msg/Odometry', _pose_twist),
+    'reference': ('nav_msgs/msg/Odometry', _pose_twist),
+    'cmd_vel': ('geometry_msgs/msg/TwistStamped', _planar),
+    'cmd_wrench': ('geometry_msgs/msg/WrenchStamped', _planar),
+    'controller_state': ('sensor_msgs/msg/JointState', _state),
+}
 
 
 def namespaces(path):
@@ -49,17 +72,18 @@ def series_from_bag(path, namespace='', robot=None):
     ns = namespace.rstrip('/')
     topics = {f'{ns}/{name}': name for name in LOOP_TOPICS}
     data = {name: {} for name in LOOP_TOPICS}
-    for item in read_messages(path, topics=list(topics)):
-        name, msg = topics[normalize_topic(item.topic)], item.message
-        stamp = stamp_ns(msg.header.stamp)
-        if name in ('odom', 'reference'):
-            data[name][stamp] = _pose_twist(msg)
-        elif name == 'cmd_vel':
-            data[name][stamp] = (msg.twist.linear.x, msg.twist.angular.z)
-        elif name == 'cmd_wrench':
-            data[name][stamp] = (msg.wrench.force.x, msg.wrench.torque.z)
-        else:
-            data[name][stamp] = dict(zip(msg.name, msg.position))
+    # the numbers straight from the CDR bytes (nodes/cdr.py), as identify reads them
+    for item in read_raw(path, topics=list(topics)):
+        name = topics[normalize_topic(item.topic)]
+        msgtype, parse = _READERS[name]
+        if item.msgtype != msgtype:
+            raise ValueError(f'{path}: {item.topic} is {item.msgtype or "of no type"}, '
+                             f'not {msgtype}')
+        try:
+            stamp, values = parse(item.data)
+        except (ValueError, struct.error) as e:
+            raise ValueError(f'{path}: cannot read a message on {item.topic} ({e})') from None
+        data[name][stamp] = values
     if not data['odom'] or not data['reference']:
         raise ValueError(f'{path}: no {ns}/odom and {ns}/reference messages to report on')
     stamps = sorted(set(data['odom']) & set(data['reference']) & set(data['cmd_vel']))
