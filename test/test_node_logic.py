@@ -76,10 +76,12 @@ def test_finite():
 
 
 def test_the_report_uses_the_same_conversions():
+    """The report reads the CDR bytes of an Odometry as the nodes read the message."""
+    from rclpy.serialization import serialize_message
     from mobile_robot_control.analysis import report
     msg = fill_odom(Odometry(), ns_to_stamp(5), (1.0, 2.0, 3.0), (0.5, -0.25), 'odom', 'b')
     pose, twist = odom_to_tuple(msg)
-    assert report._pose_twist(msg) == (*pose, *twist)
+    assert report._pose_twist(serialize_message(msg)) == (5, (*pose, *twist))
 
 
 def test_one_line():
