@@ -33,12 +33,11 @@ cannot be read or lacks the topics is one line on stderr and exit code 2.
 import argparse
 import math
 import os
-import struct
 import sys
 
 import numpy as np
 
-from ..bag.reader import BagError, channels, normalize_topic, read_raw
+from ..bag.reader import BagError, channels, read_parsed
 from ..cli import UsageError, write_text
 from ..core import identify as ID
 from ..core.dynamic import NominalParams
@@ -136,22 +135,10 @@ def _wrench_pair(data):
 
 def _read_odom(path, odom_topic, wrench_topic):
     # the numbers straight from the CDR bytes (nodes/cdr.py): deserialising each message
-    # into rclpy objects was most of the time of an identification; file order, then a
-    # stable sort by receive time: the log-time order, without the merge of the chunks
-    read = {odom_topic: (ODOMETRY, _odom_twist), wrench_topic: (WRENCH, _wrench_pair)}
-    rows = []
-    for m in read_raw(path, topics=[odom_topic, wrench_topic], log_time_order=False):
-        msgtype, parse = read[normalize_topic(m.topic)]
-        if m.msgtype != msgtype:
-            raise UsageError(f'{path}: {m.topic} is {m.msgtype or "of no type"}, not {msgtype}')
-        try:
-            stamp, values = parse(m.data)
-        except (ValueError, struct.error) as e:
-            raise UsageError(f'{path}: cannot read a message on {m.topic} ({e})') from None
-        rows.append((m.log_time_ns, normalize_topic(m.topic), stamp, values))
-    rows.sort(key=lambda row: row[0])
+    # into rclpy objects was most of the time of an identification
     items = {odom_topic: [], wrench_topic: []}
-    for log_ns, topic, stamp, values in rows:
+    for log_ns, topic, (stamp, values) in read_parsed(
+            path, {odom_topic: (ODOMETRY, _odom_twist), wrench_topic: (WRENCH, _wrench_pair)}):
         items[topic].append((stamp, log_ns, values))
     twist, odom_unstamped = _by_stamp(items[odom_topic])
     wrench, wrench_unstamped = _by_stamp(items[wrench_topic])
@@ -167,25 +154,16 @@ def _read_odom(path, odom_topic, wrench_topic):
 
 
 def _read_joints(path, topic, r, half):
-    rows = []
+    items = []
     order = None
-    for m in read_raw(path, topics=[topic], log_time_order=False):  # as _read_odom
-        if m.msgtype != JOINT_STATE:
-            raise UsageError(f'{path}: {m.topic} is {m.msgtype or "of no type"}, '
-                             f'not {JOINT_STATE}')
-        try:
-            msg = joint_state_from_cdr(m.data)
-        except (ValueError, struct.error) as e:
-            raise UsageError(f'{path}: cannot read a message on {m.topic} ({e})') from None
+    for log_ns, _, msg in read_parsed(path, {topic: (JOINT_STATE, joint_state_from_cdr)}):
         if order is None:
             order = _wheel_order(list(msg.name))
         i, j = order
         if len(msg.velocity) <= max(i, j) or len(msg.effort) <= max(i, j):
             raise UsageError(f'{path}: {topic} lacks wheel velocities or efforts')
-        rows.append((m.log_time_ns, msg.stamp_ns,
-                     (msg.velocity[i], msg.velocity[j], msg.effort[i], msg.effort[j])))
-    rows.sort(key=lambda row: row[0])
-    items = [(stamp, log_ns, values) for log_ns, stamp, values in rows]
+        items.append((msg.stamp_ns, log_ns,
+                      (msg.velocity[i], msg.velocity[j], msg.effort[i], msg.effort[j])))
     rows, _ = _by_stamp(items)
     ts = sorted(rows)
     a = np.array([rows[s] for s in ts])

@@ -17,11 +17,10 @@ import functools
 import json
 import os
 import shutil
-import struct
 
 import numpy as np
 
-from ..bag.reader import channels, normalize_topic, read_raw
+from ..bag.reader import channels, normalize_topic, read_parsed
 from ..core.metrics import compute_metrics, format_table
 from ..core.model import RobotParams, wheel_torques
 from ..nodes.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
@@ -73,17 +72,9 @@ def series_from_bag(path, namespace='', robot=None):
     topics = {f'{ns}/{name}': name for name in LOOP_TOPICS}
     data = {name: {} for name in LOOP_TOPICS}
     # the numbers straight from the CDR bytes (nodes/cdr.py), as identify reads them
-    for item in read_raw(path, topics=list(topics)):
-        name = topics[normalize_topic(item.topic)]
-        msgtype, parse = _READERS[name]
-        if item.msgtype != msgtype:
-            raise ValueError(f'{path}: {item.topic} is {item.msgtype or "of no type"}, '
-                             f'not {msgtype}')
-        try:
-            stamp, values = parse(item.data)
-        except (ValueError, struct.error) as e:
-            raise ValueError(f'{path}: cannot read a message on {item.topic} ({e})') from None
-        data[name][stamp] = values
+    for _, topic, (stamp, values) in read_parsed(
+            path, {topic: _READERS[name] for topic, name in topics.items()}):
+        data[topics[topic]][stamp] = values
     if not data['odom'] or not data['reference']:
         raise ValueError(f'{path}: no {ns}/odom and {ns}/reference messages to report on')
     stamps = sorted(set(data['odom']) & set(data['reference']) & set(data['cmd_vel']))

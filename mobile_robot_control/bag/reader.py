@@ -562,6 +562,32 @@ def read_raw(path, topics=None, start_time_ns=None, recover=False, on_warning=No
         bag.close()
 
 
+def read_parsed(path, parsers):
+    """
+    Return ``[(log_time_ns, topic, parsed), ...]`` of the topics of ``parsers``, by log time.
+
+    ``parsers``: ``{topic: (msgtype, parse)}``, topics with a leading ``/``; ``parse`` turns
+    a message's CDR bytes into what the caller uses (the readers of ``nodes/cdr.py``), with
+    no rclpy message object built. Read in file order and sorted stably by log time: the
+    order of :func:`read_raw` (whose merge of the chunks breaks ties by file position),
+    without the merge. A message of another type, or bytes that ``parse`` refuses
+    (``ValueError``, ``struct.error``), is a :class:`BagError`.
+    """
+    rows = []
+    for m in read_raw(path, topics=list(parsers), log_time_order=False):
+        topic = normalize_topic(m.topic)
+        msgtype, parse = parsers[topic]
+        if m.msgtype != msgtype:
+            raise BagError(f'{path}: {m.topic} is {m.msgtype or "of no type"}, not {msgtype}')
+        try:
+            parsed = parse(m.data)
+        except (ValueError, struct.error) as e:
+            raise BagError(f'{path}: cannot read a message on {m.topic} ({e})') from None
+        rows.append((m.log_time_ns, topic, parsed))
+    rows.sort(key=lambda row: row[0])
+    return rows
+
+
 def read_messages(path, topics=None, start_time_ns=None, recover=False, on_skip=None,
                   on_warning=None):
     """
