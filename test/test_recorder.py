@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The recorder over DDS: in-process and as a process; what it writes others can read."""
 
+import contextlib
 import math
 import pathlib
 import signal
@@ -187,29 +188,41 @@ def _start_recorder(executor, path, topics, pubs):
     return proc
 
 
-def test_a_recorder_far_behind_loses_none_of_a_reliable_topic(ctx, tmp_path):
-    """A burst of 3 x 100 reliable messages the recorder takes none of until it ends: all kept."""
-    ns = '/' + unique('behind')
+@contextlib.contextmanager
+def _in_process(ctx, path, name):
+    """
+    Yield ``(executor, publisher, recorder, recorder_node, topic)``: a String talker, ``name``.
+
+    PUB_QOS (keep-last 100, as the loop) and an in-process :class:`Recorder` of that topic
+    writing ``path``, both on one executor, matched before the block; all closed after it.
+    """
+    ns = '/' + unique(name)
     executor = SingleThreadedExecutor(context=ctx)
     talker = Node('talker', namespace=ns, context=ctx)
-    pub = talker.create_publisher(String, 'burst', PUB_QOS)  # keep-last 100, as the loop
-    rec_node = Node('recorder_behind', namespace=ns, context=ctx)
-    rec = Recorder(rec_node, tmp_path / 'behind.mcap', topics=['burst'])
-    n = 3 * PUB_QOS.depth
+    pub = talker.create_publisher(String, name, PUB_QOS)
+    rec_node = Node(f'recorder_{name}', namespace=ns, context=ctx)
+    rec = Recorder(rec_node, path, topics=[name])
     for node in (talker, rec_node):
         executor.add_node(node)
     try:
-        assert spin_until(executor, lambda: rec.hears(f'{ns}/burst')
+        assert spin_until(executor, lambda: rec.hears(f'{ns}/{name}')
                           and pub.get_subscription_count() == 1)
-        for i in range(n):  # no spin in between: the recorder falls n messages behind
-            pub.publish(String(data=str(i)))
-        assert spin_until(executor, lambda: rec.message_counts.get(f'{ns}/burst', 0) >= n,
-                          20.0), f'{rec.message_counts} of {n} recorded'
+        yield executor, pub, rec, rec_node, f'{ns}/{name}'
     finally:
         rec.close()
         for node in (talker, rec_node):
             node.destroy_node()
         executor.shutdown()
+
+
+def test_a_recorder_far_behind_loses_none_of_a_reliable_topic(ctx, tmp_path):
+    """A burst of 3 x 100 reliable messages the recorder takes none of until it ends: all kept."""
+    n = 3 * PUB_QOS.depth
+    with _in_process(ctx, tmp_path / 'behind.mcap', 'burst') as (executor, pub, rec, _, topic):
+        for i in range(n):  # no spin in between: the recorder falls n messages behind
+            pub.publish(String(data=str(i)))
+        assert spin_until(executor, lambda: rec.message_counts.get(topic, 0) >= n,
+                          20.0), f'{rec.message_counts} of {n} recorded'
     got = [m.ros_msg.data for m in read_ros2_messages(str(tmp_path / 'behind.mcap'))]
     assert got == [str(i) for i in range(n)], 'every message, in order'
 
@@ -223,28 +236,14 @@ def test_closing_writes_what_has_arrived_but_was_not_taken(ctx, tmp_path):
     the file, in order. A launch's shutdown signals the recorder while the last messages of
     the run are in flight; before, they were dropped with the queue.
     """
-    ns = '/' + unique('queued')
-    executor = SingleThreadedExecutor(context=ctx)
-    talker = Node('talker', namespace=ns, context=ctx)
-    pub = talker.create_publisher(String, 'last', PUB_QOS)
-    rec_node = Node('recorder_queued', namespace=ns, context=ctx)
-    rec = Recorder(rec_node, tmp_path / 'queued.mcap', topics=['last'])
     n = 5
-    executor.add_node(talker)
-    executor.add_node(rec_node)
-    try:
-        assert spin_until(executor, lambda: rec.hears(f'{ns}/last')
-                          and pub.get_subscription_count() == 1)
+    with _in_process(ctx, tmp_path / 'queued.mcap', 'last') as \
+            (executor, pub, rec, rec_node, topic):
         executor.remove_node(rec_node)  # from here on nothing takes the recorder's messages
         for i in range(n):
             pub.publish(String(data=str(i)))
         assert pub.wait_for_all_acked(Duration(seconds=20.0)), 'acknowledged by the reader'
-        assert rec.message_counts.get(f'{ns}/last', 0) == 0, 'none taken before the close'
-    finally:
-        rec.close()
-        for node in (talker, rec_node):
-            node.destroy_node()
-        executor.shutdown()
+        assert rec.message_counts.get(topic, 0) == 0, 'none taken before the close'
     got = [m.ros_msg.data for m in read_ros2_messages(str(tmp_path / 'queued.mcap'))]
     assert got == [str(i) for i in range(n)], 'every message that had arrived, in order'
 
