@@ -59,6 +59,10 @@ else:
                         inertia=rng.uniform(6.0, 12.0, n),
                         friction__viscous=rng.uniform(0.0, 10.0, (n, 2)),
                         disturbance__seed=np.arange(n))
+    try:   # loading the compiled loop (numba's import, its cache) is not the batch's work
+        import mobile_robot_control.core.kernels  # noqa: F401
+    except ImportError:   # a tree from before the compiled loop
+        pass
     t0 = time.perf_counter()
     res = simulate_batch(sc, duration, plants)
     dt = time.perf_counter() - t0

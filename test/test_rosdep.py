@@ -34,7 +34,7 @@ KEY_OF_MODULE = {
     'rcl_interfaces': 'rcl_interfaces', 'ament_index_python': 'ament_index_python',
     'tf2_msgs': 'tf2_msgs', 'launch': 'launch', 'launch_ros': 'launch_ros',
     'visualization_msgs': 'visualization_msgs',
-    'numpy': 'python3-numpy', 'yaml': 'python3-yaml',
+    'numpy': 'python3-numpy', 'numba': 'python3-numba', 'yaml': 'python3-yaml',
     'matplotlib': 'python3-matplotlib',
     'PIL': 'python3-matplotlib',  # optional (compare.py); Ubuntu's matplotlib depends on it
     # the tests

@@ -11,13 +11,14 @@ sequence of :func:`~.simulate.simulate`::
     odometry at t_k -> reference at t_k (computed once) -> commander (eqs. 8-9)
     -> controller (eqs. 17-20, or a baseline) -> plant: RK4 over [t_k, t_k+1] (eqs. 4, 12)
 
-with the *same* loop and equation functions as the scalar path, called with ``xp=numpy``:
+with the *same* loop and equation functions as the scalar path: called with ``xp=numpy``,
 :func:`~.simulate.closed_loop`, :func:`~.kinematic.commander_step`,
-:class:`~.dynamic.DynamicController`, :func:`~.model.plant_rhs`, :func:`~.model.integrate`,
-:func:`~.model.saturate_wrench`, :func:`~.model.disturbance_function`,
-:class:`~.metrics.MetricsAccumulator`. Robot ``i`` of a batch therefore reproduces
-``simulate()`` of its own plant to rounding (numpy's and ``math``'s ``sin``/``cos``/``hypot``
-may differ in the last bit; test_batch.py checks 1e-9).
+:class:`~.dynamic.DynamicController`, :func:`~.model.saturate_wrench` and
+:class:`~.metrics.MetricsAccumulator`; compiled and run robot by robot
+(:func:`~.kernels.integrate_batch`), the plant's :func:`~.model.dynamics`,
+:func:`~.model.rk4` and :func:`~.model.disturbance_at`. Robot ``i`` of a batch therefore
+reproduces ``simulate()`` of its own plant to rounding (numpy's and ``math``'s
+``sin``/``cos``/``hypot`` may differ in the last bit; test_batch.py checks 1e-9).
 
 Noise: robot ``i`` owns ``numpy.random.default_rng(disturbance.seed_i)`` and draws the same
 uniform numbers in the same order as the scalar :class:`~.model.Plant` (two per physics
@@ -39,8 +40,7 @@ from .dynamic import DynamicController, substitute_baseline
 from .errors import ParameterError
 from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
-    base_link_pose, disturbance_function, integrate, net_input, plant_rhs, point_c,
-    saturate_wrench, wrap_angle,
+    base_link_pose, disturbance_params, point_c, rhs_params, saturate_wrench, wrap_angle,
 )
 from .reference import ReferenceCart
 from .simulate import closed_loop, period_ns, Result, SERIES
@@ -145,77 +145,95 @@ class PlantBatch:
 
 
 class _Noise:
-    """Per-robot uniform noise, the same stream as the scalar plant's ``rng.uniform(-1, 1, 2)``."""
+    """
+    Per-robot uniform noise, the same stream as the scalar plant's ``rng.uniform(-1, 1, 2)``.
 
-    def __init__(self, plants, total_steps):
+    Drawn ahead in blocks of whole control periods into an ``(N, block, 2)`` buffer (each
+    robot's draws contiguous, as :func:`.kernels.integrate_batch` reads them); robots without
+    noise get zeros.
+    """
+
+    def __init__(self, plants, total_steps, sub):
         nb = plants.arrays['disturbance.noise_bound']
         self.idx = np.flatnonzero((nb[:, 0] > 0.0) | (nb[:, 1] > 0.0))
         self.active = self.idx.size > 0
         self.all = self.idx.size == plants.n
-        self.n = plants.n
-        self.bound = (nb[self.idx, 0], nb[self.idx, 1])
+        self.bound = nb[self.idx][:, None, :]
         seeds = plants.arrays['disturbance.seed'][self.idx].astype(np.int64)
         self.rngs = [np.random.default_rng(int(s)) for s in seeds]
-        self.block = max(1, min(total_steps, NOISE_BLOCK_BYTES // (16 * max(1, self.idx.size))))
-        self.buf = np.empty((self.block, 2, self.idx.size))
-        self.j = self.block
+        periods = max(1, min(-(-total_steps // sub),
+                             NOISE_BLOCK_BYTES // (16 * sub * max(1, self.idx.size))))
+        self.block = periods * sub
+        self.none = np.zeros((plants.n, 0, 2))
+        self.buf = self.none
+        self.j = 0
 
-    def draw(self):
-        """Return ``(noise_F, noise_N)`` of the next physics step (zeros without noise)."""
+    def draw(self, n):
+        """Return the ``(N, n, 2)`` noise of the next ``n`` physics steps (``(N, 0, 2)``: none)."""
         if not self.active:
-            return 0.0, 0.0
-        if self.j == self.block:
-            for i, rng in enumerate(self.rngs):
-                self.buf[:, :, i] = rng.uniform(-1.0, 1.0, (self.block, 2))
-            self.j = 0
-        u = self.buf[self.j]
-        self.j += 1
-        n0, n1 = u[0] * self.bound[0], u[1] * self.bound[1]
-        if self.all:
-            return n0, n1
-        f, t = np.zeros(self.n), np.zeros(self.n)
-        f[self.idx], t[self.idx] = n0, n1
-        return f, t
+            return self.none
+        if self.j + n > self.buf.shape[1]:
+            left = self.buf[:, self.j:]
+            kept = left.shape[1]
+            fresh = max(self.block, n) - kept
+            buf = np.zeros((self.buf.shape[0], kept + fresh, 2))
+            buf[:, :kept] = left
+            new = buf[:, kept:] if self.all else np.empty((self.idx.size, fresh, 2))
+            for k, rng in enumerate(self.rngs):   # each robot's stream goes on where it was
+                rng.random((fresh, 2), out=new[k])
+            new *= 2.0   # uniform(-1, 1) is -1 + 2 u of the same u (numpy's own formula)
+            new -= 1.0
+            new *= self.bound
+            if not self.all:
+                buf[self.idx, kept:] = new
+            self.buf, self.j = buf, 0
+        out = self.buf[:, self.j:self.j + n]
+        self.j += n
+        return out
 
 
 class BatchPlantSim:
     """
     RK4 integration of N plants with the input held over a control period (eqs. 4, 12).
 
-    The vectorised twin of :class:`~.model.Plant`: the same :func:`~.model.plant_rhs`,
-    :func:`~.model.integrate` and :func:`~.model.saturate_wrench` with ``xp=numpy``.
-    ``total_steps`` (physics steps of the run) caps the noise drawn ahead.
-    ``state`` is a tuple of five ``(N,)`` arrays ``(x_c, y_c, theta, v, w)`` of point C.
+    The vectorised twin of :class:`~.model.Plant`: the same :func:`~.model.dynamics`,
+    :func:`~.model.rk4` and :func:`~.model.disturbance_at`, compiled and run robot by
+    robot (:func:`~.kernels.integrate_batch`), and :func:`~.model.saturate_wrench` with
+    ``xp=numpy``. ``total_steps`` (physics steps of the run) caps the noise drawn ahead;
+    ``sub`` is the physics steps per control period. ``state`` is the ``(5, N)`` array
+    ``(x_c, y_c, theta, v, w)`` of point C.
     """
 
-    def __init__(self, plants, total_steps=1000):
+    def __init__(self, plants, total_steps=1000, sub=1):
+        from .kernels import integrate_batch   # numba: loaded by the batch simulator only
+        self._integrate = integrate_batch
         self.plants = plants
         a = plants.arrays
         d = plants.com_offset
         pose, twist = a['initial_pose'], a['initial_twist']
         xc, yc, th = point_c(pose[:, 0], pose[:, 1], pose[:, 2], d, xp=np)
-        self.state = (xc, yc, th, twist[:, 0].copy(), twist[:, 1].copy())
+        self.state = np.array([xc, yc, th, twist[:, 0], twist[:, 1]], dtype=float)
         self.t = 0.0
         self.d = d
         m = plants.mass
         self.kinematic = plants.mode == 'kinematic'
-        self.rhs = plant_rhs(m, plants.inertia + m * d * d, d,
-                             (a['friction.viscous'][:, 0], a['friction.viscous'][:, 1]),
-                             (a['friction.coulomb'][:, 0], a['friction.coulomb'][:, 1]),
-                             a['friction.coulomb_speed'], xp=np,
-                             velocity_plant=self.kinematic)
+        n = plants.n
+        full = (lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n,)))
+        self.p = np.array([full(x) for x in rhs_params(
+            m, plants.inertia + m * d * d, d,
+            (a['friction.viscous'][:, 0], a['friction.viscous'][:, 1]),
+            (a['friction.coulomb'][:, 0], a['friction.coulomb'][:, 1]),
+            a['friction.coulomb_speed'])])
         self.limit = a['wheel_torque_limit']
-        noise = _Noise(plants, total_steps)
-        self.noise = noise.draw if noise.active else None
+        self.noise = _Noise(plants, total_steps, sub)
         pair = (lambda name: (a[name][:, 0], a[name][:, 1]))
-        dist = (pair('disturbance.constant'), pair('disturbance.amplitude'),
-                a['disturbance.frequency_hz'], pair('disturbance.step'),
-                a['disturbance.step_time_s'])
-        varies = bool(np.any(dist[2] > 0.0)) or bool(np.any(dist[3][0] != 0.0)) \
-            or bool(np.any(dist[3][1] != 0.0))
-        fn = disturbance_function(*dist, xp=np)
-        self.disturbance = fn if varies else fn(0.0)
-        self.applied = (np.zeros(plants.n), np.zeros(plants.n))
+        self.dist = np.array([full(x) for x in disturbance_params(
+            pair('disturbance.constant'), pair('disturbance.amplitude'),
+            a['disturbance.frequency_hz'], pair('disturbance.step'),
+            a['disturbance.step_time_s'])])
+        self.varies = bool(np.any(self.dist[4] > 0.0)) or bool(np.any(self.dist[5] != 0.0)) \
+            or bool(np.any(self.dist[6] != 0.0))
+        self.applied = (np.zeros(n), np.zeros(n))
 
     def odometry(self):
         """Return ``(x, y, yaw, v, w)`` arrays of ``base_link`` (yaw wrapped to (-pi, pi])."""
@@ -228,23 +246,28 @@ class BatchPlantSim:
         p = self.plants
         n = max(1, int(math.ceil(duration * p.physics_rate_hz - 1e-9)))
         h = duration / n
+        # a new state array: what odometry() gave out (its v and w rows) stays as it was
+        self.state = self.state.copy()
         if self.kinematic:
-            u = (np.asarray(command[0], dtype=float), np.asarray(command[1], dtype=float))
-            xc, yc, th, _, _ = integrate(self.rhs, self.state, self.t, h, n, u)
-            self.state = (xc, yc, th) + u
+            u = np.empty((2, p.n))
+            u[0], u[1] = command[0], command[1]
+            self._integrate(self.state, self.p, self.dist, False, u, self.noise.none,
+                            self.t, h, n, True)
+            self.state[3:] = u
         else:
             force, torque = saturate_wrench(command[0], command[1], p.wheel_radius,
                                             p.half_axle_length, self.limit, xp=np)
             self.applied = (force, torque)
-            self.state = integrate(self.rhs, self.state, self.t, h, n,
-                                   net_input(force, torque, self.disturbance), self.noise)
+            u = np.empty((2, p.n))
+            u[0], u[1] = force, torque
+            self._integrate(self.state, self.p, self.dist, self.varies, u, self.noise.draw(n),
+                            self.t, h, n, False)
         self.t += duration
 
     def diverged(self):
         """Return the ``(N,)`` mask of robots whose state is not finite or runs away."""
         xs = self.state
-        return ~(np.isfinite(xs[0]) & np.isfinite(xs[1]) & np.isfinite(xs[2])
-                 & np.isfinite(xs[3]) & np.isfinite(xs[4])) | (np.abs(xs[3]) > DIVERGED_SPEED)
+        return ~np.isfinite(xs).all(axis=0) | (np.abs(xs[3]) > DIVERGED_SPEED)
 
 
 @dataclass
@@ -309,7 +332,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     if steady_from_s is None:
         steady_from_s = STEADY_FRACTION * t_end
     sub = max(1, int(math.ceil(dt_ns * 1e-9 * plants.physics_rate_hz - 1e-9)))
-    sim = BatchPlantSim(plants, total_steps=steps * sub)
+    sim = BatchPlantSim(plants, total_steps=steps * sub, sub=sub)
     ctrl = DynamicController(cfg, xp=np)
     ctrl.mu_hat = tuple(np.full(n, x) for x in cfg.gains.mu_init)
     names = list(SERIES) if record is True else list(record or ())

@@ -10,12 +10,16 @@ dynamics (eq. 12) are::
 
     Mbar vdot + Vbar(w) v + Fbar(v) + taubar_d = taubar,   taubar = Bbar tau
 
-The functions below take plain floats (``xp=math``) or numpy arrays of any shape
-(``xp=numpy``), so that one set of equations serves the scalar simulator, the nodes and the
-vectorised batch simulator.
+Each equation is written once. The model (:func:`dynamics`, :func:`unicycle`), the
+disturbance (:func:`disturbance_at`) and the RK4 step (:func:`rk4`) take plain floats:
+the scalar simulator, the nodes and the reference cart call them in Python, the batch
+simulator compiles the same functions with numba and calls them robot by robot
+(:mod:`.kernels`). The others take plain floats (``xp=math``) or numpy arrays of any shape
+(``xp=numpy``).
 """
 
 from dataclasses import field, replace
+from functools import partial
 import math
 
 import numpy as np
@@ -157,37 +161,40 @@ def saturate_wrench(force, torque, r, half_axle, limit, xp=math):
     return xp.where(limited, sf, force), xp.where(limited, st, torque)
 
 
-def disturbance_function(constant, amplitude, frequency_hz, step, step_time_s, xp=math):
+def disturbance_at(c, t):
+    """
+    Return ``taubar_d(t) = (F_d, N_d)`` (eq. 12) of the disturbance ``c`` at time ``t`` [s].
+
+    ``c = (F_const, N_const, F_amp, N_amp, omega, F_step, N_step, step_time_s)`` with
+    ``omega = 2 pi frequency_hz``: ``constant + amplitude sin(omega t) + step [t >= step_time]``
+    (no sinusoid for ``omega = 0``, no step when both steps are 0). The one definition of the
+    deterministic disturbance: the scalar plant calls it in Python, the batch plant compiled
+    (:mod:`.kernels`).
+    """
+    c0, c1, a0, a1, omega, s0, s1, ts = c
+    s = math.sin(omega * t) if omega > 0.0 else 0.0
+    on = 1.0 if ((s0 != 0.0 or s1 != 0.0) and t >= ts) else 0.0
+    return c0 + a0 * s + on * s0, c1 + a1 * s + on * s1
+
+
+def disturbance_params(constant, amplitude, frequency_hz, step, step_time_s):
+    """Return the tuple ``c`` of :func:`disturbance_at` (elements may be per-robot arrays)."""
+    return (constant[0], constant[1], amplitude[0], amplitude[1],
+            2.0 * math.pi * frequency_hz, step[0], step[1], step_time_s)
+
+
+def disturbance_function(constant, amplitude, frequency_hz, step, step_time_s):
     """
     Return ``t -> taubar_d(t) = (F_d, N_d)``, the deterministic disturbance of eq. 12 [N, N m].
 
-    ``constant + amplitude sin(2 pi frequency_hz t) + step [t >= step_time_s]``; with
-    ``xp=numpy`` the parameters may be per-robot arrays (``constant = (F_array, N_array)``).
+    ``constant + amplitude sin(2 pi frequency_hz t) + step [t >= step_time_s]``
+    (:func:`disturbance_at`).
 
     >>> disturbance_function((1.0, 0.0), (0.0, 0.0), 0.0, (2.0, 0.0), 1.0)(1.5)
     (3.0, 0.0)
     """
-    c0, c1 = constant
-    a0, a1 = amplitude
-    s0, s1 = step
-    omega = 2.0 * math.pi * frequency_hz
-    sin = xp.sin
-    if xp is math:
-        stepped = bool(s0 or s1)
-
-        def taubar_d(t):
-            s = sin(omega * t) if frequency_hz > 0 else 0.0
-            on = 1.0 if (stepped and t >= step_time_s) else 0.0
-            return c0 + a0 * s + on * s0, c1 + a1 * s + on * s1
-    else:
-        sinusoid = frequency_hz > 0.0
-        stepped = (s0 != 0.0) | (s1 != 0.0)
-
-        def taubar_d(t):
-            s = xp.where(sinusoid, sin(omega * t), 0.0)
-            on = xp.where(stepped & (t >= step_time_s), 1.0, 0.0)
-            return c0 + a0 * s + on * s0, c1 + a1 * s + on * s1
-    return taubar_d
+    c = disturbance_params(constant, amplitude, frequency_hz, step, step_time_s)
+    return partial(disturbance_at, c)
 
 
 def kinetic_energy(v, w, m, inertia, d):
@@ -195,65 +202,103 @@ def kinetic_energy(v, w, m, inertia, d):
     return 0.5 * (m * v * v + (inertia + m * d * d) * w * w)
 
 
-def plant_rhs(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_speed=0.01,
-              xp=math, velocity_plant=False):
+def dynamics(p, th, v, w, force, torque):
     """
-    Return ``f(th, v, w, F, N)``, the right-hand side of eqs. 4 and 12 (the model derivative).
+    Return ``(x_c', y_c', th', v', w')``: the right-hand side of eqs. 4 and 12 (the model).
 
-    ``f`` gives ``(x_c', y_c', th', v', w')`` of point C for the generalised force ``(F, N)``
-    acting on the robot before friction (input minus disturbance)::
+    ``p = (m, I + m d^2, d, viscous_F, viscous_N, coulomb_F, coulomb_N, coulomb_speed)``
+    (:func:`rhs_params`); ``(force, torque)`` is the generalised force acting on the robot
+    before friction (input minus disturbance)::
 
         x_c' = v cos th - d w sin th,   y_c' = v sin th + d w cos th,   th' = w      (eq. 4)
         m (v' - d w^2) = F - Fbar_1(v),   (I + m d^2) w' + m d v w = N - Fbar_2(w)  (eq. 12)
 
-    with ``Fbar_i(s) = viscous_i s + coulomb_i tanh(s / coulomb_speed)``. ``inertia_c`` is
-    ``I + m d^2``. Every parameter may be a per-robot array with ``xp=numpy``.
-    ``velocity_plant``: the ideal velocity plant, ``f(th, v, w, v_in, w_in)``: the robot moves
-    at the input velocity (eq. 4 alone; ``v' = w' = 0``): the ``kinematic`` mode (the "perfect
-    velocity tracking" assumption driven by ``v_c``) and, with ``d = 0``, the reference cart.
+    with ``Fbar_i(s) = viscous_i s + coulomb_i tanh(s / coulomb_speed)``. Plain floats: the
+    scalar plant calls it in Python, the batch plant compiled, robot by robot (:mod:`.kernels`).
+    """
+    m, inertia_c, d, bv, bw, cv, cw, sp = p
+    dw = d * w
+    c, s = math.cos(th), math.sin(th)
+    return (v * c - dw * s, v * s + dw * c, w,
+            (force - (bv * v + cv * math.tanh(v / sp))) / m + dw * w,
+            (torque - (bw * w + cw * math.tanh(w / sp)) - m * d * v * w) / inertia_c)
+
+
+def unicycle(p, th, v, w, v_in, w_in):
+    """
+    Return the derivative of the ideal velocity plant: eq. 4 alone at the input velocity.
+
+    The robot moves at ``(v_in, w_in)`` (``v' = w' = 0``; ``d = p[2]``): the ``kinematic``
+    mode (the "perfect velocity tracking" assumption driven by ``v_c``) and, with ``d = 0``,
+    the reference cart. Same signature as :func:`dynamics`.
+    """
+    dw = p[2] * w_in
+    c, s = math.cos(th), math.sin(th)
+    return v_in * c - dw * s, v_in * s + dw * c, w_in, 0.0, 0.0
+
+
+def rhs_params(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_speed=0.01):
+    """Return the tuple ``p`` of :func:`dynamics` (elements may be per-robot arrays)."""
+    return (m, inertia_c, d, viscous[0], viscous[1], coulomb[0], coulomb[1], coulomb_speed)
+
+
+def plant_rhs(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_speed=0.01,
+              velocity_plant=False):
+    """
+    Return ``f(th, v, w, F, N)``: :func:`dynamics` (or :func:`unicycle`) of one robot.
 
     >>> f = plant_rhs(50.0, 6.5, 0.1)
     >>> f(0.0, 1.0, 0.0, 50.0, 0.0)
     (1.0, 0.0, 0.0, 1.0, 0.0)
     """
-    cos, sin, tanh = xp.cos, xp.sin, xp.tanh
-    bv, bw = viscous
-    cv, cw = coulomb
-    sp = coulomb_speed
-    md = m * d
-
-    if velocity_plant:
-        def f(th, v, w, v_in, w_in):
-            dw = d * w_in
-            c, s = cos(th), sin(th)
-            return v_in * c - dw * s, v_in * s + dw * c, w_in, 0.0, 0.0
-        return f
-
-    def f(th, v, w, force, torque):
-        dw = d * w
-        c, s = cos(th), sin(th)
-        return (v * c - dw * s, v * s + dw * c, w,
-                (force - (bv * v + cv * tanh(v / sp))) / m + dw * w,
-                (torque - (bw * w + cw * tanh(w / sp)) - md * v * w) / inertia_c)
-
-    return f
+    p = rhs_params(m, inertia_c, d, viscous, coulomb, coulomb_speed)
+    return partial(unicycle if velocity_plant else dynamics, p)
 
 
-def integrate(f, x, t_start, h, n, inputs, noise=None):
+def rk4(f):
     """
-    Take ``n`` classical RK4 steps of ``h`` from ``x`` at ``t_start``; return the new state.
+    Return ``step(p, xc, yc, th, v, w, u0, u1, u2, h)``: one classical RK4 step of ``f``.
 
-    ``x = (x_c, y_c, th, v, w)`` (floats, or arrays of a batch); ``f`` as :func:`plant_rhs`
-    returns (it depends on ``th, v, w`` only), evaluated at the four RK4 stages with the
-    input at the stage's time (the start, the middle and the end of the step). ``inputs`` is
-    a pair (held over the steps) or a function ``t -> pair``: the generalised force on the
-    robot (command minus disturbance), or a velocity for a velocity plant. ``noise`` is
-    ``None`` or a function returning the next pair, subtracted from the input, drawn once
-    per step and held over it. This is the one RK4 of the package: the scalar plant, the
-    batch plant, the plant node and the reference cart integrate with it.
+    The one RK4 of the package. ``f(p, th, v, w, input_0, input_1)`` is :func:`dynamics` or
+    :func:`unicycle` (it depends on ``th, v, w`` only); ``u0``, ``u1``, ``u2`` are the input
+    pairs at the start, the middle and the end of the step; ``step`` returns the new state.
+    :func:`integrate` calls it in Python (:data:`RK4_DYNAMICS`, :data:`RK4_UNICYCLE`),
+    :func:`.kernels.integrate_batch` compiled, with the compiled ``f``.
+    """
+    def step(p, xc, yc, th, v, w, u0, u1, u2, h):
+        hh = 0.5 * h
+        a1, b1, c1, d1, e1 = f(p, th, v, w, u0[0], u0[1])
+        a2, b2, c2, d2, e2 = f(p, th + hh * c1, v + hh * d1, w + hh * e1, u1[0], u1[1])
+        a3, b3, c3, d3, e3 = f(p, th + hh * c2, v + hh * d2, w + hh * e2, u1[0], u1[1])
+        a4, b4, c4, d4, e4 = f(p, th + h * c3, v + h * d3, w + h * e3, u2[0], u2[1])
+        h6 = h / 6.0
+        return (xc + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+                yc + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4),
+                th + h6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4),
+                v + h6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4),
+                w + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4))
+    return step
+
+
+RK4_DYNAMICS = rk4(dynamics)
+RK4_UNICYCLE = rk4(unicycle)
+
+
+def integrate(step, p, x, t_start, h, n, inputs, noise=None):
+    """
+    Take ``n`` RK4 steps of ``h`` from ``x`` at ``t_start``; return the new state.
+
+    ``x = (x_c, y_c, th, v, w)`` floats; ``step`` is :data:`RK4_DYNAMICS` or
+    :data:`RK4_UNICYCLE` (:func:`rk4`), ``p`` the tuple of :func:`rhs_params`. ``inputs`` is a pair
+    (held over the steps) or a function ``t -> pair``: the generalised force on the robot
+    (command minus disturbance), or a velocity for a velocity plant, evaluated at the start,
+    the middle and the end of each step. ``noise`` is ``None`` or a function returning the
+    next pair, subtracted from the input, drawn once per step and held over it. The scalar
+    plant, the plant node and the reference cart integrate with it; the batch plant with its
+    compiled twin :func:`.kernels.integrate_batch`.
     """
     varies = callable(inputs)
-    hh, h6 = 0.5 * h, h / 6.0
+    hh = 0.5 * h
     u0 = u1 = u2 = u = inputs(t_start) if varies else inputs
     xc, yc, th, v, w = x
     for k in range(n):
@@ -268,16 +313,7 @@ def integrate(f, x, t_start, h, n, inputs, noise=None):
                               (u2[0] - nf, u2[1] - nt))
             else:
                 u0 = u1 = u2 = (inputs[0] - nf, inputs[1] - nt)
-        # the four stages, unpacked (x', y', th', v', w'): the hot loop of every simulation
-        a1, b1, c1, d1, e1 = f(th, v, w, u0[0], u0[1])
-        a2, b2, c2, d2, e2 = f(th + hh * c1, v + hh * d1, w + hh * e1, u1[0], u1[1])
-        a3, b3, c3, d3, e3 = f(th + hh * c2, v + hh * d2, w + hh * e2, u1[0], u1[1])
-        a4, b4, c4, d4, e4 = f(th + h * c3, v + h * d3, w + h * e3, u2[0], u2[1])
-        xc = xc + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        yc = yc + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-        th = th + h6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-        v = v + h6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-        w = w + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4)
+        xc, yc, th, v, w = step(p, xc, yc, th, v, w, u0, u1, u2, h)
     return (xc, yc, th, v, w)
 
 
@@ -331,8 +367,9 @@ class Plant:
         self.config = config
         rob, fr, dist = config.robot, config.friction, config.disturbance
         m, d = rob.mass, rob.com_offset
-        self._rhs = plant_rhs(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
-                              fr.coulomb_speed, velocity_plant=config.mode == 'kinematic')
+        self._step = RK4_UNICYCLE if config.mode == 'kinematic' else RK4_DYNAMICS
+        self._p = rhs_params(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
+                             fr.coulomb_speed)
         fn = dist.function()
         self._disturbance = fn if dist.varies else fn(0.0)
 
@@ -385,7 +422,7 @@ class Plant:
         h = duration / n
         if cfg.mode == 'kinematic':
             u = (float(command[0]), float(command[1]))
-            xc, yc, th, _, _ = integrate(self._rhs, self.state, self.t, h, n, u)
+            xc, yc, th, _, _ = integrate(self._step, self._p, self.state, self.t, h, n, u)
             self.state = (xc, yc, th) + u
             self.applied = (0.0, 0.0)
             self.t += duration
@@ -400,7 +437,7 @@ class Plant:
             b0, b1 = dist.noise_bound
             noise = iter([(a * b0, b * b1) for a, b in
                           self._rng.uniform(-1.0, 1.0, (n, 2)).tolist()]).__next__
-        self.state = integrate(self._rhs, self.state, self.t, h, n,
+        self.state = integrate(self._step, self._p, self.state, self.t, h, n,
                                net_input(force, torque, self._disturbance), noise)
         self.t = self.t + duration
         return self.odometry()

@@ -29,7 +29,7 @@ Shapes:
 import math
 
 from .errors import check_finite, check_positive, ParameterError
-from .model import integrate, plant_rhs
+from .model import integrate, rhs_params, RK4_UNICYCLE
 from .spec import SHAPES, spec_dataclass  # noqa: F401 (SHAPES re-exported)
 
 _R = 'reference_cart'
@@ -43,7 +43,7 @@ BESSEL_J0_FIRST_ZERO = 2.404825557695773
 EXCITATION_SPEED_HARMONICS = (3, 7, 15, 29)
 EXCITATION_YAW_HARMONICS = (2, 8, 18, 28)
 # The cart is a unicycle: the ideal velocity plant of eq. 4 with d = 0, driven by (v_r, w_r).
-_UNICYCLE = plant_rhs(1.0, 1.0, 0.0, velocity_plant=True)
+_CART = rhs_params(1.0, 1.0, 0.0)   # eq. 4 of a cart with d = 0 (unicycle)
 
 
 @spec_dataclass(_R, ('shape', 'v_r', 'w_r', 'initial_pose_r', 'period_s',
@@ -239,7 +239,8 @@ class ReferenceCart:
         for a, b in zip(edges[:-1], edges[1:]):
             hold = self._velocity if self._schedule is None else self.profile(0.5 * (a + b))[:2]
             n = max(1, int(math.ceil((b - a) / self.config.max_step_s - 1e-9)))
-            x, y, th, _, _ = integrate(_UNICYCLE, (x, y, th, 0.0, 0.0), a, (b - a) / n, n, hold)
+            x, y, th, _, _ = integrate(RK4_UNICYCLE, _CART, (x, y, th, 0.0, 0.0), a, (b - a) / n,
+                                       n, hold)
         self.pose = (x, y, math.atan2(math.sin(th), math.cos(th)))
         self.t = t_new
         return self.state()

@@ -1,0 +1,74 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The batch plant's compiled loop takes the scalar plant's RK4 steps, bit for bit."""
+
+from functools import partial
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mobile_robot_control.core import model as M
+from mobile_robot_control.core.kernels import integrate_batch
+
+N = 60
+
+
+def _case(seed):
+    rng = np.random.default_rng(seed)
+    state = rng.normal(size=(5, N))
+    p = np.abs(rng.normal(size=(8, N))) + 0.5            # m, I + m d^2, d, friction > 0
+    p[7] = rng.uniform(0.005, 0.5, N)                    # coulomb_speed
+    dist = rng.normal(size=(8, N)) * 5.0
+    dist[4] = np.where(rng.random(N) < 0.5, 0.0, np.abs(dist[4]))   # omega: some none
+    dist[5:7, rng.random(N) < 0.3] = 0.0                 # some without a step
+    dist[7] = rng.uniform(0.0, 0.02, N)                  # step times inside the span
+    command = rng.normal(size=(2, N)) * 20.0
+    noise = rng.normal(size=(N, 10, 2))
+    return state, p, dist, command, noise
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2])
+@pytest.mark.parametrize('varies', [True, False])
+@pytest.mark.parametrize('noisy', [True, False])
+def test_each_robot_takes_the_steps_of_the_python_integrate(seed, varies, noisy):
+    """integrate_batch of N robots equals model.integrate robot by robot, to the last bit."""
+    state, p, dist, command, noise = _case(seed)
+    if not noisy:
+        noise = noise[:, :0]
+    out = state.copy()
+    t0, h, n = 0.004, 1e-3, 10
+    integrate_batch(out, p, dist, varies, command, noise, t0, h, n, False)
+    for i in range(N):
+        c = tuple(dist[:, i])
+        disturbance = partial(M.disturbance_at, c) if varies else M.disturbance_at(c, 0.0)
+        draws = iter([tuple(x) for x in noise[i]]).__next__ if noisy else None
+        ref = M.integrate(M.RK4_DYNAMICS, tuple(p[:, i]), tuple(state[:, i]), t0, h, n,
+                          M.net_input(command[0, i], command[1, i], disturbance), draws)
+        assert tuple(out[:, i]) == ref, f'robot {i}'
+
+
+def test_the_velocity_plant_takes_the_steps_of_the_python_integrate():
+    """The kinematic mode's compiled steps (eq. 4 at the input velocity) equal the Python ones."""
+    state, p, dist, command, noise = _case(3)
+    out = state.copy()
+    integrate_batch(out, p, dist, False, command, noise[:, :0], 0.0, 1e-3, 7, True)
+    for i in range(N):
+        ref = M.integrate(M.RK4_UNICYCLE, tuple(p[:, i]), tuple(state[:, i]), 0.0, 1e-3, 7,
+                          (command[0, i], command[1, i]))
+        assert tuple(out[:, i]) == ref, f'robot {i}'
+
+
+def test_only_the_batch_plant_loads_numba():
+    """Importing the core, the simulators and the batch module leaves numba unloaded."""
+    code = ('import sys, mobile_robot_control.core.batch, mobile_robot_control.core.simulate, '
+            'mobile_robot_control.core.identify, mobile_robot_control.analysis.report; '
+            "print('numba' in sys.modules); "
+            'from mobile_robot_control.core.batch import BatchPlantSim, PlantBatch; '
+            'from mobile_robot_control.core.scenario import default_scenario; '
+            "BatchPlantSim(PlantBatch(default_scenario().values['plant_simulator'], 2)); "
+            "print('numba' in sys.modules)")
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    assert out.split() == ['False', 'True']
