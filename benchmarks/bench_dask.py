@@ -19,9 +19,12 @@ more here). The section says which size ran.
 """
 
 import argparse
+from concurrent.futures import ProcessPoolExecutor
+import multiprocessing
 import os
 import sys
 import time
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -56,6 +59,19 @@ def run(workers, scenario, plants, duration, batch_size):
     return res, t2 - t1, t1 - t0
 
 
+def _reference(n, seed, duration, batch_size):
+    """Run the single-process study in a child process; return ``(metrics, wall [s])``."""
+    scenario, plants = _study(n, seed)
+    res, wall, _ = run(0, scenario, plants, duration, batch_size)
+    return res.metrics, wall
+
+
+def _study(n, seed):
+    scenario = load_scenario(os.path.join(os.path.dirname(HERE), 'config', 'uncertain.yaml'))
+    return scenario, draw_plants(scenario.values['plant_simulator'], n, seed,
+                                 scaled_ranges(scenario))
+
+
 def largest_difference(a, b):
     """Return the largest absolute difference over every metric array (0.0: bit for bit)."""
     worst = 0.0
@@ -73,13 +89,27 @@ def main(argv=None):
     ap.add_argument('--duration', type=float, default=30.0, help='simulated time [s]')
     ap.add_argument('--batch-size', type=int, default=1000, help='plants per batch')
     ap.add_argument('--seed', type=int, default=1)
+    ap.add_argument('--side-by-side', action='store_true',
+                    help='run the single-process study in a child process at the same time '
+                         'as the one-worker cluster (each on one of two cores), then two '
+                         'workers alone')
     args, _ = ap.parse_known_args(argv)
-    scenario = load_scenario(os.path.join(os.path.dirname(HERE), 'config', 'uncertain.yaml'))
-    plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed,
-                         scaled_ranges(scenario))
+    scenario, plants = _study(args.n, args.seed)
     load_before = _load()
     rows = {}
-    for workers in (0, 1, 2):
+    if args.side_by_side:
+        log(f'== {args.n} plants, {args.duration:g} s: single process and 1 worker at once')
+        ctx = multiprocessing.get_context('spawn')
+        with ProcessPoolExecutor(1, mp_context=ctx) as pool:
+            ref = pool.submit(_reference, args.n, args.seed, args.duration, args.batch_size)
+            rows[1] = run(1, scenario, plants, args.duration, args.batch_size)
+            metrics, wall = ref.result()
+        rows[0] = (SimpleNamespace(metrics=metrics), wall, 0.0)
+        log(f'   single {rows[0][1]:.1f} s, 1 worker {rows[1][1]:.1f} s')
+        order = (2,)
+    else:
+        order = (0, 1, 2)
+    for workers in order:
         log(f'== {args.n} plants, {args.duration:g} s, workers {workers}')
         rows[workers] = run(workers, scenario, plants, args.duration, args.batch_size)
         log(f'   {rows[workers][1]:.1f} s')
@@ -91,8 +121,11 @@ def main(argv=None):
         f'{args.duration:g} s each with the robust adaptive controller '
         f'({steps:.3g} robot-steps), in batches of {args.batch_size} '
         '(`benchmarks/bench_dask.py`). A cluster is `distributed.LocalCluster` of single-thread '
-        'worker processes on this machine, started before the clock starts. Load average '
-        f'(1, 5, 15 min) before: {load_before}; after: {_load()}.', '',
+        'worker processes on this machine, started before the clock starts. '
+        + ('The single-process run and the one-worker cluster ran at the same time (a child '
+           'process and the worker, one core each), then the two-worker cluster alone. '
+           if args.side_by_side else '')
+        + f'Load average (1, 5, 15 min) before: {load_before}; after: {_load()}.', '',
         '| run | wall time [s] | plants per second | speed-up over 1 worker | cluster start-up '
         '[s] | largest difference from the single-process run |',
         '|---|---|---|---|---|---|']
