@@ -10,9 +10,10 @@ calls them for each robot with that robot's parameters, as the scalar plant call
 Python. Robot ``i`` of a batch therefore takes the very steps of the scalar plant (test_batch.py
 checks 1e-9; the compiled ``sin``, ``cos`` and ``tanh`` are the C library's, as ``math``'s).
 
-Why compiled: as numpy array operations over the robots, one RK4 step of 10,000 robots made
-about 150 passes over memory and cost 0.8-0.9 us per robot-step on this machine; the same
-steps compiled cost a third of that (benchmarks/RESULTS.md, (b)). numba is imported only by
+Why compiled: as numpy array operations over the robots, each RK4 stage of 10,000 robots was
+some twenty passes over memory, each with its own temporary array; compiled, a robot's state
+stays in registers over its steps, and what is left is the C library's ``sin``, ``cos`` and
+``tanh`` (benchmarks/RESULTS.md, bench_baseline, before and after). numba is imported only by
 this module, which only the batch simulator imports: the nodes and the scalar simulator never
 load it. Compiled code is cached next to the sources (``cache=True``; the first run of a new
 install compiles for a few seconds).
