@@ -14,8 +14,9 @@ difference). Markdown on stdout, progress on stderr; other arguments (``--repeat
 by run_all.py to every script) are ignored: each configuration runs once (a run is long).
 
 The default, 10,000 plants of 30 s (3e8 robot-steps per configuration), takes some 10 min
-on the 2-core machine; ``--n 100000`` is issue 13's size (about ten times that: an hour and
-more here). The section says which size ran.
+on the 2-core machine; ``--n 100000 --batch-size 10000 --side-by-side`` is issue 13's size
+(70 min here: 45 for the single process beside one worker, 25 for two workers). The section
+says which size ran.
 """
 
 import argparse

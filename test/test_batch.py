@@ -130,8 +130,12 @@ def test_plant_batch_round_trip_and_validation():
         PlantBatch(base, 3, k4=[1.0, 2.0])
 
 
-def _reference_plant_steps(cfg, state, t, command, duration):
-    """Integrate eqs. 4 and 12 by a textbook RK4 in matrix form, independent of the core."""
+def _reference_plant_steps(cfg, state, t, command, duration, rng):
+    """
+    Integrate eqs. 4 and 12 by a textbook RK4 in matrix form, independent of the core.
+
+    ``rng``: the noise generator of this reference plant (its own, seeded as the plant's).
+    """
     import math
     from mobile_robot_control.core.model import bbar, bbar_inv, mbar, vbar
     rob, fr, dist = cfg.robot, cfg.friction, cfg.disturbance
@@ -143,7 +147,6 @@ def _reference_plant_steps(cfg, state, t, command, duration):
     mb_inv = np.linalg.inv(mbar(m, inertia, d))
     n = max(1, int(math.ceil(duration * cfg.physics_rate_hz - 1e-9)))
     h = duration / n
-    rng = _reference_plant_steps.rngs.setdefault(id(cfg), np.random.default_rng(dist.seed))
     x = np.array(state)
     for k in range(n):
         noise = rng.uniform(-1.0, 1.0, 2) * dist.noise_bound if dist.has_noise else 0.0
@@ -167,9 +170,6 @@ def _reference_plant_steps(cfg, state, t, command, duration):
     return tuple(x)
 
 
-_reference_plant_steps.rngs = {}
-
-
 @pytest.mark.parametrize('name', ['uncertain', 'severe', 'spiral'])
 def test_scalar_plant_is_rk4_of_eqs_4_and_12(name):
     """Plant.step equals a textbook RK4 of the matrix form of eqs. 4, 12 to rounding."""
@@ -178,10 +178,13 @@ def test_scalar_plant_is_rk4_of_eqs_4_and_12(name):
     plant = Plant(cfg, pose=(0.1, -0.2, 0.3), twist=(0.4, 0.2))
     state, t = plant.state, plant.t
     rng = np.random.default_rng(0)
+    # a generator of the reference's own: one kept in a table by id(cfg) was, when a config
+    # of an earlier case had been freed and the new one got its address, that case's stream
+    noise = np.random.default_rng(cfg.disturbance.seed)
     for _ in range(300):
         command = tuple(float(c) for c in rng.uniform(-200.0, 200.0, 2))
         plant.step(command, 0.01)
-        state = _reference_plant_steps(cfg, state, t, command, 0.01)
+        state = _reference_plant_steps(cfg, state, t, command, 0.01, noise)
         t = t + 0.01
         assert plant.state == pytest.approx(state, rel=1e-12, abs=1e-12)
         state = plant.state   # compare one control period at a time

@@ -21,6 +21,7 @@ simulator compiles the same functions with numba and calls them robot by robot
 from dataclasses import field, replace
 from functools import partial
 import math
+from math import cos, sin, tanh
 
 import numpy as np
 
@@ -172,7 +173,7 @@ def disturbance_at(c, t):
     (:mod:`.kernels`).
     """
     c0, c1, a0, a1, omega, s0, s1, ts = c
-    s = math.sin(omega * t) if omega > 0.0 else 0.0
+    s = sin(omega * t) if omega > 0.0 else 0.0
     on = 1.0 if ((s0 != 0.0 or s1 != 0.0) and t >= ts) else 0.0
     return c0 + a0 * s + on * s0, c1 + a1 * s + on * s1
 
@@ -218,10 +219,10 @@ def dynamics(p, th, v, w, force, torque):
     """
     m, inertia_c, d, bv, bw, cv, cw, sp = p
     dw = d * w
-    c, s = math.cos(th), math.sin(th)
+    c, s = cos(th), sin(th)
     return (v * c - dw * s, v * s + dw * c, w,
-            (force - (bv * v + cv * math.tanh(v / sp))) / m + dw * w,
-            (torque - (bw * w + cw * math.tanh(w / sp)) - m * d * v * w) / inertia_c)
+            (force - (bv * v + cv * tanh(v / sp))) / m + dw * w,
+            (torque - (bw * w + cw * tanh(w / sp)) - m * d * v * w) / inertia_c)
 
 
 def unicycle(p, th, v, w, v_in, w_in):
@@ -233,7 +234,7 @@ def unicycle(p, th, v, w, v_in, w_in):
     the reference cart. Same signature as :func:`dynamics`.
     """
     dw = p[2] * w_in
-    c, s = math.cos(th), math.sin(th)
+    c, s = cos(th), sin(th)
     return v_in * c - dw * s, v_in * s + dw * c, w_in, 0.0, 0.0
 
 
