@@ -72,3 +72,19 @@ def test_only_the_batch_plant_loads_numba():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          timeout=120, check=True).stdout
     assert out.split() == ['False', 'True']
+
+
+def test_the_noise_blocks_keep_each_robots_stream_whatever_the_steps_drawn():
+    """_Noise gives robot i the scalar plant's uniform(-1, 1, 2) stream, across block refills."""
+    from mobile_robot_control.core.batch import _Noise, PlantBatch
+    from mobile_robot_control.core.scenario import default_scenario
+    bounds = [[5.0, 1.0], [0.0, 0.0], [2.0, 3.0]]
+    plants = PlantBatch(default_scenario().values['plant_simulator'], 3,
+                        disturbance__noise_bound=bounds, disturbance__seed=[4, 0, 9])
+    noise = _Noise(plants, total_steps=12, sub=4)   # blocks of 12 steps: refills below
+    sizes = [4, 4, 3, 5, 7, 1, 12, 2]
+    drawn = np.concatenate([noise.draw(n) for n in sizes], axis=1)
+    assert drawn.shape == (3, sum(sizes), 2)
+    for i, seed in enumerate([4, 0, 9]):
+        expected = np.random.default_rng(seed).uniform(-1.0, 1.0, (sum(sizes), 2)) * bounds[i]
+        np.testing.assert_array_equal(drawn[i], expected, err_msg=f'robot {i}')
