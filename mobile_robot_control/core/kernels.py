@@ -7,8 +7,9 @@ The batch plant's inner loop, compiled: N robots' RK4 steps robot by robot (eqs.
 equations again: numba compiles the model's own functions (:func:`.model.dynamics`,
 :func:`.model.unicycle`, :func:`.model.disturbance_at`, :func:`.model.rk4`), and the loop
 calls them for each robot with that robot's parameters, as the scalar plant calls them in
-Python. Robot ``i`` of a batch therefore takes the very steps of the scalar plant (test_batch.py
-checks 1e-9; the compiled ``sin``, ``cos`` and ``tanh`` are the C library's, as ``math``'s).
+Python. Robot ``i`` of a batch therefore takes the very steps of the scalar plant, bit for bit
+(test_kernels.py; the compiled ``sin``, ``cos`` and ``tanh`` are the C library's, as
+``math``'s); test_batch.py checks whole closed loops against ``simulate()`` to 1e-9.
 
 Why compiled: as numpy array operations over the robots, each RK4 stage of 10,000 robots was
 some twenty passes over memory, each with its own temporary array; compiled, a robot's state
