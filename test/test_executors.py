@@ -12,6 +12,7 @@ the offline simulator in test_nodes_equivalence.py.
 """
 
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -390,8 +391,15 @@ def on_odom(_):
         heard.append(1)
         print('heard', flush=True)
 node.create_subscription(Odometry, 'odom', on_odom, LOOP_QOS)
+print('ready', flush=True)
 rclpy.spin(node)
 """
+
+
+def _line(proc, timeout_s=60.0):
+    """Return the next line of ``proc``'s stdout, or '' if none comes within ``timeout_s``."""
+    ready, _, _ = select.select([proc.stdout], [], [], timeout_s)
+    return proc.stdout.readline() if ready else ''
 
 
 def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledged():
@@ -410,9 +418,12 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
                                 env=dict(os.environ, PYTHONUNBUFFERED='1'))
     plant = None
     try:
+        # the listener first: a plant that ran its 4 s before a late listener matched (a
+        # loaded machine) was never heard, and the test hung on its output
+        assert _line(listener) == 'ready\n', 'the listener starts'
         plant = start_node('plant_simulator', '-r', f'__ns:={ns}', '-p',
-                           'time_mode:=realtime', '-p', 'duration_s:=2.0')
-        assert listener.stdout.readline() == 'heard\n', 'the listener hears the plant'
+                           'time_mode:=realtime', '-p', 'duration_s:=4.0')
+        assert _line(listener) == 'heard\n', 'the listener hears the plant'
         listener.send_signal(signal.SIGSTOP)
         out, err = plant.communicate(timeout=60)
         assert plant.returncode == 0, err

@@ -92,7 +92,8 @@ class Recorder:
     :param overwrite: replace an existing file instead of raising.
     :param discovery_period_s: how often the graph is scanned for new topics.
     :param wait_for_topics: subscribe to nothing until each of these topics has a publisher,
-        then to every topic recorded, these last, in their order (see the parameter).
+        then to every topic recorded, these last, in their order (see the parameter); the
+        last one only once every other subscription is matched to its publishers.
     :raises BagWriteError: the file exists (and not ``overwrite``) or cannot be written.
     """
 
@@ -153,6 +154,11 @@ class Recorder:
         self._discovery_timer = self.node.create_timer(float(period_s), self.scan,
                                                        callback_group=self.callback_group)
 
+    def _all_matched(self):
+        """Whether every subscription so far is matched to all its topic's publishers."""
+        return all(sub.get_publisher_count() >= self.node.count_publishers(topic)
+                   for topic, sub in self._subscriptions.items())
+
     def _warn_once(self, topic, text):
         if topic not in self._skipped:
             self._skipped.add(topic)
@@ -174,6 +180,10 @@ class Recorder:
             graph = sorted(graph, key=lambda g: rank.get(g[0], 0))
         for topic, types in graph:
             if topic in self._subscriptions or topic in self._skipped:
+                continue
+            if self._gate and topic == self._gate[-1] and not self._all_matched():
+                # a plant that starts on this subscription must find every other one matched
+                # to its publishers, or their first messages go to nobody: next scan
                 continue
             if self._wanted is not None:
                 if topic not in self._wanted:
