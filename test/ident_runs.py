@@ -12,16 +12,17 @@ itself has no such option): the run is then as a real robot's, where the wheel e
 noise reaches the commands.
 """
 
-from geometry_msgs.msg import TwistStamped, WrenchStamped
 from mobile_robot_control.bag.writer import BagWriter
 from mobile_robot_control.core.dynamic import DynamicController
 from mobile_robot_control.core.model import wheel_speeds, wheel_torques
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import build_loop, closed_loop, period_ns
-from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp
+from mobile_robot_control.core.frames import yaw_to_quaternion
+from mobile_robot_control.nodes.cdr import OdometryWriter, VectorsWriter
+from mobile_robot_control.nodes.conversions import ns_to_stamp
 from mobile_robot_control.nodes.qos import LOOP_QOS
-from nav_msgs.msg import Odometry
 import numpy as np
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 EXCITATION = dict(shape='excitation', v_r=0.0, speed_amplitude=0.6, yaw_rate_amplitude=0.8,
@@ -87,14 +88,26 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0):
     ctrl = DynamicController(ctrl_cfg)
     qos = [LOOP_QOS]
     wheel_angle = [0.0, 0.0]
+    odom_cdr = OdometryWriter('odom', 'base_link')
+    ref_cdr = OdometryWriter('odom', 'reference')
+    vectors_cdr = VectorsWriter('base_link')
     with BagWriter(path, overwrite=True) as bag:
+        # the bytes of the nodes' own writers (nodes.cdr; test_cdr.py checks them against
+        # rclpy's serialization), as the nodes publish them; joint_states through rclpy
+        channels = {topic: bag.add_channel(topic, msgtype, qos) for topic, msgtype in (
+            ('/joint_states', 'sensor_msgs/msg/JointState'), ('/odom', 'nav_msgs/msg/Odometry'),
+            ('/reference', 'nav_msgs/msg/Odometry'),
+            ('/cmd_vel', 'geometry_msgs/msg/TwistStamped'),
+            ('/cmd_wrench', 'geometry_msgs/msg/WrenchStamped'))}
+
+        def pose7(pose):
+            return (float(pose[0]), float(pose[1]), 0.0) + yaw_to_quaternion(pose[2])
+
         def sink(k, row):
             t_ns = k * dt_ns
-            stamp = ns_to_stamp(t_ns)
             v, w = row['twist']
-            odom = fill_odom(Odometry(), stamp, row['pose'], (v, w), 'odom', 'base_link')
             joint = JointState()
-            joint.header.stamp = stamp
+            joint.header.stamp = ns_to_stamp(t_ns)
             joint.name = ['right_wheel_joint', 'left_wheel_joint']
             speeds = wheel_speeds(v, w, r, half)
             wheel_angle[0] += speeds[0] * dt_ns * 1e-9
@@ -102,20 +115,19 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0):
             joint.position = list(wheel_angle)
             joint.velocity = [float(s) for s in speeds]
             joint.effort = [float(e) for e in wheel_torques(*noisy.applied_before, r, half)]
-            ref = fill_odom(Odometry(), stamp, row['ref_pose'], row['ref_twist'], 'odom',
-                            'reference')
-            cmd = TwistStamped()
-            cmd.header.stamp = stamp
-            cmd.header.frame_id = 'base_link'
-            cmd.twist.linear.x, cmd.twist.angular.z = (float(c) for c in row['v_c'])
-            wrench = WrenchStamped()
-            wrench.header.stamp = stamp
-            wrench.header.frame_id = 'base_link'
-            wrench.wrench.force.x, wrench.wrench.torque.z = (float(c) for c in row['wrench'])
-            for topic, msg in (('/joint_states', joint), ('/odom', odom),
-                               ('/reference', ref), ('/cmd_vel', cmd),
-                               ('/cmd_wrench', wrench)):
-                bag.write_message(topic, msg, t_ns, t_ns, qos_profiles=qos)
+            (vr, wr), (vc, wc) = row['ref_twist'], row['v_c']
+            force, torque = row['wrench']
+            for topic, data in (
+                    ('/joint_states', serialize_message(joint)),
+                    ('/odom', odom_cdr.pack(t_ns, pose7(row['pose']),
+                                            (float(v), 0.0, 0.0, 0.0, 0.0, float(w)))),
+                    ('/reference', ref_cdr.pack(t_ns, pose7(row['ref_pose']),
+                                                (float(vr), 0.0, 0.0, 0.0, 0.0, float(wr)))),
+                    ('/cmd_vel', vectors_cdr.pack(t_ns, (float(vc), 0.0, 0.0, 0.0, 0.0,
+                                                         float(wc)))),
+                    ('/cmd_wrench', vectors_cdr.pack(t_ns, (float(force), 0.0, 0.0, 0.0, 0.0,
+                                                            float(torque))))):
+                bag.write(channels[topic], data, t_ns, t_ns)
 
         closed_loop(cart, gains, ctrl, noisy, steps, dt_ns, sink, r, half,
                     ctrl_cfg.kind == 'kinematic')

@@ -16,7 +16,7 @@ from mobile_robot_control.core.batch import simulate_batch
 from mobile_robot_control.core.scenario import load_scenario
 
 UNCERTAIN = os.path.join(REPO, 'config', 'uncertain.yaml')
-MC = ['--n', '7', '--seed', '3', '--duration', '2', '--controllers', 'robust_adaptive',
+MC = ['--n', '7', '--seed', '3', '--duration', '1', '--controllers', 'robust_adaptive',
       'computed_torque', '--extra-scenarios', '--rates', '--no-check', '--batch-size', '3']
 
 

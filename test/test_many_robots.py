@@ -17,7 +17,6 @@ import time
 import pytest
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 import yaml
 
 from conftest import CONFIG
@@ -26,6 +25,7 @@ from mobile_robot_control.core.metrics import metrics_of
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.nodes.bringup import Loop
+from mobile_robot_control.nodes.executor import make_executor
 from mobile_robot_control.nodes.recorder import RecorderNode
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -57,7 +57,8 @@ def five_robot_run(namespaced_file, tmp_path_factory):
     bag = tmp_path_factory.mktemp('robots_bag') / 'five.mcap'
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', namespaced_file], context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
+    # the EventsExecutor: SingleThreadedExecutor's wait set of 21 nodes made this 4x slower
+    ex = make_executor('events', context=ctx)
     loops = []
     recorder = None
     try:
