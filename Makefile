@@ -8,11 +8,10 @@ PKG_STAMP := $(VENV)/.stamp-pkg
 PKG_SOURCES := $(shell find mobile_robot_control -name '*.py') setup.py setup.cfg
 # Keep ROS nodes of concurrent runs apart; tests choose their own domain ids on top of this.
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
-# Bytecode, and pytest's rewritten test modules, are cached in .venv/pycache (not beside the
-# sources): without a cache every test run and every node process a test starts compiled the
+# Bytecode, and pytest's rewritten test modules, are cached (in __pycache__, ignored by git):
+# without the cache every pytest run and every node process a test starts compiled the
 # package and the tests afresh (collection alone took 12 s of each pytest run)
 unexport PYTHONDONTWRITEBYTECODE
-export PYTHONPYCACHEPREFIX := $(CURDIR)/$(VENV)/pycache
 
 .PHONY: venv test test-fast demo bench lint docs clean
 
