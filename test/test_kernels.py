@@ -2,13 +2,14 @@
 # SPDX-License-Identifier: Apache-2.0
 """The batch plant's compiled loop takes the scalar plant's RK4 steps, bit for bit."""
 
-from functools import partial
+import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+from conftest import CONFIG
 from mobile_robot_control.core import model as M
 from mobile_robot_control.core.kernels import integrate_batch
 
@@ -33,7 +34,7 @@ def _case(seed):
 @pytest.mark.parametrize('varies', [True, False])
 @pytest.mark.parametrize('noisy', [True, False])
 def test_each_robot_takes_the_steps_of_the_python_integrate(seed, varies, noisy):
-    """integrate_batch of N robots equals model.integrate robot by robot, to the last bit."""
+    """integrate_batch of N robots equals the Python integrator robot by robot, to the last bit."""
     state, p, dist, command, noise = _case(seed)
     if not noisy:
         noise = noise[:, :0]
@@ -41,11 +42,9 @@ def test_each_robot_takes_the_steps_of_the_python_integrate(seed, varies, noisy)
     t0, h, n = 0.004, 1e-3, 10
     integrate_batch(out, p, dist, varies, command, noise, t0, h, n, False)
     for i in range(N):
-        c = tuple(dist[:, i])
-        disturbance = partial(M.disturbance_at, c) if varies else M.disturbance_at(c, 0.0)
-        draws = iter([tuple(x) for x in noise[i]]).__next__ if noisy else None
-        ref = M.integrate(M.RK4_DYNAMICS, tuple(p[:, i]), tuple(state[:, i]), t0, h, n,
-                          M.net_input(command[0, i], command[1, i], disturbance), draws)
+        args = (float(command[0, i]), float(command[1, i]), tuple(dist[:, i].tolist()))
+        ref = M.INTEGRATE_DYNAMICS(tuple(p[:, i].tolist()), tuple(state[:, i].tolist()), t0, h,
+                                   n, args, varies, noise[i].tolist())
         assert tuple(out[:, i]) == ref, f'robot {i}'
 
 
@@ -55,15 +54,37 @@ def test_the_velocity_plant_takes_the_steps_of_the_python_integrate():
     out = state.copy()
     integrate_batch(out, p, dist, False, command, noise[:, :0], 0.0, 1e-3, 7, True)
     for i in range(N):
-        ref = M.integrate(M.RK4_UNICYCLE, tuple(p[:, i]), tuple(state[:, i]), 0.0, 1e-3, 7,
-                          (command[0, i], command[1, i]))
+        ref = M.INTEGRATE_UNICYCLE(tuple(p[:, i].tolist()), tuple(state[:, i].tolist()), 0.0,
+                                   1e-3, 7, (float(command[0, i]), float(command[1, i])), False,
+                                   M.NO_NOISE)
         assert tuple(out[:, i]) == ref, f'robot {i}'
 
 
+@pytest.mark.parametrize('name', ['uncertain.yaml', 'paper.yaml', 'severe.yaml'])
+@pytest.mark.parametrize('mode', ['dynamic', 'kinematic'])
+def test_the_compiled_scalar_plant_takes_the_python_plants_steps(name, mode):
+    """Plant(compiled=True) equals the Python Plant bit for bit: state, time, applied wrench."""
+    from mobile_robot_control.core.scenario import load_scenario
+    sc = load_scenario(os.path.join(CONFIG, name)).with_values('plant_simulator', mode=mode)
+    cfg = sc.plant()
+    plants = [M.Plant(cfg, pose=(0.3, -0.2, 0.4), twist=(0.1, 0.0), compiled=c)
+              for c in (False, True)]
+    rng = np.random.default_rng(5)
+    for k in range(40):
+        command = tuple(rng.uniform(-30.0, 30.0, 2) if mode == 'dynamic'
+                        else rng.uniform(-1.0, 1.0, 2))
+        duration = 0.01 if k % 7 else 0.0035   # uneven periods too
+        outs = [plant.step(command, duration) for plant in plants]
+        assert outs[0] == outs[1], k
+        assert plants[0].state == plants[1].state and plants[0].t == plants[1].t, k
+        assert plants[0].applied == plants[1].applied, k
+
+
 def test_only_the_batch_plant_loads_numba():
-    """Importing the core, the simulators and the batch module leaves numba unloaded."""
+    """Importing the core, the simulators, the report and the nodes leaves numba unloaded."""
     code = ('import sys, mobile_robot_control.core.batch, mobile_robot_control.core.simulate, '
-            'mobile_robot_control.core.identify, mobile_robot_control.analysis.report; '
+            'mobile_robot_control.core.identify, mobile_robot_control.analysis.report, '
+            'mobile_robot_control.nodes.plant_simulator, mobile_robot_control.nodes.bringup; '
             "print('numba' in sys.modules); "
             'from mobile_robot_control.core.batch import BatchPlantSim, PlantBatch; '
             'from mobile_robot_control.core.scenario import default_scenario; '

@@ -40,7 +40,8 @@ from .dynamic import DynamicController, substitute_baseline
 from .errors import ParameterError
 from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
-    base_link_pose, disturbance_params, point_c, rhs_params, saturate_wrench, wrap_angle,
+    base_link_pose, disturbance_params, disturbance_varies, point_c, rhs_params, saturate_wrench,
+    wrap_angle,
 )
 from .reference import ReferenceCart
 from .simulate import closed_loop, period_ns, Result, SERIES
@@ -231,8 +232,7 @@ class BatchPlantSim:
             pair('disturbance.constant'), pair('disturbance.amplitude'),
             a['disturbance.frequency_hz'], pair('disturbance.step'),
             a['disturbance.step_time_s'])])
-        self.varies = bool(np.any(self.dist[4] > 0.0)) or bool(np.any(self.dist[5] != 0.0)) \
-            or bool(np.any(self.dist[6] != 0.0))
+        self.varies = bool(np.any(disturbance_varies(self.dist)))
         self.applied = (np.zeros(n), np.zeros(n))
 
     def odometry(self):

@@ -77,14 +77,23 @@ class Disturbance:
         return self.function()(t)
 
     def function(self):
-        """Return ``t -> (F_d, N_d)``, the noise-free part (:func:`disturbance_function`)."""
-        return disturbance_function(self.constant, self.amplitude, self.frequency_hz,
-                                    self.step, self.step_time_s)
+        """
+        Return ``t -> (F_d, N_d)``, the noise-free part (:func:`disturbance_at`).
+
+        >>> Disturbance(constant=(1.0, 0.0), step=(2.0, 0.0), step_time_s=1.0).function()(1.5)
+        (3.0, 0.0)
+        """
+        return partial(disturbance_at, self.params())
+
+    def params(self):
+        """Return the tuple ``c`` of :func:`disturbance_at` (:func:`disturbance_params`)."""
+        return disturbance_params(self.constant, self.amplitude, self.frequency_hz,
+                                  self.step, self.step_time_s)
 
     @property
     def varies(self):
-        """Whether the noise-free part changes with time (a sinusoid or a step)."""
-        return self.frequency_hz > 0.0 or bool(self.step[0] or self.step[1])
+        """Whether the noise-free part changes with time (:func:`disturbance_varies`)."""
+        return bool(disturbance_varies(self.params()))
 
 
 @spec_dataclass(_P, ('wheel_torque_limit', 'physics_rate_hz', 'mode'))
@@ -178,24 +187,19 @@ def disturbance_at(c, t):
     return c0 + a0 * s + on * s0, c1 + a1 * s + on * s1
 
 
+def disturbance_varies(c):
+    """
+    Whether the disturbance ``c`` (:func:`disturbance_params`) changes with time.
+
+    A sinusoid (``omega > 0``) or a step; elementwise for per-robot arrays.
+    """
+    return (c[4] > 0.0) | (c[5] != 0.0) | (c[6] != 0.0)
+
+
 def disturbance_params(constant, amplitude, frequency_hz, step, step_time_s):
     """Return the tuple ``c`` of :func:`disturbance_at` (elements may be per-robot arrays)."""
     return (constant[0], constant[1], amplitude[0], amplitude[1],
             2.0 * math.pi * frequency_hz, step[0], step[1], step_time_s)
-
-
-def disturbance_function(constant, amplitude, frequency_hz, step, step_time_s):
-    """
-    Return ``t -> taubar_d(t) = (F_d, N_d)``, the deterministic disturbance of eq. 12 [N, N m].
-
-    ``constant + amplitude sin(2 pi frequency_hz t) + step [t >= step_time_s]``
-    (:func:`disturbance_at`).
-
-    >>> disturbance_function((1.0, 0.0), (0.0, 0.0), 0.0, (2.0, 0.0), 1.0)(1.5)
-    (3.0, 0.0)
-    """
-    c = disturbance_params(constant, amplitude, frequency_hz, step, step_time_s)
-    return partial(disturbance_at, c)
 
 
 def kinetic_energy(v, w, m, inertia, d):
@@ -263,7 +267,7 @@ def rk4(f):
     The one RK4 of the package. ``f(p, th, v, w, input_0, input_1)`` is :func:`dynamics` or
     :func:`unicycle` (it depends on ``th, v, w`` only); ``u0``, ``u1``, ``u2`` are the input
     pairs at the start, the middle and the end of the step; ``step`` returns the new state.
-    :func:`integrate` calls it in Python (:data:`RK4_DYNAMICS`, :data:`RK4_UNICYCLE`),
+    :func:`integrator`'s loop calls it in Python (:data:`RK4_DYNAMICS`, :data:`RK4_UNICYCLE`),
     :func:`.kernels.integrate_batch` compiled, with the compiled ``f``.
     """
     def step(p, xc, yc, th, v, w, u0, u1, u2, h):
@@ -285,53 +289,72 @@ RK4_DYNAMICS = rk4(dynamics)
 RK4_UNICYCLE = rk4(unicycle)
 
 
-def integrate(step, p, x, t_start, h, n, inputs, noise=None):
-    """
-    Take ``n`` RK4 steps of ``h`` from ``x`` at ``t_start``; return the new state.
-
-    ``x = (x_c, y_c, th, v, w)`` floats; ``step`` is :data:`RK4_DYNAMICS` or
-    :data:`RK4_UNICYCLE` (:func:`rk4`), ``p`` the tuple of :func:`rhs_params`. ``inputs`` is a pair
-    (held over the steps) or a function ``t -> pair``: the generalised force on the robot
-    (command minus disturbance), or a velocity for a velocity plant, evaluated at the start,
-    the middle and the end of each step. ``noise`` is ``None`` or a function returning the
-    next pair, subtracted from the input, drawn once per step and held over it. The scalar
-    plant, the plant node and the reference cart integrate with it; the batch plant with its
-    compiled twin :func:`.kernels.integrate_batch`.
-    """
-    varies = callable(inputs)
-    hh = 0.5 * h
-    u0 = u1 = u2 = u = inputs(t_start) if varies else inputs
-    xc, yc, th, v, w = x
-    for k in range(n):
-        if varies:
-            t0 = t_start + k * h
-            u0, u1, u = u, inputs(t0 + hh), inputs(t0 + h)
-            u2 = u
-        if noise is not None:
-            nf, nt = noise()
-            if varies:
-                u0, u1, u2 = ((u0[0] - nf, u0[1] - nt), (u1[0] - nf, u1[1] - nt),
-                              (u2[0] - nf, u2[1] - nt))
-            else:
-                u0 = u1 = u2 = (inputs[0] - nf, inputs[1] - nt)
-        xc, yc, th, v, w = step(p, xc, yc, th, v, w, u0, u1, u2, h)
-    return (xc, yc, th, v, w)
-
-
-def net_input(force, torque, disturbance):
-    """
-    Return the input of :func:`integrate` for a held command and a disturbance.
-
-    ``disturbance`` is the pair ``(F_d, N_d)`` of a time-invariant disturbance, or a
-    function ``t -> (F_d, N_d)``; the result is ``(F - F_d, N - N_d)``, or its function of t.
-    """
-    if not callable(disturbance):
-        return force - disturbance[0], torque - disturbance[1]
-
-    def u(t):
-        d0, d1 = disturbance(t)
-        return force - d0, torque - d1
+def held(u, t):
+    """Return ``u``: an input held over the steps of :func:`integrator` (any ``t``)."""
     return u
+
+
+def called(u, t):
+    """Return ``u(t)``: an input given as a function of time (a velocity profile; Python)."""
+    return u(t)
+
+
+def net_input(disturbance):
+    """
+    Return ``inputs(a, t) = (F - F_d(t), N - N_d(t))`` of ``a = (F, N, c)``: eq. 12's input.
+
+    ``(F, N)`` is the held command, ``c`` the disturbance of :func:`disturbance_params` and
+    ``disturbance(c, t)`` is :func:`disturbance_at` (compiled, in :mod:`.kernels`).
+    """
+    def inputs(a, t):
+        d0, d1 = disturbance(a[2], t)
+        return a[0] - d0, a[1] - d1
+    return inputs
+
+
+def integrator(step, inputs):
+    """
+    Return ``integrate(p, x, t_start, h, n, args, varies, noise)``: ``n`` RK4 steps of ``h``.
+
+    The one stepping loop of the package: ``step`` is an RK4 step of :func:`rk4`
+    (:data:`RK4_DYNAMICS`, :data:`RK4_UNICYCLE`), ``inputs(args, t)`` the input pair at time
+    ``t`` (:func:`net_input`, :func:`held`, :func:`called`). ``integrate`` starts from
+    ``x = (x_c, y_c, th, v, w)`` at ``t_start`` and returns the new state; ``p`` is the tuple
+    of :func:`rhs_params`. With ``varies``, the input is evaluated at the start, the middle
+    and the end of each step, else once, at ``t_start``, and held. ``noise`` has a row
+    ``(n_F, n_N)`` per step, subtracted from the input and held over its step (no rows: no
+    noise). The scalar plant, the plant node and the reference cart call it in Python
+    (:data:`INTEGRATE_DYNAMICS`, :data:`INTEGRATE_UNICYCLE`, :data:`INTEGRATE_PROFILE`); the
+    batch plant compiles the same function, with the compiled ``step`` and ``inputs``, and
+    runs it robot by robot (:mod:`.kernels`).
+    """
+    def integrate(p, x, t_start, h, n, args, varies, noise):
+        hh = 0.5 * h
+        u = inputs(args, t_start)
+        u0 = u1 = u2 = u
+        noisy = len(noise) > 0
+        xc, yc, th, v, w = x
+        for k in range(n):
+            if varies:
+                t0 = t_start + k * h
+                u0, u1, u = u, inputs(args, t0 + hh), inputs(args, t0 + h)
+                u2 = u
+            if noisy:
+                nf, nt = noise[k][0], noise[k][1]
+                if varies:
+                    u0, u1, u2 = ((u0[0] - nf, u0[1] - nt), (u1[0] - nf, u1[1] - nt),
+                                  (u2[0] - nf, u2[1] - nt))
+                else:
+                    u0 = u1 = u2 = (u[0] - nf, u[1] - nt)
+            xc, yc, th, v, w = step(p, xc, yc, th, v, w, u0, u1, u2, h)
+        return xc, yc, th, v, w
+    return integrate
+
+
+INTEGRATE_DYNAMICS = integrator(RK4_DYNAMICS, net_input(disturbance_at))
+INTEGRATE_UNICYCLE = integrator(RK4_UNICYCLE, held)
+INTEGRATE_PROFILE = integrator(RK4_UNICYCLE, called)
+NO_NOISE = ()
 
 
 def base_link_pose(x_c, y_c, th, d, xp=math):
@@ -357,10 +380,22 @@ class Plant:
     body twist ``(v, w)``. ``step(F, N, duration)`` integrates over ``duration`` seconds in
     ``ceil(duration * physics_rate_hz)`` equal RK4 steps. Friction and the deterministic
     disturbance are evaluated at every RK4 stage; noise is held over a physics step.
+
+    The steps are :func:`integrator`'s, run in Python or, with ``compiled``, compiled by numba
+    (:mod:`.kernels`, which the batch plant runs robot by robot): the same function, the same
+    numbers to the last bit (test_kernels.py), some ten times faster. The offline simulators
+    use the compiled one; the plant node never loads numba.
     """
 
-    def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
+    def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0, compiled=False):
         self._rng = np.random.default_rng(config.disturbance.seed)
+        if compiled:
+            from . import kernels   # numba: the offline simulators only
+            self._dynamics, self._unicycle = kernels.integrate_dynamics, kernels.integrate_unicycle
+            self._no_noise, self._as_rows = np.empty((0, 2)), (lambda a: a)
+        else:
+            self._dynamics, self._unicycle = INTEGRATE_DYNAMICS, INTEGRATE_UNICYCLE
+            self._no_noise, self._as_rows = NO_NOISE, np.ndarray.tolist
         self._configure(config)
         self.reset(pose, twist, t)
 
@@ -368,11 +403,11 @@ class Plant:
         self.config = config
         rob, fr, dist = config.robot, config.friction, config.disturbance
         m, d = rob.mass, rob.com_offset
-        self._step = RK4_UNICYCLE if config.mode == 'kinematic' else RK4_DYNAMICS
-        self._p = rhs_params(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
-                             fr.coulomb_speed)
-        fn = dist.function()
-        self._disturbance = fn if dist.varies else fn(0.0)
+        # floats throughout: the compiled steps are typed by their arguments
+        self._p = tuple(float(x) for x in rhs_params(m, rob.inertia + m * d * d, d, fr.viscous,
+                                                     fr.coulomb, fr.coulomb_speed))
+        self._c, self._varies = tuple(float(x) for x in dist.params()), dist.varies
+        self._bound = np.array(dist.noise_bound, dtype=float)
 
     def set_config(self, config):
         """
@@ -423,7 +458,8 @@ class Plant:
         h = duration / n
         if cfg.mode == 'kinematic':
             u = (float(command[0]), float(command[1]))
-            xc, yc, th, _, _ = integrate(self._step, self._p, self.state, self.t, h, n, u)
+            xc, yc, th, _, _ = self._unicycle(self._p, self.state, self.t, h, n, u, False,
+                                              self._no_noise)
             self.state = (xc, yc, th) + u
             self.applied = (0.0, 0.0)
             self.t += duration
@@ -431,15 +467,12 @@ class Plant:
         force, torque = saturate_wrench(float(command[0]), float(command[1]), rob.wheel_radius,
                                         rob.half_axle_length, cfg.wheel_torque_limit)
         self.applied = (force, torque)
-        dist = cfg.disturbance
-        noise = None
-        if dist.has_noise:
+        noise = self._no_noise
+        if cfg.disturbance.has_noise:
             # the same stream as n draws of uniform(-1, 1, 2), one per physics step
-            b0, b1 = dist.noise_bound
-            noise = iter([(a * b0, b * b1) for a, b in
-                          self._rng.uniform(-1.0, 1.0, (n, 2)).tolist()]).__next__
-        self.state = integrate(self._step, self._p, self.state, self.t, h, n,
-                               net_input(force, torque, self._disturbance), noise)
+            noise = self._as_rows(self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound)
+        self.state = self._dynamics(self._p, self.state, self.t, h, n,
+                                    (float(force), float(torque), self._c), self._varies, noise)
         self.t = self.t + duration
         return self.odometry()
 

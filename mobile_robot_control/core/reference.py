@@ -29,7 +29,7 @@ Shapes:
 import math
 
 from .errors import check_finite, check_positive, ParameterError
-from .model import integrate, rhs_params, RK4_UNICYCLE
+from .model import INTEGRATE_PROFILE, INTEGRATE_UNICYCLE, NO_NOISE, rhs_params
 from .spec import SHAPES, spec_dataclass  # noqa: F401 (SHAPES re-exported)
 
 _R = 'reference_cart'
@@ -237,10 +237,14 @@ class ReferenceCart:
         edges = [self.t] + self._segment_ends(self.t, t_new) + [t_new]
         x, y, th = self.pose
         for a, b in zip(edges[:-1], edges[1:]):
-            hold = self._velocity if self._schedule is None else self.profile(0.5 * (a + b))[:2]
             n = max(1, int(math.ceil((b - a) / self.config.max_step_s - 1e-9)))
-            x, y, th, _, _ = integrate(RK4_UNICYCLE, _CART, (x, y, th, 0.0, 0.0), a, (b - a) / n,
-                                       n, hold)
+            if self._schedule is None:   # the velocity profile at every RK4 stage
+                x, y, th, _, _ = INTEGRATE_PROFILE(_CART, (x, y, th, 0.0, 0.0), a, (b - a) / n,
+                                                   n, self._velocity, True, NO_NOISE)
+            else:   # a segment's velocity, held
+                x, y, th, _, _ = INTEGRATE_UNICYCLE(_CART, (x, y, th, 0.0, 0.0), a, (b - a) / n,
+                                                    n, self.profile(0.5 * (a + b))[:2], False,
+                                                    NO_NOISE)
         self.pose = (x, y, math.atan2(math.sin(th), math.cos(th)))
         self.t = t_new
         return self.state()
