@@ -403,6 +403,46 @@ def test_wait_for_topics_subscribes_all_at_once_the_gate_last(ctx, tmp_path):
         executor.shutdown()
 
 
+def test_the_gates_last_topic_waits_for_a_gate_topic_discovery_has_not_described(
+        ctx, tmp_path, monkeypatch):
+    """
+    A gate topic counted but not yet described (no publisher info): the last waits for it.
+
+    Discovery can count a publisher before the graph describes it (``count_publishers`` 1,
+    ``get_publishers_info_by_topic`` empty): that topic's subscription fails in that scan.
+    The gate's last topic (odom, which a lockstep plant starts on) must not be subscribed in
+    that scan (seen in CI: a loop launch's bag lacked the first 146 ``reference/accel``
+    messages): it is subscribed after every other gate topic is, and is matched.
+    """
+    ns = '/' + unique('race')
+    executor = SingleThreadedExecutor(context=ctx)
+    talker = Node('talker', namespace=ns, context=ctx)
+    pubs = [talker.create_publisher(String, t, PUB_QOS) for t in ('a', 'c', 'odom')]
+    node = Node('recorder', namespace=ns, context=ctx)
+    executor.add_node(talker)
+    executor.add_node(node)
+    assert spin_until(executor, lambda: all(
+        node.count_publishers(f'{ns}/{t}') == 1 and node.get_publishers_info_by_topic(
+            f'{ns}/{t}') for t in ('a', 'c', 'odom')))
+    described = node.get_publishers_info_by_topic
+    undescribed = [f'{ns}/c']   # c: counted, not described, in the first scan only
+    monkeypatch.setattr(node, 'get_publishers_info_by_topic', lambda topic: [] if (
+        topic in undescribed and not undescribed.remove(topic)) else described(topic))
+    rec = Recorder(node, tmp_path / 'race.mcap', topics=['a', 'c', 'odom'],
+                   discovery_period_s=3600.0, wait_for_topics=['c', 'odom'])
+    try:   # the constructor's scan: a recorded, c not (no info), so odom not either
+        assert list(rec.topics) == [f'{ns}/a'], rec.topics
+        # later scans: c, then odom once c's subscription is matched (the same scan or later)
+        assert spin_until(executor, lambda: rec.scan() is not None and len(rec.topics) == 3)
+        assert list(rec.topics) == [f'{ns}/a', f'{ns}/c', f'{ns}/odom']
+        assert all(p.get_subscription_count() == 1 for p in pubs)
+    finally:
+        rec.close()
+        for n in (talker, node):
+            n.destroy_node()
+        executor.shutdown()
+
+
 def test_wait_for_topics_names_are_checked(ctx, tmp_path):
     with pytest.raises(ParameterError, match='wait_for_topics'):
         RecorderNode(context=ctx, output=str(tmp_path / 'x.mcap'), parameter_overrides=[

@@ -178,12 +178,16 @@ class Recorder:
             # subscriber starts once every other topic is subscribed
             rank = {t: i + 1 for i, t in enumerate(self._gate)}
             graph = sorted(graph, key=lambda g: rank.get(g[0], 0))
+        failed = False   # a topic of this scan that could not be subscribed yet
         for topic, types in graph:
             if topic in self._subscriptions or topic in self._skipped:
                 continue
-            if self._gate and topic == self._gate[-1] and not self._all_matched():
-                # a plant that starts on this subscription must find every other one matched
-                # to its publishers, or their first messages go to nobody: next scan
+            if self._gate and topic == self._gate[-1] and (
+                    failed or not self._gate_ready() or not self._all_matched()):
+                # a plant that starts on this subscription must find every other one made
+                # and matched to its publishers, or their first messages go to nobody: a
+                # topic whose publisher discovery has counted but not yet described fails
+                # its subscription in this scan (seen in CI): next scan
                 continue
             if self._wanted is not None:
                 if topic not in self._wanted:
@@ -195,7 +199,13 @@ class Recorder:
                 continue
             if self._subscribe(topic, types[0]):
                 new.append(topic)
+            elif self.node.count_publishers(topic) > 0:
+                failed = True   # counted, not yet described (a topic only subscribed is not)
         return new
+
+    def _gate_ready(self):
+        """Whether every gate topic but the last is subscribed (or skipped, with a warning)."""
+        return all(t in self._subscriptions or t in self._skipped for t in self._gate[:-1])
 
     def _subscribe(self, topic, msgtype):
         cls = message_class(msgtype)
