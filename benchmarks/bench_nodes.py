@@ -46,6 +46,10 @@ MEASURE = {
     'rt floor 200': 'b.realtime_floor(200)',
     'rt floor 500': 'b.realtime_floor(500)',
     'rt floor 1000': 'b.realtime_floor(1000)',
+    'rt 4 200 fifo': "b.realtime(200, extra_args=['-p', 'realtime_priority:=20'])",
+    'rt 4 500 fifo': "b.realtime(500, extra_args=['-p', 'realtime_priority:=20'])",
+    'rt floor 200 fifo': 'b.realtime_floor(200, priority=20)',
+    'rt floor 500 fifo': 'b.realtime_floor(500, priority=20)',
     'waiting plant': 'b.waiting_plant_cpu_pct()',
 }
 GOALS = {'events floor': 0.5, 'single floor': 0.9, '4 floor': 0.5, 'rt1 missed': 0.5,
@@ -96,6 +100,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--baseline', default=DEFAULT_BASELINE)
     ap.add_argument('--repeats', type=int, default=3)
+    ap.add_argument('--only', nargs='+', default=None, metavar='ROW',
+                    help='measure these rows only (their keys, e.g. "after rt 4 200"); the '
+                         'others are n/a')
     opts, _ = ap.parse_known_args()
     sys.path.insert(0, HERE)
     import bench_ros
@@ -122,9 +129,18 @@ def main():
             ('before rt 4 500', 'rt 4 500', before),
             ('after rt 4 500', 'rt 4 500', REPO),
             ('rt floor 500', 'rt floor 500', REPO),
+            ('after rt 4 200 fifo', 'rt 4 200 fifo', REPO),
+            ('rt floor 200 fifo', 'rt floor 200 fifo', REPO),
+            ('after rt 4 500 fifo', 'rt 4 500 fifo', REPO),
+            ('rt floor 500 fifo', 'rt floor 500 fifo', REPO),
             ('before waiting plant', 'waiting plant', before),
             ('after waiting plant', 'waiting plant', REPO),
         ]
+        if opts.only:
+            unknown = set(opts.only) - {key for key, _, _ in plan}
+            if unknown:
+                ap.error(f'no such row: {", ".join(sorted(unknown))}')
+            plan = [row for row in plan if row[0] in opts.only]
         runs = {key: [] for key, _, _ in plan}
         for r in range(opts.repeats):
             for key, name, tree in plan:
@@ -194,10 +210,12 @@ def _section(m, opts):
             ('4 processes, before', 'before rt 4 200', 'rt floor 200', None),
             ('4 processes, after', 'after rt 4 200', 'rt floor 200', 'rt4'),
             ('4 processes, before', 'before rt 4 500', 'rt floor 500', None),
-            ('4 processes, after', 'after rt 4 500', 'rt floor 500', None)]:
-        rate = key.split()[-1] if key.split()[-1].isdigit() else '1000'
-        if 'rt 1' in key:
-            rate = '1000'
+            ('4 processes, after', 'after rt 4 500', 'rt floor 500', None),
+            ('4 processes, after, realtime_priority 20 (floor: SCHED_FIFO 20 too)',
+             'after rt 4 200 fifo', 'rt floor 200 fifo', 'rt4'),
+            ('4 processes, after, realtime_priority 20 (floor: SCHED_FIFO 20 too)',
+             'after rt 4 500 fifo', 'rt floor 500 fifo', None)]:
+        rate = '1000' if 'rt 1' in key else key.split()[3]   # '<tree> rt 4 <rate>[ fifo]'
         g = ''
         if key in m and goal == 'rt1':
             g = f"< {GOALS['rt1 missed']} % missed: " + _goal(

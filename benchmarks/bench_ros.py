@@ -336,7 +336,7 @@ class _LatencyProbe(Node):
         self.pending = False
 
 
-def realtime_floor(rate_hz, seconds=9.0, window_s=5.0):
+def realtime_floor(rate_hz, seconds=9.0, window_s=5.0, priority=0):
     """
     Latency of two bare rclpy hops through another process at ``rate_hz`` (the floor of (d)).
 
@@ -344,15 +344,21 @@ def realtime_floor(rate_hz, seconds=9.0, window_s=5.0):
     (``ring_node.py 1 2``) republishes it; this process measures receive time minus stamp.
     Two hops and a process boundary each way, as odom -> commander -> cmd_vel -> controller;
     a missed period is a tick whose previous message has not come back yet. Statistics over
-    the last ``window_s`` seconds, as the nodes report theirs.
+    the last ``window_s`` seconds, as the nodes report theirs. ``priority`` > 0: both
+    processes' threads under ``SCHED_FIFO`` at it (the floor of nodes run with
+    ``realtime_priority``).
     """
+    prefix = []
+    if priority > 0:   # this process's threads made from here on inherit it
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        prefix = ['chrt', '-f', str(priority)]
     ctx = Context()
     rclpy.init(context=ctx)
     ex = SingleThreadedExecutor(context=ctx)
     probe = _LatencyProbe(rate_hz, context=ctx)
     ex.add_node(probe)
-    relay = subprocess.Popen([sys.executable, os.path.join(HERE, 'ring_node.py'), '1', '2'],
-                             env=_env())
+    relay = subprocess.Popen(prefix + [sys.executable, os.path.join(HERE, 'ring_node.py'), '1',
+                                       '2'], env=_env())
     try:
         _spin_for(ex, 30.0, until=lambda: probe.count_subscribers('ring_0') > 0
                   and probe.count_publishers('ring_1') > 0)

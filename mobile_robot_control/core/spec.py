@@ -153,6 +153,10 @@ def _effort_specs(what):
 EXECUTOR = _s('executor', 'events', 'the rclpy executor the process spins on: events '
               '(rclpy.experimental.EventsExecutor: less work per wake-up) or single '
               '(SingleThreadedExecutor)', choices=EXECUTORS, read_only=True)
+REALTIME_PRIORITY = _s('realtime_priority', 0, "SCHED_FIFO priority of the process's threads "
+                       '(1-99: real-time scheduling, as ros2_control runs its loop; 0: the '
+                       'default scheduler). Needs CAP_SYS_NICE or an rtprio limit: refused, '
+                       'one warning and the default scheduler', lo=0, hi=99, read_only=True)
 
 
 def _publish_tf(what, more=''):
@@ -164,6 +168,7 @@ def _publish_tf(what, more=''):
 
 COMMON = [
     EXECUTOR,
+    REALTIME_PRIORITY,
     _s('time_mode', 'lockstep', 'lockstep: the plant owns /clock and steps once per command; '
        'realtime: wall-clock timers, newest data', choices=TIME_MODES, read_only=True),
     _s('control_rate_hz', 100.0, 'control (and lockstep step) rate, the same in every node: '
@@ -462,6 +467,7 @@ class NameListSpec(ParamSpec):
 
 RECORDER = [
     EXECUTOR,
+    REALTIME_PRIORITY,
     _s('output', '', 'path of the MCAP file to write (required)', read_only=True),
     NameListSpec('topics', [], 'topic names to record, relative ones resolved in the node '
                  'namespace; empty: every topic discovered except hidden ones'),
@@ -478,6 +484,7 @@ RECORDER = [
 
 PLAYER = [
     EXECUTOR,
+    REALTIME_PRIORITY,
     _s('bag', '', 'path of the MCAP file to play (required)', read_only=True),
     _s('rate', 1.0, 'playback speed factor (2 plays twice as fast)', lo=0.001, hi=1000.0),
     _s('start_offset_s', 0.0, 'part of the bag to skip from its first message', lo=0.0,
@@ -502,6 +509,7 @@ PLAYER = [
 
 WHEEL_ODOMETRY = [
     EXECUTOR,
+    REALTIME_PRIORITY,
     _s('time_mode', 'lockstep', "the loop's time mode: lockstep (joint_states keep the last 100, "
        'every sample answered) or realtime (the newest sample only)', choices=TIME_MODES,
        read_only=True),

@@ -32,7 +32,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import clean_up, executor_kind, interrupt_once, make_executor, spin_slice
+from .executor import (clean_up, executor_kind, interrupt_once, make_executor, set_priority,
+                       spin_slice)
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
@@ -237,6 +238,7 @@ def main(args=None):
                 recorder = RecorderNode(output=opts.record, overwrite=opts.overwrite)
                 executor.add_node(recorder)
             executor.spin_once(timeout_sec=0.0)  # the EventsExecutor starts its timers' thread
+            set_priority(loop.plant)  # the plant's, as its executor (the file's /** one)
         if opts.record:
             if not loop.wait_for_listeners(executor, timeout_s=30.0, recorder=recorder.recorder):
                 print('error: the recorder did not subscribe to every loop topic',

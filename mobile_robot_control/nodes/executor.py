@@ -17,6 +17,7 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
 
 import contextlib
 import faulthandler
+import os
 import signal
 import sys
 import threading
@@ -47,6 +48,44 @@ def make_executor(kind=DEFAULT, context=None):
         from rclpy.experimental import EventsExecutor
         return EventsExecutor(**kw)
     return SingleThreadedExecutor(**kw)
+
+
+def set_priority(node):
+    """
+    Put every thread of the process under ``SCHED_FIFO`` at ``node``'s ``realtime_priority``.
+
+    Called once the executor runs (the middleware's and the EventsExecutor's threads exist;
+    threads made later inherit the policy of the thread that makes them). Return the priority
+    set, or 0: none asked for (0, or a node without the parameter), or refused (no
+    ``CAP_SYS_NICE`` and an ``rtprio`` limit below it): one warning, and the process stays on
+    the default scheduler. A real-time loop under load then keeps its period: the kernel runs
+    its callbacks before any ordinary process (benchmarks/RESULTS.md, bench_nodes).
+    """
+    prio = node.get_parameter('realtime_priority').value \
+        if node.has_parameter('realtime_priority') else 0
+    if prio <= 0:
+        return 0
+    tids = sorted(int(t) for t in os.listdir('/proc/self/task'))
+    done = []
+    try:
+        for tid in tids:
+            try:
+                os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(prio))
+                done.append(tid)
+            except ProcessLookupError:  # a thread that ended meanwhile
+                pass
+    except OSError as e:
+        for tid in done:  # all or none: back to the default scheduler
+            with contextlib.suppress(OSError):
+                os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+        node.get_logger().warning(
+            f'realtime_priority {prio}: SCHED_FIFO refused ({e.strerror}); running on the '
+            'default scheduler (needs CAP_SYS_NICE, or an rtprio limit of at least '
+            f'{prio}: /etc/security/limits.conf)')
+        return 0
+    node.get_logger().info(f'SCHED_FIFO priority {prio} on the {len(done)} threads of the '
+                           'process')
+    return prio
 
 
 def executor_kind(node):
@@ -110,6 +149,7 @@ def run(node_factory, args=None):
             executor = make_executor(executor_kind(node))
             executor.add_node(node)
             executor.spin_once(timeout_sec=0.0)  # the EventsExecutor starts its timers' thread
+        set_priority(node)
         done = getattr(node, 'done', None)
         spin(executor, done)
         if done is not None and done.done() and rclpy.ok():
