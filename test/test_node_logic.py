@@ -379,8 +379,8 @@ def test_every_node_has_a_table_and_the_loop_nodes_stay_four():
 
 
 def test_recorder_and_player_tables():
-    assert S.defaults('recorder') == {'executor': S.EXECUTOR.default, 'output': '',
-                                      'topics': [], 'overwrite': False,
+    assert S.defaults('recorder') == {'executor': S.EXECUTOR.default, 'realtime_priority': 0,
+                                      'output': '', 'topics': [], 'overwrite': False,
                                       'discovery_period_s': 0.1, 'wait_for_topics': []}
     assert S.default('player', 'rate') == 1.0
     assert S.spec('recorder', 'discovery_period_s').unit == 's'

@@ -157,7 +157,19 @@ def _brought_to_rest(executor, watcher, t_kill):
     return t_stop
 
 
-def _fired(nodes, node, since=0, expected=''):
+def _log_time(line):
+    """Return the time [s] of a node's log line ``[LEVEL] [seconds.nanoseconds] [name]: ...``."""
+    return float(line.split('] [', 1)[1].split(']', 1)[0])
+
+
+def _odom_gap_before(odom, t, gap_s=0.4):
+    """Whether the observer saw no odometry stamped in some ``gap_s`` of the 1.5 s before ``t``."""
+    stamps = [o[0] for o in odom if t - 1.5 <= o[0] <= t + 0.5]
+    edges = [t - 1.5] + stamps + [t]
+    return any(b - a > gap_s for a, b in zip(edges[:-1], edges[1:]) if a < t)
+
+
+def _fired(nodes, node, since=0, expected='', odom=None):
     """
     Return the watchdog lines of ``node``'s log from ``since``; check there are few of them.
 
@@ -165,10 +177,15 @@ def _fired(nodes, node, since=0, expected=''):
     fired (hundreds of periods) its node logs one line, the first or second (a node may see
     its inputs go stale in either order) with the ``expected`` reason. A loaded machine can
     starve a node of an input for half a second meanwhile, which is a firing too: at most
-    three lines.
+    three lines. With ``odom`` (the observer's odometry), an "odom older" firing at a time
+    when the observer too saw no odometry for 0.4 s of the 1.5 s before it (the plant did
+    not run: a VM whose host takes its CPU, seen in CI) is the watchdog doing its job, and is
+    not counted.
     """
     lines = [line for line in nodes.log(node, since).splitlines() if 'watchdog:' in line]
-    assert 1 <= len(lines) <= 3 and any(expected in line for line in lines[:2]), lines
+    counted = [line for line in lines if odom is None or expected in line or not (
+        'odom older' in line and _odom_gap_before(odom, _log_time(line)))]
+    assert 1 <= len(counted) <= 3 and any(expected in line for line in counted[:2]), lines
     return lines
 
 
@@ -246,6 +263,6 @@ def test_upstream_node_killed_robot_comes_to_rest(loop, killed, reporter, text, 
     print(f'{killed} killed: at rest {t_stop - t_kill:.2f} s after; then max |v| '
           f'{np.abs(after[:, 0]).max():.3f} m/s, |w| {np.abs(after[:, 1]).max():.3f} rad/s')
     assert np.abs(after).max() < hold, 'and stays at rest'
-    _fired(nodes, reporter, mark[reporter], expected=text)
+    _fired(nodes, reporter, mark[reporter], expected=text, odom=watcher.odom)
     # the plant gets commands all along: its own watchdog never fired
     assert all(_watchdog(st) == 'ok' for st in watcher.status_of('plant_simulator', t_kill))
