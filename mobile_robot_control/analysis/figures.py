@@ -154,7 +154,10 @@ def write_overview(series, path, title=''):
     ax.grid(True, alpha=0.3)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    # fixed margins for this fixed grid: tight_layout drew the whole figure once more to
+    # measure it (3.4 s of a 5-robot report's 4.6 s per robot, here)
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.05, top=0.93 if title else 0.95,
+                        wspace=0.28, hspace=0.32)
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return path
