@@ -28,12 +28,26 @@ import numba
 from . import model
 
 _jit = numba.njit(cache=True)
-# model.integrator's loop of eqs. 4 and 12 and of the velocity plant, compiled: the scalar
-# plant's steps with ``Plant(compiled=True)``, and robot i's in integrate_batch
+# model.integrator's loop of eqs. 4 and 12 and of the velocity plant, compiled: robot i's
+# steps in integrate_batch, and the scalar plant's (plant_dynamics, plant_unicycle). Python
+# calls only module-level functions: numba's cache does not find a closure's compiled code
+# again in another process (each process compiled it anew, 2 s, and added a cache entry)
 integrate_dynamics = _jit(model.integrator(
     _jit(model.rk4(_jit(model.dynamics))), _jit(model.net_input(_jit(model.disturbance_at)))))
 integrate_unicycle = _jit(model.integrator(_jit(model.rk4(_jit(model.unicycle))),
                                            _jit(model.held)))
+
+
+@_jit
+def plant_dynamics(p, x, t_start, h, n, args, varies, noise):
+    """Take the scalar plant's steps of eqs. 4 and 12 (``Plant(compiled=True)``)."""
+    return integrate_dynamics(p, x, t_start, h, n, args, varies, noise)
+
+
+@_jit
+def plant_unicycle(p, x, t_start, h, n, args, varies, noise):
+    """Take the scalar velocity plant's steps (``Plant(compiled=True)``)."""
+    return integrate_unicycle(p, x, t_start, h, n, args, varies, noise)
 
 
 @_jit

@@ -391,7 +391,7 @@ class Plant:
         self._rng = np.random.default_rng(config.disturbance.seed)
         if compiled:
             from . import kernels   # numba: the offline simulators only
-            self._dynamics, self._unicycle = kernels.integrate_dynamics, kernels.integrate_unicycle
+            self._dynamics, self._unicycle = kernels.plant_dynamics, kernels.plant_unicycle
             self._no_noise, self._as_rows = np.empty((0, 2)), (lambda a: a)
         else:
             self._dynamics, self._unicycle = INTEGRATE_DYNAMICS, INTEGRATE_UNICYCLE
