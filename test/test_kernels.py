@@ -80,6 +80,50 @@ def test_the_compiled_scalar_plant_takes_the_python_plants_steps(name, mode):
         assert plants[0].applied == plants[1].applied, k
 
 
+CHILD = """
+import numpy as np
+from mobile_robot_control.core import model as M
+from mobile_robot_control.core.kernels import plant_dynamics
+p, x, args = (50.0, 6.5, 0.1, 1.0, 1.0, 0.0, 0.0, 0.01), (0.0, 0.0, 0.0, 0.5, 0.1), (10.0, 1.0,
+                                                                                      (0.0,) * 8)
+print(plant_dynamics(p, x, 0.0, 1e-3, 10, args, False, np.empty((0, 2)))[3],
+      M.INTEGRATE_DYNAMICS(p, x, 0.0, 1e-3, 10, args, False, ())[3])
+"""
+
+
+@pytest.mark.slow
+def test_an_edit_of_the_model_reaches_the_cached_compiled_plant(tmp_path):
+    """
+    Edit model.py's eq. 12 in a copy of the package: the compiled plant follows it.
+
+    numba keys its cache by a function's own file; the compiled plant inlines model.py's
+    functions, so that it kept the old equation after an edit of model.py (seen: 0.50191 m/s
+    compiled against 0.50381 m/s in Python). Each run here compiles or loads from the cache.
+    """
+    import shutil
+    shutil.copytree(os.path.join(os.path.dirname(M.__file__), '..'),
+                    tmp_path / 'mobile_robot_control',
+                    ignore=shutil.ignore_patterns('__pycache__', '*.pyc'))
+    env = {k: v for k, v in os.environ.items() if k != 'NUMBA_CACHE_DIR'}
+    env['PYTHONPATH'] = str(tmp_path)
+
+    def run():
+        out = subprocess.run([sys.executable, '-c', CHILD], capture_output=True, text=True,
+                             cwd=tmp_path, env=env, timeout=300, check=True).stdout.split()
+        return float(out[0]), float(out[1])
+    compiled, python = run()
+    assert compiled == python
+    assert run() == (compiled, python)   # from the cache: the same
+    model_py = tmp_path / 'mobile_robot_control' / 'core' / 'model.py'
+    text = model_py.read_text()
+    old = '(force - (bv * v + cv * tanh(v / sp))) / m + dw * w,'
+    assert text.count(old) == 1
+    model_py.write_text(text.replace(old, '2.0 * ' + old))
+    edited, edited_python = run()
+    assert edited_python != python, 'the edit changes the Python plant'
+    assert edited == edited_python, 'and the compiled one, not a stale cache'
+
+
 def test_only_the_batch_plant_loads_numba():
     """Importing the core, the simulators, the report and the nodes leaves numba unloaded."""
     code = ('import sys, mobile_robot_control.core.batch, mobile_robot_control.core.simulate, '

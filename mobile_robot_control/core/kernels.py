@@ -23,10 +23,33 @@ cached next to the sources (``cache=True``; the first run of a new install compi
 seconds).
 """
 
+import hashlib
+import os
+
 import numba
 
 from . import model
 
+
+def _cache_dir():
+    """
+    Return numba's cache folder for this module: one per version of this file and model.py.
+
+    numba keys a cached function by its own file only, so that the compiled model of
+    ``model.py`` (which the functions here inline) stayed the old one after an edit of
+    ``model.py`` (test_kernels.py); a folder per digest of both files is never stale. Under
+    ``NUMBA_CACHE_DIR`` if set, else beside the sources (``__pycache__``).
+    """
+    here = os.path.dirname(os.path.abspath(__file__))
+    digest = hashlib.sha256()
+    for name in ('kernels.py', 'model.py'):
+        with open(os.path.join(here, name), 'rb') as f:
+            digest.update(f.read())
+    base = os.environ.get('NUMBA_CACHE_DIR') or os.path.join(here, '__pycache__')
+    return os.path.join(base, 'numba-' + digest.hexdigest()[:16])
+
+
+_USER_CACHE_DIR, numba.config.CACHE_DIR = numba.config.CACHE_DIR, _cache_dir()
 _jit = numba.njit(cache=True)
 # model.integrator's loop of eqs. 4 and 12 and of the velocity plant, compiled: robot i's
 # steps in integrate_batch, and the scalar plant's (plant_dynamics, plant_unicycle). Python
@@ -84,3 +107,6 @@ def integrate_batch(state, p, dist, varies, command, noise, t_start, h, n, veloc
         state[2, i] = th
         state[3, i] = v
         state[4, i] = w
+
+
+numba.config.CACHE_DIR = _USER_CACHE_DIR   # this module's functions have their folder
