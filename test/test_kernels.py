@@ -9,7 +9,6 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import CONFIG
 from mobile_robot_control.core import model as M
 from mobile_robot_control.core.kernels import integrate_batch
 
@@ -60,43 +59,25 @@ def test_the_velocity_plant_takes_the_steps_of_the_python_integrate():
         assert tuple(out[:, i]) == ref, f'robot {i}'
 
 
-@pytest.mark.parametrize('name', ['uncertain.yaml', 'paper.yaml', 'severe.yaml'])
-@pytest.mark.parametrize('mode', ['dynamic', 'kinematic'])
-def test_the_compiled_scalar_plant_takes_the_python_plants_steps(name, mode):
-    """Plant(compiled=True) equals the Python Plant bit for bit: state, time, applied wrench."""
-    from mobile_robot_control.core.scenario import load_scenario
-    sc = load_scenario(os.path.join(CONFIG, name)).with_values('plant_simulator', mode=mode)
-    cfg = sc.plant()
-    plants = [M.Plant(cfg, pose=(0.3, -0.2, 0.4), twist=(0.1, 0.0), compiled=c)
-              for c in (False, True)]
-    rng = np.random.default_rng(5)
-    for k in range(40):
-        command = tuple(rng.uniform(-30.0, 30.0, 2) if mode == 'dynamic'
-                        else rng.uniform(-1.0, 1.0, 2))
-        duration = 0.01 if k % 7 else 0.0035   # uneven periods too
-        outs = [plant.step(command, duration) for plant in plants]
-        assert outs[0] == outs[1], k
-        assert plants[0].state == plants[1].state and plants[0].t == plants[1].t, k
-        assert plants[0].applied == plants[1].applied, k
-
-
 CHILD = """
 import numpy as np
 from mobile_robot_control.core import model as M
-from mobile_robot_control.core.kernels import plant_dynamics
+from mobile_robot_control.core.kernels import integrate_batch
 p, x, args = (50.0, 6.5, 0.1, 1.0, 1.0, 0.0, 0.0, 0.01), (0.0, 0.0, 0.0, 0.5, 0.1), (10.0, 1.0,
                                                                                       (0.0,) * 8)
-print(plant_dynamics(p, x, 0.0, 1e-3, 10, args, False, np.empty((0, 2)))[3],
-      M.INTEGRATE_DYNAMICS(p, x, 0.0, 1e-3, 10, args, False, ())[3])
+state = np.array(x, dtype=float).reshape(5, 1)
+integrate_batch(state, np.array(p).reshape(8, 1), np.zeros((8, 1)), False,
+                np.array([[10.0], [1.0]]), np.zeros((1, 0, 2)), 0.0, 1e-3, 10, False)
+print(state[3, 0], M.INTEGRATE_DYNAMICS(p, x, 0.0, 1e-3, 10, args, False, ())[3])
 """
 
 
 @pytest.mark.slow
 def test_an_edit_of_the_model_reaches_the_cached_compiled_plant(tmp_path):
     """
-    Edit model.py's eq. 12 in a copy of the package: the compiled plant follows it.
+    Edit model.py's eq. 12 in a copy of the package: the compiled batch plant follows it.
 
-    numba keys its cache by a function's own file; the compiled plant inlines model.py's
+    numba keys its cache by a function's own file; the batch kernel inlines model.py's
     functions, so that it kept the old equation after an edit of model.py (seen: 0.50191 m/s
     compiled against 0.50381 m/s in Python). Each run here compiles or loads from the cache.
     """

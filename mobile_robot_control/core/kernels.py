@@ -15,12 +15,11 @@ checks whole closed loops against ``simulate()`` to 1e-9.
 Why compiled: as numpy array operations over the robots, each RK4 stage of 10,000 robots was
 some twenty passes over memory, each with its own temporary array; compiled, a robot's state
 stays in registers over its steps, and what is left is the C library's ``sin``, ``cos`` and
-``tanh`` (benchmarks/RESULTS.md, bench_baseline, before and after). The offline scalar
-simulator runs the same compiled loop (``Plant(compiled=True)``: its plant some ten times
-faster than in Python). numba is imported only by this module, which the nodes never load
-(the plant node runs the loop in Python; test_kernels.py checks both). Compiled code is
-cached next to the sources (``cache=True``; the first run of a new install compiles for a few
-seconds).
+``tanh`` (benchmarks/RESULTS.md, bench_baseline, before and after). numba is imported only by
+this module, which only the batch simulator imports: the nodes and the scalar simulator run
+the same loop in Python and never load it (test_kernels.py). Compiled code is
+cached next to the sources, in a folder per version of this file and ``model.py``
+(:func:`_cache_dir`; the first run of a new install or an edit compiles for a few seconds).
 """
 
 import hashlib
@@ -50,27 +49,19 @@ def _cache_dir():
 
 
 _USER_CACHE_DIR, numba.config.CACHE_DIR = numba.config.CACHE_DIR, _cache_dir()
-_jit = numba.njit(cache=True)
+_jit = numba.njit(cache=True)   # integrate_batch and _robot: module-level functions only
+_inner = numba.njit             # what they call: compiled into them, never cached alone
 # model.integrator's loop of eqs. 4 and 12 and of the velocity plant, compiled: robot i's
-# steps in integrate_batch, and the scalar plant's (plant_dynamics, plant_unicycle). Python
-# calls only module-level functions: numba's cache does not find a closure's compiled code
-# again in another process (each process compiled it anew, 2 s, and added a cache entry)
-integrate_dynamics = _jit(model.integrator(
-    _jit(model.rk4(_jit(model.dynamics))), _jit(model.net_input(_jit(model.disturbance_at)))))
-integrate_unicycle = _jit(model.integrator(_jit(model.rk4(_jit(model.unicycle))),
-                                           _jit(model.held)))
-
-
-@_jit
-def plant_dynamics(p, x, t_start, h, n, args, varies, noise):
-    """Take the scalar plant's steps of eqs. 4 and 12 (``Plant(compiled=True)``)."""
-    return integrate_dynamics(p, x, t_start, h, n, args, varies, noise)
-
-
-@_jit
-def plant_unicycle(p, x, t_start, h, n, args, varies, noise):
-    """Take the scalar velocity plant's steps (``Plant(compiled=True)``)."""
-    return integrate_unicycle(p, x, t_start, h, n, args, varies, noise)
+# steps in integrate_batch, the one function Python calls. The closures are not cached:
+# numba names a closure's code by its name and a per-process counter, so that rk4(dynamics)
+# and rk4(unicycle) (one closure, the same argument types) were confused when a process
+# compiled one and loaded the other from the cache (seen in a clean-clone CI run, with a
+# scalar plant compiled beside the batch kernel: wrong steps)
+integrate_dynamics = _inner(model.integrator(
+    _inner(model.rk4(_inner(model.dynamics))),
+    _inner(model.net_input(_inner(model.disturbance_at)))))
+integrate_unicycle = _inner(model.integrator(_inner(model.rk4(_inner(model.unicycle))),
+                                             _inner(model.held)))
 
 
 @_jit

@@ -381,21 +381,11 @@ class Plant:
     ``ceil(duration * physics_rate_hz)`` equal RK4 steps. Friction and the deterministic
     disturbance are evaluated at every RK4 stage; noise is held over a physics step.
 
-    The steps are :func:`integrator`'s, run in Python or, with ``compiled``, compiled by numba
-    (:mod:`.kernels`, which the batch plant runs robot by robot): the same function, the same
-    numbers to the last bit (test_kernels.py), some ten times faster. The offline simulators
-    use the compiled one; the plant node never loads numba.
+    The steps are :func:`integrator`'s, the loop the batch plant runs compiled (:mod:`.kernels`).
     """
 
-    def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0, compiled=False):
+    def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
         self._rng = np.random.default_rng(config.disturbance.seed)
-        if compiled:
-            from . import kernels   # numba: the offline simulators only
-            self._dynamics, self._unicycle = kernels.plant_dynamics, kernels.plant_unicycle
-            self._no_noise, self._as_rows = np.empty((0, 2)), (lambda a: a)
-        else:
-            self._dynamics, self._unicycle = INTEGRATE_DYNAMICS, INTEGRATE_UNICYCLE
-            self._no_noise, self._as_rows = NO_NOISE, np.ndarray.tolist
         self._configure(config)
         self.reset(pose, twist, t)
 
@@ -403,7 +393,6 @@ class Plant:
         self.config = config
         rob, fr, dist = config.robot, config.friction, config.disturbance
         m, d = rob.mass, rob.com_offset
-        # floats throughout: the compiled steps are typed by their arguments
         self._p = tuple(float(x) for x in rhs_params(m, rob.inertia + m * d * d, d, fr.viscous,
                                                      fr.coulomb, fr.coulomb_speed))
         self._c, self._varies = tuple(float(x) for x in dist.params()), dist.varies
@@ -458,8 +447,8 @@ class Plant:
         h = duration / n
         if cfg.mode == 'kinematic':
             u = (float(command[0]), float(command[1]))
-            xc, yc, th, _, _ = self._unicycle(self._p, self.state, self.t, h, n, u, False,
-                                              self._no_noise)
+            xc, yc, th, _, _ = INTEGRATE_UNICYCLE(self._p, self.state, self.t, h, n, u, False,
+                                                  NO_NOISE)
             self.state = (xc, yc, th) + u
             self.applied = (0.0, 0.0)
             self.t += duration
@@ -467,12 +456,13 @@ class Plant:
         force, torque = saturate_wrench(float(command[0]), float(command[1]), rob.wheel_radius,
                                         rob.half_axle_length, cfg.wheel_torque_limit)
         self.applied = (force, torque)
-        noise = self._no_noise
+        noise = NO_NOISE
         if cfg.disturbance.has_noise:
             # the same stream as n draws of uniform(-1, 1, 2), one per physics step
-            noise = self._as_rows(self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound)
-        self.state = self._dynamics(self._p, self.state, self.t, h, n,
-                                    (float(force), float(torque), self._c), self._varies, noise)
+            noise = (self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound).tolist()
+        self.state = INTEGRATE_DYNAMICS(self._p, self.state, self.t, h, n,
+                                        (float(force), float(torque), self._c), self._varies,
+                                        noise)
         self.t = self.t + duration
         return self.odometry()
 

@@ -88,14 +88,12 @@ class SeriesRecorder:
         return Result({k: v[:self.k] for k, v in self.data.items()}, controller, rate)
 
 
-def build_loop(scenario, controller=None, compiled=True):
+def build_loop(scenario, controller=None):
     """
     Return the core objects of a scenario: ``(cart, gains, ctrl_cfg, plant)``.
 
     ``controller`` overrides the scenario's choice; :func:`~.dynamic.substitute_baseline`
-    gives ``oracle`` the plant's true model and ``kinematic`` an ideal velocity plant. The
-    plant's steps are compiled (``compiled``; :class:`~.model.Plant`, the same numbers as the
-    Python ones, which the plant node runs).
+    gives ``oracle`` the plant's true model and ``kinematic`` an ideal velocity plant.
     """
     plant_cfg = scenario.plant()
     ctrl_cfg = scenario.controller()
@@ -104,8 +102,7 @@ def build_loop(scenario, controller=None, compiled=True):
     ctrl_cfg, mode = substitute_baseline(ctrl_cfg, plant_cfg.mode, plant_cfg.robot)
     plant_cfg = replace(plant_cfg, mode=mode)
     pv = scenario.values['plant_simulator']
-    plant = Plant(plant_cfg, pose=pv['initial_pose'], twist=pv['initial_twist'],
-                  compiled=compiled)
+    plant = Plant(plant_cfg, pose=pv['initial_pose'], twist=pv['initial_twist'])
     return ReferenceCart(scenario.reference()), scenario.commander(), ctrl_cfg, plant
 
 
