@@ -393,9 +393,9 @@ class Plant:
         self.config = config
         rob, fr, dist = config.robot, config.friction, config.disturbance
         m, d = rob.mass, rob.com_offset
-        self._p = tuple(float(x) for x in rhs_params(m, rob.inertia + m * d * d, d, fr.viscous,
-                                                     fr.coulomb, fr.coulomb_speed))
-        self._c, self._varies = tuple(float(x) for x in dist.params()), dist.varies
+        self._p = rhs_params(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
+                             fr.coulomb_speed)
+        self._c, self._varies = dist.params(), dist.varies
         self._bound = np.array(dist.noise_bound, dtype=float)
 
     def set_config(self, config):
@@ -461,8 +461,7 @@ class Plant:
             # the same stream as n draws of uniform(-1, 1, 2), one per physics step
             noise = (self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound).tolist()
         self.state = INTEGRATE_DYNAMICS(self._p, self.state, self.t, h, n,
-                                        (float(force), float(torque), self._c), self._varies,
-                                        noise)
+                                        (force, torque, self._c), self._varies, noise)
         self.t = self.t + duration
         return self.odometry()
 
