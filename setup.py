@@ -12,17 +12,18 @@ package_name = 'mobile_robot_control'
 # them in lib/mobile_robot_control, where `ros2 run mobile_robot_control <name>` finds them;
 # the Makefile links them into .venv/bin, so that the same names work from the venv.
 CONSOLE_SCRIPTS = [
-    # the nodes (bringup: the four loop nodes on one executor)
-    'reference_cart = mobile_robot_control.nodes.reference_cart:main',
-    'kinematic_commander = mobile_robot_control.nodes.kinematic_commander:main',
-    'dynamic_controller = mobile_robot_control.nodes.dynamic_controller:main',
-    'plant_simulator = mobile_robot_control.nodes.plant_simulator:main',
-    'wheel_odometry = mobile_robot_control.nodes.wheel_odometry:main',
-    'bringup = mobile_robot_control.nodes.bringup:main',
-    'recorder = mobile_robot_control.nodes.recorder:main',
-    'player = mobile_robot_control.nodes.player:main',
-    'path_visualizer = mobile_robot_control.nodes.path_visualizer:main',
-    'viewer = mobile_robot_control.nodes.viewer:main',
+    # the nodes (bringup: the four loop nodes on one executor), each through entry.py: it
+    # takes the stop signals before the node's modules load
+    'reference_cart = mobile_robot_control.entry:reference_cart',
+    'kinematic_commander = mobile_robot_control.entry:kinematic_commander',
+    'dynamic_controller = mobile_robot_control.entry:dynamic_controller',
+    'plant_simulator = mobile_robot_control.entry:plant_simulator',
+    'wheel_odometry = mobile_robot_control.entry:wheel_odometry',
+    'bringup = mobile_robot_control.entry:bringup',
+    'recorder = mobile_robot_control.entry:recorder',
+    'player = mobile_robot_control.entry:player',
+    'path_visualizer = mobile_robot_control.entry:path_visualizer',
+    'viewer = mobile_robot_control.entry:viewer',
     # the commands that are not nodes
     'simulate = mobile_robot_control.cli:simulate_main',
     'report = mobile_robot_control.cli:report_main',

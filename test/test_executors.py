@@ -16,6 +16,7 @@ import select
 import signal
 import subprocess
 import sys
+import threading
 import time
 import warnings
 
@@ -464,5 +465,62 @@ def test_bringup_stopped_by_a_signal_mid_run_exits_130_without_a_failed_callback
         err = ''.join(seen) + err
         assert 'context is invalid' not in err and 'Exception in' not in err, err
         assert 'Traceback' not in err, err
+    finally:
+        _end(proc)
+
+
+def _read_until_imported(proc, module, timeout_s=60.0):
+    """
+    Read ``proc``'s stderr in a thread; once ``module`` has been imported, return the lines
+    (a list the thread goes on filling: the process never blocks on a full pipe) and the
+    thread (it ends at the pipe's end). ``-X importtime`` writes a line as each import ends.
+    """
+    lines, found = [], threading.Event()
+
+    def read():
+        for line in proc.stderr:
+            lines.append(line)
+            if line.startswith('import time:') and line.rstrip().split('|')[-1].strip() == module:
+                found.set()
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    assert found.wait(timeout_s), f'{module} was not imported: {"".join(lines)[-2000:]}'
+    return lines, reader
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+@pytest.mark.parametrize('name, status', [('plant_simulator', 0), ('bringup', 130)])
+def test_a_stop_signal_during_the_imports_ends_the_executable_quietly(name, status, sig):
+    """
+    A node executable stopped while it still loads its modules exits as if stopped running.
+
+    A launch whose recorder refused its bag (exit 2, within a second) sent SIGINT to nodes
+    that were still importing: each printed a ``KeyboardInterrupt`` traceback from inside
+    ``dataclasses`` and died of the signal (exit -2), and the launch reported them failed.
+    The installed executable (``.venv/bin/<name>``, as ``ros2 run`` starts it) takes the
+    stop signals before it loads anything heavy. ``-X importtime`` says when ``numpy.version``
+    (the first module of numpy, which the nodes' package loads first) has been imported; the
+    signal then arrives during the imports that follow (numpy, rclpy, the core, the node's
+    module: the package loads numpy and rclpy with both signals blocked, so that the signal
+    is taken, at the latest, as that block ends).
+    """
+    isolate()
+    exe = os.path.join(sys.prefix, 'bin', name)
+    if not os.path.exists(exe):
+        pytest.skip(f'{exe} is not installed (make venv links it)')
+    proc = subprocess.Popen([exe, '--ros-args', '-p', 'duration_s:=1.0'],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ, PYTHONPROFILEIMPORTTIME='1',
+                                     PYTHONUNBUFFERED='1'))
+    try:
+        lines, reader = _read_until_imported(proc, 'numpy.version')
+        proc.send_signal(sig)
+        proc.wait(timeout=EXIT_S + 30.0)
+        reader.join(timeout=30.0)
+        err = ''.join(lines)
+        tail = '\n'.join(line for line in err.splitlines()
+                         if not line.startswith('import time:'))
+        assert proc.returncode == status, tail
+        assert 'Traceback' not in err and 'KeyboardInterrupt' not in err, tail
     finally:
         _end(proc)

@@ -14,7 +14,7 @@ in the layout) and ``executor`` (``run()``).
 
 import importlib as _importlib
 
-from .signals import signals_to_the_main_thread as _signals_to_the_main_thread
+from ..signals import signals_to_the_main_thread as _signals_to_the_main_thread
 
 with _signals_to_the_main_thread():  # the threads that numpy (OpenBLAS's workers) and rclpy
     for _library in ('numpy', 'rclpy'):  # (the middleware's) start as they load: see signals

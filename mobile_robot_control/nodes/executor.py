@@ -18,9 +18,7 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
 import contextlib
 import faulthandler
 import os
-import signal
 import sys
-import threading
 import time
 
 import rclpy
@@ -31,7 +29,7 @@ from rclpy.signals import SignalHandlerOptions
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
 from ..core.spec import EXECUTOR, EXECUTORS
-from .signals import hold_signals, signals_to_the_main_thread, STOP_SIGNALS
+from ..signals import hold_signals, interrupt_once, interrupted, signals_to_the_main_thread
 
 DEFAULT = EXECUTOR.default
 SLICE_S = 0.1   # longest time spin() stays in the executor without a look at signals
@@ -131,12 +129,15 @@ def run(node_factory, args=None):
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
     stderr and the process exits with status 2. The first SIGINT or SIGTERM ends the spin
     after the callback that runs, later ones are ignored (:func:`interrupt_once`), and the
-    clean-up holds both (:func:`clean_up`). rclpy's own handlers are not installed: they
+    clean-up holds both (:func:`clean_up`); one taken while the executable still loaded its
+    modules (:mod:`..entry`) ends it here, with status 0, before ``rclpy.init``. rclpy's own handlers are not installed: they
     shut the context down at once, from their own thread, so that the running callback's
     publish failed and the executor logged it as FATAL. The middleware's threads never take
     a signal (:func:`signals_to_the_main_thread`).
     """
     interrupt_once()
+    if interrupted():
+        return 0  # stopped while its modules loaded (:mod:`..entry`): stopped before it ran
     with signals_to_the_main_thread():
         # without rclpy's handlers: they shut the context down from their own thread at
         # once, and the callback that runs fails to publish its step
@@ -238,42 +239,3 @@ def bounded_cleanup(timeout_s=CLEANUP_S):
         yield
     finally:
         faulthandler.cancel_dump_traceback_later()
-
-
-_INTERRUPTED = []  # the first stop signal of the process, once taken (interrupt_once)
-
-
-def interrupted():
-    """Return True once the process has taken a stop signal (:func:`interrupt_once`)."""
-    return bool(_INTERRUPTED)
-
-
-def interrupt_once():
-    """
-    Take the first SIGINT or SIGTERM (:func:`interrupted`) and ignore every later one.
-
-    It only marks the process interrupted: :func:`spin` (a node process) and
-    :func:`spin_slice` (``bringup``) end between two callbacks. A ``KeyboardInterrupt``
-    raised by the handler fell wherever the interpreter was, inside rclpy's executor too:
-    seen once in about 220 node processes given a burst, a half-built ``rclpy.task.Task``
-    whose ``__del__`` printed a traceback at exit; and it broke a callback off midway.
-
-    Called before ``rclpy.init``, which is then told to install no handler of its own:
-    rclpy's handlers shut the context down at once, from their own thread, under the
-    callback that runs (its publish failed, logged as FATAL; ``bringup`` exited 1 with a
-    traceback). From the clean-up on, both signals are held (:func:`clean_up`). Ctrl-C on
-    ``ros2 launch`` interrupts every process of the terminal's group, and launch then sends
-    each node a SIGINT of its own, often within milliseconds. With Python's handler, and
-    SIGINT set to be ignored before the node, executor and context were shut down, two
-    SIGINTs 0-20 ms apart ended 8 of 25 four-node loops with a node killed by the signal
-    (exit -2, nothing printed); in this order, none of 25 (100 processes).
-    ``test_executors.py`` sends bursts.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        return
-
-    def on_signal(signum, frame):
-        if not _INTERRUPTED:
-            _INTERRUPTED.append(signum)
-    for signum in STOP_SIGNALS:
-        signal.signal(signum, on_signal)
