@@ -18,6 +18,7 @@ import importlib
 
 from .signals import interrupt_once
 
+
 def _entry(name):
     def main():
         interrupt_once()

@@ -471,9 +471,11 @@ def test_bringup_stopped_by_a_signal_mid_run_exits_130_without_a_failed_callback
 
 def _read_until_imported(proc, module, timeout_s=60.0):
     """
-    Read ``proc``'s stderr in a thread; once ``module`` has been imported, return the lines
-    (a list the thread goes on filling: the process never blocks on a full pipe) and the
-    thread (it ends at the pipe's end). ``-X importtime`` writes a line as each import ends.
+    Read ``proc``'s stderr in a thread until ``module`` has been imported.
+
+    Return the lines (a list the thread goes on filling: the process never blocks on a full
+    pipe) and the thread (it ends at the pipe's end). ``-X importtime`` writes a line as
+    each import ends.
     """
     lines, found = [], threading.Event()
 
