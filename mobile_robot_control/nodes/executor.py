@@ -132,8 +132,8 @@ def run(node_factory, args=None):
     clean-up holds both (:func:`clean_up`); one taken while the executable still loaded its
     modules (:mod:`..entry`) ends it here, with status 0, before ``rclpy.init``. rclpy's own
     handlers are not installed: they shut the context down at once, from their own thread, so
-    that the running callback's publish failed and the executor logged it as FATAL. The middleware's threads never take
-    a signal (:func:`signals_to_the_main_thread`).
+    that the running callback's publish failed and the executor logged it as FATAL. The
+    middleware's threads never take a signal (:func:`signals_to_the_main_thread`).
     """
     interrupt_once()
     if interrupted():
