@@ -439,55 +439,69 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
                 _end(proc)
 
 
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-def test_bringup_stopped_by_a_signal_mid_run_exits_130_without_a_failed_callback(sig):
-    """
-    ``bringup`` (the four nodes on one executor, always busy in lockstep) stopped mid-run.
-
-    It exits 130 (an interrupted run) after the callback that runs; before, rclpy's handler
-    shut the context down under it and the callback's publish failed, logged as FATAL.
-    """
-    isolate()
-    proc = subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.bringup',
-                             '--duration', '60', '--no-visualize', '--ros-args',
-                             '--params-file', os.path.join(CONFIG, 'paper.yaml')],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        seen = []
-        for line in proc.stderr:  # a line every 6 s of simulated time
-            seen.append(line)
-            if line.startswith('sim time') and float(line.split()[2]) >= 24.0:
-                break  # the loop has run for a while
-        assert seen and seen[-1].startswith('sim time'), seen
-        proc.send_signal(sig)
-        _, err = proc.communicate(timeout=EXIT_S)
-        assert proc.returncode == 130, err
-        err = ''.join(seen) + err
-        assert 'context is invalid' not in err and 'Exception in' not in err, err
-        assert 'Traceback' not in err, err
-    finally:
-        _end(proc)
+MID_RUN_S = 12.0  # simulated seconds after which bringup is stopped ("sim time" lines)
 
 
-def _read_until_imported(proc, module, timeout_s=60.0):
+def _read_lines(proc, until, timeout_s):
     """
-    Read ``proc``'s stderr in a thread until ``module`` has been imported.
+    Read ``proc``'s stderr in a thread until a line satisfies ``until`` (bounded).
 
     Return the lines (a list the thread goes on filling: the process never blocks on a full
-    pipe) and the thread (it ends at the pipe's end). ``-X importtime`` writes a line as
-    each import ends.
+    pipe), the thread (it ends at the pipe's end) and whether such a line came in time.
     """
     lines, found = [], threading.Event()
 
     def read():
         for line in proc.stderr:
             lines.append(line)
-            if line.startswith('import time:') and line.rstrip().split('|')[-1].strip() == module:
+            if until(line):
                 found.set()
     reader = threading.Thread(target=read, daemon=True)
     reader.start()
-    assert found.wait(timeout_s), f'{module} was not imported: {"".join(lines)[-2000:]}'
-    return lines, reader
+    return lines, reader, found.wait(timeout_s)
+
+
+def _sim_time_at_least(seconds):
+    return lambda line: line.startswith('sim time') and float(line.split()[2]) >= seconds
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_bringup_stopped_by_a_signal_mid_run_exits_130_without_a_failed_callback(sig):
+    """
+    ``bringup`` (the four nodes on one executor, always busy in lockstep) stopped mid-run.
+
+    It exits 130 (an interrupted run) after the callback that runs; before, rclpy's handler
+    shut the context down under it and the callback's publish failed, logged as FATAL. The
+    loop runs in a namespace of its own, with its own ``clock`` (as ``Loop`` puts each robot
+    of a fleet): a clean-clone CI run once saw both cases wait in vain for the run's
+    ``sim time`` lines; should it again, the failure shows what bringup printed.
+    """
+    isolate()
+    ns = f'/mid_run_{os.getpid()}_{sig.name.lower()}'
+    proc = subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.bringup',
+                             '--duration', '60', '--no-visualize', '--ros-args',
+                             '--params-file', os.path.join(CONFIG, 'paper.yaml'),
+                             '-r', f'__ns:={ns}', '-r', '/clock:=clock'],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        # a line every 6 s of simulated time: the loop has run for a while
+        lines, reader, ran = _read_lines(proc, _sim_time_at_least(MID_RUN_S), 90.0)
+        assert ran, f'bringup (exit {proc.poll()}) printed: {"".join(lines)[-3000:]}'
+        proc.send_signal(sig)
+        proc.wait(timeout=EXIT_S)
+        reader.join(timeout=30.0)
+        err = ''.join(lines)
+        assert proc.returncode == 130, err
+        assert 'context is invalid' not in err and 'Exception in' not in err, err
+        assert 'Traceback' not in err, err
+    finally:
+        _end(proc)
+
+
+def _imported(module):
+    """``-X importtime`` writes a line as each import ends: the one of ``module``."""
+    return lambda line: (line.startswith('import time:')
+                         and line.rstrip().split('|')[-1].strip() == module)
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
@@ -510,12 +524,14 @@ def test_a_stop_signal_during_the_imports_ends_the_executable_quietly(name, stat
     exe = os.path.join(sys.prefix, 'bin', name)
     if not os.path.exists(exe):
         pytest.skip(f'{exe} is not installed (make venv links it)')
-    proc = subprocess.Popen([exe, '--ros-args', '-p', 'duration_s:=1.0'],
+    proc = subprocess.Popen([exe, '--ros-args', '-p', 'duration_s:=1.0', '-r',
+                             f'__ns:=/imports_{os.getpid()}', '-r', '/clock:=clock'],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             env=dict(os.environ, PYTHONPROFILEIMPORTTIME='1',
                                      PYTHONUNBUFFERED='1'))
     try:
-        lines, reader = _read_until_imported(proc, 'numpy.version')
+        lines, reader, imported = _read_lines(proc, _imported('numpy.version'), 60.0)
+        assert imported, ''.join(lines)[-3000:]
         proc.send_signal(sig)
         proc.wait(timeout=EXIT_S + 30.0)
         reader.join(timeout=30.0)
