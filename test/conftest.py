@@ -131,11 +131,12 @@ def _no_half_built_shared_memory():
     Before each test, remove the Fast DDS segments a dead process left half-built.
 
     One such segment hangs every participant created after it, in every domain, and so every
-    later test that starts a node (``shm_guard``); each removal is reported as a warning.
+    later test that starts a node (``mobile_robot_control.shm``); each removal is reported as
+    a warning.
     """
     import warnings
-    from shm_guard import remove_half_built_segments
+    from mobile_robot_control.shm import remove_half_built_segments
     for path in remove_half_built_segments():
         warnings.warn(f'removed {path}: a Fast DDS shared-memory segment a dead process left '
-                      'half-built (it hangs every new participant: test/shm_guard.py)')
+                      'half-built (it hangs every new participant: mobile_robot_control/shm.py)')
     yield

@@ -1,6 +1,6 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The half-built Fast DDS segments ``shm_guard`` finds, and the ones it leaves alone."""
+"""The half-built Fast DDS segments ``shm`` finds, and the ones it leaves alone."""
 
 import json
 import os
@@ -10,7 +10,7 @@ import subprocess
 import sys
 
 import pytest
-from shm_guard import half_built_segments, remove_half_built_segments
+from mobile_robot_control.shm import half_built_segments, remove_half_built_segments
 
 
 def _segment(folder, name, word=None, age_s=60.0):
@@ -42,8 +42,7 @@ def test_no_folder_no_segments(tmp_path):
 
 IN_PRIVATE_SHM = r"""
 import json, os, subprocess, sys, time
-sys.path.insert(0, sys.argv[1])
-from shm_guard import remove_half_built_segments
+from mobile_robot_control.shm import remove_half_built_segments
 NODE = 'import rclpy; rclpy.init(); rclpy.create_node("probe"); print("created", flush=True)'
 
 def start_a_node(bound_s):
@@ -60,7 +59,13 @@ remnant = '/dev/shm/fastrtps_port7000'
 open(remnant, 'w').close()           # created, never sized: its creator died there
 t = time.time() - 60.0
 os.utime(remnant, (t, t))
-result = {'with the remnant': start_a_node(5.0),
+plant = subprocess.Popen([sys.argv[1], '--ros-args', '-r', '__ns:=/remnant'],
+                         stderr=subprocess.PIPE, text=True)
+said = plant.stderr.readline().strip()  # the node's first line, before rclpy.init
+plant.kill()
+plant.wait()
+result = {'the node says': said,
+          'with the remnant': start_a_node(5.0),
           'removed': remove_half_built_segments(),
           'after': start_a_node(60.0)}
 print(json.dumps(result))
@@ -74,7 +79,8 @@ def test_a_half_built_port_hangs_every_new_node_until_it_is_removed():
     """
     In a mount namespace of its own (a private ``/dev/shm``: the machine's is not touched).
 
-    With an empty ``fastrtps_port7000`` left behind, a new node does not come up (it waits
+    With an empty ``fastrtps_port7000`` left behind, a node executable says so in its first
+    line (before ``rclpy.init``, where it will wait), a new node does not come up (it waits
     in ``rcl_node_init`` without end; here it is given 5 s, some 15 times its usual start);
     once ``remove_half_built_segments`` has removed it, a node comes up.
     """
@@ -82,13 +88,18 @@ def test_a_half_built_port_hangs_every_new_node_until_it_is_removed():
                            capture_output=True, text=True, timeout=60)
     if probe.returncode != 0:
         pytest.skip(f'no private mount namespace here: {probe.stderr.strip()[:200]}')
-    here = os.path.dirname(os.path.abspath(__file__))
+    exe = os.path.join(sys.prefix, 'bin', 'plant_simulator')
+    if not os.path.exists(exe):
+        pytest.skip(f'{exe} is not installed (make venv links it)')
     proc = subprocess.run(['unshare', '-m', 'sh', '-c',
                            'mount -t tmpfs tmpfs /dev/shm && exec "$0" -c "$1" "$2"',
-                           sys.executable, IN_PRIVATE_SHM, here],
+                           sys.executable, IN_PRIVATE_SHM, exe],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout.strip().splitlines()[-1])
+    said = result.pop('the node says')
+    assert said.startswith('warning: /dev/shm/fastrtps_port7000 left half-built') and \
+        'remove it' in said, said
     assert result == {'with the remnant': 'not created within 5 s',
                       'removed': ['/dev/shm/fastrtps_port7000'],
                       'after': 'created'}, proc.stderr

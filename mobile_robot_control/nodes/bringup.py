@@ -40,6 +40,7 @@ from .reference_cart import ReferenceCartNode
 from ..core.dynamic import substitute_baseline
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
+from ..shm import warn_half_built
 from ..signals import signals_to_the_main_thread
 
 
@@ -217,6 +218,7 @@ def main(args=None):
     interrupt_once()
     if interrupted():  # stopped while its modules loaded (..entry): an interrupted run
         return 130
+    warn_half_built()  # a dead process's remnant that would hang rclpy.init (..shm)
     visualizer = start_visualizer(argv) if opts.visualize else None
     with signals_to_the_main_thread():
         # without rclpy's handlers, which shut the context down under the running callback

@@ -29,6 +29,7 @@ from rclpy.signals import SignalHandlerOptions
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
 from ..core.spec import EXECUTOR, EXECUTORS
+from ..shm import warn_half_built
 from ..signals import hold_signals, interrupt_once, interrupted, signals_to_the_main_thread
 
 DEFAULT = EXECUTOR.default
@@ -138,6 +139,7 @@ def run(node_factory, args=None):
     interrupt_once()
     if interrupted():
         return 0  # stopped while its modules loaded (:mod:`..entry`): stopped before it ran
+    warn_half_built()  # a dead process's remnant that would hang rclpy.init (..shm)
     with signals_to_the_main_thread():
         # without rclpy's handlers: they shut the context down from their own thread at
         # once, and the callback that runs fails to publish its step

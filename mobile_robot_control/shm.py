@@ -3,6 +3,9 @@
 """
 Fast DDS shared-memory segments that a dead process left half-built, and that hang the rest.
 
+No ROS import: the node executables look before ``rclpy.init`` (:func:`warn_half_built`),
+and the tests remove them before each test (``test/conftest.py``).
+
 Every Fast DDS participant on a machine, in every ROS domain, opens the shared-memory port
 ``/dev/shm/fastrtps_port7000`` (the first creates it, the last removes it). A segment is
 created empty, sized, mapped, and then marked built by the first 32-bit word of its memory
@@ -10,8 +13,9 @@ created empty, sized, mapped, and then marked built by the first 32-bit word of 
 A process that dies between the creation and the mark leaves a segment that every later
 opener waits for without end: each new node of the machine hangs in ``rcl_node_init``
 (gdb: ``boost::interprocess::spin_wait::yield`` under
-``SharedMemGlobal::open_port_internal``). Seen here: ``fastrtps_port7000`` of size 0; a
-clean-clone CI run had two ``bringup`` processes in a row print nothing for 120 s.
+``SharedMemGlobal::open_port_internal``). Seen on the development machine:
+``fastrtps_port7000`` of size 0; a clean-clone CI run had two ``bringup`` processes in a row
+print nothing for 120 s.
 A segment is built within microseconds of its creation: one that is older than
 :data:`MIN_AGE_S` and not marked built is such a remnant (Fast DDS's own tool for them is
 ``fastdds shm clean``, not installed by the PyPI wheels).
@@ -19,6 +23,7 @@ A segment is built within microseconds of its creation: one that is older than
 
 import os
 import struct
+import sys
 import time
 
 SHM = '/dev/shm'
@@ -59,3 +64,18 @@ def remove_half_built_segments(folder=SHM):
         except OSError:
             pass
     return removed
+
+
+def warn_half_built(folder=SHM, stream=None):
+    """
+    Say, in one line on stderr, which half-built segments will hang this node's start.
+
+    The node does not remove them (they are the machine's, not its own); it says what to do.
+    Return the paths found.
+    """
+    found = half_built_segments(folder)
+    if found:
+        print(f"warning: {', '.join(found)} left half-built by a process that died: every new "
+              'ROS 2 node of this machine (Fast DDS) waits for it without end; remove it '
+              '(rm, or `fastdds shm clean`)', file=stream or sys.stderr, flush=True)
+    return found
