@@ -27,7 +27,7 @@ from mobile_robot_control.bag import reader
 from mobile_robot_control.bag.reader import parse_qos_profiles
 from mobile_robot_control.bag.schema import message_class
 from mobile_robot_control.core.errors import ParameterError
-from mobile_robot_control.nodes.recorder import Recorder, RecorderNode
+from mobile_robot_control.nodes.recorder import GATE_SETTLE_S, Recorder, RecorderNode
 
 pytestmark = pytest.mark.ros
 
@@ -393,7 +393,13 @@ def test_wait_for_topics_subscribes_all_at_once_the_gate_last(ctx, tmp_path):
         assert rec.topics == {}
         b = talker.create_publisher(String, 'b', PUB_QOS)
         c = talker.create_publisher(String, 'c', PUB_QOS)
+        assert spin_until(executor, lambda: len(rec.topics) == 3 and all(
+            rec.hears(f'{ns}/{t}') for t in 'abc'))
+        matched = time.monotonic()   # this side's matches of a, b and c: at the latest now
         assert spin_until(executor, lambda: len(rec.topics) == 4)
+        # odom, on which a lockstep plant starts, GATE_SETTLE_S after them at the earliest:
+        # time for the publishers' processes to match the subscriptions from their side
+        assert time.monotonic() - matched >= GATE_SETTLE_S - 0.05
         assert list(rec.topics) == [f'{ns}/a', f'{ns}/b', f'{ns}/c', f'{ns}/odom']
         assert all(p.get_subscription_count() == 1 for p in (a, b, c, odom))
     finally:

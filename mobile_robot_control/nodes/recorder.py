@@ -22,6 +22,7 @@ import functools
 import struct
 import sys
 import threading
+import time
 
 from rclpy.exceptions import InvalidTopicNameException
 from rclpy.node import Node
@@ -40,6 +41,8 @@ from ..core.spec import default, RECORDER
 from ..text import one_line
 
 DEFAULT_DISCOVERY_PERIOD_S = default('recorder', 'discovery_period_s')
+# the gate's last topic is subscribed once every other one has been matched this long
+GATE_SETTLE_S = 0.5
 FLUSH_POLL_PERIOD_S = 0.25
 _HEADER_TYPE = 'std_msgs/Header'
 
@@ -117,6 +120,7 @@ class Recorder:
         self._skipped = set()
         self._wanted = None
         self._gate = list(dict.fromkeys(node.resolve_topic_name(t) for t in wait_for_topics))
+        self._settled_since = None  # since when every other gate topic is matched (_settled)
         self.set_topics(topics)
         self._discovery_timer = None
         self._flush_timer = node.create_timer(FLUSH_POLL_PERIOD_S, self._writer.poll,
@@ -182,8 +186,7 @@ class Recorder:
         for topic, types in graph:
             if topic in self._subscriptions or topic in self._skipped:
                 continue
-            if self._gate and topic == self._gate[-1] and (
-                    failed or not self._gate_ready() or not self._all_matched()):
+            if self._gate and topic == self._gate[-1] and (failed or not self._settled()):
                 # a plant that starts on this subscription must find every other one made
                 # and matched to its publishers, or their first messages go to nobody: a
                 # topic whose publisher discovery has counted but not yet described fails
@@ -202,6 +205,25 @@ class Recorder:
             elif self.node.count_publishers(topic) > 0:
                 failed = True   # counted, not yet described (a topic only subscribed is not)
         return new
+
+    def _settled(self):
+        """
+        Whether every other gate topic has been subscribed and matched for GATE_SETTLE_S.
+
+        The match seen here is this side's; the publisher's process matches our subscription
+        when its own discovery hears of it, later (under load, tens of milliseconds: a CI run's
+        loop launch had a bag without the first 38 steps of ``tracking_error``, whose
+        publisher matched the recorder after the plant, which had matched odom's, started).
+        Nothing in the graph shows the other side's match; the gate's last topic waits that
+        long after this side's instead.
+        """
+        if not (self._gate_ready() and self._all_matched()):
+            self._settled_since = None
+            return False
+        now = time.monotonic()
+        if self._settled_since is None:
+            self._settled_since = now
+        return now - self._settled_since >= GATE_SETTLE_S
 
     def _gate_ready(self):
         """Whether every gate topic but the last is subscribed (or skipped, with a warning)."""
