@@ -135,7 +135,8 @@ def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
     for topic in LOOP_TOPICS:
         # one message per step (a lockstep plant waiting for an answer re-sends its state)
         stamps = {_stamp(m) for m in messages.get(f'/{ns}/{topic}', [])}
-        assert len(stamps) == STEPS, (topic, sorted(messages))
+        said = [line for line in out.splitlines() if 'recorder' in line or 'lockstep' in line]
+        assert len(stamps) == STEPS, (topic, sorted(messages), said)
     odom = {(o.header.stamp.sec, o.header.stamp.nanosec): o.pose.pose
             for o in messages[f'/{ns}/odom']}
     ref = {(o.header.stamp.sec, o.header.stamp.nanosec): o.pose.pose

@@ -449,6 +449,49 @@ def test_the_gates_last_topic_waits_for_a_gate_topic_discovery_has_not_described
         executor.shutdown()
 
 
+def test_the_gates_last_topic_waits_after_the_newest_subscription_not_the_first(ctx, tmp_path):
+    """
+    The gate's settling time counts from the newest subscription's match.
+
+    A topic subscribed while the gate's last was already settling (here ``b``, whose
+    publisher appears then; in a CI run, a topic that failed in one scan) restarts it: odom
+    comes ``GATE_SETTLE_S`` after ``b`` at the earliest. Counted from the first match
+    instead, odom came right after ``b``, before ``b``'s publisher could match it, and the
+    bag had none of a short run's steps on that topic.
+    """
+    ns = '/' + unique('settle')
+    executor = SingleThreadedExecutor(context=ctx)
+    talker = Node('talker', namespace=ns, context=ctx)
+    for t in ('a', 'c', 'odom'):
+        talker.create_publisher(String, t, PUB_QOS)
+    node = Node('recorder', namespace=ns, context=ctx)
+    executor.add_node(talker)
+    executor.add_node(node)
+    assert spin_until(executor, lambda: all(node.get_publishers_info_by_topic(f'{ns}/{t}')
+                                            for t in ('a', 'c', 'odom')))
+    rec = Recorder(node, tmp_path / 'settle.mcap', discovery_period_s=3600.0,
+                   topics=['a', 'b', 'c', 'odom'], wait_for_topics=['c', 'odom'])
+    try:
+        assert spin_until(executor, lambda: rec.hears(f'{ns}/a') and rec.hears(f'{ns}/c'))
+        started = time.monotonic()
+        rec.scan()   # a and c matched: the gate's last starts settling, not subscribed yet
+        assert list(rec.topics) == [f'{ns}/a', f'{ns}/c']
+        spin_until(executor, lambda: False, 0.8 * GATE_SETTLE_S)  # most of the settling
+        talker.create_publisher(String, 'b', PUB_QOS)
+        assert spin_until(executor, lambda: node.get_publishers_info_by_topic(f'{ns}/b'))
+        rec.scan()
+        assert f'{ns}/b' in rec.topics and f'{ns}/odom' not in rec.topics, rec.topics
+        subscribed = time.monotonic()
+        assert spin_until(executor, lambda: rec.scan() is not None and len(rec.topics) == 4)
+        assert time.monotonic() - subscribed >= GATE_SETTLE_S - 0.05, \
+            (time.monotonic() - subscribed, time.monotonic() - started)
+    finally:
+        rec.close()
+        for n in (talker, node):
+            n.destroy_node()
+        executor.shutdown()
+
+
 def test_wait_for_topics_names_are_checked(ctx, tmp_path):
     with pytest.raises(ParameterError, match='wait_for_topics'):
         RecorderNode(context=ctx, output=str(tmp_path / 'x.mcap'), parameter_overrides=[

@@ -53,7 +53,9 @@ def test_the_default_is_this_machine_only_on_the_foxglove_port():
 
 @pytest.fixture(scope='module')
 def viewer():
-    v = Viewer('/' + unique('viewer'))
+    # 100 Hz of wall time: the live run (3 s simulated in lockstep) may take 0.3 s of wall
+    # time on a fast machine, in which the default 10 Hz sent the client 3 states (CI)
+    v = Viewer('/' + unique('viewer'), 'publish_rate_hz:=100.0')
     try:
         yield v
     finally:

@@ -202,20 +202,23 @@ class Recorder:
                 continue
             if self._subscribe(topic, types[0]):
                 new.append(topic)
+                self._settled_since = None  # the gate's last waits for this one's match too
             elif self.node.count_publishers(topic) > 0:
                 failed = True   # counted, not yet described (a topic only subscribed is not)
         return new
 
     def _settled(self):
         """
-        Whether every other gate topic has been subscribed and matched for GATE_SETTLE_S.
+        Whether every subscription has been made and matched GATE_SETTLE_S ago, or longer.
 
         The match seen here is this side's; the publisher's process matches our subscription
         when its own discovery hears of it, later (under load, tens of milliseconds: a CI run's
         loop launch had a bag without the first 38 steps of ``tracking_error``, whose
         publisher matched the recorder after the plant, which had matched odom's, started).
         Nothing in the graph shows the other side's match; the gate's last topic waits that
-        long after this side's instead.
+        long after this side's instead, counted from the newest subscription's (a topic that
+        failed in one scan and was subscribed in the next, just before odom, had lost all of
+        a short run's 201 steps in another CI run).
         """
         if not (self._gate_ready() and self._all_matched()):
             self._settled_since = None
