@@ -66,7 +66,7 @@ def remove_half_built_segments(folder=SHM):
     return removed
 
 
-def warn_half_built(folder=SHM, stream=None):
+def warn_half_built(folder=SHM):
     """
     Say, in one line on stderr, which half-built segments will hang this node's start.
 
@@ -77,5 +77,5 @@ def warn_half_built(folder=SHM, stream=None):
     if found:
         print(f"warning: {', '.join(found)} left half-built by a process that died: every new "
               'ROS 2 node of this machine (Fast DDS) waits for it without end; remove it '
-              '(rm, or `fastdds shm clean`)', file=stream or sys.stderr, flush=True)
+              '(rm, or `fastdds shm clean`)', file=sys.stderr, flush=True)
     return found

@@ -32,15 +32,14 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import (clean_up, executor_kind, interrupt_once, interrupted, make_executor,
-                       set_priority, spin_slice)
+from .executor import (before_init, clean_up, executor_kind, make_executor, set_priority,
+                       spin_slice)
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
 from ..core.dynamic import substitute_baseline
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
-from ..shm import warn_half_built
 from ..signals import signals_to_the_main_thread
 
 
@@ -215,10 +214,8 @@ def main(args=None):
     """Run the closed loop in one process until the plant's duration is reached."""
     argv = sys.argv if args is None else ['bringup', *args]
     opts = _parse(argv)
-    interrupt_once()
-    if interrupted():  # stopped while its modules loaded (..entry): an interrupted run
+    if not before_init():  # stopped while its modules loaded (..entry): an interrupted run
         return 130
-    warn_half_built()  # a dead process's remnant that would hang rclpy.init (..shm)
     visualizer = start_visualizer(argv) if opts.visualize else None
     with signals_to_the_main_thread():
         # without rclpy's handlers, which shut the context down under the running callback

@@ -136,10 +136,8 @@ def run(node_factory, args=None):
     that the running callback's publish failed and the executor logged it as FATAL. The
     middleware's threads never take a signal (:func:`signals_to_the_main_thread`).
     """
-    interrupt_once()
-    if interrupted():
-        return 0  # stopped while its modules loaded (:mod:`..entry`): stopped before it ran
-    warn_half_built()  # a dead process's remnant that would hang rclpy.init (..shm)
+    if not before_init():
+        return 0
     with signals_to_the_main_thread():
         # without rclpy's handlers: they shut the context down from their own thread at
         # once, and the callback that runs fails to publish its step
@@ -170,6 +168,21 @@ def run(node_factory, args=None):
     finally:
         clean_up(executor, node.destroy_node if node is not None else None)
     return 0
+
+
+def before_init():
+    """
+    Prepare a node process for ``rclpy.init``; return False if it was stopped already.
+
+    Takes the stop signals (:func:`interrupt_once`): one taken while the executable still
+    loaded its modules (:mod:`..entry`) stops it here. Else warns of a half-built Fast DDS
+    segment that would hang ``rclpy.init`` (:func:`..shm.warn_half_built`).
+    """
+    interrupt_once()
+    if interrupted():
+        return False
+    warn_half_built()
+    return True
 
 
 def deliver(node, timeout_s=DELIVER_S):

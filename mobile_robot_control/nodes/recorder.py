@@ -41,7 +41,7 @@ from ..core.spec import default, RECORDER
 from ..text import one_line
 
 DEFAULT_DISCOVERY_PERIOD_S = default('recorder', 'discovery_period_s')
-# the gate's last topic is subscribed once every other one has been matched this long
+# the gate's last topic is subscribed once every other subscription has been matched this long
 GATE_SETTLE_S = 0.5
 FLUSH_POLL_PERIOD_S = 0.25
 _HEADER_TYPE = 'std_msgs/Header'
@@ -120,7 +120,7 @@ class Recorder:
         self._skipped = set()
         self._wanted = None
         self._gate = list(dict.fromkeys(node.resolve_topic_name(t) for t in wait_for_topics))
-        self._settled_since = None  # since when every other gate topic is matched (_settled)
+        self._settled_since = None  # since when every subscription is matched (_settled)
         self.set_topics(topics)
         self._discovery_timer = None
         self._flush_timer = node.create_timer(FLUSH_POLL_PERIOD_S, self._writer.poll,
