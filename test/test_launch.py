@@ -107,6 +107,10 @@ def _stamp(msg):
     return t.sec, t.nanosec
 
 
+# Alone, in make test's first phase: under the other worker's load, a node process's discovery
+# matched the recorder's subscriptions more than the recorder's 0.5 s settle after it made
+# them (three of six clean-clone runs on 2026-12-17 lost steps of a topic; alone, none of 9)
+@pytest.mark.serial
 def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
     """
     duration_s set: the plant's end ends the launch, exit 0; the bag has the whole run.
