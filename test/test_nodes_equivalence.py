@@ -55,6 +55,10 @@ def test_in_process_bringup_equals_offline_simulation(executor):
     _compare(collector, result)
 
 
+# Alone, in make test's first phase: under the other worker's load the plant's process matched
+# the observer's subscription after the observer had matched it, and the observer missed the
+# first 14 of 501 steps (a clean-clone run of 2026-12-17)
+@pytest.mark.serial
 def test_four_processes_equal_offline_simulation(ros_context):
     """
     The four nodes as four processes reproduce simulate() too, seen by a slow observer.

@@ -43,6 +43,9 @@ def recorded(tmp_path_factory):
     return bag
 
 
+# Alone, in make test's first phase: the player replays at the bag's rate on the wall clock;
+# under the other worker's load the fresh controller answered 187 of 301 steps (2026-12-17)
+@pytest.mark.serial
 def test_replayed_inputs_reproduce_the_recorded_wrenches(recorded):
     """Same inputs, same stamps: the fresh controller's wrenches equal the recorded ones."""
     want = {}
