@@ -380,6 +380,8 @@ def test_a_signal_lets_the_running_callback_publish_then_ends_the_spin(sig):
 
 
 LISTENER = """
+import os
+import signal
 import sys
 import rclpy
 from nav_msgs.msg import Odometry
@@ -391,6 +393,8 @@ def on_odom(_):
     if not heard:
         heard.append(1)
         print('heard', flush=True)
+        if sys.argv[2:] == ['stop']:  # as it hears: it acknowledges nothing from here on
+            os.kill(os.getpid(), signal.SIGSTOP)
 node.create_subscription(Odometry, 'odom', on_odom, LOOP_QOS)
 print('ready', flush=True)
 rclpy.spin(node)
@@ -437,6 +441,45 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
         for proc in (listener, plant):
             if proc is not None:
                 _end(proc)
+
+
+def test_bringup_at_its_end_waits_for_its_last_messages_to_be_acknowledged():
+    """
+    ``bringup``, at the run's end, gives the loop's subscribers a bounded time to acknowledge.
+
+    As :func:`run` does for a node that ends by itself (the test above): a subscriber of
+    ``odom`` in another process that stopped as it heard the first message holds bringup
+    :data:`DELIVER_S` at most, bringup says which topic was not acknowledged and exits 0.
+    Before, bringup destroyed its nodes at once: a clean-clone CI run's viewer
+    (``test_viewer``) never received the run's last odometry, lost on its way under load
+    and never sent again, and waited for it until the test's 240 s bound.
+    """
+    ns = f'/bringup_acked_{os.getpid()}'
+    isolate()
+    listener = subprocess.Popen([sys.executable, '-c', LISTENER, ns, 'stop'],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                env=dict(os.environ, PYTHONUNBUFFERED='1'))
+    proc = None
+    try:
+        assert _line(listener) == 'ready\n', 'the listener starts'
+        proc = subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.bringup',
+                                 '--duration', '5', '--no-visualize', '--quiet', '--ros-args',
+                                 '--params-file', os.path.join(CONFIG, 'paper.yaml'),
+                                 '-r', f'__ns:={ns}', '-r', '/clock:=clock',
+                                 '-p', 'start_min_subscribers:=3'],  # and the listener
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        assert _line(listener) == 'heard\n', 'the listener hears the loop'
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, err
+        assert 'Traceback' not in err, err
+        said = [line for line in err.splitlines() if 'not acknowledged' in line]
+        assert len(said) == 1 and f'{ns}/odom' in said[0], err
+        assert f'{DELIVER_S:g} s' in said[0], said
+    finally:
+        listener.send_signal(signal.SIGCONT)
+        for p in (listener, proc):
+            if p is not None:
+                _end(p)
 
 
 MID_RUN_S = 12.0  # simulated seconds after which bringup is stopped ("sim time" lines)

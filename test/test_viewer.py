@@ -125,8 +125,13 @@ async def _handshake(ws):
     return info, channels
 
 
-async def _watch_the_run(viewer, ns, start_loop, end_ns):
-    """Subscribe to three channels, start the loop, receive until the run's end is shown."""
+async def _watch_the_run(viewer, ns, start_loop, end_ns, received):
+    """
+    Subscribe to three channels, start the loop, receive until the run's end is shown.
+
+    ``received`` (``{topic: [(log time, payload)]}``, filled as frames come) is the caller's:
+    what came is known should the run's end not come.
+    """
     async with websockets.connect(viewer.url, subprotocols=[SUBPROTOCOL]) as ws:
         assert ws.subprotocol == SUBPROTOCOL
         info, channels = await _handshake(ws)
@@ -134,7 +139,7 @@ async def _watch_the_run(viewer, ns, start_loop, end_ns):
         await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
             {'id': i, 'channelId': channels[t]['id']} for i, t in wanted.items()]}))
         loop = start_loop()
-        received = {t: [] for t in wanted.values()}
+        received.update({t: [] for t in wanted.values()})
         while not (received[wanted[1]] and received[wanted[1]][-1][0] == end_ns
                    and received[wanted[2]] and received[wanted[3]]):
             frame = await ws.recv()
@@ -142,6 +147,22 @@ async def _watch_the_run(viewer, ns, start_loop, end_ns):
                 sub_id, log_time, payload = _message_data(frame)
                 received[wanted[sub_id]].append((log_time, payload))
         return info, channels, received, loop
+
+
+def _no_end(bringup, received, collector):
+    """Say what came of a run whose end the client did not receive (a CI run once)."""
+    said = 'bringup did not start'
+    if bringup:
+        p = bringup[0]
+        if p.poll() is None:
+            p.kill()
+        _, err = p.communicate(timeout=30)
+        said = f'bringup (exit {p.returncode}) printed:\n{err[-3000:]}'
+    last = {t: (len(v), v[-1][0] if v else None) for t, v in received.items()}
+    stamps = sorted(collector.got['odom'])
+    return (f'the client did not receive the end of the run; (count, last log time) per channel: '
+            f"{last}; the test's own subscriber had {len(stamps)} odometry messages, the last "
+            f'at {stamps[-1] if stamps else None} ns; {said}')
 
 
 @pytest.mark.slow
@@ -165,9 +186,14 @@ def test_a_client_receives_the_live_run(viewer):
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=source_env()))
         return bringup[0]
 
+    received = {}
     try:
-        info, channels, received, loop = asyncio.run(asyncio.wait_for(
-            _watch_the_run(viewer, ns, start_loop, int(DURATION_S * 1e9)), 240.0))
+        try:
+            info, channels, received, loop = asyncio.run(asyncio.wait_for(
+                _watch_the_run(viewer, ns, start_loop, int(DURATION_S * 1e9), received),
+                240.0))
+        except TimeoutError:
+            pytest.fail(_no_end(bringup, received, collector))
         _, err = loop.communicate(timeout=120)
         assert loop.returncode == 0, err[-3000:]
     finally:

@@ -32,8 +32,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import (before_init, clean_up, executor_kind, make_executor, set_priority,
-                       spin_slice)
+from .executor import (before_init, clean_up, deliver, executor_kind, make_executor,
+                       said_undelivered, set_priority, spin_slice)
 from .kinematic_commander import KinematicCommanderNode
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
@@ -263,6 +263,9 @@ def main(args=None):
                       end='' if tty else '\n', file=sys.stderr, flush=True)
         if not opts.quiet and tty:
             print(file=sys.stderr)
+        # as run() does for a node that ends by itself: the last step, lost on its way, is
+        # sent again only while its publisher exists
+        said_undelivered(loop.plant, deliver(*loop.nodes))
         if recorder is not None:
             _drain(executor, recorder)
         return 0

@@ -185,19 +185,20 @@ def before_init():
     return True
 
 
-def deliver(node, timeout_s=DELIVER_S):
+def deliver(*nodes, timeout_s=DELIVER_S):
     """
-    Wait until every subscriber has acknowledged the messages of ``node``'s publishers.
+    Wait until every subscriber has acknowledged the messages of the ``nodes``' publishers.
 
     At most ``timeout_s`` in all; return the topics whose messages were not all acknowledged.
-    :func:`run` calls it when a node has ended by itself (its ``done``): a reliable message
-    lost on its way (a queue that overflowed under load) is sent again only while its
-    publisher exists, so that the last step of a run would otherwise be missing from what
-    its subscribers (a recorder) received. Best-effort publishers have nothing to wait for.
+    :func:`run` calls it when a node has ended by itself (its ``done``), ``bringup`` when its
+    run has: a reliable message lost on its way (a queue that overflowed under load) is sent
+    again only while its publisher exists, so that the last step of a run would otherwise be
+    missing from what its subscribers (a recorder, a viewer) received. Best-effort
+    publishers have nothing to wait for.
     """
     deadline = time.monotonic() + timeout_s
     late = []
-    for pub in list(node.publishers):
+    for pub in [p for node in nodes for p in node.publishers]:
         left = max(0.0, deadline - time.monotonic())
         if not pub.wait_for_all_acked(Duration(seconds=left)):
             late.append(pub.topic_name)
