@@ -42,6 +42,9 @@ os.environ['ROS_DOMAIN_ID'] = str(_claim_domain())
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_STATIC_PEERS', None)
 os.environ.setdefault('RCUTILS_LOGGING_BUFFERED_STREAM', '1')
+# the batch's compiled loop shares its robots among numba's threads (one per core): one here,
+# where two test workers share the two cores with DDS tests (a test runs it on two)
+os.environ.setdefault('NUMBA_NUM_THREADS', '1')
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(REPO, 'config')

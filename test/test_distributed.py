@@ -49,6 +49,20 @@ def _summary(path):
 
 
 @pytest.mark.slow
+def _numba_threads():
+    import numba
+    return numba.get_num_threads()
+
+
+@pytest.mark.slow
+def test_each_worker_of_a_local_cluster_runs_the_compiled_loop_on_one_thread(monkeypatch):
+    """Single-thread workers: the batch's compiled loop (one thread per core) gets one each."""
+    monkeypatch.setenv('NUMBA_NUM_THREADS', '2')  # what this process would give the workers
+    with distributed.BatchRunner(workers=2, progress=None) as runner:
+        threads = runner.client.run(_numba_threads)
+    assert list(threads.values()) == [1, 1]
+
+
 def test_montecarlo_on_a_two_worker_cluster_equals_the_in_process_run(tmp_path):
     """``montecarlo --workers 2`` and ``--no-dask``: the same summary, number for number."""
     runs = {}

@@ -59,6 +59,33 @@ def test_the_velocity_plant_takes_the_steps_of_the_python_integrate():
         assert tuple(out[:, i]) == ref, f'robot {i}'
 
 
+THREADS_CHILD = """
+import sys
+import numba
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from test_kernels import _case
+from mobile_robot_control.core.kernels import integrate_batch
+state, p, dist, command, noise = _case(7)
+integrate_batch(state, p, dist, True, command, noise, 0.0, 1e-3, 10, False)
+print(numba.get_num_threads(), state.tobytes().hex())
+"""
+
+
+def test_the_batch_result_does_not_depend_on_the_number_of_threads():
+    """integrate_batch on one and on two of numba's threads gives the same bits."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = {}
+    for threads in ('1', '2'):
+        run = subprocess.run([sys.executable, '-c', THREADS_CHILD, here], capture_output=True,
+                             text=True, timeout=300, check=True,
+                             env=dict(os.environ, NUMBA_NUM_THREADS=threads))
+        used, bits = run.stdout.split()
+        assert used == threads, 'the child runs on that many threads'
+        out[threads] = bits
+    assert out['1'] == out['2']
+
+
 CHILD = """
 import numpy as np
 from mobile_robot_control.core import model as M

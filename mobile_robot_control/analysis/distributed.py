@@ -11,7 +11,8 @@ same ``n`` and ``batch_size``, whoever runs it), runs
 Each robot of a batch is computed by element-wise numpy operations of its own, so that the
 numbers do not depend on where a batch runs: in this process (``workers=0``), on a
 ``distributed.LocalCluster`` of ``workers`` processes with one thread each (the default: one
-per core), or on a running scheduler given by address (``tcp://host:8786``), whose workers
+per core; the batch's compiled loop, which shares the robots among every core in this
+process, is given one thread in each worker), or on a running scheduler given by address (``tcp://host:8786``), whose workers
 must have this package installed. A line on stderr reports each finished batch.
 
 ``dask.distributed`` is imported here only, when a cluster is asked for; the core never
@@ -135,7 +136,10 @@ class BatchRunner:
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                             processes=True, host='127.0.0.1',
                                             dashboard_address=None,
-                                            silence_logs=logging.ERROR)
+                                            silence_logs=logging.ERROR,
+                                            # one thread each: the batch's compiled loop
+                                            # would use every core in every worker
+                                            env={'NUMBA_NUM_THREADS': '1'})
                 self.client = Client(self.cluster)
         except (OSError, TimeoutError, ValueError) as e:
             self.close()

@@ -15,7 +15,8 @@ checks whole closed loops against ``simulate()`` to 1e-9.
 Why compiled: as numpy array operations over the robots, each RK4 stage of 10,000 robots was
 some twenty passes over memory, each with its own temporary array; compiled, a robot's state
 stays in registers over its steps, and what is left is the C library's ``sin``, ``cos`` and
-``tanh`` (benchmarks/RESULTS.md, bench_baseline, before and after). numba is imported only by
+``tanh`` (benchmarks/RESULTS.md, bench_baseline, before and after); the robots are shared
+among the machine's cores (:func:`integrate_batch`). numba is imported only by
 this module, which only the batch simulator imports: the nodes and the scalar simulator run
 the same loop in Python and never load it (test_kernels.py). Compiled code is
 cached next to the sources, in a folder per version of this file and ``model.py``
@@ -78,7 +79,7 @@ def _robot(state, p, dist, varies, command, noise, t_start, h, n, velocity, i):
                               varies, noise[i])
 
 
-@_jit
+@numba.njit(cache=True, parallel=True)   # the robots across the cores (prange)
 def integrate_batch(state, p, dist, varies, command, noise, t_start, h, n, velocity):
     """
     Take ``n`` RK4 steps of ``h`` for every robot, in place (:func:`.model.integrator`).
@@ -89,8 +90,13 @@ def integrate_batch(state, p, dist, varies, command, noise, t_start, h, n, veloc
     once); ``command``: ``(2, N)`` held ``(F, N)`` (or ``(v, w)`` of a velocity plant,
     ``velocity``: no disturbance, no noise); ``noise``: ``(N, n, 2)`` subtracted from the
     input, step by step (``(N, 0, 2)``: none).
+
+    The robots are shared among numba's threads (``prange``; one per core unless
+    ``NUMBA_NUM_THREADS`` says otherwise, as the Dask workers of
+    :mod:`..analysis.distributed` are told: one each). A robot's steps are its own, whichever
+    thread takes them: the result does not depend on the number of threads (test_kernels.py).
     """
-    for i in range(state.shape[1]):
+    for i in numba.prange(state.shape[1]):
         xc, yc, th, v, w = _robot(state, p, dist, varies, command, noise, t_start, h, n,
                                   velocity, i)
         state[0, i] = xc
