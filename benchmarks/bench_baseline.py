@@ -59,8 +59,13 @@ else:
                         inertia=rng.uniform(6.0, 12.0, n),
                         friction__viscous=rng.uniform(0.0, 10.0, (n, 2)),
                         disturbance__seed=np.arange(n))
+    threads = 1
     try:   # loading the compiled loop (numba's import, its cache) is not the batch's work
         import mobile_robot_control.core.kernels  # noqa: F401
+        import numba
+        if getattr(mobile_robot_control.core.kernels.integrate_batch, 'targetoptions',
+                   {}).get('parallel'):
+            threads = numba.get_num_threads()
     except ImportError:   # a tree from before the compiled loop
         pass
     t0 = time.perf_counter()
@@ -68,6 +73,7 @@ else:
     dt = time.perf_counter() - t0
     assert not res.diverged.any()
     print(json.dumps({'s': dt, 'us': dt / (n * round(duration * 1000.0)) * 1e6,
+                      'threads': threads,
                       'vel_err_rms_steady_mean': float(np.mean(
                           res.metrics['vel_err_rms_steady']))}))
 '''
@@ -138,6 +144,7 @@ def main(argv=None):
     ratio = best['current'] / best['baseline']
     met_a, met_b = ratio <= GOAL_A_RATIO, us_best['current'] < GOAL_B_US
     same = {k: v[0]['vel_err_rms_steady_mean'] for k, v in b.items()}
+    threads = {k: v[0].get('threads', 1) for k, v in b.items()}
     lines = [
         f'## (e) Before and after: one definition of each equation (baseline `{args.baseline}`)',
         '',
@@ -159,6 +166,10 @@ def main(argv=None):
         f"{us_best['baseline']:.3f} ({us['baseline']:.3f}) | {us_best['current']:.3f} "
         f"({us['current']:.3f}) | {us_best['current'] / us_best['baseline']:.2f} | "
         f"< {GOAL_B_US} us | {'met' if met_b else 'MISSED'} |",
+        '',
+        f"(b) ran on {threads['baseline']} thread(s) in the baseline, {threads['current']} in "
+        "the current tree (its compiled loop shares the robots among numba's threads, one "
+        'per core).',
         '',
         f"Mean steady velocity-error RMS of the N robots: baseline {same['baseline']:.6g}, "
         f"current {same['current']:.6g} (relative difference "
