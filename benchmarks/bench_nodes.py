@@ -11,7 +11,10 @@ alternating between the trees and the floor, so that all see the same machine; e
 is the median of ``--repeats`` runs.
 
 Rows: lockstep steps per second in one process (SingleThreadedExecutor, EventsExecutor)
-and as four processes, with the bare rclpy ring of the same hops (the floor); the CPU each
+and as four processes, with the bare rclpy ring of the same hops (the floor), and in one
+process on the EventsExecutor a ring of seven hops (one per message of a step of the loop:
+``/clock``, ``reference``, ``reference/accel``, ``cmd_vel``, ``cmd_accel``, ``cmd_wrench``,
+``odom``), what the middleware alone takes for a step's messages; the CPU each
 node process uses per step; real time in one process at 1 kHz, and as four processes at 200
 and 500 Hz, with the latency floor; the CPU of a lockstep plant waiting for its loop.
 """
@@ -35,6 +38,7 @@ MEASURE = {
     'lockstep 1 events': "b.lockstep_one_process(executor='events')",
     'ring 1 single': 'b.ring(False)',
     'ring 1 events': "b.ring(False, executor='events')",
+    'ring 1 events 7': "b.ring(False, hops=7, executor='events')",
     'lockstep 4': "(lambda c: {'rate': b.lockstep_four_processes(cpu=c), 'cpu': c})({})",
     'lockstep 4 single': "(lambda c: {'rate': b.lockstep_four_processes("
                          "cpu=c, extra_args=['-p', 'executor:=single']), 'cpu': c})({})",
@@ -115,6 +119,7 @@ def main():
             ('after lockstep 1 events', 'lockstep 1 events', REPO),
             ('ring 1 single', 'ring 1 single', REPO),
             ('ring 1 events', 'ring 1 events', REPO),
+            ('ring 1 events 7', 'ring 1 events 7', REPO),
             ('before lockstep 4', 'lockstep 4', before),
             ('after lockstep 4', 'lockstep 4', REPO),
             ('after lockstep 4 single', 'lockstep 4 single', REPO),
@@ -172,11 +177,16 @@ def _section(m, opts):
              'after lockstep 1 single', 'ring 1 single', 'single floor'),
             ('1 process, EventsExecutor', None, 'after lockstep 1 events', 'ring 1 events',
              'events floor'),
+            ('1 process, EventsExecutor, against a ring of 7 hops (a step\'s messages)', None,
+             'after lockstep 1 events', 'ring 1 events 7', None),
             ('4 processes (default executor)', 'before lockstep 4', 'after lockstep 4',
              'ring 4', '4 floor'),
             ('4 processes, SingleThreadedExecutor', None, 'after lockstep 4 single', 'ring 4',
              None)]
     for label, b, a, f, goal in rows:
+        if not any(k in m for k in (b, a, f)):
+            continue  # not measured (--only)
+
         def rate(k):
             if k is None or k not in m:
                 return None
@@ -189,18 +199,36 @@ def _section(m, opts):
         cells = ['' if rb is None else f'{rb:.0f}', 'n/a' if ra is None else f'{ra:.0f}',
                  'n/a' if rf is None else f'{rf:.0f}', '' if ratio is None else f'{ratio:.2f}']
         out.append(f'| {label} | ' + ' | '.join(cells) + f' | {g} |')
-    out += ['', 'CPU per step of each process, four processes in lockstep [ms] (from /proc '
-            'between step 300 and 200 steps before the end):', '',
-            '| process | before | after | after, SingleThreadedExecutor |', '|---|---|---|---|']
+    cpu_keys = ('before lockstep 4', 'after lockstep 4', 'after lockstep 4 single')
+    if any(k in m for k in cpu_keys):
+        out += _cpu_table(m, cpu_keys)
+    realtime = _realtime_rows(m)
+    if realtime:
+        out += ['', '### Real time: latency (odometry stamp to wrench publish) and missed '
+                'periods', '', '| loop | rate [Hz] | p50 [ms] | p99 [ms] | missed [%] | '
+                'floor p99 [ms] | floor missed [%] | goal |', '|---|---|---|---|---|---|---|---|']
+        out += realtime
+    if any(f'{w} waiting plant' in m for w in ('before', 'after')):
+        waiting = [_fmt(m, f'{w} waiting plant', None, '.2f') for w in ('before', 'after')]
+        out += ['', f'A lockstep plant waiting for its loop: {waiting[0]} % CPU before, '
+                f'{waiting[1]} % after.']
+    return out + ['']
+
+
+def _cpu_table(m, keys):
+    out = ['', 'CPU per step of each process, four processes in lockstep [ms] (from /proc '
+           'between step 300 and 200 steps before the end):', '',
+           '| process | before | after | after, SingleThreadedExecutor |', '|---|---|---|---|']
     for node in ('reference_cart', 'kinematic_commander', 'dynamic_controller',
                  'plant_simulator', 'observer (this process)'):
-        cells = []
-        for k in ('before lockstep 4', 'after lockstep 4', 'after lockstep 4 single'):
-            cells.append(f"{m[k]['cpu'][node]:.2f}" if k in m and node in m[k]['cpu'] else 'n/a')
+        cells = [f"{m[k]['cpu'][node]:.2f}" if k in m and node in m[k]['cpu'] else 'n/a'
+                 for k in keys]
         out.append(f'| {node} | ' + ' | '.join(cells) + ' |')
-    out += ['', '### Real time: latency (odometry stamp to wrench publish) and missed periods',
-            '', '| loop | rate [Hz] | p50 [ms] | p99 [ms] | missed [%] | floor p99 [ms] | '
-            'floor missed [%] | goal |', '|---|---|---|---|---|---|---|---|']
+    return out
+
+
+def _realtime_rows(m):
+    out = []
     for label, key, floor, goal in [
             ('1 process, before', 'before rt 1 1000', 'rt floor 1000', None),
             ('1 process, after, SingleThreadedExecutor', 'after rt 1 1000 single',
@@ -215,6 +243,8 @@ def _section(m, opts):
              'after rt 4 200 fifo', 'rt floor 200 fifo', 'rt4'),
             ('4 processes, after, realtime_priority 20 (floor: SCHED_FIFO 20 too)',
              'after rt 4 500 fifo', 'rt floor 500 fifo', None)]:
+        if key not in m and floor not in m:
+            continue  # not measured (--only)
         rate = '1000' if 'rt 1' in key else key.split()[3]   # '<tree> rt 4 <rate>[ fifo]'
         g = ''
         if key in m and goal == 'rt1':
@@ -229,9 +259,6 @@ def _section(m, opts):
                    f'{_fmt(m, key, "p99_ms", ".3f")} | {_fmt(m, key, "missed_pct", ".2f")} | '
                    f'{_fmt(m, floor, "p99_ms", ".3f")} | {_fmt(m, floor, "missed_pct", ".2f")} '
                    f'| {g} |')
-    waiting = [_fmt(m, f'{w} waiting plant', None, '.2f') for w in ('before', 'after')]
-    out += ['', f'A lockstep plant waiting for its loop: {waiting[0]} % CPU before, '
-            f'{waiting[1]} % after.', '']
     return out
 
 
