@@ -12,8 +12,9 @@ Each robot of a batch is computed by element-wise numpy operations of its own, s
 numbers do not depend on where a batch runs: in this process (``workers=0``), on a
 ``distributed.LocalCluster`` of ``workers`` processes with one thread each (the default: one
 per core; the batch's compiled loop, which shares the robots among every core in this
-process, is given one thread in each worker), or on a running scheduler given by address (``tcp://host:8786``), whose workers
-must have this package installed. A line on stderr reports each finished batch.
+process, is given one thread in each worker), or on a running scheduler given by address
+(``tcp://host:8786``), whose workers must have this package installed. A line on stderr
+reports each finished batch.
 
 ``dask.distributed`` is imported here only, when a cluster is asked for; the core never
 imports it.
