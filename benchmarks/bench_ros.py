@@ -79,14 +79,18 @@ def _executor(kind, ctx):
     return SingleThreadedExecutor(context=ctx)
 
 
-def lockstep_one_process(steps=1500, executor='single'):
-    """Measure the steps per second of the in-process bringup (paper scenario)."""
+def lockstep_one_process(steps=1500, executor='single', intra_process=False):
+    """
+    Measure the steps per second of the in-process bringup (paper scenario).
+
+    ``intra_process``: as ``bringup --intra-process`` (the nodes' messages on the local bus).
+    """
     from mobile_robot_control.nodes.bringup import Loop
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', CONFIG], context=ctx)
     ex = _executor(executor, ctx)
     try:
-        loop = Loop(ex, duration_s=steps / 100.0, context=ctx)
+        loop = Loop(ex, duration_s=steps / 100.0, context=ctx, intra_process=intra_process)
         _spin_for(ex, 30.0, until=lambda: loop.plant.started)
         t0, k0 = time.perf_counter(), loop.plant.k
         while not loop.plant.done.done():

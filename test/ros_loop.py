@@ -85,11 +85,16 @@ class Collector(Node):
         return np.array(keys), np.array([d[k] for k in keys])
 
 
-def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executor='single'):
+def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executor='single',
+                intra_process=False, collect=True):
     """
     Run the in-process loop for ``duration_s`` of sim time; return the collector's data.
 
-    ``executor``: the kind (``nodes.executor.make_executor``) the loop and collector spin on.
+    ``executor``: the kind (``nodes.executor.make_executor``) the loop and collector spin on;
+    ``intra_process``: the loop's nodes hand each other their messages (``nodes.local_bus``);
+    ``collect``: with the collector (else
+    it is ``None``, and the loop has no subscriber outside itself). Returns
+    ``(finished, collector, loop)``.
     """
     from mobile_robot_control.nodes.bringup import Loop
     from mobile_robot_control.nodes.executor import make_executor
@@ -97,10 +102,10 @@ def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executo
     rclpy.init(args=['--ros-args', '--params-file', params_file, *extra_args], context=ctx)
     executor = make_executor(executor, context=ctx)
     try:
-        collector = Collector(context=ctx)
-        executor.add_node(collector)
-        loop = Loop(executor, duration_s=duration_s, context=ctx)
-        import time
+        collector = Collector(context=ctx) if collect else None
+        if collector is not None:
+            executor.add_node(collector)
+        loop = Loop(executor, duration_s=duration_s, context=ctx, intra_process=intra_process)
         deadline = time.monotonic() + timeout_s
         while not loop.plant.done.done() and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.1)
@@ -110,8 +115,9 @@ def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executo
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
         loop.destroy()
-        collector.destroy_node()
-        return finished, collector
+        if collector is not None:
+            collector.destroy_node()
+        return finished, collector, loop
     finally:
         executor.shutdown()
         rclpy.try_shutdown(context=ctx)

@@ -48,7 +48,7 @@ def _compare(collector, result):
 def test_in_process_bringup_equals_offline_simulation(executor):
     """The four nodes on one executor (of either kind) reproduce simulate() (uncertain)."""
     path = os.path.join(CONFIG, 'uncertain.yaml')
-    finished, collector = run_bringup(path, DURATION, executor=executor)
+    finished, collector, _ = run_bringup(path, DURATION, executor=executor)
     assert finished, 'the lockstep run reached its duration'
     result = simulate(load_scenario(path), DURATION)
     assert np.max(result.mu_hat) > 0.0, 'the adaptation is exercised'

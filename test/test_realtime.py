@@ -23,8 +23,8 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real tim
 
 def test_realtime_loop_tracks_the_reference():
     """The four nodes on wall timers close the loop: the position error shrinks."""
-    finished, col = run_bringup(os.path.join(CONFIG, 'paper.yaml'), 4.0,
-                                extra_args=['-p', 'time_mode:=realtime'], timeout_s=60.0)
+    finished, col, _ = run_bringup(os.path.join(CONFIG, 'paper.yaml'), 4.0,
+                                   extra_args=['-p', 'time_mode:=realtime'], timeout_s=60.0)
     assert finished
     _, odom = col.series('odom')
     _, ref = col.series('ref')

@@ -6,7 +6,7 @@ bringup: the four loop nodes in one process on one executor (ROS composition pat
 Usage::
 
     bringup [--duration S] [--record RUN.mcap] [--overwrite] [--no-visualize] [--quiet]
-            --ros-args --params-file config/paper.yaml [-r __ns:=/robot_0]
+            [--intra-process] --ros-args --params-file config/paper.yaml [-r __ns:=/robot_0]
 
 Every node reads its own section of the parameter file. Unless ``--no-visualize``, the
 path_visualizer (``path``, ``reference_path``, ``markers`` for RViz and Foxglove; recorded
@@ -15,8 +15,9 @@ loop's executor its two subscriptions' wake-ups cost each step about 30 % more C
 (measured), in a process of its own nothing measurable. The plant holds ``t = 0`` until it
 listens. ``controller: oracle`` gets the
 plant's true ``mass, inertia, com_offset`` as its nominal model; ``controller: kinematic``
-switches the plant to the ideal velocity plant. Exits 0 when the plant has reached
-``duration`` seconds of simulated time.
+switches the plant to the ideal velocity plant. ``--intra-process``: the four nodes hand
+each other their messages directly (:mod:`.local_bus`), not through the middleware. Exits 0
+when the plant has reached ``duration`` seconds of simulated time.
 """
 
 import argparse
@@ -35,6 +36,7 @@ from .dynamic_controller import DynamicControllerNode
 from .executor import (before_init, clean_up, deliver, executor_kind, make_executor,
                        said_undelivered, set_priority, spin_slice)
 from .kinematic_commander import KinematicCommanderNode
+from .local_bus import LocalBus
 from .plant_simulator import PlantSimulatorNode
 from .reference_cart import ReferenceCartNode
 from ..core.dynamic import substitute_baseline
@@ -53,6 +55,10 @@ def _parse(argv):
                         help='run the path_visualizer too: path, reference_path, markers '
                              '(default: on)')
     parser.add_argument('--quiet', action='store_true', help='no progress line')
+    parser.add_argument('--intra-process', action='store_true',
+                        help='the four nodes hand each other their messages without the '
+                             'middleware (subscribers outside the loop still get them over '
+                             'DDS; the loop takes none from outside publishers)')
     return parser.parse_args(remove_ros_args(argv)[1:])
 
 
@@ -66,7 +72,7 @@ class Loop:
     """
 
     def __init__(self, executor, duration_s=None, context=None, namespace=None,
-                 overrides=None):
+                 overrides=None, intra_process=False):
         kw = {}
         if context is not None:
             kw['context'] = context
@@ -105,11 +111,15 @@ class Loop:
             if not r.successful:
                 raise ParameterError('controller', f'{true_cfg.kind}: {r.reason}')
         self.nodes = [self.reference, self.commander, self.controller, self.plant]
+        # intra_process: the nodes hand each other their messages without the middleware
+        self.bus = LocalBus().wire(self.nodes) if intra_process else None
         if executor is not None:
             self.add_to(executor)
 
     def add_to(self, executor):
-        """Add every node of the loop to ``executor``."""
+        """Add every node of the loop to ``executor`` (which runs the bus's tasks too)."""
+        if self.bus is not None:
+            self.bus.executor = executor
         for n in self.nodes:
             executor.add_node(n)
 
@@ -225,7 +235,7 @@ def main(args=None):
     recorder = None
     try:
         with signals_to_the_main_thread():  # the middleware's threads start here
-            loop = Loop(None, duration_s=opts.duration)
+            loop = Loop(None, duration_s=opts.duration, intra_process=opts.intra_process)
             # one executor for the process: the plant's executor parameter (the file's /** one)
             executor = make_executor(executor_kind(loop.plant))
             loop.add_to(executor)
