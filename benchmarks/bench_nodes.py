@@ -192,7 +192,7 @@ def _section(m, opts):
             ('4 processes, SingleThreadedExecutor', None, 'after lockstep 4 single', 'ring 4',
              None)]
     for label, b, a, f, goal in rows:
-        if not any(k in m for k in (b, a, f)):
+        if a not in m or f not in m:
             continue  # not measured (--only)
 
         def rate(k):

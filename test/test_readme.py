@@ -220,3 +220,17 @@ def test_usage_lists_every_executable():
     text = _read(os.path.join(REPO, 'docs', 'usage.md'))
     missing = [name for name in console_scripts() if f'`{name}`' not in text]
     assert not missing, missing
+
+
+def test_every_bringup_option_is_in_the_usage_table():
+    """docs/usage.md's row of ``bringup`` names each of its command-line options."""
+    from mobile_robot_control.nodes.bringup import parser
+    row = next(line for line in _read(os.path.join(REPO, 'docs', 'usage.md')).splitlines()
+               if line.startswith('| `bringup` |'))
+    options = [o for a in parser()._actions for o in a.option_strings
+               if o.startswith('--') and o != '--help']
+    assert options and '--intra-process' in options
+    for option in options:  # --visualize / --no-visualize: either half
+        pair = (option, option.replace('--no-', '--') if option.startswith('--no-')
+                else '--no-' + option[2:])
+        assert any(f'`{o}' in row for o in pair), option

@@ -45,7 +45,8 @@ from ..core.scenario import ScenarioError
 from ..signals import signals_to_the_main_thread
 
 
-def _parse(argv):
+def parser():
+    """Return the command-line options of bringup, which docs/usage.md lists."""
     parser = argparse.ArgumentParser(prog='bringup', description=__doc__.splitlines()[0])
     parser.add_argument('--duration', type=float, default=None,
                         help='simulated seconds to run (overrides plant duration_s)')
@@ -59,7 +60,11 @@ def _parse(argv):
                         help='the four nodes hand each other their messages without the '
                              'middleware (subscribers outside the loop still get them over '
                              'DDS; the loop takes none from outside publishers)')
-    return parser.parse_args(remove_ros_args(argv)[1:])
+    return parser
+
+
+def _parse(argv):
+    return parser().parse_args(remove_ros_args(argv)[1:])
 
 
 class Loop:
