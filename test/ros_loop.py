@@ -109,6 +109,7 @@ def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executo
         deadline = time.monotonic() + timeout_s
         while not loop.plant.done.done() and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.1)
+            loop.raise_if_failed()
         finished = loop.plant.done.done()
         # let the last messages arrive
         end = time.monotonic() + 0.3

@@ -26,6 +26,7 @@ from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.core.spec import EXECUTORS
 from mobile_robot_control.nodes.bringup import Loop
 from mobile_robot_control.nodes.executor import make_executor
+from mobile_robot_control.nodes.local_bus import LocalBus
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from ros_helpers import isolate
 from ros_loop import run_bringup
@@ -89,6 +90,46 @@ def test_an_outside_publisher_on_a_loop_topic_reaches_no_node_and_is_counted():
         probe.destroy_node()
     finally:
         executor.shutdown()
+        rclpy.try_shutdown(context=ctx)
+
+
+@pytest.mark.parametrize('executor', EXECUTORS)
+def test_an_error_in_a_delivered_callback_comes_out_of_the_spin_loop(executor):
+    """
+    A callback of the bus that raises: its error is raised by ``raise_if_failed``.
+
+    As an error in an executor's callback comes out of ``spin_once``. Raised inside the
+    executor's task instead, it took the EventsExecutor down with a segmentation fault.
+    """
+    ctx = Context()
+    rclpy.init(context=ctx)
+    ex = make_executor(executor, context=ctx)
+    try:
+        sender = rclpy.create_node('sender', context=ctx)
+        receiver = rclpy.create_node('receiver', context=ctx)
+        got = []
+
+        def on_message(data):
+            got.append(data)
+            if len(got) == 2:
+                raise ValueError('the second message')
+        receiver.create_subscription(WrenchStamped, 'w', on_message, LOOP_QOS, raw=True)
+        pub = sender.create_publisher(WrenchStamped, 'w', LOOP_QOS)
+        bus = LocalBus().wire([sender, receiver])
+        bus.executor = ex
+        for node in (sender, receiver):
+            ex.add_node(node)
+        for _ in range(3):
+            pub.publish(WrenchStamped())
+        with pytest.raises(ValueError, match='the second message'):
+            for _ in range(50):
+                ex.spin_once(timeout_sec=0.1)
+                bus.raise_if_failed()
+        assert len(got) == 2, 'no message is delivered after the error'
+        for node in (sender, receiver):
+            node.destroy_node()
+    finally:
+        ex.shutdown()
         rclpy.try_shutdown(context=ctx)
 
 

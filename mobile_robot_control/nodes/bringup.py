@@ -121,6 +121,11 @@ class Loop:
         if executor is not None:
             self.add_to(executor)
 
+    def raise_if_failed(self):
+        """Raise what a callback delivered by the bus raised (``intra_process``; else none)."""
+        if self.bus is not None:
+            self.bus.raise_if_failed()
+
     def add_to(self, executor):
         """Add every node of the loop to ``executor`` (which runs the bus's tasks too)."""
         if self.bus is not None:
@@ -271,6 +276,7 @@ def main(args=None):
         last = -1
         while not loop.plant.done.done():
             spin_slice(executor)  # slices: a stop signal ends the run between callbacks
+            loop.raise_if_failed()
             sec = int(loop.plant.t_ns * 1e-9)
             if not opts.quiet and sec != last and sec % step == 0:
                 last = sec

@@ -40,6 +40,7 @@ class LocalBus:
 
     def __init__(self):
         self._queue = deque()
+        self.error = None        # what a delivery raised (raise_if_failed)
         self.executor = None     # the executor the loop's nodes spin on (Loop.add_to)
         self._due = False        # a drain task is given to the executor and has not run
         self.routes = {}    # topic -> number of sibling subscriptions it feeds
@@ -109,12 +110,29 @@ class LocalBus:
         self._due = False
         queue = self._queue
         done = 0
-        while queue and done < limit:
-            callbacks, data = queue.popleft()
-            for callback in callbacks:
-                callback(data)
-            done += 1
+        try:
+            while queue and done < limit and self.error is None:
+                callbacks, data = queue.popleft()
+                for callback in callbacks:
+                    callback(data)
+                done += 1
+        except Exception as e:  # kept for raise_if_failed, see below
+            # a task that raises takes the EventsExecutor down with a segmentation fault
+            # (rclpy 7.1, seen): the error waits for the spinning program instead
+            self.error = e
+            queue.clear()
+            return done
         if queue and not self._due:
             self._due = True
             self.executor.create_task(self.drain)
         return done
+
+    def raise_if_failed(self):
+        """
+        Raise what a delivered callback raised, if one did (then the bus delivers no more).
+
+        As an exception in a callback of the executor comes out of ``spin_once``; the
+        programs that spin a loop with a bus (``bringup``) call this after each spin.
+        """
+        if self.error is not None:
+            raise self.error
