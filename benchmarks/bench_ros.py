@@ -90,12 +90,15 @@ def lockstep_one_process(steps=1500, executor='single', intra_process=False):
     rclpy.init(args=['--ros-args', '--params-file', CONFIG], context=ctx)
     ex = _executor(executor, ctx)
     try:
-        loop = Loop(ex, duration_s=steps / 100.0, context=ctx, intra_process=intra_process)
+        # the keyword only when asked: the baseline tree's Loop has none
+        loop = Loop(ex, duration_s=steps / 100.0, context=ctx,
+                    **({'intra_process': True} if intra_process else {}))
         _spin_for(ex, 30.0, until=lambda: loop.plant.started)
         t0, k0 = time.perf_counter(), loop.plant.k
         while not loop.plant.done.done():
             ex.spin_once(timeout_sec=0.1)
-            loop.raise_if_failed()
+            if intra_process:
+                loop.raise_if_failed()
         elapsed = time.perf_counter() - t0
         rate = (loop.plant.k - k0) / elapsed
         loop.destroy()
@@ -155,7 +158,9 @@ def lockstep_four_processes(steps=1500, profile=None, cpu=None, extra_args=()):
             n = len(obs.times)
             if cpu is not None and len(marks) < 2 and n >= (300, steps - 200)[len(marks)]:
                 marks.append((n, [_cpu_s(p.pid) for p in procs], time.process_time()))
-            return procs[-1].poll() is not None
+            # the plant's end, and (with ``cpu``) both marks: the observer may still be taking
+            # the last 200 steps when the plant exits (a fast loop; a run lost its figures)
+            return procs[-1].poll() is not None and (cpu is None or len(marks) == 2)
         _spin_for(ex, 120.0, until=sample)
         _spin_for(ex, 0.3)
         t = obs.times
