@@ -393,8 +393,8 @@ def on_odom(_):
     if not heard:
         heard.append(1)
         print('heard', flush=True)
-        if sys.argv[2:] == ['stop']:  # as it hears: it acknowledges nothing from here on
-            os.kill(os.getpid(), signal.SIGSTOP)
+        if sys.argv[2:] == ['die']:  # as it hears: it acknowledges nothing from here on
+            os.kill(os.getpid(), signal.SIGKILL)
 node.create_subscription(Odometry, 'odom', on_odom, LOOP_QOS)
 print('ready', flush=True)
 rclpy.spin(node)
@@ -411,15 +411,19 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
     """
     At its end (``duration_s``) the plant gives its subscribers a bounded time to acknowledge.
 
-    A subscriber that has stopped (SIGSTOP: it acknowledges nothing) holds the plant
-    :data:`DELIVER_S` at most; the plant says which topic was not acknowledged and exits 0.
-    Before, the plant left at once: a reliable message lost on its way (an overflowing
-    queue under load) was never sent again, and a recording of the run lacked its last step.
+    A subscriber that died as it heard the first message (SIGKILL: it acknowledges nothing,
+    and stays matched until its participant's lease ends) holds the plant :data:`DELIVER_S`
+    at most; the plant says which topic was not acknowledged and exits 0. Before, the plant
+    left at once: a reliable message lost on its way (an overflowing queue under load) was
+    never sent again, and a recording of the run lacked its last step. Not a stopped
+    process (SIGSTOP, as before): it can be stopped holding a lock of the shared-memory
+    transport that every participant of the machine takes (a clean-clone run had a
+    listener, started meanwhile, wait 60 s in its start).
     """
     ns = f'/acked_{os.getpid()}'
     isolate()
-    listener = subprocess.Popen([sys.executable, '-c', LISTENER, ns], stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True,
+    listener = subprocess.Popen([sys.executable, '-c', LISTENER, ns, 'die'],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                 env=dict(os.environ, PYTHONUNBUFFERED='1'))
     plant = None
     try:
@@ -429,7 +433,6 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
         plant = start_node('plant_simulator', '-r', f'__ns:={ns}', '-p',
                            'time_mode:=realtime', '-p', 'duration_s:=4.0')
         assert _line(listener) == 'heard\n', 'the listener hears the plant'
-        listener.send_signal(signal.SIGSTOP)
         out, err = plant.communicate(timeout=60)
         assert plant.returncode == 0, err
         assert 'Traceback' not in err, err
@@ -437,7 +440,6 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
         assert len(said) == 1 and f'{ns}/odom' in said[0], err
         assert f'{DELIVER_S:g} s' in said[0], said
     finally:
-        listener.send_signal(signal.SIGCONT)
         for proc in (listener, plant):
             if proc is not None:
                 _end(proc)
@@ -448,7 +450,7 @@ def test_bringup_at_its_end_waits_for_its_last_messages_to_be_acknowledged():
     ``bringup``, at the run's end, gives the loop's subscribers a bounded time to acknowledge.
 
     As :func:`run` does for a node that ends by itself (the test above): a subscriber of
-    ``odom`` in another process that stopped as it heard the first message holds bringup
+    ``odom`` in another process that died as it heard the first message holds bringup
     :data:`DELIVER_S` at most, bringup says which topic was not acknowledged and exits 0.
     Before, bringup destroyed its nodes at once: a clean-clone CI run's viewer
     (``test_viewer``) never received the run's last odometry, lost on its way under load
@@ -456,7 +458,7 @@ def test_bringup_at_its_end_waits_for_its_last_messages_to_be_acknowledged():
     """
     ns = f'/bringup_acked_{os.getpid()}'
     isolate()
-    listener = subprocess.Popen([sys.executable, '-c', LISTENER, ns, 'stop'],
+    listener = subprocess.Popen([sys.executable, '-c', LISTENER, ns, 'die'],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                 env=dict(os.environ, PYTHONUNBUFFERED='1'))
     proc = None
@@ -476,7 +478,6 @@ def test_bringup_at_its_end_waits_for_its_last_messages_to_be_acknowledged():
         assert len(said) == 1 and f'{ns}/odom' in said[0], err
         assert f'{DELIVER_S:g} s' in said[0], said
     finally:
-        listener.send_signal(signal.SIGCONT)
         for p in (listener, proc):
             if p is not None:
                 _end(p)
