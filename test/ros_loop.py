@@ -86,15 +86,15 @@ class Collector(Node):
 
 
 def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executor='single',
-                intra_process=False, collect=True):
+                intra_process=False, collect=True, namespace=None):
     """
     Run the in-process loop for ``duration_s`` of sim time; return the collector's data.
 
     ``executor``: the kind (``nodes.executor.make_executor``) the loop and collector spin on;
     ``intra_process``: the loop's nodes hand each other their messages (``nodes.local_bus``);
     ``collect``: with the collector (else
-    it is ``None``, and the loop has no subscriber outside itself). Returns
-    ``(finished, collector, loop)``.
+    it is ``None``, and the loop has no subscriber outside itself); ``namespace``: the loop's
+    and the collector's (with its own ``clock``). Returns ``(finished, collector, loop)``.
     """
     from mobile_robot_control.nodes.bringup import Loop
     from mobile_robot_control.nodes.executor import make_executor
@@ -102,10 +102,11 @@ def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executo
     rclpy.init(args=['--ros-args', '--params-file', params_file, *extra_args], context=ctx)
     executor = make_executor(executor, context=ctx)
     try:
-        collector = Collector(context=ctx) if collect else None
+        collector = Collector(context=ctx, namespace=namespace or '') if collect else None
         if collector is not None:
             executor.add_node(collector)
-        loop = Loop(executor, duration_s=duration_s, context=ctx, intra_process=intra_process)
+        loop = Loop(executor, duration_s=duration_s, context=ctx, intra_process=intra_process,
+                    namespace=namespace)
         deadline = time.monotonic() + timeout_s
         while not loop.plant.done.done() and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.1)

@@ -58,9 +58,16 @@ def test_intra_process_bringup_equals_offline_simulation(executor):
 
 
 def test_without_a_subscriber_outside_the_loop_nothing_goes_through_the_middleware():
-    """No outside subscriber: no routed message is published over DDS, and the run is the same."""
+    """
+    No outside subscriber: no routed message is published over DDS, and the run is the same.
+
+    In a namespace of its own: the readers of a process an earlier test killed (a recorder)
+    stay matched until their lease ends, and a clean-clone run's loop published 72 steps
+    over DDS for them.
+    """
     finished, _, loop = run_bringup(UNCERTAIN, DURATION, executor='events',
-                                    intra_process=True, collect=False)
+                                    intra_process=True, collect=False,
+                                    namespace=f'/alone_{os.getpid()}')
     assert finished
     assert loop.bus.ignored == {}, 'no copy came back through the middleware'
     result = simulate(load_scenario(UNCERTAIN), DURATION)

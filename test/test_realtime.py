@@ -21,10 +21,12 @@ from ros_loop import run_bringup
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real time: alone
 
 
-def test_realtime_loop_tracks_the_reference():
+@pytest.mark.parametrize('intra_process', [False, True], ids=['dds', 'intra_process'])
+def test_realtime_loop_tracks_the_reference(intra_process):
     """The four nodes on wall timers close the loop: the position error shrinks."""
     finished, col, _ = run_bringup(os.path.join(CONFIG, 'paper.yaml'), 4.0,
-                                   extra_args=['-p', 'time_mode:=realtime'], timeout_s=60.0)
+                                   extra_args=['-p', 'time_mode:=realtime'], timeout_s=60.0,
+                                   intra_process=intra_process)
     assert finished
     _, odom = col.series('odom')
     _, ref = col.series('ref')

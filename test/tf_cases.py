@@ -197,7 +197,11 @@ def test_tf_helper_sends_one_transform_per_stamp(ros_context):
     executor.add_node(probe)
     try:
         pub = TfPublisher(node, True)
-        assert spin_until(executor, lambda: pub.publisher.get_subscription_count() == 1, 30.0)
+        # matched both ways (one process: at once); not "exactly one subscriber": the
+        # reader of a killed process (a recorder of an earlier test) stays matched until its
+        # lease ends, and a clean-clone run waited 30 s in vain for a count of 1
+        assert spin_until(executor, lambda: pub.publisher.get_subscription_count() >= 1
+                          and probe.sub.get_publisher_count() >= 1, 30.0)
         for k, x in ((0, 1.0), (0, 1.5), (1, 2.0)):
             m = Odometry()
             m.header.frame_id, m.child_frame_id = 'odom', 'base_link'
