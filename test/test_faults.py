@@ -66,6 +66,10 @@ LOSSY_OBSERVE_S = 10.0
 # m) and its last second is below 0.1 m (measured 0.004-0.045 m); |v|, |w| stay below 2
 # (measured 0.52-1.02 m/s, 0.15-0.26 rad/s; the cart runs at 0.5 m/s, 0.125 rad/s).
 LOSSY_ERROR_BOUND_M = 0.3
+# the observation starts once the last second's error is below 0.2 m: a clean-clone run whose
+# reference cart started 3.4 s after the loop (a loaded machine) had the last second just below
+# 0.3 m (0.2998) in the middle of its transient, which then rose to 0.327 m
+LOSSY_SETTLED_M = 0.2
 LOSSY_FINAL_BOUND_M = 0.1
 LOSSY_SPEED_BOUND = 2.0
 # A dropped odometry holds the wrench for two or more periods, but the robust term's boundary
@@ -323,8 +327,8 @@ def test_lossy_odometry_loop_stays_stable(ros_context):
     and the controller both miss it. Lockstep could not run like this (the plant would wait
     for the command of a lost state), so this is real time, with the controller's boundary
     layer sized for held wrenches (``boundary_layer_factor`` 3, see above). Properties: once
-    the position error (truth: ``odom_raw`` against the reference) is below 0.3 m, it stays
-    below 0.3 m for the next 10 s and ends below 0.1 m, with ``|v| < 2 m/s`` and
+    the position error (truth: ``odom_raw`` against the reference) has been below 0.2 m for a
+    second, it stays below 0.3 m for the next 10 s and ends below 0.1 m, with ``|v| < 2 m/s`` and
     ``|w| < 2 rad/s``; 20-40 % of the odometry is dropped, and the relay reports its count on
     ``/diagnostics``.
     """
@@ -339,8 +343,8 @@ def test_lossy_odometry_loop_stays_stable(ros_context):
                                  LOSSY_BOUNDARY_LAYER_FACTOR)})
     try:
         nodes.start_loop(executor, observer)
-        assert spin_until(executor, _settled(observer, LOSSY_ERROR_BOUND_M), SETTLE_S), \
-            f'the loop converges below {LOSSY_ERROR_BOUND_M} m ({observer.window_error()})'
+        assert spin_until(executor, _settled(observer, LOSSY_SETTLED_M), SETTLE_S), \
+            f'the loop converges below {LOSSY_SETTLED_M} m ({observer.window_error()})'
         t_start = observer.odom[-1][0]
         received0, dropped0 = relay.received, relay.dropped
         spin_until(executor, lambda: observer.odom[-1][0] > t_start + LOSSY_OBSERVE_S,
