@@ -97,7 +97,7 @@ def lockstep_one_process(steps=1500, executor='single', intra_process=False):
         t0, k0 = time.perf_counter(), loop.plant.k
         while not loop.plant.done.done():
             ex.spin_once(timeout_sec=0.1)
-            if intra_process:
+            if intra_process:  # the baseline tree's Loop has no bus, nor this method
                 loop.raise_if_failed()
         elapsed = time.perf_counter() - t0
         rate = (loop.plant.k - k0) / elapsed

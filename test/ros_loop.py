@@ -92,9 +92,9 @@ def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executo
 
     ``executor``: the kind (``nodes.executor.make_executor``) the loop and collector spin on;
     ``intra_process``: the loop's nodes hand each other their messages (``nodes.local_bus``);
-    ``collect``: with the collector (else
-    it is ``None``, and the loop has no subscriber outside itself); ``namespace``: the loop's
-    and the collector's (with its own ``clock``). Returns ``(finished, collector, loop)``.
+    ``collect``: with the collector (else it is ``None``, and the loop has no subscriber
+    outside itself); ``namespace``: the loop's and the collector's (with its own ``clock``).
+    Returns ``(finished, collector, loop)``.
     """
     from mobile_robot_control.nodes.bringup import Loop
     from mobile_robot_control.nodes.executor import make_executor

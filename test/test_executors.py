@@ -387,14 +387,13 @@ import rclpy
 from nav_msgs.msg import Odometry
 from mobile_robot_control.nodes.qos import LOOP_QOS
 rclpy.init()
-node = rclpy.create_node('stopped_listener', namespace=sys.argv[1])
+node = rclpy.create_node('dying_listener', namespace=sys.argv[1])
 heard = []
 def on_odom(_):
     if not heard:
         heard.append(1)
         print('heard', flush=True)
-        if sys.argv[2:] == ['die']:  # as it hears: it acknowledges nothing from here on
-            os.kill(os.getpid(), signal.SIGKILL)
+        os.kill(os.getpid(), signal.SIGKILL)  # it acknowledges nothing from here on
 node.create_subscription(Odometry, 'odom', on_odom, LOOP_QOS)
 print('ready', flush=True)
 rclpy.spin(node)
@@ -405,6 +404,22 @@ def _line(proc, timeout_s=60.0):
     """Return the next line of ``proc``'s stdout, or '' if none comes within ``timeout_s``."""
     ready, _, _ = select.select([proc.stdout], [], [], timeout_s)
     return proc.stdout.readline() if ready else ''
+
+
+def _dying_listener(ns):
+    """Start :data:`LISTENER` in ``ns``: it dies (SIGKILL) as it hears the first odometry."""
+    return subprocess.Popen([sys.executable, '-c', LISTENER, ns],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ, PYTHONUNBUFFERED='1'))
+
+
+def _said_odom_unacknowledged_once(proc, err, ns):
+    """``proc`` exited 0 and said once, with the bound, that ``<ns>/odom`` was not acknowledged."""
+    assert proc.returncode == 0, err
+    assert 'Traceback' not in err, err
+    said = [line for line in err.splitlines() if 'not acknowledged' in line]
+    assert len(said) == 1 and f'{ns}/odom' in said[0], err
+    assert f'{DELIVER_S:g} s' in said[0], said
 
 
 def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledged():
@@ -422,9 +437,7 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
     """
     ns = f'/acked_{os.getpid()}'
     isolate()
-    listener = subprocess.Popen([sys.executable, '-c', LISTENER, ns, 'die'],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                env=dict(os.environ, PYTHONUNBUFFERED='1'))
+    listener = _dying_listener(ns)
     plant = None
     try:
         # the listener first: a plant that ran its 4 s before a late listener matched (a
@@ -433,12 +446,8 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
         plant = start_node('plant_simulator', '-r', f'__ns:={ns}', '-p',
                            'time_mode:=realtime', '-p', 'duration_s:=4.0')
         assert _line(listener) == 'heard\n', 'the listener hears the plant'
-        out, err = plant.communicate(timeout=60)
-        assert plant.returncode == 0, err
-        assert 'Traceback' not in err, err
-        said = [line for line in err.splitlines() if 'not acknowledged' in line]
-        assert len(said) == 1 and f'{ns}/odom' in said[0], err
-        assert f'{DELIVER_S:g} s' in said[0], said
+        _, err = plant.communicate(timeout=60)
+        _said_odom_unacknowledged_once(plant, err, ns)
     finally:
         for proc in (listener, plant):
             if proc is not None:
@@ -458,9 +467,7 @@ def test_bringup_at_its_end_waits_for_its_last_messages_to_be_acknowledged():
     """
     ns = f'/bringup_acked_{os.getpid()}'
     isolate()
-    listener = subprocess.Popen([sys.executable, '-c', LISTENER, ns, 'die'],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                env=dict(os.environ, PYTHONUNBUFFERED='1'))
+    listener = _dying_listener(ns)
     proc = None
     try:
         assert _line(listener) == 'ready\n', 'the listener starts'
@@ -472,11 +479,7 @@ def test_bringup_at_its_end_waits_for_its_last_messages_to_be_acknowledged():
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         assert _line(listener) == 'heard\n', 'the listener hears the loop'
         _, err = proc.communicate(timeout=120)
-        assert proc.returncode == 0, err
-        assert 'Traceback' not in err, err
-        said = [line for line in err.splitlines() if 'not acknowledged' in line]
-        assert len(said) == 1 and f'{ns}/odom' in said[0], err
-        assert f'{DELIVER_S:g} s' in said[0], said
+        _said_odom_unacknowledged_once(proc, err, ns)
     finally:
         for p in (listener, proc):
             if p is not None:

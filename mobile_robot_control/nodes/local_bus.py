@@ -96,10 +96,6 @@ class LocalBus:
                 through_dds(msg)
         pub.publish = publish
 
-    def pending(self):
-        """Return whether messages wait to be delivered."""
-        return bool(self._queue)
-
     def drain(self, limit=DRAIN_MAX):
         """
         Deliver at most ``limit`` messages, in the order published; return how many.
@@ -108,10 +104,12 @@ class LocalBus:
         it comes back here after what else it has ready.
         """
         self._due = False
+        if self.error is not None:  # a callback raised: no more deliveries
+            return 0
         queue = self._queue
         done = 0
         try:
-            while queue and done < limit and self.error is None:
+            while queue and done < limit:
                 callbacks, data = queue.popleft()
                 for callback in callbacks:
                     callback(data)
