@@ -20,6 +20,8 @@ Both integrate with RK45 (adaptive; ``rtol``/``atol`` below). The disturbance no
 very same sequence as the core plant's (``default_rng(seed).uniform(-1, 1, 2)`` once per
 1 ms physics step), held piecewise constant in time, so the three simulate the same plant.
 ``control`` and ``scipy`` are benchmark-only dependencies (benchmarks/requirements.txt).
+The peers step eqs. 17-20 as the paper writes them, without the command envelope of
+``core/envelope.py``; all three run the scenario without it (``Scenario.without_envelope``).
 """
 
 import math
@@ -77,6 +79,7 @@ class PlantModel:
 
 
 def _setup(scenario, duration_s):
+    scenario = scenario.without_envelope()
     cart, gains, ctrl_cfg, plant = build_loop(scenario, 'robust_adaptive')
     dt_ns = period_ns(scenario.control_rate_hz)
     dt = dt_ns * 1e-9
@@ -185,7 +188,7 @@ def run_scipy(scenario, duration_s, rtol=RTOL, atol=ATOL):
 def ours(scenario, duration_s):
     """Run :func:`~mobile_robot_control.core.simulate.simulate`; return ``(t, odometry)``."""
     from mobile_robot_control.core.simulate import simulate
-    r = simulate(scenario, duration_s, controller='robust_adaptive')
+    r = simulate(scenario.without_envelope(), duration_s, controller='robust_adaptive')
     return r.t, np.column_stack([r.pose, r.twist])
 
 

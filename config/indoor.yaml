@@ -21,8 +21,12 @@
     k1: 5.0
     k2: 40.0
     k3: 20.0
-    v_max: 0.22
-    w_max: 2.84
+    linear:
+      x:
+        max_velocity: 0.22
+    angular:
+      z:
+        max_velocity: 2.84
     reference_accel_required: true
     # dynamic_controller
     controller: robust_adaptive

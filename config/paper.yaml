@@ -19,8 +19,6 @@
     k1: 10.0
     k2: 8.0
     k3: 20.0
-    v_max: 10.0
-    w_max: 5.0
     reference_accel_required: true
     # dynamic_controller
     controller: robust_adaptive

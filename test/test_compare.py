@@ -68,8 +68,10 @@ def test_compare_rates_and_reverse_driving(tmp_path, monkeypatch):
     assert rc == 0
     md = (out / 'compare.md').read_text()
     rates = md[md.index('## Control rate'):]
-    assert re.search(r'^\| 50 \| [0-9.e-]+ \| [0-9.e-]+ \| [0-9.]+ \| 20 \| 20 \|$', rates,
-                     re.M), rates
+    m = re.search(r'^\| 50 \| [0-9.e-]+ \| [0-9.e-]+ \| [0-9.]+ \| ([0-9.]+) \| ([0-9.]+) \|$',
+                  rates, re.M)
+    assert m, rates
+    assert 0.0 < float(m.group(1)) <= 20.0 and 0.0 < float(m.group(2)) <= 20.0   # the motors
     back = md[md.index('## Driving backwards'):]
     m = re.search(r'^\| `reverse` \| ([0-9.e-]+) \| ([0-9.e-]+) \| ([0-9.]+) \(met\) \| '
                   r'([0-9.e+-]+|inf) \|$', back, re.M)

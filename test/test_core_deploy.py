@@ -81,9 +81,17 @@ def test_every_controller_respects_the_limit(v_c, w_c, v, w, vdot_c, wdot_c, mu,
         assert all(b <= a for a, b in zip(mu, mu_next))
 
 
-def _far_start(anti_windup):
-    """Run the finding: a start 5 m away, facing away (heading error pi), 16 N m motors."""
+def _far_start(anti_windup, envelope=False):
+    """
+    Run the finding: a start 5 m away, facing away (heading error pi), 16 N m motors.
+
+    The paper's loop (no command envelope) unless ``envelope``: the envelope keeps the
+    transient from saturating the motors for long, so that conditional integration has
+    little to do (test_sigma_alone_... shows what it does without it).
+    """
     sc = _both_limits(_scenario('uncertain'), 16.0)
+    if not envelope:
+        sc = sc.without_envelope()
     sc = sc.with_values('plant_simulator', initial_pose=[-5.0, 0.0, math.pi])
     sc = sc.with_values('dynamic_controller', anti_windup=anti_windup)
     return simulate(sc, 60.0, controller='robust_adaptive')
@@ -112,10 +120,30 @@ def test_sigma_alone_lets_mu_hat_wind_up_and_conditional_integration_does_not():
 
 
 @pytest.mark.slow
+def test_the_envelope_keeps_a_far_start_from_saturating_and_mu_hat_small():
+    """
+    The same far start with the shipped command envelope: saturation brief, rho_hat small.
+
+    The motors saturate for a fraction of the time the paper's loop saturates them, and
+    rho_hat stays far below what conditional integration alone leaves (bounded by what the
+    envelope lets the transient demand).
+    """
+    paper = _far_start(anti_windup=True)
+    shipped = _far_start(anti_windup=True, envelope=True)
+    assert np.mean(shipped.torque_demand > 1.0) < 0.2 * np.mean(paper.torque_demand > 1.0)
+    assert np.max(shipped.rho_hat) < 0.2 * np.max(paper.rho_hat)
+    assert metrics_of(shipped)['pos_err_rms_steady'] < 0.01
+
+
+@pytest.mark.slow
 def test_start_up_peak_no_longer_grows_with_the_control_rate():
-    """The finding: 294 N m at 100 Hz, 1286 N m at 1 kHz; now the limit, at every rate."""
+    """
+    The finding: 294 N m at 100 Hz, 1286 N m at 1 kHz; now the limit, at every rate.
+
+    In the paper's loop (no command envelope): the shipped envelope asks no such transient.
+    """
     for rate in (100.0, 1000.0):
-        sc = _scenario('uncertain')
+        sc = _scenario('uncertain').without_envelope()
         for node in sc.values:
             sc = sc.with_values(node, control_rate_hz=rate)
         res = simulate(sc, 3.0, controller='robust_adaptive')
@@ -167,8 +195,12 @@ def test_reverse_paths_track_within_twice_the_same_path_forward(name):
     back = _pos_rms(sc, 'robust_adaptive', duration, steady)
     ahead = _pos_rms(forward, 'robust_adaptive', duration, steady)
     assert back <= 2.0 * ahead
-    printed = sc.with_values('kinematic_commander', kinematic_law='printed')
-    assert _pos_rms(printed, 'robust_adaptive', duration, steady) > 5.0 * back
+    # the printed eq. 9 fails, in the paper's loop (the envelope's velocity limits hold its
+    # growing lateral error down, and hide the cause)
+    paper = sc.without_envelope()
+    printed = paper.with_values('kinematic_commander', kinematic_law='printed')
+    assert _pos_rms(printed, 'robust_adaptive', duration, steady) > \
+        5.0 * _pos_rms(paper, 'robust_adaptive', duration, steady)
 
 
 def _channel_ratios(sc, **controller_changes):

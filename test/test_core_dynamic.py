@@ -284,9 +284,11 @@ def test_dead_time_widens_the_boundary_layer(paper, delay_periods):
     torques here: the shipped 20 N m limit bounds the divergence (the loop then chatters at
     the limits, hidden in the start-up transient of a 5 s run).
     """
-    fast = paper.with_values('plant_simulator', control_rate_hz=1000.0,
-                             wheel_torque_limit=0.0).with_values('dynamic_controller',
-                                                                 wheel_torque_limit=0.0)
+    # the paper's loop: the command envelope keeps the start-up transient, and with it rho_hat,
+    # too small to show the cause within 5 s
+    fast = paper.without_envelope().with_values(
+        'plant_simulator', control_rate_hz=1000.0, wheel_torque_limit=0.0).with_values(
+        'dynamic_controller', wheel_torque_limit=0.0)
     undelayed = _pos_err_delayed(fast, 5.0, 0, True)
     assert math.isfinite(undelayed)
     assert _pos_err_delayed(fast, 5.0, delay_periods, False) >= 10.0 * undelayed

@@ -19,7 +19,7 @@ import pytest
 
 CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config')
 PROPERTY = settings(derandomize=True, database=None, deadline=None, max_examples=200)
-GAINS = KinematicGains()  # the paper's k1 = 10, k2 = 8, k3 = 20, V_max = 10, W_max = 5
+GAINS = KinematicGains.with_limits(10.0, 5.0)  # the paper's k1..k3 and V_max = 10, W_max = 5
 
 coord = st.floats(-50.0, 50.0)
 angle = st.floats(-10.0, 10.0)
@@ -143,11 +143,15 @@ def test_error_rates_vanish_on_the_reference():
 
 @pytest.mark.parametrize('kwargs, name', [
     ({'k1': -1.0}, 'k1'), ({'k2': float('nan')}, 'k2'), ({'k3': -0.1}, 'k3'),
-    ({'v_max': 0.0}, 'v_max'), ({'w_max': -5.0}, 'w_max'), ({'k1': None}, 'k1'),
+    ({'v_max': 0.0}, 'linear.x.max_velocity'), ({'w_max': -5.0}, 'angular.z.max_velocity'),
+    ({'k1': None}, 'k1'),
 ])
 def test_invalid_gains_name_themselves(kwargs, name):
     with pytest.raises(ParameterError) as err:
-        KinematicGains(**kwargs)
+        if 'v_max' in kwargs or 'w_max' in kwargs:
+            KinematicGains.with_limits(kwargs.get('v_max', 1.0), kwargs.get('w_max', 1.0))
+        else:
+            KinematicGains(**kwargs)
     assert err.value.name == name and f"'{name}'" in str(err.value)
 
 

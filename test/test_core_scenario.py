@@ -43,7 +43,9 @@ def test_every_scenario_in_config_loads(path):
 def test_paper_scenario_has_the_paper_values():
     s = load_scenario(os.path.join(CONFIG, 'paper.yaml'))
     g = s.commander()
-    assert (g.k1, g.k2, g.k3, g.v_max, g.w_max) == (10.0, 8.0, 20.0, 10.0, 5.0)
+    assert (g.k1, g.k2, g.k3) == (10.0, 8.0, 20.0)
+    # not the paper's V_max = 10 m/s, W_max = 5 rad/s: more than the robot's tyres follow
+    assert (g.v_max, g.w_max) == (1.0, 1.5)
     assert s.controller().gains.k4 == (60.0, 60.0)
     ref = s.reference()
     assert (ref.shape, ref.v_r, ref.w_r) == ('circle', 0.5, 0.125)

@@ -363,7 +363,8 @@ def test_descriptor_says_what_the_spec_says(node, spec):
     if isinstance(default, list) and spec.length:
         assert f'{spec.length} elements' in d.additional_constraints
     # the default passes its own check, and the node declares it with a ROS type
-    assert spec.check(default) == default
+    checked = spec.check(default)
+    assert checked == default or (spec.limit and math.isnan(checked) and math.isnan(default))
     declared = declared_value(spec)
     if isinstance(spec, S.NameListSpec):
         assert declared == Parameter.Type.STRING_ARRAY

@@ -32,6 +32,7 @@ uses the very same function.
 from dataclasses import dataclass, field, replace
 import math
 
+from .envelope import Envelope, EnvelopeConfig
 from .errors import ParameterError
 from .model import braking_wrench, wheel_torques
 from .spec import CONTROLLERS, default, LAWS, PSI3_SOURCES, spec_dataclass  # noqa: F401
@@ -79,6 +80,7 @@ class ControllerConfig:
     kind: str = default(_C, 'controller')
     nominal: NominalParams = field(default_factory=NominalParams)
     gains: DynamicGains = field(default_factory=DynamicGains)
+    envelope: EnvelopeConfig = field(default_factory=EnvelopeConfig)
 
     def __post_init__(self):
         if self.kind not in CONTROLLERS:
@@ -252,6 +254,8 @@ class ControlOutput:
     rho_hat: float
     eps_eff: float
     demand: float = 0.0
+    command: tuple = (0.0, 0.0)        # the command followed: v_c through the envelope
+    command_rate: tuple = (0.0, 0.0)   # its derivative, fed forward as vdot_c
 
 
 class DynamicController:
@@ -267,19 +271,23 @@ class DynamicController:
     def __init__(self, config, xp=math):
         self.config = config
         self.xp = xp
+        self.envelope = Envelope(config.envelope, config.nominal,
+                                 config.gains.wheel_torque_limit, xp)
         self.reset()
 
     def reset(self):
-        """Return to the initial adaptive state."""
+        """Return to the initial adaptive state (and forget the commands sent)."""
         self.mu_hat = tuple(self.config.gains.mu_init)
         self._prev_twist = None
         self._accel = (0.0, 0.0)
+        self.envelope.reset()
 
     def set_config(self, config):
         """Change gains or model, keeping the adaptive state (clipped to the new bounds)."""
         self.config = config
         g = config.gains
         self.mu_hat = tuple(_clip(m, 0.0, hi, self.xp) for m, hi in zip(self.mu_hat, g.mu_max))
+        self.envelope.configure(config.envelope, config.nominal, g.wheel_torque_limit)
 
     def brake(self, twist):
         """
@@ -317,18 +325,23 @@ class DynamicController:
         """
         Compute the wrench for one control period of length ``dt`` [s].
 
-        ``dead_time`` [s]: how late the wrench acts after the measurement ``twist`` was taken
-        (see :func:`control_law`).
+        ``v_c`` passes the command envelope first (:class:`~.envelope.Envelope`): the law
+        follows the limited command ``u`` and feeds forward its derivative (``vdot_c`` when
+        the envelope left the command as it came; ``None``, a command without acceleration:
+        the filtered rate of ``u``). ``dead_time`` [s]: how late the wrench acts after the
+        measurement ``twist`` was taken (see :func:`control_law`).
         """
         cfg = self.config
         g = cfg.gains
+        u, udot, _ = self.envelope.limit(v_c, vdot_c, twist, dt)
         measured = self.measured_accel(twist, dt)   # kept warm: psi3_source may change
-        a = vdot_c if g.psi3_source == 'commanded' else measured
+        a = udot if g.psi3_source == 'commanded' else measured
         a_norm = self.xp.hypot(a[0], a[1])
         force, torque, mu_next, rho, eps_eff, demand = control_law(
-            v_c[0], v_c[1], vdot_c[0], vdot_c[1], twist[0], twist[1], a_norm, self.mu_hat,
+            u[0], u[1], udot[0], udot[1], twist[0], twist[1], a_norm, self.mu_hat,
             cfg.nominal, g, dt, cfg.robust, xp=self.xp, dead_time=dead_time)
-        out = ControlOutput(wrench=(force, torque), e=(v_c[0] - twist[0], v_c[1] - twist[1]),
-                            mu_hat=self.mu_hat, rho_hat=rho, eps_eff=eps_eff, demand=demand)
+        out = ControlOutput(wrench=(force, torque), e=(u[0] - twist[0], u[1] - twist[1]),
+                            mu_hat=self.mu_hat, rho_hat=rho, eps_eff=eps_eff, demand=demand,
+                            command=u, command_rate=udot)
         self.mu_hat = mu_next
         return out

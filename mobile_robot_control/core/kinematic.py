@@ -18,9 +18,63 @@ from .spec import spec_dataclass
 _K = 'kinematic_commander'
 
 
-@spec_dataclass(_K, ('k1', 'k2', 'k3', 'v_max', 'w_max', 'kinematic_law'))
+@spec_dataclass(_K, ('max_velocity', 'min_velocity'), prefix='linear.x.')
+class _Speed:
+    """``linear.x.max_velocity``, ``linear.x.min_velocity``: eq. 9's ``V_max``."""
+
+
+@spec_dataclass(_K, ('max_velocity', 'min_velocity'), prefix='angular.z.')
+class _YawRate:
+    """``angular.z.max_velocity``, ``angular.z.min_velocity``: eq. 9's ``W_max``."""
+
+
+@spec_dataclass(_K, ('k1', 'k2', 'k3', 'kinematic_law'))
 class KinematicGains:
-    """Gains and limits of eqs. 8-9; defaults are the paper's values."""
+    """
+    Gains and limits of eqs. 8-9; the gains' defaults are the paper's values.
+
+    The saturation ``|v_c| <= V_max``, ``|w_c| <= W_max`` takes the envelope's velocity limits
+    (``linear.x.max_velocity``, ``angular.z.max_velocity``, and their ``min_velocity``, NaN:
+    the negated maximum), whose defaults are not the paper's 10 m/s and 5 rad/s: those are
+    more than a robot's tyres can follow (docs/theory.md, "The command envelope").
+    """
+
+    speed: _Speed = _Speed()
+    yaw_rate: _YawRate = _YawRate()
+
+    @classmethod
+    def with_limits(cls, v_max, w_max, **gains):
+        """Return gains (the paper's unless given) limited to ``|v_c| <= v_max``, ``w_max``."""
+        return cls(speed=_Speed(max_velocity=v_max), yaw_rate=_YawRate(max_velocity=w_max),
+                   **gains)
+
+    @classmethod
+    def from_parameters(cls, values):
+        """Build the gains from ``kinematic_commander`` parameter values."""
+        return cls.from_values(values, speed=_Speed.from_values(values),
+                               yaw_rate=_YawRate.from_values(values))
+
+    @property
+    def v_max(self):
+        """Return ``V_max`` of eq. 9 [m/s]."""
+        return self.speed.max_velocity
+
+    @property
+    def w_max(self):
+        """Return ``W_max`` of eq. 9 [rad/s]."""
+        return self.yaw_rate.max_velocity
+
+    @property
+    def v_min(self):
+        """Return the most negative ``v_c`` [m/s] (``-V_max`` unless set)."""
+        lo = self.speed.min_velocity
+        return -self.speed.max_velocity if math.isnan(lo) else lo
+
+    @property
+    def w_min(self):
+        """Return the most negative ``w_c`` [rad/s] (``-W_max`` unless set)."""
+        lo = self.yaw_rate.min_velocity
+        return -self.yaw_rate.max_velocity if math.isnan(lo) else lo
 
 
 def tracking_error(pose, ref_pose, xp=math):
@@ -47,13 +101,13 @@ def error_rates(e, v, w, v_r, w_r, xp=math):
     return (w * e2 - v + v_r * xp.cos(e3), -w * e1 + v_r * xp.sin(e3), w_r - w)
 
 
-def _clip(x, limit, xp=math):
+def _clip(x, lo, hi, xp=math):
     if xp is not math:
-        return xp.clip(x, -limit, limit), (x > limit) | (x < -limit)
-    if x > limit:
-        return limit, True
-    if x < -limit:
-        return -limit, True
+        return xp.clip(x, lo, hi), (x > hi) | (x < lo)
+    if x > hi:
+        return hi, True
+    if x < lo:
+        return lo, True
     return x, False
 
 
@@ -67,7 +121,8 @@ def velocity_command(e, v_r, w_r, gains, xp=math):
     Return the saturated command ``(v_c, w_c)`` of eq. 9 and the saturation flags.
 
     ``v_c = v_r cos e3 + k1 e1``, ``w_c = w_r + k2 v_r e2 + k3 |v_r| sin e3``, then
-    ``|v_c| <= v_max``, ``|w_c| <= w_max``. With ``xp=numpy`` the flags are boolean arrays.
+    ``v_min <= v_c <= v_max``, ``w_min <= w_c <= w_max``. With ``xp=numpy`` the flags are
+    boolean arrays.
 
     ``|v_r|`` in the ``k3`` term is a deviation from the printed eq. 9 (``k3 v_r sin e3``,
     ``kinematic_law='printed'``): linearised, the lateral error obeys
@@ -79,8 +134,8 @@ def velocity_command(e, v_r, w_r, gains, xp=math):
     e1, e2, e3 = e
     vc = v_r * xp.cos(e3) + gains.k1 * e1
     wc = w_r + gains.k2 * v_r * e2 + gains.k3 * _damping_speed(v_r, gains) * xp.sin(e3)
-    vc, sat_v = _clip(vc, gains.v_max, xp)
-    wc, sat_w = _clip(wc, gains.w_max, xp)
+    vc, sat_v = _clip(vc, gains.v_min, gains.v_max, xp)
+    wc, sat_w = _clip(wc, gains.w_min, gains.w_max, xp)
     return (vc, wc), (sat_v, sat_w)
 
 

@@ -11,6 +11,7 @@ build configurations from them. Each builder turns a ``{name: value}`` dict (che
 """
 
 from .dynamic import ControllerConfig, DynamicGains, NominalParams
+from .envelope import AngularLimits, EnvelopeConfig, LinearLimits
 from .kinematic import KinematicGains
 from .model import Disturbance, Friction, PlantConfig, RobotParams
 from .reference import ReferenceConfig
@@ -31,13 +32,15 @@ def reference_config(p, waypoints=None):
 
 def commander_gains(p):
     """Build :class:`KinematicGains` from ``kinematic_commander`` parameter values."""
-    return KinematicGains.from_values(p)
+    return KinematicGains.from_parameters(p)
 
 
 def controller_config(p):
     """Build a :class:`ControllerConfig` from ``dynamic_controller`` parameter values."""
+    envelope = EnvelopeConfig.from_values(p, linear=LinearLimits.from_values(p),
+                                          angular=AngularLimits.from_values(p))
     return ControllerConfig(kind=p['controller'], nominal=NominalParams.from_values(p),
-                            gains=DynamicGains.from_values(p))
+                            gains=DynamicGains.from_values(p), envelope=envelope)
 
 
 def plant_config(p):

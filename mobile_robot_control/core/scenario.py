@@ -544,6 +544,24 @@ class Scenario:
         self.plant()
         return self
 
+    def without_envelope(self):
+        """
+        Return the paper's loop: eq. 9 saturated at V_max = 10 m/s, W_max = 5 rad/s, no envelope.
+
+        The command envelope (:mod:`.envelope`) is not in the paper; with it off the
+        controller follows ``v_c`` and the commander's ``vdot_c`` as eqs. 17-20 print them.
+        For studies of the paper's own loop and of the safeguards it needs.
+        """
+        inf = math.inf
+        paper = {'linear.x.max_velocity': 10.0, 'angular.z.max_velocity': 5.0}
+        off = {f'{axis}.{name}': inf for axis in ('linear.x', 'angular.z')
+               for name in ('max_velocity', 'max_acceleration', 'max_deceleration',
+                            'max_jerk')}
+        off.update({'linear.x.min_velocity': -inf, 'angular.z.min_velocity': -inf,
+                    'max_lateral_acceleration': inf})
+        return self.with_values('kinematic_commander', **paper).with_values(
+            'dynamic_controller', **off)
+
     def with_values(self, node, **changes):
         """Return a copy with some of ``node``'s parameter values changed (checked)."""
         vals = {k: dict(v) for k, v in self.values.items()}

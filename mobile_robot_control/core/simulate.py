@@ -30,7 +30,7 @@ from .reference import ReferenceCart
 SERIES = {
     't': 1, 'pose': 3, 'twist': 2, 'ref_pose': 3, 'ref_twist': 2, 'ref_accel': 2,
     'e': 3, 'v_c': 2, 'vdot_c': 2, 'wrench': 2, 'wheel_torque': 2, 'mu_hat': 4,
-    'rho_hat': 1, 'eps_eff': 1, 'torque_demand': 1,
+    'rho_hat': 1, 'eps_eff': 1, 'torque_demand': 1, 'v_cmd': 2,
 }
 
 
@@ -138,13 +138,13 @@ def closed_loop(cart, gains, ctrl, plant, steps, dt_ns, sink, r, half_axle, kine
         if kinematic:
             u = cmd.v_c
             row = {'wrench': zero, 'wheel_torque': zero, 'mu_hat': ctrl.mu_hat,
-                   'rho_hat': 0.0, 'eps_eff': 0.0, 'torque_demand': 0.0}
+                   'rho_hat': 0.0, 'eps_eff': 0.0, 'torque_demand': 0.0, 'v_cmd': u}
         else:
             out = ctrl.step(cmd.v_c, cmd.vdot_c, (v, w), dt, dead_time)
             u = out.wrench
             row = {'wrench': u, 'wheel_torque': wheel_torques(u[0], u[1], r, half_axle),
                    'mu_hat': out.mu_hat, 'rho_hat': out.rho_hat, 'eps_eff': out.eps_eff,
-                   'torque_demand': out.demand}
+                   'torque_demand': out.demand, 'v_cmd': out.command}
         row.update(t=t, pose=pose, twist=(v, w), ref_pose=ref_pose, ref_twist=ref_twist,
                    ref_accel=ref_accel, e=cmd.e, v_c=cmd.v_c, vdot_c=cmd.vdot_c)
         sink(k, row)

@@ -60,6 +60,7 @@ class ParamSpec:
     length: int = None
     unit: str = ''
     read_only: bool = False
+    limit: bool = False   # a limit: NaN (derived, or the default rule) and +-inf (none) too
 
     @property
     def full_description(self):
@@ -99,7 +100,7 @@ class ParamSpec:
             raise ParameterError(name, f'expected a number, got {x!r}')
         x = float(x) if not isinstance(self.default, int) or isinstance(self.default, bool) \
             else int(x)
-        if not math.isfinite(x):
+        if not math.isfinite(x) and not self.limit:
             raise ParameterError(name, f'must be finite, got {x}')
         if self.lo is not None and x < self.lo:
             raise ParameterError(name, f'must be >= {self.lo}, got {x}')
@@ -166,6 +167,56 @@ def _publish_tf(what, more=''):
               read_only=True)
 
 
+def _limits(axis, what, unit, v_max, velocity_only=False):
+    """
+    Return the specs of one axis of the command envelope, named as diff_drive_controller's.
+
+    ``axis`` is ``linear.x`` or ``angular.z``. NaN (the default of the rate limits) derives
+    the limit from the robot (core/envelope.py); ``.inf`` switches a limit off.
+    """
+    p = axis + '.'
+    specs = [
+        _s(p + 'max_velocity', v_max, f'largest commanded {what} (eq. 9 saturation V_max, W_max '
+           'and the envelope); the paper: 10 m/s and 5 rad/s', lo=1e-3, unit=unit,
+           limit=True),
+        _s(p + 'min_velocity', math.nan, f'smallest (most negative) commanded {what}; NaN: '
+           f'-{axis}.max_velocity', hi=0.0, unit=unit, limit=True),
+    ]
+    if velocity_only:
+        return specs
+    return specs + [
+        _s(p + 'max_acceleration', math.nan, f'envelope: largest rate of change of the '
+           f'commanded {what} while its magnitude grows; NaN: derived from '
+           'friction_coefficient and wheel_torque_limit (times envelope_margin)', lo=0.0,
+           unit=unit + '/s', limit=True),
+        _s(p + 'max_deceleration', math.nan, f'envelope: largest rate of change of the '
+           f'commanded {what} while its magnitude shrinks (its sign is ignored: '
+           f'diff_drive_controller writes it <= 0); NaN: {axis}.max_acceleration',
+           unit=unit + '/s', limit=True),
+        _s(p + 'max_jerk', math.nan, f'envelope: largest rate of change of the commanded '
+           f'{what}\'s acceleration; NaN: none', lo=0.0, unit=unit + '/s^2', limit=True),
+    ]
+
+
+VELOCITY_LIMITS = (_limits('linear.x', 'speed v_c', 'm/s', 1.0, True)
+                   + _limits('angular.z', 'yaw rate w_c', 'rad/s', 1.5, True))
+ENVELOPE = (_limits('linear.x', 'speed v_c', 'm/s', 1.0)
+            + _limits('angular.z', 'yaw rate w_c', 'rad/s', 1.5) + [
+    _s('friction_coefficient', 0.5, "envelope: friction coefficient mu of the robot's tyres "
+       'on its floor, which the derived limits assume (acceleration mu g along the heading, '
+       '|v w| <= mu g across it)', lo=1e-3, hi=10.0),
+    _s('envelope_margin', 0.5, 'envelope: the fraction of what traction and motors give that '
+       'the derived limits use (0.5: the longitudinal and lateral demands together stay '
+       'inside the friction circle)', lo=1e-3, hi=1.0),
+    _s('max_lateral_acceleration', math.nan, 'envelope: largest |v_c w_c| (side acceleration '
+       'of a turn); NaN: envelope_margin friction_coefficient g', lo=0.0, unit='m/s^2',
+       limit=True),
+    _s('rate_filter_hz', 5.0, 'envelope: cut-off of the first-order filter of the rate of a '
+       'command that comes without its acceleration (lag 1 / (2 pi f))', lo=1e-3, hi=1e4,
+       unit='Hz'),
+])
+
+
 COMMON = [
     EXECUTOR,
     REALTIME_PRIORITY,
@@ -225,10 +276,7 @@ COMMANDER = COMMON + [
     _s('k1', 10.0, 'kinematic gain k1 of eq. 9', lo=0.0, hi=1e4, unit='1/s'),
     _s('k2', 8.0, 'kinematic gain k2 of eq. 9', lo=0.0, hi=1e4, unit='1/m^2'),
     _s('k3', 20.0, 'kinematic gain k3 of eq. 9', lo=0.0, hi=1e4, unit='1/m'),
-    _s('v_max', 10.0, 'saturation of the commanded speed |v_c|', lo=1e-3, hi=100.0,
-       unit='m/s'),
-    _s('w_max', 5.0, 'saturation of the commanded yaw rate |w_c|', lo=1e-3, hi=100.0,
-       unit='rad/s'),
+] + VELOCITY_LIMITS + [
     _s('kinematic_law', 'reversible', 'reversible: w_c = w_r + k2 v_r e2 + k3 |v_r| sin e3, '
        'lateral damping k3 |v_r| for either sign of v_r (a deviation from eq. 9, needed to drive '
        'backwards); printed: k3 v_r sin e3 as eq. 9 prints it (unstable for v_r < 0)',
@@ -286,9 +334,9 @@ CONTROLLER = COMMON + [
        lo=1e-3, hi=1e4, unit='Hz'),
     _s('input_timeout_s', 0.5, 'realtime: publish a zero wrench when odom or cmd_vel is older '
        'than this (0 disables)', lo=0.0, hi=1e4, unit='s'),
-] + _effort_specs('wrench: taubar on cmd_wrench; effort: the wheel torques Bbar_o^-1 taubar '
-                  '(nominal wheel radius and half axle) on effort_topic, for a ros2_control '
-                  'robot; both: the two')
+] + ENVELOPE + _effort_specs(
+    'wrench: taubar on cmd_wrench; effort: the wheel torques Bbar_o^-1 taubar (nominal wheel '
+    'radius and half axle) on effort_topic, for a ros2_control robot; both: the two')
 
 PLANT = COMMON + [
     _s('mode', 'dynamic', 'dynamic: torque input on cmd_wrench (eq. 12); kinematic: ideal '
