@@ -49,6 +49,7 @@ pytestmark = pytest.mark.ros
 
 TOL = 1e-9
 DURATION = 5.0
+WEAK_MOTORS = 10.0   # N m per wheel
 EFFORT_TOPIC = 'effort_controller/commands'
 LEFT_FIRST = ['left_wheel_joint', 'right_wheel_joint']  # the JointGroupEffortController's order
 
@@ -115,7 +116,9 @@ def test_lockstep_effort_loop_equals_offline_simulation(plant_interface, resend)
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', path], context=ctx)
     executor = SingleThreadedExecutor(context=ctx)
-    effort = {'command_interface': 'both', 'effort_joints': LEFT_FIRST}
+    # 10 N m motors: the shipped 20 N m are not reached within the envelope's start
+    effort = {'command_interface': 'both', 'effort_joints': LEFT_FIRST,
+              'wheel_torque_limit': WEAK_MOTORS}
     try:
         collector = EffortCollector(context=ctx)
         executor.add_node(collector)
@@ -140,7 +143,10 @@ def test_lockstep_effort_loop_equals_offline_simulation(plant_interface, resend)
     finally:
         executor.shutdown()
         rclpy.try_shutdown(context=ctx)
-    result = simulate(load_scenario(path), DURATION)
+    scenario = load_scenario(path).with_values(
+        'dynamic_controller', wheel_torque_limit=WEAK_MOTORS).with_values(
+        'plant_simulator', wheel_torque_limit=WEAK_MOTORS)
+    result = simulate(scenario, DURATION)
     assert np.max(result.mu_hat) > 0.0 and np.max(result.torque_demand) > 1.0, \
         'the adaptation and the torque limit are exercised'
     _check_against_offline(collector, result)

@@ -126,8 +126,9 @@ def test_commander_publishes_eq9_and_its_derivative(harness_factory):
         assert acc.accel.linear.x == pytest.approx(want.vdot_c[0], abs=TOL)
         assert acc.accel.angular.z == pytest.approx(want.vdot_c[1], abs=TOL)
         assert (err.vector.x, err.vector.y, err.vector.z) == pytest.approx(want.e, abs=TOL)
-    assert any(abs(c.twist.linear.x) == 10.0 for c in h.received['cmd_vel']), \
-        'the 2 m error case saturates v_c at v_max'
+    v_max = P.defaults('kinematic_commander')['linear.x.max_velocity']
+    assert any(abs(c.twist.linear.x) == v_max for c in h.received['cmd_vel']), \
+        'the 2 m error case saturates v_c at linear.x.max_velocity'
 
 
 def test_commander_drops_non_finite_and_backwards_input(harness_factory):
@@ -412,7 +413,7 @@ def test_reference_cart_follows_clock(harness_factory):
     (DynamicControllerNode, 'mu_init', [5000.0, 0.0, 0.0, 0.0]),
     (DynamicControllerNode, 'eps', 0.0),
     (KinematicCommanderNode, 'k1', math.nan),
-    (KinematicCommanderNode, 'v_max', 'fast'),
+    (KinematicCommanderNode, 'linear.x.max_velocity', 'fast'),
     (ReferenceCartNode, 'shape', 'triangle'),
 ])
 def test_runtime_parameter_rejection(harness_factory, node_cls, name, value):
@@ -444,7 +445,7 @@ def test_runtime_parameter_change_is_applied(harness_factory):
 def test_startup_with_invalid_parameter_file_exits_nonzero(tmp_path, node):
     """An invalid parameter file: exit status 2 and one line naming the parameter."""
     bad = {'plant_simulator': 'mass: -5.0', 'dynamic_controller': 'sigma: -1.0',
-           'kinematic_commander': 'w_max: 0.0', 'reference_cart': 'period_s: -3.0'}[node]
+           'kinematic_commander': 'k1: -1.0', 'reference_cart': 'period_s: -3.0'}[node]
     path = tmp_path / 'bad.yaml'
     path.write_text(f'{node}:\n  ros__parameters:\n    {bad}\n')
     proc = subprocess.run([sys.executable, '-m', f'mobile_robot_control.nodes.{node}',

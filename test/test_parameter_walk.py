@@ -78,9 +78,21 @@ def bad_values(spec):
     if isinstance(d, int):
         return [('wrong type', 'text'), ('wrong type', 1.5), ('below range', int(spec.lo) - 1),
                 ('above range', int(spec.hi) + 1)]
-    return [('wrong type', 'text'), ('wrong type', [1.0]), ('non-finite', math.nan),
-            ('below range', spec.lo - 1.0 - abs(spec.lo)),
-            ('above range', spec.hi + 1.0 + abs(spec.hi))]
+    out = [('wrong type', 'text'), ('wrong type', [1.0])]
+    if not spec.limit:   # a limit takes NaN (derived) and inf (none)
+        out.append(('non-finite', math.nan))
+    if spec.lo is not None:
+        out.append(('below range', spec.lo - 1.0 - abs(spec.lo)))
+    if spec.hi is not None:
+        out.append(('above range', spec.hi + 1.0 + abs(spec.hi)))
+    return out
+
+
+def _same(a, b):
+    """Whether two parameter dicts are equal, NaN (a limit left to derive) equal to NaN."""
+    return a.keys() == b.keys() and all(
+        a[k] == b[k] or (isinstance(a[k], float) and math.isnan(a[k]) and math.isnan(b[k]))
+        for k in a)
 
 
 def _value(node, name):
@@ -112,10 +124,13 @@ def test_every_parameter_refuses_bad_values(ros_context, tmp_path, node_name):
                     ok, reason = False, str(e)
                 assert not ok, f'{spec.name} accepted {label} {value!r}'
                 assert reason.strip(), f'{spec.name}: refused without a reason'
-                assert _value(node, spec.name) == before[spec.name], spec.name
+                now = _value(node, spec.name)
+                assert now == before[spec.name] or (spec.limit and math.isnan(now) and
+                                                    math.isnan(before[spec.name])), spec.name
                 refused += 1
-        assert node.params.values == core_before, 'the core kept the old values'
-        assert refused >= 3 * len(ALL_SPECS[node_name])
+        assert _same(node.params.values, core_before), 'the core kept the old values'
+        limits = sum(s.limit for s in ALL_SPECS[node_name])
+        assert refused >= 3 * len(ALL_SPECS[node_name]) - 2 * limits
     finally:
         node.destroy_node()
 
@@ -180,10 +195,10 @@ def test_commander_keeps_working_after_refusals(ros_context):
                           and odom.get_subscription_count() > 0, 10.0)
         odom.publish(fill_odom(Odometry(), ns_to_stamp(0), (0.0, 0.0, 0.0), (0.0, 0.0), 'odom',
                                'base_link'))
-        ref.publish(fill_odom(Odometry(), ns_to_stamp(0), (0.1, 0.0, 0.0), (0.5, 0.0),
+        ref.publish(fill_odom(Odometry(), ns_to_stamp(0), (0.04, 0.0, 0.0), (0.5, 0.0),
                               'odom', 'reference'))
         assert spin_until(ex, lambda: cmds, 10.0)
-        assert cmds[0].twist.linear.x == pytest.approx(0.5 + 10.0 * 0.1)
+        assert cmds[0].twist.linear.x == pytest.approx(0.5 + 10.0 * 0.04)
     finally:
         node.destroy_node()
         probe.destroy_node()

@@ -297,9 +297,11 @@ class DynamicController:
         what a motor driver's brake does), shaped to ``wheel_torque_limit``; the adaptive
         state is left alone. The node sends it when ``cmd_vel`` has gone stale: the robust
         law asked for ``v_c = 0`` would keep adapting, and its boundary layer chatter about
-        rest in a loaded real-time loop.
+        rest in a loaded real-time loop. The envelope forgets the commands it sent: the next
+        one ramps from the velocity the robot has then.
         """
         g, nom = self.config.gains, self.config.nominal
+        self.envelope.reset()   # commands that come back start from the velocity then
         force, torque = braking_wrench(twist[0], twist[1], nom)
         force, torque, _ = shape_wrench(force, torque, nom.wheel_radius, nom.half_axle_length,
                                         g.wheel_torque_limit, g.saturation, self.xp)
