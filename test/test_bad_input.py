@@ -145,7 +145,9 @@ def test_bad_messages_are_dropped_counted_and_reported(ros_context, node_cls, ex
             return None
         assert spin_until(ex, lambda: reported() is not None, 5.0)
         st = reported()
-        assert st.level == DiagnosticStatus.WARN
+        # WARN for the drops (ERROR where a real-time controller's watchdog fired meanwhile:
+        # its odometry, all of it dropped, went stale)
+        assert st.level in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
         assert 'dropped' in st.message
         spin_until(ex, lambda: False, 0.3)
         for msg in outputs:

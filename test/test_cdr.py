@@ -89,6 +89,18 @@ def test_stamped_vectors_both_ways(kind, stamp, frame, six):
     assert deserialize_message(cdr.VectorsWriter(frame).pack(ns, six), kind) == m
 
 
+@settings(max_examples=60, deadline=None)
+@given(six=SIX)
+def test_twist_read_as_rclpy_writes_it(six):
+    """geometry_msgs/Twist (nav2's cmd_vel, no header): the six numbers rclpy wrote."""
+    from geometry_msgs.msg import Twist
+    m = Twist()
+    m.linear.x, m.linear.y, m.linear.z, m.angular.x, m.angular.y, m.angular.z = six
+    assert cdr.twist_from_cdr(serialize_message(m)) == (six[:3], six[3:])
+    with pytest.raises(ValueError):
+        cdr.twist_from_cdr(serialize_message(m)[:40])
+
+
 @given(STAMPS)
 def test_clock_both_ways(stamp):
     """rosgraph_msgs/Clock: read what rclpy writes, and rclpy reads what is written."""

@@ -236,11 +236,13 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
         assert len(got) == burst
 
 
-def _watchdog_reported(h, diags, text):
-    """Whether the node under test reported a fired watchdog whose reason has ``text``."""
-    from diagnostic_msgs.msg import DiagnosticStatus
+ERROR = b'\x02'  # DiagnosticStatus.ERROR, as it arrives
+
+
+def _watchdog_reported(h, diags, text, level=b'\x01'):
+    """Whether the node under test reported a fired watchdog (WARN) whose reason has ``text``."""
     name = h.node.get_fully_qualified_name()
-    return any(st.name == name and st.level == DiagnosticStatus.WARN
+    return any(st.name == name and st.level == level
                and text in {kv.key: kv.value for kv in st.values}.get('watchdog', '')
                for arr in diags for st in arr.status)
 
@@ -251,11 +253,12 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
     Real time: a stale input fires the controller's watchdog, which stops the robot.
 
     One fresh pair of odometry and ``cmd_vel`` gets a forward wrench; then one input stops.
-    Without ``cmd_vel`` (the commander gone) each odometry gets the wrench of ``v_c = 0``,
-    braking (negative force at a forward speed); without odometry (the plant or its link
-    gone) a new ``cmd_vel`` gets no wrench at all, so that the plant's own timeout acts.
-    Both report the watchdog (WARN) on ``/diagnostics``. With 0 (disabled) a new odometry
-    gets nothing.
+    Without ``cmd_vel`` (the commander gone) each odometry gets a braking wrench (negative
+    force at a forward speed); without odometry (the plant or its link gone) the effort path
+    does not go silent: the controller stops the robot open loop from the last velocity it
+    trusted (a negative force), then sends zero wrenches at the control rate, and a new
+    ``cmd_vel`` is not followed. Both report the watchdog (ERROR) on ``/diagnostics``. With 0
+    (disabled) a new odometry gets nothing.
     """
     from diagnostic_msgs.msg import DiagnosticArray
     h, cmd_pub, _, odom_pub = _controller_harness(
@@ -279,15 +282,19 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
         def braking():
             return any(stamp_ns(m.header.stamp) >= now + timeout_s * 1e9
                        and m.wrench.force.x < 0.0 for m in got[answered:])
-        assert h.spin_until(lambda: braking() and _watchdog_reported(h, diags,
-                                                                     'cmd_vel older'), 5.0)
+        assert h.spin_until(lambda: braking() and _watchdog_reported(
+            h, diags, 'cmd_vel older', ERROR), 5.0)
     elif stale == 'odom':
-        assert h.spin_until(lambda: _watchdog_reported(h, diags, 'odom older'), 3.0)
-        answered = len(got)
+        assert h.spin_until(lambda: _watchdog_reported(h, diags, 'odom older', ERROR), 3.0)
+        late = got[answered:]
+        assert late and late[0].wrench.force.x < 0.0, 'it stops the robot from 0.4 m/s'
+        # then zeros, at the control rate, whatever cmd_vel says
         cmds = accepted['cmd_vel']
         cmd_pub.publish(_cmd(h.node.get_clock().now().nanoseconds, 0.5, 0.0))
         assert h.spin_until(lambda: accepted['cmd_vel'] == cmds + 1)
-        assert len(got) == answered, 'no wrench without odometry'
+        n = len(got)
+        assert h.spin_until(lambda: len(got) >= n + 20, 5.0), 'the effort path goes on'
+        assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[n:])
     else:
         odoms = accepted['odom']
         odom_pub.publish(_odom(now + 300_000_000, (0.0, 0.0, 0.0), (0.4, 0.0)))

@@ -296,11 +296,15 @@ def test_controller_refuses_odometry_at_another_rate(bench, time_mode):
         acc_pub.publish(a)
         cmd_pub.publish(c)
         if k == 0:
-            assert b.spin_until(lambda: len(wrenches) == 1), 'no period measured yet'
+            assert b.spin_until(lambda: any(stamp_ns(w.header.stamp) == stamp
+                                            for w in wrenches)), 'no period measured yet'
     assert b.spin_until(lambda: b.node.drops.accepted.get('cmd_vel', 0) == steps)
     assert b.node.rate_mismatch is not None and '10.000 ms' in b.node.rate_mismatch
     assert b.spin_until(lambda: _mismatch_reported(b), 5.0)
     if time_mode == 'lockstep':
         assert len(wrenches) == 1, 'no wrench while the rates disagree'
     else:
-        assert b.spin_until(lambda: len(wrenches) == steps), 'reported, not refused'
+        # the answers to the odometry (the effort path's zeros before it came are not)
+        stamps = {t0 + k * 10_000_000 for k in range(steps)}
+        assert b.spin_until(lambda: len([w for w in wrenches if stamp_ns(w.header.stamp)
+                                         in stamps]) == steps), 'reported, not refused'

@@ -44,7 +44,7 @@ STOP_SPEED = 0.05        # |v| [m/s] and |w| [rad/s] at rest
 STOP_DEADLINE_S = TIMEOUT_S + 5.0
 # v_c = 0, held by the robust law in a loaded real-time loop: measured up to 0.03
 HOLD_SPEED = 0.15
-WARN, OK = DiagnosticStatus.WARN, DiagnosticStatus.OK
+WARN, ERROR, OK = DiagnosticStatus.WARN, DiagnosticStatus.ERROR, DiagnosticStatus.OK
 
 
 class LoggedProcesses(NodeProcesses):
@@ -227,25 +227,33 @@ def test_controller_killed_plant_brakes_then_plant_killed_commander_sends_zero(l
     assert spin_until(executor, lambda: len(zero_v_c()) >= 10, 10.0), \
         'the commander sends zero v_c without odometry'
     assert all(stamp_ns(m.header.stamp) * 1e-9 > t_kill for m in zero_v_c()), 'stamped now'
-    for node in ('kinematic_commander', 'dynamic_controller'):
-        assert spin_until(executor, _reported(watcher, node, WARN, 'odom older', t_kill), 5.0), \
-            node
+    for node, level in (('kinematic_commander', WARN), ('dynamic_controller', ERROR)):
+        assert spin_until(executor, _reported(watcher, node, level, 'odom older', t_kill),
+                          5.0), node
         _fired(nodes, node, mark[node], expected='odom older')
-    # the controller takes the zero commands, and answers none of them without odometry
+    # the controller takes the zero commands and follows none of them without odometry: it
+    # stops the robot open loop from the last velocity it trusted, then sends zeros, at the
+    # control rate (a ros2_control robot holds the last command it received)
 
     def taking():
         took = [int(status_values(st).get('accepted cmd_vel', 0)) for st in
                 watcher.status_of('dynamic_controller', t_kill + TIMEOUT_S + 0.5)]
         return len(took) >= 2 and took[-1] > took[0]
     assert spin_until(executor, taking, 10.0), 'zero v_c keeps arriving at the controller'
-    late = [m for t, m in watcher.wrench if t > t_kill + TIMEOUT_S + 0.2]
-    assert not late, f'{len(late)} wrenches without odometry'
+    # the open-loop stop from <= 0.6 m/s at the envelope's deceleration (2.4 m/s^2 here)
+    # takes 0.25 s at most
+    since = t_kill + TIMEOUT_S + 0.5
+    assert spin_until(executor, lambda: len([1 for t, _ in watcher.wrench if t > since]) >= 20,
+                      10.0), 'the effort path goes on at the control rate'
+    late = [m for t, m in watcher.wrench if t > since]
+    assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in late), \
+        'then zeros'
 
 
-@pytest.mark.parametrize('killed, reporter, text, hold', [
-    ('kinematic_commander', 'dynamic_controller', 'cmd_vel older', STOP_SPEED),
-    ('reference_cart', 'kinematic_commander', 'reference older', HOLD_SPEED)])
-def test_upstream_node_killed_robot_comes_to_rest(loop, killed, reporter, text, hold):
+@pytest.mark.parametrize('killed, reporter, text, hold, level', [
+    ('kinematic_commander', 'dynamic_controller', 'cmd_vel older', STOP_SPEED, ERROR),
+    ('reference_cart', 'kinematic_commander', 'reference older', HOLD_SPEED, WARN)])
+def test_upstream_node_killed_robot_comes_to_rest(loop, killed, reporter, text, hold, level):
     """
     Without commands, or a reference, the robot is brought to rest and held there.
 
@@ -257,7 +265,7 @@ def test_upstream_node_killed_robot_comes_to_rest(loop, killed, reporter, text, 
     nodes.kill(killed)
     t_kill = time.time()
     t_stop = _brought_to_rest(executor, watcher, t_kill)
-    assert spin_until(executor, _reported(watcher, reporter, WARN, text, t_kill), 5.0)
+    assert spin_until(executor, _reported(watcher, reporter, level, text, t_kill), 5.0)
     assert spin_until(executor, lambda: watcher.odom[-1][0] > t_stop + 2.0, 5.0)
     after = np.array([o[3:] for o in watcher.odom if o[0] > t_stop])
     print(f'{killed} killed: at rest {t_stop - t_kill:.2f} s after; then max |v| '

@@ -307,6 +307,30 @@ class DynamicController:
                                         g.wheel_torque_limit, g.saturation, self.xp)
         return force, torque
 
+    def stop_wrench(self, twist0, elapsed_s):
+        """
+        Return the open-loop wrench that stops a robot last seen at ``twist0`` ``elapsed_s`` ago.
+
+        For a controller whose odometry has gone stale (a sensor or its driver stopped): no
+        feedback to brake on, so each axis decelerates along the nominal model at the
+        envelope's deceleration limit, ``F = -m_o a sign(v0)`` for ``|v0| / a`` seconds,
+        ``N = -(I_o + m_o d_o^2) alpha sign(w0)`` for ``|w0| / alpha``, then zero: a
+        ros2_control effort controller holds the last command it received, so that the
+        effort path must end on zeros rather than go silent on a braking torque. A limit that
+        is off (``inf``) brakes over 0.5 s, as :meth:`brake`. Shaped to the torque limit.
+        """
+        g, nom = self.config.gains, self.config.nominal
+        mi = nom.inertia + nom.mass * nom.com_offset ** 2
+        out = []
+        for x, inertia, lim in ((twist0[0], nom.mass, self.envelope.linear),
+                                (twist0[1], mi, self.envelope.angular)):
+            a = lim.decel if math.isfinite(lim.decel) else abs(x) / 0.5
+            braking = a > 0.0 and elapsed_s < abs(x) / a
+            out.append(-math.copysign(inertia * a, x) if braking else 0.0)
+        force, torque, _ = shape_wrench(out[0], out[1], nom.wheel_radius, nom.half_axle_length,
+                                        g.wheel_torque_limit, g.saturation)
+        return force, torque
+
     def measured_accel(self, twist, dt):
         """
         Return the low-pass filtered derivative of the measured ``twist`` (for ``psi_3``).

@@ -35,6 +35,7 @@ ROBUST_WEIGHTINGS = ('inertia', 'identity')
 KINEMATIC_LAWS = ('reversible', 'printed')
 COMMAND_INTERFACES = ('wrench', 'effort', 'both')
 EXECUTORS = ('events', 'single')
+COMMAND_SOURCES = ('commander', 'velocity')
 WHEEL_JOINTS = ['right_wheel_joint', 'left_wheel_joint']
 SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'lane_change', 'waypoints', 'teleop',
           'excitation')
@@ -332,8 +333,21 @@ CONTROLLER = COMMON + [
        '(filtered derivative of odometry)', choices=PSI3_SOURCES),
     _s('accel_filter_hz', 10.0, 'cut-off of the measured-acceleration filter',
        lo=1e-3, hi=1e4, unit='Hz'),
-    _s('input_timeout_s', 0.5, 'realtime: publish a zero wrench when odom or cmd_vel is older '
-       'than this (0 disables)', lo=0.0, hi=1e4, unit='s'),
+    _s('input_timeout_s', 0.5, 'realtime: an input older than this is stale: with cmd_vel '
+       'stale the controller brakes on the odometry, with odom stale it stops the robot open '
+       'loop from its last velocity and then sends zero efforts, at the control rate (0 '
+       'disables)', lo=0.0, hi=1e4, unit='s'),
+    _s('managed', False, 'a lifecycle node managed from outside (nav2, ros2 lifecycle): '
+       'starts unconfigured, sends zero efforts until activated; false: configures and '
+       'activates itself at start-up', read_only=True),
+    _s('command_source', 'commander', 'commander: cmd_vel and cmd_accel answer each odometry '
+       '(kinematic_commander), vdot_c from cmd_accel; velocity: cmd_vel alone, at its own '
+       "rate (a nav2 controller_server, teleop), vdot_c the envelope's filtered rate of it, "
+       'one control step per odometry with the newest cmd_vel', choices=COMMAND_SOURCES,
+       read_only=True),
+    _s('cmd_vel_stamped', True, 'cmd_vel is geometry_msgs/TwistStamped (true) or '
+       "geometry_msgs/Twist (false: nav2's default on Jazzy; stamped on arrival; realtime "
+       'only)', read_only=True),
 ] + ENVELOPE + _effort_specs(
     'wrench: taubar on cmd_wrench; effort: the wheel torques Bbar_o^-1 taubar (nominal wheel '
     'radius and half axle) on effort_topic, for a ros2_control robot; both: the two')

@@ -109,6 +109,14 @@ def vectors_from_cdr(data):
     return stamp, frame_id, six[:3], six[3:]
 
 
+def twist_from_cdr(data):
+    """Return ``((linear x, y, z), (angular x, y, z))`` of a ``geometry_msgs/Twist``."""
+    if len(data) < 4 + 48:
+        raise ValueError('CDR data shorter than a geometry_msgs/Twist')
+    six = _SIX[bool(data[1] & 1)].unpack_from(data, 4)
+    return six[:3], six[3:]
+
+
 class JointStateView(NamedTuple):
     """What :func:`joint_state_from_cdr` reads: stamp [ns], frame, and the four arrays."""
 

@@ -17,12 +17,23 @@ With ``command_interface: effort`` (or ``both``) it publishes the wheel torques
 Lockstep: one control step per stamp once the three inputs of that stamp have arrived; a
 repeated stamp (the plant re-sent its state) re-sends the same wrench without adapting
 twice (the effort command too: it carries the stamp in its layout, ``nodes/effort.py``).
-Realtime: a step on each new ``cmd_vel``. Its watchdog (``input_timeout_s``): with
-``cmd_vel`` older than that (the commander gone) it answers each ``odom`` with the braking
-wrench of its nominal model (``DynamicController.brake``), bringing the robot to rest
-without adapting; with ``odom`` older than that it publishes nothing, so that the plant's
-own command timeout acts (a zero wrench would keep it from firing, and let the robot coast).
-One warning when it fires, WARN on ``/diagnostics`` until the inputs are back.
+Realtime: a step on each new ``cmd_vel`` (``command_source: velocity``, a nav2
+``controller_server`` or teleop at its own rate: a step on each ``odom`` with the newest
+``cmd_vel``, its ``vdot_c`` the command envelope's filtered rate). The effort path never goes
+silent: a ros2_control ``JointGroupEffortController`` holds the last command it received, and
+a real robot has no simulated plant's command timeout. Its watchdog (``input_timeout_s``):
+with ``cmd_vel`` older than that (the commander gone) it answers each ``odom`` with the
+braking wrench of its nominal model (``DynamicController.brake``), bringing the robot to rest
+without adapting; with ``odom`` older than that (a sensor or its driver stopped) it stops the
+robot open loop from the last velocity it trusted (``DynamicController.stop_wrench``: the
+envelope's deceleration along the nominal model), then sends zero efforts, at the control
+rate. One warning when it fires, ERROR on ``/diagnostics`` until the inputs are back.
+
+A lifecycle node (``rclpy.lifecycle``): unconfigured or inactive it sends zero efforts (in
+real time at the control rate; in lockstep as the answer to each odometry), ``activate``
+starts control, ``deactivate`` (and a SIGINT, a SIGTERM or a launch's end, in real time)
+brakes to rest on the odometry (open loop when it is stale), then sends zeros. With
+``managed: false`` (the default) it configures and activates itself at start-up.
 
 The plant's odometry sets the loop's rate: the controller measures its period and, when it
 is not this node's ``control_rate_hz``, logs one error and reports ``control_rate_mismatch``
@@ -40,13 +51,15 @@ import math
 import sys
 import time
 
-from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
+from geometry_msgs.msg import AccelStamped, Twist, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.lifecycle import LifecycleNodeMixin, TransitionCallbackReturn
+from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
+from .cdr import odometry_from_cdr, twist_from_cdr, vectors_from_cdr, VectorsWriter, Writers
 from .conversions import finite, set_stamp
 from .effort import EffortInterface
 from .diagnostics import merge_status
@@ -55,7 +68,7 @@ from .inputs import MAX_ACCEL, MAX_SPEED, StampSync, view_groups
 from .loop_node import LoopNode, numbers, timing
 from .parameters import ParamBinding, STARTUP_ONLY
 from .qos import input_qos, LOOP_QOS
-from .watchdog import Watchdog
+from .watchdog import ERROR, Watchdog
 from ..core import params as P
 from ..core.dynamic import DynamicController
 from ..core.model import wheel_torques
@@ -70,21 +83,35 @@ RATE_MIN_SAMPLES = 20
 RATE_TOLERANCE = (0.6, 1.6)
 STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last window
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
-               'eps_eff', 'torque_demand', 'saturated']
+               'eps_eff', 'torque_demand', 'saturated', 'v_cmd', 'w_cmd']
+REST_SPEED = 0.02  # |v| [m/s] and |w| [rad/s] below which a stopping robot is at rest
+ZERO = (0.0, 0.0)
 
 
-class DynamicControllerNode(LoopNode):
-    """Thin adapter over :class:`mobile_robot_control.core.dynamic.DynamicController`."""
+class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
+    """
+    Thin adapter over :class:`mobile_robot_control.core.dynamic.DynamicController`.
+
+    A lifecycle node (``LifecycleNodeMixin`` over :class:`~.loop_node.LoopNode`): ``mode`` is
+    ``control`` while active, ``stopping`` while it brakes to rest (deactivated, shut down,
+    or a stop signal in real time), ``idle`` (zero efforts) otherwise.
+    """
 
     def __init__(self, name='dynamic_controller', **kwargs):
-        super().__init__(name, **kwargs)
+        LoopNode.__init__(self, name, **kwargs)
+        LifecycleNodeMixin.__init__(self)
         self.params = ParamBinding(self, 'dynamic_controller', P.CONTROLLER,
-                                   builder=P.controller_config, apply=self._apply,
+                                   builder=self._check, apply=self._apply,
                                    runtime_check=self._runtime_check)
         values = self.params.values
         self.controller = DynamicController(P.controller_config(values))
         self.lockstep = values['time_mode'] == 'lockstep'
-        self.sync = StampSync(['cmd_vel', 'cmd_accel', 'odom'])
+        self.velocity_source = values['command_source'] == 'velocity'
+        self.sync = StampSync(['cmd_vel', 'odom'] if self.velocity_source else
+                              ['cmd_vel', 'cmd_accel', 'odom'])
+        self.mode = 'idle'
+        self._stopped = None      # a Future, set when a stop has come to rest
+        self._fault = None        # realtime, odom stale: (since [ns], last trusted twist)
         interface = values['command_interface']
         self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS) \
             if interface in ('wrench', 'both') else None
@@ -100,15 +127,20 @@ class DynamicControllerNode(LoopNode):
         self._state_msg = JointState(name=STATE_NAMES)
         inputs = input_qos(self.lockstep)
         # raw: the numbers read from the CDR bytes, no message objects (nodes/cdr.py)
-        self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs, raw=True)
-        self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs, raw=True)
+        if values['cmd_vel_stamped']:
+            self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs, raw=True)
+        else:
+            self.create_subscription(Twist, 'cmd_vel', self._on_twist, inputs, raw=True)
+        if not self.velocity_source:
+            self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs,
+                                     raw=True)
         self.create_subscription(Odometry, 'odom', self._on_odom, inputs, raw=True)
         self.latest = {}
         self.last_step_ns = None
         self.cached = None
         self.steps = 0
         self.saturated_steps = 0
-        self.watchdog = Watchdog(self.get_logger(), 'odom and cmd_vel')
+        self.watchdog = Watchdog(self.get_logger(), 'odom and cmd_vel', level=ERROR)
         self.control_period_ns = period_ns(values['control_rate_hz'])
         self._odom_intervals = deque(maxlen=RATE_WINDOW)
         self._last_odom_ns = None
@@ -119,9 +151,14 @@ class DynamicControllerNode(LoopNode):
         self.latencies_ns = deque(maxlen=100_000)
         self.diagnostics.status = self._status
         if not self.lockstep:
-            self.create_timer(0.05, self._check_watchdog,
+            # the effort path at the control rate whatever comes in (zeros, a stop, the
+            # watchdog's check), on the steady clock
+            self.create_timer(self.period_s, self._tick,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.announce(timing(values), self._describe(values))
+        if not values['managed']:
+            self.trigger_configure()
+            self.trigger_activate()
 
     def _describe(self, values):
         cfg = self.controller.config
@@ -137,11 +174,93 @@ class DynamicControllerNode(LoopNode):
                      f'mu_init = {numbers(g.mu_init)}')
         text += (f'; wheel torque limit {g.wheel_torque_limit:g} N m ({g.saturation})'
                  if g.wheel_torque_limit > 0.0 else '; no wheel torque limit')
+        env = self.controller.envelope
+        text += (f'; envelope |v| <= {env.linear.v_max:g} m/s, {env.linear.accel:.3g} m/s^2, '
+                 f'|w| <= {env.angular.v_max:g} rad/s, {env.angular.accel:.3g} rad/s^2, '
+                 f'|v w| <= {env.lateral:.3g} m/s^2')
+        if self.velocity_source:
+            text += ('; velocity commands on cmd_vel' +
+                     ('' if values['cmd_vel_stamped'] else ' (Twist)'))
         if not self.lockstep:
             timeout = values['input_timeout_s']
             text += (f'; input timeout {timeout:g} s' if timeout > 0.0
                      else '; no input timeout')
+        if values['managed']:
+            text += '; managed: zero efforts until activated'
         return text
+
+    def _check(self, values):
+        """Build the controller's configuration; refuse what cannot run (ParameterError)."""
+        if not values['cmd_vel_stamped'] and values['time_mode'] == 'lockstep':
+            raise ParameterError('cmd_vel_stamped', 'false (geometry_msgs/Twist, no stamp) '
+                                 'needs time_mode realtime: lockstep pairs inputs by stamp')
+        return P.controller_config(values)
+
+    # --- lifecycle (rclpy.lifecycle): what each transition does to the effort path ---------
+    def on_configure(self, state):
+        """Reset the adaptive state and the envelope; zero efforts until activated."""
+        self.controller.reset()
+        self.mode = 'idle'
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state):
+        """Start control (the envelope starts from the measured velocity)."""
+        self.controller.envelope.reset()
+        self.mode = 'control'
+        self.get_logger().info('active: controlling')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state):
+        """Brake to rest, then zero efforts."""
+        self.stop('deactivated')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state):
+        """Forget the adaptive state; zero efforts."""
+        self.controller.reset()
+        self.mode = 'idle'
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state):
+        """Brake to rest, then zero efforts (the process may end meanwhile)."""
+        self.stop('shutting down')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_error(self, state):
+        """Brake to rest, then zero efforts; back to unconfigured."""
+        self.stop('error')
+        return TransitionCallbackReturn.SUCCESS
+
+    def stop(self, why):
+        """
+        Brake to rest (closed loop on odometry, open loop when it is stale), then send zeros.
+
+        Return a ``Future`` done once at rest and the zeros sent (at once when not
+        controlling): :func:`~.executor.run` spins until then when a stop signal ends a
+        real-time controller, so that the last command the robot holds is zero.
+        """
+        if self.mode == 'control':
+            self.mode = 'stopping'
+            self.get_logger().info(f'{why}: braking to rest, then zero efforts')
+        if self._stopped is None or self._stopped.done():
+            self._stopped = Future()
+        if self.mode == 'idle' or self.params.values['controller'] == 'kinematic':
+            self.mode = 'idle'
+            self._stopped.set_result(True)
+        return self._stopped
+
+    def stop_on_exit(self):
+        """Realtime: brake to rest and send zeros before the process ends (executor.run)."""
+        if self.lockstep:
+            return None   # the plant owns time: nothing moves without this node's answers
+        return self.stop('stop signal')
+
+    def _at_rest(self, now_ns, twist):
+        """A stop has come to rest: zero efforts from now on."""
+        self.mode = 'idle'
+        self._publish(now_ns, ZERO, None)
+        if self._stopped is not None and not self._stopped.done():
+            self._stopped.set_result(True)
 
     def _status(self):
         st = {'steps': self.steps, 'saturated_steps': self.saturated_steps,
@@ -188,6 +307,13 @@ class DynamicControllerNode(LoopNode):
             v = (got[2][0], got[3][2])
             self._input('cmd_vel', got[0], got[1], [(v, MAX_SPEED)], self._body_frames(), v)
 
+    def _on_twist(self, data):
+        # geometry_msgs/Twist (nav2's default): no stamp, no frame; stamped on arrival
+        got = self.read_cdr('cmd_vel', twist_from_cdr, data)
+        if got is not None:
+            v = (got[0][0], got[1][2])
+            self._input('cmd_vel', self.now_ns(), '', [(v, MAX_SPEED)], self._body_frames(), v)
+
     def _on_accel(self, data):
         got = self.read_cdr('cmd_accel', vectors_from_cdr, data)
         if got is not None:
@@ -209,18 +335,35 @@ class DynamicControllerNode(LoopNode):
             return
         if topic == 'odom':
             self._check_rate(stamp)
+            if self.mode != 'control':
+                self._not_controlling(stamp, value)
+                return
+        if self.mode != 'control':
+            return
         if self.lockstep:
             self.sync.add(topic, stamp, value)
             ready = self.sync.ready()
             if ready is not None and self.rate_mismatch is None:  # lockstep: refused
                 stamp, vals = ready
-                self._step(stamp, vals['cmd_vel'], vals['cmd_accel'], vals['odom'],
-                           self.period_s)
-        elif topic == 'cmd_vel':
+                accel = None if self.velocity_source else vals['cmd_accel']
+                self._step(stamp, vals['cmd_vel'], accel, vals['odom'], self.period_s)
+        elif topic == 'cmd_vel' and not self.velocity_source:
             self._step_realtime(stamp)
-        elif topic == 'odom' and 'cmd_vel' in self.latest and \
-                'cmd_vel' in self._stale(self.now_ns()):
-            self._brake(stamp)  # the commander has gone
+        elif topic == 'odom' and 'cmd_vel' in self.latest:
+            if 'cmd_vel' in self._stale(self.now_ns()):
+                self._brake(stamp)  # the commander has gone
+            elif self.velocity_source:
+                self._step_realtime(stamp)
+
+    def _not_controlling(self, stamp, twist):
+        """Answer an odometry while not controlling: brake while stopping, else zeros."""
+        if self.mode == 'stopping':
+            if abs(twist[0]) < REST_SPEED and abs(twist[1]) < REST_SPEED:
+                self._at_rest(stamp, twist)
+            else:
+                self._brake(stamp)
+        elif self.lockstep:
+            self._publish(stamp, ZERO, None)  # realtime: the timer sends them
 
     def _brake(self, stamp):
         self._publish(stamp, self.controller.brake(self.latest['odom'][1]), None)
@@ -260,7 +403,8 @@ class DynamicControllerNode(LoopNode):
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:
             dt = min(max((stamp - self.last_step_ns) * 1e-9, 0.2 * dt), 5.0 * dt)
-        accel = self.latest.get('cmd_accel', (0, (0.0, 0.0)))[1]
+        accel = None if self.velocity_source else \
+            self.latest.get('cmd_accel', (0, (0.0, 0.0)))[1]
         # The plant holds this wrench from its first tick after it arrives: whole periods of
         # latency beyond the first are dead time, which widens the boundary layer (core).
         late_s = (self.now_ns() - stamp) * 1e-9
@@ -276,19 +420,36 @@ class DynamicControllerNode(LoopNode):
         return tuple(t for t in ('odom', 'cmd_vel')
                      if t not in self.latest or now - self.latest[t][0] > timeout * 1e9)
 
-    def _check_watchdog(self):
+    def _tick(self):
+        """Realtime, every control period: the watchdog, and the efforts nothing else sends."""
         if self.params.values['controller'] == 'kinematic':
             return
         now = self.now_ns()
-        stale = [t for t in self._stale(now) if t in self.latest]  # fired once they came
+        stale = self._stale(now)
         timeout = self.params.values['input_timeout_s']
+        odom_stale = 'odom' in stale or 'odom' not in self.latest
         reason = None
-        if 'odom' in stale:
-            reason = (f'odom older than {timeout:g} s (input_timeout_s): no wrench, the '
-                      "plant's command timeout acts")
-        elif 'cmd_vel' in stale:
-            reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to rest '
-                      '(nominal model)')
+        if odom_stale and self.mode != 'idle':
+            if self._fault is None:  # from the last velocity trusted, or from rest
+                self._fault = (now, self.latest.get('odom', (0, ZERO))[1])
+                self.controller.envelope.reset()
+            since, twist = self._fault
+            elapsed = (now - since) * 1e-9
+            wrench = self.controller.stop_wrench(twist, elapsed)
+            self._publish(now, wrench, None)
+            if wrench == ZERO and self.mode == 'stopping':
+                self._at_rest(now, twist)
+            if 'odom' in self.latest:
+                reason = (f'odom older than {timeout:g} s (input_timeout_s): stopping open '
+                          f'loop from {twist[0]:.2f} m/s, {twist[1]:.2f} rad/s, then zero '
+                          'efforts')
+        else:
+            self._fault = None
+            if self.mode == 'idle' or 'cmd_vel' not in self.latest:
+                self._publish(now, ZERO, None)   # no command yet: zeros, not silence
+            elif 'cmd_vel' in stale and 'cmd_vel' in self.latest and self.mode == 'control':
+                reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to '
+                          'rest (nominal model)')
         self.watchdog.update(reason, now)
 
     def _step(self, stamp, v_c, vdot_c, twist, dt, dead_time=0.0):
@@ -297,7 +458,8 @@ class DynamicControllerNode(LoopNode):
             return
         out = self.controller.step(v_c, vdot_c, twist, dt, dead_time)
         saturated = out.demand > 1.0
-        state = [*out.e, *out.mu_hat, out.rho_hat, out.eps_eff, out.demand, float(saturated)]
+        state = [*out.e, *out.mu_hat, out.rho_hat, out.eps_eff, out.demand, float(saturated),
+                 *out.command]
         if not finite(*out.wrench, *state):
             self.drops.drop('cmd_wrench', 'non-finite result withheld')
             return

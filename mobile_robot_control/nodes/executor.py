@@ -36,6 +36,7 @@ DEFAULT = EXECUTOR.default
 SLICE_S = 0.1   # longest time spin() stays in the executor without a look at signals
 CLEANUP_S = 10.0  # longest clean-up of a node process (bounded_cleanup)
 DELIVER_S = 1.0  # longest wait, at a node's own end, for its last messages to be acknowledged
+STOP_S = 3.0  # longest a node takes, after a stop signal, to bring the robot to rest
 
 
 def make_executor(kind=DEFAULT, context=None):
@@ -125,7 +126,8 @@ def run(node_factory, args=None):
 
     A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``); it then
     gives its subscribers :data:`DELIVER_S` at most to acknowledge its last messages
-    (:func:`deliver`). The executor is the node's ``executor`` parameter.
+    (:func:`deliver`). A node that moves a robot stops it first (:func:`stop_robot`). The
+    executor is the node's ``executor`` parameter.
 
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
     stderr and the process exits with status 2. The first SIGINT or SIGTERM ends the spin
@@ -155,6 +157,7 @@ def run(node_factory, args=None):
         spin(executor, done)
         if done is not None and done.done() and rclpy.ok():
             said_undelivered(node, deliver(node))
+        stop_robot(executor, node)
     except (ParameterError, ScenarioError) as e:
         print(f'error: {e}', file=sys.stderr)
         return 2
@@ -168,6 +171,29 @@ def run(node_factory, args=None):
     finally:
         clean_up(executor, node.destroy_node if node is not None else None)
     return 0
+
+
+def stop_robot(executor, node, timeout_s=STOP_S):
+    """
+    Let a node that moves a robot bring it to rest before its process ends.
+
+    A node with ``stop_on_exit()`` (the real-time dynamic controller) returns a ``Future``
+    done once the robot is at rest and zero efforts are sent: a ros2_control effort
+    controller holds the last command it received, and it must not be a torque. Spun until
+    then, at most ``timeout_s`` (stop signals are not looked at meanwhile: the first one
+    asked for this), then its subscribers get :data:`DELIVER_S` to acknowledge the zeros.
+    """
+    stopping = getattr(node, 'stop_on_exit', None)
+    if stopping is None or not rclpy.ok():
+        return
+    future = stopping()
+    if future is None:
+        return
+    deadline = time.monotonic() + timeout_s
+    while rclpy.ok() and not future.done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=SLICE_S)
+    if rclpy.ok():
+        said_undelivered(node, deliver(node))
 
 
 def before_init():

@@ -13,6 +13,7 @@ tested without ROS.
 import time
 
 WARN = 1  # diagnostic_msgs/DiagnosticStatus.WARN
+ERROR = 2  # diagnostic_msgs/DiagnosticStatus.ERROR
 
 
 class Watchdog:
@@ -21,14 +22,17 @@ class Watchdog:
 
     :param logger: the node's logger (``warning`` and ``info`` are called).
     :param what: the inputs watched, for the line that says they are back ("cmd_wrench").
+    :param level: the ``/diagnostics`` level while it is fired (WARN, or ERROR where the
+        robot is being stopped).
     :param period_s: how often the node checks: a check that comes more than four periods
         (at least 0.2 s) after the previous one is not taken. The node itself did not run
         meanwhile (a loaded machine): its inputs may be waiting in its queues, and would be
         found stale.
     """
 
-    def __init__(self, logger, what, period_s=0.05):
+    def __init__(self, logger, what, period_s=0.05, level=WARN):
         self.logger = logger
+        self.level = level     # of /diagnostics while fired
         self.what = what
         self.reason = None     # what is stale and what the node does, while it is fired
         self.fired = 0         # times it fired
@@ -62,9 +66,9 @@ class Watchdog:
         self.reason = reason
 
     def status(self):
-        """Return the ``/diagnostics`` values (``_level`` WARN while fired, with the reason)."""
+        """Return the ``/diagnostics`` values (``_level`` while fired, with the reason)."""
         st = {'watchdog': self.reason or 'ok', 'watchdog_fired': self.fired}
         if self.reason is not None:
-            st['_level'] = WARN
+            st['_level'] = self.level
             st['_message'] = f'watchdog: {self.reason}'
         return st
