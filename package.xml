@@ -35,6 +35,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <!-- the figures; it brings pillow (python3-pil), which the comparison uses when present -->
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- the MuJoCo plant (engine: mujoco); a pip rule: rosdep installs it with pip -->
+  <exec_depend>python3-mujoco-pip</exec_depend>
   <!-- Only keys that rosdep resolves for Jazzy on Ubuntu Noble (test/test_rosdep.py).
        mcap (with zstandard and lz4, which it needs) and foxglove-sdk (the viewer's Python
        SDK; foxglove_sdk_vendor is the C++ one) have no key: the README's pip line installs

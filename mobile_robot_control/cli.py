@@ -7,8 +7,9 @@ Each works as ``ros2 run mobile_robot_control NAME`` from a colcon install and a
 ``.venv/bin/NAME`` from the venv:
 
 * ``simulate SCENARIO [options]``: run a scenario offline (the closed loop of paper
-  eqs. 8-9 and 17-20 around the eq. 12 plant, :func:`~.core.simulate.simulate`) and print
-  its metrics (``--controller all``: every controller side by side);
+  eqs. 8-9 and 17-20 around the eq. 12 plant, :func:`~.core.simulate.simulate`, or
+  ``--engine mujoco`` a MuJoCo robot, :mod:`.physics`) and print its metrics
+  (``--controller all``: every controller side by side);
 * ``report RUN.mcap --out DIR``: the paper's figures and the metrics from a recorded run;
 * ``demo``: the paper scenario as the four-node lockstep loop over ROS 2, recorded, reported
   and compared with the offline simulator (``make demo``);
@@ -32,7 +33,9 @@ from .core.errors import ParameterError
 from .core.metrics import format_table, metrics_of
 from .core.scenario import check_type, load_scenario, parse_value, ScenarioError
 from .core.simulate import simulate, SimulationDiverged
+from .core.spec import ENGINES
 from .paths import config_dirs
+from .physics import make_plant
 
 DEFAULT_DURATION_S = 60.0
 EXIT_DIVERGED = 1
@@ -134,6 +137,9 @@ def _sim_parser(prog):
     p.add_argument('--duration', type=float, metavar='S',
                    help='simulated time [s] (default: plant_simulator.duration_s if set, '
                         f'else {DEFAULT_DURATION_S:g})')
+    p.add_argument('--engine', choices=ENGINES,
+                   help="the plant's physics (default: the scenario's plant_simulator.engine): "
+                        'eq12, or mujoco (a MuJoCo robot with wheel contacts)')
     p.add_argument('--namespace', default='', help='namespace for /ns/node sections')
     p.add_argument('--json', action='store_true',
                    help='print one JSON object of the metrics instead of the table')
@@ -195,14 +201,19 @@ def simulate_main(argv=None, prog='simulate'):
 
     def body():
         scenario = _load(args.scenario, args.assignments, args.namespace)
+        if args.engine is not None:
+            scenario = scenario.with_values('plant_simulator', engine=args.engine)
         duration = _duration(args.duration, scenario)
+        mujoco = scenario.values['plant_simulator']['engine'] == 'mujoco'
         if args.controller == 'all':
             if args.csv or args.npz:
                 raise UsageError('--csv and --npz write one run: choose one --controller')
-            controllers = CONTROLLERS
+            # a MuJoCo robot is driven by torques: no ideal velocity plant
+            controllers = tuple(c for c in CONTROLLERS if not (mujoco and c == 'kinematic'))
         else:
             controllers = (args.controller,)
-        results = [simulate(scenario, duration, controller=c) for c in controllers]
+        results = [simulate(scenario, duration, controller=c, plant_factory=make_plant)
+                   for c in controllers]
         metrics = {r.controller: metrics_of(r) for r in results}
         _write_series(results[0], args.csv, args.npz)
         if args.json:

@@ -35,7 +35,7 @@ KEY_OF_MODULE = {
     'tf2_msgs': 'tf2_msgs', 'launch': 'launch', 'launch_ros': 'launch_ros',
     'visualization_msgs': 'visualization_msgs',
     'numpy': 'python3-numpy', 'numba': 'python3-numba', 'yaml': 'python3-yaml',
-    'matplotlib': 'python3-matplotlib',
+    'matplotlib': 'python3-matplotlib', 'mujoco': 'python3-mujoco-pip',
     'PIL': 'python3-matplotlib',  # optional (compare.py); Ubuntu's matplotlib depends on it
     # the tests
     'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',

@@ -25,6 +25,7 @@ from math import cos, sin, tanh
 
 import numpy as np
 
+from .errors import ParameterError
 from .spec import PLANT_MODES, spec_dataclass  # noqa: F401 (PLANT_MODES re-exported)
 
 _P = 'plant_simulator'
@@ -96,14 +97,19 @@ class Disturbance:
         return bool(disturbance_varies(self.params()))
 
 
-@spec_dataclass(_P, ('wheel_torque_limit', 'physics_rate_hz', 'mode'))
+@spec_dataclass(_P, ('wheel_torque_limit', 'physics_rate_hz', 'mode', 'engine', 'model_file',
+                     'wheel_width', 'wheel_mass', 'com_height', 'caster_positions',
+                     'floor_friction', 'wheel_joints'))
 class PlantConfig:
     """
     Everything the plant simulator needs; none of it is known to the controller.
 
     ``mode='kinematic'`` is the ideal velocity plant (the "perfect velocity tracking"
     assumption): the input is ``v_c`` and the robot moves at exactly that velocity.
-    ``wheel_torque_limit`` [N m] saturates each wheel (0 = no limit).
+    ``wheel_torque_limit`` [N m] saturates each wheel (0 = no limit). ``engine`` chooses the
+    physics (:func:`mobile_robot_control.physics.make_plant`); ``model_file`` to
+    ``floor_friction`` describe the MuJoCo robot (:mod:`mobile_robot_control.physics.mjcf`),
+    ``wheel_joints`` its wheels.
     """
 
     robot: RobotParams = field(default_factory=RobotParams)
@@ -398,21 +404,27 @@ class Plant:
         self._c, self._varies = dist.params(), dist.varies
         self._bound = np.array(dist.noise_bound, dtype=float)
 
+    def check_config(self, config):
+        """Raise :class:`ParameterError` if ``config`` changes a start-up field."""
+        for name, old, new in (('mode', self.config.mode, config.mode),
+                               ('engine', self.config.engine, config.engine),
+                               ('disturbance.seed', self.config.disturbance.seed,
+                                config.disturbance.seed)):
+            if new != old:
+                raise ParameterError(name, f'fixed when the plant is made ({old!r}, '
+                                           f'not {new!r})')
+
     def set_config(self, config):
         """
         Change the robot, friction, disturbance or rates, keeping the motion and the noise.
 
         The ``base_link`` pose and the twist (a new ``com_offset`` moves point C, not the
         axle), the time, the applied wrench and the noise generator's stream go on as they
-        were: a change never re-seeds or restarts the plant. ``mode`` and
-        ``disturbance.seed`` are the start-up ones: a different value is refused.
+        were: a change never re-seeds or restarts the plant. ``mode``, ``engine`` and
+        ``disturbance.seed`` are the start-up ones: a different value is refused
+        (:meth:`check_config`, a ``ValueError``).
         """
-        for name, old, new in (('mode', self.config.mode, config.mode),
-                               ('disturbance.seed', self.config.disturbance.seed,
-                                config.disturbance.seed)):
-            if new != old:
-                raise ValueError(f'{name} is fixed when the plant is made ({old!r}, '
-                                 f'not {new!r})')
+        self.check_config(config)
         d_old, d_new = self.config.robot.com_offset, config.robot.com_offset
         self._configure(config)
         if d_new != d_old:
@@ -427,6 +439,7 @@ class Plant:
         self.state = (xc, yc, th, float(twist[0]), float(twist[1]))
         self.t = float(t)
         self.applied = (0.0, 0.0)
+        self.wheel_angle = (0.0, 0.0)
 
     def odometry(self):
         """Return ``(x, y, yaw, v, w)`` of ``base_link`` (yaw wrapped to (-pi, pi])."""
@@ -445,6 +458,7 @@ class Plant:
         rob = cfg.robot
         n = max(1, int(math.ceil(duration * cfg.physics_rate_hz - 1e-9)))
         h = duration / n
+        v0, w0 = self.state[3], self.state[4]
         if cfg.mode == 'kinematic':
             u = (float(command[0]), float(command[1]))
             xc, yc, th, _, _ = INTEGRATE_UNICYCLE(self._p, self.state, self.t, h, n, u, False,
@@ -452,6 +466,7 @@ class Plant:
             self.state = (xc, yc, th) + u
             self.applied = (0.0, 0.0)
             self.t += duration
+            self._turn_wheels(v0, w0, duration)
             return self.odometry()
         force, torque = saturate_wrench(float(command[0]), float(command[1]), rob.wheel_radius,
                                         rob.half_axle_length, cfg.wheel_torque_limit)
@@ -463,7 +478,43 @@ class Plant:
         self.state = INTEGRATE_DYNAMICS(self._p, self.state, self.t, h, n,
                                         (force, torque, self._c), self._varies, noise)
         self.t = self.t + duration
+        self._turn_wheels(v0, w0, duration)
         return self.odometry()
+
+    def _turn_wheels(self, v0, w0, duration):
+        # the wheel angles: the trapezoid of the wheel speeds before and after the step
+        rob = self.config.robot
+        r, big_r = rob.wheel_radius, rob.half_axle_length
+        s0 = wheel_speeds(v0, w0, r, big_r)
+        s1 = wheel_speeds(self.state[3], self.state[4], r, big_r)
+        a = self.wheel_angle
+        self.wheel_angle = (a[0] + 0.5 * (s0[0] + s1[0]) * duration,
+                            a[1] + 0.5 * (s0[1] + s1[1]) * duration)
+
+    def joint_state(self):
+        """
+        Return the wheels' ``(positions, velocities, efforts)``, each ``(right, left)``.
+
+        Eq. 12's wheels roll: their speeds are :func:`wheel_speeds` of ``(v, w)``, their
+        angles the trapezoid of those speeds over each step, their efforts the torques of
+        :attr:`applied` (``Bbar^-1``: after the wheel torque limit).
+        """
+        rob = self.config.robot
+        r, big_r = rob.wheel_radius, rob.half_axle_length
+        return (self.wheel_angle, wheel_speeds(self.state[3], self.state[4], r, big_r),
+                wheel_torques(self.applied[0], self.applied[1], r, big_r))
+
+    def slip(self):
+        """Return ``(lateral, (ratio_right, ratio_left))``: all 0, eq. 12's wheels roll."""
+        return 0.0, (0.0, 0.0)
+
+    def snapshot(self):
+        """Return what :meth:`restore` needs to put the plant back as it is now."""
+        return self.state, self.t, self.applied, self.wheel_angle
+
+    def restore(self, snap):
+        """Put the plant back as :meth:`snapshot` found it (the noise stream goes on)."""
+        self.state, self.t, self.applied, self.wheel_angle = snap
 
     def diverged(self):
         """Whether the state is no longer finite, or the speed beyond any physical robot's."""

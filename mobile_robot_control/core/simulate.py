@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from .dynamic import DynamicController, substitute_baseline
+from .errors import ParameterError
 from .frames import through_quaternion
 from .kinematic import commander_step
 from .model import Plant, wheel_torques
@@ -31,6 +32,10 @@ SERIES = {
     't': 1, 'pose': 3, 'twist': 2, 'ref_pose': 3, 'ref_twist': 2, 'ref_accel': 2,
     'e': 3, 'v_c': 2, 'vdot_c': 2, 'wrench': 2, 'wheel_torque': 2, 'mu_hat': 4,
     'rho_hat': 1, 'eps_eff': 1, 'torque_demand': 1,
+    # what the plant did: the torques its wheels applied over the period that ended at t
+    # (after their limit), the lateral speed of the axle midpoint and the wheels' slip
+    # ratios at t (all 0 on eq. 12, whose wheels roll)
+    'applied_torque': 2, 'slip': 1, 'wheel_slip': 2,
 }
 
 
@@ -88,21 +93,40 @@ class SeriesRecorder:
         return Result({k: v[:self.k] for k, v in self.data.items()}, controller, rate)
 
 
-def build_loop(scenario, controller=None):
+def eq12_plant(config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
+    """
+    Return the eq. 12 :class:`~.model.Plant` of ``config``: the default plant factory.
+
+    The core knows no other engine: ``engine: mujoco`` needs the factory of the physics
+    package (``mobile_robot_control.physics.make_plant``), which the ``simulate`` command
+    passes.
+    """
+    if config.engine != 'eq12':
+        raise ParameterError('engine', f'{config.engine!r} needs a plant factory that makes '
+                                       'it: simulate(..., plant_factory=mobile_robot_control.'
+                                       'physics.make_plant)')
+    return Plant(config, pose=pose, twist=twist, t=t)
+
+
+def build_loop(scenario, controller=None, plant_factory=eq12_plant):
     """
     Return the core objects of a scenario: ``(cart, gains, ctrl_cfg, plant)``.
 
     ``controller`` overrides the scenario's choice; :func:`~.dynamic.substitute_baseline`
     gives ``oracle`` the plant's true model and ``kinematic`` an ideal velocity plant.
+    ``plant_factory(config, pose, twist)`` makes the plant (:func:`eq12_plant`, or
+    ``mobile_robot_control.physics.make_plant`` for every engine); ``oracle`` gets the
+    robot of the plant it made (a MuJoCo model file's, measured).
     """
     plant_cfg = scenario.plant()
     ctrl_cfg = scenario.controller()
     if controller is not None:
         ctrl_cfg = replace(ctrl_cfg, kind=controller)
-    ctrl_cfg, mode = substitute_baseline(ctrl_cfg, plant_cfg.mode, plant_cfg.robot)
+    ctrl_cfg, mode = substitute_baseline(ctrl_cfg, plant_cfg.mode)
     plant_cfg = replace(plant_cfg, mode=mode)
     pv = scenario.values['plant_simulator']
-    plant = Plant(plant_cfg, pose=pv['initial_pose'], twist=pv['initial_twist'])
+    plant = plant_factory(plant_cfg, pose=pv['initial_pose'], twist=pv['initial_twist'])
+    ctrl_cfg, _ = substitute_baseline(ctrl_cfg, mode, plant.config.robot)
     return ReferenceCart(scenario.reference()), scenario.commander(), ctrl_cfg, plant
 
 
@@ -128,6 +152,8 @@ def closed_loop(cart, gains, ctrl, plant, steps, dt_ns, sink, r, half_axle, kine
     pending = deque([(0.0, 0.0)] * int(delay_periods))
     every = max(1, int(round(1e9 / dt_ns)))
     zero = (0.0, 0.0)
+    # a plant that reports its wheels (eq. 12's, MuJoCo's); the batch plant: its wrench
+    wheels = hasattr(plant, 'joint_state')
     for k in range(steps + 1):
         t = k * dt_ns * 1e-9
         x, y, yaw, v, w = plant.odometry()
@@ -147,6 +173,12 @@ def closed_loop(cart, gains, ctrl, plant, steps, dt_ns, sink, r, half_axle, kine
                    'torque_demand': out.demand}
         row.update(t=t, pose=pose, twist=(v, w), ref_pose=ref_pose, ref_twist=ref_twist,
                    ref_accel=ref_accel, e=cmd.e, v_c=cmd.v_c, vdot_c=cmd.vdot_c)
+        if wheels:
+            lateral, ratios = plant.slip()
+            row.update(applied_torque=plant.joint_state()[2], slip=lateral, wheel_slip=ratios)
+        else:
+            row.update(applied_torque=wheel_torques(*plant.applied, r, half_axle), slip=0.0,
+                       wheel_slip=zero)
         sink(k, row)
         if k == steps:
             break
@@ -161,11 +193,12 @@ def closed_loop(cart, gains, ctrl, plant, steps, dt_ns, sink, r, half_axle, kine
 
 
 def simulate(scenario, duration_s, controller=None, progress=None, delay_periods=0,
-             compensate_delay=True):
+             compensate_delay=True, plant_factory=eq12_plant):
     """
     Run the closed loop for ``duration_s`` seconds of simulated time; return a :class:`Result`.
 
     ``progress(t, duration)`` is called about every simulated second when given.
+    ``plant_factory`` makes the plant (:func:`build_loop`): the default knows eq. 12 only.
 
     ``delay_periods`` > 0 models a real-time loop that answers late: the command computed
     from the odometry at ``t_k`` is held over ``[t_k+d, t_k+d+1]`` (zero before the first
@@ -173,7 +206,7 @@ def simulate(scenario, duration_s, controller=None, progress=None, delay_periods
     ``d`` more periods. With ``compensate_delay`` the controller is told that dead time, as
     the real-time node measures it (:func:`~mobile_robot_control.core.dynamic.control_law`).
     """
-    cart, gains, ctrl_cfg, plant = build_loop(scenario, controller)
+    cart, gains, ctrl_cfg, plant = build_loop(scenario, controller, plant_factory)
     rate = scenario.control_rate_hz
     dt_ns = period_ns(rate)
     steps = int(round(duration_s * 1e9 / dt_ns))

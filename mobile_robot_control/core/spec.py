@@ -27,6 +27,7 @@ from .errors import ParameterError
 TIME_MODES = ('lockstep', 'realtime')
 TIMEOUT_ACTIONS = ('brake', 'zero')
 PLANT_MODES = ('dynamic', 'kinematic')
+ENGINES = ('eq12', 'mujoco')
 CONTROLLERS = ('robust_adaptive', 'computed_torque', 'oracle', 'kinematic')
 LAWS = ('proof', 'printed_sign', 'printed')
 PSI3_SOURCES = ('commanded', 'measured')
@@ -293,12 +294,32 @@ CONTROLLER = COMMON + [
 PLANT = COMMON + [
     _s('mode', 'dynamic', 'dynamic: torque input on cmd_wrench (eq. 12); kinematic: ideal '
        'velocity plant driven by cmd_vel', choices=PLANT_MODES, read_only=True),
+    _s('engine', 'eq12', "the plant's physics: eq12 (the paper's reduced model, eq. 12, "
+       'integrated with RK4: wheels that never slip) or mujoco (a MuJoCo rigid body on two '
+       'driven wheels and frictionless casters, with floor contacts: wheels can skid; needs '
+       'mode dynamic and the mujoco package)', choices=ENGINES, read_only=True),
+    _s('model_file', '', "mujoco: the robot's MJCF file instead of the one made from the "
+       'parameters (empty): a body with a free joint (base_link, or the only one), the '
+       'hinges named by wheel_joints with an actuator each; the robot parameters below then '
+       'come from the file', read_only=True),
     _s('mass', 50.0, 'true mass m', lo=1e-3, hi=1e5, unit='kg'),
     _s('inertia', 6.0, 'true inertia I about C', lo=1e-6, hi=1e5, unit='kg m^2'),
     _s('com_offset', 0.1, 'true distance d of C ahead of the axle', lo=0.0, hi=10.0, unit='m'),
     _s('wheel_radius', 0.165, 'wheel radius r', lo=1e-4, hi=10.0, unit='m'),
     _s('half_axle_length', 0.28, 'half the distance between the wheels R', lo=1e-4,
        hi=10.0, unit='m'),
+    _s('wheel_width', 0.04, 'mujoco: width of a driven wheel (a cylinder: a wide wheel scrubs '
+       'when it turns)', lo=1e-4, hi=10.0, unit='m'),
+    _s('wheel_mass', 1.0, 'mujoco: mass of a driven wheel, part of mass (the wheels spin: '
+       'an inertia eq. 12 neglects)', lo=1e-6, hi=1e4, unit='kg'),
+    _s('com_height', 0.2, 'mujoco: height of the centre of mass above the floor', lo=0.0,
+       hi=100.0, unit='m'),
+    _s('caster_positions', [0.0], 'mujoco: frictionless caster spheres, flat list x0, y0, '
+       'x1, y1, ... in base_link; [0.0]: one, on the centre line half_axle_length ahead of '
+       'the centre of mass (which must lie inside the wheels and casters)', lo=-100.0,
+       hi=100.0, unit='m'),
+    _s('floor_friction', 1.0, 'friction coefficient mu between the wheels and the floor '
+       '(mujoco: of the contacts; eq12: of the traction limit, when on)', lo=0.0, hi=10.0),
     _s('friction.viscous', [0.0, 0.0], 'viscous friction', lo=0.0, hi=1e6,
        length=2, unit='N s/m, N m s'),
     _s('friction.coulomb', [0.0, 0.0], 'Coulomb friction', lo=0.0, hi=1e6, length=2,

@@ -1,7 +1,14 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-plant_simulator: the robot's dynamics (paper eqs. 1-12) integrated with RK4.
+plant_simulator: the robot's dynamics (paper eqs. 1-12) integrated with RK4, or a MuJoCo robot.
+
+``engine`` chooses the plant (:func:`~..physics.make_plant`): ``eq12``, the paper's model
+integrated with RK4, or ``mujoco``, a rigid-body robot on a floor whose wheels can skid
+(:mod:`~..physics.mujoco_plant`). Both behind the same topics, time modes and interfaces;
+``odom`` is the body's true motion, ``joint_states`` the plant's wheels (angles, speeds, the
+torque each motor applied), and ``/diagnostics`` reports the slip: the lateral speed of the
+axle midpoint now and at its peak, and the wheels' slip ratios (all 0 on eq. 12).
 
 Subscribes ``cmd_wrench`` (WrenchStamped: ``force.x = F``, ``torque.z = N``) or, in
 ``kinematic`` mode, ``cmd_vel`` (TwistStamped); publishes ``odom`` (nav_msgs/Odometry,
@@ -56,28 +63,38 @@ from .qos import CLOCK_QOS, input_qos, LOOP_QOS
 from .tf import TfPublisher
 from .watchdog import Watchdog
 from ..core import params as P
-from ..core.model import braking_wrench, generalized_force, Plant, wheel_speeds, \
-    wheel_torques
+from ..core.model import braking_wrench, generalized_force
 from ..core.frames import yaw_to_quaternion
 from ..core.simulate import period_ns
+from ..physics import check_config, make_plant
 
 START_GRACE_S = 0.01  # lockstep: from the graph ready (matched events) to t = 0
 
 
+def _plant_config(values):
+    """Build the plant's configuration and refuse a robot that cannot be made."""
+    config = P.plant_config(values)
+    check_config(config)
+    return config
+
+
 class PlantSimulatorNode(LoopNode):
-    """Thin adapter over :class:`mobile_robot_control.core.model.Plant`."""
+    """Thin adapter over a plant of :mod:`mobile_robot_control.physics` (eq. 12, MuJoCo)."""
 
     def __init__(self, name='plant_simulator', **kwargs):
         super().__init__(name, **kwargs)
+        self.plant = None
         self.params = ParamBinding(self, 'plant_simulator', P.PLANT,
-                                   builder=P.plant_config, apply=self._apply)
+                                   builder=_plant_config, apply=self._apply,
+                                   runtime_check=self._runtime_check)
         values = self.params.values
-        self.plant = Plant(P.plant_config(values), pose=values['initial_pose'],
-                           twist=values['initial_twist'])
+        self.plant = make_plant(P.plant_config(values), pose=values['initial_pose'],
+                                twist=values['initial_twist'])
         self.lockstep = values['time_mode'] == 'lockstep'
         self.dt_ns = period_ns(values['control_rate_hz'])
         self.k = 0
-        self.wheel_angle = [0.0, 0.0]
+        self.slip_peak = 0.0  # the largest lateral speed of the axle midpoint [m/s]
+        self.wheel_slip_peak = 0.0  # the largest |slip ratio| of a wheel
         self.command = None
         self.command_ns = None
         self.timeouts = 0
@@ -164,6 +181,12 @@ class PlantSimulatorNode(LoopNode):
                 f'R = {rob.half_axle_length:g} m')
         if cfg.wheel_torque_limit > 0.0:
             text += f', wheel torque limit {cfg.wheel_torque_limit:g} N m'
+        if cfg.engine == 'mujoco':
+            text += ('; engine mujoco: the robot of ' + cfg.model_file if cfg.model_file else
+                     f'; engine mujoco: wheels {cfg.wheel_width:g} m wide of '
+                     f'{cfg.wheel_mass:g} kg, floor friction {cfg.floor_friction:g}')
+        else:
+            text += '; engine eq12'
         fr, dist = cfg.friction, cfg.disturbance
         if any(fr.viscous) or any(fr.coulomb):
             text += f'; friction {numbers(fr.viscous)} viscous, {numbers(fr.coulomb)} Coulomb'
@@ -182,6 +205,11 @@ class PlantSimulatorNode(LoopNode):
     def t_ns(self):
         """Return the simulated time of the current state [ns]."""
         return self.k * self.dt_ns
+
+    def _runtime_check(self, old, new):
+        # what the plant cannot take without a restart (a model file's robot, ...)
+        if self.plant is not None:
+            self.plant.check_config(P.plant_config(new))
 
     def _apply(self, values):
         # the motion, the time and the noise stream go on (mode and seed are start-up ones)
@@ -228,6 +256,11 @@ class PlantSimulatorNode(LoopNode):
             gaps = sorted(b[0] - a[0] for a, b in zip(ticks, ticks[1:]))
             st['tick_interval_p1_ms'] = f'{gaps[len(gaps) // 100] * 1e-6:.3f}'
             st['tick_interval_p99_ms'] = f'{gaps[(99 * len(gaps)) // 100] * 1e-6:.3f}'
+        lateral, ratios = self.plant.slip()
+        st['lateral_slip_m_s'] = f'{lateral:.4f}'
+        st['lateral_slip_peak_m_s'] = f'{self.slip_peak:.4f}'
+        st['wheel_slip_ratio'] = f'{ratios[0]:.4f}, {ratios[1]:.4f}'
+        st['wheel_slip_ratio_peak'] = f'{self.wheel_slip_peak:.4f}'
         if self.timeouts:
             st['_level'] = 1
             st['_message'] = f'{self.timeouts} lockstep steps timed out'
@@ -420,25 +453,22 @@ class PlantSimulatorNode(LoopNode):
 
     # --- shared -------------------------------------------------------------------------
     def _integrate(self, command, dt):
-        rob = self.plant.config.robot
-        _, _, _, v0, w0 = self.plant.odometry()
-        before = self.plant.state, self.plant.t, self.plant.applied
+        plant = self.plant
+        before = plant.snapshot()
         try:
-            self.plant.step(command, dt)
-            diverged = self.plant.diverged()
+            plant.step(command, dt)
+            diverged = plant.diverged()
         except (ValueError, OverflowError, ZeroDivisionError):  # math.cos(inf), ...
             diverged = True
         if diverged:
             # a command within the input limits can still blow the dynamics up (no wheel
             # torque limit): hold the last finite state rather than die or publish inf
-            self.plant.state, self.plant.t, self.plant.applied = before
-            self.plant.t += dt
+            plant.restore(before)
+            plant.t += dt
             self.drops.drop('odom', 'diverged step withheld: state held')
-        _, _, _, v1, w1 = self.plant.odometry()
-        s0 = wheel_speeds(v0, w0, rob.wheel_radius, rob.half_axle_length)
-        s1 = wheel_speeds(v1, w1, rob.wheel_radius, rob.half_axle_length)
-        for i in range(2):
-            self.wheel_angle[i] += 0.5 * (s0[i] + s1[i]) * dt
+        lateral, ratios = plant.slip()
+        self.slip_peak = max(self.slip_peak, abs(lateral))
+        self.wheel_slip_peak = max(self.wheel_slip_peak, abs(ratios[0]), abs(ratios[1]))
 
     def _publish(self, header_ns, clock_ns=None):
         # odom and /clock as CDR bytes packed into a template of the frames and covariances
@@ -447,7 +477,6 @@ class PlantSimulatorNode(LoopNode):
         if self.lockstep:
             self.sim_time_ns = header_ns
         x, y, yaw, v, w = self.plant.odometry()
-        rob = self.plant.config.robot
         writer = self._odom_writers.get(values['world_frame_id'], values['base_frame_id'],
                                         tuple(values['pose_covariance_diag']),
                                         tuple(values['twist_covariance_diag']))
@@ -460,10 +489,8 @@ class PlantSimulatorNode(LoopNode):
             joint = self._joint_msg
             set_stamp(joint.header.stamp, header_ns)
             joint.name = self.wheel_joints
-            joint.position = self.wheel_angle
-            joint.velocity = wheel_speeds(v, w, rob.wheel_radius, rob.half_axle_length)
-            joint.effort = wheel_torques(*self.plant.applied, rob.wheel_radius,
-                                         rob.half_axle_length)
+            # the plant's wheels: angles, speeds, and the torques their motors applied
+            joint.position, joint.velocity, joint.effort = self.plant.joint_state()
         clock = clock_bytes(header_ns if clock_ns is None else clock_ns)
         # the critical path goes first: /clock in lockstep (it moves the reference cart),
         # odom in real time (the commander answers it)

@@ -1,0 +1,45 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The plants behind one interface: eq. 12 (the core's) and MuJoCo (imported only here).
+
+:func:`make_plant` chooses by the configuration's ``engine``; a plant is chosen, never
+patched. Both give ``config``, ``t``, ``applied``, ``reset``, ``step``, ``odometry``,
+``joint_state``, ``slip``, ``snapshot``/``restore``, ``diverged``, ``check_config`` and
+``set_config`` (:class:`~..core.model.Plant`, :class:`.mujoco_plant.MujocoPlant`). The
+MuJoCo module, and ``mujoco`` with it, is imported for ``engine: mujoco`` only.
+"""
+
+from ..core.errors import ParameterError
+from ..core.model import Plant
+
+
+def make_plant(config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
+    """
+    Return the plant of ``config`` (a ``PlantConfig``) at ``pose`` moving at ``twist``.
+
+    :raises ParameterError: for a robot MuJoCo cannot have (an impossible robot, a bad
+        model file, mode kinematic) or a missing ``mujoco`` package.
+    """
+    if config.engine == 'mujoco':
+        try:
+            from .mujoco_plant import MujocoPlant
+        except ImportError as e:
+            raise ParameterError('engine', f'mujoco needs the mujoco package (pip install '
+                                           f'mujoco; rosdep key python3-mujoco-pip): {e}') \
+                from None
+        return MujocoPlant(config, pose=pose, twist=twist, t=t)
+    return Plant(config, pose=pose, twist=twist, t=t)
+
+
+def check_config(config):
+    """
+    Raise :class:`ParameterError` for a configuration whose robot cannot be made.
+
+    Without building it: a generated MuJoCo robot must be possible (:func:`.mjcf.layout`);
+    a model file is read when the plant is made.
+    """
+    if config.engine == 'mujoco' and not config.model_file:
+        from .mjcf import layout, need_dynamic
+        need_dynamic(config)
+        layout(config)

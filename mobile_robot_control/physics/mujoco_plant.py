@@ -1,0 +1,447 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+A MuJoCo robot as the plant: the interface of :class:`~..core.model.Plant`, real contacts.
+
+The only module of the package that imports ``mujoco``. The robot is the MJCF made from the
+parameters (:mod:`.mjcf`) or the user's own file (``model_file``). Where eq. 12 puts the
+input ``taubar = (F, N)`` straight into the reduced dynamics, here it becomes the two wheel
+torques ``tau = Bbar^-1 taubar`` with the robot's true ``r`` and ``R`` (eq. 12's ``Bbar``),
+the ``ctrl`` of the wheels' motors; the floor pushes the wheels, and they can skid.
+
+What eq. 12 adds to the input is added here too, as a force along the heading and a torque
+about the vertical on the base (``xfrc_applied``): the friction ``Fbar(v)`` (viscous and
+smooth Coulomb, per channel) and the disturbance ``taubar_d(t)``, both with the functions of
+:mod:`~..core.model`, evaluated at the start of every physics step, and the bounded noise
+drawn from the same seeded stream as the eq. 12 plant draws it (one pair per physics step).
+
+The odometry is the body's true motion: ``base_link``'s position and yaw, its forward speed
+``v`` and yaw rate ``w``; :meth:`MujocoPlant.slip` says how far that is from rolling
+(the lateral speed of the axle midpoint, which eq. 12 holds at 0, and the wheels' slip
+ratios), :meth:`MujocoPlant.joint_state` gives the wheels' angles, speeds and the torque
+their motors actually applied.
+"""
+
+from dataclasses import replace
+import math
+
+import mujoco
+import numpy as np
+
+from .mjcf import need_dynamic, robot_mjcf
+from ..core.errors import ParameterError
+from ..core.model import disturbance_at, dynamics, generalized_force, rhs_params, \
+    RobotParams, wheel_torques, wrap_angle
+from ..text import one_line
+
+SETTLE_S = 0.3          # the robot comes to rest on its wheels for this long, once per model
+SLIP_SPEED_FLOOR = 0.1  # m/s: the slip ratio's denominator at least this (no 0 / 0 at rest)
+DIVERGED_SPEED = 1e6    # m/s or rad/s: beyond any physical robot's
+BASE_BODY = 'base_link'
+# the fields of a PlantConfig that the generated MJCF is made of (a model file has its own)
+MODEL_FIELDS = ('wheel_width', 'wheel_mass', 'com_height', 'caster_positions',
+                'floor_friction')
+
+
+def _yaw_and_rates(q, vel):
+    """
+    Return ``(yaw, v, w, lateral)`` of a free joint: heading, forward, yaw and side speeds.
+
+    ``q`` is the orientation ``(qw, qx, qy, qz)``; ``vel`` the free joint's velocity: the
+    origin's linear velocity in the world frame, then the angular velocity in the body
+    frame. ``w`` is the world-frame yaw rate.
+    """
+    qw, qx, qy, qz = q
+    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy = vel[0], vel[1]
+    w = (2.0 * (qx * qz - qw * qy) * vel[3] + 2.0 * (qy * qz + qw * qx) * vel[4]
+         + (1.0 - 2.0 * (qx * qx + qy * qy)) * vel[5])
+    return yaw, vx * c + vy * s, w, vy * c - vx * s
+
+
+def _yaw_quat(yaw):
+    return np.array([math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)])
+
+
+class MujocoPlant:
+    """
+    A MuJoCo robot behind :class:`~..core.model.Plant`'s interface (``engine: mujoco``).
+
+    ``step((F, N), duration)`` holds the wheel torques ``Bbar^-1 (F, N)`` (true ``r``,
+    ``R``) over ``ceil(duration * physics_rate_hz)`` MuJoCo steps; ``applied`` is the
+    ``(F, N)`` of the torques the motors gave (after their limit). Mode ``kinematic`` is
+    refused: a rigid-body robot is driven by torques.
+    """
+
+    def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
+        need_dynamic(config)
+        self._rng = np.random.default_rng(config.disturbance.seed)
+        self._build(config)
+        self.reset(pose, twist, t)
+
+    # --- the model ---------------------------------------------------------------------
+    def _load(self, config):
+        if not config.model_file:
+            return mujoco.MjModel.from_xml_string(robot_mjcf(config))
+        try:
+            return mujoco.MjModel.from_xml_path(config.model_file)
+        except ValueError as e:
+            raise ParameterError('model_file', f'{config.model_file}: '
+                                               f'{one_line(str(e).strip())}') from None
+
+    def _build(self, config):
+        model = self._load(config)
+        self.model, self.data = model, mujoco.MjData(model)
+        bad = self._file_error if config.model_file else self._generated_error
+        self._base = self._find_base(model, bad)
+        self._qadr = model.jnt_qposadr[model.body_jntadr[self._base]]
+        self._dadr = model.jnt_dofadr[model.body_jntadr[self._base]]
+        joints = [self._wheel_joint(model, name, bad) for name in config.wheel_joints]
+        self._wheel_q = [int(model.jnt_qposadr[j]) for j in joints]
+        self._wheel_dof = [int(model.jnt_dofadr[j]) for j in joints]
+        self._actuators = [self._actuator(model, j, name, bad)
+                           for j, name in zip(joints, config.wheel_joints)]
+        # the joint torque one unit of ctrl gives (a motor: gear times gain)
+        self._ctrl_gain = [float(model.actuator_gear[a, 0] * model.actuator_gainprm[a, 0])
+                           for a in self._actuators]
+        model.opt.timestep = 1.0 / config.physics_rate_hz
+        self._rest = self._settle()
+        if config.model_file:
+            self._given = config  # the parameters as given; the robot is the file's
+            config = self._measured(config, joints, bad)
+        self._configure(config)
+
+    @staticmethod
+    def _generated_error(what):
+        return AssertionError(f'the generated MJCF lacks {what}')  # a bug of mjcf.py
+
+    @staticmethod
+    def _file_error(what):
+        return ParameterError('model_file', what)
+
+    @staticmethod
+    def _find_base(model, bad):
+        free = [b for b in range(1, model.nbody) if model.body_jntnum[b] > 0
+                and model.jnt_type[model.body_jntadr[b]] == mujoco.mjtJoint.mjJNT_FREE]
+        named = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+        if named in free:
+            return named
+        if len(free) == 1:
+            return free[0]
+        names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in free]
+        raise bad(f'no body {BASE_BODY!r} with a free joint' +
+                  (f' and {len(free)} others with one ({", ".join(map(str, names))}): name '
+                   f'the robot\'s {BASE_BODY!r}' if free else ' (the robot needs one: '
+                   '<freejoint/>)'))
+
+    def _wheel_joint(self, model, name, bad):
+        j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if j < 0:
+            raise bad(f'no joint {name!r} (wheel_joints)')
+        if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
+            raise bad(f'joint {name!r} (wheel_joints) is not a hinge')
+        body = model.jnt_bodyid[j]
+        while body not in (0, self._base):
+            body = model.body_parentid[body]
+        if body != self._base:
+            raise bad(f'joint {name!r} (wheel_joints) is not on the body of the free joint')
+        return j
+
+    @staticmethod
+    def _actuator(model, joint, name, bad):
+        found = [a for a in range(model.nu) if model.actuator_trntype[a] ==
+                 mujoco.mjtTrn.mjTRN_JOINT and model.actuator_trnid[a, 0] == joint]
+        if len(found) != 1:
+            raise bad(f'{len(found)} actuators on joint {name!r}, not one (a <motor>)')
+        a = found[0]
+        if (model.actuator_dyntype[a] != mujoco.mjtDyn.mjDYN_NONE
+                or model.actuator_gaintype[a] != mujoco.mjtGain.mjGAIN_FIXED
+                or model.actuator_biastype[a] != mujoco.mjtBias.mjBIAS_NONE
+                or model.actuator_gear[a, 0] * model.actuator_gainprm[a, 0] == 0.0):
+            raise bad(f'the actuator on joint {name!r} is not a motor (a torque: <motor>)')
+        return a
+
+    def _settle(self):
+        """Let the robot come to rest at the origin; return its qpos (the rest pose)."""
+        model, data = self.model, self.data
+        mujoco.mj_resetData(model, data)
+        mujoco.mj_forward(model, data)
+        mujoco.mj_step(model, data, max(1, int(round(SETTLE_S / model.opt.timestep))))
+        rest = data.qpos.copy()
+        q = rest[self._qadr + 3:self._qadr + 7]
+        yaw, _, _, _ = _yaw_and_rates(q, np.zeros(6))
+        # the rest pose without its yaw: the tilt of the robot on its wheels and casters
+        tilt = np.zeros(4)
+        mujoco.mju_mulQuat(tilt, _yaw_quat(-yaw), q)
+        rest[self._qadr + 3:self._qadr + 7] = tilt
+        for a in self._wheel_q:
+            rest[a] = 0.0
+        return rest
+
+    def _measured(self, config, joints, bad):
+        """The true robot of a model file (mass, inertia about C, d, r, R), measured."""
+        model, data = self.model, self.data
+        base = self._base
+        mujoco.mj_resetData(model, data)
+        data.qpos[:] = self._rest
+        mujoco.mj_forward(model, data)
+        tree = [b for b in range(model.nbody) if self._in_tree(model, b)]
+        mass = float(model.body_subtreemass[base])
+        com = data.subtree_com[base]
+        rot = data.xmat[base].reshape(3, 3)
+        origin = data.xpos[base]
+        d = float((rot.T @ (com - origin))[0])
+        izz = 0.0
+        for b in tree:
+            r_b = data.ximat[b].reshape(3, 3)
+            izz += float((r_b @ np.diag(model.body_inertia[b]) @ r_b.T)[2, 2])
+            off = data.xipos[b] - com
+            izz += float(model.body_mass[b]) * float(off[0] ** 2 + off[1] ** 2)
+        anchors = [rot.T @ (data.xanchor[j] - origin) for j in joints]
+        half_axle = 0.5 * abs(float(anchors[0][1] - anchors[1][1]))
+        radii = []
+        for j, name in zip(joints, config.wheel_joints):
+            wheel = model.jnt_bodyid[j]
+            zs = [data.contact[i].pos[2] for i in range(data.ncon)
+                  if wheel in (model.geom_bodyid[data.contact[i].geom1],
+                               model.geom_bodyid[data.contact[i].geom2])]
+            if not zs:
+                raise bad(f'the wheel of joint {name!r} does not touch the floor at rest')
+            radii.append(float(data.xanchor[j][2] - np.mean(zs)))
+        robot = RobotParams(mass=mass, inertia=izz, com_offset=abs(d),
+                            wheel_radius=float(np.mean(radii)), half_axle_length=half_axle)
+        return replace(config, robot=robot)
+
+    def _in_tree(self, model, b):
+        while b > 0:
+            if b == self._base:
+                return True
+            b = model.body_parentid[b]
+        return False
+
+    def _configure(self, config):
+        self.config = config
+        rob, fr, dist = config.robot, config.friction, config.disturbance
+        # dynamics() with unit mass and inertia and no offset returns -Fbar(v, w): the one
+        # friction equation of the package (eq. 12), evaluated here as a force on the base
+        self._unit = rhs_params(1.0, 1.0, 0.0, fr.viscous, fr.coulomb, fr.coulomb_speed)
+        self._frictionless = not any(fr.viscous) and not any(fr.coulomb)
+        self._c, self._varies = dist.params(), dist.varies
+        self._undisturbed = not self._varies and not any(dist.constant)
+        self._bound = np.array(dist.noise_bound, dtype=float)
+        self._r, self._big_r = rob.wheel_radius, rob.half_axle_length
+        self._limit = config.wheel_torque_limit
+
+    def check_config(self, config):
+        """
+        Raise :class:`ParameterError` if ``config`` cannot replace the current one.
+
+        ``mode``, ``engine``, ``model_file``, ``wheel_joints`` and ``disturbance.seed`` are
+        the start-up ones; with a model file the robot is the file's (its parameters are not
+        used, a change is refused); a generated robot must be possible
+        (:func:`.mjcf.layout`).
+        """
+        old = self.config
+        need_dynamic(config)
+        for name, a, b in (('engine', old.engine, config.engine),
+                           ('model_file', old.model_file, config.model_file),
+                           ('wheel_joints', old.wheel_joints, config.wheel_joints),
+                           ('disturbance.seed', old.disturbance.seed,
+                            config.disturbance.seed)):
+            if a != b:
+                raise ParameterError(name, f'fixed when the plant is made ({a!r}, not {b!r})')
+        if old.model_file:
+            given = self._given
+            for name in ('mass', 'inertia', 'com_offset', 'wheel_radius',
+                         'half_axle_length'):
+                if getattr(config.robot, name) != getattr(given.robot, name):
+                    raise ParameterError(name, f'the robot is {old.model_file}\'s (model_file): '
+                                               'change the file')
+            for name in MODEL_FIELDS:
+                if getattr(config, name) != getattr(given, name):
+                    raise ParameterError(name, f'the robot is {old.model_file}\'s (model_file): '
+                                               'change the file')
+        else:
+            robot_mjcf(config)  # an impossible robot raises
+
+    def set_config(self, config):
+        """
+        Change the robot, friction, disturbance or rates, keeping the motion and the noise.
+
+        A generated robot whose MJCF changes (mass, inertia, geometry, floor friction, motor
+        limit) is rebuilt and put down where it was, moving as it was (its lateral speed
+        and the contact forces start anew); time, applied torques and the noise stream go
+        on. Refused (:meth:`check_config`): the start-up fields, a model file's robot.
+        """
+        self.check_config(config)
+        if self.config.model_file:
+            self._given = config
+            self._configure(replace(config, robot=self.config.robot))
+            return
+        # the time step is set at every step: a new physics rate needs no new model
+        same = (robot_mjcf(replace(config, physics_rate_hz=1.0))
+                == robot_mjcf(replace(self.config, physics_rate_hz=1.0)))
+        if same:
+            self._configure(config)
+            return
+        x, y, yaw, v, w = self.odometry()
+        angles, speeds, _ = self.joint_state()
+        t, applied, efforts = self.t, self.applied, self._efforts
+        self._build(config)
+        self._place((x, y, yaw), (v, w), angles, speeds)
+        self.t, self.applied, self._efforts = t, applied, efforts
+
+    # --- state -------------------------------------------------------------------------
+    def reset(self, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
+        """Place the ``base_link`` at ``pose = (x, y, yaw)`` moving at ``twist = (v, w)``."""
+        r, big_r = self.config.robot.wheel_radius, self.config.robot.half_axle_length
+        v, w = float(twist[0]), float(twist[1])
+        self._place(pose, (v, w), (0.0, 0.0), ((v + big_r * w) / r, (v - big_r * w) / r))
+        self.t = float(t)
+        self.applied = (0.0, 0.0)
+        self._efforts = (0.0, 0.0)
+
+    def _place(self, pose, twist, angles, speeds):
+        """Put the robot at rest on the floor at ``pose``, then give it its velocities."""
+        model, data = self.model, self.data
+        mujoco.mj_resetData(model, data)
+        data.qpos[:] = self._rest
+        a = self._qadr
+        x, y, yaw = (float(p) for p in pose)
+        data.qpos[a] = x
+        data.qpos[a + 1] = y
+        q = np.zeros(4)
+        mujoco.mju_mulQuat(q, _yaw_quat(yaw), self._rest[a + 3:a + 7])
+        data.qpos[a + 3:a + 7] = q
+        v, w = twist
+        dv = self._dadr
+        data.qvel[dv] = v * math.cos(yaw)
+        data.qvel[dv + 1] = v * math.sin(yaw)
+        # the yaw rate about the world vertical, in the body frame
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, q)
+        data.qvel[dv + 3:dv + 6] = rot.reshape(3, 3).T @ np.array([0.0, 0.0, w])
+        for qa, da, angle, speed in zip(self._wheel_q, self._wheel_dof, angles, speeds):
+            data.qpos[qa] = angle
+            data.qvel[da] = speed
+        mujoco.mj_forward(model, data)
+        self._bad_at_start = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+
+    def _motion(self):
+        a, dv = self._qadr, self._dadr
+        data = self.data
+        return _yaw_and_rates(data.qpos[a + 3:a + 7], data.qvel[dv:dv + 6])
+
+    def odometry(self):
+        """Return ``(x, y, yaw, v, w)`` of ``base_link``: the body's true motion."""
+        yaw, v, w, _ = self._motion()
+        a = self._qadr
+        return (float(self.data.qpos[a]), float(self.data.qpos[a + 1]), wrap_angle(yaw),
+                float(v), float(w))
+
+    def joint_state(self):
+        """
+        Return the wheels' ``(positions, velocities, efforts)``, each ``(right, left)``.
+
+        Positions [rad] and velocities [rad/s] of the wheel hinges; efforts [N m]: the torque
+        each motor applied over the last step (after its limit).
+        """
+        data = self.data
+        return (tuple(float(data.qpos[a]) for a in self._wheel_q),
+                tuple(float(data.qvel[a]) for a in self._wheel_dof), self._efforts)
+
+    def slip(self):
+        """
+        Return ``(lateral, (ratio_right, ratio_left))``: how far the wheels are from rolling.
+
+        ``lateral`` [m/s]: the side speed of the axle midpoint (eq. 12's constraint holds it
+        at 0); a wheel's slip ratio is ``(omega r - u) / max(|omega r|, |u|, 0.1 m/s)``, with
+        ``u`` the forward speed of its centre (``v + R w`` right, ``v - R w`` left): 0
+        rolling, 1 spinning on the spot, -1 locked and sliding.
+        """
+        _, v, w, lateral = self._motion()
+        r, big_r = self._r, self._big_r
+        ratios = []
+        for da, u in zip(self._wheel_dof, (v + big_r * w, v - big_r * w)):
+            rim = float(self.data.qvel[da]) * r
+            ratios.append((rim - u) / max(abs(rim), abs(u), SLIP_SPEED_FLOOR))
+        return float(lateral), tuple(ratios)
+
+    def snapshot(self):
+        """Return what :meth:`restore` needs to put the plant back as it is now."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, state, spec)
+        return state, self.t, self.applied, self._efforts
+
+    def restore(self, snap):
+        """Put the plant back as :meth:`snapshot` found it (the noise stream goes on)."""
+        state, self.t, self.applied, self._efforts = snap
+        mujoco.mj_setState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+        mujoco.mj_forward(self.model, self.data)
+        self._bad_at_start = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+
+    # --- stepping ----------------------------------------------------------------------
+    def step(self, command, duration):
+        """
+        Advance ``duration`` seconds holding the wheel torques of ``command = (F, N)``.
+
+        Return the new odometry.
+        """
+        cfg = self.config
+        model, data = self.model, self.data
+        n = max(1, int(math.ceil(duration * cfg.physics_rate_hz - 1e-9)))
+        h = duration / n
+        model.opt.timestep = h
+        torques = wheel_torques(float(command[0]), float(command[1]), self._r, self._big_r)
+        limit = self._limit
+        for a, gain, tau in zip(self._actuators, self._ctrl_gain, torques):
+            if limit > 0.0:
+                tau = min(max(tau, -limit), limit)
+            data.ctrl[a] = tau / gain
+        noisy = cfg.disturbance.has_noise
+        if self._frictionless and self._undisturbed and not noisy:
+            data.xfrc_applied[self._base] = 0.0
+            mujoco.mj_step(model, data, n)
+        else:
+            noise = None
+            if noisy:
+                # the same stream as the eq. 12 plant's: n draws of uniform(-1, 1, 2)
+                noise = (self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound).tolist()
+            self._step_forced(n, h, noise)
+        self.t = self.t + duration
+        efforts = tuple(float(data.qfrc_actuator[a]) for a in self._wheel_dof)
+        self._efforts = efforts
+        self.applied = generalized_force(efforts[0], efforts[1], self._r, self._big_r)
+        return self.odometry()
+
+    def _step_forced(self, n, h, noise):
+        """``n`` steps with eq. 12's friction and disturbance as a wrench on the base."""
+        model, data = self.model, self.data
+        a, dv = self._qadr, self._dadr
+        qpos, qvel = data.qpos, data.qvel
+        xfrc = data.xfrc_applied[self._base]
+        unit, c, t0 = self._unit, self._c, self.t
+        for k in range(n):
+            yaw, v, w, _ = _yaw_and_rates(qpos[a + 3:a + 7], qvel[dv:dv + 6])
+            _, _, _, force, torque = dynamics(unit, 0.0, v, w, 0.0, 0.0)  # -Fbar(v, w)
+            fd, nd = disturbance_at(c, t0 + k * h)
+            force -= fd
+            torque -= nd
+            if noise is not None:
+                force -= noise[k][0]
+                torque -= noise[k][1]
+            xfrc[0] = force * math.cos(yaw)
+            xfrc[1] = force * math.sin(yaw)
+            xfrc[5] = torque
+            mujoco.mj_step(model, data)
+
+    def diverged(self):
+        """Whether the simulation blew up (MuJoCo reset it, or a non-finite or huge speed)."""
+        data = self.data
+        if data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number != self._bad_at_start:
+            return True
+        if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+            return True
+        return bool(np.max(np.abs(data.qvel)) > DIVERGED_SPEED)
