@@ -24,9 +24,10 @@ print(json.dumps({'modules': names, 'loaded': sorted(sys.modules)}))
 
 FORBIDDEN_ROOTS = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs',
                    'geometry_msgs', 'nav_msgs', 'sensor_msgs', 'rosgraph_msgs',
-                   'rosidl_runtime_py', 'ament_index_python', 'mcap', 'matplotlib')
+                   'rosidl_runtime_py', 'ament_index_python', 'mcap', 'matplotlib', 'mujoco')
 FORBIDDEN_WINGS = ('mobile_robot_control.nodes', 'mobile_robot_control.bag',
-                   'mobile_robot_control.analysis', 'mobile_robot_control.cli')
+                   'mobile_robot_control.analysis', 'mobile_robot_control.cli',
+                   'mobile_robot_control.physics')
 
 
 @pytest.mark.slow

@@ -153,7 +153,7 @@ def layout(config):
 
 
 def _n(x):
-    """A number in MJCF: every digit of a double (the model is the parameters exactly)."""
+    """Write a number in MJCF: every digit of a double (the model is the parameters exactly)."""
     return repr(float(x))
 
 

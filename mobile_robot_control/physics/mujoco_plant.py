@@ -43,6 +43,22 @@ MODEL_FIELDS = ('wheel_width', 'wheel_mass', 'com_height', 'caster_positions',
                 'floor_friction')
 
 
+def _warned(text):
+    """
+    Keep a MuJoCo warning instead of printing it (and appending it to MUJOCO_LOG.TXT).
+
+    MuJoCo's default handler prints it and appends it to a log file in the working folder.
+    The one that matters, an unstable step that MuJoCo answers by resetting the simulation,
+    is :meth:`MujocoPlant.diverged`, and the closed loop reports that.
+    """
+    global LAST_WARNING
+    LAST_WARNING = text
+
+
+LAST_WARNING = ''
+mujoco.set_mju_user_warning(_warned)
+
+
 def _yaw_and_rates(q, vel):
     """
     Return ``(yaw, v, w, lateral)`` of a free joint: heading, forward, yaw and side speeds.
@@ -180,7 +196,7 @@ class MujocoPlant:
         return rest
 
     def _measured(self, config, joints, bad):
-        """The true robot of a model file (mass, inertia about C, d, r, R), measured."""
+        """Return ``config`` with the true robot of its model file (m, I about C, d, r, R)."""
         model, data = self.model, self.data
         base = self._base
         mujoco.mj_resetData(model, data)
