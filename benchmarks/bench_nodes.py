@@ -57,9 +57,18 @@ MEASURE = {
     'rt floor 200 fifo': 'b.realtime_floor(200, priority=20)',
     'rt floor 500 fifo': 'b.realtime_floor(500, priority=20)',
     'waiting plant': 'b.waiting_plant_cpu_pct()',
+    'plant alone eq12': "b.plant_alone('eq12')",
+    'plant alone mujoco': "b.plant_alone('mujoco')",
+    'lockstep 1 events intra uncertain': "b.lockstep_one_process(executor='events', "
+                                         'intra_process=True, config=b.UNCERTAIN)',
+    'lockstep 1 events intra mujoco': "b.lockstep_one_process(executor='events', "
+                                      "intra_process=True, engine='mujoco', "
+                                      'config=b.UNCERTAIN)',
+    'mj step': 'b.mj_step_us()',
 }
 GOALS = {'events floor': 0.5, 'single floor': 0.9, '4 floor': 0.5, 'rt1 missed': 0.5,
-         'rt4 p99': 1.3, 'rt4 missed': 0.1}
+         'rt4 p99': 1.3, 'rt4 missed': 0.1, 'mujoco real time': 20.0}
+REAL_TIME_STEPS = 100.0  # lockstep steps per second of real time (control at 100 Hz)
 
 
 def _measure(name, tree):
@@ -144,6 +153,13 @@ def main():
             ('rt floor 500 fifo', 'rt floor 500 fifo', REPO),
             ('before waiting plant', 'waiting plant', before),
             ('after waiting plant', 'waiting plant', REPO),
+            # issue 20: the MuJoCo plant beside the eq. 12 one (uncertain scenario)
+            ('after plant alone eq12', 'plant alone eq12', REPO),
+            ('after plant alone mujoco', 'plant alone mujoco', REPO),
+            ('after lockstep 1 events intra uncertain', 'lockstep 1 events intra uncertain',
+             REPO),
+            ('after lockstep 1 events intra mujoco', 'lockstep 1 events intra mujoco', REPO),
+            ('after mj step', 'mj step', REPO),
         ]
         if opts.only:
             unknown = set(opts.only) - {key for key, _, _ in plan}
@@ -220,7 +236,35 @@ def _section(m, opts):
         waiting = [_fmt(m, f'{w} waiting plant', None, '.2f') for w in ('before', 'after')]
         out += ['', f'A lockstep plant waiting for its loop: {waiting[0]} % CPU before, '
                 f'{waiting[1]} % after.']
+    out += _mujoco_rows(m)
     return out + ['']
+
+
+def _mujoco_rows(m):
+    """The MuJoCo plant beside the eq. 12 one (issue 20): steps/s and times real time."""
+    rows = [('plant node alone, answered by a bare wrench node (EventsExecutor, over DDS)',
+             'after plant alone eq12', 'after plant alone mujoco'),
+            ('the four nodes, one process, EventsExecutor, `--intra-process`',
+             'after lockstep 1 events intra uncertain', 'after lockstep 1 events intra mujoco')]
+    if not any(k in m for _, a, b in rows for k in (a, b)):
+        return []
+    goal = GOALS['mujoco real time']
+    out = ['', '### The MuJoCo plant beside the eq. 12 plant (issue 20)', '',
+           'Lockstep control steps per second (and times real time, at 100 Hz control) on '
+           'the uncertain scenario (friction, disturbance, noise, 20 N m motors), physics at '
+           '1 kHz.', '', '| loop | eq12 [steps/s] | mujoco [steps/s] | mujoco x real time '
+           f'| goal >= {goal:g}x |', '|---|---|---|---|---|']
+    for label, a, b in rows:
+        x = m[b] / REAL_TIME_STEPS if b in m else None
+        out.append(f'| {label} | {_fmt(m, a)} | {_fmt(m, b)} | '
+                   f"{'n/a' if x is None else f'{x:.1f}'} | "
+                   f"{'' if x is None else _goal(x >= goal, f'{x:.1f}x')} |")
+    if 'after mj step' in m:
+        step = m['after mj step']
+        out += ['', f"One `mujoco.mj_step` of the robot: {step['mj_step']:.1f} us; a physics "
+                f"step of the plant (eq. 12's friction, disturbance and noise as a wrench on "
+                f"the base, in Python): {step['plant']:.1f} us."]
+    return out
 
 
 def _cpu_table(m, keys):

@@ -79,15 +79,18 @@ def _executor(kind, ctx):
     return SingleThreadedExecutor(context=ctx)
 
 
-def lockstep_one_process(steps=1500, executor='single', intra_process=False):
+def lockstep_one_process(steps=1500, executor='single', intra_process=False, engine=None,
+                         config=CONFIG):
     """
     Measure the steps per second of the in-process bringup (paper scenario).
 
-    ``intra_process``: as ``bringup --intra-process`` (the nodes' messages on the local bus).
+    ``intra_process``: as ``bringup --intra-process`` (the nodes' messages on the local bus);
+    ``engine``: the plant's (``mujoco``; None: the file's); ``config``: the scenario file.
     """
     from mobile_robot_control.nodes.bringup import Loop
     ctx = Context()
-    rclpy.init(args=['--ros-args', '--params-file', CONFIG], context=ctx)
+    more = ['-p', f'plant_simulator:engine:={engine}'] if engine else []
+    rclpy.init(args=['--ros-args', '--params-file', config, *more], context=ctx)
     ex = _executor(executor, ctx)
     try:
         # the keyword only when asked: the baseline tree's Loop has none
@@ -106,6 +109,79 @@ def lockstep_one_process(steps=1500, executor='single', intra_process=False):
     finally:
         ex.shutdown()
         rclpy.try_shutdown(context=ctx)
+
+
+UNCERTAIN = os.path.join(REPO, 'config', 'uncertain.yaml')
+
+
+class _Answer(Node):
+    """Answers each odometry with a wrench of its stamp: a velocity loop around 0.5 m/s."""
+
+    def __init__(self, **kw):
+        from geometry_msgs.msg import WrenchStamped
+        from nav_msgs.msg import Odometry
+        from mobile_robot_control.nodes.qos import LOOP_QOS
+        super().__init__('bench_answer', **kw)
+        self._msg = WrenchStamped()
+        self._msg.header.frame_id = 'base_link'
+        self.pub = self.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS)
+        self.create_subscription(Odometry, 'odom', self._on_odom, LOOP_QOS)
+
+    def _on_odom(self, m):
+        w = self._msg
+        w.header.stamp = m.header.stamp
+        w.wrench.force.x = 100.0 * (0.5 - m.twist.twist.linear.x)
+        w.wrench.torque.z = 10.0 * (0.2 - m.twist.twist.angular.z)
+        self.pub.publish(w)
+
+
+def plant_alone(engine='eq12', steps=3000, executor='events', config=UNCERTAIN):
+    """
+    Measure the lockstep steps per second of a plant node answered by a bare wrench node.
+
+    The plant of ``config`` (the uncertain scenario: friction, disturbance, noise, 20 N m
+    motors; physics at its 1 kHz) on ``engine``, and a node that answers each odometry with
+    the wrench of a velocity loop, on one executor over DDS: the plant node's own cost per
+    step and its two hops (odom, cmd_wrench). Real time is 100 steps/s.
+    """
+    from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
+    ctx = Context()
+    rclpy.init(args=['--ros-args', '--params-file', config, '-p', f'engine:={engine}',
+                     '-p', f'duration_s:={steps / 100.0}', '--log-level', 'warn'], context=ctx)
+    ex = _executor(executor, ctx)
+    try:
+        answer = _Answer(context=ctx)
+        plant = PlantSimulatorNode(context=ctx)
+        ex.add_node(answer)
+        ex.add_node(plant)
+        _spin_for(ex, 30.0, until=lambda: plant.started)
+        t0, k0 = time.perf_counter(), plant.k
+        while not plant.done.done():
+            ex.spin_once(timeout_sec=0.1)
+        rate = (plant.k - k0) / (time.perf_counter() - t0)
+        plant.destroy_node()
+        answer.destroy_node()
+        return rate
+    finally:
+        ex.shutdown()
+        rclpy.try_shutdown(context=ctx)
+
+
+def mj_step_us(n=20000):
+    """Return the wall time of one MuJoCo physics step of the uncertain robot [us]."""
+    from dataclasses import replace
+    from mobile_robot_control.core.scenario import load_scenario
+    from mobile_robot_control.physics import make_plant
+    plant = make_plant(replace(load_scenario(UNCERTAIN).plant(), engine='mujoco'))
+    import mujoco
+    t0 = time.perf_counter()
+    mujoco.mj_step(plant.model, plant.data, n)
+    bare = (time.perf_counter() - t0) / n * 1e6
+    plant.reset()
+    t0 = time.perf_counter()
+    for _ in range(n // 10):
+        plant.step((100.0, 1.0), 0.01)  # ten physics steps with friction and disturbance
+    return {'mj_step': bare, 'plant': (time.perf_counter() - t0) / n * 1e6}
 
 
 class _OdomTimer(Node):

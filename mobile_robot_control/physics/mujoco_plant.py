@@ -38,6 +38,8 @@ SETTLE_S = 0.3          # the robot comes to rest on its wheels for this long, o
 SLIP_SPEED_FLOOR = 0.1  # m/s: the slip ratio's denominator at least this (no 0 / 0 at rest)
 DIVERGED_SPEED = 1e6    # m/s or rad/s: beyond any physical robot's
 BASE_BODY = 'base_link'
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # what a snapshot holds: all that a step reads
+BADQACC = mujoco.mjtWarning.mjWARN_BADQACC  # an unstable step: MuJoCo reset the simulation
 # the fields of a PlantConfig that the generated MJCF is made of (a model file has its own)
 MODEL_FIELDS = ('wheel_width', 'wheel_mass', 'com_height', 'caster_positions',
                 'floor_friction')
@@ -59,21 +61,23 @@ LAST_WARNING = ''
 mujoco.set_mju_user_warning(_warned)
 
 
-def _yaw_and_rates(q, vel):
+def _heading_and_rates(q, vel):
     """
-    Return ``(yaw, v, w, lateral)`` of a free joint: heading, forward, yaw and side speeds.
+    Return ``(c, s, v, w, lateral)`` of a free joint: heading, forward, yaw and side speeds.
 
-    ``q`` is the orientation ``(qw, qx, qy, qz)``; ``vel`` the free joint's velocity: the
+    ``q`` is the orientation ``(qw, qx, qy, qz)``, ``vel`` the free joint's velocity (the
     origin's linear velocity in the world frame, then the angular velocity in the body
-    frame. ``w`` is the world-frame yaw rate.
+    frame), both lists of floats. ``(c, s)`` is the unit heading, the body's x axis in the
+    ground plane (``yaw = atan2(s, c)``), ``w`` the yaw rate about the world vertical.
     """
     qw, qx, qy, qz = q
-    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-    c, s = math.cos(yaw), math.sin(yaw)
+    hx, hy = 1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qw * qz + qx * qy)
+    norm = math.hypot(hx, hy)
+    c, s = hx / norm, hy / norm
     vx, vy = vel[0], vel[1]
     w = (2.0 * (qx * qz - qw * qy) * vel[3] + 2.0 * (qy * qz + qw * qx) * vel[4]
          + (1.0 - 2.0 * (qx * qx + qy * qy)) * vel[5])
-    return yaw, vx * c + vy * s, w, vy * c - vx * s
+    return c, s, vx * c + vy * s, w, vy * c - vx * s
 
 
 def _yaw_quat(yaw):
@@ -121,7 +125,14 @@ class MujocoPlant:
         # the joint torque one unit of ctrl gives (a motor: gear times gain)
         self._ctrl_gain = [float(model.actuator_gear[a, 0] * model.actuator_gainprm[a, 0])
                            for a in self._actuators]
-        model.opt.timestep = 1.0 / config.physics_rate_hz
+        model.opt.timestep = self._h = 1.0 / config.physics_rate_hz
+        # views into the data that the steps read and write (MuJoCo updates them in place)
+        data = self.data
+        self._quat = data.qpos[self._qadr + 3:self._qadr + 7]
+        self._vel = data.qvel[self._dadr:self._dadr + 6]
+        self._xfrc = data.xfrc_applied[self._base]
+        self._ctrl = data.ctrl
+        self._state_size = mujoco.mj_stateSize(model, STATE)
         self._rest = self._settle()
         if config.model_file:
             self._given = config  # the parameters as given; the robot is the file's
@@ -186,7 +197,8 @@ class MujocoPlant:
         mujoco.mj_step(model, data, max(1, int(round(SETTLE_S / model.opt.timestep))))
         rest = data.qpos.copy()
         q = rest[self._qadr + 3:self._qadr + 7]
-        yaw, _, _, _ = _yaw_and_rates(q, np.zeros(6))
+        c, s, _, _, _ = _heading_and_rates(q.tolist(), [0.0] * 6)
+        yaw = math.atan2(s, c)
         # the rest pose without its yaw: the tilt of the robot on its wheels and casters
         tilt = np.zeros(4)
         mujoco.mju_mulQuat(tilt, _yaw_quat(-yaw), q)
@@ -246,6 +258,7 @@ class MujocoPlant:
         self._c, self._varies = dist.params(), dist.varies
         self._undisturbed = not self._varies and not any(dist.constant)
         self._bound = np.array(dist.noise_bound, dtype=float)
+        self._noisy = dist.has_noise
         self._r, self._big_r = rob.wheel_radius, rob.half_axle_length
         self._limit = config.wheel_torque_limit
 
@@ -342,19 +355,22 @@ class MujocoPlant:
             data.qpos[qa] = angle
             data.qvel[da] = speed
         mujoco.mj_forward(model, data)
-        self._bad_at_start = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+        self._bad_at_start = data.warning[BADQACC].number
+        self._sensed = None
 
-    def _motion(self):
-        a, dv = self._qadr, self._dadr
-        data = self.data
-        return _yaw_and_rates(data.qpos[a + 3:a + 7], data.qvel[dv:dv + 6])
+    def _sense(self):
+        """Return ``(x, y, yaw, v, w, lateral)`` of the state now (kept until it changes)."""
+        if self._sensed is None:
+            a, dv = self._qadr, self._dadr
+            pose = self.data.qpos[a:a + 7].tolist()
+            c, s, v, w, lateral = _heading_and_rates(pose[3:],
+                                                     self.data.qvel[dv:dv + 6].tolist())
+            self._sensed = (pose[0], pose[1], wrap_angle(math.atan2(s, c)), v, w, lateral)
+        return self._sensed
 
     def odometry(self):
         """Return ``(x, y, yaw, v, w)`` of ``base_link``: the body's true motion."""
-        yaw, v, w, _ = self._motion()
-        a = self._qadr
-        return (float(self.data.qpos[a]), float(self.data.qpos[a + 1]), wrap_angle(yaw),
-                float(v), float(w))
+        return self._sense()[:5]
 
     def joint_state(self):
         """
@@ -364,8 +380,8 @@ class MujocoPlant:
         each motor applied over the last step (after its limit).
         """
         data = self.data
-        return (tuple(float(data.qpos[a]) for a in self._wheel_q),
-                tuple(float(data.qvel[a]) for a in self._wheel_dof), self._efforts)
+        return (tuple(data.qpos.take(self._wheel_q).tolist()),
+                tuple(data.qvel.take(self._wheel_dof).tolist()), self._efforts)
 
     def slip(self):
         """
@@ -376,27 +392,28 @@ class MujocoPlant:
         ``u`` the forward speed of its centre (``v + R w`` right, ``v - R w`` left): 0
         rolling, 1 spinning on the spot, -1 locked and sliding.
         """
-        _, v, w, lateral = self._motion()
+        _, _, _, v, w, lateral = self._sense()
         r, big_r = self._r, self._big_r
         ratios = []
-        for da, u in zip(self._wheel_dof, (v + big_r * w, v - big_r * w)):
-            rim = float(self.data.qvel[da]) * r
+        for spin, u in zip(self.data.qvel.take(self._wheel_dof).tolist(),
+                           (v + big_r * w, v - big_r * w)):
+            rim = spin * r
             ratios.append((rim - u) / max(abs(rim), abs(u), SLIP_SPEED_FLOOR))
-        return float(lateral), tuple(ratios)
+        return lateral, tuple(ratios)
 
     def snapshot(self):
         """Return what :meth:`restore` needs to put the plant back as it is now."""
-        spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        state = np.empty(mujoco.mj_stateSize(self.model, spec))
-        mujoco.mj_getState(self.model, self.data, state, spec)
+        state = np.empty(self._state_size)
+        mujoco.mj_getState(self.model, self.data, state, STATE)
         return state, self.t, self.applied, self._efforts
 
     def restore(self, snap):
         """Put the plant back as :meth:`snapshot` found it (the noise stream goes on)."""
         state, self.t, self.applied, self._efforts = snap
-        mujoco.mj_setState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+        mujoco.mj_setState(self.model, self.data, state, STATE)
         mujoco.mj_forward(self.model, self.data)
-        self._bad_at_start = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+        self._sensed = None
+        self._bad_at_start = self.data.warning[BADQACC].number
 
     # --- stepping ----------------------------------------------------------------------
     def step(self, command, duration):
@@ -409,16 +426,18 @@ class MujocoPlant:
         model, data = self.model, self.data
         n = max(1, int(math.ceil(duration * cfg.physics_rate_hz - 1e-9)))
         h = duration / n
-        model.opt.timestep = h
+        if h != self._h:
+            model.opt.timestep = self._h = h
         torques = wheel_torques(float(command[0]), float(command[1]), self._r, self._big_r)
-        limit = self._limit
+        limit, ctrl = self._limit, self._ctrl
         for a, gain, tau in zip(self._actuators, self._ctrl_gain, torques):
             if limit > 0.0:
                 tau = min(max(tau, -limit), limit)
-            data.ctrl[a] = tau / gain
-        noisy = cfg.disturbance.has_noise
+            ctrl[a] = tau / gain
+        noisy = self._noisy
+        self._sensed = None
         if self._frictionless and self._undisturbed and not noisy:
-            data.xfrc_applied[self._base] = 0.0
+            self._xfrc[:] = 0.0
             mujoco.mj_step(model, data, n)
         else:
             noise = None
@@ -427,7 +446,7 @@ class MujocoPlant:
                 noise = (self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound).tolist()
             self._step_forced(n, h, noise)
         self.t = self.t + duration
-        efforts = tuple(float(data.qfrc_actuator[a]) for a in self._wheel_dof)
+        efforts = tuple(data.qfrc_actuator.take(self._wheel_dof).tolist())
         self._efforts = efforts
         self.applied = generalized_force(efforts[0], efforts[1], self._r, self._big_r)
         return self.odometry()
@@ -435,29 +454,40 @@ class MujocoPlant:
     def _step_forced(self, n, h, noise):
         """``n`` steps with eq. 12's friction and disturbance as a wrench on the base."""
         model, data = self.model, self.data
-        a, dv = self._qadr, self._dadr
-        qpos, qvel = data.qpos, data.qvel
-        xfrc = data.xfrc_applied[self._base]
-        unit, c, t0 = self._unit, self._c, self.t
+        quat, vel, xfrc = self._quat, self._vel, self._xfrc
+        unit, c, t0, varies = self._unit, self._c, self.t, self._varies
+        friction = not self._frictionless
+        step, hypot = mujoco.mj_step, math.hypot
+        fd, nd = disturbance_at(c, t0)  # the whole time, unless it varies
+        force = torque = 0.0
         for k in range(n):
-            yaw, v, w, _ = _yaw_and_rates(qpos[a + 3:a + 7], qvel[dv:dv + 6])
-            _, _, _, force, torque = dynamics(unit, 0.0, v, w, 0.0, 0.0)  # -Fbar(v, w)
-            fd, nd = disturbance_at(c, t0 + k * h)
-            force -= fd
-            torque -= nd
+            # _heading_and_rates, written out: this loop is the plant's cost in Python
+            qw, qx, qy, qz = quat.tolist()
+            vx, vy, _, ox, oy, oz = vel.tolist()
+            hx, hy = 1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qw * qz + qx * qy)
+            norm = hypot(hx, hy)
+            hc, hs = hx / norm, hy / norm
+            if friction:
+                v = vx * hc + vy * hs
+                w = (2.0 * (qx * qz - qw * qy) * ox + 2.0 * (qy * qz + qw * qx) * oy
+                     + (1.0 - 2.0 * (qx * qx + qy * qy)) * oz)
+                _, _, _, force, torque = dynamics(unit, 0.0, v, w, 0.0, 0.0)  # -Fbar(v, w)
+            if varies:
+                fd, nd = disturbance_at(c, t0 + k * h)
+            f, tz = force - fd, torque - nd
             if noise is not None:
-                force -= noise[k][0]
-                torque -= noise[k][1]
-            xfrc[0] = force * math.cos(yaw)
-            xfrc[1] = force * math.sin(yaw)
-            xfrc[5] = torque
-            mujoco.mj_step(model, data)
+                f -= noise[k][0]
+                tz -= noise[k][1]
+            xfrc[0] = f * hc
+            xfrc[1] = f * hs
+            xfrc[5] = tz
+            step(model, data)
 
     def diverged(self):
         """Whether the simulation blew up (MuJoCo reset it, or a non-finite or huge speed)."""
         data = self.data
-        if data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number != self._bad_at_start:
+        if data.warning[BADQACC].number != self._bad_at_start:
             return True
-        if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
-            return True
-        return bool(np.max(np.abs(data.qvel)) > DIVERGED_SPEED)
+        # a NaN fails both comparisons, an infinity the first or the second
+        return not (math.isfinite(float(data.qpos.sum()))
+                    and float(np.abs(data.qvel).max()) <= DIVERGED_SPEED)
