@@ -346,3 +346,37 @@ def test_mujoco_is_imported_by_the_mujoco_plant_only():
                     if any(n.split('.')[0] == 'mujoco' for n in names):
                         importers.append(os.path.relpath(path, REPO))
     assert importers == [os.path.join('mobile_robot_control', 'physics', 'mujoco_plant.py')]
+
+
+def test_simulate_takes_the_engine_and_says_a_bad_robot_in_one_line(capsys, tmp_path):
+    """``simulate --engine``: the scenario's unless given; an impossible robot exits 2."""
+    import json
+    from mobile_robot_control.cli import simulate_main
+    args = ['uncertain', '--duration', '1', '--json', '--controller', 'computed_torque']
+    assert simulate_main(args + ['--engine', 'mujoco']) == 0
+    on_mujoco = json.loads(capsys.readouterr().out)
+    assert simulate_main(args) == 0
+    on_eq12 = json.loads(capsys.readouterr().out)
+    assert on_mujoco != on_eq12
+    assert simulate_main(args + ['--set', "plant_simulator.engine='mujoco'"]) == 0
+    assert json.loads(capsys.readouterr().out) == on_mujoco
+    assert simulate_main(args + ['--engine', 'mujoco', '--set',
+                                 'plant_simulator.inertia=0.1']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'inertia': impossible robot: " in err[0]
+    assert simulate_main(args + ['--engine', 'mujoco', '--set',
+                                 f'plant_simulator.model_file={tmp_path / "none.xml"}']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'model_file'" in err[0]
+
+
+def test_a_relative_model_file_is_the_scenario_folders(tmp_path):
+    """Offline, as waypoints_file: a relative model_file is found beside the scenario file."""
+    cfg = _config()
+    (tmp_path / 'robot.xml').write_text(robot_mjcf(cfg))
+    scenario = tmp_path / 'scenario.yaml'
+    scenario.write_text('/**:\n  ros__parameters:\n    engine: mujoco\n'
+                        '    model_file: robot.xml\n')
+    plant = make_plant(load_scenario(str(scenario)).plant())
+    assert plant.config.model_file == str(tmp_path / 'robot.xml')
+    assert plant.config.robot.mass == pytest.approx(cfg.robot.mass)

@@ -533,8 +533,12 @@ class Scenario:
         return P.controller_config(self.values['dynamic_controller'])
 
     def plant(self):
-        """Return the :class:`PlantConfig`."""
-        return P.plant_config(self.values['plant_simulator'])
+        """Return the :class:`PlantConfig` (a relative ``model_file``: the file's folder's)."""
+        p = self.values['plant_simulator']
+        path = p['model_file']
+        if path and not os.path.isabs(path) and self.path:
+            p = dict(p, model_file=os.path.join(os.path.dirname(self.path), path))
+        return P.plant_config(p)
 
     def validate(self):
         """Build every configuration once, so that a bad value fails now, naming itself."""
