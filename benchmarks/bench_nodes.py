@@ -241,7 +241,7 @@ def _section(m, opts):
 
 
 def _mujoco_rows(m):
-    """The MuJoCo plant beside the eq. 12 one (issue 20): steps/s and times real time."""
+    """Return the rows of the MuJoCo plant beside the eq. 12 one (issue 20)."""
     rows = [('plant node alone, answered by a bare wrench node (EventsExecutor, over DDS)',
              'after plant alone eq12', 'after plant alone mujoco'),
             ('the four nodes, one process, EventsExecutor, `--intra-process`',
