@@ -48,6 +48,10 @@ class NoisyOdometry:
         self.applied_before = self.plant.applied
         return out
 
+    def __getattr__(self, name):
+        # the rest of the plant's interface (applied, joint_state, slip, ...) is the plant's
+        return getattr(self.plant, name)
+
 
 def truth(scenario):
     """Return the true ``theta`` of eq. 12 (and ``d``, ``I``) of a scenario's plant."""
