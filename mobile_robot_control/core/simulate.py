@@ -142,8 +142,10 @@ def closed_loop(cart, gains, ctrl, plant, steps, dt_ns, sink, r, half_axle, kine
     Run ``steps`` control periods of the loop of the module docstring: the one loop.
 
     ``ctrl`` is a :class:`~.dynamic.DynamicController` (``kinematic``: the baseline whose
-    plant takes ``v_c``; the controller is not stepped); ``plant`` a :class:`~.model.Plant`
-    or the batch's vectorised plant (``xp=numpy``, one array entry per robot).
+    plant takes ``v_c``; the controller is not stepped); ``plant`` a :class:`~.model.Plant`,
+    another plant of its interface (``mobile_robot_control.physics``: its ``joint_state`` and
+    ``slip`` are recorded) or the batch's vectorised plant (``xp=numpy``, one array entry per
+    robot; its ``applied`` wrench is recorded, and no slip).
     ``sink(k, row)`` receives every control instant's :data:`SERIES` row. ``watch(t)`` is
     called after every plant step (divergence checks). ``r``, ``half_axle`` map the wrench
     to wheel torques.
