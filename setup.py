@@ -29,6 +29,7 @@ CONSOLE_SCRIPTS = [
     'report = mobile_robot_control.cli:report_main',
     'demo = mobile_robot_control.cli:demo_main',
     'compare_controllers = mobile_robot_control.cli:compare_main',
+    'compare_physics = mobile_robot_control.analysis.physics:main',
     'montecarlo = mobile_robot_control.cli:montecarlo_main',
     'identify = mobile_robot_control.analysis.identify:main',
     'tune = mobile_robot_control.analysis.tune:main',

@@ -36,6 +36,9 @@
     com_offset: 0.15
     wheel_radius: 0.2
     half_axle_length: 0.35
+    # the robot as a MuJoCo body (engine: mujoco): wheels of 2 % of the mass each
+    wheel_mass: 7.8
+    com_height: 0.3
     friction:
       viscous: [30.0, 6.0]
       coulomb: [60.0, 12.0]

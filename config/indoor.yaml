@@ -47,6 +47,10 @@
     com_offset: 0.02
     wheel_radius: 0.033
     half_axle_length: 0.08
+    # the robot as a MuJoCo body (engine: mujoco): TurtleBot3-sized wheels and height
+    wheel_mass: 0.026
+    wheel_width: 0.018
+    com_height: 0.07
     friction:
       viscous: [0.5, 0.005]
       coulomb: [0.2, 0.005]
