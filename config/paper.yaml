@@ -1,5 +1,6 @@
-# The paper's setting: gains k1..k4, limits and reference as printed; the controller knows the
-# robot exactly (nominal = true), no friction, no disturbance; motors give 20 N m per wheel.
+# The paper's setting: gains k1..k4 and reference as printed (not its V_max = 10 m/s, W_max =
+# 5 rad/s: the command envelope's limits, docs/theory.md); the controller knows the robot
+# exactly (nominal = true), no friction, no disturbance; motors give 20 N m per wheel.
 # Robot parameters and the initial condition are ours (the paper gives none): see docs/theory.md.
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
