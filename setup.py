@@ -33,6 +33,7 @@ CONSOLE_SCRIPTS = [
     'identify = mobile_robot_control.analysis.identify:main',
     'tune = mobile_robot_control.analysis.tune:main',
     'parameter_docs = mobile_robot_control.nodes.doc:main',
+    'security_policy = mobile_robot_control.security:main',
 ]
 
 setup(
@@ -46,6 +47,7 @@ setup(
         ('share/' + package_name + '/config/ros2_control', glob('config/ros2_control/*')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/config/studies', glob('config/studies/*.yaml')),
+        ('share/' + package_name + '/security', glob('security/*.xml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -8,7 +8,7 @@ One process per node, each with the scenario file (``params_file``, default the 
 
     ros2 launch mobile_robot_control loop.launch.py [params_file:=FILE] [namespace:=robot_0]
         [time_mode:=lockstep|realtime] [duration_s:=60.0] [record:=true] [bag:=run.mcap]
-        [publish_tf:=true|false]
+        [publish_tf:=true|false] [enclave:=/mobile_robot_control]
 
 ``time_mode``, ``duration_s`` and ``publish_tf`` are left to the file when empty (the
 default). With ``duration_s`` (> 0) the launch ends by itself when the plant has reached it:
@@ -17,18 +17,26 @@ bad parameter, a bag that exists) ends the launch with exit status 1. ``record:=
 the ``recorder`` (every topic of the graph, ``/tf`` too, to ``bag``), and the lockstep plant
 then waits for it to subscribe to ``odom`` before ``t = 0``. A ``namespace`` puts the robot
 and its lockstep ``/clock`` (``<namespace>/clock``) in it, as ``bringup``'s namespaces do.
+Each node runs in the SROS2 enclave ``<enclave>/<node>`` (docs/security.md; it matters only
+with ``ROS_SECURITY_ENABLE=true``).
+
+How it is built: the file and the overrides are ``SetParametersFromFile`` and
+``SetParameter`` actions (an override given after the file wins), each override under an
+``IfCondition`` on its argument; a ``SetParameter`` applies to the nodes after it in its
+group, so each group (the three loop nodes, the plant) sets its own.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunction, \
+from launch.actions import DeclareLaunchArgument, EmitEvent, GroupAction, LogInfo, \
     RegisterEventHandler
+from launch.conditions import IfCondition
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
-from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
+from launch.substitutions import LaunchConfiguration, PythonExpression
+from launch_ros.actions import Node, SetParameter, SetParametersFromFile
 
 PACKAGE = 'mobile_robot_control'
 LOOP_NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller')
@@ -39,50 +47,44 @@ LOOP_ODOM_SUBSCRIBERS = 2
 # the lockstep plant, waiting for the recorder's subscription of odom, starts once every
 # topic of the loop is recorded.
 RECORDER_GATE = ('reference/accel', 'tracking_error', 'controller_state', '/clock', 'odom')
+ARGUMENTS = {
+    'params_file': (os.path.join(get_package_share_directory(PACKAGE), 'config', 'paper.yaml'),
+                    'scenario: a ROS parameter file of the four nodes'),
+    'namespace': ('', 'namespace of the robot (its /clock too)'),
+    'time_mode': ('', "lockstep or realtime; empty: the file's"),
+    'duration_s': ('', 'simulated seconds the plant runs, then the launch ends; empty: '
+                   "the file's (0: until shut down)"),
+    'record': ('false', 'record every topic to bag (MCAP)'),
+    'bag': ('run.mcap', 'the MCAP file record writes (must not exist)'),
+    'publish_tf': ('', "publish /tf (true or false); empty: the file's"),
+    'enclave': ('/mobile_robot_control', 'SROS2 enclave root: each node runs in '
+                '<enclave>/<node>'),
+}
 
 
-def _true(name, text):
-    value = text.strip().lower()
-    if value not in ('true', 'false', '1', '0', 'yes', 'no'):
-        raise ValueError(f'{name}: expected true or false, got {text!r}')
-    return value in ('true', '1', 'yes')
+def _given(name):
+    """Return the condition that the launch argument ``name`` is not empty."""
+    return IfCondition(PythonExpression(["'", LaunchConfiguration(name), "' != ''"]))
 
 
-def _nodes(context):
-    arg = {name: LaunchConfiguration(name).perform(context)
-           for name in ('params_file', 'namespace', 'time_mode', 'duration_s', 'record', 'bag',
-                        'publish_tf')}
-    record = _true('record', arg['record'])
-    extra = {}
-    if arg['time_mode']:
-        extra['time_mode'] = arg['time_mode']
-    if arg['publish_tf']:
-        extra['publish_tf'] = _true('publish_tf', arg['publish_tf'])
-    namespace = arg['namespace'].strip('/')
-    # each robot keeps its own lockstep time, as bringup's namespaces do
-    remappings = [('/clock', 'clock')] if namespace else []
-    common = dict(namespace=namespace, output='screen', emulate_tty=True,
-                  remappings=remappings)
-    params = [arg['params_file'], extra] if extra else [arg['params_file']]
-    plant_extra = dict(extra)
-    if arg['duration_s']:
-        plant_extra['duration_s'] = float(arg['duration_s'])
-    actions = [Node(package=PACKAGE, executable=name, name=name, parameters=params, **common)
-               for name in LOOP_NODES]
-    if record:
-        # the recorder is one more subscriber of odom, which the plant waits for
-        plant_extra['start_min_subscribers'] = LOOP_ODOM_SUBSCRIBERS + 1
-        actions.append(Node(package=PACKAGE, executable='recorder', name='recorder',
-                            parameters=[{'output': os.path.abspath(arg['bag']),
-                                         'discovery_period_s': 0.01,
-                                         'wait_for_topics': list(RECORDER_GATE)}], **common))
-    plant = Node(package=PACKAGE, executable='plant_simulator', name='plant_simulator',
-                 parameters=[arg['params_file'], plant_extra], **common)
-    handlers = [RegisterEventHandler(OnProcessExit(target_action=node, on_exit=_failed))
-                for node in actions]
-    handlers.append(RegisterEventHandler(OnProcessExit(target_action=plant,
-                                                       on_exit=_plant_exited)))
-    return actions + [plant] + handlers
+def _node(name, **kwargs):
+    """Return the launch action of node ``name`` (its namespace, enclave, output)."""
+    return Node(package=PACKAGE, executable=name, name=name,
+                namespace=LaunchConfiguration('namespace'),
+                # each robot keeps its own lockstep time, as bringup's namespaces do (in the
+                # root namespace this remapping changes nothing)
+                remappings=[('/clock', 'clock')],
+                ros_arguments=['--enclave', [LaunchConfiguration('enclave'), '/', name]],
+                output='screen', emulate_tty=True, **kwargs)
+
+
+def _scenario():
+    """Return the actions that give the nodes after them the file and the overrides."""
+    return [SetParametersFromFile(LaunchConfiguration('params_file')),
+            SetParameter('time_mode', LaunchConfiguration('time_mode'),
+                         condition=_given('time_mode')),
+            SetParameter('publish_tf', LaunchConfiguration('publish_tf'),
+                         condition=_given('publish_tf'))]
 
 
 def _failed(event, context):
@@ -103,22 +105,26 @@ def _plant_exited(event, context):
 
 def generate_launch_description():
     """Return the launch description of the simulated loop."""
-    config = os.path.join(get_package_share_directory(PACKAGE), 'config', 'paper.yaml')
-    return LaunchDescription([
-        DeclareLaunchArgument('params_file', default_value=config,
-                              description='scenario: a ROS parameter file of the four nodes'),
-        DeclareLaunchArgument('namespace', default_value='',
-                              description='namespace of the robot (its /clock too)'),
-        DeclareLaunchArgument('time_mode', default_value='',
-                              description="lockstep or realtime; empty: the file's"),
-        DeclareLaunchArgument('duration_s', default_value='',
-                              description='simulated seconds the plant runs, then the launch '
-                              "ends; empty: the file's (0: until shut down)"),
-        DeclareLaunchArgument('record', default_value='false',
-                              description='record every topic to bag (MCAP)'),
-        DeclareLaunchArgument('bag', default_value='run.mcap',
-                              description='the MCAP file record writes (must not exist)'),
-        DeclareLaunchArgument('publish_tf', default_value='',
-                              description="publish /tf (true or false); empty: the file's"),
-        OpaqueFunction(function=_nodes),
-    ])
+    loop = [_node(name) for name in LOOP_NODES]
+    recorder = _node('recorder', condition=IfCondition(LaunchConfiguration('record')),
+                     parameters=[{'output': LaunchConfiguration('bag'),
+                                  'discovery_period_s': 0.01,
+                                  'wait_for_topics': list(RECORDER_GATE)}])
+    plant = _node('plant_simulator')
+    plant_only = [
+        SetParameter('duration_s',
+                     PythonExpression(['float(', LaunchConfiguration('duration_s'), ')']),
+                     condition=_given('duration_s')),
+        # the recorder is one more subscriber of odom, which the plant waits for
+        SetParameter('start_min_subscribers', LOOP_ODOM_SUBSCRIBERS + 1,
+                     condition=IfCondition(LaunchConfiguration('record'))),
+    ]
+    return LaunchDescription(
+        [DeclareLaunchArgument(name, default_value=default, description=text)
+         for name, (default, text) in ARGUMENTS.items()]
+        + [GroupAction(_scenario() + loop),
+           recorder,
+           GroupAction(_scenario() + plant_only + [plant])]
+        + [RegisterEventHandler(OnProcessExit(target_action=node, on_exit=_failed))
+           for node in loop + [recorder]]
+        + [RegisterEventHandler(OnProcessExit(target_action=plant, on_exit=_plant_exited))])

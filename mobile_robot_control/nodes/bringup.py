@@ -6,7 +6,8 @@ bringup: the four loop nodes in one process on one executor (ROS composition pat
 Usage::
 
     bringup [--duration S] [--record RUN.mcap] [--overwrite] [--no-visualize] [--quiet]
-            [--intra-process] --ros-args --params-file config/paper.yaml [-r __ns:=/robot_0]
+            [--intra-process] [--enclave /mobile_robot_control]
+            --ros-args --params-file config/paper.yaml [-r __ns:=/robot_0]
 
 Every node reads its own section of the parameter file. Unless ``--no-visualize``, the
 path_visualizer (``path``, ``reference_path``, ``markers`` for RViz and Foxglove; recorded
@@ -16,8 +17,11 @@ loop's executor its two subscriptions' wake-ups cost each step about 30 % more C
 listens. ``controller: oracle`` gets the
 plant's true ``mass, inertia, com_offset`` as its nominal model; ``controller: kinematic``
 switches the plant to the ideal velocity plant. ``--intra-process``: the four nodes hand
-each other their messages directly (:mod:`.local_bus`), not through the middleware. Exits 0
-when the plant has reached ``duration`` seconds of simulated time.
+each other their messages directly (:mod:`.local_bus`), not through the middleware.
+``--enclave ROOT``: SROS2 enclaves (docs/security.md), as the launch files' ``enclave``: the
+process (one DDS participant: the four nodes and the ``--record`` recorder) runs in
+``ROOT/bringup``, the path_visualizer in ``ROOT/path_visualizer``. Exits 0 when the plant has
+reached ``duration`` seconds of simulated time.
 """
 
 import argparse
@@ -33,8 +37,9 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
-from .executor import (before_init, clean_up, deliver, executor_kind, make_executor,
-                       said_undelivered, set_priority, spin_slice)
+from .executor import (before_init, clean_up, deliver, executor_kind, make_executor, RCLError,
+                       said_undelivered, security_enabled, set_priority, spin_slice,
+                       startup_error)
 from .kinematic_commander import KinematicCommanderNode
 from .local_bus import LocalBus
 from .plant_simulator import PlantSimulatorNode
@@ -42,6 +47,7 @@ from .reference_cart import ReferenceCartNode
 from ..core.dynamic import substitute_baseline
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
+from ..security import check_enclave_root
 from ..signals import signals_to_the_main_thread
 
 
@@ -56,6 +62,9 @@ def parser():
                         help='run the path_visualizer too: path, reference_path, markers '
                              '(default: on)')
     parser.add_argument('--quiet', action='store_true', help='no progress line')
+    parser.add_argument('--enclave', default=None, metavar='ROOT',
+                        help='SROS2 enclave root: this process runs in ROOT/bringup, the '
+                             'path_visualizer in ROOT/path_visualizer')
     parser.add_argument('--intra-process', action='store_true',
                         help='the four nodes hand each other their messages without the '
                              'middleware (subscribers outside the loop still get them over '
@@ -169,14 +178,22 @@ def _die_with_parent():
         pass
 
 
-def start_visualizer(argv):
+def start_visualizer(argv, enclave_root=None):
     """
     Start the path_visualizer with bringup's ROS arguments (rclpy ignores the others).
 
-    Called before ``rclpy.init()``: the child's set-up runs before any thread exists.
+    With ``enclave_root``, in the enclave ``<enclave_root>/path_visualizer`` (the last
+    ``--enclave`` given wins). Called before ``rclpy.init()``: the child's set-up runs before
+    any thread exists.
     """
     return subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.path_visualizer',
-                             *argv[1:]], preexec_fn=_die_with_parent)
+                             *argv[1:], *enclave_args(enclave_root, VISUALIZER)],
+                            preexec_fn=_die_with_parent)
+
+
+def enclave_args(root, name):
+    """Return the ROS arguments that run a process in the enclave ``<root>/<name>``."""
+    return [] if root is None else ['--ros-args', '--enclave', f'{root}/{name}']
 
 
 def wait_for_visualizer(executor, loop, proc, recorder=None,
@@ -234,15 +251,29 @@ def main(args=None):
     """Run the closed loop in one process until the plant's duration is reached."""
     argv = sys.argv if args is None else ['bringup', *args]
     opts = _parse(argv)
+    if opts.enclave is not None:
+        try:
+            check_enclave_root(opts.enclave)
+        except ValueError as e:
+            print(f'error: {e}', file=sys.stderr)
+            return 2
     if not before_init():  # stopped while its modules loaded (..entry): an interrupted run
         return 130
-    visualizer = start_visualizer(argv) if opts.visualize else None
-    with signals_to_the_main_thread():
-        # without rclpy's handlers, which shut the context down under the running callback
-        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    visualizer = start_visualizer(argv, opts.enclave) if opts.visualize else None
+    ros_argv = argv + enclave_args(opts.enclave, 'bringup')
+    try:
+        with signals_to_the_main_thread():
+            # without rclpy's handlers, which shut the context down under the running callback
+            rclpy.init(args=ros_argv, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as e:
+        print(f'error: {startup_error(e, ros_argv)}', file=sys.stderr)
+        if visualizer is not None:
+            stop_visualizer(visualizer)
+        return 2
     executor = None
     loop = None
     recorder = None
+    starting = True
     try:
         with signals_to_the_main_thread():  # the middleware's threads start here
             loop = Loop(None, duration_s=opts.duration, intra_process=opts.intra_process)
@@ -260,6 +291,7 @@ def main(args=None):
                 executor.add_node(recorder)
             executor.spin_once(timeout_sec=0.0)  # the EventsExecutor starts its timers' thread
             set_priority(loop.plant)  # the plant's, as its executor (the file's /** one)
+        starting = False
         if opts.record:
             if not loop.wait_for_listeners(executor, timeout_s=30.0, recorder=recorder.recorder):
                 print('error: the recorder did not subscribe to every loop topic',
@@ -295,6 +327,11 @@ def main(args=None):
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         return 130
+    except RCLError as e:
+        if not (starting and security_enabled()):
+            raise
+        print(f'error: {startup_error(e, ros_argv)}', file=sys.stderr)  # refused by SROS2
+        return 2
     finally:
         clean_up(executor, recorder and recorder.close, recorder and recorder.destroy_node,
                  loop and loop.destroy)

@@ -18,12 +18,14 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
 import contextlib
 import faulthandler
 import os
+import re
 import sys
 import time
 
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 
 from ..core.errors import ParameterError
@@ -36,6 +38,43 @@ DEFAULT = EXECUTOR.default
 SLICE_S = 0.1   # longest time spin() stays in the executor without a look at signals
 CLEANUP_S = 10.0  # longest clean-up of a node process (bounded_cleanup)
 DELIVER_S = 1.0  # longest wait, at a node's own end, for its last messages to be acknowledged
+RCLError = _rclpy.RCLError  # what rcl's failures raise (a RuntimeError)
+_WHERE = re.compile(r',? at [\w./-]+:\d+')  # the C source locations rcl appends to messages
+
+
+def security_enabled():
+    """Whether SROS2 is on for this process (``ROS_SECURITY_ENABLE=true``)."""
+    return os.environ.get('ROS_SECURITY_ENABLE', '').lower() == 'true'
+
+
+def enclave_of(argv):
+    """Return the enclave the ROS arguments of ``argv`` give (the last one wins), or ``/``."""
+    enclave, ros = '/', False
+    for i, arg in enumerate(argv):
+        if arg == '--ros-args':
+            ros = True
+        elif arg == '--':
+            ros = False
+        elif ros and arg in ('--enclave', '-e') and i + 1 < len(argv):
+            enclave = argv[i + 1]
+    return enclave
+
+
+def startup_error(error, argv=None):
+    """
+    Return the one line that says why rcl refused to start a node process.
+
+    At ``rclpy.init``: a bad ``--enclave``, or (SROS2 on) an enclave the keystore lacks; while
+    the nodes are built (SROS2 on): a topic or service the enclave's permissions do not allow
+    (Fast DDS has named it on stderr just before) or security files that are missing.
+    """
+    text = _WHERE.sub('', (str(error) or repr(error)).splitlines()[0])
+    if not security_enabled():
+        return text
+    enclave = enclave_of(sys.argv if argv is None else argv)
+    keystore = os.environ.get('ROS_SECURITY_KEYSTORE', '(unset)')
+    strategy = os.environ.get('ROS_SECURITY_STRATEGY', 'Permissive')
+    return f'{text} (SROS2: enclave {enclave}, keystore {keystore}, {strategy}: docs/security.md)'
 
 
 def make_executor(kind=DEFAULT, context=None):
@@ -128,7 +167,9 @@ def run(node_factory, args=None):
     (:func:`deliver`). The executor is the node's ``executor`` parameter.
 
     A start-up :class:`ParameterError` or :class:`ScenarioError` is printed as one line on
-    stderr and the process exits with status 2. The first SIGINT or SIGTERM ends the spin
+    stderr and the process exits with status 2; so is rcl's refusal to start it
+    (:func:`startup_error`: a bad ``--enclave``; with SROS2 on, an enclave or a permission
+    that the keystore lacks). The first SIGINT or SIGTERM ends the spin
     after the callback that runs, later ones are ignored (:func:`interrupt_once`), and the
     clean-up holds both (:func:`clean_up`); one taken while the executable still loaded its
     modules (:mod:`..entry`) ends it here, with status 0, before ``rclpy.init``. rclpy's own
@@ -138,18 +179,24 @@ def run(node_factory, args=None):
     """
     if not before_init():
         return 0
-    with signals_to_the_main_thread():
-        # without rclpy's handlers: they shut the context down from their own thread at
-        # once, and the callback that runs fails to publish its step
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        with signals_to_the_main_thread():
+            # without rclpy's handlers: they shut the context down from their own thread at
+            # once, and the callback that runs fails to publish its step
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as e:  # a bad --enclave, or one the keystore lacks
+        print(f'error: {startup_error(e, args)}', file=sys.stderr)
+        return 2
     node = None
     executor = None
+    starting = True
     try:
         with signals_to_the_main_thread():  # the middleware's threads start here
             node = node_factory()
             executor = make_executor(executor_kind(node))
             executor.add_node(node)
             executor.spin_once(timeout_sec=0.0)  # the EventsExecutor starts its timers' thread
+        starting = False
         set_priority(node)
         done = getattr(node, 'done', None)
         spin(executor, done)
@@ -160,7 +207,11 @@ def run(node_factory, args=None):
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RuntimeError:  # RCLError is one
+    except RuntimeError as e:  # RCLError is one
+        if starting and security_enabled() and isinstance(e, RCLError):
+            # its permissions refused an endpoint the node makes, or its security files
+            print(f'error: {startup_error(e, args)}', file=sys.stderr)
+            return 2
         if rclpy.ok():
             raise  # a real error
         # after a shutdown signal, a late publish is not, nor the pybind11 error of a take
