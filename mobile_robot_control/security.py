@@ -18,13 +18,15 @@ the other options write the policy of a robot in a namespace or on renamed topic
 launch files' arguments of the same names run it. ``ros2 security generate_artifacts -k
 KEYSTORE -p policy.xml`` makes the keystore (docs/security.md). Standard library only.
 
-A name in :data:`GRAPH` is relative (resolved in the robot's namespace), absolute (``/tf``),
-or ``/clock``: absolute in the root namespace, relative (``<namespace>/clock``) in a
-namespace, where the launch files and ``bringup``'s robots remap it so that each robot keeps
-its own lockstep time.
+A name in :data:`GRAPH` is relative (resolved in the robot's namespace), private (``~/name``,
+the node's own, as a lifecycle node's ``~/change_state`` and ``~/transition_event``),
+absolute (``/tf``), or ``/clock``: absolute in the root namespace, relative
+(``<namespace>/clock``) in a namespace, where the launch files and ``bringup``'s robots remap
+it so that each robot keeps its own lockstep time.
 """
 
 import argparse
+import collections
 import sys
 import xml.etree.ElementTree as ET
 
@@ -39,26 +41,36 @@ NODE_SERVICES = ('describe_parameters', 'get_parameter_types', 'get_parameters',
 
 EFFORT = 'effort_controller/commands'  # the default of the effort_topic parameter
 
-# node: (publishes, subscribes), beyond NODE_PUBLISH and NODE_SERVICES (interfaces.md)
+
+class Grants(collections.namedtuple('Grants', 'publish subscribe reply', defaults=((), ()))):
+    """What one node may do beyond every node's (:data:`NODE_PUBLISH`, :data:`NODE_SERVICES`)."""
+
+
+# each node's topics and services (docs/interfaces.md); a test compares them with the live graph
 GRAPH = {
-    'reference_cart': (('reference', 'reference/accel', '/tf', '/diagnostics'),
-                       ('reference/cmd_vel', '/clock')),
-    'kinematic_commander': (('cmd_vel', 'cmd_accel', 'tracking_error', '/diagnostics'),
-                            ('reference', 'reference/accel', 'odom')),
-    'dynamic_controller': (('cmd_wrench', EFFORT, 'controller_state', '/diagnostics'),
-                           ('cmd_vel', 'cmd_accel', 'odom')),
-    'plant_simulator': (('odom', 'joint_states', '/clock', '/tf', '/diagnostics'),
-                        ('cmd_wrench', EFFORT)),
-    'wheel_odometry': (('odom', '/tf', '/diagnostics'), ('joint_states',)),
-    'path_visualizer': (('path', 'reference_path', 'markers'), ('odom', 'reference')),
-    'viewer': ((), ('odom', 'reference')),
+    'reference_cart': Grants(publish=('reference', 'reference/accel', '/tf', '/diagnostics'),
+                             subscribe=('reference/cmd_vel', '/clock')),
+    'kinematic_commander': Grants(publish=('cmd_vel', 'cmd_accel', 'tracking_error',
+                                           '/diagnostics'),
+                                  subscribe=('reference', 'reference/accel', 'odom')),
+    'dynamic_controller': Grants(publish=('cmd_wrench', EFFORT, 'controller_state',
+                                          '/diagnostics'),
+                                 subscribe=('cmd_vel', 'cmd_accel', 'odom')),
+    'plant_simulator': Grants(publish=('odom', 'joint_states', '/clock', '/tf', '/diagnostics'),
+                              subscribe=('cmd_wrench', EFFORT)),
+    'wheel_odometry': Grants(publish=('odom', '/tf', '/diagnostics'), subscribe=('joint_states',)),
+    'path_visualizer': Grants(publish=('path', 'reference_path', 'markers'),
+                              subscribe=('odom', 'reference')),
+    'viewer': Grants(publish=(), subscribe=('odom', 'reference')),
     # a teleop node (teleop_twist_keyboard, a joystick's) steering shape: teleop's cart,
     # started as `--enclave <root>/teleop -r __node:=teleop -r cmd_vel:=reference/cmd_vel`
-    'teleop': (('reference/cmd_vel',), ()),
+    'teleop': Grants(publish=('reference/cmd_vel',)),
 }
-# the recorder reads every topic the others publish (it records what it finds in the graph)
-GRAPH['recorder'] = ((), tuple(sorted({t for pub, _ in GRAPH.values() for t in pub}
-                                      | set(NODE_PUBLISH))))
+# the recorder reads every topic the others publish (it records what it finds in the graph);
+# a node's private topic (~/name) is <node>/name to the recorder
+GRAPH['recorder'] = Grants(publish=(), subscribe=tuple(sorted(
+    {f'{node}{t[1:]}' if t.startswith('~') else t
+     for node, g in GRAPH.items() for t in g.publish} | set(NODE_PUBLISH))))
 # enclave: the nodes of its process (one process, one DDS participant, one enclave)
 PROCESSES = {name: (name,) for name in GRAPH}
 PROCESSES['bringup'] = ('reference_cart', 'kinematic_commander', 'dynamic_controller',
@@ -96,12 +108,12 @@ def grants(node, namespace='/', renames=None, use_sim_time=False):
         if topic == '/clock' and namespace != '/':
             return 'clock'
         return topic
-    publish, subscribe = GRAPH[node]
-    publish = {name(t) for t in publish} | set(NODE_PUBLISH)
-    subscribe = {name(t) for t in subscribe}
+    g = GRAPH[node]
+    publish = {name(t) for t in g.publish} | set(NODE_PUBLISH)
+    subscribe = {name(t) for t in g.subscribe}
     if use_sim_time:
         subscribe.add('/clock')
-    reply = {f'~/{s}' for s in NODE_SERVICES}
+    reply = {f'~/{s}' for s in NODE_SERVICES} | set(g.reply)
     return sorted(publish), sorted(subscribe), sorted(reply)
 
 

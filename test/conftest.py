@@ -103,6 +103,26 @@ def ros2_cli_env():
     return env
 
 
+@pytest.fixture(scope='session')
+def launch_env(ros2_cli_env):
+    """
+    Return the ``ros2`` environment, this checkout registered as the package's share.
+
+    ``install.sh`` links the venv's ``share/mobile_robot_control`` to this checkout, so that
+    ``ros2 launch mobile_robot_control ...`` finds ``launch/`` as a colcon install would.
+    """
+    if not os.path.isdir(os.path.join(sys.prefix, 'lib', 'mobile_robot_control')):
+        pytest.skip(f'mobile_robot_control is not pip -e installed in {sys.prefix}')
+    with open(os.path.join(sys.prefix, '.ros2-tools.lock'), 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        proc = subprocess.run(['bash', os.path.join(ROS2_TOOLS, 'install.sh'), sys.prefix, REPO],
+                              capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    env = dict(ros2_cli_env)
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
+    return env
+
+
 @pytest.fixture
 def ros_context():
     """Yield a private, initialised rclpy context, shut down after the test."""

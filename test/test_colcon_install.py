@@ -78,7 +78,7 @@ def test_installed_commands_start(install_tree):
 
 
 def test_share_holds_package_xml_config_and_index_marker(install_tree):
-    """package.xml, the parameter files (ros2_control examples too), launch files, marker."""
+    """package.xml, the parameter files (ros2_control examples too), launch files, policy."""
     share = install_tree / 'share'
     assert (share / 'mobile_robot_control' / 'package.xml').is_file()
     configs = {os.path.basename(p) for p in glob.glob(str(share / 'mobile_robot_control' /
@@ -95,6 +95,9 @@ def test_share_holds_package_xml_config_and_index_marker(install_tree):
         sorted(os.path.basename(p) for p in glob.glob(os.path.join(REPO, 'launch',
                                                                    '*.launch.py')))
     assert (launch / 'loop.launch.py').is_file() and (launch / 'controller.launch.py').is_file()
+    # the SROS2 policy, for `ros2 security generate_artifacts` (docs/security.md)
+    with open(os.path.join(REPO, 'security', 'policy.xml'), encoding='utf-8') as f:
+        assert (share / 'mobile_robot_control' / 'security' / 'policy.xml').read_text() == f.read()
 
 
 def test_installed_executable_runs_to_completion(install_tree):

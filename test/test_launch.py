@@ -16,13 +16,12 @@ import os
 import re
 import signal
 import subprocess
-import sys
 import warnings
 
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 
-from conftest import REPO, ROS2_TOOLS, spin_until
+from conftest import spin_until
 from ros_helpers import in_the_participant_deletion
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -32,19 +31,6 @@ DURATION = 2.0
 STEPS = int(round(DURATION * 100)) + 1  # paper.yaml: 100 Hz, t = 0 .. DURATION
 LOOP_TOPICS = ('odom', 'joint_states', 'clock', 'reference', 'reference/accel', 'cmd_vel',
                'cmd_accel', 'cmd_wrench', 'controller_state', 'tracking_error')
-
-
-@pytest.fixture(scope='module')
-def launch_env(ros2_cli_env):
-    """Return the ``ros2`` environment, this checkout registered as the package's share."""
-    if not os.path.isdir(os.path.join(sys.prefix, 'lib', 'mobile_robot_control')):
-        pytest.skip(f'mobile_robot_control is not pip -e installed in {sys.prefix}')
-    proc = subprocess.run(['bash', os.path.join(ROS2_TOOLS, 'install.sh'), sys.prefix, REPO],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    env = dict(ros2_cli_env)
-    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
-    return env
 
 
 def _launch(env, log, *args):
@@ -235,6 +221,9 @@ def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_pa
     """
     controller.launch.py with the robot's topics remapped: the loop closes on them.
 
+    Each node runs in its enclave, ``/mobile_robot_control/<node>`` (the ``enclave``
+    argument's default).
+
     A stand-in for joint_state_broadcaster publishes resting wheels on the remapped
     ``joint_states``; wheel_odometry answers on the remapped ``odom``, and the controller
     sends wheel efforts (two, in the effort_joints order) on the given effort topic.
@@ -273,11 +262,14 @@ def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_pa
                 assert spin_until(executor, lambda: len(efforts) > 10 and len(odom) > 10
                                   or proc.poll() is not None, 120.0), log_path.read_text()
                 assert proc.poll() is None, log_path.read_text()
-                want = {'reference_cart', 'kinematic_commander', 'dynamic_controller',
-                        'wheel_odometry'}
+                # each in its SROS2 enclave (the launch's default root; security is not on)
+                want = {(n, f'/mobile_robot_control/{n}') for n in (
+                    'reference_cart', 'kinematic_commander', 'dynamic_controller',
+                    'wheel_odometry')}
 
                 def names():
-                    return {n for n, s in probe.get_node_names_and_namespaces()
+                    return {(n, e) for n, s, e in
+                            probe.get_node_names_and_namespaces_with_enclaves()
                             if s == f'/{ns}'}
                 # node discovery may lag the data: wait (bounded) for the graph to show them
                 assert spin_until(executor, lambda: names() == want, 30.0), names()

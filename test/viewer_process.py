@@ -20,16 +20,20 @@ PORT_LINE = re.compile(r'Foxglove WebSocket server on ws://([\d.]+):(\d+)')
 
 
 class Viewer:
-    """The ``viewer`` executable in a namespace of its own, on a free port."""
+    """
+    The ``viewer`` executable in a namespace of its own, on a free port.
 
-    def __init__(self, ns, *params):
+    ``env``: its environment (default the source tree's); ``ros_args``: more ROS arguments.
+    """
+
+    def __init__(self, ns, *params, env=None, ros_args=()):
         self.ns = ns
-        args = ['--ros-args', '-p', 'port:=0', '-r', f'__ns:={ns}']
+        args = ['--ros-args', '-p', 'port:=0', '-r', f'__ns:={ns}', *ros_args]
         for p in params:
             args += ['-p', p]
         self.proc = subprocess.Popen(command('viewer') + args, stdout=subprocess.PIPE,
                                      stderr=subprocess.STDOUT, text=True,
-                                     env=dict(source_env(), PYTHONUNBUFFERED='1'))
+                                     env=dict(env or source_env(), PYTHONUNBUFFERED='1'))
         self.lines = queue.Queue()
         threading.Thread(target=self._read, daemon=True).start()
         self.output = []
