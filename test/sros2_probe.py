@@ -9,7 +9,7 @@ through the run's steps, so that a lockstep plant would take them) and a second 
 (another context) that listens to ``cmd_wrench`` and ``odom``. It prints ``ready`` once its
 publisher matches its own listener (unsecured DDS works), then publishes until SIGINT or
 SIGTERM and prints one JSON line: the most subscriptions its publisher ever matched, the
-forces its listener heard, the odometry messages it heard.
+forces its listener heard, the odometry messages it heard (:func:`result_of` reads it).
 
 ``python sros2_probe.py refused ENCLAVE``: a secured process in the valid ``ENCLAVE`` (its
 keystore from the environment) that tries to create a ``cmd_wrench`` publisher and a
@@ -33,6 +33,15 @@ from rclpy.parameter import Parameter
 FORCE = 123.0
 PERIOD_NS = 10_000_000  # paper.yaml: 100 Hz
 STEPS = 201
+PUBLISH_PERIOD_S = 0.005  # 200 wrenches a second
+MARK = '\nRESULT '  # before the JSON line (Fast DDS writes its own errors to stdout too)
+
+
+def result_of(output):
+    """Return the JSON result in a probe's output."""
+    head = MARK.strip() + ' '
+    assert head in output, f'the probe said no result:\n{output[-3000:]}'
+    return json.loads(output.rsplit(head, 1)[1].splitlines()[0])
 
 
 def _libs():
@@ -65,8 +74,8 @@ def plain():
     executors = [SingleThreadedExecutor(context=c) for c in contexts]
     executors[1].add_node(listener)
     matched, k, ready = 0, 0, False
-    deadline = time.monotonic() + 300.0
-    while not stop and time.monotonic() < deadline:
+    start = time.monotonic()
+    while not stop and time.monotonic() < start + 300.0:
         msg = WrenchStamped()
         msg.header.frame_id = 'base_link'
         t_ns = (k % STEPS) * PERIOD_NS
@@ -75,11 +84,12 @@ def plain():
         pub.publish(msg)
         k += 1
         matched = max(matched, pub.get_subscription_count())
-        executors[1].spin_once(timeout_sec=0.005)
+        while not stop and time.monotonic() < start + k * PUBLISH_PERIOD_S:
+            executors[1].spin_once(timeout_sec=PUBLISH_PERIOD_S)
         if not ready and heard['forces']:
             ready = True
             print('ready', flush=True)
-    print(json.dumps({'matched_max': matched, 'forces': sorted(heard['forces']),
+    print(MARK + json.dumps({'matched_max': matched, 'forces': sorted(heard['forces']),
                       'odom': heard['odom'], 'published': k, 'libs': _libs()}), flush=True)
     for ex in executors:
         ex.shutdown()
@@ -99,7 +109,7 @@ def refused(enclave):
             result[topic] = 'created'
         except Exception as e:  # rclpy's RCLError: the permissions refused the writer
             result[topic] = f'refused: {str(e).splitlines()[0]}'
-    print(json.dumps(result), flush=True)
+    print(MARK + json.dumps(result), flush=True)
     node.destroy_node()
     rclpy.try_shutdown(context=ctx)
 

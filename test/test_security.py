@@ -35,6 +35,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 import types
 import xml.etree.ElementTree as ET
 
@@ -48,6 +49,7 @@ from entry_points import command
 from mobile_robot_control import security
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
+from sros2_probe import FORCE, result_of
 from viewer_process import Viewer
 
 POLICY = os.path.join(REPO, 'security', 'policy.xml')
@@ -78,7 +80,6 @@ LOOP_TOPICS = ('odom', 'joint_states', 'clock', 'reference', 'reference/accel', 
 # as loop.launch.py records: odom last, once every other topic is recorded
 RECORDER_GATE = "['reference/accel', 'tracking_error', 'controller_state', '/clock', 'odom']"
 TOL = 1e-9
-FORCE = 123.0  # the unsecured intruder's wrench (sros2_probe.py)
 
 
 def resolve(ns, node, name):
@@ -434,24 +435,34 @@ def secured(keystore):
 
 
 class _Lines:
-    """The stdout lines of a process, read by a thread, to wait on."""
+    """The stdout lines of a process, read by a thread: to wait on, and to read at its end."""
 
     def __init__(self, proc):
-        self.queue, self.lines = queue.Queue(), []
-        threading.Thread(target=lambda: [self.queue.put(line) for line in proc.stdout],
-                         daemon=True).start()
+        self.queue, self.seen, self.all = queue.Queue(), [], []
+        self.thread = threading.Thread(target=self._read, args=(proc,), daemon=True)
+        self.thread.start()
+
+    def _read(self, proc):
+        for line in proc.stdout:
+            self.all.append(line)
+            self.queue.put(line)
 
     def wait_for(self, text, timeout_s):
-        import time
+        """Wait until a line holds ``text`` (True), or ``timeout_s`` passed (False)."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             try:
-                self.lines.append(self.queue.get(timeout=0.2))
+                self.seen.append(self.queue.get(timeout=0.2))
             except queue.Empty:
                 continue
-            if text in self.lines[-1]:
+            if text in self.seen[-1]:
                 return True
         return False
+
+    def text(self):
+        """Return everything the process wrote (once it has exited)."""
+        self.thread.join(timeout=30)
+        return ''.join(self.all)
 
 
 def _watch_odom(url, end_ns, states, subscribed, stop):
@@ -497,12 +508,24 @@ def _stamp_ns(msg):
 @pytest.mark.slow
 @pytest.mark.timeout(400)
 def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_path):
+    """
+    Enforced: the secured loop equals the offline simulator; no intruder reaches it.
+
+    Secured, each in its enclave: the four loop nodes, the recorder (gated as
+    ``loop.launch.py`` records), the viewer (a Foxglove client watches its ``/odom``); the
+    plant waits for all four odometry subscribers. Meanwhile an unsecured process publishes
+    wrenches of 123 N, stamped as the lockstep plant would take them, 200 a second, from
+    before ``t = 0`` to after the end: its publisher matches its own unsecured listener only,
+    which hears no odometry. A process in the commander's enclave gets its ``cmd_vel``
+    publisher and is refused ``cmd_wrench``.
+    """
     from mobile_robot_control.nodes.conversions import odom_to_tuple
     plain_env = keystore.env  # the wheels' middleware, no security: a plain ROS process
     procs = Processes(tmp_path)
     bag = tmp_path / 'secured.mcap'
     viewer, watcher, stop = None, None, threading.Event()
     states, subscribed = [], threading.Event()
+    intruder = None
     try:
         intruder = subprocess.Popen([sys.executable, PROBE, 'plain'], env=plain_env,
                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
@@ -524,7 +547,7 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
             viewer.url, int(DURATION * 1e9), states, subscribed, stop))
         watcher.start()
         assert subscribed.wait(60.0), 'the Foxglove client subscribed to /odom'
-        assert said.wait_for('ready', 60.0), said.lines
+        assert said.wait_for('ready', 60.0), said.seen
         # commander, controller, recorder, viewer: the plant waits for all four
         plant = procs.start('plant_simulator', command('plant_simulator') + [
             '--ros-args', '--params-file', PAPER, '--enclave', f'{ROOT}/plant_simulator',
@@ -538,16 +561,18 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
         if viewer is not None:
             viewer.stop()
         procs.stop()
-        if intruder.poll() is None:
-            intruder.send_signal(signal.SIGINT)
-        out = intruder.communicate(timeout=30)[0]
+        if intruder is not None:
+            if intruder.poll() is None:
+                intruder.send_signal(signal.SIGINT)
+            intruder.wait(timeout=30)
+    out = said.text()
     # a valid enclave without the permission: its writer is refused, an allowed one is made
-    result = json.loads(refused.stdout.strip().splitlines()[-1])
+    result = result_of(refused.stdout)
     assert result['cmd_wrench'].startswith('refused: ') and result['cmd_vel'] == 'created', \
         result
     assert any('secure-dds' in lib for lib in result['libs']), result['libs']
     # the unsecured process: its wrenches reached its own listener only; it heard nothing
-    plain = json.loads(out.strip().splitlines()[-1])
+    plain = result_of(out)
     assert plain['matched_max'] == 1 and plain['forces'] == [FORCE], plain
     assert plain['odom'] == 0, 'the unsecured listener heard no odometry'
 
