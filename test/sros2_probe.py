@@ -89,8 +89,9 @@ def plain():
         if not ready and heard['forces']:
             ready = True
             print('ready', flush=True)
-    print(MARK + json.dumps({'matched_max': matched, 'forces': sorted(heard['forces']),
-                      'odom': heard['odom'], 'published': k, 'libs': _libs()}), flush=True)
+    result = {'matched_max': matched, 'forces': sorted(heard['forces']), 'odom': heard['odom'],
+              'published': k, 'libs': _libs()}
+    print(MARK + json.dumps(result), flush=True)
     for ex in executors:
         ex.shutdown()
     for ctx in contexts:
