@@ -612,3 +612,58 @@ def test_a_node_refused_by_sros2_exits_2_with_one_line(secured):
         said[enclave] = ours[0]
     assert 'create_service() failed' in said[f'{ROOT}/teleop']
     assert 'does not exist' in said[f'{ROOT}/nowhere']
+
+
+OTHER = '''
+import time
+import rclpy
+from std_msgs.msg import String
+rclpy.init()
+node = rclpy.create_node('other')
+pub = node.create_publisher(String, 'foo', 10)
+while True:
+    pub.publish(String(data='x'))
+    rclpy.spin_once(node, timeout_sec=0.05)
+'''
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason='recorder.py: the RCLError of a subscription that SROS2 '
+                   'refuses ends the recorder with a traceback (a fix: catch it in '
+                   'Recorder._subscribe, warn once and skip the topic)')
+def test_a_secured_recorder_skips_a_topic_its_enclave_may_not_read(keystore, secured,
+                                                                   tmp_path):
+    """
+    A topic of an enclave added to the keystore, not in the recorder's profile: it goes on.
+
+    ``ros2 security create_enclave`` adds an enclave (sros2's default permissions: anything)
+    whose node publishes ``/foo``; the secured recorder finds it in the graph, is refused its
+    subscription, and must warn (``not recording /foo: ...``) and record the rest instead of
+    dying.
+    """
+    import shutil
+    path = str(tmp_path / 'keystore')
+    shutil.copytree(keystore.path, path)
+    proc = subprocess.run(['ros2', 'security', 'create_enclave', path, f'{ROOT}/other'],
+                          env=keystore.env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    env = dict(secured, ROS_SECURITY_KEYSTORE=path)
+    procs = Processes(tmp_path)
+    try:
+        procs.start('other', [sys.executable, '-c', OTHER, '--ros-args', '--enclave',
+                              f'{ROOT}/other'], env)
+        recorder = procs.start('recorder', command('recorder') + [
+            '--ros-args', '--enclave', f'{ROOT}/recorder', '-p',
+            f"output:={tmp_path / 'other.mcap'}"], dict(env, PYTHONUNBUFFERED='1'))
+        # its warning for a topic it does not record (Recorder._warn_once), or its end
+        said = 'not recording /foo'
+        deadline = time.monotonic() + 60.0
+        while recorder.poll() is None and said not in procs.output('recorder') and \
+                time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert said in procs.output('recorder') and recorder.poll() is None, procs.outputs()
+        procs.stop('recorder')
+        assert recorder.returncode == 0, procs.outputs()
+    finally:
+        procs.stop()
