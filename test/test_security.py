@@ -22,8 +22,9 @@ SROS2: the shipped policy, least privilege, checked against the live graph, and 
   simulator (which the unsecured loop equals, ``test_nodes_equivalence.py``); an unsecured
   process's ``cmd_wrench`` matches no subscriber and moves nothing; a process in a valid
   enclave without the permission cannot create a ``cmd_wrench`` publisher; the recorder and
-  the viewer receive the whole run; a node whose enclave lacks a grant it needs, or whose
-  enclave the keystore lacks, exits 2 with one line.
+  the viewer receive the whole run; ``bringup --enclave`` runs secured to its end; a node
+  whose enclave lacks a grant it needs, or whose enclave the keystore lacks, exits 2 with
+  one line.
 """
 
 import asyncio
@@ -504,6 +505,22 @@ def _stamp_ns(msg):
     return t.sec * 1_000_000_000 + t.nanosec
 
 
+def _equals_offline(messages):
+    """Check a recorded run: every loop topic at each step, the odometry the simulator's."""
+    from mobile_robot_control.nodes.conversions import odom_to_tuple
+    for topic in LOOP_TOPICS:
+        stamps = {_stamp_ns(m) for m in messages.get(f'/{topic}', [])}
+        assert len(stamps) == STEPS, (topic, sorted(messages))
+    odom = {_stamp_ns(m): m for m in messages['/odom']}
+    result = simulate(load_scenario(PAPER), DURATION)
+    stamps = sorted(odom)
+    assert stamps == list(np.round(result.t * 1e9).astype(np.int64))
+    pose_twist = [odom_to_tuple(odom[t]) for t in stamps]
+    np.testing.assert_allclose([p for p, _ in pose_twist], result.pose, atol=TOL, rtol=0)
+    np.testing.assert_allclose([w for _, w in pose_twist], result.twist, atol=TOL, rtol=0)
+    return odom
+
+
 @pytest.mark.ros
 @pytest.mark.slow
 @pytest.mark.timeout(400)
@@ -519,7 +536,6 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
     which hears no odometry. A process in the commander's enclave gets its ``cmd_vel``
     publisher and is refused ``cmd_wrench``.
     """
-    from mobile_robot_control.nodes.conversions import odom_to_tuple
     plain_env = keystore.env  # the wheels' middleware, no security: a plain ROS process
     procs = Processes(tmp_path)
     bag = tmp_path / 'secured.mcap'
@@ -577,22 +593,35 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
     assert plain['odom'] == 0, 'the unsecured listener heard no odometry'
 
     messages = _bag(bag)
-    for topic in LOOP_TOPICS:
-        stamps = {_stamp_ns(m) for m in messages.get(f'/{topic}', [])}
-        assert len(stamps) == STEPS, (topic, sorted(messages))
+    odom = _equals_offline(messages)
     assert all(m.wrench.force.x != FORCE for m in messages['/cmd_wrench'])
-    odom = {_stamp_ns(m): m for m in messages['/odom']}
-    result = simulate(load_scenario(PAPER), DURATION)
-    stamps = sorted(odom)
-    assert stamps == list(np.round(result.t * 1e9).astype(np.int64))
-    pose_twist = [odom_to_tuple(odom[t]) for t in stamps]
-    np.testing.assert_allclose([p for p, _ in pose_twist], result.pose, atol=TOL, rtol=0)
-    np.testing.assert_allclose([w for _, w in pose_twist], result.twist, atol=TOL, rtol=0)
     # the secured viewer drew the run: its states are the recorded odometry, to the end
-    assert len(states) > 3 and round(states[-1]['stamp'] * 1e9) == stamps[-1], states[-3:]
+    assert len(states) > 3 and round(states[-1]['stamp'] * 1e9) == max(odom), states[-3:]
     for s in states:
         m = odom[round(s['stamp'] * 1e9)]
         assert (s['x'], s['y']) == (m.pose.pose.position.x, m.pose.pose.position.y)
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+@pytest.mark.timeout(300)
+def test_bringup_runs_secured_in_its_enclave(secured, tmp_path):
+    """
+    ``bringup --enclave``: one process, one enclave whose profiles cover its five nodes.
+
+    Secured, recording (its recorder is one of its nodes), its path_visualizer in its own
+    enclave (bringup waits until it listens and is recorded): the run ends with exit 0, the
+    bag holds the visualizer's drawings and equals the offline simulator.
+    """
+    bag = tmp_path / 'bringup.mcap'
+    proc = subprocess.run(command('bringup') + [
+        '--enclave', ROOT, '--duration', str(DURATION), '--record', str(bag), '--quiet',
+        '--ros-args', '--params-file', PAPER], env=secured, capture_output=True, text=True,
+        timeout=240)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    messages = _bag(bag)
+    _equals_offline(messages)
+    assert messages.get('/path') and messages.get('/markers'), sorted(messages)
 
 
 @pytest.mark.ros
