@@ -144,8 +144,11 @@ def policy_text(**kwargs):
     root = policy(**kwargs)
     ET.indent(root)
     return ('<?xml version="1.0" encoding="UTF-8"?>\n'
-            '<!-- written by security_policy (mobile_robot_control/security.py): '
-            'docs/security.md -->\n' + ET.tostring(root, encoding='unicode') + '\n')
+            '<!-- SROS2 policy of mobile_robot_control, written by security_policy '
+            '(mobile_robot_control/security.py; docs/security.md). An enclave is per process '
+            '(one DDS participant): one for each node run alone, <root>/<node>, and one for '
+            'bringup, <root>/bringup, with a profile for each node it runs. -->\n'
+            + ET.tostring(root, encoding='unicode') + '\n')
 
 
 def parser():

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- written by security_policy (mobile_robot_control/security.py): docs/security.md -->
+<!-- SROS2 policy of mobile_robot_control, written by security_policy (mobile_robot_control/security.py; docs/security.md). An enclave is per process (one DDS participant): one for each node run alone, <root>/<node>, and one for bringup, <root>/bringup, with a profile for each node it runs. -->
 <policy version="0.2.0">
   <enclaves>
     <enclave path="/mobile_robot_control/bringup">
