@@ -40,6 +40,9 @@ NODE_SERVICES = ('describe_parameters', 'get_parameter_types', 'get_parameters',
                  'set_parameters_atomically')
 
 EFFORT = 'effort_controller/commands'  # the default of the effort_topic parameter
+LIFECYCLE_SERVICES = tuple(f'~/{s}' for s in (
+    'change_state', 'get_available_states', 'get_available_transitions', 'get_state',
+    'get_transition_graph'))
 
 
 class Grants(collections.namedtuple('Grants', 'publish subscribe reply', defaults=((), ()))):
@@ -53,9 +56,11 @@ GRAPH = {
     'kinematic_commander': Grants(publish=('cmd_vel', 'cmd_accel', 'tracking_error',
                                            '/diagnostics'),
                                   subscribe=('reference', 'reference/accel', 'odom')),
+    # a lifecycle node: its state machine's services and transition events
     'dynamic_controller': Grants(publish=('cmd_wrench', EFFORT, 'controller_state',
-                                          '/diagnostics'),
-                                 subscribe=('cmd_vel', 'cmd_accel', 'odom')),
+                                          '/diagnostics', '~/transition_event'),
+                                 subscribe=('cmd_vel', 'cmd_accel', 'odom'),
+                                 reply=LIFECYCLE_SERVICES),
     'plant_simulator': Grants(publish=('odom', 'joint_states', '/clock', '/tf', '/diagnostics'),
                               subscribe=('cmd_wrench', EFFORT)),
     'wheel_odometry': Grants(publish=('odom', '/tf', '/diagnostics'), subscribe=('joint_states',)),

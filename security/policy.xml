@@ -6,9 +6,14 @@
       <profiles>
         <profile node="dynamic_controller" ns="/">
           <services reply="ALLOW">
+            <service>~/change_state</service>
             <service>~/describe_parameters</service>
+            <service>~/get_available_states</service>
+            <service>~/get_available_transitions</service>
             <service>~/get_parameter_types</service>
             <service>~/get_parameters</service>
+            <service>~/get_state</service>
+            <service>~/get_transition_graph</service>
             <service>~/get_type_description</service>
             <service>~/list_parameters</service>
             <service>~/set_parameters</service>
@@ -26,6 +31,7 @@
             <topic>cmd_wrench</topic>
             <topic>controller_state</topic>
             <topic>effort_controller/commands</topic>
+            <topic>~/transition_event</topic>
           </topics>
         </profile>
         <profile node="kinematic_commander" ns="/">
@@ -96,6 +102,7 @@
             <topic>cmd_vel</topic>
             <topic>cmd_wrench</topic>
             <topic>controller_state</topic>
+            <topic>dynamic_controller/transition_event</topic>
             <topic>effort_controller/commands</topic>
             <topic>joint_states</topic>
             <topic>markers</topic>
@@ -141,9 +148,14 @@
       <profiles>
         <profile node="dynamic_controller" ns="/">
           <services reply="ALLOW">
+            <service>~/change_state</service>
             <service>~/describe_parameters</service>
+            <service>~/get_available_states</service>
+            <service>~/get_available_transitions</service>
             <service>~/get_parameter_types</service>
             <service>~/get_parameters</service>
+            <service>~/get_state</service>
+            <service>~/get_transition_graph</service>
             <service>~/get_type_description</service>
             <service>~/list_parameters</service>
             <service>~/set_parameters</service>
@@ -161,6 +173,7 @@
             <topic>cmd_wrench</topic>
             <topic>controller_state</topic>
             <topic>effort_controller/commands</topic>
+            <topic>~/transition_event</topic>
           </topics>
         </profile>
       </profiles>
@@ -269,6 +282,7 @@
             <topic>cmd_vel</topic>
             <topic>cmd_wrench</topic>
             <topic>controller_state</topic>
+            <topic>dynamic_controller/transition_event</topic>
             <topic>effort_controller/commands</topic>
             <topic>joint_states</topic>
             <topic>markers</topic>
