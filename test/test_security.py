@@ -658,9 +658,6 @@ while True:
 
 @pytest.mark.ros
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason='recorder.py: the RCLError of a subscription that SROS2 '
-                   'refuses ends the recorder with a traceback (a fix: catch it in '
-                   'Recorder._subscribe, warn once and skip the topic)')
 def test_a_secured_recorder_skips_a_topic_its_enclave_may_not_read(keystore, secured,
                                                                    tmp_path):
     """

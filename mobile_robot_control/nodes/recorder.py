@@ -254,9 +254,13 @@ class Recorder:
                 return False
         self._channels[topic] = (channel, header_kind(cls), cls)
         callback = functools.partial(self._on_message, *self._channels[topic])
-        self._subscriptions[topic] = self.node.create_subscription(
-            cls, topic, callback, adapt_request_to_offers(infos, self.depth), raw=True,
-            callback_group=self.callback_group)
+        try:
+            self._subscriptions[topic] = self.node.create_subscription(
+                cls, topic, callback, adapt_request_to_offers(infos, self.depth), raw=True,
+                callback_group=self.callback_group)
+        except RuntimeError as e:   # RCLError: SROS2 refuses a topic the enclave may not read
+            self._warn_once(topic, f'the middleware refused the subscription ({one_line(e)})')
+            return False
         self._types[topic] = msgtype
         self.node.get_logger().info(f'recording {topic} ({msgtype})')
         return True
