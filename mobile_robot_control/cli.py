@@ -26,6 +26,7 @@ import math
 import os
 import sys
 
+from .analysis.files import UsageError
 from .core import params as P
 from .core.dynamic import CONTROLLERS
 from .core.errors import ParameterError
@@ -37,22 +38,6 @@ from .paths import config_dirs
 DEFAULT_DURATION_S = 60.0
 EXIT_DIVERGED = 1
 EXIT_USAGE = 2
-
-
-class UsageError(Exception):
-    """A command-line value that cannot be used (reported in one line, exit code 2)."""
-
-
-def write_text(path, text):
-    """Write ``text`` to ``path`` (its folder made); say so on stderr; UsageError if not."""
-    parent = os.path.dirname(os.path.abspath(path))
-    try:
-        os.makedirs(parent, exist_ok=True)
-        with open(path, 'w', encoding='utf-8') as f:
-            f.write(text)
-    except OSError as e:
-        raise UsageError(f'cannot write {path}: {e.strerror or e}') from None
-    print(f'wrote {path}', file=sys.stderr, flush=True)
 
 
 def resolve_scenario(name):

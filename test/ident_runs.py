@@ -18,7 +18,7 @@ from mobile_robot_control.core.model import wheel_speeds, wheel_torques
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import build_loop, closed_loop, period_ns
 from mobile_robot_control.core.frames import yaw_to_quaternion
-from mobile_robot_control.nodes.cdr import OdometryWriter, VectorsWriter
+from mobile_robot_control.bag.cdr import OdometryWriter, VectorsWriter
 from mobile_robot_control.nodes.conversions import ns_to_stamp
 from mobile_robot_control.nodes.qos import LOOP_QOS
 import numpy as np
@@ -92,7 +92,7 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0):
     ref_cdr = OdometryWriter('odom', 'reference')
     vectors_cdr = VectorsWriter('base_link')
     with BagWriter(path, overwrite=True) as bag:
-        # the bytes of the nodes' own writers (nodes.cdr; test_cdr.py checks them against
+        # the bytes of the nodes' own writers (bag.cdr; test_cdr.py checks them against
         # rclpy's serialization), as the nodes publish them; joint_states through rclpy
         channels = {topic: bag.add_channel(topic, msgtype, qos) for topic, msgtype in (
             ('/joint_states', 'sensor_msgs/msg/JointState'), ('/odom', 'nav_msgs/msg/Odometry'),

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The CDR readers and writers of the loop (nodes/cdr.py) against rclpy's own serialization.
+The CDR readers and writers of the loop (bag/cdr.py) against rclpy's own serialization.
 
 Both ways, on messages drawn by hypothesis (frames of every length, so every padding;
 numbers of every magnitude): what ``rclpy.serialization.serialize_message`` writes, the
@@ -21,7 +21,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from mobile_robot_control.nodes import cdr
+from mobile_robot_control.bag import cdr
 
 FRAMES = st.text(alphabet='abcdefghijklmnopqrstuvwxyz_/0123456789', min_size=0, max_size=23)
 NUMBERS = st.floats(allow_nan=False, width=64)

@@ -3,7 +3,7 @@
 """
 What a viewer draws, without ROS: the thinned, bounded path (Trail) and the robot's shapes.
 
-And the CDR reader of the observers (``nodes/cdr.py``) against rclpy's own serialisation.
+And the CDR reader of the observers (``bag/cdr.py``) against rclpy's own serialisation.
 """
 
 import math
@@ -15,7 +15,7 @@ import pytest
 from rclpy.serialization import serialize_message
 
 from mobile_robot_control.core.view import cart_shapes, robot_shapes, Trail
-from mobile_robot_control.nodes.cdr import odometry_from_cdr
+from mobile_robot_control.bag.cdr import odometry_from_cdr
 
 
 def _offer_all(trail, poses):

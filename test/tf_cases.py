@@ -228,7 +228,7 @@ def test_transform_writer_bytes_are_the_tf_message(frame, child):
     from rclpy.serialization import deserialize_message
     from tf2_msgs.msg import TFMessage
 
-    from mobile_robot_control.nodes.cdr import TransformWriter
+    from mobile_robot_control.bag.cdr import TransformWriter
     pose = (1.5, -2.25, 0.0, 0.0, 0.0, math.sin(0.3), math.cos(0.3))
     data = TransformWriter(frame, child).pack(7_000_000_123, pose)
     t = TransformStamped()

@@ -37,15 +37,15 @@ import sys
 
 import numpy as np
 
+from .files import UsageError, write_text
+from ..bag.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
 from ..bag.reader import BagError, channels, read_parsed
-from ..cli import UsageError, write_text
 from ..core import identify as ID
 from ..core.dynamic import NominalParams
 from ..core.errors import ParameterError
 from ..core.model import generalized_force
 from ..core.param_file import scenario_text
 from ..core.scenario import load_scenario, ScenarioError
-from ..nodes.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
 
 EXIT_NOT_IDENTIFIED = 1
 EXIT_USAGE = 2
@@ -134,7 +134,7 @@ def _wrench_pair(data):
 
 
 def _read_odom(path, odom_topic, wrench_topic):
-    # the numbers straight from the CDR bytes (nodes/cdr.py): deserialising each message
+    # the numbers straight from the CDR bytes (bag/cdr.py): deserialising each message
     # into rclpy objects was most of the time of an identification
     items = {odom_topic: [], wrench_topic: []}
     for log_ns, topic, (stamp, values) in read_parsed(

@@ -20,19 +20,19 @@ import shutil
 
 import numpy as np
 
+from ..bag.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
 from ..bag.reader import channels, normalize_topic, read_parsed
+from ..core.frames import quaternion_to_yaw
 from ..core.metrics import compute_metrics, format_table
 from ..core.model import RobotParams, wheel_torques
-from ..nodes.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
-from ..nodes.conversions import view_to_tuple
 
 LOOP_TOPICS = ('odom', 'reference', 'cmd_vel', 'cmd_wrench', 'controller_state')
 
 
 def _pose_twist(data):
     view = odometry_from_cdr(data)
-    pose, twist = view_to_tuple(view)
-    return view.stamp_ns, (*pose, *twist)
+    (x, y, _), q = view.position, view.orientation
+    return view.stamp_ns, (x, y, quaternion_to_yaw(*q), *view.twist)
 
 
 def _planar(data):
@@ -71,7 +71,7 @@ def series_from_bag(path, namespace='', robot=None):
     ns = namespace.rstrip('/')
     topics = {f'{ns}/{name}': name for name in LOOP_TOPICS}
     data = {name: {} for name in LOOP_TOPICS}
-    # the numbers straight from the CDR bytes (nodes/cdr.py), as identify reads them
+    # the numbers straight from the CDR bytes (bag/cdr.py), as identify reads them
     for _, topic, (stamp, values) in read_parsed(
             path, {topic: _READERS[name] for topic, name in topics.items()}):
         data[topics[topic]][stamp] = values

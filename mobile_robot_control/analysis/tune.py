@@ -56,9 +56,9 @@ import time
 import numpy as np
 
 from .distributed import ClusterError, log
+from .files import UsageError, write_text
 from .montecarlo import add_cluster_options, draw_plants, load_ranges, RangesError, \
     runner_of, scaled_ranges
-from ..cli import UsageError, write_text
 from ..core.errors import ParameterError
 from ..core.scenario import load_scenario, ScenarioError
 from ..paths import config_dir

@@ -35,10 +35,6 @@ from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
 from mcap.records import Channel, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import StreamReader
-from rclpy.duration import Duration
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, \
-    ReliabilityPolicy
-from rclpy.serialization import deserialize_message
 import yaml
 
 from .schema import DURABILITY_NAMES, HISTORY_NAMES, LIVELINESS_NAMES, message_class, \
@@ -62,7 +58,7 @@ class BagWarning(UserWarning):
 
 
 class ChannelInfo(NamedTuple):
-    """One channel (topic) of a bag."""
+    """One channel (topic) of a bag; ``qos_profiles``: its :class:`QosSettings`."""
 
     id: int
     topic: str
@@ -133,28 +129,48 @@ def _damaged(path, exc):
 
 # --- QoS -------------------------------------------------------------------------------------
 
-def _policy(enum, names, value, key):
+class QosSettings(NamedTuple):
+    """
+    One ``offered_qos_profiles`` entry, as plain numbers (no rclpy needed to read a bag).
+
+    Policies are rmw's enum values (which compare equal to rclpy's ``IntEnum`` policies);
+    durations are integer nanoseconds. :func:`parse_qos_profile` makes the rclpy profile.
+    """
+
+    history: int
+    depth: int
+    reliability: int
+    durability: int
+    deadline_ns: int
+    lifespan_ns: int
+    liveliness: int
+    liveliness_lease_duration_ns: int
+    avoid_ros_namespace_conventions: bool
+
+
+def _unknown(names):
+    return next(number for number, name in names.items() if name == 'unknown')
+
+
+def _policy(names, value, key):
     if isinstance(value, bool):
         raise ValueError(f'{key}: expected a policy, got {value!r}')
     if isinstance(value, int):
-        try:
-            return enum(value)
-        except ValueError:
-            return enum.UNKNOWN
+        return value if value in names else _unknown(names)
     if isinstance(value, str):
         wanted = value.strip().lower()
         for number, name in names.items():
             if name == wanted:
-                return enum(number)
+                return number
         if wanted.isdigit():
-            return _policy(enum, names, int(wanted), key)
-        return enum.UNKNOWN
+            return _policy(names, int(wanted), key)
+        return _unknown(names)
     raise ValueError(f'{key}: expected a policy, got {value!r}')
 
 
 def _duration(value, key):
     if value is None:
-        return Duration()
+        return 0
     if not isinstance(value, dict):
         raise ValueError(f'{key}: expected {{sec, nsec}}, got {value!r}')
     sec = int(value.get('sec', 0))
@@ -162,41 +178,34 @@ def _duration(value, key):
     ns = sec * 1_000_000_000 + nsec
     if (sec, nsec) in _FOXY_INFINITE or ns >= RMW_DURATION_INFINITE_NS:
         ns = RMW_DURATION_INFINITE_NS
-    return Duration(nanoseconds=max(ns, 0))
+    return max(ns, 0)
 
 
-def parse_qos_profile(fields):
+def qos_settings(fields):
     """
-    Return the rclpy ``QoSProfile`` of one ``offered_qos_profiles`` entry (a dict).
+    Return the :class:`QosSettings` of one ``offered_qos_profiles`` entry (a dict).
 
     Policies may be rmw names (``reliable``, metadata v9 / Jazzy) or integers (older bags).
     """
     if not isinstance(fields, dict):
         raise ValueError(f'expected a mapping, got {fields!r}')
-    kwargs = dict(
-        history=_policy(HistoryPolicy, HISTORY_NAMES, fields.get('history', 1), 'history'),
+    return QosSettings(
+        history=_policy(HISTORY_NAMES, fields.get('history', 1), 'history'),
         depth=int(fields.get('depth', 0) or 0),
-        reliability=_policy(ReliabilityPolicy, RELIABILITY_NAMES,
-                            fields.get('reliability', 0), 'reliability'),
-        durability=_policy(DurabilityPolicy, DURABILITY_NAMES,
-                           fields.get('durability', 0), 'durability'),
-        deadline=_duration(fields.get('deadline'), 'deadline'),
-        lifespan=_duration(fields.get('lifespan'), 'lifespan'),
-        liveliness=_policy(LivelinessPolicy, LIVELINESS_NAMES,
-                           fields.get('liveliness', 0), 'liveliness'),
-        liveliness_lease_duration=_duration(fields.get('liveliness_lease_duration'),
-                                            'liveliness_lease_duration'),
+        reliability=_policy(RELIABILITY_NAMES, fields.get('reliability', 0), 'reliability'),
+        durability=_policy(DURABILITY_NAMES, fields.get('durability', 0), 'durability'),
+        deadline_ns=_duration(fields.get('deadline'), 'deadline'),
+        lifespan_ns=_duration(fields.get('lifespan'), 'lifespan'),
+        liveliness=_policy(LIVELINESS_NAMES, fields.get('liveliness', 0), 'liveliness'),
+        liveliness_lease_duration_ns=_duration(fields.get('liveliness_lease_duration'),
+                                               'liveliness_lease_duration'),
         avoid_ros_namespace_conventions=bool(
             fields.get('avoid_ros_namespace_conventions', False)))
-    with warnings.catch_warnings():
-        # A discovered profile has keep_last/unknown history with depth 0: keep it as stored.
-        warnings.simplefilter('ignore')
-        return QoSProfile(**kwargs)
 
 
-def parse_qos_profiles(text):
+def qos_settings_list(text):
     """
-    Return the list of rclpy ``QoSProfile`` of an ``offered_qos_profiles`` YAML text.
+    Return the :class:`QosSettings` of an ``offered_qos_profiles`` YAML text.
 
     Accepts Jazzy's string enums and the older integer enums; ``''`` and ``[]`` give ``[]``.
     Raises ``ValueError`` on text that is not such a list.
@@ -211,7 +220,32 @@ def parse_qos_profiles(text):
         return []
     if not isinstance(data, list):
         raise ValueError('offered_qos_profiles is not a list')
-    return [parse_qos_profile(d) for d in data]
+    return [qos_settings(d) for d in data]
+
+
+def parse_qos_profile(fields):
+    """Return the rclpy ``QoSProfile`` of one ``offered_qos_profiles`` entry (a dict)."""
+    from rclpy.duration import Duration
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, \
+        ReliabilityPolicy
+    q = fields if isinstance(fields, QosSettings) else qos_settings(fields)
+    kwargs = dict(
+        history=HistoryPolicy(q.history), depth=q.depth,
+        reliability=ReliabilityPolicy(q.reliability), durability=DurabilityPolicy(q.durability),
+        deadline=Duration(nanoseconds=q.deadline_ns),
+        lifespan=Duration(nanoseconds=q.lifespan_ns),
+        liveliness=LivelinessPolicy(q.liveliness),
+        liveliness_lease_duration=Duration(nanoseconds=q.liveliness_lease_duration_ns),
+        avoid_ros_namespace_conventions=q.avoid_ros_namespace_conventions)
+    with warnings.catch_warnings():
+        # A discovered profile has keep_last/unknown history with depth 0: keep it as stored.
+        warnings.simplefilter('ignore')
+        return QoSProfile(**kwargs)
+
+
+def parse_qos_profiles(text):
+    """Return the rclpy ``QoSProfile`` list of an ``offered_qos_profiles`` YAML text."""
+    return [parse_qos_profile(q) for q in qos_settings_list(text)]
 
 
 # --- file access -----------------------------------------------------------------------------
@@ -419,7 +453,7 @@ def _scan(bag, recover, schemas, chans):
 def _channel_info(channel, schema, count, warn):
     text = channel.metadata.get('offered_qos_profiles', '')
     try:
-        profiles = tuple(parse_qos_profiles(text))
+        profiles = tuple(qos_settings_list(text))
     except ValueError as e:
         warn(f'{channel.topic}: unreadable offered_qos_profiles ({one_line(e)})')
         profiles = ()
@@ -567,7 +601,7 @@ def read_parsed(path, parsers):
     Return ``[(log_time_ns, topic, parsed), ...]`` of the topics of ``parsers``, by log time.
 
     ``parsers``: ``{topic: (msgtype, parse)}``, topics with a leading ``/``; ``parse`` turns
-    a message's CDR bytes into what the caller uses (the readers of ``nodes/cdr.py``), with
+    a message's CDR bytes into what the caller uses (the readers of :mod:`.cdr`), with
     no rclpy message object built. Read in file order and sorted stably by log time: the
     order of :func:`read_raw` (whose merge of the chunks breaks ties by file position),
     without the merge. A message of another type, or bytes that ``parse`` refuses
@@ -597,6 +631,7 @@ def read_messages(path, topics=None, start_time_ns=None, recover=False, on_skip=
     the arguments. A channel whose type is not installed, or not CDR, is skipped with one
     call ``on_skip(topic, msgtype, reason)`` (default: a warning, see ``on_warning``).
     """
+    from rclpy.serialization import deserialize_message
     warn = on_warning or _warn
 
     def skip(topic, msgtype, reason):

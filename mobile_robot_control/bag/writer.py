@@ -20,7 +20,6 @@ import threading
 import time
 
 from mcap.writer import CompressionType, IndexType, LIBRARY_IDENTIFIER, Writer
-from rclpy.serialization import serialize_message
 
 from .schema import message_definition, qos_profiles_to_yaml, type_hash, type_name_of
 from ..text import one_line
@@ -182,6 +181,7 @@ class BagWriter:
     def write_message(self, topic, message, log_time_ns, publish_time_ns=None,
                       qos_profiles=()):
         """Serialize an rclpy message and write it, adding the channel when it is new."""
+        from rclpy.serialization import serialize_message
         with self._lock:
             cid = self.channel_id(topic)
             if cid is None:

@@ -46,7 +46,7 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
+from ..bag.cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
 from .conversions import finite, set_stamp
 from .effort import EffortInterface
 from .diagnostics import merge_status
@@ -99,7 +99,7 @@ class DynamicControllerNode(LoopNode):
         self._writers = Writers(VectorsWriter)
         self._state_msg = JointState(name=STATE_NAMES)
         inputs = input_qos(self.lockstep)
-        # raw: the numbers read from the CDR bytes, no message objects (nodes/cdr.py)
+        # raw: the numbers read from the CDR bytes, no message objects (bag/cdr.py)
         self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs, raw=True)
         self.create_subscription(AccelStamped, 'cmd_accel', self._on_accel, inputs, raw=True)
         self.create_subscription(Odometry, 'odom', self._on_odom, inputs, raw=True)

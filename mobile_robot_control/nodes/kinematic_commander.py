@@ -23,7 +23,7 @@ from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 
-from .cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
+from ..bag.cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
 from .conversions import finite, set_stamp, view_to_tuple
 from .diagnostics import merge_status
 from .executor import run
@@ -58,7 +58,7 @@ class KinematicCommanderNode(LoopNode):
         self._writers = Writers(VectorsWriter)
         self._err = Vector3Stamped()
         inputs = input_qos(self.lockstep)
-        # raw: the numbers read from the CDR bytes, no message objects (nodes/cdr.py)
+        # raw: the numbers read from the CDR bytes, no message objects (bag/cdr.py)
         self.create_subscription(Odometry, 'reference', self._on_reference, inputs, raw=True)
         self.create_subscription(AccelStamped, 'reference/accel', self._on_accel, inputs,
                                  raw=True)

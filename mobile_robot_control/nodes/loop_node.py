@@ -80,7 +80,7 @@ class LoopNode(StartupParameters, Node):
 
     def read_cdr(self, topic, reader, data):
         """
-        Return ``reader(data)`` of a raw subscription's bytes (``nodes.cdr``), or ``None``.
+        Return ``reader(data)`` of a raw subscription's bytes (``bag.cdr``), or ``None``.
 
         Bytes a reader cannot read are dropped and counted (DDS delivers only well-formed
         samples of the topic's type between ROS nodes: this is a guard, not a path).

@@ -31,7 +31,7 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .cdr import odometry_from_cdr
+from ..bag.cdr import odometry_from_cdr
 from .conversions import NS_PER_S
 from .executor import run
 from .inputs import MAX_POSITION_M

@@ -18,7 +18,7 @@ from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
-from .cdr import clock_from_cdr, OdometryWriter, VectorsWriter, Writers
+from ..bag.cdr import clock_from_cdr, OdometryWriter, VectorsWriter, Writers
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED
@@ -52,7 +52,7 @@ class ReferenceCartNode(LoopNode):
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
                                                LOOP_QOS)
-        # reference and reference/accel: CDR bytes from templates of the frames (nodes/cdr.py)
+        # reference and reference/accel: CDR bytes from templates of the frames (bag/cdr.py)
         self._ref_writers = Writers(OdometryWriter)
         self._accel_writers = Writers(VectorsWriter)
         stamped = self.params.values['teleop_stamped']

@@ -13,7 +13,7 @@ A repeated stamp (a lockstep plant re-sending its state while it waits, wheel_od
 answering it) is not sent again: tf2 would drop it with a ``TF_REPEATED_DATA`` warning.
 """
 
-from .cdr import NS_PER_S, TransformWriter, Writers
+from ..bag.cdr import NS_PER_S, TransformWriter, Writers
 from .qos import LOOP_QOS
 
 # what tf2_ros's TransformBroadcaster offers (DynamicBroadcasterQoS): reliable, volatile,
