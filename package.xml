@@ -31,6 +31,8 @@
   <!-- path_visualizer's markers -->
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <!-- identify's least squares and statistics -->
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- the figures; it brings pillow (python3-pil), which the comparison uses when present -->

@@ -3,10 +3,11 @@
 """
 The benchmark's peers (python-control, scipy) compute the same closed loop as simulate().
 
-``control`` and ``scipy`` are benchmark-only dependencies (``benchmarks/requirements.txt``):
-without them these tests skip. Tolerance (``benchmarks/peers.py``): position and yaw within
-1e-4 (m, rad), twist within 1e-3 (m/s, rad/s) at every control instant; the peers integrate
-with their own adaptive RK45 (rtol 1e-6, atol 1e-9), we with fixed-step RK4 at 1 kHz.
+``control`` is a benchmark-only dependency (``benchmarks/requirements.txt``; scipy is
+the package's own): without it its test skips. Tolerance (``benchmarks/peers.py``): position
+and yaw within 1e-4 (m, rad), twist within 1e-3 (m/s, rad/s) at every control instant; the
+peers integrate with their own adaptive RK45 (rtol 1e-6, atol 1e-9), we with fixed-step RK4
+at 1 kHz.
 """
 
 import os
@@ -35,8 +36,6 @@ def scenario_and_ours():
 
 def test_scipy_peer_equals_ours(scenario_and_ours):
     """solve_ivp per control period reproduces simulate() within the stated tolerance."""
-    pytest.importorskip('scipy', reason='scipy is a benchmark-only dependency '
-                                        '(pip install -r benchmarks/requirements.txt)')
     scenario, ours = scenario_and_ours
     dev = peers.deviation(ours, peers.run_scipy(scenario, DURATION))
     assert peers.agrees(dev), f'deviation (position, yaw, twist) = {dev}'

@@ -35,6 +35,7 @@ KEY_OF_MODULE = {
     'tf2_msgs': 'tf2_msgs', 'launch': 'launch', 'launch_ros': 'launch_ros',
     'visualization_msgs': 'visualization_msgs',
     'numpy': 'python3-numpy', 'numba': 'python3-numba', 'yaml': 'python3-yaml',
+    'scipy': 'python3-scipy',
     'matplotlib': 'python3-matplotlib',
     'PIL': 'python3-matplotlib',  # optional (compare.py); Ubuntu's matplotlib depends on it
     # the tests

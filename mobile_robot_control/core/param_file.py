@@ -6,8 +6,9 @@ Several parameter files as one: what ``--params-file a --params-file b`` gives t
 rcl applies the files in order, each as :mod:`.scenario` reads one, a later file's value
 overriding an earlier one's (whatever their sections: a later ``/**`` overrides an earlier
 node section). :func:`load_scenarios` reads them so for the offline simulator, and
-:func:`scenario_text` writes a :class:`~.scenario.Scenario` back as one parameter file
-(every node's every value, doubles as doubles), for the executables that take one file.
+:func:`sections_text` writes one (the package's one writer): :func:`scenario_text` a whole
+:class:`~.scenario.Scenario` (every node's every value, doubles as doubles), for the
+executables that take one file; ``identify`` and ``tune`` what they found.
 """
 
 import math
@@ -91,6 +92,30 @@ def _lines(tree, indent):
     return out
 
 
+def sections_text(sections, header=()):
+    """
+    Return a ROS parameter file of ``{section: {parameter: value}}`` (dotted names nested).
+
+    The one writer of the package's parameter files: ``header`` lines become comments
+    first; every value is written as rcl reads it back with its type (:func:`format_value`:
+    doubles as doubles).
+
+    >>> print(sections_text({'/**': {'nominal.mass': 65.0}}, ['made here']))
+    # made here
+    /**:
+      ros__parameters:
+        nominal:
+          mass: 65.0
+    <BLANKLINE>
+    """
+    lines = [f'# {line}'.rstrip() for line in header]
+    for key, values in sections.items():
+        lines += [f'{key}:', '  ros__parameters:']
+        lines += _lines(_nested(values), 4)
+        lines.append('')
+    return '\n'.join(lines)
+
+
 def scenario_text(scenario, header=(), namespace=''):
     """
     Return a parameter file with every node's values of ``scenario`` (nested keys).
@@ -98,11 +123,6 @@ def scenario_text(scenario, header=(), namespace=''):
     ``header``: comment lines to put first; ``namespace`` prefixes each section
     (``/robot_0/plant_simulator``).
     """
-    lines = [f'# {line}'.rstrip() for line in header]
     ns = namespace.strip('/')
-    for node, values in scenario.values.items():
-        key = f'/{ns}/{node}' if ns else node
-        lines += [f'{key}:', '  ros__parameters:']
-        lines += _lines(_nested(values), 4)
-        lines.append('')
-    return '\n'.join(lines)
+    return sections_text({(f'/{ns}/{node}' if ns else node): values
+                          for node, values in scenario.values.items()}, header)
