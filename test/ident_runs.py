@@ -13,6 +13,7 @@ noise reaches the commands.
 """
 
 from mobile_robot_control.bag.writer import BagWriter
+from mobile_robot_control.core.description import describe, TOPIC
 from mobile_robot_control.core.dynamic import DynamicController
 from mobile_robot_control.core.model import wheel_speeds, wheel_torques
 from mobile_robot_control.core.scenario import load_scenario
@@ -20,10 +21,12 @@ from mobile_robot_control.core.simulate import build_loop, closed_loop, period_n
 from mobile_robot_control.core.frames import yaw_to_quaternion
 from mobile_robot_control.bag.cdr import OdometryWriter, VectorsWriter
 from mobile_robot_control.nodes.conversions import ns_to_stamp
+from mobile_robot_control.nodes.description import DESCRIPTION_QOS
 from mobile_robot_control.nodes.qos import LOOP_QOS
 import numpy as np
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 EXCITATION = dict(shape='excitation', v_r=0.0, speed_amplitude=0.6, yaw_rate_amplitude=0.8,
                   period_s=60.0, initial_pose_r=[0.0, 0.0, 0.0])
@@ -70,14 +73,20 @@ def scenario_for(path, reference=None, **plant):
     return scenario
 
 
-def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0):
+LOOP_TOPICS = ('/joint_states', '/odom', '/reference', '/cmd_vel', '/cmd_wrench')
+
+
+def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics=LOOP_TOPICS,
+               description=True):
     """
     Run ``scenario`` for ``duration_s`` offline and write its topics to the MCAP ``path``.
 
     Stamps (header and ``log_time``) are the lockstep times ``k / control_rate_hz``.
     ``odom_noise``: std of white noise on the odometry's ``(v, w)`` [m/s, rad/s], seen by
     the controller and recorded (``joint_states`` velocities follow from the same noisy
-    twist). Returns the number of control periods written.
+    twist). ``topics``: those of :data:`LOOP_TOPICS` to write; ``description``: the plant's
+    description first, as the plant node latches it (``nodes/description.py``). Returns the
+    number of control periods written.
     """
     cart, gains, ctrl_cfg, plant = build_loop(scenario)
     noisy = NoisyOdometry(plant, np.asarray(odom_noise, dtype=float), seed)
@@ -98,7 +107,11 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0):
             ('/joint_states', 'sensor_msgs/msg/JointState'), ('/odom', 'nav_msgs/msg/Odometry'),
             ('/reference', 'nav_msgs/msg/Odometry'),
             ('/cmd_vel', 'geometry_msgs/msg/TwistStamped'),
-            ('/cmd_wrench', 'geometry_msgs/msg/WrenchStamped'))}
+            ('/cmd_wrench', 'geometry_msgs/msg/WrenchStamped')) if topic in topics}
+        if description:
+            text = describe(scenario.values['plant_simulator'])
+            latched = bag.add_channel(f'/{TOPIC}', 'std_msgs/msg/String', [DESCRIPTION_QOS])
+            bag.write(latched, serialize_message(String(data=text)), 0, 0)
 
         def pose7(pose):
             return (float(pose[0]), float(pose[1]), 0.0) + yaw_to_quaternion(pose[2])
@@ -127,7 +140,8 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0):
                                                          float(wc)))),
                     ('/cmd_wrench', vectors_cdr.pack(t_ns, (float(force), 0.0, 0.0, 0.0, 0.0,
                                                             float(torque))))):
-                bag.write(channels[topic], data, t_ns, t_ns)
+                if topic in channels:
+                    bag.write(channels[topic], data, t_ns, t_ns)
 
         closed_loop(cart, gains, ctrl, noisy, steps, dt_ns, sink, r, half,
                     ctrl_cfg.kind == 'kinematic')

@@ -20,6 +20,7 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 from mobile_robot_control.bag import cdr
 
@@ -96,6 +97,14 @@ def test_clock_both_ways(stamp):
     ns = stamp[0] * 1_000_000_000 + stamp[1]
     assert cdr.clock_from_cdr(serialize_message(m)) == ns
     assert deserialize_message(cdr.clock_bytes(ns), Clock) == m
+
+
+@given(st.text(st.characters(exclude_categories=('Cs',), exclude_characters='\x00'), max_size=300))
+def test_string_reader_reads_what_rclpy_writes(text):
+    """std_msgs/String (the plant's description): any text a ROS string holds (no NUL)."""
+    assert cdr.string_from_cdr(serialize_message(String(data=text))) == text
+    with pytest.raises((ValueError, struct.error)):
+        cdr.string_from_cdr(serialize_message(String(data=text))[:-1 - len(text.encode())])
 
 
 def test_one_writer_packs_many_messages_and_keeps_none_of_the_last():

@@ -149,6 +149,13 @@ def joint_state_from_cdr(data):
     return JointStateView(stamp, frame_id, tuple(names), position, velocity, effort)
 
 
+def string_from_cdr(data):
+    """Return the text of the CDR bytes of a ``std_msgs/String``."""
+    if len(data) < 8:
+        raise ValueError('CDR data shorter than a std_msgs/String')
+    return _string_end(data, 4, bool(data[1] & 1))[0]
+
+
 def clock_from_cdr(data):
     """Return the time [ns] of the CDR bytes of a ``rosgraph_msgs/Clock``."""
     if len(data) < 12:

@@ -304,33 +304,42 @@ def read_param_file(path):
     ``None`` is a value that is not set (``[]``). Raise :class:`ScenarioError` for a file
     that ROS refuses (or would read in a way that depends on rcl's internals).
     """
+    try:
+        with open(path, encoding='utf-8') as f:
+            text = f.read()
+    except OSError as e:
+        raise ScenarioError(f'cannot read scenario {path}: {e.strerror or e}') from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f'{path} is not valid YAML (not UTF-8 text)') from None
+    return read_param_text(text, path)
+
+
+def read_param_text(text, where):
+    """:func:`read_param_file` of a parameter file's ``text``; ``where`` names it in errors."""
     out = {}
     loader = None
     try:
-        with open(path, encoding='utf-8') as f:
-            loader = _Composer(f)
-            documents = 0
-            while loader.check_node():
-                doc = loader.get_node()
-                documents += 1
-                if not isinstance(doc, yaml.MappingNode):
-                    raise ScenarioError(
-                        f'{path}: expected "node_name: ros__parameters: ..." sections')
-                _sections(doc, '', out)
-    except OSError as e:
-        raise ScenarioError(f'cannot read scenario {path}: {e.strerror or e}') from None
+        loader = _Composer(text)
+        documents = 0
+        while loader.check_node():
+            doc = loader.get_node()
+            documents += 1
+            if not isinstance(doc, yaml.MappingNode):
+                raise ScenarioError(
+                    f'{where}: expected "node_name: ros__parameters: ..." sections')
+            _sections(doc, '', out)
     except yaml.YAMLError as e:
         mark = getattr(e, 'problem_mark', None)
-        where = f' (line {mark.line + 1})' if mark else ''
-        raise ScenarioError(f'{path} is not valid YAML{where}') from None
+        line = f' (line {mark.line + 1})' if mark else ''
+        raise ScenarioError(f'{where} is not valid YAML{line}') from None
     except _Refused as e:
-        where = f', line {e.line}' if e.line else ''
-        raise ScenarioError(f'{path}{where}: {e.reason}') from None
+        line = f', line {e.line}' if e.line else ''
+        raise ScenarioError(f'{where}{line}: {e.reason}') from None
     finally:
         if loader is not None:
             loader.dispose()
     if not documents:
-        raise ScenarioError(f'{path}: expected "node_name: ros__parameters: ..." sections')
+        raise ScenarioError(f'{where}: expected "node_name: ros__parameters: ..." sections')
     return out
 
 

@@ -89,6 +89,10 @@ class PlantSimulatorNode(LoopNode):
         # /tf first and /clock last: a recorder that waits for /clock (loop.launch.py) has
         # seen every other publisher of the plant by then
         self.tf_publisher = TfPublisher(self, values['publish_tf'])
+        # the robot's own description, latched for a recorder started at any time: what
+        # identify takes the wheel geometry and the motor limit from (nodes/description.py)
+        from .description import publish_description
+        self.pub_description = publish_description(self, values)
         # lockstep start: on the middleware's matched events (a subscriber of odom, a
         # publisher of the command), not by polling the graph
         matched = PublisherEventCallbacks(matched=self._on_matched, use_default_callbacks=False)
