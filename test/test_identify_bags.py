@@ -180,9 +180,10 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path):
             w.write_message(topic, String(data='x'), 1000)
     text = tmp_path / 'not.mcap'
     text.write_text('hello')
-    for args, message in (([chatter], 'no /odom with /cmd_wrench, nor /joint_states'),
-                          ([wrong], '/odom is std_msgs/msg/String, not nav_msgs/msg/Odometry'),
-                          ([wrong, '--source', 'joint_states'],
+    for args, message in (([chatter], 'no /joint_states, nor /odom with /cmd_wrench'),
+                          ([wrong, '--source', 'odom'],
+                           '/odom is std_msgs/msg/String, not nav_msgs/msg/Odometry'),
+                          ([wrong],
                            '/joint_states is std_msgs/msg/String, not sensor_msgs/msg/JointState'),
                           ([chatter, '--source', 'odom'], 'no /odom or /cmd_wrench messages'),
                           ([text], 'not an MCAP file'),

@@ -11,7 +11,6 @@ bags are the lockstep loop run offline in the nodes' message types (``ident_runs
 the plant's description latched as the plant node publishes it, or without it.
 """
 
-import os
 import subprocess
 
 from entry_points import command, source_env
@@ -73,7 +72,7 @@ DURATION_S = 30.0
 
 @pytest.fixture(scope='module')
 def files(tmp_path_factory):
-    """The scenario files and the bags: ``{name: path}``."""
+    """Write the scenario files and record the bags: ``{name: path}``."""
     d = tmp_path_factory.mktemp('platform')
     out = {}
     for name, text in (('platform', PLATFORM), ('standing', STANDING),
@@ -104,15 +103,15 @@ def _identify(capsys, *args):
     return code, out, err.strip().splitlines()
 
 
-def _close(ident_file, true_model, tmp_path=None):
+def _close(ident_file, true_model):
     nominal = load_scenario(str(ident_file)).controller().nominal
     assert nominal.mass == pytest.approx(true_model['m'], rel=0.03)
     assert nominal.inertia == pytest.approx(true_model['I'], rel=0.05)
     assert nominal.com_offset == pytest.approx(true_model['d'], rel=0.05)
 
 
-def test_by_default_what_the_wheels_received_and_saturation_is_named(files, true_model,
-                                                                      capsys, tmp_path):
+def test_by_default_what_the_wheels_received_and_saturation_is_named(
+        files, true_model, capsys, tmp_path):
     """The default source is the wheels' efforts; the saturated start is left out, named."""
     out = tmp_path / 'identified.yaml'
     code, text, err = _identify(capsys, files['run'], '--out', out)
@@ -124,8 +123,8 @@ def test_by_default_what_the_wheels_received_and_saturation_is_named(files, true
     _close(out, true_model)
 
 
-def test_the_commanded_wrench_is_clipped_to_the_known_motors(files, true_model, capsys,
-                                                               tmp_path):
+def test_the_commanded_wrench_is_clipped_to_the_known_motors(
+        files, true_model, capsys, tmp_path):
     """``--source odom``: what was commanded, with the samples beyond the motors left out."""
     out = tmp_path / 'identified.yaml'
     code, text, err = _identify(capsys, files['run'], '--source', 'odom', '--out', out)
@@ -135,8 +134,8 @@ def test_the_commanded_wrench_is_clipped_to_the_known_motors(files, true_model, 
     _close(out, true_model)
 
 
-def test_the_scenario_gives_the_robots_own_geometry_not_the_controllers(files, true_model,
-                                                                          capsys, tmp_path):
+def test_the_scenario_gives_the_robots_own_geometry_not_the_controllers(
+        files, true_model, capsys, tmp_path):
     out = tmp_path / 'identified.yaml'
     code, text, err = _identify(capsys, files['run_undescribed'], '--source', 'joint_states',
                                 '--scenario', files['platform'], '--out', out)

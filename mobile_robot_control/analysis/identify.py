@@ -6,28 +6,44 @@
 Usage::
 
     identify RUN.mcap [--out identified.yaml] [--namespace NS] [--coulomb-speed S]
-             [--source auto|odom|joint_states] [--scenario FILE [--merged FILE]] ...
+             [--source auto|odom|joint_states] [--wheel-radius M --half-axle-length M]
+             [--torque-limit NM] [--scenario FILE [--merged FILE]] ...
 
-The bag is read with the package's reader, as the report reads it: messages aligned by
-header stamp, a repeated stamp (re-sent by a lockstep plant) counted once. The input and the
-twist come from
+The bag is read with the package's reader and its CDR codec (no ROS needed), as the report
+reads it: messages aligned by header stamp, a repeated stamp (re-sent by a lockstep plant)
+counted once. The input and the twist come from
 
+* ``joint_states`` (``sensor_msgs/JointState`` of the right and left wheel): the torque the
+  wheels received. The twist from the wheel speeds, ``(F, N) = Bbar tau`` from the wheel
+  efforts, each effort being what acted over the period that ends at its stamp (the plant
+  simulator's; a ros2_control robot's ``joint_state_broadcaster`` reports the effort its
+  hardware measured); or
 * ``odom`` (``nav_msgs/Odometry``: twist ``(v, w)`` in ``base_link``) with ``cmd_wrench``
-  (``geometry_msgs/WrenchStamped``: ``F = force.x``, ``N = torque.z``), a command held from
-  its stamp until the next one; or
-* ``joint_states`` (``sensor_msgs/JointState`` of the right and left wheel): the twist from
-  the wheel speeds, ``(F, N) = Bbar tau`` from the wheel efforts, each effort being what
-  acted over the period that ends at its stamp (the plant simulator's; a ros2_control
-  robot's ``joint_state_broadcaster`` reports the effort it measured). Wheel radius and
-  half axle from ``--scenario`` (its ``dynamic_controller`` nominal values), else the
-  package defaults.
+  (``geometry_msgs/WrenchStamped``: ``F = force.x``, ``N = torque.z``): what was
+  commanded, held from its stamp until the next one, clipped to the motors' limit when it
+  is known.
 
-``--source auto`` takes ``odom`` and ``cmd_wrench`` when the bag has both, else
-``joint_states``. The estimates go to stdout as a table (estimate, interval, unit, the
-excitation seen, flags) with the condition number; a parameter that the run does not
-identify gets a warning line on stderr and is left out of ``--out``, a ROS parameter file
-``dynamic_controller: ros__parameters: nominal: ...`` for the controller. A bag that
-cannot be read or lacks the topics is one line on stderr and exit code 2.
+``--source auto`` (the default) takes ``joint_states`` when the bag has wheel efforts, else
+``odom`` with ``cmd_wrench``. With the motors' torque limit known, every sample at which a
+wheel is at it is left out (what acted is then not known), as are the stretches where the
+robot stood still and the filter's reach of both (:mod:`..core.identify.regression`); the
+table says how many and why.
+
+The robot's geometry (wheel radius, half axle length: ``joint_states`` needs them, and the
+limit test of ``cmd_wrench``) and its motors' limit are never guessed: they come from
+``--wheel-radius`` with ``--half-axle-length`` (``--torque-limit``), else from the plant's
+description recorded in the bag (``plant_description``, :mod:`..core.description`), else
+from ``--scenario``'s robot (its ``plant_simulator`` values, or its ``wheel_odometry``'s;
+not the controller's ``nominal.*``). Without any, a source that needs them is refused in one
+line.
+
+The estimates go to stdout as a table (estimate, interval, unit, the excitation seen,
+flags) with the condition number; a parameter that the run does not identify gets a warning
+line on stderr and is left out of ``--out``, a ROS parameter file ``dynamic_controller:
+ros__parameters: nominal: ...`` for the controller. A bag that cannot be read or lacks the
+topics, or an option that cannot be used, is one line on stderr and exit code 2; a run that
+identifies nothing (too short, standing still, saturated throughout, no motion that excites
+the model) one line and exit code 1.
 """
 
 import argparse
@@ -38,12 +54,14 @@ import sys
 import numpy as np
 
 from .files import UsageError, write_text
-from ..bag.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
-from ..bag.reader import BagError, channels, read_parsed
+from ..bag.cdr import joint_state_from_cdr, odometry_from_cdr, string_from_cdr, \
+    vectors_from_cdr
+from ..bag.reader import BagError, channels, normalize_topic, read_parsed
 from ..core import identify as ID
-from ..core.dynamic import NominalParams
+from ..core.description import DescriptionError, file_geometry, Geometry, geometry_of, \
+    read_description, TOPIC as DESCRIPTION
 from ..core.errors import ParameterError
-from ..core.model import generalized_force
+from ..core.model import generalized_force, saturate_wrench, wheel_torques
 from ..core.param_file import scenario_text
 from ..core.scenario import load_scenario, ScenarioError
 
@@ -53,6 +71,13 @@ SOURCES = ('auto', 'odom', 'joint_states')
 ODOMETRY = 'nav_msgs/msg/Odometry'
 WRENCH = 'geometry_msgs/msg/WrenchStamped'
 JOINT_STATE = 'sensor_msgs/msg/JointState'
+STRING = 'std_msgs/msg/String'
+# a wheel this close to the motors' limit is at it (a simulated effort is clipped exactly;
+# a measured one hovers below the limit while the current is)
+AT_LIMIT = 1.0 - 1e-3
+NO_GEOMETRY = ('the wheel radius and half axle length are not known (no {topic} in the bag, '
+               'no --scenario with the robot\'s plant_simulator or wheel_odometry values): '
+               'give --wheel-radius and --half-axle-length')
 
 
 def _topic(namespace, name):
@@ -86,39 +111,98 @@ def _wheel_order(names):
     raise UsageError(f'joint_states: cannot tell the right and the left wheel in {names}')
 
 
-def read_run(path, namespace='', source='auto', wheel_radius=None, half_axle_length=None):
+def bag_geometry(path, namespace=''):
     """
-    Return ``{'t', 'twist', 't_u', 'wrench', 'hold', 'source'}`` of a recorded run.
+    Return the :class:`~..core.description.Geometry` of the plant's description in a bag.
 
-    Times in seconds from the header stamps; see the module docstring for the sources.
-    Raises :class:`UsageError` for a bag that cannot be read or lacks the topics.
+    ``None`` when the bag has none (or it lacks the wheel geometry); the first message
+    (it is latched: one per plant). Raises :class:`UsageError` for one that cannot be read.
+    """
+    topic = _topic(namespace, DESCRIPTION)
+    try:
+        if topic not in {normalize_topic(c.topic) for c in channels(path) if c.message_count}:
+            return None
+        rows = read_parsed(path, {topic: (STRING, string_from_cdr)})
+    except BagError as e:
+        raise UsageError(str(e)) from None
+    try:
+        values = read_description(rows[0][2])
+    except DescriptionError as e:
+        raise UsageError(f'{path}: {e}') from None
+    return geometry_of(values, f'{topic} in the bag')
+
+
+def robot_geometry(path, namespace='', wheel_radius=None, half_axle_length=None,
+                   torque_limit=None, scenario=None):
+    """
+    Return the run's robot as a :class:`~..core.description.Geometry`, or ``None``.
+
+    The explicit values first (a radius and a half axle length, or neither), then the bag's
+    description, then ``scenario``'s robot (:func:`~..core.description.file_geometry`);
+    ``torque_limit`` (when given) replaces the limit of whichever gives the geometry; a
+    geometry from the options alone takes the limit of the first other source that has one.
+    """
+    if (wheel_radius is None) != (half_axle_length is None):
+        raise UsageError('give both --wheel-radius and --half-axle-length, or neither')
+    found = [bag_geometry(path, namespace)]
+    if scenario:
+        found.append(file_geometry(scenario, namespace))
+    found = [g for g in found if g is not None]
+    if wheel_radius is not None:
+        limit = next((g.wheel_torque_limit for g in found if g.wheel_torque_limit), 0.0)
+        found.insert(0, Geometry(wheel_radius, half_axle_length, limit, 'the options'))
+    if not found:
+        return None
+    geometry = found[0]
+    if torque_limit is not None:
+        geometry = geometry._replace(wheel_torque_limit=torque_limit)
+    return geometry
+
+
+def read_run(path, namespace='', source='auto', geometry=None):
+    """
+    Return ``{'t', 'twist', 't_u', 'wrench', 'hold', 'saturated', 'source'}`` of a run.
+
+    Times in seconds from the header stamps; see the module docstring for the sources;
+    ``geometry``: the robot's :class:`~..core.description.Geometry` (:func:`robot_geometry`),
+    or ``None``. Raises :class:`UsageError` for a bag that cannot be read or lacks the
+    topics, or a source that needs the geometry without it.
     """
     if source not in SOURCES:
         raise UsageError(f'--source must be one of {", ".join(SOURCES)}, got {source!r}')
     try:
-        present = {c.topic: c.message_count for c in channels(path)}
+        listed = channels(path)
     except BagError as e:
         raise UsageError(str(e)) from None
+    present = {normalize_topic(c.topic): c.message_count for c in listed}
+    types = {normalize_topic(c.topic): c.msgtype for c in listed}
     odom, wrench, joints = (_topic(namespace, n) for n in ('odom', 'cmd_wrench', 'joint_states'))
     has_odom = present.get(odom, 0) > 0 and present.get(wrench, 0) > 0
     has_joints = present.get(joints, 0) > 0
     if source == 'auto':
-        source = 'odom' if has_odom else 'joint_states' if has_joints else None
+        source = 'joint_states' if has_joints else 'odom' if has_odom else None
         if source is None:
-            raise UsageError(f'{path}: no {odom} with {wrench}, nor {joints} messages to '
+            raise UsageError(f'{path}: no {joints}, nor {odom} with {wrench} messages to '
                              f'identify from (topics: {", ".join(sorted(present)) or "none"})')
     if source == 'odom' and not has_odom:
         missing = [t for t in (odom, wrench) if not present.get(t)]
         raise UsageError(f'{path}: no {" or ".join(missing)} messages')
     if source == 'joint_states' and not has_joints:
         raise UsageError(f'{path}: no {joints} messages')
+    wanted = {joints: JOINT_STATE} if source == 'joint_states' else \
+        {odom: ODOMETRY, wrench: WRENCH}
+    for topic, msgtype in wanted.items():
+        if types[topic] != msgtype:
+            raise UsageError(f'{path}: {topic} is {types[topic] or "of no type"}, not {msgtype}')
+    if source == 'joint_states' and geometry is None:
+        raise UsageError(f'{path}: cannot read {joints}: ' +
+                         NO_GEOMETRY.format(topic=_topic(namespace, DESCRIPTION)) +
+                         (f' (or --source odom: {wrench}, what was commanded)'
+                          if has_odom else ''))
     try:
         if source == 'odom':
-            return _read_odom(path, odom, wrench)
-        nominal = NominalParams()
-        r = wheel_radius or nominal.wheel_radius
-        half = half_axle_length or nominal.half_axle_length
-        return _read_joints(path, joints, r, half)
+            return _read_odom(path, odom, wrench, geometry)
+        return _read_joints(path, joints, geometry)
     except BagError as e:
         raise UsageError(str(e)) from None
 
@@ -133,7 +217,23 @@ def _wrench_pair(data):
     return stamp, (force[0], torque[2])
 
 
-def _read_odom(path, odom_topic, wrench_topic):
+def _at_limit(tau_right, tau_left, limit):
+    """Return the samples at which a wheel torque is at the motors' limit (none: no limit)."""
+    if not limit:
+        return np.zeros(len(tau_right), dtype=bool)
+    return np.maximum(np.abs(tau_right), np.abs(tau_left)) >= AT_LIMIT * limit
+
+
+def _describe(geometry):
+    if geometry is None:
+        return 'robot geometry not known'
+    limit = f'{geometry.wheel_torque_limit:g} N m motors' if geometry.wheel_torque_limit \
+        else 'no motor limit'
+    return (f'wheel radius {geometry.wheel_radius:g} m, half axle {geometry.half_axle_length:g}'
+            f' m, {limit}: {geometry.source}')
+
+
+def _read_odom(path, odom_topic, wrench_topic, geometry):
     # the numbers straight from the CDR bytes (bag/cdr.py): deserialising each message
     # into rclpy objects was most of the time of an identification
     items = {odom_topic: [], wrench_topic: []}
@@ -146,14 +246,25 @@ def _read_odom(path, odom_topic, wrench_topic):
         raise UsageError(f'{path}: one of {odom_topic} and {wrench_topic} has header stamps, '
                          'the other none: they cannot be aligned')
     ts, tu = sorted(twist), sorted(wrench)
+    u = np.array([wrench[s] for s in tu])
+    limit = geometry.wheel_torque_limit if geometry is not None else 0.0
+    if limit:
+        r, half = geometry.wheel_radius, geometry.half_axle_length
+        saturated = _at_limit(*wheel_torques(u[:, 0], u[:, 1], r, half), limit)
+        u = np.column_stack(saturate_wrench(u[:, 0], u[:, 1], r, half, limit, xp=np))
+    else:
+        saturated = np.zeros(len(u), dtype=bool)
     return {'t': np.array(ts, dtype=np.int64) * 1e-9, 'twist': np.array([twist[s] for s in ts]),
-            't_u': np.array(tu, dtype=np.int64) * 1e-9,
-            'wrench': np.array([wrench[s] for s in tu]), 'hold': 'forward',
+            't_u': np.array(tu, dtype=np.int64) * 1e-9, 'wrench': u, 'hold': 'forward',
+            'saturated': saturated, 'limit_known': bool(limit),
             'source': f'{odom_topic} twist, {wrench_topic} held from its stamp'
-                      + (' (receive times: no header stamps)' if odom_unstamped else '')}
+                      + (', clipped to the motors' if limit else '')
+                      + (' (receive times: no header stamps)' if odom_unstamped else '')
+                      + f'; {_describe(geometry)}'}
 
 
-def _read_joints(path, topic, r, half):
+def _read_joints(path, topic, geometry):
+    r, half = geometry.wheel_radius, geometry.half_axle_length
     items = []
     order = None
     for log_ns, _, msg in read_parsed(path, {topic: (JOINT_STATE, joint_state_from_cdr)}):
@@ -173,8 +284,10 @@ def _read_joints(path, topic, r, half):
     t = np.array(ts, dtype=np.int64) * 1e-9
     return {'t': t, 'twist': np.column_stack([v, w]), 't_u': t,
             'wrench': np.column_stack([force, torque]), 'hold': 'backward',
-            'source': f'{topic} (r = {r:g} m, R = {half:g} m), each effort over the period '
-                      'before its stamp'}
+            'saturated': _at_limit(a[:, 2], a[:, 3], geometry.wheel_torque_limit),
+            'limit_known': bool(geometry.wheel_torque_limit),
+            'source': f'{topic}, each effort over the period before its stamp; '
+                      f'{_describe(geometry)}'}
 
 
 def window(run, start_s=None, end_s=None):
@@ -186,22 +299,28 @@ def window(run, start_s=None, end_s=None):
     hi = math.inf if end_s is None else t0 + end_s
     keep = (run['t'] >= lo) & (run['t'] <= hi)
     keep_u = (run['t_u'] >= lo - 1.0) & (run['t_u'] <= hi)
-    return dict(run, t=run['t'][keep], twist=run['twist'][keep], t_u=run['t_u'][keep_u],
-                wrench=run['wrench'][keep_u])
+    out = dict(run, t=run['t'][keep], twist=run['twist'][keep], t_u=run['t_u'][keep_u],
+               wrench=run['wrench'][keep_u])
+    if 'saturated' in run:
+        out['saturated'] = run['saturated'][keep_u]
+    return out
 
 
 def identify_bag(path, namespace='', source='auto', coulomb_speed=0.01, start_s=None,
-                 end_s=None, wheel_radius=None, half_axle_length=None, **options):
+                 end_s=None, geometry=None, **options):
     """
     Identify eq. 12 from a bag: :func:`read_run`, then :func:`~.core.identify.identify`.
 
-    Returns ``(identification, run)``; ``options`` go to the core function (``cutoff_hz``,
-    ``intervals``, ``confidence``, ``disturbances``, ...).
+    ``geometry``: the robot (:func:`robot_geometry`), by default what the bag's description
+    says. Returns ``(identification, run)``; ``options`` go to the core function
+    (``cutoff_hz``, ``intervals``, ``confidence``, ``disturbances``, ...).
     """
-    run = window(read_run(path, namespace, source, wheel_radius, half_axle_length),
-                 start_s, end_s)
+    if geometry is None:
+        geometry = robot_geometry(path, namespace)
+    run = window(read_run(path, namespace, source, geometry), start_s, end_s)
     ident = ID.identify(run['t'], run['twist'], run['t_u'], run['wrench'],
-                        coulomb_speed=coulomb_speed, hold=run['hold'], **options)
+                        coulomb_speed=coulomb_speed, hold=run['hold'],
+                        saturated=run['saturated'], **options)
     return ident, run
 
 
@@ -209,7 +328,7 @@ def _parser():
     p = argparse.ArgumentParser(
         prog='identify', description='Estimate the reduced model of paper eq. 12 (m, m d, '
         'I + m d^2, friction, constant disturbance) from a recorded run, by least squares.')
-    p.add_argument('bag', help='MCAP file of a run (odom with cmd_wrench, or joint_states)')
+    p.add_argument('bag', help='MCAP file of a run (joint_states, or odom with cmd_wrench)')
     p.add_argument('--out', metavar='FILE', help='write the identified nominal model as a ROS '
                    'parameter file (dynamic_controller: nominal.mass, nominal.inertia, '
                    'nominal.com_offset)')
@@ -218,11 +337,20 @@ def _parser():
                    help='speed that smooths the Coulomb sign, s(x) = tanh(x / S) [m/s, rad/s] '
                         '(default 0.01, the plant simulator\'s)')
     p.add_argument('--source', choices=SOURCES, default='auto',
-                   help='odom with cmd_wrench, or joint_states (wheel speeds and efforts); '
-                        'auto: the first that the bag has')
-    p.add_argument('--scenario', metavar='FILE', help='scenario file: the wheel radius and '
-                   'axle for joint_states (its dynamic_controller nominal values), and the '
-                   'base of --merged')
+                   help='joint_states (the torque the wheels received) or odom with cmd_wrench '
+                        '(what was commanded); auto: joint_states when the bag has it')
+    p.add_argument('--wheel-radius', type=float, metavar='M',
+                   help="the robot's wheel radius r [m] (with --half-axle-length; default: "
+                        "the plant's description in the bag, else --scenario's robot)")
+    p.add_argument('--half-axle-length', type=float, metavar='M',
+                   help="half the distance between the robot's wheels R [m]")
+    p.add_argument('--torque-limit', type=float, metavar='NM',
+                   help="the motors' torque limit per wheel [N m], 0 for none (default: the "
+                        "plant's description, else --scenario's plant)")
+    p.add_argument('--scenario', metavar='FILE', help="scenario file: the robot's wheel "
+                   'radius, half axle and motor limit when the bag has no description (its '
+                   'plant_simulator values, or its wheel_odometry\'s; never the controller\'s '
+                   'nominal ones), and the base of --merged')
     p.add_argument('--merged', metavar='FILE', help='with --scenario: write the scenario with '
                    'the identified nominal model as one file (for the offline simulate)')
     p.add_argument('--start', type=float, metavar='S', help='skip the first S seconds')
@@ -247,31 +375,39 @@ def _positive(name, value):
 
 
 def _run(args):
-    for name in ('coulomb_speed', 'cutoff', 'block'):
+    for name in ('coulomb_speed', 'cutoff', 'block', 'wheel_radius', 'half_axle_length'):
         _positive('--' + name.replace('_', '-'), getattr(args, name))
+    if args.torque_limit is not None and not (math.isfinite(args.torque_limit)
+                                              and args.torque_limit >= 0.0):
+        raise UsageError(f'--torque-limit must be >= 0, got {args.torque_limit}')
     if not 0.0 < args.confidence < 1.0:
         raise UsageError(f'--confidence must be in (0, 1), got {args.confidence}')
     if args.merged and not args.scenario:
         raise UsageError('--merged needs --scenario (the scenario to merge into)')
-    r = half = None
     scenario = None
     if args.scenario:
         scenario = load_scenario(args.scenario, namespace=args.namespace)
-        nominal = scenario.controller().nominal
-        r, half = nominal.wheel_radius, nominal.half_axle_length
+    geometry = robot_geometry(args.bag, args.namespace, args.wheel_radius,
+                              args.half_axle_length, args.torque_limit, args.scenario)
     try:
-        ident, run = identify_bag(
-            args.bag, args.namespace, args.source, args.coulomb_speed, args.start, args.end,
-            r, half, cutoff_hz=args.cutoff, intervals=args.intervals, block_s=args.block,
+        run = window(read_run(args.bag, args.namespace, args.source, geometry), args.start,
+                     args.end)
+        ident = ID.identify(
+            run['t'], run['twist'], run['t_u'], run['wrench'], hold=run['hold'],
+            saturated=run['saturated'], coulomb_speed=args.coulomb_speed,
+            cutoff_hz=args.cutoff, intervals=args.intervals, block_s=args.block,
             confidence=args.confidence,
             disturbances='none' if args.no_disturbances else 'auto')
     except ID.IdentificationError as e:
-        raise UsageError(f'{args.bag}: {e}') from None
+        print(f'error: {args.bag}: {e}', file=sys.stderr)
+        return EXIT_NOT_IDENTIFIED
     print(f'# {args.bag}: {run["source"]}')
     print(ident.table())
+    if not run['limit_known']:
+        print("warning: the motors' torque limit is not known (no description in the bag, no "
+              '--torque-limit): a sample at it is taken for what acted', file=sys.stderr)
     for w in ident.warnings:
         print(w, file=sys.stderr)
-    code = 0
     if args.out:
         try:
             text = ID.parameter_file(ident, source=os.path.basename(args.bag),
@@ -290,7 +426,7 @@ def _run(args):
                   f'{os.path.basename(args.bag)} (identify):'] + \
             [f'  {k} = {v!r}' for k, v in nominal.items()]
         write_text(args.merged, scenario_text(merged, header, args.namespace))
-    return code
+    return 0
 
 
 def main(argv=None):

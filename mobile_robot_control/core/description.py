@@ -16,10 +16,13 @@ publishes its ``wheel_radius``, ``half_axle_length`` and ``wheel_torque_limit`` 
 the same way.
 """
 
+import os
 from typing import NamedTuple
 
+from . import spec as S
 from .param_file import sections_text
-from .scenario import read_param_text, ScenarioError
+from .scenario import check_sections, node_values, parameter_overrides, read_param_file, \
+    read_param_text, ScenarioError
 
 TOPIC = 'plant_description'
 SECTION = 'plant_simulator'
@@ -83,3 +86,26 @@ def geometry_of(values, source):
     except (TypeError, ValueError):
         limit = 0.0
     return Geometry(r, half, limit, source)
+
+
+# the parameters that say a file describes that node's robot (not the controller's beliefs)
+_OWN = {'plant_simulator': tuple(s.name for s in S.PLANT if s not in S.COMMON),
+        'wheel_odometry': ('wheel_radius', 'half_axle_length')}
+
+
+def file_geometry(path, namespace=''):
+    """
+    Return the robot's own :class:`Geometry` in a parameter file, or ``None``.
+
+    The plant simulator's values when the file sets any of the plant's own parameters for it
+    (its defaults are then the simulated plant's), else the wheel odometry's when the file
+    sets its wheel radius or half axle length; never the controller's ``nominal.*`` (what
+    it believes, not what the robot is). ``None``: the file describes neither.
+    """
+    sections = read_param_file(path)
+    check_sections(sections, path)
+    for node, own in _OWN.items():
+        if any(name in own for name in parameter_overrides(sections, node, namespace)):
+            return geometry_of(node_values(sections, node, namespace),
+                               f'{node} of {os.path.basename(path)}')
+    return None
