@@ -14,7 +14,7 @@ import os
 from conftest import CONFIG
 from mobile_robot_control.core import identify as ID
 from mobile_robot_control.core.model import Disturbance, Friction, Plant, PlantConfig, \
-    RobotParams
+    RobotParams, wheel_torques
 from mobile_robot_control.core.param_file import load_scenarios
 from mobile_robot_control.core.scenario import load_scenario
 import numpy as np
@@ -37,10 +37,15 @@ def _multisine(t, freqs, amplitude, phase=0.0):
                            for i, f in enumerate(freqs)) / len(freqs)
 
 
-def open_loop_run(duration_s=60.0, yaw=True, disturbance=None, rate_hz=RATE_HZ):
-    """Return ``t, twist, wrench`` of the plant driven by a multi-sine wrench (held)."""
+def open_loop_run(duration_s=60.0, yaw=True, disturbance=None, rate_hz=RATE_HZ, limit=0.0):
+    """
+    Return ``t, twist, wrench`` of the plant driven by a multi-sine wrench (held).
+
+    ``limit``: the plant's motors clip each wheel there; ``wrench`` is what was commanded.
+    """
     plant = Plant(PlantConfig(robot=ROBOT, friction=FRICTION, physics_rate_hz=500.0,
-                              disturbance=disturbance or Disturbance()))
+                              disturbance=disturbance or Disturbance(),
+                              wheel_torque_limit=limit))
     n = int(round(duration_s * rate_hz))
     dt = 1.0 / rate_hz
     t = np.arange(n) * dt
@@ -220,6 +225,10 @@ def test_without_yaw_excitation_the_yaw_inertia_is_flagged_not_answered():
     assert any(w.startswith('warning: I + m d^2 is not identified') for w in ident.warnings)
     assert ident['m'].identified
     assert ident.value('m') == pytest.approx(65.0, rel=2e-3)
+    # the yaw columns are zero: no number from a singular problem, and what did not move
+    for name in ('I + m d^2', 'm d', 'f_v2', 'f_c2'):
+        assert math.isnan(ident.value(name)), name
+    assert any('the yaw acceleration wdot did not move' in w for w in ident.warnings)
     nominal = ident.nominal()
     assert set(nominal) == {'nominal.mass'}
     text = ID.parameter_file(ident)
@@ -227,9 +236,45 @@ def test_without_yaw_excitation_the_yaw_inertia_is_flagged_not_answered():
     assert 'not identified, left to the scenario: nominal.inertia, nominal.com_offset' in text
 
 
+def test_commands_beyond_the_motors_are_left_out_not_taken_for_what_acted():
+    """The commanded wrench at the samples where a wheel is clipped is not what acted."""
+    limit = 5.0   # 8 % of the multi-sine's samples ask more of a wheel
+    t, twist, commanded = open_loop_run(duration_s=30.0, limit=limit)
+    tau = np.column_stack(wheel_torques(commanded[:, 0], commanded[:, 1],
+                                        ROBOT.wheel_radius, ROBOT.half_axle_length))
+    at_limit = np.max(np.abs(tau), axis=1) >= limit
+    assert 0.05 < np.mean(at_limit) < 0.3
+    taken = ID.identify(t, twist, t, commanded, disturbances='none')
+    assert abs(taken.value('m') / 65.0 - 1.0) > 0.02, 'commands taken for what acted: biased'
+    ident = ID.identify(t, twist, t, commanded, saturated=at_limit, disturbances='none')
+    assert ident.left_out['saturated'] > 0 and ident.left_out['transient'] > 0
+    assert ident.samples + sum(ident.left_out.values()) == ident.rows
+    assert 'saturated' in ident.table() and 'left out:' in ident.table()
+    for name, value in _truth().items():
+        assert ident.value(name) == pytest.approx(value, rel=5e-3, abs=5e-3), name
+
+
+def test_a_robot_standing_still_is_one_line():
+    t = np.arange(2000) * 0.01
+    with pytest.raises(ID.IdentificationError, match='of 1945 intervals .1945 standing still'):
+        ID.identify(t, np.zeros((2000, 2)), t, np.zeros((2000, 2)))
+
+
+def test_the_rank_test_names_the_columns_that_move_together():
+    """Before a solve: a zero column did not move; collinear ones move only with each other."""
+    rng = np.random.default_rng(4)
+    x = rng.normal(size=(400, 9))
+    x[:, 2] = 0.0                      # I + m d^2: wdot did not move
+    x[:, 4] = 3.0 * x[:, 5]            # f_c1 with the constant c_1
+    assert ID.singular_columns(x) == {'I + m d^2': [], 'f_c1': ['c_1'], 'c_1': ['f_c1']}
+    x[:, 0] = 0.0                      # and m: nothing of the inertias moved
+    with pytest.raises(ID.IdentificationError, match='does not excite the model'):
+        ID.singular_columns(x)
+
+
 def test_bad_data_is_one_line():
     t = np.arange(100) * 0.01
-    twist, wrench = np.zeros((100, 2)), np.zeros((100, 2))
+    twist, wrench = np.ones((100, 2)), np.zeros((100, 2))
     with pytest.raises(ID.IdentificationError, match='too short'):
         ID.identify(t, twist, t, wrench)
     twist[5, 0] = math.nan

@@ -104,12 +104,16 @@ def test_a_run_without_yaw_excitation_is_flagged_not_answered(tmp_path_factory):
     assert ident.nominal() == {'nominal.mass': ident.value('m')}
 
 
-def test_wheel_efforts_of_joint_states_give_the_same_model(tmp_path_factory):
-    """joint_states: the twist from the wheel speeds, (F, N) from the efforts (Bbar tau)."""
+def test_odometry_and_commands_give_the_same_model(tmp_path_factory):
+    """
+    The default, joint_states, and odom with cmd_wrench give the same model.
+
+    joint_states: the twist from the wheel speeds, (F, N) from the efforts (Bbar tau).
+    """
     path, _ = _bag(tmp_path_factory, 'uncertain')
-    by_odom, _ = _identified(tmp_path_factory, 'uncertain')
-    by_joints, run = identify_bag(path, source='joint_states')
-    assert run['hold'] == 'backward'
+    by_joints, _ = _identified(tmp_path_factory, 'uncertain')
+    by_odom, run = identify_bag(path, source='odom')
+    assert run['hold'] == 'forward'
     for param in TOLERANCE:
         assert by_joints.value(param) == pytest.approx(by_odom.value(param), rel=1e-3), param
 
