@@ -173,3 +173,65 @@ def test_the_file_is_a_ros_parameter_file_of_known_gains(tmp_path):
     sc = load_scenarios([UNCERTAIN, str(path)])
     assert sc.values['kinematic_commander']['k1'] == 12.0
     assert sc.commander().k1 == 12.0
+
+
+# the issue's robot: 150 N m motors that only the plant knows (no controller limit)
+PLATFORM = '''
+/**:
+  ros__parameters:
+    time_mode: lockstep
+    control_rate_hz: 100.0
+    shape: circle
+    v_r: 0.5
+    w_r: 0.125
+    initial_pose_r: [0.0, 0.0, 0.0]
+    reference_accel_required: true
+dynamic_controller:
+  ros__parameters:
+    nominal:
+      mass: 250.0
+      inertia: 35.0
+      com_offset: 0.1
+      wheel_radius: 0.25
+      half_axle_length: 0.4
+    k4: [1000.0, 150.0]
+plant_simulator:
+  ros__parameters:
+    mass: 300.0
+    inertia: 40.0
+    com_offset: 0.1
+    wheel_radius: 0.25
+    half_axle_length: 0.4
+    wheel_torque_limit: 150.0
+    initial_pose: [-0.5, -0.5, 0.0]
+'''
+
+
+@pytest.mark.slow
+def test_tune_respects_the_plants_motors_when_the_controller_has_no_limit(tmp_path, capsys):
+    """The saturation penalty counts the instants beyond the plant's 150 N m: it is on."""
+    path = tmp_path / 'platform.yaml'
+    path.write_text(PLATFORM)
+    tiny = ['--scenario', str(path), '--trials', '4', '--plants', '4', '--duration', '4',
+            '--holdout', '4']
+    result = _run(tmp_path, tiny)
+    assert result['motor_limit'] == {'value': 150.0, 'source': 'plant_simulator'}
+    assert 'limit 150 N m per wheel: the plant_simulator' in capsys.readouterr().err
+    held = result['held_out']['scenario']['summary']
+    assert held['demand_peak'] > 1.0, 'the start-up asks more than the motors give'
+    assert max(h['max_saturated'] for h in result['history']) > 0.0
+    for h in result['history']:
+        excess = max(0.0, h['max_saturated'] - 0.05)
+        assert h['objective'] == pytest.approx(h['q_error'] * (1.0 + 10.0 * excess))
+
+
+def test_tune_without_any_motor_limit_is_one_line(tmp_path, capsys):
+    """No limit in the scenario, the plant or --torque-limit: the penalty cannot be on."""
+    path = tmp_path / 'free.yaml'
+    path.write_text(PLATFORM.replace('    wheel_torque_limit: 150.0\n', ''))
+    rc = tune.main(['--scenario', str(path), '--trials', '1', '--plants', '1', '--holdout',
+                    '1', '--no-dask', '--out', str(tmp_path / 't.yaml')])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and err[0].startswith('error: ') and \
+        '--torque-limit' in err[0], err
+    assert not (tmp_path / 't.yaml').exists()
