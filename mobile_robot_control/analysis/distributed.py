@@ -56,11 +56,11 @@ def split(n, batch_size):
     return [slice(i, min(i + batch_size, n)) for i in range(0, n, batch_size)]
 
 
-def run_one(scenario, duration_s, base, arrays, controller):
+def run_one(scenario, duration_s, base, arrays, controller, motor_limit=None):
     """Run :func:`simulate_batch` on one batch (a worker's task); return its result."""
     n = len(arrays['mass'])
     return simulate_batch(scenario, duration_s, PlantBatch(base, n, overrides=arrays),
-                          controller=controller)
+                          controller=controller, motor_limit=motor_limit)
 
 
 def join(parts):
@@ -163,11 +163,13 @@ class BatchRunner:
                     pass
         self.client = self.cluster = None
 
-    def simulate(self, scenario, duration_s, plants, controller=None, label='batches'):
+    def simulate(self, scenario, duration_s, plants, controller=None, label='batches',
+                 motor_limit=None):
         """Return :func:`simulate_batch` of all ``plants``, run batch by batch, in order."""
         slices = split(plants.n, self.batch_size)
         jobs = [(scenario, duration_s, plants.base,
-                 {k: v[sl] for k, v in plants.arrays.items()}, controller) for sl in slices]
+                 {k: v[sl] for k, v in plants.arrays.items()}, controller, motor_limit)
+                for sl in slices]
         t0 = time.perf_counter()
         total = len(jobs)
         parts = [None] * total

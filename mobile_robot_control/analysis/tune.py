@@ -8,7 +8,7 @@ Usage::
     tune [--scenario FILE] [--ranges FILE] [--gains k4 gamma sigma eps [k1 k2 k3]]
          [--trials 40] [--plants 128] [--duration 20] [--seed 1]
          [--holdout 500] [--holdout-seed 1001] [--quantile 95]
-         [--metric vel_err_rms_steady] [--max-saturated 0.05]
+         [--metric vel_err_rms_steady] [--max-saturated 0.05] [--torque-limit NM]
          [--out tuned.yaml] [--report DIR] [--workers N | --no-dask | --scheduler ADDR]
 
 The objective, minimised by Optuna's TPE sampler (seeded: the same seed gives the same
@@ -23,10 +23,12 @@ reference, nominal model and motor limit. ``Q_q`` is the ``q``-th percentile ove
 (default 95), ``metric`` the steady-window velocity-error RMS of paper eq. 17's ``e``
 (``vel_err_rms_steady``; or ``pos_err_rms_steady``); a plant that diverges counts as an error
 of 1e3. The saturated fraction is the share of the steady window's control instants at which
-the controller asked more than ``wheel_torque_limit`` of a wheel (it shapes every command to
-the limit: the applied torque never exceeds it); its largest value over the plants is
-penalised, so that no plant's tuned loop lives on the limit once the start-up transient is
-over.
+the controller asked more of a wheel than the motors' limit; its largest value over the
+plants is penalised, so that no plant's tuned loop lives on the limit once the start-up
+transient is over. The penalty is always on: the limit is ``--torque-limit`` when given, else
+the controller's ``wheel_torque_limit`` (it shapes every command to it: the applied torque
+never exceeds it), else the plant's (the motors clip what they are asked); a scenario with
+neither is refused in one line.
 
 Search space (log-uniform): ``K4 = diag(k_v, k_w)`` with ``k_j dt / Mbar_o[j]`` in
 [0.005, 1.5] (the share of a velocity error that one control period removes, eq. 17),
@@ -135,9 +137,31 @@ def with_gains(scenario, values):
     return scenario
 
 
-def evaluate(runner, scenario, plants, duration, metric, quantile, label):
-    """Return the per-plant arrays and the percentiles of one gain set on ``plants``."""
-    res = runner.simulate(scenario, duration, plants, label=label)
+def motor_limit(scenario, given=None):
+    """
+    Return ``{'value', 'source'}`` of the motors' torque limit per wheel (module docstring).
+
+    Raises :class:`UsageError` when neither ``given``, the controller nor the plant has one.
+    """
+    if given is not None:
+        return {'value': float(given), 'source': '--torque-limit'}
+    for node in ('dynamic_controller', 'plant_simulator'):
+        value = scenario.values[node]['wheel_torque_limit']
+        if value > 0.0:
+            return {'value': float(value), 'source': node}
+    raise UsageError('no motor torque limit: neither the dynamic_controller nor the '
+                     'plant_simulator sets wheel_torque_limit; give --torque-limit NM (the '
+                     'saturation penalty needs the motors\' limit)')
+
+
+def evaluate(runner, scenario, plants, duration, metric, quantile, label, limit=None):
+    """
+    Return the per-plant arrays and the percentiles of one gain set on ``plants``.
+
+    ``limit``: :func:`motor_limit`'s, which a controller without a limit is measured against.
+    """
+    res = runner.simulate(scenario, duration, plants, label=label,
+                          motor_limit=None if limit is None else limit['value'])
     m = res.metrics
     err = np.where(np.isfinite(m[metric]), m[metric], DIVERGED_ERROR)
     sat = np.where(np.isfinite(m['saturated_fraction_steady']),
@@ -187,7 +211,7 @@ def optimise(runner, scenario, plants, args, space):
         values = gain_values(params)
         t0 = time.perf_counter()
         ev = evaluate(runner, with_gains(scenario, values), plants, args.duration,
-                      args.metric, args.quantile, f'trial {trial.number}')
+                      args.metric, args.quantile, f'trial {trial.number}', args.limit)
         j = objective_value(ev, args.max_saturated)
         history.append({'trial': trial.number, 'objective': j, 'q_error': ev['q_error'],
                         'max_saturated': ev['max_saturated'], 'diverged': ev['diverged'],
@@ -272,12 +296,14 @@ def report(args, path, history, best, held, wall, runner, limit):
         f'plants drawn with seed {args.seed}, {args.duration:g} s each (steady window: the '
         'second half), minimised by Optuna\'s TPE sampler with that seed; the scenario\'s '
         'gains are trial 1. The motor limit '
-        f'({limit:g} N m per wheel) holds by construction: the controller shapes every '
-        'command to it; the saturated fraction is the share of control instants at which it '
-        'had to (in the steady window for J, its largest value over the plants; the start-up '
-        'transient, from an initial pose off the reference, saturates with any gains). The '
-        'result, checked on a held-out '
-        'set of '
+        f"({limit['value']:g} N m per wheel: the {limit['source']}'s) "
+        + ('holds by construction: the controller shapes every command to it'
+           if limit['source'] == 'dynamic_controller' else
+           'is the motors\': the plant clips what it is asked beyond it') +
+        '; the saturated fraction is the share of control instants at which the controller '
+        'asked more (in the steady window for J, its largest value over the plants; the '
+        'start-up transient, from an initial pose off the reference, saturates with any '
+        'gains). The result, checked on a held-out set of '
         f'{args.holdout} plants drawn with seed {args.holdout_seed}:', '',
         f'| gains | median | p{q:g} | worst | applied torque peak [N m] | demanded peak / '
         'limit | saturated, steady: p95 / worst | saturated, whole run: p95 | diverged |',
@@ -325,6 +351,10 @@ def _parser():
     ap.add_argument('--max-saturated', type=float, default=0.05,
                     help='share of saturated steady-window control instants (on the most '
                          'saturated plant) above which J is penalised')
+    ap.add_argument('--torque-limit', type=float, default=None, metavar='NM',
+                    help="the motors' torque limit per wheel [N m] for the saturation "
+                         "penalty (default: the controller's wheel_torque_limit, else the "
+                         "plant's)")
     ap.add_argument('--out', default='tuned.yaml', help='parameter file of the tuned gains')
     ap.add_argument('--report', default=None,
                     help='folder for tuning.md, tuning.png and tuning.json')
@@ -342,6 +372,9 @@ def _check(args):
         raise UsageError(f'--quantile must be in [0, 100], got {args.quantile}')
     if not 0.0 <= args.max_saturated <= 1.0:
         raise UsageError(f'--max-saturated must be in [0, 1], got {args.max_saturated}')
+    if args.torque_limit is not None and not (math.isfinite(args.torque_limit)
+                                              and args.torque_limit > 0.0):
+        raise UsageError(f'--torque-limit must be > 0, got {args.torque_limit}')
     if args.holdout_seed is None:
         args.holdout_seed = args.seed + 1000
     if args.holdout_seed == args.seed:
@@ -354,6 +387,7 @@ def run(args):
     _check(args)
     path = args.scenario or os.path.join(config_dir(), 'uncertain.yaml')
     scenario = load_scenario(path)
+    args.limit = limit = motor_limit(scenario, args.torque_limit)
     ranges = load_ranges(args.ranges) if args.ranges else scaled_ranges(scenario)
     space = search_space(scenario, args.gains)
     base = scenario.values['plant_simulator']
@@ -363,13 +397,14 @@ def run(args):
     t0 = time.perf_counter()
     with runner:
         log(f'tune: {args.trials} trials of {args.plants} plants, {args.duration:g} s, '
-            f'on {runner.describe()}')
+            f'on {runner.describe()}; motor limit {limit["value"]:g} N m per wheel: the '
+            f'{limit["source"]}\'s')
         best, history = optimise(runner, scenario, train, args, space)
         held = {}
         for name, values in (('scenario', None), ('tuned', best['values'])):
             sc = scenario if values is None else with_gains(scenario, values)
             ev = evaluate(runner, sc, holdout, args.duration, args.metric, args.quantile,
-                          f'held-out {name}')
+                          f'held-out {name}', limit)
             gains = {'dynamic_controller': {k: sc.values['dynamic_controller'][k]
                                             for k in best['values']['dynamic_controller']},
                      'kinematic_commander': {k: sc.values['kinematic_commander'][k]
@@ -377,7 +412,6 @@ def run(args):
             held[name] = {'summary': summary(ev, args.quantile), 'error': ev['error'],
                           'gains': gains}
     wall = time.perf_counter() - t0
-    limit = scenario.values['dynamic_controller']['wheel_torque_limit']
     s0, s1 = held['scenario']['summary'], held['tuned']['summary']
     q = f'p{args.quantile:g}'
     header = [f'Gains tuned by `tune` for {os.path.basename(path)} (seed {args.seed}, '
@@ -392,7 +426,7 @@ def run(args):
               'holdout_seed': args.holdout_seed, 'trials': args.trials, 'plants': args.plants,
               'holdout': args.holdout, 'duration_s': args.duration, 'metric': args.metric,
               'quantile': args.quantile, 'max_saturated': args.max_saturated,
-              'gains': args.gains, 'space': space, 'ranges': ranges,
+              'gains': args.gains, 'space': space, 'ranges': ranges, 'motor_limit': limit,
               'best': best, 'history': history, 'wall_s': wall,
               'held_out': {k: {'summary': v['summary'], 'gains': v['gains']}
                            for k, v in held.items()}}
@@ -406,7 +440,9 @@ def run(args):
                   sort_keys=True)
         write_text(os.path.join(args.report, 'tuning.json'), buf.getvalue() + '\n')
     log(f"held-out {q}: {s0[q]:.4g} -> {s1[q]:.4g}, worst {s0['worst']:.4g} -> "
-        f"{s1['worst']:.4g}; torque peak {s1['torque_peak']:.4g} N m (limit {limit:g})")
+        f"{s1['worst']:.4g}; torque peak {s1['torque_peak']:.4g} N m, demanded "
+        f"{s1['demand_peak']:.3g} x the limit (limit {limit['value']:g} N m per wheel: the "
+        f"{limit['source']}'s)")
     return result
 
 

@@ -278,12 +278,15 @@ class BatchResult:
     ``metrics``: the keys of :func:`~.metrics.compute_metrics`, each an ``(N,)`` array
     (``mu_hat_final`` is ``(N, 4)``), computed online over every control instant (NaN for a
     diverged robot), and two of the motor limit: ``torque_demand_peak``, the largest
-    ``max(|tau_R|, |tau_L|) / wheel_torque_limit`` the controller asked for before shaping
-    (0 without a limit; above 1 the command was shaped), and ``saturated_fraction``, the share
-    of control instants at which it was above 1 (``saturated_fraction_steady``: of those in
-    the steady window). ``series``: the recorded :data:`~.simulate.SERIES` (``(K, N[, w])``,
-    shared ones ``(K[, w])``), empty unless asked for. ``diverged``: ``(N,)`` bool;
-    ``diverged_at``: the time [s] it was detected (NaN otherwise).
+    ``max(|tau_R|, |tau_L|) / limit`` the controller asked for before shaping, and
+    ``saturated_fraction``, the share of control instants at which it was above 1
+    (``saturated_fraction_steady``: of those in the steady window). The limit is the
+    controller's ``wheel_torque_limit`` (it shapes every command to it: above 1 the command
+    was shaped); when the controller has none, the motors' (the plant's
+    ``wheel_torque_limit``, or ``motor_limit``: above 1 the plant clipped what it was
+    asked); 0 when neither has one. ``series``: the recorded :data:`~.simulate.SERIES`
+    (``(K, N[, w])``, shared ones ``(K[, w])``), empty unless asked for. ``diverged``:
+    ``(N,)`` bool; ``diverged_at``: the time [s] it was detected (NaN otherwise).
     """
 
     metrics: dict
@@ -305,7 +308,7 @@ class BatchResult:
 
 
 def simulate_batch(scenario, duration_s, plants=None, controller=None, record=False,
-                   progress=None, steady_from_s=None):
+                   progress=None, steady_from_s=None, motor_limit=None):
     """
     Run N closed loops at once for ``duration_s`` seconds; return a :class:`BatchResult`.
 
@@ -314,7 +317,9 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     ``kinematic`` an ideal velocity plant). ``record``: ``False`` (metrics only), ``True``
     (every series) or a list of series names. ``progress(t, duration)`` is called about every
     simulated second. A robot whose state turns non-finite or whose speed exceeds 1e6 is
-    flagged in ``diverged`` (the others go on).
+    flagged in ``diverged`` (the others go on). ``motor_limit`` [N m]: the motors' limit
+    that the demand of a controller without a limit of its own is measured against
+    (:class:`BatchResult`; default: each plant's ``wheel_torque_limit``).
     """
     if plants is None:
         plants = PlantBatch(scenario.values['plant_simulator'], 1)
@@ -347,6 +352,13 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     last = {}
     demand = {'peak': np.zeros(n), 'saturated': np.zeros(n), 'count': 0,
               'steady': np.zeros(n), 'steady_count': 0}
+    # without a limit of the controller's, the demand is of the motors: the plant's limit
+    motors = None
+    if not cfg.gains.wheel_torque_limit > 0.0:
+        motors = np.broadcast_to(np.asarray(
+            plants.arrays['wheel_torque_limit'] if motor_limit is None else motor_limit,
+            dtype=float), (n,))
+        motors = np.where(motors > 0.0, motors, np.inf)
 
     def sink(k, row):
         pose, ref = row['pose'], row['ref_pose']
@@ -355,7 +367,10 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
         acc.add(row['t'], ep[None], (v_c[0] - tw[0])[None], (v_c[1] - tw[1])[None],
                 (np.asarray(tau[0])[None], np.asarray(tau[1])[None]))
         last.update(mu_hat=row['mu_hat'], rho_hat=row['rho_hat'])
-        dem = np.asarray(row['torque_demand'], dtype=float)
+        if motors is None:
+            dem = np.asarray(row['torque_demand'], dtype=float)
+        else:
+            dem = np.maximum(np.abs(tau[0]), np.abs(tau[1])) / motors
         np.maximum(demand['peak'], dem, out=demand['peak'])
         demand['saturated'] += dem > 1.0
         demand['count'] += 1
