@@ -2,10 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Monte Carlo and tuning on Dask: the same numbers in-process and on a 2-worker cluster."""
 
+import http.server
 import json
 import os
 import subprocess
 import sys
+import threading
 
 import numpy as np
 import pytest
@@ -97,14 +99,34 @@ def test_tuning_on_a_two_worker_cluster_equals_the_in_process_run(tmp_path):
     assert a['held_out'] == b['held_out']
 
 
+@pytest.fixture(scope='module')
+def http_server():
+    """Return the address of a plain HTTP server on 127.0.0.1 (not Dask), served meanwhile."""
+    server = http.server.ThreadingHTTPServer(('127.0.0.1', 0), http.server.BaseHTTPRequestHandler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f'tcp://127.0.0.1:{server.server_address[1]}'
+    server.shutdown()
+    server.server_close()
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize('address, reason', [
     ('tcp://127.0.0.1:9', 'cannot connect to tcp://127.0.0.1:9'),
     ('localhost', 'is not an address like tcp://host:8786'),
+    ('http', 'no Dask scheduler answered within 5 s'),
 ])
 @pytest.mark.parametrize('name', ['montecarlo', 'tune'])
-def test_a_bad_scheduler_address_is_one_line_and_exit_2(tmp_path, name, address, reason):
-    """Nothing answers there (or it is no address): one line on stderr, exit code 2."""
+def test_a_bad_scheduler_address_is_one_line_and_exit_2(tmp_path, name, address, reason,
+                                                        request):
+    """
+    Nothing answers there, another service does, or it is no address: one line, exit 2.
+
+    The HTTP server accepts the connection and never speaks Dask: a client would wait on it
+    forever; the scheduler is asked who it is with a deadline first (distributed.probe).
+    """
+    if address == 'http':
+        address = request.getfixturevalue('http_server')
     args = ['--scheduler', address, '--out', str(tmp_path / 'out')]
     args += (['--n', '2', '--duration', '1'] if name == 'montecarlo'
              else ['--trials', '1', '--plants', '1', '--holdout', '1', '--duration', '1'])

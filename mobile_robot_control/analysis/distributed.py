@@ -16,6 +16,15 @@ process, is given one thread in each worker), or on a running scheduler given by
 (``tcp://host:8786``), whose workers must have this package installed. A line on stderr
 reports each finished batch.
 
+Faults are lines, not hangs. An address where no Dask scheduler answers (nothing listens,
+or another service does) is one line within :data:`CONNECT_TIMEOUT_S` (:class:`ClusterError`,
+exit 2): the scheduler is asked who it is, with a deadline, before a client connects (a
+client of a port where an HTTP server listens waits forever). While batches run the
+scheduler's workers are watched every :data:`POLL_S`: a worker that leaves is one warning
+line, naming the batches it held (the scheduler recomputes them on the others); no worker
+left for ``worker_timeout_s`` (or a batch that killed the workers it ran on, Dask's
+``KilledWorker``) is one line (:class:`ClusterLost`, exit 1).
+
 ``dask.distributed`` is imported here only, when a cluster is asked for; the core never
 imports it.
 """
@@ -32,11 +41,54 @@ from ..core.batch import BatchResult, PlantBatch, simulate_batch
 
 DEFAULT_BATCH_SIZE = 1000
 CONNECT_TIMEOUT_S = 5.0
+WORKER_TIMEOUT_S = 30.0   # no worker left this long: the run is lost
+POLL_S = 0.5              # how often the scheduler's workers are looked at
 _ADDRESS = re.compile(r'(tcp|tls|inproc|ws|wss|ucx)://[^\s:/]+(:\d+)?\Z')
 
 
 class ClusterError(Exception):
     """A scheduler that cannot be reached or a cluster that cannot start (one line, exit 2)."""
+
+
+class ClusterLost(Exception):
+    """Every worker gone, or a batch that kills its workers, while a run goes on (exit 1)."""
+
+
+def probe(address, timeout_s=CONNECT_TIMEOUT_S):
+    """
+    Ask the server at ``address`` who it is; return its identity, or raise :class:`ClusterError`.
+
+    A Dask scheduler answers ``{'type': 'Scheduler', ...}``; anything else (no answer within
+    ``timeout_s``, a closed connection, another reply) is not one.
+    """
+    import asyncio
+    from distributed.comm import connect
+
+    async def ask():
+        comm = await asyncio.wait_for(connect(address, timeout=timeout_s), timeout_s)
+        try:
+            await asyncio.wait_for(comm.write({'op': 'identity', 'reply': True}), timeout_s)
+            return await asyncio.wait_for(comm.read(), timeout_s)
+        finally:
+            comm.abort()
+
+    try:
+        reply = asyncio.run(ask())
+    except (asyncio.TimeoutError, TimeoutError):
+        raise ClusterError(f'cannot connect to {address}: no Dask scheduler answered within '
+                           f'{timeout_s:g} s (another service, or none, listens there)') \
+            from None
+    except (OSError, ValueError, EOFError) as e:  # refused, closed, not Dask's framing
+        raise ClusterError(f'cannot connect to {address}: '
+                           f'{str(e).splitlines()[0] if str(e) else type(e).__name__}') \
+            from None
+    except Exception as e:  # noqa: BLE001 - whatever the comm raises is one line here
+        raise ClusterError(f'cannot connect to {address}: not a Dask scheduler '
+                           f'({type(e).__name__})') from None
+    if not isinstance(reply, dict) or reply.get('type') != 'Scheduler':
+        raise ClusterError(f'cannot connect to {address}: not a Dask scheduler (it answered '
+                           f'{str(reply)[:60]!r})')
+    return reply
 
 
 def default_workers():
@@ -90,10 +142,11 @@ class BatchRunner:
     ``workers``: 0 runs in this process; N > 0 starts a ``LocalCluster`` of N single-thread
     worker processes (default: one per core). ``scheduler``: the address of a running Dask
     scheduler (then ``workers`` is not used). ``batch_size``: plants per batch.
+    ``worker_timeout_s``: how long a run waits with no worker before it is lost.
     """
 
     def __init__(self, workers=None, scheduler=None, batch_size=DEFAULT_BATCH_SIZE,
-                 progress=log):
+                 progress=log, worker_timeout_s=WORKER_TIMEOUT_S):
         if batch_size < 1:
             raise ClusterError(f'--batch-size must be >= 1, got {batch_size}')
         if workers is not None and workers < 0:
@@ -101,6 +154,9 @@ class BatchRunner:
         if scheduler is not None and not _ADDRESS.match(scheduler):
             raise ClusterError(f'--scheduler {scheduler!r} is not an address like '
                                'tcp://host:8786')
+        if not worker_timeout_s > 0.0:
+            raise ClusterError(f'--worker-timeout must be > 0, got {worker_timeout_s}')
+        self.worker_timeout_s = float(worker_timeout_s)
         self.workers = default_workers() if workers is None else int(workers)
         self.scheduler = scheduler
         self.batch_size = int(batch_size)
@@ -132,6 +188,7 @@ class BatchRunner:
         logging.getLogger('distributed').setLevel(logging.ERROR)
         try:
             if self.scheduler:
+                probe(self.scheduler)
                 self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT_S)
             else:
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
@@ -185,11 +242,88 @@ class BatchRunner:
                 parts[i] = run_one(*job)
                 done(i, i + 1)
         else:
-            from dask.distributed import as_completed
             futures = [self.client.submit(run_one, *job, pure=False) for job in jobs]
-            index = {f.key: i for i, f in enumerate(futures)}
-            for count, fut in enumerate(as_completed(futures), 1):
-                i = index[fut.key]
-                parts[i] = fut.result()
+            for count, (i, part) in enumerate(self._gather(futures, label), 1):
+                parts[i] = part
                 done(i, count)
         return join(parts)
+
+    def _gather(self, futures, label):
+        """
+        Yield ``(index, result)`` of each future as it finishes, watching the workers.
+
+        A worker that leaves: one warning line with the batches it held (the scheduler
+        recomputes them); no worker for ``worker_timeout_s``, or a batch that killed its
+        workers: :class:`ClusterLost`.
+        """
+        from dask.distributed import TimeoutError as DaskTimeout, wait
+        from distributed import KilledWorker
+        index = {f.key: i for i, f in enumerate(futures)}
+        total = len(futures)
+        pending = set(futures)
+        workers = set(self._workers())
+        held = self._processing()
+        suspicious = {}
+        alone_since = None
+        while pending:
+            try:
+                finished, pending = wait(pending, timeout=POLL_S, return_when='FIRST_COMPLETED')
+            except (DaskTimeout, TimeoutError):
+                finished = set()
+            for fut in finished:
+                try:
+                    yield index[fut.key], fut.result()
+                except KilledWorker:
+                    raise ClusterLost(f'{label}: batch {index[fut.key] + 1}/{total} killed '
+                                      'every worker it ran on (Dask gave up on it)') from None
+            if not pending:
+                return
+            now = set(self._workers())
+            lost = sorted(workers - now)
+            if lost:
+                # the batches the scheduler saw die with a worker (each such a batch is
+                # "suspicious" once more), beside what the last look found on each
+                counts = self._suspicious([f.key for f in pending])
+                rose = {k for k, n in counts.items() if n > suspicious.get(k, 0)}
+                suspicious.update(counts)
+            for gone in lost:
+                keys = set(held.get(gone, ())) | (rose if len(lost) == 1 else set())
+                batches = sorted(index[k] + 1 for k in keys if k in index)
+                what = (f'with batch {", ".join(f"{b}/{total}" for b in batches)} of {label}, '
+                        'recomputed on the others' if batches else
+                        '(a batch it held, if any, is recomputed on the others)')
+                self.progress(f'warning: Dask worker {gone} lost {what} ({len(now)} '
+                              f'worker{"s" if len(now) != 1 else ""} left)')
+            workers = now
+            if workers:
+                alone_since = None
+                held = self._processing()
+            elif alone_since is None:
+                alone_since = time.monotonic()
+            elif time.monotonic() - alone_since > self.worker_timeout_s:
+                raise ClusterLost(f'{label}: every Dask worker is lost ({len(pending)} of '
+                                  f'{total} batches unfinished, no worker for '
+                                  f'{self.worker_timeout_s:g} s)')
+
+    def _workers(self):
+        """Return the addresses of the scheduler's workers now."""
+        return self.client.scheduler_info(n_workers=-1)['workers'].keys()
+
+    def _processing(self):
+        """Return ``{worker: {task keys}}`` of what each worker is computing now."""
+        return {w: set(keys) for w, keys in self.client.processing().items()}
+
+    def _suspicious(self, keys):
+        """
+        Return ``{key: how many workers died computing it}`` from the scheduler, or ``{}``.
+
+        Read on the scheduler itself (``run_on_scheduler``: its tasks' ``suspicious``
+        count); a scheduler that does not run it gives ``{}``.
+        """
+        def count(dask_scheduler, keys=tuple(keys)):
+            tasks = dask_scheduler.tasks
+            return {k: tasks[k].suspicious for k in keys if k in tasks}
+        try:
+            return self.client.run_on_scheduler(count)
+        except Exception:  # noqa: BLE001 - a name of the batch is a nicety, not the run
+            return {}

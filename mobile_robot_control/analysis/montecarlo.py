@@ -41,7 +41,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .compare import config_dir, LABELS, save_png  # noqa: E402
-from .distributed import BatchRunner, ClusterError, DEFAULT_BATCH_SIZE  # noqa: E402
+from .distributed import BatchRunner, ClusterError, ClusterLost, DEFAULT_BATCH_SIZE, \
+    WORKER_TIMEOUT_S  # noqa: E402
 from ..core.batch import PER_ROBOT, PlantBatch  # noqa: E402
 from ..core import params as P  # noqa: E402
 from ..core.dynamic import CONTROLLERS  # noqa: E402
@@ -343,7 +344,7 @@ def extra_section(scenario, path, args, summary, runner):
 
 
 def add_cluster_options(ap):
-    """Add ``--workers``, ``--no-dask``, ``--scheduler`` and ``--batch-size`` to a parser."""
+    """Add the options of where the plants run (``--workers``, ``--scheduler``, ...)."""
     g = ap.add_argument_group('where the plants run (Dask distributed)')
     g.add_argument('--workers', type=int, default=None,
                    help='worker processes of a local Dask cluster (default: one per core); '
@@ -354,6 +355,9 @@ def add_cluster_options(ap):
                         'local cluster')
     g.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE,
                    help='plants per batch of the batch simulator (one task each)')
+    g.add_argument('--worker-timeout', type=float, default=WORKER_TIMEOUT_S, metavar='S',
+                   help='a run with no Dask worker for this long is lost: one line, exit 1 '
+                        f'(default {WORKER_TIMEOUT_S:g} s)')
 
 
 def runner_of(args):
@@ -361,7 +365,8 @@ def runner_of(args):
     if args.no_dask and args.scheduler:
         raise ClusterError('--no-dask and --scheduler exclude each other')
     return BatchRunner(workers=0 if args.no_dask else args.workers, scheduler=args.scheduler,
-                       batch_size=args.batch_size, progress=log)
+                       batch_size=args.batch_size, progress=log,
+                       worker_timeout_s=args.worker_timeout)
 
 
 def main(argv=None):
@@ -399,6 +404,9 @@ def main(argv=None):
     except (ClusterError, RangesError, ScenarioError, ParameterError) as e:
         print(f'error: {e}', file=sys.stderr)
         return 2
+    except ClusterLost as e:
+        print(f'error: {e}', file=sys.stderr)
+        return 1
 
 
 def _study(args, path, scenario, runner):

@@ -57,7 +57,7 @@ import time
 
 import numpy as np
 
-from .distributed import ClusterError, log
+from .distributed import ClusterError, ClusterLost, log
 from .files import UsageError, write_text
 from .montecarlo import add_cluster_options, draw_plants, load_ranges, RangesError, \
     runner_of, scaled_ranges
@@ -65,6 +65,7 @@ from ..core.errors import ParameterError
 from ..core.scenario import load_scenario, ScenarioError
 from ..paths import config_dir
 
+EXIT_LOST = 1
 EXIT_USAGE = 2
 GAINS = ('k4', 'gamma', 'sigma', 'eps', 'k1', 'k2', 'k3')
 DEFAULT_GAINS = ('k4', 'gamma', 'sigma', 'eps')
@@ -454,6 +455,9 @@ def main(argv=None):
     except (UsageError, ClusterError, RangesError, ParameterError, ScenarioError) as e:
         print(f'error: {e}', file=sys.stderr)
         return EXIT_USAGE
+    except ClusterLost as e:
+        print(f'error: {e}', file=sys.stderr)
+        return EXIT_LOST
     return 0
 
 
