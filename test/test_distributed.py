@@ -111,12 +111,12 @@ def http_server():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('address, reason', [
-    ('tcp://127.0.0.1:9', 'cannot connect to tcp://127.0.0.1:9'),
-    ('localhost', 'is not an address like tcp://host:8786'),
-    ('http', 'no Dask scheduler answered within 5 s'),
-])
-@pytest.mark.parametrize('name', ['montecarlo', 'tune'])
+@pytest.mark.parametrize('name, address, reason', [
+    (name, address, reason) for name in ('montecarlo', 'tune') for address, reason in (
+        ('tcp://127.0.0.1:9', 'cannot connect to tcp://127.0.0.1:9'),
+        ('localhost', 'is not an address like tcp://host:8786'))] + [
+    # the same connection in tune (distributed.BatchRunner): once
+    ('montecarlo', 'http', 'no Dask scheduler answered within 5 s')])
 def test_a_bad_scheduler_address_is_one_line_and_exit_2(tmp_path, name, address, reason,
                                                         request):
     """

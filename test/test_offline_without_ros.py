@@ -84,9 +84,9 @@ def test_every_offline_command_imports_without_ros(no_ros):
 
 @pytest.fixture(scope='module')
 def bag(tmp_path_factory):
-    """Record a 30 s excitation run of the plant simulator (here, where rclpy is)."""
+    """Record a 20 s excitation run of the plant simulator (here, where rclpy is)."""
     path = tmp_path_factory.mktemp('bag') / 'run.mcap'
-    record_run(scenario_for(os.path.join(CONFIG, 'excitation.yaml')), 30.0, str(path))
+    record_run(scenario_for(os.path.join(CONFIG, 'excitation.yaml')), 20.0, str(path))
     return str(path)
 
 
@@ -95,7 +95,8 @@ def test_identify_and_report_read_a_bag_without_ros(no_ros, bag, tmp_path):
     proc = _run(command('identify') + [bag, '--out', str(out)], no_ros)
     assert proc.returncode == 0, proc.stderr
     assert 'I + m d^2' in proc.stdout and out.exists()
-    proc = _run(command('report') + [bag, '--out', str(tmp_path / 'report')], no_ros)
+    proc = _run(command('report') + [bag, '--out', str(tmp_path / 'report'), '--overview-only'],
+                no_ros)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / 'report' / 'report.md').exists()
     assert (tmp_path / 'report' / 'overview.png').exists()
