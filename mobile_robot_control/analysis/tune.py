@@ -233,15 +233,18 @@ def optimise(runner, scenario, plants, args, space):
 
 
 def parameter_file(values, header):
-    """Return the tuned gains as a ROS parameter file (``/**: ros__parameters:``)."""
-    from ..core.param_file import format_value
-    lines = [f'# {line}'.rstrip() for line in header] + ['/**:', '  ros__parameters:']
-    for node in ('dynamic_controller', 'kinematic_commander'):
-        if values[node]:
-            lines.append(f'    # {node}')
-        for name, value in values[node].items():
-            lines.append(f'    {name}: {format_value(value)}')
-    return '\n'.join(lines) + '\n'
+    """
+    Return the tuned gains as a ROS parameter file (``/**: ros__parameters:``).
+
+    Through the package's one writer (:func:`~..core.param_file.sections_text`); which node
+    each gain is for is in the header.
+    """
+    from ..core.param_file import sections_text
+    gains = {name: value for node in ('dynamic_controller', 'kinematic_commander')
+             for name, value in values[node].items()}
+    owners = [f'{node}: {", ".join(values[node])}'
+              for node in ('dynamic_controller', 'kinematic_commander') if values[node]]
+    return sections_text({'/**': gains}, list(header) + owners)
 
 
 def figure(history, held, args, path):
