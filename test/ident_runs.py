@@ -77,7 +77,7 @@ LOOP_TOPICS = ('/joint_states', '/odom', '/reference', '/cmd_vel', '/cmd_wrench'
 
 
 def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics=LOOP_TOPICS,
-               description=True):
+               description=True, plant=None):
     """
     Run ``scenario`` for ``duration_s`` offline and write its topics to the MCAP ``path``.
 
@@ -85,13 +85,16 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics
     ``odom_noise``: std of white noise on the odometry's ``(v, w)`` [m/s, rad/s], seen by
     the controller and recorded (``joint_states`` velocities follow from the same noisy
     twist). ``topics``: those of :data:`LOOP_TOPICS` to write; ``description``: the plant's
-    description first, as the plant node latches it (``nodes/description.py``). Returns the
+    description first, as the plant node latches it (``nodes/description.py``). ``plant``:
+    another plant than eq. 12's (``odometry()``, ``step(command, duration)``, ``applied``: the
+    wrench that acted over the last step), with the scenario's wheel geometry. Returns the
     number of control periods written.
     """
-    cart, gains, ctrl_cfg, plant = build_loop(scenario)
+    cart, gains, ctrl_cfg, own = build_loop(scenario)
+    plant = own if plant is None else plant
     noisy = NoisyOdometry(plant, np.asarray(odom_noise, dtype=float), seed)
-    rob = plant.config.robot
-    r, half = rob.wheel_radius, rob.half_axle_length
+    values = scenario.values['plant_simulator']
+    r, half = values['wheel_radius'], values['half_axle_length']
     dt_ns = period_ns(scenario.control_rate_hz)
     steps = int(round(duration_s * 1e9 / dt_ns))
     ctrl = DynamicController(ctrl_cfg)
