@@ -62,7 +62,7 @@ LEFT_OUT = {
     'saturated': 'a wheel at the motors\' torque limit: what acted is not known',
     'standing still': 'the robot at rest (v and w within their noise): friction at rest is '
                       'not eq. 12\'s',
-    'transient': 'within the filter\'s reach of such an interval',
+    'transient': 'within the filter\'s half-width of an interval left out for those reasons',
 }
 
 

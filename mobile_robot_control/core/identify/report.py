@@ -51,6 +51,8 @@ def table(ident):
     why = left_out_line(ident.left_out, ident.rows)
     if why:
         lines.append(why)
+        lines += [f'  {reason}: {LEFT_OUT[reason]}' for reason, n in ident.left_out.items()
+                  if n]
     for c in ident.components:
         lines.append(f'disturbance found in the residual and modelled: {c.describe()}')
     lines.append(f'residual RMS: F {ident.residual_rms[0]:.3g} N, N '
