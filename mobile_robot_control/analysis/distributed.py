@@ -62,7 +62,7 @@ def probe(address, timeout_s=CONNECT_TIMEOUT_S):
     ``timeout_s``, a closed connection, another reply) is not one.
     """
     import asyncio
-    from distributed.comm import connect
+    from dask.distributed import connect
 
     async def ask():
         comm = await asyncio.wait_for(connect(address, timeout=timeout_s), timeout_s)
@@ -257,7 +257,7 @@ class BatchRunner:
         workers: :class:`ClusterLost`.
         """
         from dask.distributed import TimeoutError as DaskTimeout, wait
-        from distributed import KilledWorker
+        from dask.distributed import KilledWorker
         index = {f.key: i for i, f in enumerate(futures)}
         total = len(futures)
         pending = set(futures)
