@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The CDR readers and writers of the loop (nodes/cdr.py) against rclpy's own serialization.
+The CDR readers and writers of the loop (bag/cdr.py) against rclpy's own serialization.
 
 Both ways, on messages drawn by hypothesis (frames of every length, so every padding;
 numbers of every magnitude): what ``rclpy.serialization.serialize_message`` writes, the
@@ -20,8 +20,9 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
-from mobile_robot_control.nodes import cdr
+from mobile_robot_control.bag import cdr
 
 FRAMES = st.text(alphabet='abcdefghijklmnopqrstuvwxyz_/0123456789', min_size=0, max_size=23)
 NUMBERS = st.floats(allow_nan=False, width=64)
@@ -108,6 +109,14 @@ def test_clock_both_ways(stamp):
     ns = stamp[0] * 1_000_000_000 + stamp[1]
     assert cdr.clock_from_cdr(serialize_message(m)) == ns
     assert deserialize_message(cdr.clock_bytes(ns), Clock) == m
+
+
+@given(st.text(st.characters(exclude_categories=('Cs',), exclude_characters='\x00'), max_size=300))
+def test_string_reader_reads_what_rclpy_writes(text):
+    """std_msgs/String (the plant's description): any text a ROS string holds (no NUL)."""
+    assert cdr.string_from_cdr(serialize_message(String(data=text))) == text
+    with pytest.raises((ValueError, struct.error)):
+        cdr.string_from_cdr(serialize_message(String(data=text))[:-1 - len(text.encode())])
 
 
 def test_one_writer_packs_many_messages_and_keeps_none_of_the_last():

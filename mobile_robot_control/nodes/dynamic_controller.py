@@ -59,7 +59,8 @@ from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .cdr import odometry_from_cdr, twist_from_cdr, vectors_from_cdr, VectorsWriter, Writers
+from ..bag.cdr import odometry_from_cdr, twist_from_cdr, vectors_from_cdr, VectorsWriter, \
+    Writers
 from .conversions import finite, set_stamp
 from .effort import EffortInterface
 from .diagnostics import merge_status
@@ -126,7 +127,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         self._writers = Writers(VectorsWriter)
         self._state_msg = JointState(name=STATE_NAMES)
         inputs = input_qos(self.lockstep)
-        # raw: the numbers read from the CDR bytes, no message objects (nodes/cdr.py)
+        # raw: the numbers read from the CDR bytes, no message objects (bag/cdr.py)
         if values['cmd_vel_stamped']:
             self.create_subscription(TwistStamped, 'cmd_vel', self._on_cmd, inputs, raw=True)
         else:

@@ -51,7 +51,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .cdr import clock_bytes, OdometryWriter, vectors_from_cdr, Writers
+from ..bag.cdr import clock_bytes, OdometryWriter, vectors_from_cdr, Writers
 from .conversions import set_stamp
 from .effort import effort_stamp_ns, EffortInterface, NO_HEADER
 from .diagnostics import merge_status
@@ -106,6 +106,10 @@ class PlantSimulatorNode(LoopNode):
         # /tf first and /clock last: a recorder that waits for /clock (loop.launch.py) has
         # seen every other publisher of the plant by then
         self.tf_publisher = TfPublisher(self, values['publish_tf'])
+        # the robot's own description, latched for a recorder started at any time: what
+        # identify takes the wheel geometry and the motor limit from (nodes/description.py)
+        from .description import publish_description
+        self.pub_description = publish_description(self, values)
         # lockstep start: on the middleware's matched events (a subscriber of odom, a
         # publisher of the command), not by polling the graph
         matched = PublisherEventCallbacks(matched=self._on_matched, use_default_callbacks=False)
@@ -472,7 +476,7 @@ class PlantSimulatorNode(LoopNode):
 
     def _publish(self, header_ns, clock_ns=None):
         # odom and /clock as CDR bytes packed into a template of the frames and covariances
-        # (nodes/cdr.py); joint_states, a kept message, only while someone listens
+        # (bag/cdr.py); joint_states, a kept message, only while someone listens
         values = self.params.values
         if self.lockstep:
             self.sim_time_ns = header_ns

@@ -1,17 +1,18 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The loop's messages as serialized CDR bytes: read on raw subscriptions, written for publish.
+The package's one CDR codec: the loop's messages read from and packed into bytes, no rclpy.
 
-rclpy turns every message it takes into Python objects field by field (a ``nav_msgs/Odometry``
-with its two 36-element covariances builds 17 objects and sets some 60 attributes: about
-40 times the cost of reading its numbers with ``struct``), and converts every published
-message back the same way. A control step of the loop moves eight messages in and seven out,
-so that this conversion, not the middleware, was most of a step's cost
-(``benchmarks/RESULTS.md``, (e)). The loop nodes therefore subscribe with ``raw=True`` and
-read the few numbers they use straight from the bytes, and publish bytes they pack from a
-template built once for their frames (``Publisher.publish`` takes ``bytes``). ``identify``
-reads the odometry, wrenches and joint states of a bag the same way.
+One codec for both sides. The offline commands (``analysis/report.py``,
+``analysis/identify.py``) decode a recorded message's bytes with it, so that they need no ROS
+installed. The loop nodes subscribe with ``raw=True`` and read the few numbers they use
+straight from the bytes, and publish bytes they pack from a template built once for their
+frames (``Publisher.publish`` takes ``bytes``): rclpy turns every message it takes into
+Python objects field by field (a ``nav_msgs/Odometry`` with its two 36-element covariances
+builds 17 objects and sets some 60 attributes: about 40 times the cost of reading its
+numbers with ``struct``), and converts every published message back the same way; a control
+step of the loop moves eight messages in and seven out, so that this conversion, not the
+middleware, was most of a step's cost (``benchmarks/RESULTS.md``, (e)).
 
 The layout is the OMG CDR (XCDR1) one that ROS 2's rmw implementations write and read: a
 4-byte encapsulation header (its second byte: 1 little-endian, 0 big-endian), then the fields
@@ -154,6 +155,13 @@ def joint_state_from_cdr(data):
     velocity, pos = _doubles(data, pos, le)
     effort, _ = _doubles(data, pos, le)
     return JointStateView(stamp, frame_id, tuple(names), position, velocity, effort)
+
+
+def string_from_cdr(data):
+    """Return the text of the CDR bytes of a ``std_msgs/String``."""
+    if len(data) < 8:
+        raise ValueError('CDR data shorter than a std_msgs/String')
+    return _string_end(data, 4, bool(data[1] & 1))[0]
 
 
 def clock_from_cdr(data):
