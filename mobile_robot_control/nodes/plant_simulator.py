@@ -54,6 +54,7 @@ from std_msgs.msg import Float64MultiArray
 from ..bag.cdr import clock_bytes, OdometryWriter, vectors_from_cdr, Writers
 from .conversions import set_stamp
 from .effort import effort_stamp_ns, EffortInterface, NO_HEADER
+from .description import publish_description
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_SPEED, MAX_WRENCH
@@ -108,8 +109,11 @@ class PlantSimulatorNode(LoopNode):
         self.tf_publisher = TfPublisher(self, values['publish_tf'])
         # the robot's own description, latched for a recorder started at any time: what
         # identify takes the wheel geometry and the motor limit from (nodes/description.py)
-        from .description import publish_description
-        self.pub_description = publish_description(self, values)
+        # (a model file's robot: the mass, inertia and geometry measured from it)
+        rob = self.plant.config.robot
+        measured = dict(values, mass=rob.mass, inertia=rob.inertia, com_offset=rob.com_offset,
+                        wheel_radius=rob.wheel_radius, half_axle_length=rob.half_axle_length)
+        self.pub_description = publish_description(self, measured, values['engine'])
         # lockstep start: on the middleware's matched events (a subscriber of odom, a
         # publisher of the command), not by polling the graph
         matched = PublisherEventCallbacks(matched=self._on_matched, use_default_callbacks=False)
