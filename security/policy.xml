@@ -80,6 +80,7 @@
             <topic>/tf</topic>
             <topic>joint_states</topic>
             <topic>odom</topic>
+            <topic>plant_description</topic>
           </topics>
         </profile>
         <profile node="recorder" ns="/">
@@ -108,6 +109,7 @@
             <topic>markers</topic>
             <topic>odom</topic>
             <topic>path</topic>
+            <topic>plant_description</topic>
             <topic>reference</topic>
             <topic>reference/accel</topic>
             <topic>reference/cmd_vel</topic>
@@ -256,6 +258,7 @@
             <topic>/tf</topic>
             <topic>joint_states</topic>
             <topic>odom</topic>
+            <topic>plant_description</topic>
           </topics>
         </profile>
       </profiles>
@@ -288,6 +291,7 @@
             <topic>markers</topic>
             <topic>odom</topic>
             <topic>path</topic>
+            <topic>plant_description</topic>
             <topic>reference</topic>
             <topic>reference/accel</topic>
             <topic>reference/cmd_vel</topic>

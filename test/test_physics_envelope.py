@@ -45,9 +45,11 @@ def test_without_a_torque_limit_the_papers_loop_loses_the_robot_and_the_envelope
 
 def test_the_start_up_transient_no_longer_saturates_the_motors_nor_winds_up_rho_hat():
     """
-    The shipped uncertain robot (20 N m motors) on MuJoCo: the paper's loop asks 6 m/s of a
-    robot 0.7 m off its path and saturates its motors for seconds, rho_hat in the thousands;
-    the envelope ramps the command at what traction and half the motors give.
+    The uncertain robot (20 N m motors) on MuJoCo: no seconds of saturation with the envelope.
+
+    The paper's loop asks 6 m/s of a robot 0.7 m off its path and saturates its motors for
+    seconds, rho_hat in the thousands; the envelope ramps the command at what traction and
+    half the motors give.
     """
     sc = _scenario()
     paper = run(sc.without_envelope(), 'mujoco', 'robust_adaptive', 10.0)

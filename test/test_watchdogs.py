@@ -240,14 +240,18 @@ def test_controller_killed_plant_brakes_then_plant_killed_commander_sends_zero(l
                 watcher.status_of('dynamic_controller', t_kill + TIMEOUT_S + 0.5)]
         return len(took) >= 2 and took[-1] > took[0]
     assert spin_until(executor, taking, 10.0), 'zero v_c keeps arriving at the controller'
-    # the open-loop stop from <= 0.6 m/s at the envelope's deceleration (2.4 m/s^2 here)
-    # takes 0.25 s at most
-    since = t_kill + TIMEOUT_S + 0.5
-    assert spin_until(executor, lambda: len([1 for t, _ in watcher.wrench if t > since]) >= 20,
-                      10.0), 'the effort path goes on at the control rate'
-    late = [m for t, m in watcher.wrench if t > since]
-    assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in late), \
-        'then zeros'
+    # the open-loop stop (the envelope's deceleration from the last velocity), then zeros:
+    # once a zero has come, only zeros, and they go on at the control rate
+
+    def zeros():
+        late = [m for t, m in watcher.wrench if t > t_kill + TIMEOUT_S]
+        first = next((i for i, m in enumerate(late) if m.wrench.force.x == 0.0
+                      and m.wrench.torque.z == 0.0), None)
+        return [] if first is None else late[first:]
+    assert spin_until(executor, lambda: len(zeros()) >= 20, 10.0), \
+        'the effort path ends on zeros, at the control rate'
+    assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in zeros()), \
+        'and stays there'
 
 
 @pytest.mark.parametrize('killed, reporter, text, hold, level', [

@@ -59,7 +59,7 @@ UNFOLLOWABLE = {'spiral': 'its yaw rate `w_r t` grows past every limit (the pape
 
 
 def lost(result):
-    """Whether the robot of ``result`` was lost (module docstring)."""
+    """Return whether the robot of ``result`` was lost (module docstring)."""
     ep = np.hypot(result.ref_pose[:, 0] - result.pose[:, 0],
                   result.ref_pose[:, 1] - result.pose[:, 1])
     later = ep[result.t > LOST_AFTER_S]
@@ -223,7 +223,7 @@ def main(argv=None):
 
 
 def _unlimited_study(files, duration):
-    """The uncertain robot without its torque limit: the paper's loop and the envelope."""
+    """Run the uncertain robot without its torque limit: the paper's loop and the envelope."""
     sc = load_scenario(files['uncertain'])
     sc = sc.with_values('plant_simulator', wheel_torque_limit=0.0).with_values(
         'dynamic_controller', wheel_torque_limit=0.0)

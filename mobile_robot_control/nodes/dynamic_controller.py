@@ -257,7 +257,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         return self.stop('stop signal')
 
     def _at_rest(self, now_ns, twist):
-        """A stop has come to rest: zero efforts from now on."""
+        """End a stop at rest: zero efforts from now on."""
         self.mode = 'idle'
         self._publish(now_ns, ZERO, None)
         if self._stopped is not None and not self._stopped.done():
