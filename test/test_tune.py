@@ -15,7 +15,7 @@ from mobile_robot_control.core.scenario import read_param_file
 CONFIG = os.path.join(REPO, 'config')
 UNCERTAIN = os.path.join(CONFIG, 'uncertain.yaml')
 RANGES = os.path.join(CONFIG, 'studies', 'uncertain_ranges.yaml')
-SMALL = ['--trials', '8', '--plants', '8', '--duration', '4', '--holdout', '16', '--no-dask']
+SMALL = ['--trials', '8', '--plants', '8', '--duration', '8', '--holdout', '16', '--no-dask']
 
 
 def _run(tmp_path, extra=(), name='tuned.yaml'):
