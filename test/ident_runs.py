@@ -67,6 +67,45 @@ def truth(scenario):
             'd': d, 'I': rob.inertia}
 
 
+def mujoco_totals(plant):
+    """
+    Return the MJCF model's reduced inertias ``{'m': ..., 'I + m d^2': ...}`` (wheels in).
+
+    From MuJoCo's own joint-space mass matrix ``M`` at the rest pose: with ``S`` the map
+    from ``(v, w)`` to the generalized velocities of rolling wheels (the free joint's forward
+    speed and yaw rate, the wheel hinges ``(v +- R w) / r``), ``S^T M S`` is eq. 12's
+    ``Mbar`` of the model as MuJoCo simulates it: every body's mass and inertia, the wheels'
+    spin inertia ``J`` with them (``m + 2 J / r^2`` and ``I + m d^2 + 2 J R^2 / r^2``).
+    Its off-diagonal is zero (checked). The plant is put back as it was.
+    """
+    import mujoco
+
+    model, data = plant.model, plant.data
+    snap = plant.snapshot()
+    plant.reset()
+    rob = plant.config.robot
+    r, big_r = rob.wheel_radius, rob.half_axle_length
+    free = next(j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE)
+    dof = model.jnt_dofadr[free]
+    quat = data.qpos[model.jnt_qposadr[free] + 3:model.jnt_qposadr[free] + 7]
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    s = np.zeros((model.nv, 2))
+    s[dof, 0] = 1.0                                   # v along x (the rest pose: yaw 0)
+    s[dof + 3:dof + 6, 1] = rot.reshape(3, 3).T @ np.array([0.0, 0.0, 1.0])  # body frame
+    for name, sign in zip(plant.config.wheel_joints, (1.0, -1.0)):
+        j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        s[model.jnt_dofadr[j]] = (1.0 / r, sign * big_r / r)
+    mbar = np.zeros((2, 2))
+    for k in range(2):
+        column = np.zeros(model.nv)
+        mujoco.mj_mulM(model, data, column, s[:, k].copy())
+        mbar[:, k] = s.T @ column
+    plant.restore(snap)
+    assert abs(mbar[0, 1]) < 1e-9 * mbar[0, 0], mbar
+    return {'m': float(mbar[0, 0]), 'I + m d^2': float(mbar[1, 1])}
+
+
 def scenario_for(path, reference=None, **plant):
     """Load a scenario, with other ``reference_cart`` values and plant values if given."""
     scenario = load_scenario(path)
@@ -81,7 +120,7 @@ LOOP_TOPICS = ('/joint_states', '/odom', '/reference', '/cmd_vel', '/cmd_wrench'
 
 
 def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics=LOOP_TOPICS,
-               description=True, plant=None):
+               description=True, plant=None, plant_factory=None):
     """
     Run ``scenario`` for ``duration_s`` offline and write its topics to the MCAP ``path``.
 
@@ -89,16 +128,29 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics
     ``odom_noise``: std of white noise on the odometry's ``(v, w)`` [m/s, rad/s], seen by
     the controller and recorded (``joint_states`` velocities follow from the same noisy
     twist). ``topics``: those of :data:`LOOP_TOPICS` to write; ``description``: the plant's
-    description first, as the plant node latches it (``nodes/description.py``). ``plant``:
-    another plant than eq. 12's (``odometry()``, ``step(command, duration)``, ``applied``: the
-    wrench that acted over the last step), with the scenario's wheel geometry. Returns the
-    number of control periods written.
+    description first, as the plant node latches it (``nodes/description.py``: the robot of
+    the plant as made, a MuJoCo model file's measured). ``plant_factory``: what makes the
+    plant (``physics.make_plant`` for ``engine: mujoco``); ``plant``: another plant than
+    eq. 12's (``odometry()``, ``step(command, duration)``, ``applied``: the wrench that acted
+    over the last step), with the scenario's wheel geometry. Without odometry noise,
+    ``joint_states`` is the plant's own (``joint_state()``: a MuJoCo robot's wheel speeds
+    are its wheels', skidding or not), as the plant node publishes it. Returns the number of
+    control periods written.
     """
-    cart, gains, ctrl_cfg, own = build_loop(scenario)
+    if plant_factory is None:
+        cart, gains, ctrl_cfg, own = build_loop(scenario)
+    else:
+        cart, gains, ctrl_cfg, own = build_loop(scenario, plant_factory=plant_factory)
     plant = own if plant is None else plant
     noisy = NoisyOdometry(plant, np.asarray(odom_noise, dtype=float), seed)
     values = scenario.values['plant_simulator']
     r, half = values['wheel_radius'], values['half_axle_length']
+    own_joints = not any(odom_noise) and hasattr(plant, 'joint_state')
+    if hasattr(plant, 'config'):   # the robot as made (a model file's: measured from it)
+        rob = plant.config.robot
+        values = dict(values, mass=rob.mass, inertia=rob.inertia, com_offset=rob.com_offset,
+                      wheel_radius=rob.wheel_radius, half_axle_length=rob.half_axle_length)
+        r, half = rob.wheel_radius, rob.half_axle_length
     dt_ns = period_ns(scenario.control_rate_hz)
     steps = int(round(duration_s * 1e9 / dt_ns))
     ctrl = DynamicController(ctrl_cfg)
@@ -116,7 +168,7 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics
             ('/cmd_vel', 'geometry_msgs/msg/TwistStamped'),
             ('/cmd_wrench', 'geometry_msgs/msg/WrenchStamped')) if topic in topics}
         if description:
-            text = describe(scenario.values['plant_simulator'])
+            text = describe(values, values.get('engine', 'eq12'))
             latched = bag.add_channel(f'/{TOPIC}', 'std_msgs/msg/String', [DESCRIPTION_QOS])
             bag.write(latched, serialize_message(String(data=text)), 0, 0)
 
@@ -128,13 +180,19 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics
             v, w = row['twist']
             joint = JointState()
             joint.header.stamp = ns_to_stamp(t_ns)
-            joint.name = ['right_wheel_joint', 'left_wheel_joint']
-            speeds = wheel_speeds(v, w, r, half)
-            wheel_angle[0] += speeds[0] * dt_ns * 1e-9
-            wheel_angle[1] += speeds[1] * dt_ns * 1e-9
-            joint.position = list(wheel_angle)
+            joint.name = list(values.get('wheel_joints', ('right_wheel_joint',
+                                                          'left_wheel_joint')))
+            if own_joints:
+                angles, speeds, efforts = plant.joint_state()
+            else:
+                speeds = wheel_speeds(v, w, r, half)
+                wheel_angle[0] += speeds[0] * dt_ns * 1e-9
+                wheel_angle[1] += speeds[1] * dt_ns * 1e-9
+                angles = wheel_angle
+                efforts = wheel_torques(*noisy.applied_before, r, half)
+            joint.position = [float(a) for a in angles]
             joint.velocity = [float(s) for s in speeds]
-            joint.effort = [float(e) for e in wheel_torques(*noisy.applied_before, r, half)]
+            joint.effort = [float(e) for e in efforts]
             (vr, wr), (vc, wc) = row['ref_twist'], row['v_c']
             force, torque = row['wrench']
             for topic, data in (
