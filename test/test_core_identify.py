@@ -254,6 +254,74 @@ def test_commands_beyond_the_motors_are_left_out_not_taken_for_what_acted():
         assert ident.value(name) == pytest.approx(value, rel=5e-3, abs=5e-3), name
 
 
+def test_the_wheels_slip_where_their_rims_do_not_move_with_the_body():
+    """``slipping``: a slip ratio above the bound and beyond the two twists' noise."""
+    t = np.arange(200) * 0.01
+    body = np.column_stack([np.sin(t), 0.5 * np.cos(t)])
+    wheels = body.copy()
+    assert not ID.slipping(t, t, wheels, t, body, 0.28).any(), 'the same wheels never slip'
+    noisy = body + np.random.default_rng(1).normal(0.0, 0.01, body.shape)
+    assert not ID.slipping(t, t, noisy, t, body, 0.28).any(), 'noise is not slip'
+    wheels[50:60, 1] += 2.0   # the wheels spin apart: the body turns less
+    wheels[120:125, 0] *= 1.2   # a 20 % skid forward
+    found = ID.slipping(t, t, wheels, t, body, 0.28)
+    assert np.flatnonzero(found).tolist() == list(range(50, 60)) + list(range(120, 125))
+    # the body's twist at other times is interpolated; outside it nothing is known
+    half = ID.slipping(t, t, wheels, t[::2][:60], body[::2][:60], 0.28)
+    assert np.flatnonzero(half).tolist() == list(range(50, 60))
+
+
+@pytest.mark.slow
+def test_slipping_samples_are_left_out_not_taken_for_rolling():
+    """Wheel speeds that are not the body's motion bias the fit; left out, they do not."""
+    t, twist, wrench = open_loop_run(duration_s=30.0)
+    wheels = twist.copy()
+    rng = np.random.default_rng(2)
+    skids = np.zeros(len(t), dtype=bool)
+    for start in rng.choice(len(t) - 40, 12, replace=False):
+        wheels[start:start + 30] *= 1.3   # the wheels turn 30 % faster than the body goes
+        skids[start:start + 30] = True
+    taken = ID.identify(t, wheels, t, wrench, disturbances='none')
+    assert abs(taken.value('m') / 65.0 - 1.0) > 0.02, 'slipping wheels taken for rolling'
+    found = ID.slipping(t, t, wheels, t, twist, ROBOT.half_axle_length)
+    # all but where the speeds are too small for a 30 % difference to count
+    assert not found[~skids].any() and found.sum() > 0.8 * skids.sum()
+    ident = ID.identify(t, wheels, t, wrench, slipping=found, disturbances='none')
+    assert ident.left_out['slipping'] > 0 and ident.left_out['transient'] > 0
+    assert ident.samples + sum(ident.left_out.values()) == ident.rows
+    assert 'slipping' in ident.table()
+    for name, value in _truth().items():
+        assert ident.value(name) == pytest.approx(value, rel=5e-3, abs=5e-3), name
+
+
+def test_a_loose_m_d_leaves_the_yaw_inertia_to_its_own_interval():
+    """``I`` is mostly ``I + m d^2``: an uncertain ``m d`` widens its interval, no more."""
+    from mobile_robot_control.core.identify.estimates import _derived
+
+    def est(name, value, std, flags=()):
+        return ID.Estimate(name, value, std, value - 2 * std, value + 2 * std, '', flags)
+
+    cov = np.diag([0.05, 1.5, 0.01, 0, 0, 0, 0, 0, 0]) ** 2
+    e = {'m': est('m', 66.0, 0.05), 'm d': est('m d', 6.5, 1.5, ('uncertain',)),
+         'I + m d^2': est('I + m d^2', 8.5, 0.01)}
+    derived = _derived(e, cov, 2.0, 0.2)
+    assert derived['I'].flags == () and derived['I'].value == pytest.approx(8.5 - 6.5 ** 2 / 66)
+    assert derived['I'].high - derived['I'].low > 2 * 2.0 * 0.2   # m d's share is in it
+    assert derived['d'].flags == ('uncertain',)
+    # not excited (or collinear, non-physical): no number to use at all
+    e['m d'] = est('m d', 6.5, 1.5, ('not excited',))
+    derived = _derived(e, cov, 2.0, 0.2)
+    assert 'from unidentified' in derived['I'].flags and 'from unidentified' in derived['d'].flags
+
+
+def test_the_docstring_examples():
+    import doctest
+    from mobile_robot_control.core.identify import signals, statistics
+    for module in (signals, statistics):
+        failed, tried = doctest.testmod(module)
+        assert tried and not failed, module.__name__
+
+
 def test_a_robot_standing_still_is_one_line():
     t = np.arange(2000) * 0.01
     with pytest.raises(ID.IdentificationError, match='of 1945 intervals .1945 standing still'):

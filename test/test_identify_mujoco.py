@@ -3,21 +3,30 @@
 """
 ``identify`` on the MuJoCo robot (issue 23, item 4): what the wheels applied, the body's truth.
 
-The bags are the lockstep loop on ``engine: mujoco`` (``physics.make_plant``) along the
-excitation (``config/excitation.yaml``, a 30 s period: twice the shipped one's
-accelerations), written in the nodes' message types (``ident_runs.record_run``:
-``joint_states`` the plant's own, its wheels' speeds and the torques their motors applied;
-``odom`` the body's motion; the plant's description latched), on the shipped floor
-(``floor_friction`` 1) and a slippery one (0.5) on which the wheels skid. The truth is the
-MJCF model's as MuJoCo simulates it: eq. 12's ``Mbar`` of its mass matrix
-(``ident_runs.mujoco_totals``): the forward mass ``m + 2 J / r^2`` and the yaw inertia about
+Two runs along the excitation (``config/excitation.yaml`` with a 30 s period: twice the
+shipped period's accelerations) on ``engine: mujoco``, each identified with the defaults
+(``joint_states``: the wheels' speeds and the torques their motors applied; the geometry
+from the plant's description in the bag):
+
+* the shipped floor (``floor_friction`` 1), 60 s, the lockstep loop offline with the plant
+  of ``physics.make_plant`` (``ident_runs.record_run``: the nodes' message types, the
+  plant's own ``joint_states``, ``odom`` the body's motion, the description latched; a
+  lockstep run over DDS equals it to rounding: ``test_mujoco_node.py``,
+  ``test_identify_dds.py``);
+* a slippery floor (0.5), on which the wheels skid, 30 s recorded over DDS as a user
+  records it: ``bringup --record ... -p plant_simulator:engine:=mujoco``.
+
+The truth is the MJCF model's as MuJoCo simulates it: eq. 12's ``Mbar`` of its mass matrix
+(``ident_runs.mujoco_totals``), the forward mass ``m + 2 J / r^2`` and the yaw inertia about
 the axle midpoint ``I + m d^2 + 2 J R^2 / r^2``, the wheels' spin inertia ``J`` in both.
 """
 
 import os
+import subprocess
 
-from conftest import CONFIG
-from ident_runs import mujoco_totals, record_run, scenario_for
+from conftest import CONFIG, REPO
+from entry_points import command, source_env
+from ident_runs import mujoco_totals, record_run, scenario_for, truth
 from mobile_robot_control.analysis.identify import identify_bag
 from mobile_robot_control.core import identify as ID
 from mobile_robot_control.core.metrics import metrics_of
@@ -30,61 +39,102 @@ import pytest
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(300)]
 
 SCENARIO = os.path.join(CONFIG, 'excitation.yaml')
-REFERENCE = dict(period_s=30.0)
-DURATION_S = 30.0
-FLOORS = {'shipped floor': 1.0, 'slippery floor': 0.5}
+PERIOD_S = 30.0
 TOLERANCE = 0.05   # the issue's: mass and I + m d^2 within 5 % of the model's
+SLIPPERY = 0.5
 
 
-def _scenario(floor):
-    return scenario_for(SCENARIO, REFERENCE, engine='mujoco', floor_friction=floor)
+def _scenario(**plant):
+    return scenario_for(SCENARIO, dict(period_s=PERIOD_S), engine='mujoco', **plant)
 
 
-@pytest.fixture(scope='module')
-def bags(tmp_path_factory):
-    """Record a run on each floor: ``{name: (path, totals)}``."""
-    d = tmp_path_factory.mktemp('mujoco')
-    out = {}
-    for name, floor in FLOORS.items():
-        scenario = _scenario(floor)
-        path = str(d / f'{name.replace(" ", "_")}.mcap')
-        record_run(scenario, DURATION_S, path, plant_factory=make_plant)
-        out[name] = (path, mujoco_totals(build_loop(scenario, plant_factory=make_plant)[3]))
-    return out
+def _totals(scenario):
+    return mujoco_totals(build_loop(scenario, plant_factory=make_plant)[3])
 
 
-@pytest.fixture(scope='module')
-def identified(bags):
-    """Identify each bag once with the defaults: ``{name: (identification, run)}``."""
-    return {name: identify_bag(path) for name, (path, _) in bags.items()}
-
-
-@pytest.mark.parametrize('name', list(FLOORS))
-def test_mass_and_yaw_inertia_within_5_percent_of_the_mjcf_totals(bags, identified, name):
-    """The default source (the wheels' efforts); the geometry from the bag's description."""
-    _, totals = bags[name]
-    ident, run = identified[name]
-    assert run['hold'] == 'backward' and '/plant_description in the bag' in run['source']
+def _within(ident, totals):
     for param in ('m', 'I + m d^2'):
         assert ident[param].identified, (param, ident[param])
         assert ident.value(param) == pytest.approx(totals[param], rel=TOLERANCE), param
-    assert set(ident.nominal()) == {'nominal.mass', 'nominal.inertia', 'nominal.com_offset'}
+
+
+@pytest.fixture(scope='module')
+def shipped(tmp_path_factory):
+    """The shipped floor, 60 s offline: ``(identification, run, totals, scenario)``."""
+    scenario = _scenario()
+    path = str(tmp_path_factory.mktemp('mujoco') / 'shipped.mcap')
+    record_run(scenario, 2 * PERIOD_S, path, plant_factory=make_plant)
+    ident, run = identify_bag(path)
+    return ident, run, _totals(scenario), scenario
+
+
+@pytest.fixture(scope='module')
+def slippery(tmp_path_factory):
+    """The slippery floor, 30 s over DDS (``bringup --record``): ``(bag path, totals)``."""
+    bag = tmp_path_factory.mktemp('mujoco_dds') / 'slippery.mcap'
+    proc = subprocess.run(
+        command('bringup') + ['--duration', str(PERIOD_S), '--record', str(bag), '--quiet',
+                              '--ros-args', '--params-file', SCENARIO, '-p',
+                              f'period_s:={PERIOD_S}', '-p', 'plant_simulator:engine:=mujoco',
+                              '-p', f'plant_simulator:floor_friction:={SLIPPERY}',
+                              '--log-level', 'warn'],
+        capture_output=True, text=True, timeout=280, cwd=REPO, env=source_env())
+    assert proc.returncode == 0, proc.stderr
+    return str(bag), _totals(_scenario(floor_friction=SLIPPERY))
+
+
+def test_mass_and_yaw_inertia_within_5_percent_of_the_mjcf_totals_wheels_spin_in(shipped):
+    """
+    The forward mass and the yaw inertia identified are the model's, its wheels' spin in.
+
+    Eq. 12's own parameters lack the spin (``m`` 65 kg, ``I + m d^2`` 8.45 kg m^2, against
+    the model's 66 and 8.53): the estimates are nearer the model's totals.
+    """
+    ident, run, totals, scenario = shipped
+    assert run['hold'] == 'backward' and '/plant_description in the bag' in run['source']
+    _within(ident, totals)
+    params = truth(scenario)
+    for param in ('m', 'I + m d^2'):
+        assert abs(ident.value(param) - totals[param]) < abs(ident.value(param) -
+                                                             params[param]), param
+    # the yaw inertia about C goes to the file: a loose m d (the wide wheels' scrub) only
+    # widens its interval; d is left to the scenario
+    assert set(ident.nominal()) == {'nominal.mass', 'nominal.inertia'}, ident.warnings
 
 
 def test_the_identified_file_tracks_the_mujoco_robot_better_than_the_nominal(
-        identified, tmp_path):
+        shipped, tmp_path):
     """Robust adaptive on the MuJoCo robot: the shipped nominal model, then the identified."""
-    ident, _ = identified['shipped floor']
+    ident = shipped[0]
     path = tmp_path / 'identified.yaml'
     path.write_text(ID.parameter_file(ident))
     shipped_path = os.path.join(CONFIG, 'uncertain.yaml')
-    shipped = load_scenario(shipped_path).with_values('plant_simulator', engine='mujoco')
+    nominal = load_scenario(shipped_path).with_values('plant_simulator', engine='mujoco')
     merged = load_scenarios([shipped_path, str(path)]).with_values('plant_simulator',
                                                                    engine='mujoco')
-    assert merged.plant() == shipped.plant()
-    before = metrics_of(simulate(shipped, DURATION_S, controller='robust_adaptive',
+    assert merged.plant() == nominal.plant()
+    before = metrics_of(simulate(nominal, PERIOD_S, controller='robust_adaptive',
                                  plant_factory=make_plant))
-    after = metrics_of(simulate(merged, DURATION_S, controller='robust_adaptive',
+    after = metrics_of(simulate(merged, PERIOD_S, controller='robust_adaptive',
                                 plant_factory=make_plant))
     for key in ('pos_err_rms_steady', 'vel_err_rms_steady'):
         assert after[key] < before[key], (key, before[key], after[key])
+
+
+@pytest.mark.ros
+def test_a_slipping_robot_recorded_over_dds_the_slip_left_out(slippery):
+    """
+    Skidding wheels' speeds are not the robot's motion: checked against ``odom``, left out.
+
+    Taken for rolling (``--max-slip inf``: before the check), the same bag gives a mass far
+    off (37.7 kg of 66 when this was written).
+    """
+    bag, totals = slippery
+    ident, run = identify_bag(bag)
+    assert run['hold'] == 'backward' and '/plant_description in the bag' in run['source']
+    assert 'slip: /joint_states wheels against /odom' in run['source']
+    assert ident.left_out['slipping'] > 0
+    assert 'slipping' in ident.table().split('left out:')[1].splitlines()[0]
+    _within(ident, totals)
+    taken, _ = identify_bag(bag, max_slip=float('inf'))
+    assert abs(taken.value('m') / totals['m'] - 1.0) > 0.1, 'the slip taken for rolling'

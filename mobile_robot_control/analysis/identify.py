@@ -29,6 +29,13 @@ wheel is at it is left out (what acted is then not known), as are the stretches 
 robot stood still and the filter's reach of both (:mod:`..core.identify.regression`); the
 table says how many and why.
 
+When the bag has both, the wheels' speeds (``joint_states``) are checked against the robot's
+own motion (``odom``): where a wheel's rim does not move with the body (a slip ratio above
+``--max-slip``, 0.05, and beyond the two twists' noise: :func:`~..core.identify.slipping`),
+the wheels slip, which eq. 12's rolling wheels do not, and those samples are left out too
+(``slipping``). A simulated robot's ``odom`` is the body's true motion (MuJoCo's wheels
+creep and skid); a robot whose ``odom`` is its wheel odometry never slips by this test.
+
 The robot's geometry (wheel radius, half axle length: ``joint_states`` needs them, and the
 limit test of ``cmd_wrench``) and its motors' limit are never guessed: they come from
 ``--wheel-radius`` with ``--half-axle-length`` (``--torque-limit``), else from the plant's
@@ -71,6 +78,7 @@ SOURCES = ('auto', 'odom', 'joint_states')
 ODOMETRY = 'nav_msgs/msg/Odometry'
 WRENCH = 'geometry_msgs/msg/WrenchStamped'
 JOINT_STATE = 'sensor_msgs/msg/JointState'
+MAX_SLIP = 0.05   # a wheel whose slip ratio exceeds this slips (left out)
 STRING = 'std_msgs/msg/String'
 # a wheel this close to the motors' limit is at it (a simulated effort is clipped exactly;
 # a measured one hovers below the limit while the current is)
@@ -159,14 +167,16 @@ def robot_geometry(path, namespace='', wheel_radius=None, half_axle_length=None,
     return geometry
 
 
-def read_run(path, namespace='', source='auto', geometry=None):
+def read_run(path, namespace='', source='auto', geometry=None, max_slip=MAX_SLIP):
     """
-    Return ``{'t', 'twist', 't_u', 'wrench', 'hold', 'saturated', 'source'}`` of a run.
+    Return ``{'t', 'twist', 't_u', 'wrench', 'hold', 'saturated', 'slipping', 'source'}``.
 
     Times in seconds from the header stamps; see the module docstring for the sources;
     ``geometry``: the robot's :class:`~..core.description.Geometry` (:func:`robot_geometry`),
-    or ``None``. Raises :class:`UsageError` for a bag that cannot be read or lacks the
-    topics, or a source that needs the geometry without it.
+    or ``None``. ``slipping`` (one per twist sample): where the wheels' speeds and ``odom``
+    disagree by a slip ratio above ``max_slip`` (``inf``: not checked), when the bag has
+    both and the geometry is known; else all false. Raises :class:`UsageError` for a bag
+    that cannot be read or lacks the topics, or a source that needs the geometry without it.
     """
     if source not in SOURCES:
         raise UsageError(f'--source must be one of {", ".join(SOURCES)}, got {source!r}')
@@ -201,8 +211,14 @@ def read_run(path, namespace='', source='auto', geometry=None):
                           if has_odom else ''))
     try:
         if source == 'odom':
-            return _read_odom(path, odom, wrench, geometry)
-        return _read_joints(path, joints, geometry)
+            run = _read_odom(path, odom, wrench, geometry)
+        else:
+            run = _read_joints(path, joints, geometry)
+        checkable = (geometry is not None and max_slip < math.inf
+                     and present.get(odom, 0) > 0 and types.get(odom) == ODOMETRY
+                     and has_joints and types.get(joints) == JOINT_STATE)
+        return _check_slip(run, path, joints, odom, geometry, max_slip) if checkable else \
+            dict(run, slipping=np.zeros(len(run['t']), dtype=bool))
     except BagError as e:
         raise UsageError(str(e)) from None
 
@@ -233,6 +249,65 @@ def _describe(geometry):
             f' m, {limit}: {geometry.source}')
 
 
+def _odom_rows(path, topic):
+    """Return ``(stamps_ns, twists, unstamped)`` of an ``odom`` topic, by stamp."""
+    items = [(stamp, log_ns, values) for log_ns, _, (stamp, values)
+             in read_parsed(path, {topic: (ODOMETRY, _odom_twist)})]
+    twist, unstamped = _by_stamp(items)
+    ts = sorted(twist)
+    return ts, np.array([twist[s] for s in ts]), unstamped
+
+
+def _joint_rows(path, topic):
+    """
+    Return ``(stamps_ns, rows, unstamped)`` of a ``joint_states`` topic, by stamp.
+
+    ``rows``: ``(velocity right, velocity left, effort right, effort left)`` per stamp.
+    """
+    items = []
+    order = None
+    for log_ns, _, msg in read_parsed(path, {topic: (JOINT_STATE, joint_state_from_cdr)}):
+        if order is None:
+            order = _wheel_order(list(msg.name))
+        i, j = order
+        if len(msg.velocity) <= max(i, j) or len(msg.effort) <= max(i, j):
+            raise UsageError(f'{path}: {topic} lacks wheel velocities or efforts')
+        items.append((msg.stamp_ns, log_ns,
+                      (msg.velocity[i], msg.velocity[j], msg.effort[i], msg.effort[j])))
+    rows, unstamped = _by_stamp(items)
+    ts = sorted(rows)
+    return ts, np.array([rows[s] for s in ts]), unstamped
+
+
+def _wheel_twist(rows, geometry):
+    """Return the ``(v, w)`` that rolling wheels of ``geometry`` give at their speeds."""
+    r, half = geometry.wheel_radius, geometry.half_axle_length
+    return np.column_stack([0.5 * r * (rows[:, 0] + rows[:, 1]),
+                            0.5 * r * (rows[:, 0] - rows[:, 1]) / half])
+
+
+def _check_slip(run, path, joints_topic, odom_topic, geometry, max_slip):
+    """Return ``run`` with ``slipping``: the wheels' speeds against ``odom``'s twist."""
+    if run['hold'] == 'backward':   # the wheels' run: odom is the other one
+        other_t, other, other_unstamped = _odom_rows(path, odom_topic)
+    else:
+        other_t, other, other_unstamped = _joint_rows(path, joints_topic)
+    if other_unstamped != run['unstamped'] or len(other_t) < 2:
+        why = 'not stamped alike' if len(other_t) >= 2 else 'too few samples'
+        return dict(run, slipping=np.zeros(len(run['t']), dtype=bool),
+                    source=run['source'] + f'; slip not checked ({joints_topic} and '
+                                           f'{odom_topic}: {why})')
+    other_t = np.array(other_t, dtype=np.int64) * 1e-9
+    if run['hold'] == 'backward':
+        wheels, body = (run['t'], run['twist']), (other_t, other)
+    else:
+        wheels, body = (other_t, _wheel_twist(other, geometry)), (run['t'], run['twist'])
+    slip = ID.slipping(run['t'], *wheels, *body, geometry.half_axle_length, max_slip)
+    return dict(run, slipping=slip,
+                source=run['source'] + f'; slip: {joints_topic} wheels against {odom_topic} '
+                                       f'(ratio {max_slip:g})')
+
+
 def _read_odom(path, odom_topic, wrench_topic, geometry):
     # the numbers straight from the CDR bytes (bag/cdr.py): deserialising each message
     # into rclpy objects was most of the time of an identification
@@ -256,7 +331,7 @@ def _read_odom(path, odom_topic, wrench_topic, geometry):
         saturated = np.zeros(len(u), dtype=bool)
     return {'t': np.array(ts, dtype=np.int64) * 1e-9, 'twist': np.array([twist[s] for s in ts]),
             't_u': np.array(tu, dtype=np.int64) * 1e-9, 'wrench': u, 'hold': 'forward',
-            'saturated': saturated, 'limit_known': bool(limit),
+            'saturated': saturated, 'limit_known': bool(limit), 'unstamped': odom_unstamped,
             'source': f'{odom_topic} twist, {wrench_topic} held from its stamp'
                       + (', clipped to the motors' if limit else '')
                       + (' (receive times: no header stamps)' if odom_unstamped else '')
@@ -265,27 +340,13 @@ def _read_odom(path, odom_topic, wrench_topic, geometry):
 
 def _read_joints(path, topic, geometry):
     r, half = geometry.wheel_radius, geometry.half_axle_length
-    items = []
-    order = None
-    for log_ns, _, msg in read_parsed(path, {topic: (JOINT_STATE, joint_state_from_cdr)}):
-        if order is None:
-            order = _wheel_order(list(msg.name))
-        i, j = order
-        if len(msg.velocity) <= max(i, j) or len(msg.effort) <= max(i, j):
-            raise UsageError(f'{path}: {topic} lacks wheel velocities or efforts')
-        items.append((msg.stamp_ns, log_ns,
-                      (msg.velocity[i], msg.velocity[j], msg.effort[i], msg.effort[j])))
-    rows, _ = _by_stamp(items)
-    ts = sorted(rows)
-    a = np.array([rows[s] for s in ts])
-    v = 0.5 * r * (a[:, 0] + a[:, 1])
-    w = 0.5 * r * (a[:, 0] - a[:, 1]) / half
+    ts, a, unstamped = _joint_rows(path, topic)
     force, torque = generalized_force(a[:, 2], a[:, 3], r, half)
     t = np.array(ts, dtype=np.int64) * 1e-9
-    return {'t': t, 'twist': np.column_stack([v, w]), 't_u': t,
+    return {'t': t, 'twist': _wheel_twist(a, geometry), 't_u': t,
             'wrench': np.column_stack([force, torque]), 'hold': 'backward',
             'saturated': _at_limit(a[:, 2], a[:, 3], geometry.wheel_torque_limit),
-            'limit_known': bool(geometry.wheel_torque_limit),
+            'limit_known': bool(geometry.wheel_torque_limit), 'unstamped': unstamped,
             'source': f'{topic}, each effort over the period before its stamp; '
                       f'{_describe(geometry)}'}
 
@@ -303,24 +364,27 @@ def window(run, start_s=None, end_s=None):
                wrench=run['wrench'][keep_u])
     if 'saturated' in run:
         out['saturated'] = run['saturated'][keep_u]
+    if 'slipping' in run:
+        out['slipping'] = run['slipping'][keep]
     return out
 
 
 def identify_bag(path, namespace='', source='auto', coulomb_speed=0.01, start_s=None,
-                 end_s=None, geometry=None, **options):
+                 end_s=None, geometry=None, max_slip=MAX_SLIP, **options):
     """
     Identify eq. 12 from a bag: :func:`read_run`, then :func:`~.core.identify.identify`.
 
     ``geometry``: the robot (:func:`robot_geometry`), by default what the bag's description
-    says. Returns ``(identification, run)``; ``options`` go to the core function
-    (``cutoff_hz``, ``intervals``, ``confidence``, ``disturbances``, ...).
+    says; ``max_slip``: the slip ratio above which a wheel slips (:func:`read_run`). Returns
+    ``(identification, run)``; ``options`` go to the core function (``cutoff_hz``,
+    ``intervals``, ``confidence``, ``disturbances``, ...).
     """
     if geometry is None:
         geometry = robot_geometry(path, namespace)
-    run = window(read_run(path, namespace, source, geometry), start_s, end_s)
+    run = window(read_run(path, namespace, source, geometry, max_slip), start_s, end_s)
     ident = ID.identify(run['t'], run['twist'], run['t_u'], run['wrench'],
                         coulomb_speed=coulomb_speed, hold=run['hold'],
-                        saturated=run['saturated'], **options)
+                        saturated=run['saturated'], slipping=run['slipping'], **options)
     return ident, run
 
 
@@ -353,6 +417,10 @@ def _parser():
                    'nominal ones), and the base of --merged')
     p.add_argument('--merged', metavar='FILE', help='with --scenario: write the scenario with '
                    'the identified nominal model as one file (for the offline simulate)')
+    p.add_argument('--max-slip', type=float, default=MAX_SLIP, metavar='RATIO',
+                   help='with joint_states and odom in the bag: leave out the samples at which '
+                        "a wheel's rim and the robot's motion (odom) differ by more than this "
+                        'slip ratio (default 0.05; inf: keep them)')
     p.add_argument('--start', type=float, metavar='S', help='skip the first S seconds')
     p.add_argument('--end', type=float, metavar='S', help='stop S seconds after the start')
     p.add_argument('--cutoff', type=float, default=2.0, metavar='HZ',
@@ -380,6 +448,8 @@ def _run(args):
     if args.torque_limit is not None and not (math.isfinite(args.torque_limit)
                                               and args.torque_limit >= 0.0):
         raise UsageError(f'--torque-limit must be >= 0, got {args.torque_limit}')
+    if math.isnan(args.max_slip) or args.max_slip <= 0.0:
+        raise UsageError(f'--max-slip must be > 0 (inf: no slip test), got {args.max_slip}')
     if not 0.0 < args.confidence < 1.0:
         raise UsageError(f'--confidence must be in (0, 1), got {args.confidence}')
     if args.merged and not args.scenario:
@@ -390,11 +460,12 @@ def _run(args):
     geometry = robot_geometry(args.bag, args.namespace, args.wheel_radius,
                               args.half_axle_length, args.torque_limit, args.scenario)
     try:
-        run = window(read_run(args.bag, args.namespace, args.source, geometry), args.start,
-                     args.end)
+        run = window(read_run(args.bag, args.namespace, args.source, geometry, args.max_slip),
+                     args.start, args.end)
         ident = ID.identify(
             run['t'], run['twist'], run['t_u'], run['wrench'], hold=run['hold'],
-            saturated=run['saturated'], coulomb_speed=args.coulomb_speed,
+            saturated=run['saturated'], slipping=run['slipping'],
+            coulomb_speed=args.coulomb_speed,
             cutoff_hz=args.cutoff, intervals=args.intervals, block_s=args.block,
             confidence=args.confidence,
             disturbances='none' if args.no_disturbances else 'auto')

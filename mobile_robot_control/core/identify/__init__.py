@@ -32,13 +32,15 @@ from .model import Estimate, FLAGS, HOLDS, IdentificationError, INTERVALS, LEFT_
     PARAMETERS, UNITS
 from .regression import regression, Regression
 from .report import parameter_file
-from .signals import gaussian_kernel, held_average, lowpass, noise_std, sign_mean, smooth_sign
+from .signals import gaussian_kernel, held_average, lowpass, noise_std, sign_mean, slipping, \
+    smooth_sign
 from .statistics import least_squares, LeastSquares, scaled_condition_number, t_quantile
 
 __all__ = [
     'Estimate', 'FLAGS', 'gaussian_kernel', 'held_average', 'HOLDS', 'Identification',
     'IdentificationError', 'identify', 'INTERVALS', 'least_squares', 'LeastSquares', 'LEFT_OUT',
     'lowpass', 'NAMES', 'noise_std', 'parameter_file', 'PARAMETERS', 'regression', 'Regression',
-    'scaled_condition_number', 'sign_mean', 'singular_columns', 'smooth_sign', 't_quantile',
+    'scaled_condition_number', 'sign_mean', 'singular_columns', 'slipping', 'smooth_sign',
+    't_quantile',
     'UNITS',
 ]

@@ -103,13 +103,14 @@ def identify(t, twist, t_u, wrench, coulomb_speed=0.01, cutoff_hz=2.0, hold='for
              sign_cutoff_hz=10.0, intervals='blocks', block_s=10.0, confidence=0.95,
              max_relative_error=0.2, min_excitation=3.0, max_inflation=1000.0,
              disturbances='auto', max_components=3, min_share=0.05, resolution=1e-3,
-             sign_calibration=True, saturated=None):
+             sign_calibration=True, saturated=None, slipping=None):
     """
     Estimate eq. 12's ``theta`` from a run; return an :class:`Identification`.
 
     ``t``, ``twist``: measured ``(v, w)``; ``t_u``, ``wrench``: the input ``(F, N)`` and its
     ``hold``; ``saturated``: the input samples at which a wheel was at the motors' limit
-    (left out, :mod:`.regression`); ``cutoff_hz``, ``sign_cutoff_hz``: the filters
+    (left out, :mod:`.regression`), ``slipping``: the twist samples at which the wheels
+    slipped (left out too); ``cutoff_hz``, ``sign_cutoff_hz``: the filters
     (:func:`.regression.regression`). Least
     squares with each channel weighted by its residual RMS (of a first, unweighted fit);
     intervals as ``intervals`` says (module docstring), at ``confidence``, over blocks of
@@ -130,7 +131,8 @@ def identify(t, twist, t_u, wrench, coulomb_speed=0.01, cutoff_hz=2.0, hold='for
     ``max_relative_error`` of ``|estimate|`` (the parameters of :data:`.model.RELATIVE`; a
     disturbance may well be zero); ``non-physical`` when the interval of a mass, inertia or
     friction lies below zero. Derived: ``d = (m d) / m`` and ``I = (I + m d^2) - (m d)^2 / m``
-    with first-order (delta-method) intervals, flagged when what they are made of is.
+    with first-order (delta-method) intervals, flagged when what they are made of is
+    (:func:`_derived`: a loose ``m d`` leaves ``I`` to its own interval).
     """
     if disturbances not in ('auto', 'none'):
         raise ValueError(f"disturbances must be 'auto' or 'none', got {disturbances!r}")
@@ -143,7 +145,7 @@ def identify(t, twist, t_u, wrench, coulomb_speed=0.01, cutoff_hz=2.0, hold='for
     t = t - start
     t_u = np.asarray(t_u, dtype=float) - start
     reg = regression(t, twist, t_u, wrench, coulomb_speed, cutoff_hz, hold, sign_cutoff_hz,
-                     twist_noise=(0.0, 0.0), saturated=saturated)
+                     twist_noise=(0.0, 0.0), saturated=saturated, slipping=slipping)
     _check_rows(reg)
     singular = singular_columns(reg.X)
     # the twist's noise, from a first fit, sets how much the smoothed sign is averaged
@@ -151,7 +153,7 @@ def identify(t, twist, t_u, wrench, coulomb_speed=0.01, cutoff_hz=2.0, hold='for
     noise = reg.measured_noise(first.theta)
     reg = regression(t, twist, t_u, wrench, coulomb_speed, cutoff_hz, hold, sign_cutoff_hz,
                      twist_noise=noise, sign_calibration=sign_calibration,
-                     saturated=saturated)
+                     saturated=saturated, slipping=slipping)
     _check_rows(reg)
     singular = singular_columns(reg.X)
     n = reg.n
@@ -305,7 +307,15 @@ def singular_columns(X, rcond=RCOND):
 
 
 def _derived(est, cov, quantile, max_relative_error, attenuation=0.0):
-    """Return ``d = (m d) / m`` and ``I = (I + m d^2) - (m d)^2 / m`` with delta intervals."""
+    """
+    Return ``d = (m d) / m`` and ``I = (I + m d^2) - (m d)^2 / m`` with delta intervals.
+
+    Flagged ``from unidentified`` when an ingredient is not excited, collinear or
+    non-physical. An ingredient that is only ``uncertain`` (a wide interval) widens the
+    derived one's interval: ``d`` is then ``uncertain`` too (its relative precision is
+    ``m d``'s), ``I`` only when its own interval is wider than ``max_relative_error`` of it
+    (``I`` is mostly ``I + m d^2``: a loose ``m d`` may leave it tight).
+    """
     i_m, i_md, i_ic = NAMES.index('m'), NAMES.index('m d'), NAMES.index('I + m d^2')
     m, md, ic = est['m'].value, est['m d'].value, est['I + m d^2'].value
     sub = cov[np.ix_([i_m, i_md, i_ic], [i_m, i_md, i_ic])]
@@ -327,14 +337,19 @@ def _derived(est, cov, quantile, max_relative_error, attenuation=0.0):
             std = math.inf
         half = quantile * std + (attenuation if name == 'I' else 0.0)
         flags = []
-        if any(est[p].flags for p in parts):
+        # an ingredient that is only imprecise ('uncertain') enters the interval (the delta
+        # method): the derived value is judged by its own; one the run does not excite, or
+        # that is collinear or non-physical, gives a number not to be used at all
+        if any(set(est[p].flags) - {'uncertain'} for p in parts):
             flags.append('from unidentified')
         if name == 'd' and not 0.0 <= value <= 10.0:
             flags.append('out of range')
+        if name == 'd' and any('uncertain' in est[p].flags for p in parts):
+            flags.append('uncertain')   # d's relative precision is that of m d
         if name == 'I':
             if value <= 0.0:
                 flags.append('non-physical')
-            elif half > max_relative_error * value:
+            elif not half <= max_relative_error * value:
                 flags.append('uncertain')
         out[name] = Estimate(name, value, std, value - half, value + half, unit, tuple(flags))
     return out

@@ -60,6 +60,8 @@ INTERVALS = ('blocks', 'iid')
 # why an interval is left out of the fit (Identification.left_out)
 LEFT_OUT = {
     'saturated': 'a wheel at the motors\' torque limit: what acted is not known',
+    'slipping': 'the wheels\' speeds not the robot\'s motion (odom): they slip, which eq. 12\'s '
+                'rolling wheels do not',
     'standing still': 'the robot at rest (v and w within their noise): friction at rest is '
                       'not eq. 12\'s',
     'transient': 'within the filter\'s half-width of an interval left out for those reasons',

@@ -22,7 +22,9 @@ The rows of eq. 12 in regression form, built from a recorded run (:func:`regress
 * **Intervals left out** (:data:`.model.LEFT_OUT`). An interval in which a wheel was at the
   motors' torque limit (``saturated``: the input is then not known to be what acted), or in
   which the robot stood still for at least the filter's length (friction at rest is not
-  eq. 12's smoothed sign), is left out, with every filtered row whose taps reach it
+  eq. 12's smoothed sign), or at either end of which the wheels slipped (``slipping``: their
+  speeds are not the robot's motion, which eq. 12's rolling wheels assume; a MuJoCo robot's
+  wheels creep and skid), is left out, with every filtered row whose taps reach it
   (``transient``). The rows kept need not be contiguous: least squares does not care.
 """
 
@@ -131,14 +133,17 @@ def standing_still(v, w, coulomb_speed, min_length):
 
 
 def regression(t, twist, t_u, wrench, coulomb_speed=0.01, cutoff_hz=2.0, hold='forward',
-               sign_cutoff_hz=10.0, twist_noise=None, sign_calibration=True, saturated=None):
+               sign_cutoff_hz=10.0, twist_noise=None, sign_calibration=True, saturated=None,
+               slipping=None):
     """
     Build the rows of eq. 12 in regression form (module docstring) from a run.
 
     ``t`` (K,) and ``twist`` (K, 2): the measured ``(v, w)`` at increasing times [s];
     ``t_u`` (M,) and ``wrench`` (M, 2): the input ``(F, N)`` [N, N m] with its ``hold``
     (:func:`.signals.held_average`); ``saturated`` (M,): the input samples at which a wheel
-    was at the motors' limit, or ``None``. Only the intervals the input covers are used;
+    was at the motors' limit, or ``None``; ``slipping`` (K,): the twist samples at which the
+    wheels slipped (an interval with one at either end is left out), or ``None``. Only the
+    intervals the input covers are used;
     they must be one contiguous stretch. ``twist_noise``: the std of the twist's white
     measurement noise ``(v, w)``, by default :func:`.signals.noise_std`'s estimate; the
     smoothed sign is averaged over what the ``sign_cutoff_hz`` filter leaves of it
@@ -161,6 +166,14 @@ def regression(t, twist, t_u, wrench, coulomb_speed=0.01, cutoff_hz=2.0, hold='f
         at_limit = np.zeros(len(u), dtype=bool)
     else:
         at_limit = held_average(t, t_u, np.asarray(saturated, dtype=float), hold)[0] > 0.0
+    if slipping is None:
+        slip = np.zeros(len(u), dtype=bool)
+    else:
+        slipping = np.asarray(slipping, dtype=bool)
+        if slipping.shape != t.shape:
+            raise ValueError(f'slipping must have one entry per twist sample ({len(t)}), got '
+                             f'shape {slipping.shape}')
+        slip = slipping[:-1] | slipping[1:]
     idx = np.flatnonzero(covered)
     if len(idx) == 0:
         raise IdentificationError('the input covers no interval of the twist')
@@ -172,6 +185,7 @@ def regression(t, twist, t_u, wrench, coulomb_speed=0.01, cutoff_hz=2.0, hold='f
     v, w = twist[first:last + 2, 0], twist[first:last + 2, 1]
     u = u[first:last + 1]
     at_limit = at_limit[first:last + 1]
+    slip = slip[first:last + 1]
     dts = np.diff(ts)
     dt = float(np.median(dts))
     kernel = gaussian_kernel(cutoff_hz, dt)
@@ -199,13 +213,14 @@ def regression(t, twist, t_u, wrench, coulomb_speed=0.01, cutoff_hz=2.0, hold='f
     # those whose taps reach an interval left out
     still = standing_still(v, w, coulomb_speed, len(kernel))
     finite = np.all(np.isfinite(both), axis=1)
-    out = reach(at_limit | still, kernel) & finite
+    out = reach(at_limit | slip | still, kernel) & finite
     keep = finite & ~out
     centre = np.arange(len(both)) + len(kernel) // 2
-    left_out = {'saturated': int(np.sum(out & at_limit[centre])),
-                'standing still': int(np.sum(out & still[centre] & ~at_limit[centre]))}
-    left_out['transient'] = int(np.sum(out)) - left_out['saturated'] - \
-        left_out['standing still']
+    sat_c, slip_c = at_limit[centre], slip[centre] & ~at_limit[centre]
+    left_out = {'saturated': int(np.sum(out & sat_c)),
+                'slipping': int(np.sum(out & slip_c)),
+                'standing still': int(np.sum(out & still[centre] & ~sat_c & ~slip_c))}
+    left_out['transient'] = int(np.sum(out)) - sum(left_out.values())
     both = both[keep]
     t_raw = mean(ts)
     tc = lowpass(t_raw, kernel)[keep]

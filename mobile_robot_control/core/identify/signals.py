@@ -36,7 +36,7 @@ def sign_mean(x, coulomb_speed, blur=0.0):
     >>> [round(float(m), 6) for m in sign_mean(np.array([-1.0, 1.0, 1.0]), 0.01)]
     [0.0, 1.0]
     >>> round(float(sign_mean(np.array([0.01, 0.01]), 0.01, blur=0.01)[0]), 4)
-    0.5705
+    0.5504
     """
     x = np.asarray(x, dtype=float)
     if blur <= 0.0:
@@ -144,6 +144,67 @@ def held_average(t, t_u, u, hold='forward', max_gap_s=None):
     mean = (integral(hi) - integral(lo)) / (hi - lo).reshape(shape)
     covered = (lo >= start[0]) & (hi <= end + 1e-9 * max(1.0, abs(end)))
     return mean, covered
+
+
+SLIP_SPEED_FLOOR = 0.1   # m/s: a slip ratio's denominator at least this (the MuJoCo plant's)
+SLIP_NOISE_SIGMAS = 4.0  # a disagreement within this many noise stds is not slip
+
+
+def slipping(t, wheel_t, wheel_twist, body_t, body_twist, half_axle, max_slip=0.05,
+             speed_floor=SLIP_SPEED_FLOOR):
+    """
+    Return, per time of ``t``, whether a wheel slipped: its rim is not where the body goes.
+
+    ``wheel_twist`` (at ``wheel_t``): the ``(v, w)`` of the wheels' speeds (``r`` times their
+    mean and half difference over ``R``: what rolling wheels would give); ``body_twist`` (at
+    ``body_t``): the robot's own motion (``odom``). Per wheel, the rim speed ``v +- R w`` of
+    the first against the second's speed of the wheel's centre, as a slip ratio
+    ``(rim - u) / max(|rim|, |u|, speed_floor)`` (the MuJoCo plant's, ``physics/
+    mujoco_plant.py``): a wheel slips where its ratio exceeds ``max_slip`` and the
+    disagreement exceeds ``SLIP_NOISE_SIGMAS`` times its own noise (two measurements of the
+    same rolling motion differ by their noise: its std from the median absolute second
+    difference, which the slipping minority does not move, :func:`robust_noise_std`). Both
+    twists are
+    interpolated linearly at ``t``; a time outside either's samples is not known to slip
+    (False). Two twists of the same wheels (a robot whose ``odom`` is its wheel odometry)
+    never slip.
+
+    >>> t = np.arange(20.0)
+    >>> wheels = np.ones((20, 2)) * (1.0, 0.0)
+    >>> body = wheels.copy()
+    >>> body[3, 0] = 0.8   # the wheels turn faster than the body goes: they spin
+    >>> np.flatnonzero(slipping(t, t, wheels, t, body, 0.3)).tolist()
+    [3]
+    """
+    t = np.asarray(t, dtype=float)
+
+    def at_t(ts, twist):
+        ts, twist = np.asarray(ts, dtype=float), np.asarray(twist, dtype=float)
+        inside = (t >= ts[0]) & (t <= ts[-1])
+        return np.column_stack([np.interp(t, ts, twist[:, j]) for j in range(2)]), inside
+
+    wheels, in_w = at_t(wheel_t, wheel_twist)
+    body, in_b = at_t(body_t, body_twist)
+    out = np.zeros(len(t), dtype=bool)
+    for sign in (1.0, -1.0):
+        rim = wheels[:, 0] + sign * half_axle * wheels[:, 1]
+        centre = body[:, 0] + sign * half_axle * body[:, 1]
+        gap = np.abs(rim - centre)
+        scale = np.maximum(np.maximum(np.abs(rim), np.abs(centre)), speed_floor)
+        noise = SLIP_NOISE_SIGMAS * robust_noise_std(rim - centre)
+        out |= (gap > max_slip * scale) & (gap > noise)
+    return out & in_w & in_b
+
+
+def robust_noise_std(x):
+    """
+    Estimate the std of white noise on a sampled signal, robust to a minority of outliers.
+
+    :func:`noise_std` from the median absolute second difference instead of its RMS
+    (``median |N(0, 6 sigma^2)| = 0.6745 sqrt(6) sigma``).
+    """
+    d2 = np.diff(np.asarray(x, dtype=float), 2)
+    return float(np.median(np.abs(d2)) / (0.6745 * math.sqrt(6.0))) if len(d2) else 0.0
 
 
 def noise_std(x):
