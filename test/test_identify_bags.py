@@ -192,7 +192,8 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path):
                           ([chatter, '--source', 'odom'], 'no /odom or /cmd_wrench messages'),
                           ([text], 'not an MCAP file'),
                           ([tmp_path / 'missing.mcap'], 'no such file'),
-                          ([chatter, '--cutoff', '0'], '--cutoff must be > 0')):
+                          ([chatter, '--cutoff', '0'], '--cutoff must be > 0'),
+                          ([chatter, '--max-slip', '0'], '--max-slip must be > 0')):
         proc = _run(*args)
         assert proc.returncode == 2, (args, proc.stderr)
         lines = proc.stderr.strip().splitlines()

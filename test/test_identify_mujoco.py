@@ -148,8 +148,8 @@ def test_a_model_files_slipping_robot_recorded_over_dds(slippery):
     The geometry the plant measured in the file; the skidding wheels checked, left out.
 
     Taken for rolling (``--max-slip inf``: before the check), the same bag gives a yaw
-    inertia 9 % low with every flag "ok" (and on the generated robot on this floor, a mass
-    of 37.7 kg for 66).
+    inertia 9 % low, flagged "ok" (and on the generated robot on this floor, a mass of
+    37.7 kg for 66).
     """
     bag, totals = slippery
     ident, run = identify_bag(bag)
