@@ -201,8 +201,6 @@ def test_the_plant_describes_the_model_files_robot(ros_context, tmp_path):
 
 
 @pytest.mark.ros
-@pytest.mark.xfail(strict=True, reason="the motors' limit described is the parameter's, not "
-                   "the model file's ctrlrange: physics/mujoco_plant.py does not measure it")
 def test_the_plant_describes_the_model_files_motors(ros_context, tmp_path):
     """A file's motors limited to 15 N m, the parameter 20: identify must know the 15."""
     values = _described(ros_context, _model_file(tmp_path / 'robot.xml', floor=1.0,

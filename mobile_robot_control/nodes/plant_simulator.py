@@ -112,7 +112,8 @@ class PlantSimulatorNode(LoopNode):
         # (a model file's robot: the mass, inertia and geometry measured from it)
         rob = self.plant.config.robot
         measured = dict(values, mass=rob.mass, inertia=rob.inertia, com_offset=rob.com_offset,
-                        wheel_radius=rob.wheel_radius, half_axle_length=rob.half_axle_length)
+                        wheel_radius=rob.wheel_radius, half_axle_length=rob.half_axle_length,
+                        wheel_torque_limit=self.plant.config.wheel_torque_limit)
         self.pub_description = publish_description(self, measured, values['engine'])
         # lockstep start: on the middleware's matched events (a subscriber of odom, a
         # publisher of the command), not by polling the graph

@@ -239,7 +239,21 @@ class MujocoPlant:
             radii.append(float(data.xanchor[j][2] - np.mean(zs)))
         robot = RobotParams(mass=mass, inertia=izz, com_offset=abs(d),
                             wheel_radius=float(np.mean(radii)), half_axle_length=half_axle)
-        return replace(config, robot=robot)
+        return replace(config, robot=robot, wheel_torque_limit=self._motor_limit(model))
+
+    def _motor_limit(self, model):
+        """Return the smaller wheel motor's torque limit of the file (0: unlimited)."""
+        limits = []
+        for a, gain in zip(self._actuators, self._ctrl_gain):
+            wheel = math.inf
+            if model.actuator_ctrllimited[a]:
+                wheel = min(wheel, abs(gain) * min(abs(float(x))
+                                                   for x in model.actuator_ctrlrange[a]))
+            if model.actuator_forcelimited[a]:
+                wheel = min(wheel, min(abs(float(x)) for x in model.actuator_forcerange[a]))
+            limits.append(wheel)
+        limit = min(limits)
+        return 0.0 if limit == math.inf else limit
 
     def _in_tree(self, model, b):
         while b > 0:
