@@ -176,7 +176,7 @@ def test_scalar_plant_is_rk4_of_eqs_4_and_12(name):
     from mobile_robot_control.core.model import Plant
     cfg = _scenario(name).plant()
     plant = Plant(cfg, pose=(0.1, -0.2, 0.3), twist=(0.4, 0.2))
-    state, t = plant.state, plant.t
+    state, t = plant.state[:5], plant.t   # and v_y = 0, eq. 12's constraint
     rng = np.random.default_rng(0)
     # a generator of the reference's own: one kept in a table by id(cfg) was, when a config
     # of an earlier case had been freed and the new one got its address, that case's stream
@@ -186,5 +186,6 @@ def test_scalar_plant_is_rk4_of_eqs_4_and_12(name):
         plant.step(command, 0.01)
         state = _reference_plant_steps(cfg, state, t, command, 0.01, noise)
         t = t + 0.01
-        assert plant.state == pytest.approx(state, rel=1e-12, abs=1e-12)
-        state = plant.state   # compare one control period at a time
+        assert plant.state[:5] == pytest.approx(state, rel=1e-12, abs=1e-12)
+        assert plant.state[5] == 0.0
+        state = plant.state[:5]   # compare one control period at a time

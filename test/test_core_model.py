@@ -148,12 +148,12 @@ def test_published_pose_is_base_link():
     d = 0.25
     plant = Plant(PlantConfig(robot=RobotParams(com_offset=d)), pose=(1.0, -2.0, 0.6),
                   twist=(0.5, 0.3))
-    xc, yc, th, _, _ = plant.state
+    xc, yc, th, _, _, _ = plant.state
     assert (xc, yc) == pytest.approx((1.0 + d * math.cos(0.6), -2.0 + d * math.sin(0.6)))
     assert plant.odometry()[:3] == pytest.approx((1.0, -2.0, 0.6))
     for _ in range(5):
         plant.step((3.0, 1.0), 0.7)
-        xc, yc, th, v, w = plant.state
+        xc, yc, th, v, w, _ = plant.state
         x, y, yaw, v2, w2 = plant.odometry()
         assert (x, y) == pytest.approx((xc - d * math.cos(th), yc - d * math.sin(th)),
                                        abs=1e-12)

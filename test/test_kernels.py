@@ -17,7 +17,7 @@ N = 60
 
 def _case(seed):
     rng = np.random.default_rng(seed)
-    state = rng.normal(size=(5, N))
+    state = np.vstack([rng.normal(size=(5, N)), np.zeros((1, N))])   # v_y = 0: eq. 12
     p = np.abs(rng.normal(size=(8, N))) + 0.5            # m, I + m d^2, d, friction > 0
     p[7] = rng.uniform(0.005, 0.5, N)                    # coulomb_speed
     dist = rng.normal(size=(8, N)) * 5.0
@@ -90,9 +90,9 @@ CHILD = """
 import numpy as np
 from mobile_robot_control.core import model as M
 from mobile_robot_control.core.kernels import integrate_batch
-p, x, args = (50.0, 6.5, 0.1, 1.0, 1.0, 0.0, 0.0, 0.01), (0.0, 0.0, 0.0, 0.5, 0.1), (10.0, 1.0,
-                                                                                      (0.0,) * 8)
-state = np.array(x, dtype=float).reshape(5, 1)
+p, x = (50.0, 6.5, 0.1, 1.0, 1.0, 0.0, 0.0, 0.01), (0.0, 0.0, 0.0, 0.5, 0.1, 0.0)
+args = (10.0, 1.0, (0.0,) * 8)
+state = np.array(x, dtype=float).reshape(6, 1)
 integrate_batch(state, np.array(p).reshape(8, 1), np.zeros((8, 1)), False,
                 np.array([[10.0], [1.0]]), np.zeros((1, 0, 2)), 0.0, 1e-3, 10, False)
 print(state[3, 0], M.INTEGRATE_DYNAMICS(p, x, 0.0, 1e-3, 10, args, False, ())[3])

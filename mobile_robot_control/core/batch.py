@@ -40,8 +40,8 @@ from .dynamic import DynamicController, substitute_baseline
 from .errors import ParameterError
 from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
-    base_link_pose, disturbance_params, disturbance_varies, point_c, rhs_params, saturate_wrench,
-    wrap_angle,
+    base_link_pose, casters_at, disturbance_params, disturbance_varies, lateral_damping,
+    point_c, rhs_params, saturate_wrench, traction_params, wheel_loads, wrap_angle,
 )
 from .reference import ReferenceCart
 from .simulate import closed_loop, period_ns, Result, SERIES
@@ -53,6 +53,7 @@ PER_ROBOT = {
     'disturbance.constant': 2, 'disturbance.amplitude': 2, 'disturbance.frequency_hz': 1,
     'disturbance.step': 2, 'disturbance.step_time_s': 1, 'disturbance.noise_bound': 2,
     'disturbance.seed': 1, 'wheel_torque_limit': 1, 'initial_pose': 3, 'initial_twist': 2,
+    'floor_friction': 1,
 }
 SHARED_SERIES = ('t', 'ref_pose', 'ref_twist', 'ref_accel')
 NOISE_BLOCK_BYTES = 64_000_000
@@ -112,6 +113,7 @@ class PlantBatch:
             raise ParameterError('disturbance.seed', 'must be integers')
         self.physics_rate_hz = float(base['physics_rate_hz'])
         self.mode = base['mode']
+        self.traction_limit = bool(base.get('traction_limit', False))
         a = self.arrays
         self.mass, self.inertia, self.com_offset = a['mass'], a['inertia'], a['com_offset']
         self.wheel_radius, self.half_axle_length = a['wheel_radius'], a['half_axle_length']
@@ -121,7 +123,7 @@ class PlantBatch:
         """Return a batch of the ``plant_simulator`` value dicts given (one per robot)."""
         base = values_list[0]
         for v in values_list[1:]:
-            for key in ('physics_rate_hz', 'mode'):
+            for key in ('physics_rate_hz', 'mode', 'traction_limit', 'caster_positions'):
                 if v[key] != base[key]:
                     raise ParameterError(key, 'must be the same for every robot of a batch')
         over = {name: np.array([v[name] for v in values_list], dtype=float)
@@ -193,6 +195,34 @@ class _Noise:
         return out
 
 
+def _traction_params(plants):
+    """
+    Return the ``(12, N)`` per-robot :func:`~.model.traction_params` of a batch.
+
+    Each robot's wheel loads (:func:`~.model.wheel_loads`) from its mass, ``com_offset`` and
+    ``half_axle_length`` on the batch's casters, its friction circles from its own
+    ``floor_friction``: loads are solved once per distinct geometry, per unit weight.
+    """
+    a = plants.arrays
+    m, inertia, d = plants.mass, plants.inertia, plants.com_offset
+    big_r = plants.half_axle_length
+    flat = tuple(plants.base['caster_positions'])
+    geometry = np.stack([d, big_r], axis=1)
+    unique, which = np.unique(geometry, axis=0, return_inverse=True)
+    per_weight = np.empty((len(unique), 2))
+    for j, (dj, rj) in enumerate(unique):
+        per_weight[j] = wheel_loads(1.0, dj, rj, casters_at(flat, dj, rj))
+    loads = per_weight[np.ravel(which)] * m[:, None]
+    mu = a['floor_friction']
+    k = lateral_damping(m, inertia, d, plants.physics_rate_hz)
+    n = plants.n
+    full = (lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n,)))
+    return np.array([full(x) for x in traction_params(
+        m, inertia, d, (a['friction.viscous'][:, 0], a['friction.viscous'][:, 1]),
+        (a['friction.coulomb'][:, 0], a['friction.coulomb'][:, 1]),
+        a['friction.coulomb_speed'], big_r, k, mu * loads[:, 0], mu * loads[:, 1])])
+
+
 class BatchPlantSim:
     """
     RK4 integration of N plants with the input held over a control period (eqs. 4, 12).
@@ -201,8 +231,10 @@ class BatchPlantSim:
     :func:`~.model.rk4` and :func:`~.model.disturbance_at`, compiled and run robot by
     robot (:func:`~.kernels.integrate_batch`), and :func:`~.model.saturate_wrench` with
     ``xp=numpy``. ``total_steps`` (physics steps of the run) caps the noise drawn ahead;
-    ``sub`` is the physics steps per control period. ``state`` is the ``(5, N)`` array
-    ``(x_c, y_c, theta, v, w)`` of point C.
+    ``sub`` is the physics steps per control period. ``state`` is the ``(6, N)`` array
+    ``(x_c, y_c, theta, v, w, v_y)`` of point C. With ``traction_limit`` (shared by the
+    batch; mode dynamic) the model is :func:`~.model.traction_dynamics`, each robot with the
+    friction circles of its own ``floor_friction``, mass and geometry.
     """
 
     def __init__(self, plants, total_steps=1000, sub=1):
@@ -213,7 +245,8 @@ class BatchPlantSim:
         d = plants.com_offset
         pose, twist = a['initial_pose'], a['initial_twist']
         xc, yc, th = point_c(pose[:, 0], pose[:, 1], pose[:, 2], d, xp=np)
-        self.state = np.array([xc, yc, th, twist[:, 0], twist[:, 1]], dtype=float)
+        self.state = np.array([xc, yc, th, twist[:, 0], twist[:, 1], np.zeros(plants.n)],
+                              dtype=float)
         self.t = 0.0
         self.d = d
         m = plants.mass
@@ -225,6 +258,9 @@ class BatchPlantSim:
             (a['friction.viscous'][:, 0], a['friction.viscous'][:, 1]),
             (a['friction.coulomb'][:, 0], a['friction.coulomb'][:, 1]),
             a['friction.coulomb_speed'])])
+        self.traction = plants.traction_limit and not self.kinematic
+        if self.traction:
+            self.p = _traction_params(plants)
         self.limit = a['wheel_torque_limit']
         self.noise = _Noise(plants, total_steps, sub)
         pair = (lambda name: (a[name][:, 0], a[name][:, 1]))
@@ -237,7 +273,7 @@ class BatchPlantSim:
 
     def odometry(self):
         """Return ``(x, y, yaw, v, w)`` arrays of ``base_link`` (yaw wrapped to (-pi, pi])."""
-        xc, yc, th, v, w = self.state
+        xc, yc, th, v, w, _ = self.state
         x, y, _ = base_link_pose(xc, yc, th, self.d, xp=np)
         return x, y, wrap_angle(th), v, w
 
@@ -252,8 +288,8 @@ class BatchPlantSim:
             u = np.empty((2, p.n))
             u[0], u[1] = command[0], command[1]
             self._integrate(self.state, self.p, self.dist, False, u, self.noise.none,
-                            self.t, h, n, True)
-            self.state[3:] = u
+                            self.t, h, n, True, False)
+            self.state[3:5] = u
         else:
             force, torque = saturate_wrench(command[0], command[1], p.wheel_radius,
                                             p.half_axle_length, self.limit, xp=np)
@@ -261,7 +297,7 @@ class BatchPlantSim:
             u = np.empty((2, p.n))
             u[0], u[1] = force, torque
             self._integrate(self.state, self.p, self.dist, self.varies, u, self.noise.draw(n),
-                            self.t, h, n, False)
+                            self.t, h, n, False, self.traction)
         self.t += duration
 
     def diverged(self):

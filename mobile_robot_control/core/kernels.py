@@ -5,8 +5,9 @@ The batch plant's inner loop, compiled: N robots' RK4 steps robot by robot (eqs.
 
 :func:`integrate_batch` is the array twin of the scalar plant's integration. It does not write
 the equations, nor the stepping loop, again: numba compiles the model's own functions
-(:func:`.model.dynamics`, :func:`.model.unicycle`, :func:`.model.net_input`, the RK4 step
-of :func:`.model.rk4` and the loop of :func:`.model.integrator`), and runs them for each
+(:func:`.model.dynamics`, :func:`.model.unicycle`, :func:`.model.traction_dynamics`,
+:func:`.model.net_input`, the RK4 step of :func:`.model.rk4` and the loop of
+:func:`.model.integrator`), and runs them for each
 robot with that robot's parameters, as the scalar plant runs them in Python. Robot ``i`` of a
 batch therefore takes the very steps of the scalar plant, bit for bit (test_kernels.py; the
 compiled ``sin``, ``cos`` and ``tanh`` are the C library's, as ``math``'s); test_batch.py
@@ -63,33 +64,44 @@ integrate_dynamics = _inner(model.integrator(
     _inner(model.net_input(_inner(model.disturbance_at)))))
 integrate_unicycle = _inner(model.integrator(_inner(model.rk4(_inner(model.unicycle))),
                                              _inner(model.held)))
+integrate_traction = _inner(model.integrator(
+    _inner(model.rk4(_inner(model.traction_dynamics(
+        _inner(model.tyre_forces(_inner(model.friction_circle))))))),
+    _inner(model.net_input(_inner(model.disturbance_at)))))
 
 
 @_jit
-def _robot(state, p, dist, varies, command, noise, t_start, h, n, velocity, i):
+def _robot(state, p, dist, varies, command, noise, t_start, h, n, velocity, traction, i):
     """Robot ``i``'s ``n`` steps: :func:`.model.integrator`'s loop with its parameters."""
+    x = (state[0, i], state[1, i], state[2, i], state[3, i], state[4, i], state[5, i])
     pi = (p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i], p[7, i])
-    x = (state[0, i], state[1, i], state[2, i], state[3, i], state[4, i])
     if velocity:
         return integrate_unicycle(pi, x, t_start, h, n, (command[0, i], command[1, i]),
                                   False, noise[i])
     ci = (dist[0, i], dist[1, i], dist[2, i], dist[3, i], dist[4, i], dist[5, i],
           dist[6, i], dist[7, i])
+    if traction:
+        pt = (p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i], p[7, i],
+              p[8, i], p[9, i], p[10, i], p[11, i])
+        return integrate_traction(pt, x, t_start, h, n, (command[0, i], command[1, i], ci),
+                                  varies, noise[i])
     return integrate_dynamics(pi, x, t_start, h, n, (command[0, i], command[1, i], ci),
                               varies, noise[i])
 
 
 @numba.njit(cache=True, parallel=True)   # the robots across the cores (prange)
-def integrate_batch(state, p, dist, varies, command, noise, t_start, h, n, velocity):
+def integrate_batch(state, p, dist, varies, command, noise, t_start, h, n, velocity,
+                    traction=False):
     """
     Take ``n`` RK4 steps of ``h`` for every robot, in place (:func:`.model.integrator`).
 
-    ``state``: ``(5, N)`` of point C ``(x_c, y_c, th, v, w)``; ``p``: ``(8, N)``, the
-    per-robot tuple of :func:`.model.rhs_params`; ``dist``: ``(8, N)``, that of
-    :func:`.model.disturbance_params`, evaluated at the stage times when ``varies`` (else
-    once); ``command``: ``(2, N)`` held ``(F, N)`` (or ``(v, w)`` of a velocity plant,
-    ``velocity``: no disturbance, no noise); ``noise``: ``(N, n, 2)`` subtracted from the
-    input, step by step (``(N, 0, 2)``: none).
+    ``state``: ``(6, N)`` of point C ``(x_c, y_c, th, v, w, v_y)``; ``p``: ``(8, N)``, the
+    per-robot tuple of :func:`.model.rhs_params` (``traction``: ``(12, N)``, that of
+    :func:`.model.traction_params`, and the model is :func:`.model.traction_dynamics`);
+    ``dist``: ``(8, N)``, that of :func:`.model.disturbance_params`, evaluated at the stage
+    times when ``varies`` (else once); ``command``: ``(2, N)`` held ``(F, N)`` (or ``(v, w)``
+    of a velocity plant, ``velocity``: no disturbance, no noise); ``noise``: ``(N, n, 2)``
+    subtracted from the input, step by step (``(N, 0, 2)``: none).
 
     The robots are shared among numba's threads (``prange``; one per core unless
     ``NUMBA_NUM_THREADS`` says otherwise, as the Dask workers of
@@ -97,13 +109,14 @@ def integrate_batch(state, p, dist, varies, command, noise, t_start, h, n, veloc
     thread takes them: the result does not depend on the number of threads (test_kernels.py).
     """
     for i in numba.prange(state.shape[1]):
-        xc, yc, th, v, w = _robot(state, p, dist, varies, command, noise, t_start, h, n,
-                                  velocity, i)
+        xc, yc, th, v, w, vy = _robot(state, p, dist, varies, command, noise, t_start, h, n,
+                                      velocity, traction, i)
         state[0, i] = xc
         state[1, i] = yc
         state[2, i] = th
         state[3, i] = v
         state[4, i] = w
+        state[5, i] = vy
 
 
 numba.config.CACHE_DIR = _USER_CACHE_DIR   # this module's functions have their folder

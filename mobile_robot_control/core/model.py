@@ -21,7 +21,7 @@ simulator compiles the same functions with numba and calls them robot by robot
 from dataclasses import field, replace
 from functools import partial
 import math
-from math import cos, sin, tanh
+from math import cos, hypot, sin, tanh
 
 import numpy as np
 
@@ -99,7 +99,7 @@ class Disturbance:
 
 @spec_dataclass(_P, ('wheel_torque_limit', 'physics_rate_hz', 'mode', 'engine', 'model_file',
                      'wheel_width', 'wheel_mass', 'com_height', 'caster_positions',
-                     'floor_friction', 'wheel_joints'))
+                     'floor_friction', 'wheel_joints', 'traction_limit'))
 class PlantConfig:
     """
     Everything the plant simulator needs; none of it is known to the controller.
@@ -109,7 +109,8 @@ class PlantConfig:
     ``wheel_torque_limit`` [N m] saturates each wheel (0 = no limit). ``engine`` chooses the
     physics (:func:`mobile_robot_control.physics.make_plant`); ``model_file`` to
     ``floor_friction`` describe the MuJoCo robot (:mod:`mobile_robot_control.physics.mjcf`),
-    ``wheel_joints`` its wheels.
+    ``wheel_joints`` its wheels. ``traction_limit`` gives eq. 12 the friction circle of
+    ``floor_friction`` on the loads of the wheels and casters (:class:`Plant`).
     """
 
     robot: RobotParams = field(default_factory=RobotParams)
@@ -213,9 +214,9 @@ def kinetic_energy(v, w, m, inertia, d):
     return 0.5 * (m * v * v + (inertia + m * d * d) * w * w)
 
 
-def dynamics(p, th, v, w, force, torque):
+def dynamics(p, th, v, w, vy, force, torque):
     """
-    Return ``(x_c', y_c', th', v', w')``: the right-hand side of eqs. 4 and 12 (the model).
+    Return ``(x_c', y_c', th', v', w', v_y')``: the right-hand side of eqs. 4 and 12 (the model).
 
     ``p = (m, I + m d^2, d, viscous_F, viscous_N, coulomb_F, coulomb_N, coulomb_speed)``
     (:func:`rhs_params`); ``(force, torque)`` is the generalised force acting on the robot
@@ -224,28 +225,198 @@ def dynamics(p, th, v, w, force, torque):
         x_c' = v cos th - d w sin th,   y_c' = v sin th + d w cos th,   th' = w      (eq. 4)
         m (v' - d w^2) = F - Fbar_1(v),   (I + m d^2) w' + m d v w = N - Fbar_2(w)  (eq. 12)
 
-    with ``Fbar_i(s) = viscous_i s + coulomb_i tanh(s / coulomb_speed)``. Plain floats: the
-    scalar plant calls it in Python, the batch plant compiled, robot by robot (:mod:`.kernels`).
+    with ``Fbar_i(s) = viscous_i s + coulomb_i tanh(s / coulomb_speed)``. The sixth state,
+    the lateral speed ``v_y`` of the axle midpoint, is eq. 12's constraint: held (``v_y' =
+    0``, and the plant keeps it at 0), never read (:func:`traction_dynamics` is the model in
+    which it moves). Plain floats: the scalar plant calls it in Python, the batch plant
+    compiled, robot by robot (:mod:`.kernels`).
     """
     m, inertia_c, d, bv, bw, cv, cw, sp = p
     dw = d * w
     c, s = cos(th), sin(th)
     return (v * c - dw * s, v * s + dw * c, w,
             (force - (bv * v + cv * tanh(v / sp))) / m + dw * w,
-            (torque - (bw * w + cw * tanh(w / sp)) - m * d * v * w) / inertia_c)
+            (torque - (bw * w + cw * tanh(w / sp)) - m * d * v * w) / inertia_c, 0.0)
 
 
-def unicycle(p, th, v, w, v_in, w_in):
+def unicycle(p, th, v, w, vy, v_in, w_in):
     """
     Return the derivative of the ideal velocity plant: eq. 4 alone at the input velocity.
 
-    The robot moves at ``(v_in, w_in)`` (``v' = w' = 0``; ``d = p[2]``): the ``kinematic``
-    mode (the "perfect velocity tracking" assumption driven by ``v_c``) and, with ``d = 0``,
-    the reference cart. Same signature as :func:`dynamics`.
+    The robot moves at ``(v_in, w_in)`` (``v' = w' = v_y' = 0``; ``d = p[2]``): the
+    ``kinematic`` mode (the "perfect velocity tracking" assumption driven by ``v_c``) and,
+    with ``d = 0``, the reference cart. Same signature as :func:`dynamics`.
     """
     dw = p[2] * w_in
     c, s = cos(th), sin(th)
-    return v_in * c - dw * s, v_in * s + dw * c, w_in, 0.0, 0.0
+    return v_in * c - dw * s, v_in * s + dw * c, w_in, 0.0, 0.0, 0.0
+
+
+# --- traction: eq. 12 with a friction circle per wheel ---------------------------------------
+
+GRAVITY = 9.81       # m/s^2: MuJoCo's default gravity, that of the robot of physics/mjcf.py
+AUTO_CASTER = (0.0,)   # caster_positions' default: one caster, derived from the robot
+LATERAL_TAU_STEPS = 2.0  # the tyres' lateral damper: the side speed's time constant in steps
+
+
+def caster_points(config):
+    """
+    Return the casters' ``((x, y), ...)`` in base_link of ``config`` (a :class:`PlantConfig`).
+
+    ``caster_positions`` is a flat list ``x0, y0, x1, y1, ...``; its default ``[0.0]``
+    (:data:`AUTO_CASTER`) is one caster on the centre line ``half_axle_length`` ahead of the
+    centre of mass. The support geometry of the MuJoCo robot (:mod:`..physics.mjcf`) and of
+    the traction limit (:func:`wheel_loads`).
+    """
+    rob = config.robot
+    return casters_at(config.caster_positions, rob.com_offset, rob.half_axle_length)
+
+
+def casters_at(caster_positions, d, half_axle):
+    """Return :func:`caster_points` of a flat ``caster_positions`` list, for ``d`` and ``R``."""
+    flat = tuple(caster_positions)
+    if flat == AUTO_CASTER:
+        return ((d + half_axle, 0.0),)
+    if not flat or len(flat) % 2:
+        raise ParameterError('caster_positions', f'expected pairs x, y (an even count, or '
+                                                 f'[0.0] for the default), got {list(flat)}')
+    return tuple((flat[i], flat[i + 1]) for i in range(0, len(flat), 2))
+
+
+def wheel_loads(mass, d, half_axle, casters, gravity=GRAVITY):
+    """
+    Return the static normal loads ``(N_R, N_L)`` [N] of the two wheels on a level floor.
+
+    The robot stands on its wheels at ``(0, -R)`` and ``(0, R)`` and on frictionless casters
+    at ``casters`` (base_link), its weight ``m g`` at C ``(d, 0)``. Three contacts (a tripod,
+    the default) are statically determinate: ``N_caster = m g d / x_caster``, and the wheels
+    share the rest. With more, the loads are those of a rigid body on equal springs (the
+    least-squares loads that balance the weight, each contact a linear function of its
+    position), a contact whose load would be negative lifting off. Neglected: the load the
+    accelerations move between the contacts (``m a h / x`` with ``h`` = ``com_height``: the
+    loads are the static ones at every instant), the spin inertia of the wheels, the scrub
+    of a wide wheel.
+
+    :raises ParameterError: when no loads >= 0 carry the weight (the centre of mass outside
+        the wheels and casters: the robot would tip).
+    """
+    pts = [(0.0, -half_axle), (0.0, half_axle)] + [tuple(c) for c in casters]
+    b = np.array([1.0, d, 0.0]) * (mass * gravity)
+    on = list(range(len(pts)))
+    while True:
+        a = np.array([[1.0] * len(on), [pts[i][0] for i in on], [pts[i][1] for i in on]])
+        loads, *_ = np.linalg.lstsq(a, b, rcond=None)
+        if np.max(np.abs(a @ loads - b)) > 1e-9 * mass * gravity * (1.0 + abs(d)):
+            raise ParameterError('caster_positions', f'traction_limit: the centre of mass '
+                                 f'({d:g}, 0) is not carried by the wheels and casters '
+                                 f'{pts} (it would tip)')
+        low = int(np.argmin(loads))
+        if loads[low] >= 0.0:
+            break
+        on.pop(low)
+    out = dict(zip(on, loads.tolist()))
+    return out.get(0, 0.0), out.get(1, 0.0)
+
+
+def lateral_damping(m, inertia, d, physics_rate_hz):
+    """
+    Return ``k_lat`` [N s/m] of each tyre: the side speed decays in ``LATERAL_TAU_STEPS`` steps.
+
+    A lateral force ``F_y`` at the axle midpoint accelerates its side speed at ``F_y (1/m +
+    d^2 / I)`` (the centre of mass and the yaw about it); two tyres of ``-k_lat v_y`` make
+    ``v_y`` decay with ``tau = 1 / (2 k_lat (1/m + d^2/I))``. A regularisation of the ideal
+    constraint, not a tyre model: ``tau`` is :data:`LATERAL_TAU_STEPS` physics steps (RK4
+    is stable for ``h / tau`` below 2.79 and accurate well below 1), so that a turn that
+    asks ``F_y = m v w`` lets ``v_y = tau v w m (1/m + d^2/I)`` through: 0.04 mm/s at the
+    uncertain scenario's 0.06 m/s^2, 2 mm/s at 1 m/s^2 (1 kHz).
+    """
+    tau = LATERAL_TAU_STEPS / physics_rate_hz
+    return 1.0 / (2.0 * tau * (1.0 / m + d * d / inertia))
+
+
+def traction_config_params(config):
+    """Return :func:`traction_params` of a :class:`PlantConfig` (one robot, floats)."""
+    rob, fr = config.robot, config.friction
+    m, inertia, d = rob.mass, rob.inertia, rob.com_offset
+    n_r, n_l = wheel_loads(m, d, rob.half_axle_length, caster_points(config))
+    mu = config.floor_friction
+    return traction_params(m, inertia, d, fr.viscous, fr.coulomb, fr.coulomb_speed,
+                           rob.half_axle_length,
+                           lateral_damping(m, inertia, d, config.physics_rate_hz),
+                           mu * n_r, mu * n_l)
+
+
+def friction_circle(f, g, cap):
+    """
+    Return the tyre force ``(f, g)`` scaled back onto the circle of radius ``cap`` if outside.
+
+    ``f`` is the longitudinal and ``g`` the lateral force a wheel is asked for [N], ``cap``
+    its ``mu N_w``: inside the circle the tyre gives what is asked, outside it gives ``cap``
+    in the direction asked (a skidding tyre: Coulomb friction, regularised below the limit
+    by :func:`tyre_forces`' lateral damper).
+    """
+    s = hypot(f, g)
+    if s > cap:
+        k = cap / s
+        return f * k, g * k
+    return f, g
+
+
+def tyre_forces(circle):
+    """
+    Return ``forces(p, v, w, vy, F, N)``: the two tyres' asked and given forces.
+
+    ``p`` is the tuple of :func:`traction_params`, ``circle`` is :func:`friction_circle`
+    (compiled, in :mod:`.kernels`). The net generalised force, after friction (input minus
+    disturbance minus ``Fbar(v)``: everything eq. 12 puts into ``taubar`` acts through the
+    tyres), is shared between the wheels as ``Bbar^-1`` shares it (massless wheels)::
+
+        f_R = F/2 + N/(2R),   f_L = F/2 - N/(2R),   g_R = g_L = -k_lat v_y
+
+    ``g`` is the lateral force of a stiff damper on the side speed ``v_y`` of the wheels'
+    contact points (both wheels are on the axle: they share the axle midpoint's ``v_y``);
+    each wheel's ``(f, g)`` is then put inside its friction circle. ``forces`` returns
+    ``(f_R asked, f_L asked, f_R, g_R, f_L, g_L)`` [N].
+    """
+    def forces(p, v, w, vy, force, torque):
+        bv, bw, cv, cw, sp, big_r, k, cap_r, cap_l = p[3:12]
+        a = 0.5 * (force - (bv * v + cv * tanh(v / sp)))
+        b = 0.5 * (torque - (bw * w + cw * tanh(w / sp))) / big_r
+        g = -k * vy
+        f_r, g_r = circle(a + b, g, cap_r)
+        f_l, g_l = circle(a - b, g, cap_l)
+        return a + b, a - b, f_r, g_r, f_l, g_l
+    return forces
+
+
+def traction_dynamics(tyres):
+    """
+    Return ``f(p, th, v, w, vy, F, N)``: the robot as a planar rigid body on two tyres.
+
+    ``tyres`` is :func:`tyre_forces`'s function (compiled, in :mod:`.kernels`), ``p`` the
+    tuple of :func:`traction_params`. The state is eq. 12's and the lateral speed ``v_y`` of
+    the axle midpoint (``base_link``): the body frame at the axle midpoint, C at ``d`` ahead,
+    ``I`` about C, the tyre forces ``F_x = f_R + f_L``, ``F_y = g_R + g_L`` and the yaw
+    moment ``M = R (f_R - f_L)`` about the axle midpoint (:func:`tyre_forces`). Newton for
+    C, whose body-frame velocity is ``(v, v_y + d w)``, and Euler about C::
+
+        v' = F_x / m + w (v_y + d w),   v_y' = F_y / m - d w' - w v,   I w' = M - d F_y
+        x_c' = v cos th - (v_y + d w) sin th,   y_c' = v sin th + (v_y + d w) cos th
+
+    With ``v_y = 0`` held (the ideal constraint) ``F_y = m (d w' + v w)`` and the last line
+    gives ``(I + m d^2) w' + m d v w = M``: eq. 12, and eq. 4. The damper of
+    :func:`tyre_forces` holds ``v_y`` near 0 while the tyres grip; beyond ``mu N`` they skid.
+    """
+    def f(p, th, v, w, vy, force, torque):
+        m, inertia, d = p[0], p[1], p[2]
+        _, _, f_r, g_r, f_l, g_l = tyres(p, v, w, vy, force, torque)
+        fy = g_r + g_l
+        wdot = (p[8] * (f_r - f_l) - d * fy) / inertia
+        lat = vy + d * w
+        c, s = cos(th), sin(th)
+        return (v * c - lat * s, v * s + lat * c, w, (f_r + f_l) / m + w * lat, wdot,
+                fy / m - d * wdot - w * v)
+    return f
 
 
 def rhs_params(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_speed=0.01):
@@ -253,46 +424,77 @@ def rhs_params(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_
     return (m, inertia_c, d, viscous[0], viscous[1], coulomb[0], coulomb[1], coulomb_speed)
 
 
+def traction_params(m, inertia, d, viscous, coulomb, coulomb_speed, half_axle, k_lat,
+                    cap_right, cap_left):
+    """
+    Return the tuple ``p`` of :func:`traction_dynamics` (elements may be per-robot arrays).
+
+    ``(m, I, d, viscous_F, viscous_N, coulomb_F, coulomb_N, coulomb_speed, R, k_lat,
+    mu N_R, mu N_L)``: ``I`` about C (not ``I + m d^2``), ``k_lat`` [N s/m] the lateral
+    damper of each tyre (:func:`lateral_damping`), ``mu N_R``, ``mu N_L`` [N] the radii of
+    the friction circles (:func:`wheel_loads`).
+    """
+    return (m, inertia, d, viscous[0], viscous[1], coulomb[0], coulomb[1], coulomb_speed,
+            half_axle, k_lat, cap_right, cap_left)
+
+
 def plant_rhs(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_speed=0.01,
               velocity_plant=False):
     """
     Return ``f(th, v, w, F, N)``: :func:`dynamics` (or :func:`unicycle`) of one robot.
+
+    Eq. 12's five states (``v_y = 0``, the constraint), for ODE solvers of the
+    constrained model.
 
     >>> f = plant_rhs(50.0, 6.5, 0.1)
     >>> f(0.0, 1.0, 0.0, 50.0, 0.0)
     (1.0, 0.0, 0.0, 1.0, 0.0)
     """
     p = rhs_params(m, inertia_c, d, viscous, coulomb, coulomb_speed)
-    return partial(unicycle if velocity_plant else dynamics, p)
+    rhs = unicycle if velocity_plant else dynamics
+
+    def f(th, v, w, force, torque):
+        return rhs(p, th, v, w, 0.0, force, torque)[:5]
+    return f
 
 
 def rk4(f):
     """
-    Return ``step(p, xc, yc, th, v, w, u0, u1, u2, h)``: one classical RK4 step of ``f``.
+    Return ``step(p, xc, yc, th, v, w, vy, u0, u1, u2, h)``: one classical RK4 step of ``f``.
 
-    The one RK4 of the package. ``f(p, th, v, w, input_0, input_1)`` is :func:`dynamics` or
-    :func:`unicycle` (it depends on ``th, v, w`` only); ``u0``, ``u1``, ``u2`` are the input
-    pairs at the start, the middle and the end of the step; ``step`` returns the new state.
-    :func:`integrator`'s loop calls it in Python (:data:`RK4_DYNAMICS`, :data:`RK4_UNICYCLE`),
-    :func:`.kernels.integrate_batch` compiled, with the compiled ``f``.
+    The one RK4 of the package. ``f(p, th, v, w, vy, input_0, input_1)`` is :func:`dynamics`,
+    :func:`unicycle` or :func:`traction_dynamics`' function (it depends on ``th, v, w, vy``
+    only); ``u0``, ``u1``, ``u2`` are the input pairs at the start, the middle and the end
+    of the step; ``step`` returns the new state. :func:`integrator`'s loop calls it in
+    Python (:data:`RK4_DYNAMICS`, :data:`RK4_UNICYCLE`, :data:`RK4_TRACTION`),
+    :func:`.kernels.integrate_batch` compiled, with the compiled ``f``. Where ``f`` holds
+    ``v_y`` (``v_y' = 0``: eq. 12, the velocity plant) the other five states take exactly
+    the steps of a five-state RK4.
     """
-    def step(p, xc, yc, th, v, w, u0, u1, u2, h):
+    def step(p, xc, yc, th, v, w, vy, u0, u1, u2, h):
         hh = 0.5 * h
-        a1, b1, c1, d1, e1 = f(p, th, v, w, u0[0], u0[1])
-        a2, b2, c2, d2, e2 = f(p, th + hh * c1, v + hh * d1, w + hh * e1, u1[0], u1[1])
-        a3, b3, c3, d3, e3 = f(p, th + hh * c2, v + hh * d2, w + hh * e2, u1[0], u1[1])
-        a4, b4, c4, d4, e4 = f(p, th + h * c3, v + h * d3, w + h * e3, u2[0], u2[1])
+        a1, b1, c1, d1, e1, g1 = f(p, th, v, w, vy, u0[0], u0[1])
+        a2, b2, c2, d2, e2, g2 = f(p, th + hh * c1, v + hh * d1, w + hh * e1, vy + hh * g1,
+                                   u1[0], u1[1])
+        a3, b3, c3, d3, e3, g3 = f(p, th + hh * c2, v + hh * d2, w + hh * e2, vy + hh * g2,
+                                   u1[0], u1[1])
+        a4, b4, c4, d4, e4, g4 = f(p, th + h * c3, v + h * d3, w + h * e3, vy + h * g3,
+                                   u2[0], u2[1])
         h6 = h / 6.0
         return (xc + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
                 yc + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4),
                 th + h6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4),
                 v + h6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4),
-                w + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4))
+                w + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4),
+                vy + h6 * (g1 + 2.0 * g2 + 2.0 * g3 + g4))
     return step
 
 
+TYRES = tyre_forces(friction_circle)
+TRACTION = traction_dynamics(TYRES)
 RK4_DYNAMICS = rk4(dynamics)
 RK4_UNICYCLE = rk4(unicycle)
+RK4_TRACTION = rk4(TRACTION)
 
 
 def held(u, t):
@@ -323,14 +525,15 @@ def integrator(step, inputs):
     Return ``integrate(p, x, t_start, h, n, args, varies, noise)``: ``n`` RK4 steps of ``h``.
 
     The one stepping loop of the package: ``step`` is an RK4 step of :func:`rk4`
-    (:data:`RK4_DYNAMICS`, :data:`RK4_UNICYCLE`), ``inputs(args, t)`` the input pair at time
-    ``t`` (:func:`net_input`, :func:`held`, :func:`called`). ``integrate`` starts from
-    ``x = (x_c, y_c, th, v, w)`` at ``t_start`` and returns the new state; ``p`` is the tuple
-    of :func:`rhs_params`. With ``varies``, the input is evaluated at the start, the middle
-    and the end of each step, else once, at ``t_start``, and held. ``noise`` has a row
-    ``(n_F, n_N)`` per step, subtracted from the input and held over its step (no rows: no
-    noise). The scalar plant, the plant node and the reference cart call it in Python
-    (:data:`INTEGRATE_DYNAMICS`, :data:`INTEGRATE_UNICYCLE`, :data:`INTEGRATE_PROFILE`); the
+    (:data:`RK4_DYNAMICS`, :data:`RK4_UNICYCLE`, :data:`RK4_TRACTION`), ``inputs(args, t)``
+    the input pair at time ``t`` (:func:`net_input`, :func:`held`, :func:`called`).
+    ``integrate`` starts from ``x = (x_c, y_c, th, v, w, v_y)`` at ``t_start`` and returns
+    the new state; ``p`` is the tuple of :func:`rhs_params` (:func:`traction_params`). With
+    ``varies``, the input is evaluated at the start, the middle and the end of each step,
+    else once, at ``t_start``, and held. ``noise`` has a row ``(n_F, n_N)`` per step,
+    subtracted from the input and held over its step (no rows: no noise). The scalar plant,
+    the plant node and the reference cart call it in Python (:data:`INTEGRATE_DYNAMICS`,
+    :data:`INTEGRATE_TRACTION`, :data:`INTEGRATE_UNICYCLE`, :data:`INTEGRATE_PROFILE`); the
     batch plant compiles the same function, with the compiled ``step`` and ``inputs``, and
     runs it robot by robot (:mod:`.kernels`).
     """
@@ -339,7 +542,7 @@ def integrator(step, inputs):
         u = inputs(args, t_start)
         u0 = u1 = u2 = u
         noisy = len(noise) > 0
-        xc, yc, th, v, w = x
+        xc, yc, th, v, w, vy = x
         for k in range(n):
             if varies:
                 t0 = t_start + k * h
@@ -352,12 +555,13 @@ def integrator(step, inputs):
                                   (u2[0] - nf, u2[1] - nt))
                 else:
                     u0 = u1 = u2 = (u[0] - nf, u[1] - nt)
-            xc, yc, th, v, w = step(p, xc, yc, th, v, w, u0, u1, u2, h)
-        return xc, yc, th, v, w
+            xc, yc, th, v, w, vy = step(p, xc, yc, th, v, w, vy, u0, u1, u2, h)
+        return xc, yc, th, v, w, vy
     return integrate
 
 
 INTEGRATE_DYNAMICS = integrator(RK4_DYNAMICS, net_input(disturbance_at))
+INTEGRATE_TRACTION = integrator(RK4_TRACTION, net_input(disturbance_at))
 INTEGRATE_UNICYCLE = integrator(RK4_UNICYCLE, held)
 INTEGRATE_PROFILE = integrator(RK4_UNICYCLE, called)
 NO_NOISE = ()
@@ -382,10 +586,16 @@ class Plant:
     """
     RK4 simulator of the robot with the input held between control updates (eq. 12).
 
-    State is of point C internally; :meth:`odometry` reports the ``base_link`` pose and the
-    body twist ``(v, w)``. ``step(F, N, duration)`` integrates over ``duration`` seconds in
-    ``ceil(duration * physics_rate_hz)`` equal RK4 steps. Friction and the deterministic
-    disturbance are evaluated at every RK4 stage; noise is held over a physics step.
+    State is of point C internally, ``(x_c, y_c, th, v, w, v_y)``; :meth:`odometry` reports
+    the ``base_link`` pose and the body twist ``(v, w)``. ``step(F, N, duration)`` integrates
+    over ``duration`` seconds in ``ceil(duration * physics_rate_hz)`` equal RK4 steps.
+    Friction and the deterministic disturbance are evaluated at every RK4 stage; noise is
+    held over a physics step.
+
+    ``traction_limit`` (mode dynamic) replaces eq. 12 by :func:`traction_dynamics`: each
+    wheel gives at most ``floor_friction`` times its static load (:func:`wheel_loads`), and
+    beyond that the robot skids, with a lateral speed ``v_y`` of the axle midpoint
+    (:meth:`slip`); without it ``v_y`` is 0, eq. 12's constraint.
 
     The steps are :func:`integrator`'s, the loop the batch plant runs compiled (:mod:`.kernels`).
     """
@@ -403,6 +613,9 @@ class Plant:
                              fr.coulomb_speed)
         self._c, self._varies = dist.params(), dist.varies
         self._bound = np.array(dist.noise_bound, dtype=float)
+        self._traction = bool(config.traction_limit) and config.mode == 'dynamic'
+        if self._traction:
+            self._tp = traction_config_params(config)
 
     def check_config(self, config):
         """Raise :class:`ParameterError` if ``config`` changes a start-up field."""
@@ -420,30 +633,34 @@ class Plant:
 
         The ``base_link`` pose and the twist (a new ``com_offset`` moves point C, not the
         axle), the time, the applied wrench and the noise generator's stream go on as they
-        were: a change never re-seeds or restarts the plant. ``mode``, ``engine`` and
-        ``disturbance.seed`` are the start-up ones: a different value is refused
-        (:meth:`check_config`, a ``ValueError``).
+        were: a change never re-seeds or restarts the plant. The lateral speed goes on
+        under a traction limit; without one it is 0 (the constraint holds again). ``mode``,
+        ``engine`` and ``disturbance.seed`` are the start-up ones: a different value is
+        refused (:meth:`check_config`, a ``ValueError``).
         """
         self.check_config(config)
         d_old, d_new = self.config.robot.com_offset, config.robot.com_offset
         self._configure(config)
+        xc, yc, th, v, w, vy = self.state
+        if not self._traction:
+            vy = 0.0
         if d_new != d_old:
-            xc, yc, th, v, w = self.state
             x, y, _ = base_link_pose(xc, yc, th, d_old)
-            self.state = (*point_c(x, y, th, d_new), v, w)
+            xc, yc, th = point_c(x, y, th, d_new)
+        self.state = (xc, yc, th, v, w, vy)
 
     def reset(self, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
         """Place the ``base_link`` at ``pose = (x, y, yaw)`` moving at ``twist = (v, w)``."""
         d = self.config.robot.com_offset
         xc, yc, th = point_c(float(pose[0]), float(pose[1]), float(pose[2]), d)
-        self.state = (xc, yc, th, float(twist[0]), float(twist[1]))
+        self.state = (xc, yc, th, float(twist[0]), float(twist[1]), 0.0)
         self.t = float(t)
         self.applied = (0.0, 0.0)
         self.wheel_angle = (0.0, 0.0)
 
     def odometry(self):
         """Return ``(x, y, yaw, v, w)`` of ``base_link`` (yaw wrapped to (-pi, pi])."""
-        xc, yc, th, v, w = self.state
+        xc, yc, th, v, w, _ = self.state
         x, y, _ = base_link_pose(xc, yc, th, self.config.robot.com_offset)
         return x, y, wrap_angle(th), v, w
 
@@ -461,9 +678,9 @@ class Plant:
         v0, w0 = self.state[3], self.state[4]
         if cfg.mode == 'kinematic':
             u = (float(command[0]), float(command[1]))
-            xc, yc, th, _, _ = INTEGRATE_UNICYCLE(self._p, self.state, self.t, h, n, u, False,
-                                                  NO_NOISE)
-            self.state = (xc, yc, th) + u
+            xc, yc, th, _, _, _ = INTEGRATE_UNICYCLE(self._p, self.state, self.t, h, n, u,
+                                                     False, NO_NOISE)
+            self.state = (xc, yc, th) + u + (0.0,)
             self.applied = (0.0, 0.0)
             self.t += duration
             self._turn_wheels(v0, w0, duration)
@@ -475,8 +692,12 @@ class Plant:
         if cfg.disturbance.has_noise:
             # the same stream as n draws of uniform(-1, 1, 2), one per physics step
             noise = (self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound).tolist()
-        self.state = INTEGRATE_DYNAMICS(self._p, self.state, self.t, h, n,
-                                        (force, torque, self._c), self._varies, noise)
+        if self._traction:
+            self.state = INTEGRATE_TRACTION(self._tp, self.state, self.t, h, n,
+                                            (force, torque, self._c), self._varies, noise)
+        else:
+            self.state = INTEGRATE_DYNAMICS(self._p, self.state, self.t, h, n,
+                                            (force, torque, self._c), self._varies, noise)
         self.t = self.t + duration
         self._turn_wheels(v0, w0, duration)
         return self.odometry()
@@ -497,7 +718,10 @@ class Plant:
 
         Eq. 12's wheels roll: their speeds are :func:`wheel_speeds` of ``(v, w)``, their
         angles the trapezoid of those speeds over each step, their efforts the torques of
-        :attr:`applied` (``Bbar^-1``: after the wheel torque limit).
+        :attr:`applied` (``Bbar^-1``: after the wheel torque limit). Under the traction
+        limit too: massless wheels turn at the forward speed of their centres (a skid
+        sideways, which the wheels do not see, is :meth:`slip`'s lateral speed; the force a
+        tyre could not give, its slip ratio).
         """
         rob = self.config.robot
         r, big_r = rob.wheel_radius, rob.half_axle_length
@@ -505,8 +729,26 @@ class Plant:
                 wheel_torques(self.applied[0], self.applied[1], r, big_r))
 
     def slip(self):
-        """Return ``(lateral, (ratio_right, ratio_left))``: all 0, eq. 12's wheels roll."""
-        return 0.0, (0.0, 0.0)
+        """
+        Return ``(lateral, (ratio_right, ratio_left))``: how far the wheels are from rolling.
+
+        Eq. 12's wheels roll: all 0. Under the traction limit ``lateral`` [m/s] is the side
+        speed ``v_y`` of the axle midpoint (as the MuJoCo plant's), and a wheel's ratio is
+        ``(f_asked - f_given) / |f_asked|`` of its longitudinal force (:func:`tyre_forces`)
+        at the state now, under the applied wrench and the deterministic disturbance at
+        ``t``: 0 while the tyre grips, towards +1 (-1) as it gives less of a forward
+        (backward) drive than asked. Massless wheels have no spin of their own, so this is
+        the share of the force that was not transmitted, not the kinematic ratio ``(omega r -
+        u) / u`` of the MuJoCo plant (whose sign it has: + spinning, - locked).
+        """
+        if not self._traction:
+            return 0.0, (0.0, 0.0)
+        _, _, _, v, w, vy = self.state
+        fd, nd = disturbance_at(self._c, self.t)
+        asked_r, asked_l, f_r, _, f_l, _ = TYRES(self._tp, v, w, vy, self.applied[0] - fd,
+                                                 self.applied[1] - nd)
+        return vy, tuple((a - f) / abs(a) if a != 0.0 else 0.0
+                         for a, f in ((asked_r, f_r), (asked_l, f_l)))
 
     def snapshot(self):
         """Return what :meth:`restore` needs to put the plant back as it is now."""

@@ -239,12 +239,14 @@ class ReferenceCart:
         for a, b in zip(edges[:-1], edges[1:]):
             n = max(1, int(math.ceil((b - a) / self.config.max_step_s - 1e-9)))
             if self._schedule is None:   # the velocity profile at every RK4 stage
-                x, y, th, _, _ = INTEGRATE_PROFILE(_CART, (x, y, th, 0.0, 0.0), a, (b - a) / n,
-                                                   n, self._velocity, True, NO_NOISE)
+                x, y, th, _, _, _ = INTEGRATE_PROFILE(_CART, (x, y, th, 0.0, 0.0, 0.0), a,
+                                                      (b - a) / n, n, self._velocity, True,
+                                                      NO_NOISE)
             else:   # a segment's velocity, held
-                x, y, th, _, _ = INTEGRATE_UNICYCLE(_CART, (x, y, th, 0.0, 0.0), a, (b - a) / n,
-                                                    n, self.profile(0.5 * (a + b))[:2], False,
-                                                    NO_NOISE)
+                x, y, th, _, _, _ = INTEGRATE_UNICYCLE(_CART, (x, y, th, 0.0, 0.0, 0.0), a,
+                                                       (b - a) / n, n,
+                                                       self.profile(0.5 * (a + b))[:2], False,
+                                                       NO_NOISE)
         self.pose = (x, y, math.atan2(math.sin(th), math.cos(th)))
         self.t = t_new
         return self.state()

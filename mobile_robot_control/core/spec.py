@@ -376,12 +376,17 @@ PLANT = COMMON + [
        'an inertia eq. 12 neglects)', lo=1e-6, hi=1e4, unit='kg'),
     _s('com_height', 0.2, 'mujoco: height of the centre of mass above the floor', lo=0.0,
        hi=100.0, unit='m'),
-    _s('caster_positions', [0.0], 'mujoco: frictionless caster spheres, flat list x0, y0, '
-       'x1, y1, ... in base_link; [0.0]: one, on the centre line half_axle_length ahead of '
-       'the centre of mass (which must lie inside the wheels and casters)', lo=-100.0,
-       hi=100.0, unit='m'),
+    _s('caster_positions', [0.0], 'mujoco and traction_limit: frictionless caster spheres, '
+       'flat list x0, y0, x1, y1, ... in base_link; [0.0]: one, on the centre line '
+       'half_axle_length ahead of the centre of mass (which must lie inside the wheels and '
+       'casters)', lo=-100.0, hi=100.0, unit='m'),
     _s('floor_friction', 1.0, 'friction coefficient mu between the wheels and the floor '
        '(mujoco: of the contacts; eq12: of the traction limit, when on)', lo=0.0, hi=10.0),
+    _s('traction_limit', False, 'eq12: a friction circle per wheel (floor_friction times its '
+       'static load on the wheels and casters of caster_positions): beyond it the wheel skids '
+       'and the robot slides sideways (slip: the lateral speed of the axle midpoint); false: '
+       'wheels that never slip (eq. 12). Applies to eq12 in mode dynamic; the mujoco engine '
+       'always has the friction of its contacts'),
     _s('friction.viscous', [0.0, 0.0], 'viscous friction', lo=0.0, hi=1e6,
        length=2, unit='N s/m, N m s'),
     _s('friction.coulomb', [0.0, 0.0], 'Coulomb friction', lo=0.0, hi=1e6, length=2,

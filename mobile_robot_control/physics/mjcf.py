@@ -39,8 +39,8 @@ import math
 from xml.sax.saxutils import quoteattr
 
 from ..core.errors import ParameterError
+from ..core.model import AUTO_CASTER, caster_points  # noqa: F401 (re-exported)
 
-AUTO_CASTER = (0.0,)   # caster_positions' default: one caster, derived from the robot
 CHASSIS_TILT_INERTIA = 0.6  # the chassis' roll and pitch inertia as a share of its yaw one
 CASTER_RADIUS_SHARE = 0.5   # caster sphere radius, as a share of the wheel radius
 STABILITY_MARGIN_M = 1e-3   # the centre of mass at least this far inside the support polygon
@@ -68,18 +68,6 @@ def need_dynamic(config):
 
 def _impossible(name, why):
     return ParameterError(name, f'impossible robot: {why}')
-
-
-def caster_points(config):
-    """Return the casters' ``((x, y), ...)`` in base_link (the default: one, derived)."""
-    rob = config.robot
-    flat = tuple(config.caster_positions)
-    if flat == AUTO_CASTER:
-        return ((rob.com_offset + rob.half_axle_length, 0.0),)
-    if not flat or len(flat) % 2:
-        raise ParameterError('caster_positions', f'expected pairs x, y (an even count, or '
-                                                 f'[0.0] for the default), got {list(flat)}')
-    return tuple((flat[i], flat[i + 1]) for i in range(0, len(flat), 2))
 
 
 def _hull(points):
