@@ -40,7 +40,7 @@ from .dynamic import DynamicController, substitute_baseline
 from .errors import ParameterError
 from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
-    base_link_pose, casters_at, disturbance_params, disturbance_varies, lateral_damping,
+    base_link_pose, casters_at, disturbance_params, disturbance_varies, LATERAL_TAU_STEPS,
     point_c, rhs_params, saturate_wrench, traction_params, wheel_loads, wrap_angle,
 )
 from .reference import ReferenceCart
@@ -123,7 +123,8 @@ class PlantBatch:
         """Return a batch of the ``plant_simulator`` value dicts given (one per robot)."""
         base = values_list[0]
         for v in values_list[1:]:
-            for key in ('physics_rate_hz', 'mode', 'traction_limit', 'caster_positions'):
+            for key in ('physics_rate_hz', 'mode', 'traction_limit', 'caster_positions',
+                        'com_height'):
                 if v[key] != base[key]:
                     raise ParameterError(key, 'must be the same for every robot of a batch')
         over = {name: np.array([v[name] for v in values_list], dtype=float)
@@ -197,30 +198,33 @@ class _Noise:
 
 def _traction_params(plants):
     """
-    Return the ``(12, N)`` per-robot :func:`~.model.traction_params` of a batch.
+    Return the ``(18, N)`` per-robot :func:`~.model.traction_params` of a batch.
 
     Each robot's wheel loads (:func:`~.model.wheel_loads`) from its mass, ``com_offset`` and
-    ``half_axle_length`` on the batch's casters, its friction circles from its own
-    ``floor_friction``: loads are solved once per distinct geometry, per unit weight.
+    ``half_axle_length`` on the batch's casters and ``com_height``, its friction circles
+    from its own ``floor_friction``: loads are solved once per distinct geometry, per unit
+    weight.
     """
     a = plants.arrays
     m, inertia, d = plants.mass, plants.inertia, plants.com_offset
     big_r = plants.half_axle_length
-    flat = tuple(plants.base['caster_positions'])
-    geometry = np.stack([d, big_r], axis=1)
-    unique, which = np.unique(geometry, axis=0, return_inverse=True)
-    per_weight = np.empty((len(unique), 2))
+    flat, height = tuple(plants.base['caster_positions']), float(plants.base['com_height'])
+    unique, which = np.unique(np.stack([d, big_r], axis=1), axis=0, return_inverse=True)
+    solved = np.empty((len(unique), 6))
     for j, (dj, rj) in enumerate(unique):
-        per_weight[j] = wheel_loads(1.0, dj, rj, casters_at(flat, dj, rj))
-    loads = per_weight[np.ravel(which)] * m[:, None]
-    mu = a['floor_friction']
-    k = lateral_damping(m, inertia, d, plants.physics_rate_hz)
+        (n_r, n_l), ((xr, yr), (xl, yl)) = wheel_loads(1.0, dj, rj, casters_at(flat, dj, rj),
+                                                       height)
+        solved[j] = (n_r, n_l, xr, yr, xl, yl)
+    per = solved[np.ravel(which)]
+    loads = (per[:, 0] * m, per[:, 1] * m)
+    transfer = ((per[:, 2], per[:, 3]), (per[:, 4], per[:, 5]))
     n = plants.n
     full = (lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n,)))
     return np.array([full(x) for x in traction_params(
         m, inertia, d, (a['friction.viscous'][:, 0], a['friction.viscous'][:, 1]),
         (a['friction.coulomb'][:, 0], a['friction.coulomb'][:, 1]),
-        a['friction.coulomb_speed'], big_r, k, mu * loads[:, 0], mu * loads[:, 1])])
+        a['friction.coulomb_speed'], big_r, LATERAL_TAU_STEPS / plants.physics_rate_hz,
+        a['floor_friction'], loads, transfer)])
 
 
 class BatchPlantSim:

@@ -65,8 +65,7 @@ integrate_dynamics = _inner(model.integrator(
 integrate_unicycle = _inner(model.integrator(_inner(model.rk4(_inner(model.unicycle))),
                                              _inner(model.held)))
 integrate_traction = _inner(model.integrator(
-    _inner(model.rk4(_inner(model.traction_dynamics(
-        _inner(model.tyre_forces(_inner(model.friction_circle))))))),
+    _inner(model.rk4(_inner(model.traction_dynamics(_inner(model.tyre_forces))))),
     _inner(model.net_input(_inner(model.disturbance_at)))))
 
 
@@ -82,7 +81,8 @@ def _robot(state, p, dist, varies, command, noise, t_start, h, n, velocity, trac
           dist[6, i], dist[7, i])
     if traction:
         pt = (p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i], p[7, i],
-              p[8, i], p[9, i], p[10, i], p[11, i])
+              p[8, i], p[9, i], p[10, i], p[11, i], p[12, i], p[13, i], p[14, i], p[15, i],
+              p[16, i], p[17, i])
         return integrate_traction(pt, x, t_start, h, n, (command[0, i], command[1, i], ci),
                                   varies, noise[i])
     return integrate_dynamics(pi, x, t_start, h, n, (command[0, i], command[1, i], ci),
@@ -96,7 +96,7 @@ def integrate_batch(state, p, dist, varies, command, noise, t_start, h, n, veloc
     Take ``n`` RK4 steps of ``h`` for every robot, in place (:func:`.model.integrator`).
 
     ``state``: ``(6, N)`` of point C ``(x_c, y_c, th, v, w, v_y)``; ``p``: ``(8, N)``, the
-    per-robot tuple of :func:`.model.rhs_params` (``traction``: ``(12, N)``, that of
+    per-robot tuple of :func:`.model.rhs_params` (``traction``: ``(18, N)``, that of
     :func:`.model.traction_params`, and the model is :func:`.model.traction_dynamics`);
     ``dist``: ``(8, N)``, that of :func:`.model.disturbance_params`, evaluated at the stage
     times when ``varies`` (else once); ``command``: ``(2, N)`` held ``(F, N)`` (or ``(v, w)``

@@ -21,7 +21,7 @@ simulator compiles the same functions with numba and calls them robot by robot
 from dataclasses import field, replace
 from functools import partial
 import math
-from math import cos, hypot, sin, tanh
+from math import copysign, cos, sin, sqrt, tanh
 
 import numpy as np
 
@@ -256,7 +256,9 @@ def unicycle(p, th, v, w, vy, v_in, w_in):
 
 GRAVITY = 9.81       # m/s^2: MuJoCo's default gravity, that of the robot of physics/mjcf.py
 AUTO_CASTER = (0.0,)   # caster_positions' default: one caster, derived from the robot
-LATERAL_TAU_STEPS = 2.0  # the tyres' lateral damper: the side speed's time constant in steps
+LATERAL_TAU_STEPS = 2.0  # v_y' = -v_y / tau inside the grip: tau in physics steps
+LOAD_PASSES = 60         # fixed-point passes of the tyre forces and the loads they transfer
+LOAD_TOLERANCE = 1e-12   # ... until the friction circles move less than this share of mu m g
 
 
 def caster_points(config):
@@ -283,30 +285,37 @@ def casters_at(caster_positions, d, half_axle):
     return tuple((flat[i], flat[i + 1]) for i in range(0, len(flat), 2))
 
 
-def wheel_loads(mass, d, half_axle, casters, gravity=GRAVITY):
+def wheel_loads(mass, d, half_axle, casters, com_height=0.0, gravity=GRAVITY):
     """
-    Return the static normal loads ``(N_R, N_L)`` [N] of the two wheels on a level floor.
+    Return the wheels' normal loads: ``((N_R, N_L), ((dN_R/dF_x, dN_R/dF_y), (dN_L/dF_x, ...)))``.
 
     The robot stands on its wheels at ``(0, -R)`` and ``(0, R)`` and on frictionless casters
-    at ``casters`` (base_link), its weight ``m g`` at C ``(d, 0)``. Three contacts (a tripod,
-    the default) are statically determinate: ``N_caster = m g d / x_caster``, and the wheels
-    share the rest. With more, the loads are those of a rigid body on equal springs (the
-    least-squares loads that balance the weight, each contact a linear function of its
-    position), a contact whose load would be negative lifting off. Neglected: the load the
-    accelerations move between the contacts (``m a h / x`` with ``h`` = ``com_height``: the
-    loads are the static ones at every instant), the spin inertia of the wheels, the scrub
-    of a wide wheel.
+    at ``casters`` (base_link) on a level floor, its weight ``m g`` at C ``(d, 0)``, at
+    ``com_height`` ``h`` above the floor. ``(N_R, N_L)`` [N] are the static loads; the
+    tyres' total ground force ``(F_x, F_y)`` (body frame: ``m`` times the acceleration of
+    C) moves load between the contacts, ``N = N_static + dN/dF_x F_x + dN/dF_y F_y``, from
+    the pitch and roll balance about C (no pitch or roll motion)::
 
-    :raises ParameterError: when no loads >= 0 carry the weight (the centre of mass outside
-        the wheels and casters: the robot would tip).
+        sum N_i = m g,   sum x_i N_i = m g d - h F_x,   sum y_i N_i = -h F_y
+
+    Three contacts (a tripod, the default) make it statically determinate: ``N_caster =
+    (m g d - h F_x) / x_caster``, the wheels share the rest, the outer wheel of a turn
+    gains ``h F_y / (2 R)``. With more, the loads are those of a rigid body on equal
+    springs (the least-squares loads that balance, each a linear function of the contact's
+    position); a contact whose static load would be negative is lifted off.
+
+    :raises ParameterError: when no static loads >= 0 carry the weight (the centre of mass
+        outside the wheels and casters: the robot would tip).
     """
     pts = [(0.0, -half_axle), (0.0, half_axle)] + [tuple(c) for c in casters]
-    b = np.array([1.0, d, 0.0]) * (mass * gravity)
+    weight = mass * gravity
+    b = np.array([weight, weight * d, 0.0])
     on = list(range(len(pts)))
     while True:
         a = np.array([[1.0] * len(on), [pts[i][0] for i in on], [pts[i][1] for i in on]])
-        loads, *_ = np.linalg.lstsq(a, b, rcond=None)
-        if np.max(np.abs(a @ loads - b)) > 1e-9 * mass * gravity * (1.0 + abs(d)):
+        pinv = np.linalg.pinv(a)
+        loads = pinv @ b
+        if np.max(np.abs(a @ loads - b)) > 1e-9 * weight * (1.0 + abs(d)):
             raise ParameterError('caster_positions', f'traction_limit: the centre of mass '
                                  f'({d:g}, 0) is not carried by the wheels and casters '
                                  f'{pts} (it would tip)')
@@ -314,88 +323,94 @@ def wheel_loads(mass, d, half_axle, casters, gravity=GRAVITY):
         if loads[low] >= 0.0:
             break
         on.pop(low)
-    out = dict(zip(on, loads.tolist()))
-    return out.get(0, 0.0), out.get(1, 0.0)
-
-
-def lateral_damping(m, inertia, d, physics_rate_hz):
-    """
-    Return ``k_lat`` [N s/m] of each tyre: the side speed decays in ``LATERAL_TAU_STEPS`` steps.
-
-    A lateral force ``F_y`` at the axle midpoint accelerates its side speed at ``F_y (1/m +
-    d^2 / I)`` (the centre of mass and the yaw about it); two tyres of ``-k_lat v_y`` make
-    ``v_y`` decay with ``tau = 1 / (2 k_lat (1/m + d^2/I))``. A regularisation of the ideal
-    constraint, not a tyre model: ``tau`` is :data:`LATERAL_TAU_STEPS` physics steps (RK4
-    is stable for ``h / tau`` below 2.79 and accurate well below 1), so that a turn that
-    asks ``F_y = m v w`` lets ``v_y = tau v w m (1/m + d^2/I)`` through: 0.04 mm/s at the
-    uncertain scenario's 0.06 m/s^2, 2 mm/s at 1 m/s^2 (1 kHz).
-    """
-    tau = LATERAL_TAU_STEPS / physics_rate_hz
-    return 1.0 / (2.0 * tau * (1.0 / m + d * d / inertia))
+    static, transfer = [0.0, 0.0], [(0.0, 0.0), (0.0, 0.0)]
+    for row, i in enumerate(on):
+        if i < 2:
+            static[i] = float(loads[row])
+            transfer[i] = (float(-com_height * pinv[row, 1]), float(-com_height * pinv[row, 2]))
+    return tuple(static), tuple(transfer)
 
 
 def traction_config_params(config):
     """Return :func:`traction_params` of a :class:`PlantConfig` (one robot, floats)."""
     rob, fr = config.robot, config.friction
     m, inertia, d = rob.mass, rob.inertia, rob.com_offset
-    n_r, n_l = wheel_loads(m, d, rob.half_axle_length, caster_points(config))
-    mu = config.floor_friction
+    loads, transfer = wheel_loads(m, d, rob.half_axle_length, caster_points(config),
+                                  config.com_height)
     return traction_params(m, inertia, d, fr.viscous, fr.coulomb, fr.coulomb_speed,
-                           rob.half_axle_length,
-                           lateral_damping(m, inertia, d, config.physics_rate_hz),
-                           mu * n_r, mu * n_l)
+                           rob.half_axle_length, LATERAL_TAU_STEPS / config.physics_rate_hz,
+                           config.floor_friction, loads, transfer)
 
 
-def friction_circle(f, g, cap):
+def tyre_forces(p, v, w, vy, force, torque):
     """
-    Return the tyre force ``(f, g)`` scaled back onto the circle of radius ``cap`` if outside.
+    Return the two tyres' forces ``(f_R asked, f_L asked, f_R, g_R, f_L, g_L)`` [N].
 
-    ``f`` is the longitudinal and ``g`` the lateral force a wheel is asked for [N], ``cap``
-    its ``mu N_w``: inside the circle the tyre gives what is asked, outside it gives ``cap``
-    in the direction asked (a skidding tyre: Coulomb friction, regularised below the limit
-    by :func:`tyre_forces`' lateral damper).
+    ``p`` is the tuple of :func:`traction_params`. The net generalised force, after
+    friction (input minus disturbance minus ``Fbar(v)``: everything eq. 12 puts into
+    ``taubar`` acts through the tyres), asks each wheel for the longitudinal force
+    ``Bbar^-1`` gives it, ``f_R = F/2 + N/(2R)``, ``f_L = F/2 - N/(2R)``. A wheel has no
+    inertia: its torque balance fixes its ground force along it while ``|f| <= mu N_w``
+    (the friction circle's radius); a torque that asks more spins the wheel up (or locks and
+    reverses it) without bound, the slip velocity is then all along the wheel, and the tyre
+    gives ``mu N_w`` along it and no lateral grip. What the circle leaves,
+    ``sqrt((mu N_w)^2 - f^2)``, is the wheel's lateral grip.
+
+    The lateral force is the constraint's: the force that holds the side speed ``v_y`` of
+    the axle (both wheels share it) on ``v_y' = -v_y / tau`` (:func:`traction_dynamics`;
+    Baumgarte's stabilisation of ``v_y = 0``, ``tau`` = :data:`LATERAL_TAU_STEPS` physics
+    steps)::
+
+        F_y = m_eff (d M / I + w v) - (m_eff / tau) v_y,   1 / m_eff = 1 / m + d^2 / I
+
+    shared between the wheels in proportion to their grip. While it is inside the two
+    grips ``v_y`` stays 0 and the motion is eq. 12's; beyond, each wheel gives its grip
+    against the slide (Coulomb; the ``v_y / tau`` term, a stiff damper, is the regularised
+    sign) and the robot skids. The loads ``N_w`` are those the given forces themselves
+    transfer (:func:`wheel_loads`, clipped to ``[0, m g]`` and their sum to ``m g``: a
+    wheel or caster lifting off is not modelled), solved with the forces by fixed-point
+    passes until the circles no longer move (a contraction of rate about ``mu h / x_caster``
+    while a tyre skids; at most :data:`LOAD_PASSES`).
     """
-    s = hypot(f, g)
-    if s > cap:
-        k = cap / s
-        return f * k, g * k
-    return f, g
-
-
-def tyre_forces(circle):
-    """
-    Return ``forces(p, v, w, vy, F, N)``: the two tyres' asked and given forces.
-
-    ``p`` is the tuple of :func:`traction_params`, ``circle`` is :func:`friction_circle`
-    (compiled, in :mod:`.kernels`). The net generalised force, after friction (input minus
-    disturbance minus ``Fbar(v)``: everything eq. 12 puts into ``taubar`` acts through the
-    tyres), is shared between the wheels as ``Bbar^-1`` shares it (massless wheels)::
-
-        f_R = F/2 + N/(2R),   f_L = F/2 - N/(2R),   g_R = g_L = -k_lat v_y
-
-    ``g`` is the lateral force of a stiff damper on the side speed ``v_y`` of the wheels'
-    contact points (both wheels are on the axle: they share the axle midpoint's ``v_y``);
-    each wheel's ``(f, g)`` is then put inside its friction circle. ``forces`` returns
-    ``(f_R asked, f_L asked, f_R, g_R, f_L, g_L)`` [N].
-    """
-    def forces(p, v, w, vy, force, torque):
-        bv, bw, cv, cw, sp, big_r, k, cap_r, cap_l = p[3:12]
-        a = 0.5 * (force - (bv * v + cv * tanh(v / sp)))
-        b = 0.5 * (torque - (bw * w + cw * tanh(w / sp))) / big_r
-        g = -k * vy
-        f_r, g_r = circle(a + b, g, cap_r)
-        f_l, g_l = circle(a - b, g, cap_l)
-        return a + b, a - b, f_r, g_r, f_l, g_l
-    return forces
+    m, inertia, d, bv, bw, cv, cw, sp, big_r, m_eff, damp = p[:11]
+    cap_r, cap_l, xr, yr, xl, yl, cap_all = p[11:18]
+    a = 0.5 * (force - (bv * v + cv * tanh(v / sp)))
+    b = 0.5 * (torque - (bw * w + cw * tanh(w / sp))) / big_r
+    ar, al = a + b, a - b
+    base = m_eff * w * v - damp * vy
+    c_r, c_l = cap_r, cap_l
+    f_r = f_l = g_r = g_l = 0.0
+    for _ in range(LOAD_PASSES):
+        f_r = min(max(ar, -c_r), c_r)
+        f_l = min(max(al, -c_l), c_l)
+        room_r = sqrt(max(c_r * c_r - f_r * f_r, 0.0))
+        room_l = sqrt(max(c_l * c_l - f_l * f_l, 0.0))
+        need = base + m_eff * d * big_r * (f_r - f_l) / inertia
+        room = room_r + room_l
+        if abs(need) <= room:
+            share = need / room if room > 0.0 else 0.0
+            g_r, g_l = share * room_r, share * room_l
+        else:
+            g_r, g_l = copysign(room_r, need), copysign(room_l, need)
+        fx, fy = f_r + f_l, g_r + g_l
+        n_r = min(max(cap_r + xr * fx + yr * fy, 0.0), cap_all)
+        n_l = min(max(cap_l + xl * fx + yl * fy, 0.0), cap_all)
+        if n_r + n_l > cap_all:
+            scale = cap_all / (n_r + n_l)
+            n_r, n_l = n_r * scale, n_l * scale
+        if abs(n_r - c_r) + abs(n_l - c_l) <= LOAD_TOLERANCE * cap_all:
+            break
+        c_r, c_l = n_r, n_l
+    return ar, al, f_r, g_r, f_l, g_l
 
 
 def traction_dynamics(tyres):
     """
     Return ``f(p, th, v, w, vy, F, N)``: the robot as a planar rigid body on two tyres.
 
-    ``tyres`` is :func:`tyre_forces`'s function (compiled, in :mod:`.kernels`), ``p`` the
-    tuple of :func:`traction_params`. The state is eq. 12's and the lateral speed ``v_y`` of
-    the axle midpoint (``base_link``): the body frame at the axle midpoint, C at ``d`` ahead,
+    ``tyres`` is :func:`tyre_forces` (compiled, in :mod:`.kernels`), ``p`` the tuple of
+    :func:`traction_params`. The state is eq. 12's and the lateral speed ``v_y`` of the
+    axle midpoint (``base_link``): the body frame at the axle midpoint, C at ``d`` ahead,
     ``I`` about C, the tyre forces ``F_x = f_R + f_L``, ``F_y = g_R + g_L`` and the yaw
     moment ``M = R (f_R - f_L)`` about the axle midpoint (:func:`tyre_forces`). Newton for
     C, whose body-frame velocity is ``(v, v_y + d w)``, and Euler about C::
@@ -404,8 +419,9 @@ def traction_dynamics(tyres):
         x_c' = v cos th - (v_y + d w) sin th,   y_c' = v sin th + (v_y + d w) cos th
 
     With ``v_y = 0`` held (the ideal constraint) ``F_y = m (d w' + v w)`` and the last line
-    gives ``(I + m d^2) w' + m d v w = M``: eq. 12, and eq. 4. The damper of
-    :func:`tyre_forces` holds ``v_y`` near 0 while the tyres grip; beyond ``mu N`` they skid.
+    gives ``(I + m d^2) w' + m d v w = M``: eq. 12, and eq. 4. While the tyres grip,
+    :func:`tyre_forces` gives that ``F_y`` (and ``v_y' = -v_y / tau``); beyond ``mu N``
+    they skid.
     """
     def f(p, th, v, w, vy, force, torque):
         m, inertia, d = p[0], p[1], p[2]
@@ -424,18 +440,24 @@ def rhs_params(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_
     return (m, inertia_c, d, viscous[0], viscous[1], coulomb[0], coulomb[1], coulomb_speed)
 
 
-def traction_params(m, inertia, d, viscous, coulomb, coulomb_speed, half_axle, k_lat,
-                    cap_right, cap_left):
+def traction_params(m, inertia, d, viscous, coulomb, coulomb_speed, half_axle, tau, mu,
+                    loads, transfer, gravity=GRAVITY):
     """
     Return the tuple ``p`` of :func:`traction_dynamics` (elements may be per-robot arrays).
 
-    ``(m, I, d, viscous_F, viscous_N, coulomb_F, coulomb_N, coulomb_speed, R, k_lat,
-    mu N_R, mu N_L)``: ``I`` about C (not ``I + m d^2``), ``k_lat`` [N s/m] the lateral
-    damper of each tyre (:func:`lateral_damping`), ``mu N_R``, ``mu N_L`` [N] the radii of
-    the friction circles (:func:`wheel_loads`).
+    ``(m, I, d, viscous_F, viscous_N, coulomb_F, coulomb_N, coulomb_speed, R, m_eff,
+    m_eff / tau, mu N_R, mu N_L, mu dN_R/dF_x, mu dN_R/dF_y, mu dN_L/dF_x, mu dN_L/dF_y,
+    mu m g)``: ``I`` about C (not ``I + m d^2``), ``m_eff = 1 / (1/m + d^2/I)`` the mass a
+    lateral force at the axle midpoint moves, ``tau`` [s] the time constant of the
+    constraint's stabilisation (:func:`tyre_forces`), ``mu`` the floor's friction
+    coefficient, ``loads`` and ``transfer`` those of :func:`wheel_loads`: the radii of the
+    friction circles and how the tyres' forces move them.
     """
+    (n_r, n_l), ((xr, yr), (xl, yl)) = loads, transfer
+    m_eff = 1.0 / (1.0 / m + d * d / inertia)
     return (m, inertia, d, viscous[0], viscous[1], coulomb[0], coulomb[1], coulomb_speed,
-            half_axle, k_lat, cap_right, cap_left)
+            half_axle, m_eff, m_eff / tau, mu * n_r, mu * n_l, mu * xr, mu * yr, mu * xl,
+            mu * yl, mu * m * gravity)
 
 
 def plant_rhs(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_speed=0.01,
@@ -490,8 +512,7 @@ def rk4(f):
     return step
 
 
-TYRES = tyre_forces(friction_circle)
-TRACTION = traction_dynamics(TYRES)
+TRACTION = traction_dynamics(tyre_forces)
 RK4_DYNAMICS = rk4(dynamics)
 RK4_UNICYCLE = rk4(unicycle)
 RK4_TRACTION = rk4(TRACTION)
@@ -745,8 +766,9 @@ class Plant:
             return 0.0, (0.0, 0.0)
         _, _, _, v, w, vy = self.state
         fd, nd = disturbance_at(self._c, self.t)
-        asked_r, asked_l, f_r, _, f_l, _ = TYRES(self._tp, v, w, vy, self.applied[0] - fd,
-                                                 self.applied[1] - nd)
+        asked_r, asked_l, f_r, _, f_l, _ = tyre_forces(self._tp, v, w, vy,
+                                                       self.applied[0] - fd,
+                                                       self.applied[1] - nd)
         return vy, tuple((a - f) / abs(a) if a != 0.0 else 0.0
                          for a, f in ((asked_r, f_r), (asked_l, f_l)))
 

@@ -471,7 +471,7 @@ class MujocoPlant:
                 v = vx * hc + vy * hs
                 w = (2.0 * (qx * qz - qw * qy) * ox + 2.0 * (qy * qz + qw * qx) * oy
                      + (1.0 - 2.0 * (qx * qx + qy * qy)) * oz)
-                _, _, _, force, torque = dynamics(unit, 0.0, v, w, 0.0, 0.0)  # -Fbar(v, w)
+                _, _, _, force, torque, _ = dynamics(unit, 0.0, v, w, 0.0, 0.0, 0.0)  # -Fbar
             if varies:
                 fd, nd = disturbance_at(c, t0 + k * h)
             f, tz = force - fd, torque - nd
