@@ -304,6 +304,23 @@ class BatchPlantSim:
                             self.t, h, n, False, self.traction)
         self.t += duration
 
+    def slip(self):
+        """
+        Return ``(lateral, (ratio_right, ratio_left))``, each ``(N,)``: the scalar plant's.
+
+        Under the traction limit, the side speed of each robot's axle midpoint and its
+        wheels' slip ratios (:meth:`~.model.Plant.slip`, compiled); without it 0 (eq. 12's
+        wheels roll).
+        """
+        if not self.traction:
+            return 0.0, (0.0, 0.0)
+        from .kernels import slip_batch
+        out = np.empty((2, self.plants.n))
+        force, torque = self.applied
+        slip_batch(self.state, self.p, self.dist, self.t, np.asarray(force, dtype=float),
+                   np.asarray(torque, dtype=float), out)
+        return self.state[5].copy(), (out[0], out[1])
+
     def diverged(self):
         """Return the ``(N,)`` mask of robots whose state is not finite or runs away."""
         xs = self.state
@@ -321,7 +338,8 @@ class BatchResult:
     ``max(|tau_R|, |tau_L|) / wheel_torque_limit`` the controller asked for before shaping
     (0 without a limit; above 1 the command was shaped), and ``saturated_fraction``, the share
     of control instants at which it was above 1 (``saturated_fraction_steady``: of those in
-    the steady window). ``series``: the recorded :data:`~.simulate.SERIES` (``(K, N[, w])``,
+    the steady window); ``lateral_slip_peak`` [m/s], the largest side speed of the axle
+    midpoint (0 without ``traction_limit``: eq. 12's wheels roll). ``series``: the recorded :data:`~.simulate.SERIES` (``(K, N[, w])``,
     shared ones ``(K[, w])``), empty unless asked for. ``diverged``: ``(N,)`` bool;
     ``diverged_at``: the time [s] it was detected (NaN otherwise).
     """
@@ -386,7 +404,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     diverged_at = np.full(n, np.nan)
     last = {}
     demand = {'peak': np.zeros(n), 'saturated': np.zeros(n), 'count': 0,
-              'steady': np.zeros(n), 'steady_count': 0}
+              'steady': np.zeros(n), 'steady_count': 0, 'slip': np.zeros(n)}
 
     def sink(k, row):
         pose, ref = row['pose'], row['ref_pose']
@@ -399,6 +417,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
         np.maximum(demand['peak'], dem, out=demand['peak'])
         demand['saturated'] += dem > 1.0
         demand['count'] += 1
+        np.maximum(demand['slip'], np.abs(row['slip']), out=demand['slip'])
         if row['t'] >= steady_from_s:
             demand['steady'] += dem > 1.0
             demand['steady_count'] += 1
@@ -428,6 +447,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     metrics['torque_demand_peak'] = demand['peak']
     metrics['saturated_fraction'] = demand['saturated'] / max(1, demand['count'])
     metrics['saturated_fraction_steady'] = demand['steady'] / max(1, demand['steady_count'])
+    metrics['lateral_slip_peak'] = demand['slip']
     if diverged.any():
         for key, arr in metrics.items():
             if isinstance(arr, np.ndarray) and arr.shape[:1] == (n,):

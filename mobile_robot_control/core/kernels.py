@@ -68,6 +68,28 @@ integrate_traction = _inner(model.integrator(
     _inner(model.rk4(_inner(model.traction_dynamics(_inner(model.tyre_forces))))),
     _inner(model.net_input(_inner(model.disturbance_at)))))
 
+slip_ratios = _inner(model.slip_ratios(_inner(model.tyre_forces),
+                                       _inner(model.disturbance_at)))
+
+
+@_jit
+def slip_batch(state, p, dist, t, force, torque, out):
+    """
+    Write the wheels' slip ratios of every robot into ``out`` (``(2, N)``).
+
+    :func:`.model.slip_ratios` (the scalar plant's ``slip``) robot by robot: ``state``,
+    ``p`` and ``dist`` as :func:`integrate_batch` takes them under the traction limit,
+    ``force`` and ``torque`` the applied wrench (``(N,)`` each), ``t`` the time.
+    """
+    for i in range(state.shape[1]):
+        pt = (p[0, i], p[1, i], p[2, i], p[3, i], p[4, i], p[5, i], p[6, i], p[7, i],
+              p[8, i], p[9, i], p[10, i], p[11, i], p[12, i], p[13, i], p[14, i], p[15, i],
+              p[16, i], p[17, i])
+        ci = (dist[0, i], dist[1, i], dist[2, i], dist[3, i], dist[4, i], dist[5, i],
+              dist[6, i], dist[7, i])
+        x = (state[0, i], state[1, i], state[2, i], state[3, i], state[4, i], state[5, i])
+        out[0, i], out[1, i] = slip_ratios(pt, x, ci, t, force[i], torque[i])
+
 
 @_jit
 def _robot(state, p, dist, varies, command, noise, t_start, h, n, velocity, traction, i):

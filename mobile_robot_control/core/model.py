@@ -435,6 +435,25 @@ def traction_dynamics(tyres):
     return f
 
 
+def slip_ratios(tyres, disturbance):
+    """
+    Return ``ratios(p, x, c, t, F, N)``: the wheels' ``(f_asked - f_given) / |f_asked|``.
+
+    ``tyres`` is :func:`tyre_forces`, ``disturbance`` :func:`disturbance_at` (compiled, in
+    :mod:`.kernels`); ``p`` the tuple of :func:`traction_params`, ``x`` the state, ``c`` the
+    disturbance of :func:`disturbance_params` evaluated at ``t``, ``(F, N)`` the applied
+    wrench. The share of each wheel's longitudinal force that its tyre could not give (0
+    where it is not asked for any): :meth:`Plant.slip`.
+    """
+    def ratios(p, x, c, t, force, torque):
+        fd, nd = disturbance(c, t)
+        asked_r, asked_l, f_r, _, f_l, _ = tyres(p, x[3], x[4], x[5], force - fd, torque - nd)
+        r = (asked_r - f_r) / abs(asked_r) if asked_r != 0.0 else 0.0
+        left = (asked_l - f_l) / abs(asked_l) if asked_l != 0.0 else 0.0
+        return r, left
+    return ratios
+
+
 def rhs_params(m, inertia_c, d, viscous=(0.0, 0.0), coulomb=(0.0, 0.0), coulomb_speed=0.01):
     """Return the tuple ``p`` of :func:`dynamics` (elements may be per-robot arrays)."""
     return (m, inertia_c, d, viscous[0], viscous[1], coulomb[0], coulomb[1], coulomb_speed)
@@ -513,6 +532,7 @@ def rk4(f):
 
 
 TRACTION = traction_dynamics(tyre_forces)
+SLIP_RATIOS = slip_ratios(tyre_forces, disturbance_at)
 RK4_DYNAMICS = rk4(dynamics)
 RK4_UNICYCLE = rk4(unicycle)
 RK4_TRACTION = rk4(TRACTION)
@@ -764,13 +784,7 @@ class Plant:
         """
         if not self._traction:
             return 0.0, (0.0, 0.0)
-        _, _, _, v, w, vy = self.state
-        fd, nd = disturbance_at(self._c, self.t)
-        asked_r, asked_l, f_r, _, f_l, _ = tyre_forces(self._tp, v, w, vy,
-                                                       self.applied[0] - fd,
-                                                       self.applied[1] - nd)
-        return vy, tuple((a - f) / abs(a) if a != 0.0 else 0.0
-                         for a, f in ((asked_r, f_r), (asked_l, f_l)))
+        return self.state[5], SLIP_RATIOS(self._tp, self.state, self._c, self.t, *self.applied)
 
     def snapshot(self):
         """Return what :meth:`restore` needs to put the plant back as it is now."""

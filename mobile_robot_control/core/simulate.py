@@ -34,7 +34,7 @@ SERIES = {
     'rho_hat': 1, 'eps_eff': 1, 'torque_demand': 1, 'v_cmd': 2,
     # what the plant did: the torques its wheels applied over the period that ended at t
     # (after their limit), the lateral speed of the axle midpoint and the wheels' slip
-    # ratios at t (all 0 on eq. 12, whose wheels roll)
+    # ratios at t (all 0 on eq. 12 without its traction limit, whose wheels roll)
     'applied_torque': 2, 'slip': 1, 'wheel_slip': 2,
 }
 
@@ -145,7 +145,7 @@ def closed_loop(cart, gains, ctrl, plant, steps, dt_ns, sink, r, half_axle, kine
     plant takes ``v_c``; the controller is not stepped); ``plant`` a :class:`~.model.Plant`,
     another plant of its interface (``mobile_robot_control.physics``: its ``joint_state`` and
     ``slip`` are recorded) or the batch's vectorised plant (``xp=numpy``, one array entry per
-    robot; its ``applied`` wrench is recorded, and no slip).
+    robot; its ``applied`` wrench and its ``slip`` are recorded).
     ``sink(k, row)`` receives every control instant's :data:`SERIES` row. ``watch(t)`` is
     called after every plant step (divergence checks). ``r``, ``half_axle`` map the wrench
     to wheel torques.
@@ -175,12 +175,12 @@ def closed_loop(cart, gains, ctrl, plant, steps, dt_ns, sink, r, half_axle, kine
                    'torque_demand': out.demand, 'v_cmd': out.command}
         row.update(t=t, pose=pose, twist=(v, w), ref_pose=ref_pose, ref_twist=ref_twist,
                    ref_accel=ref_accel, e=cmd.e, v_c=cmd.v_c, vdot_c=cmd.vdot_c)
+        lateral, ratios = plant.slip()
         if wheels:
-            lateral, ratios = plant.slip()
             row.update(applied_torque=plant.joint_state()[2], slip=lateral, wheel_slip=ratios)
         else:
-            row.update(applied_torque=wheel_torques(*plant.applied, r, half_axle), slip=0.0,
-                       wheel_slip=zero)
+            row.update(applied_torque=wheel_torques(*plant.applied, r, half_axle), slip=lateral,
+                       wheel_slip=ratios)
         sink(k, row)
         if k == steps:
             break
