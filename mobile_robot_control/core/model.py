@@ -10,8 +10,13 @@ dynamics (eq. 12) are::
 
     Mbar vdot + Vbar(w) v + Fbar(v) + taubar_d = taubar,   taubar = Bbar tau
 
-Each equation is written once. The model (:func:`dynamics`, :func:`unicycle`), the
-disturbance (:func:`disturbance_at`) and the RK4 step (:func:`rk4`) take plain floats:
+The state is ``(x_c, y_c, theta, v, w, v_y)``: ``v_y``, the lateral speed of the axle
+midpoint, is 0 on eq. 12 (its constraint) and moves under the optional traction limit
+(:func:`traction_dynamics`: a friction circle per wheel, beyond which the robot skids).
+
+Each equation is written once. The models (:func:`dynamics`, :func:`traction_dynamics`,
+:func:`unicycle`), the tyres (:func:`tyre_forces`), the disturbance (:func:`disturbance_at`)
+and the RK4 step (:func:`rk4`) take plain floats:
 the scalar simulator, the nodes and the reference cart call them in Python, the batch
 simulator compiles the same functions with numba and calls them robot by robot
 (:mod:`.kernels`). The others take plain floats (``xp=math``) or numpy arrays of any shape
