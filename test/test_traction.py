@@ -239,7 +239,7 @@ def test_the_limit_can_be_switched_at_run_time_and_floor_friction_changed():
 
 
 def test_the_kinematic_mode_ignores_the_limit():
-    """mode kinematic is the ideal velocity plant: traction_limit changes nothing."""
+    """The kinematic mode is the ideal velocity plant: traction_limit changes nothing."""
     cfg = PlantConfig(mode='kinematic')
     a, b = Plant(cfg), Plant(replace(cfg, traction_limit=True))
     for _ in range(10):
@@ -317,3 +317,34 @@ def test_each_robot_of_a_traction_batch_equals_its_scalar_simulation():
         assert peak[i] == pytest.approx(np.max(np.abs(scalar.slip)), abs=1e-9)
     assert peak[1] > 0.05 and peak[2] > 0.05, 'on mu 0.3 and 0.5 the paper loop skids'
     assert peak[3] < 1e-9, 'on mu 2 it does not'
+
+
+def test_a_traction_robot_that_would_tip_is_refused_and_the_plant_kept():
+    """No wheel loads >= 0 (C behind the wheels, caster behind too): ParameterError, no change."""
+    cfg = PlantConfig(traction_limit=True)
+    tipping = replace(cfg, caster_positions=(-0.3, 0.0))
+    with pytest.raises(ParameterError, match='caster_positions'):
+        Plant(tipping)
+    plant = Plant(cfg, twist=(1.0, 0.0))
+    with pytest.raises(ParameterError, match='caster_positions'):
+        plant.check_config(tipping)
+    with pytest.raises(ParameterError, match='caster_positions'):
+        plant.set_config(tipping)
+    assert plant.config == cfg
+    Plant(replace(tipping, traction_limit=False))   # eq. 12 alone stands on no wheel loads
+
+
+@pytest.mark.slow
+def test_the_plant_node_refuses_it_with_one_line_and_exit_2():
+    """plant_simulator with traction_limit and such casters: exit 2, one line, no traceback."""
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, '-m', 'mobile_robot_control.nodes.plant_simulator',
+                           '--ros-args', '-p', 'traction_limit:=true',
+                           '-p', 'caster_positions:=[-0.3, 0.0]'],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, proc.stderr
+    assert "invalid parameter 'caster_positions'" in lines[0] and 'tip' in lines[0]
+    assert 'Traceback' not in proc.stderr

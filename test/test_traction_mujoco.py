@@ -43,7 +43,7 @@ KNOWN = {
 
 
 def _engines(config):
-    """The same robot on MuJoCo and on eq. 12 with the traction limit."""
+    """Return the same robot on MuJoCo and on eq. 12 with the traction limit."""
     return (replace(config, engine='mujoco'),
             replace(config, engine='eq12', traction_limit=True))
 

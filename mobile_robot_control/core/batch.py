@@ -339,8 +339,9 @@ class BatchResult:
     (0 without a limit; above 1 the command was shaped), and ``saturated_fraction``, the share
     of control instants at which it was above 1 (``saturated_fraction_steady``: of those in
     the steady window); ``lateral_slip_peak`` [m/s], the largest side speed of the axle
-    midpoint (0 without ``traction_limit``: eq. 12's wheels roll). ``series``: the recorded :data:`~.simulate.SERIES` (``(K, N[, w])``,
-    shared ones ``(K[, w])``), empty unless asked for. ``diverged``: ``(N,)`` bool;
+    midpoint (0 without ``traction_limit``: eq. 12's wheels roll). ``series``: the recorded
+    :data:`~.simulate.SERIES` (``(K, N[, w])``, shared ones ``(K[, w])``), empty unless
+    asked for. ``diverged``: ``(N,)`` bool;
     ``diverged_at``: the time [s] it was detected (NaN otherwise).
     """
 

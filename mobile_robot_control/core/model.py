@@ -652,19 +652,24 @@ class Plant:
         self.reset(pose, twist, t)
 
     def _configure(self, config):
+        traction = bool(config.traction_limit) and config.mode == 'dynamic'
+        tp = traction_config_params(config) if traction else None   # may refuse the robot
         self.config = config
+        self._traction, self._tp = traction, tp
         rob, fr, dist = config.robot, config.friction, config.disturbance
         m, d = rob.mass, rob.com_offset
         self._p = rhs_params(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
                              fr.coulomb_speed)
         self._c, self._varies = dist.params(), dist.varies
         self._bound = np.array(dist.noise_bound, dtype=float)
-        self._traction = bool(config.traction_limit) and config.mode == 'dynamic'
-        if self._traction:
-            self._tp = traction_config_params(config)
 
     def check_config(self, config):
-        """Raise :class:`ParameterError` if ``config`` changes a start-up field."""
+        """
+        Raise :class:`ParameterError` if ``config`` changes a start-up field.
+
+        Or if its traction limit has no wheel loads (:func:`wheel_loads`: the centre of
+        mass outside the wheels and casters).
+        """
         for name, old, new in (('mode', self.config.mode, config.mode),
                                ('engine', self.config.engine, config.engine),
                                ('disturbance.seed', self.config.disturbance.seed,
@@ -672,6 +677,8 @@ class Plant:
             if new != old:
                 raise ParameterError(name, f'fixed when the plant is made ({old!r}, '
                                            f'not {new!r})')
+        if config.traction_limit and config.mode == 'dynamic':
+            traction_config_params(config)
 
     def set_config(self, config):
         """

@@ -11,7 +11,7 @@ MuJoCo module, and ``mujoco`` with it, is imported for ``engine: mujoco`` only.
 """
 
 from ..core.errors import ParameterError
-from ..core.model import Plant
+from ..core.model import Plant, traction_config_params
 
 
 def make_plant(config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
@@ -37,9 +37,12 @@ def check_config(config):
     Raise :class:`ParameterError` for a configuration whose robot cannot be made.
 
     Without building it: a generated MuJoCo robot must be possible (:func:`.mjcf.layout`);
-    a model file is read when the plant is made.
+    a model file is read when the plant is made. eq. 12's traction limit needs wheel loads
+    (:func:`~..core.model.wheel_loads`).
     """
     if config.engine == 'mujoco' and not config.model_file:
         from .mjcf import layout, need_dynamic
         need_dynamic(config)
         layout(config)
+    elif config.engine == 'eq12' and config.traction_limit and config.mode == 'dynamic':
+        traction_config_params(config)
