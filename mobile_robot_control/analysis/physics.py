@@ -8,7 +8,8 @@ Every shipped scenario on a physics engine's robot (MuJoCo) beside the same run 
 :func:`mobile_robot_control.physics.make_plant` for the robust adaptive controller, computed
 torque and the oracle, on ``engine: mujoco`` (a rigid body on two driven wheels and a caster,
 with floor contacts: wheels that can skid) and on ``engine: eq12`` (the paper's reduced
-model, whose wheels cannot), from every scenario's shipped start, and writes into ``--out``:
+model, whose wheels cannot), and eq. 12 with its traction limit (``traction_limit``: a friction
+circle per tyre), from every scenario's shipped start, and writes into ``--out``:
 
 * ``physics.md``: per scenario and controller, on both engines, the steady position and
   velocity-error RMS, the peak lateral slip speed of the axle midpoint, the peak commanded and
@@ -45,7 +46,8 @@ from ..paths import config_dir  # noqa: E402
 from ..physics import make_plant  # noqa: E402
 
 CONTROLLERS = ('robust_adaptive', 'computed_torque', 'oracle')
-ENGINES = ('mujoco', 'eq12')
+ENGINES = ('mujoco', 'eq12', 'eq12 + traction')   # the last: eq12 with traction_limit
+SKID_M_S = 0.05          # a peak lateral slip above this is a skid
 SCENARIOS = ('paper', 'uncertain', 'severe', 'indoor', 'heavy', 'reverse',
              'reverse_lane_change', 'three_point_turn', 'figure_eight', 'spiral')
 LOST_AFTER_S = 5.0
@@ -82,7 +84,9 @@ def row(result):
 
 def run(scenario, engine, controller, duration):
     """Simulate one run on ``engine``; return its :class:`Result`, or None if it diverged."""
-    scenario = scenario.with_values('plant_simulator', engine=engine)
+    traction = engine == 'eq12 + traction'
+    scenario = scenario.with_values('plant_simulator', engine='eq12' if traction else engine,
+                                    traction_limit=traction)
     try:
         return simulate(scenario, duration, controller=controller, plant_factory=make_plant)
     except SimulationDiverged:
@@ -203,11 +207,12 @@ def main(argv=None):
                     paths[name][(engine, 'envelope')] = r
                 log(f'  {engine} {c}: {time.perf_counter() - t0:.1f} s')
         paper = scenario.without_envelope()
-        for c in ('robust_adaptive', 'computed_torque'):
-            r = run(paper, 'mujoco', c, args.duration)
-            runs[('mujoco paper', c)] = row(r)
-            if c == 'robust_adaptive':
-                paths[name][('mujoco', 'paper')] = r
+        for engine in ('mujoco', 'eq12 + traction'):
+            for c in ('robust_adaptive', 'computed_torque'):
+                r = run(paper, engine, c, args.duration)
+                runs[(f'{engine} paper', c)] = row(r)
+                if c == 'robust_adaptive' and engine == 'mujoco':
+                    paths[name][('mujoco', 'paper')] = r
         summary[name] = {f'{e} {c}': v for (e, c), v in runs.items()}
         md_runs.append((name, runs))
     limits = _unlimited_study(files, args.duration) if 'uncertain' in files else None
@@ -231,13 +236,33 @@ def _unlimited_study(files, duration):
             for loop, s in (('paper', sc.without_envelope()), ('envelope', sc))}
 
 
+def _skids(r):
+    return 'diverged' if r is None else ('skids' if r['slip_peak'] > SKID_M_S else 'grips')
+
+
+def _skid_line(runs):
+    """Return whether MuJoCo and eq. 12 with traction agree on a skid, in both loops."""
+    parts = []
+    for loop, suffix in (('with the envelope', ''), ("the paper's loop", ' paper')):
+        for c in ('robust_adaptive', 'computed_torque'):
+            mj, tr = runs.get((f'mujoco{suffix}', c)), runs.get((f'eq12 + traction{suffix}', c))
+            if (f'mujoco{suffix}', c) not in runs:
+                continue
+            agree = _skids(mj) == _skids(tr)
+            parts.append(f"{loop}, {c}: MuJoCo {_skids(mj)}, eq. 12 + traction {_skids(tr)}"
+                         + ('' if agree else ' (**disagree**)'))
+    return (f'Skid (peak lateral slip above {SKID_M_S:g} m/s): ' + '; '.join(parts) + '.')
+
+
 def _page(args, folder, files, md_runs, limits):
     md = ['# Real physics: every scenario on MuJoCo beside eq. 12', '',
           f'Every shipped scenario from its shipped start, {args.duration:g} s simulated, '
           'control 100 Hz, physics 1 kHz, on two plants: `engine: mujoco` (a MuJoCo rigid body '
           'on two driven cylinder wheels and a frictionless caster, floor contacts with '
           '`floor_friction`: wheels that can skid and scrub; `physics/mjcf.py`) and `engine: '
-          'eq12` (the paper\'s reduced model: wheels that never slip). Written by '
+          'eq12` (the paper\'s reduced model: wheels that never slip), and `eq12 + traction` '
+          '(eq. 12 with `traction_limit: true`: a friction circle per tyre, the fast plant that '
+          'skids). Written by '
           f'`compare_physics --out {args.out}`. Steady window: the second half of the run. '
           'Torques per wheel; *applied* is what the motors gave (after their limit). *Lost*: '
           f'after {LOST_AFTER_S:g} s the position error is not below its start value (or '
@@ -256,6 +281,8 @@ def _page(args, folder, files, md_runs, limits):
         body += [f'## {name}', '', f'`config/{name}.yaml`: {description(files[name])}', '']
         body += table({k: v for k, v in runs.items() if k[0] in ENGINES}) + ['']
         paper = [(c, runs[('mujoco paper', c)]) for c in ('robust_adaptive', 'computed_torque')]
+        body.append(_skid_line(runs))
+        body.append('')
         body.append("The paper's loop on MuJoCo: " + '; '.join(
             f'{c}: ' + ('diverged' if r is None else
                         f"position RMS {_g(r['pos_err_rms_steady'])} m, peak lateral slip "
