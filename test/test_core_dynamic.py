@@ -302,3 +302,87 @@ def test_no_delay_is_the_plain_loop(paper):
     a = simulate(paper, 2.0)
     b = simulate(paper, 2.0, delay_periods=0, compensate_delay=False)
     assert np.array_equal(a.pose, b.pose) and np.array_equal(a.wrench, b.wrench)
+
+
+# --- stopping a robot: hold, predict, brake, open-loop stop (issue 21) ----------------------
+
+def _paper_controller():
+    """The controller of paper.yaml's robot: 20 N m motors, the envelope derived from them."""
+    return DynamicController(ControllerConfig(gains=replace(GAINS, wheel_torque_limit=20.0)))
+
+
+def _nominal_rhs(ctrl):
+    nom = ctrl.config.nominal
+    return plant_rhs(nom.mass, nom.inertia + nom.mass * nom.com_offset ** 2, nom.com_offset)
+
+
+def _drive(ctrl, wrench_of, twist, dt, steps):
+    """Integrate the nominal robot (RK4 of eq. 12) under ``wrench_of(twist, t)``; its twists."""
+    f = _nominal_rhs(ctrl)
+    out = [twist]
+    for k in range(steps):
+        force, torque = wrench_of(twist, k * dt)
+
+        def acc(v, w):
+            return f(0.0, v, w, force, torque)[3:]
+        v, w = twist
+        k1 = acc(v, w)
+        k2 = acc(v + 0.5 * dt * k1[0], w + 0.5 * dt * k1[1])
+        k3 = acc(v + 0.5 * dt * k2[0], w + 0.5 * dt * k2[1])
+        k4 = acc(v + dt * k3[0], w + dt * k3[1])
+        twist = (v + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
+                 w + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]))
+        out.append(twist)
+    return np.array(out)
+
+
+def test_hold_wrench_keeps_the_nominal_robot_at_its_velocity_and_predict_is_eq_12():
+    ctrl = _paper_controller()
+    f = _nominal_rhs(ctrl)
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        v, w = rng.uniform(-1.0, 1.0), rng.uniform(-1.5, 1.5)
+        force, torque = ctrl.hold_wrench((v, w))
+        assert f(0.0, v, w, force, torque)[3:] == pytest.approx((0.0, 0.0), abs=1e-12)
+        wrench = tuple(rng.uniform(-50.0, 50.0, 2))
+        vdot, wdot = f(0.0, v, w, *wrench)[3:]
+        assert ctrl.predict((v, w), wrench, 0.02) == pytest.approx(
+            (v + 0.02 * vdot, w + 0.02 * wdot), abs=1e-12)
+    assert ctrl.hold_wrench((0.0, 0.0)) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize('twist', [(1.0, 0.0), (-0.5, 1.5), (0.5, -0.125), (0.0, -1.5)])
+def test_the_brake_decelerates_at_the_envelope_limit_and_rests_within_its_bound(twist):
+    """
+    Closed loop at 100 Hz on the nominal robot: at rest (|v|, |w| < 0.05) by ``|x| / a`` plus
+    0.25 s, never reversing; the deceleration not above the envelope's limit ``a``.
+    """
+    ctrl = _paper_controller()
+    lin, ang = ctrl.envelope.linear, ctrl.envelope.angular
+    dt = 0.01
+    run = _drive(ctrl, lambda tw, t: ctrl.brake(tw, dt), twist, dt, 300)
+    bound = max(abs(twist[0]) / lin.decel, abs(twist[1]) / ang.decel) + 0.25
+    rest = np.all(np.abs(run) < 0.05, axis=1)
+    k = int(np.argmax(rest))
+    assert rest[k] and np.all(rest[k:]) and k * dt <= bound, (k * dt, bound)
+    for i, x0 in enumerate(twist):
+        if x0 == 0.0:   # the other axis's coupling, compensated (hold_wrench)
+            assert np.abs(run[:, i]).max() < 1e-3
+        else:
+            assert np.all(run[:, i] * math.copysign(1.0, x0) >= -1e-9), 'no reversal'
+    # (the coupling m d v w changes within the period the wrench is held: 1 % at most here)
+    decel = np.abs(np.diff(run, axis=0)) / dt
+    assert decel[:, 0].max() <= lin.decel * 1.01 and decel[:, 1].max() <= ang.decel * 1.01
+
+
+@pytest.mark.parametrize('twist', [(1.0, 0.0), (-0.5, 1.5), (0.5, -0.125), (0.0, 0.0)])
+def test_the_open_loop_stop_brings_the_nominal_robot_to_rest_then_is_exactly_zero(twist):
+    ctrl = _paper_controller()
+    lin, ang = ctrl.envelope.linear, ctrl.envelope.angular
+    dt = 0.001
+    run = _drive(ctrl, lambda tw, t: ctrl.stop_wrench(twist, t), twist, dt, 1500)
+    t_stop = max(abs(twist[0]) / lin.decel, abs(twist[1]) / ang.decel)
+    end = int(math.ceil(t_stop / dt)) + 1
+    assert np.abs(run[end:]).max() < 0.01, run[end]
+    assert ctrl.stop_wrench(twist, t_stop + 1e-9) == (0.0, 0.0)
+    assert ctrl.stop_wrench(twist, 10.0) == (0.0, 0.0)

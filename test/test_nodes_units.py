@@ -255,9 +255,9 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
     One fresh pair of odometry and ``cmd_vel`` gets a forward wrench; then one input stops.
     Without ``cmd_vel`` (the commander gone) each odometry gets a braking wrench (negative
     force at a forward speed); without odometry (the plant or its link gone) the effort path
-    does not go silent: the controller stops the robot open loop from the last velocity it
-    trusted (a negative force), then sends zero wrenches at the control rate, and a new
-    ``cmd_vel`` is not followed. Both report the watchdog (ERROR) on ``/diagnostics``. With 0
+    does not go silent: the controller holds the velocity the nominal model predicts (three
+    periods on), then stops the robot open loop from it (a negative force), then sends zero
+    wrenches at the control rate, and a new ``cmd_vel`` is not followed. Both report the watchdog (ERROR) on ``/diagnostics``. With 0
     (disabled) a new odometry gets nothing.
     """
     from diagnostic_msgs.msg import DiagnosticArray
@@ -286,8 +286,11 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
             h, diags, 'cmd_vel older', ERROR), 5.0)
     elif stale == 'odom':
         assert h.spin_until(lambda: _watchdog_reported(h, diags, 'odom older', ERROR), 3.0)
-        late = got[answered:]
-        assert late and late[0].wrench.force.x < 0.0, 'it stops the robot from 0.4 m/s'
+        late = [m.wrench for m in got[answered:]]
+        # blind: first the wrench that holds the velocity the nominal model predicts (no
+        # force on a straight line), not the law's forward one; once stale, the stop
+        assert late and late[0].force.x == 0.0 and late[0].torque.z == 0.0, late[:3]
+        assert any(w.force.x < 0.0 for w in late), 'it stops the robot from 0.4 m/s'
         # then zeros, at the control rate, whatever cmd_vel says
         cmds = accepted['cmd_vel']
         cmd_pub.publish(_cmd(h.node.get_clock().now().nanoseconds, 0.5, 0.0))

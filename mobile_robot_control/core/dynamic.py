@@ -34,10 +34,13 @@ import math
 
 from .envelope import Envelope, EnvelopeConfig
 from .errors import ParameterError
-from .model import braking_wrench, wheel_torques
+from .model import wheel_torques
 from .spec import CONTROLLERS, default, LAWS, PSI3_SOURCES, spec_dataclass  # noqa: F401
 
 _C = 'dynamic_controller'
+# the controller's brake (DynamicController.brake): below the envelope's deceleration limit
+# the speed decays with this time constant [s]
+BRAKE_TAU_S = 0.1
 
 
 @spec_dataclass(_C, ('mass', 'inertia', 'com_offset', 'wheel_radius', 'half_axle_length'),
@@ -289,22 +292,74 @@ class DynamicController:
         self.mu_hat = tuple(_clip(m, 0.0, hi, self.xp) for m, hi in zip(self.mu_hat, g.mu_max))
         self.envelope.configure(config.envelope, config.nominal, g.wheel_torque_limit)
 
-    def brake(self, twist):
+    def hold_wrench(self, twist):
+        """
+        Return the wrench ``(F, N)`` that keeps the nominal robot at ``twist`` (no acceleration).
+
+        Eq. 12 of the nominal model with ``v' = w' = 0`` and no friction or disturbance:
+        ``Vbar_o(w) (v, w)``, i.e. ``F = -m_o d_o w^2``, ``N = m_o d_o v w``. What the node
+        sends while the odometry is late (a few periods): a ros2_control effort controller
+        would otherwise hold the law's last wrench, which may be an accelerating one, blind.
+        Shaped to the torque limit.
+        """
+        g, nom = self.config.gains, self.config.nominal
+        v, w = twist
+        md = nom.mass * nom.com_offset
+        force, torque, _ = shape_wrench(-md * w * w, md * v * w, nom.wheel_radius,
+                                        nom.half_axle_length, g.wheel_torque_limit,
+                                        g.saturation)
+        return force, torque
+
+    def predict(self, twist, wrench, dt):
+        """
+        Return the twist of the nominal robot ``dt`` [s] after ``twist`` under ``wrench``.
+
+        One Euler step of eq. 12 with the nominal model (no friction, no disturbance):
+        ``v' = F / m_o + d_o w^2``, ``w' = (N - m_o d_o v w) / (I_o + m_o d_o^2)``. The node's
+        guess of the velocity the robot has reached when its odometry stops coming: the last
+        wrench it sent acted since the last odometry (a few periods at most).
+        """
+        nom = self.config.nominal
+        v, w = twist
+        m, d = nom.mass, nom.com_offset
+        mi = nom.inertia + m * d * d
+        return (v + dt * (wrench[0] / m + d * w * w),
+                w + dt * (wrench[1] - m * d * v * w) / mi)
+
+    def _decel(self, x, lim):
+        """Return the envelope's deceleration of one axis (``inf``: ``|x|`` over 0.5 s)."""
+        return lim.decel if math.isfinite(lim.decel) else abs(x) / 0.5
+
+    def brake(self, twist, dt=0.0):
         """
         Return the wrench ``(F, N)`` that brings the robot to rest: no command to follow.
 
-        ``-Mbar_o (v, w) / 0.5 s`` with the nominal model (:func:`.model.braking_wrench`,
-        what a motor driver's brake does), shaped to ``wheel_torque_limit``; the adaptive
-        state is left alone. The node sends it when ``cmd_vel`` has gone stale: the robust
-        law asked for ``v_c = 0`` would keep adapting, and its boundary layer chatter about
-        rest in a loaded real-time loop. The envelope forgets the commands it sent: the next
-        one ramps from the velocity the robot has then.
+        Closed loop on the measured ``twist``, per axis: the deceleration ``min(a, |x| / tau)``
+        toward zero, ``tau = max(BRAKE_TAU_S, 5 dt)`` (a sampled loop of period ``dt`` stays
+        well damped), ``a`` the envelope's deceleration limit
+        (what the tyres and motors give, :mod:`.envelope`; ``inf``: over 0.5 s), applied
+        through the nominal model (``Mbar_o`` times it, plus :meth:`hold_wrench`), shaped to
+        ``wheel_torque_limit``; the adaptive state is left alone. From 0.5 m/s on the paper's
+        robot (1.21 m/s^2) it is at rest (|v| < 0.05 m/s) 0.4 s later; a time constant of
+        0.5 s on the whole speed (the plant's brake, :func:`.model.braking_wrench`) took
+        1.15 s. The node sends it when ``cmd_vel`` has gone stale and when it stops the
+        robot (deactivated, a stop signal): the robust law asked for ``v_c = 0`` would keep
+        adapting, and its boundary layer chatter about rest in a loaded real-time loop. The
+        envelope forgets the commands it sent: the next one ramps from the velocity the robot
+        has then.
         """
         g, nom = self.config.gains, self.config.nominal
         self.envelope.reset()   # commands that come back start from the velocity then
-        force, torque = braking_wrench(twist[0], twist[1], nom)
-        force, torque, _ = shape_wrench(force, torque, nom.wheel_radius, nom.half_axle_length,
-                                        g.wheel_torque_limit, g.saturation, self.xp)
+        mi = nom.inertia + nom.mass * nom.com_offset ** 2
+        out = []
+        for x, inertia, lim in ((twist[0], nom.mass, self.envelope.linear),
+                                (twist[1], mi, self.envelope.angular)):
+            a = min(self._decel(x, lim), abs(x) / max(BRAKE_TAU_S, 5.0 * dt))
+            out.append(-math.copysign(inertia * a, x))
+        hold = self.hold_wrench(twist)
+        force, torque, _ = shape_wrench(out[0] + hold[0], out[1] + hold[1], nom.wheel_radius,
+                                        nom.half_axle_length, g.wheel_torque_limit,
+                                        g.saturation, self.xp)
         return force, torque
 
     def stop_wrench(self, twist0, elapsed_s):
@@ -314,21 +369,27 @@ class DynamicController:
         For a controller whose odometry has gone stale (a sensor or its driver stopped): no
         feedback to brake on, so each axis decelerates along the nominal model at the
         envelope's deceleration limit, ``F = -m_o a sign(v0)`` for ``|v0| / a`` seconds,
-        ``N = -(I_o + m_o d_o^2) alpha sign(w0)`` for ``|w0| / alpha``, then zero: a
+        ``N = -(I_o + m_o d_o^2) alpha sign(w0)`` for ``|w0| / alpha``, plus the
+        :meth:`hold_wrench` of the velocity the nominal robot has then, then exactly zero: a
         ros2_control effort controller holds the last command it received, so that the
         effort path must end on zeros rather than go silent on a braking torque. A limit that
-        is off (``inf``) brakes over 0.5 s, as :meth:`brake`. Shaped to the torque limit.
+        is off (``inf``) brakes over 0.5 s. Shaped to the torque limit.
         """
         g, nom = self.config.gains, self.config.nominal
         mi = nom.inertia + nom.mass * nom.com_offset ** 2
-        out = []
+        out, now = [], []
         for x, inertia, lim in ((twist0[0], nom.mass, self.envelope.linear),
                                 (twist0[1], mi, self.envelope.angular)):
-            a = lim.decel if math.isfinite(lim.decel) else abs(x) / 0.5
-            braking = a > 0.0 and elapsed_s < abs(x) / a
-            out.append(-math.copysign(inertia * a, x) if braking else 0.0)
-        force, torque, _ = shape_wrench(out[0], out[1], nom.wheel_radius, nom.half_axle_length,
-                                        g.wheel_torque_limit, g.saturation)
+            a = self._decel(x, lim)
+            left = abs(x) - a * elapsed_s if a > 0.0 else 0.0
+            out.append(-math.copysign(inertia * a, x) if left > 0.0 else 0.0)
+            now.append(math.copysign(left, x) if left > 0.0 else 0.0)
+        if out == [0.0, 0.0]:
+            return 0.0, 0.0
+        hold = self.hold_wrench(now)
+        force, torque, _ = shape_wrench(out[0] + hold[0], out[1] + hold[1], nom.wheel_radius,
+                                        nom.half_axle_length, g.wheel_torque_limit,
+                                        g.saturation)
         return force, torque
 
     def measured_accel(self, twist, dt):

@@ -85,6 +85,9 @@ STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last wi
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
                'eps_eff', 'torque_demand', 'saturated', 'v_cmd', 'w_cmd']
 REST_SPEED = 0.02  # |v| [m/s] and |w| [rad/s] below which a stopping robot is at rest
+# realtime: no odometry for this many control periods and the robot is blind: it is sent the
+# wrench that holds its predicted velocity, not left with the law's last one
+LATE_PERIODS = 3
 ZERO = (0.0, 0.0)
 
 
@@ -111,7 +114,10 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                               ['cmd_vel', 'cmd_accel', 'odom'])
         self.mode = 'idle'
         self._stopped = None      # a Future, set when a stop has come to rest
-        self._fault = None        # realtime, odom stale: (since [ns], last trusted twist)
+        self._blind = None        # realtime, odometry late: [predicted twist, stop start]
+        self._sent = None         # (steady time [ns], wrench) of the last wrench published
+        self._odom_arrival_ns = 0  # steady time of the last odometry taken
+        self._step_steady_ns = None  # steady time of the last control step
         interface = values['command_interface']
         self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS) \
             if interface in ('wrench', 'both') else None
@@ -256,7 +262,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         return self.stop('stop signal')
 
     def _at_rest(self, now_ns, twist):
-        """A stop has come to rest: zero efforts from now on."""
+        """End a stop that has come to rest: zero efforts from now on."""
         self.mode = 'idle'
         self._publish(now_ns, ZERO, None)
         if self._stopped is not None and not self._stopped.done():
@@ -334,6 +340,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         if self.params.values['controller'] == 'kinematic':
             return
         if topic == 'odom':
+            self._odom_arrival_ns = time.monotonic_ns()
             self._check_rate(stamp)
             if self.mode != 'control':
                 self._not_controlling(stamp, value)
@@ -348,12 +355,13 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                 accel = None if self.velocity_source else vals['cmd_accel']
                 self._step(stamp, vals['cmd_vel'], accel, vals['odom'], self.period_s)
         elif topic == 'cmd_vel' and not self.velocity_source:
-            self._step_realtime(stamp)
+            if self.last_step_ns is None or stamp >= self.last_step_ns:
+                self._step_realtime(stamp)   # (not an answer to an odometry stepped past)
         elif topic == 'odom' and 'cmd_vel' in self.latest:
             if 'cmd_vel' in self._stale(self.now_ns()):
                 self._brake(stamp)  # the commander has gone
-            elif self.velocity_source:
-                self._step_realtime(stamp)
+            elif self.velocity_source or self._commander_late():
+                self._step_realtime(stamp, hold_command=not self.velocity_source)
 
     def _not_controlling(self, stamp, twist):
         """Answer an odometry while not controlling: brake while stopping, else zeros."""
@@ -366,7 +374,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             self._publish(stamp, ZERO, None)  # realtime: the timer sends them
 
     def _brake(self, stamp):
-        self._publish(stamp, self.controller.brake(self.latest['odom'][1]), None)
+        self._publish(stamp, self.controller.brake(self.latest['odom'][1], self.period_s), None)
 
     def _check_rate(self, stamp):
         """Measure the odometry period; log and flag a mismatch with ours (and its end)."""
@@ -397,13 +405,28 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                                    'controlling')
             self.rate_mismatch = None
 
-    def _step_realtime(self, stamp):
+    def _commander_late(self):
+        """
+        Realtime, ``command_source: commander``: no control step for LATE_PERIODS periods.
+
+        The commander answers each odometry with ``cmd_vel``; when its answers stop coming
+        (it is gone, or starved), the controller steps on each odometry with the last
+        ``cmd_vel`` held (until it is stale: then it brakes), so that the robot follows the
+        last command rather than hold the law's last wrench, which may be an accelerating
+        one. Off with the watchdog (``input_timeout_s`` 0).
+        """
+        if self.params.values['input_timeout_s'] <= 0.0 or self._step_steady_ns is None:
+            return False
+        return time.monotonic_ns() - self._step_steady_ns > LATE_PERIODS * self.control_period_ns
+
+    def _step_realtime(self, stamp, hold_command=False):
         if 'odom' not in self.latest or self._stale(self.now_ns()):
             return  # a late command: the odometry's answer brakes
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:
             dt = min(max((stamp - self.last_step_ns) * 1e-9, 0.2 * dt), 5.0 * dt)
-        accel = None if self.velocity_source else \
+        # a held command (the commander late) has no acceleration: the envelope's rate of it
+        accel = None if self.velocity_source or hold_command else \
             self.latest.get('cmd_accel', (0, (0.0, 0.0)))[1]
         # The plant holds this wrench from its first tick after it arrives: whole periods of
         # latency beyond the first are dead time, which widens the boundary layer (core).
@@ -427,30 +450,63 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         now = self.now_ns()
         stale = self._stale(now)
         timeout = self.params.values['input_timeout_s']
-        odom_stale = 'odom' in stale or 'odom' not in self.latest
         reason = None
-        if odom_stale and self.mode != 'idle':
-            if self._fault is None:  # from the last velocity trusted, or from rest
-                self._fault = (now, self.latest.get('odom', (0, ZERO))[1])
-                self.controller.envelope.reset()
-            since, twist = self._fault
-            elapsed = (now - since) * 1e-9
-            wrench = self.controller.stop_wrench(twist, elapsed)
+        if self.mode == 'idle':
+            self._blind = None
+            self._publish(now, ZERO, None)   # unconfigured, inactive, or at rest after a stop
+        elif self._odom_late(stale):
+            wrench, twist, stopping = self._blind_wrench(stale)
             self._publish(now, wrench, None)
-            if wrench == ZERO and self.mode == 'stopping':
+            if stopping and wrench == ZERO and self.mode == 'stopping':
                 self._at_rest(now, twist)
-            if 'odom' in self.latest:
+            if 'odom' in stale and 'odom' in self.latest:
                 reason = (f'odom older than {timeout:g} s (input_timeout_s): stopping open '
                           f'loop from {twist[0]:.2f} m/s, {twist[1]:.2f} rad/s, then zero '
                           'efforts')
         else:
-            self._fault = None
-            if self.mode == 'idle' or 'cmd_vel' not in self.latest:
+            self._blind = None
+            if 'cmd_vel' not in self.latest and self.mode == 'control':
                 self._publish(now, ZERO, None)   # no command yet: zeros, not silence
-            elif 'cmd_vel' in stale and 'cmd_vel' in self.latest and self.mode == 'control':
+            elif 'cmd_vel' in stale and self.mode == 'control':
                 reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to '
                           'rest (nominal model)')
         self.watchdog.update(reason, now)
+
+    def _odom_late(self, stale):
+        """Whether no odometry came for LATE_PERIODS periods (or ever); False: watchdog off."""
+        if self.params.values['input_timeout_s'] <= 0.0:
+            return False
+        if 'odom' not in self.latest or 'odom' in stale:
+            return True
+        return time.monotonic_ns() - self._odom_arrival_ns > LATE_PERIODS * self.control_period_ns
+
+    def _blind_wrench(self, stale):
+        """
+        Return ``(wrench, twist, stopping)`` while the odometry is late: the robot is blind.
+
+        From the velocity the nominal model predicts (the last odometry's, moved on by the
+        wrench sent since: :meth:`DynamicController.predict`) the controller holds it
+        (:meth:`DynamicController.hold_wrench`: no acceleration, where the robot would hold
+        the law's last wrench) until the odometry is stale (``input_timeout_s``), then stops
+        the robot open loop from it (:meth:`DynamicController.stop_wrench`) and ends on zeros;
+        while stopping (deactivated, a stop signal) it stops at once.
+        """
+        steady = time.monotonic_ns()
+        if self._blind is None:
+            if 'odom' in self.latest and self._sent is not None:
+                sent_ns, wrench = self._sent
+                twist = self.controller.predict(self.latest['odom'][1], wrench,
+                                                max(steady - sent_ns, 0) * 1e-9)
+            else:
+                twist = self.latest.get('odom', (0, ZERO))[1]
+            self._blind = [twist, None]   # the predicted twist, the stop's start [ns]
+            self.controller.envelope.reset()   # back: commands ramp from the measured velocity
+        twist, since = self._blind
+        if since is None and (self.mode == 'stopping' or 'odom' in stale):
+            since = self._blind[1] = steady
+        if since is None:
+            return self.controller.hold_wrench(twist), twist, False
+        return self.controller.stop_wrench(twist, (steady - since) * 1e-9), twist, True
 
     def _step(self, stamp, v_c, vdot_c, twist, dt, dead_time=0.0):
         if self.last_step_ns is not None and stamp == self.last_step_ns and self.cached:
@@ -464,6 +520,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             self.drops.drop('cmd_wrench', 'non-finite result withheld')
             return
         self.last_step_ns = stamp
+        self._step_steady_ns = time.monotonic_ns()
         self.steps += 1
         self.saturated_steps += int(saturated)
         if self.lockstep:
@@ -473,6 +530,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
 
     def _publish(self, t_ns, wrench, state, measure=False):
         frame = self.params.values['base_frame_id']
+        self._sent = (time.monotonic_ns(), wrench)
         if self.pub_wrench is not None:  # first: the plant waits for it
             self.pub_wrench.publish(self._writers.get(frame).pack(
                 t_ns, (float(wrench[0]), 0.0, 0.0, 0.0, 0.0, float(wrench[1]))))
