@@ -307,7 +307,7 @@ def test_no_delay_is_the_plain_loop(paper):
 # --- stopping a robot: hold, predict, brake, open-loop stop (issue 21) ----------------------
 
 def _paper_controller():
-    """The controller of paper.yaml's robot: 20 N m motors, the envelope derived from them."""
+    """Return the controller of paper.yaml's robot: 20 N m motors, the envelope of them."""
     return DynamicController(ControllerConfig(gains=replace(GAINS, wheel_torque_limit=20.0)))
 
 
@@ -354,8 +354,10 @@ def test_hold_wrench_keeps_the_nominal_robot_at_its_velocity_and_predict_is_eq_1
 @pytest.mark.parametrize('twist', [(1.0, 0.0), (-0.5, 1.5), (0.5, -0.125), (0.0, -1.5)])
 def test_the_brake_decelerates_at_the_envelope_limit_and_rests_within_its_bound(twist):
     """
-    Closed loop at 100 Hz on the nominal robot: at rest (|v|, |w| < 0.05) by ``|x| / a`` plus
-    0.25 s, never reversing; the deceleration not above the envelope's limit ``a``.
+    Closed loop at 100 Hz on the nominal robot: at rest (|v|, |w| < 0.05) in time.
+
+    By ``|x| / a`` plus 0.25 s, never reversing; the deceleration not above the envelope's
+    limit ``a``.
     """
     ctrl = _paper_controller()
     lin, ang = ctrl.envelope.linear, ctrl.envelope.angular

@@ -257,8 +257,8 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
     force at a forward speed); without odometry (the plant or its link gone) the effort path
     does not go silent: the controller holds the velocity the nominal model predicts (three
     periods on), then stops the robot open loop from it (a negative force), then sends zero
-    wrenches at the control rate, and a new ``cmd_vel`` is not followed. Both report the watchdog (ERROR) on ``/diagnostics``. With 0
-    (disabled) a new odometry gets nothing.
+    wrenches at the control rate, and a new ``cmd_vel`` is not followed. Both report the
+    watchdog (ERROR) on ``/diagnostics``. With 0 (disabled) a new odometry gets nothing.
     """
     from diagnostic_msgs.msg import DiagnosticArray
     h, cmd_pub, _, odom_pub = _controller_harness(
