@@ -240,9 +240,9 @@ def test_controller_killed_plant_brakes_then_plant_killed_commander_sends_zero(l
                 watcher.status_of('dynamic_controller', t_kill + TIMEOUT_S + 0.5)]
         return len(took) >= 2 and took[-1] > took[0]
     assert spin_until(executor, taking, 10.0), 'zero v_c keeps arriving at the controller'
-    # the open-loop stop from <= 0.6 m/s at the envelope's deceleration (2.4 m/s^2 here)
-    # takes 0.25 s at most
-    since = t_kill + TIMEOUT_S + 0.5
+    # the open-loop stop from <= 0.6 m/s at the envelope's deceleration (1.21 m/s^2 here,
+    # half of what the 20 N m motors give) takes 0.5 s at most
+    since = t_kill + TIMEOUT_S + 1.0
     assert spin_until(executor, lambda: len([1 for t, _ in watcher.wrench if t > since]) >= 20,
                       10.0), 'the effort path goes on at the control rate'
     late = [m for t, m in watcher.wrench if t > since]

@@ -355,8 +355,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                 accel = None if self.velocity_source else vals['cmd_accel']
                 self._step(stamp, vals['cmd_vel'], accel, vals['odom'], self.period_s)
         elif topic == 'cmd_vel' and not self.velocity_source:
-            if self.last_step_ns is None or stamp >= self.last_step_ns:
-                self._step_realtime(stamp)   # (not an answer to an odometry stepped past)
+            self._step_realtime(stamp)
         elif topic == 'odom' and 'cmd_vel' in self.latest:
             if 'cmd_vel' in self._stale(self.now_ns()):
                 self._brake(stamp)  # the commander has gone
@@ -422,6 +421,8 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
     def _step_realtime(self, stamp, hold_command=False):
         if 'odom' not in self.latest or self._stale(self.now_ns()):
             return  # a late command: the odometry's answer brakes
+        if self.last_step_ns is not None and stamp < self.last_step_ns:
+            return  # a late answer to an odometry stepped past (its stamp would go backwards)
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:
             dt = min(max((stamp - self.last_step_ns) * 1e-9, 0.2 * dt), 5.0 * dt)
@@ -450,15 +451,18 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         now = self.now_ns()
         stale = self._stale(now)
         timeout = self.params.values['input_timeout_s']
+        # stamped as the newest state known, as the law's answers are: a plant drops a
+        # command whose stamp goes backwards
+        stamp = self.latest['odom'][0] if 'odom' in self.latest else now
         reason = None
         if self.mode == 'idle':
             self._blind = None
-            self._publish(now, ZERO, None)   # unconfigured, inactive, or at rest after a stop
+            self._publish(stamp, ZERO, None)   # unconfigured, inactive, or at rest after a stop
         elif self._odom_late(stale):
             wrench, twist, stopping = self._blind_wrench(stale)
-            self._publish(now, wrench, None)
+            self._publish(stamp, wrench, None)
             if stopping and wrench == ZERO and self.mode == 'stopping':
-                self._at_rest(now, twist)
+                self._at_rest(stamp, twist)
             if 'odom' in stale and 'odom' in self.latest:
                 reason = (f'odom older than {timeout:g} s (input_timeout_s): stopping open '
                           f'loop from {twist[0]:.2f} m/s, {twist[1]:.2f} rad/s, then zero '
@@ -466,7 +470,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         else:
             self._blind = None
             if 'cmd_vel' not in self.latest and self.mode == 'control':
-                self._publish(now, ZERO, None)   # no command yet: zeros, not silence
+                self._publish(stamp, ZERO, None)   # no command yet: zeros, not silence
             elif 'cmd_vel' in stale and self.mode == 'control':
                 reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to '
                           'rest (nominal model)')
