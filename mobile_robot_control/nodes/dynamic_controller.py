@@ -203,17 +203,22 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         return P.controller_config(values)
 
     # --- lifecycle (rclpy.lifecycle): what each transition does to the effort path ---------
+    # The controller's publishers are ordinary ones, not rclpy's LifecyclePublisher: that one
+    # publishes nothing while inactive, and a silent effort path leaves a ros2_control robot
+    # on the last effort it received. Inactive, this node sends zeros instead.
     def on_configure(self, state):
         """Reset the adaptive state and the envelope; zero efforts until activated."""
         self.controller.reset()
-        self.mode = 'idle'
+        self._idle_unless_stopping()
+        self._say('configured: zero efforts until activated')
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state):
         """Start control (the envelope starts from the measured velocity)."""
         self.controller.envelope.reset()
+        self._blind = None
         self.mode = 'control'
-        self.get_logger().info('active: controlling')
+        self._say('active: controlling')
         return TransitionCallbackReturn.SUCCESS
 
     def on_deactivate(self, state):
@@ -222,13 +227,14 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_cleanup(self, state):
-        """Forget the adaptive state; zero efforts."""
+        """Forget the adaptive state; zero efforts (after a stop still under way)."""
         self.controller.reset()
-        self.mode = 'idle'
+        self._idle_unless_stopping()
+        self._say('cleaned up: unconfigured, zero efforts')
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state):
-        """Brake to rest, then zero efforts (the process may end meanwhile)."""
+        """Brake to rest, then zero efforts (finalized: zeros until the process ends)."""
         self.stop('shutting down')
         return TransitionCallbackReturn.SUCCESS
 
@@ -236,6 +242,16 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         """Brake to rest, then zero efforts; back to unconfigured."""
         self.stop('error')
         return TransitionCallbackReturn.SUCCESS
+
+    def _idle_unless_stopping(self):
+        """Zero efforts from now on, unless a stop still brakes the robot (it ends on them)."""
+        if self.mode != 'stopping':
+            self.mode = 'idle'
+
+    def _say(self, what):
+        """Log a transition's line once the node has started (not at its own start-up)."""
+        if self.params.values['managed']:
+            self.get_logger().info(what)
 
     def stop(self, why):
         """
