@@ -198,7 +198,7 @@ def emulated_robot(context, log_dir, extra=None, cart_args=(), wait_moving=True)
             60.0), logs(processes)
         cart = ReferenceCartNode(context=context, cli_args=[
             '--ros-args', '--params-file', PARAMS, '-p', 'time_mode:=realtime',
-            '-r', f'__ns:={NAMESPACE}', *cart_args])
+            '-p', 'publish_tf:=false', '-r', f'__ns:={NAMESPACE}', *cart_args])
         executor.add_node(cart)
         robot = Robot(executor, observer, cable, efforts, processes, cart)
         if wait_moving:

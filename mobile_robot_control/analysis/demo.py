@@ -15,6 +15,7 @@ import subprocess
 import sys
 import time
 
+from ..cli import resolve_scenario
 from ..core.metrics import format_table, metrics_of
 from ..core.scenario import load_scenario
 from ..core.simulate import simulate
@@ -24,10 +25,15 @@ from ..paths import config_dir
 def main(argv=None):
     """Run the demo; return the exit status."""
     parser = argparse.ArgumentParser(prog='demo', description=__doc__.splitlines()[0])
-    parser.add_argument('--scenario', default=os.path.join(config_dir(), 'paper.yaml'))
+    parser.add_argument('--scenario', default=os.path.join(config_dir(), 'paper.yaml'),
+                        help='a parameter file, or a scenario name (paper, uncertain, ...)')
     parser.add_argument('--duration', type=float, default=60.0, help='simulated seconds')
     parser.add_argument('--out', default=None, help='output folder (default runs/demo-<time>)')
     opts = parser.parse_args(argv)
+    # the scenario first: a bad one is one line (UsageError, ScenarioError: cli._run_cli),
+    # and leaves no run folder behind
+    opts.scenario = resolve_scenario(opts.scenario)
+    scenario = load_scenario(opts.scenario)
     out = opts.out or os.path.join('runs', time.strftime('demo-%Y%m%d-%H%M%S'))
     os.makedirs(out, exist_ok=True)
     bag = os.path.join(out, 'run.mcap')
@@ -48,7 +54,6 @@ def main(argv=None):
     print(f'      done in {time.monotonic() - t0:.1f} s of wall time', flush=True)
     print('[2/3] report from the MCAP (figures, metrics.json, report.md)', flush=True)
     from .report import write_report
-    scenario = load_scenario(opts.scenario)
     robot = scenario.plant().robot
     metrics = write_report(bag, out, robot=robot, title='paper scenario (over ROS 2)')
     ros_metrics = next(iter(metrics.values()))

@@ -21,6 +21,7 @@ when the plant has reached ``duration`` seconds of simulated time.
 """
 
 import argparse
+import os
 import signal
 import subprocess
 import sys
@@ -34,7 +35,7 @@ from rclpy.utilities import remove_ros_args
 
 from .dynamic_controller import DynamicControllerNode
 from .executor import (before_init, clean_up, deliver, executor_kind, make_executor,
-                       said_undelivered, set_priority, spin_slice)
+                       refuse_bad_ros_args, said_undelivered, set_priority, spin_slice)
 from .kinematic_commander import KinematicCommanderNode
 from .local_bus import LocalBus
 from .plant_simulator import PlantSimulatorNode
@@ -64,7 +65,14 @@ def parser():
 
 
 def _parse(argv):
-    return parser().parse_args(remove_ros_args(argv)[1:])
+    refuse_bad_ros_args(argv)   # one line and exit 2 (rcl's parser would raise)
+    opts = parser().parse_args(remove_ros_args(argv)[1:])
+    if opts.record and not opts.overwrite and os.path.lexists(opts.record):
+        # refused before anything starts (the path_visualizer, the loop's nodes)
+        print(f'error: --record {opts.record} exists; refusing to overwrite it (--overwrite '
+              'replaces it)', file=sys.stderr)
+        raise SystemExit(2)
+    return opts
 
 
 class Loop:
@@ -157,6 +165,10 @@ class Loop:
 
 
 VISUALIZER = 'path_visualizer'
+# the executable's entry (..entry): its stop signals are taken before it loads rclpy, so that
+# a bringup that ends at once (a refused parameter) stops it without a KeyboardInterrupt
+VISUALIZER_MAIN = ('import sys; from mobile_robot_control.entry import path_visualizer; '
+                   'sys.exit(path_visualizer())')
 VISUALIZER_START_TIMEOUT_S = 60.0
 
 
@@ -175,8 +187,8 @@ def start_visualizer(argv):
 
     Called before ``rclpy.init()``: the child's set-up runs before any thread exists.
     """
-    return subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.path_visualizer',
-                             *argv[1:]], preexec_fn=_die_with_parent)
+    return subprocess.Popen([sys.executable, '-c', VISUALIZER_MAIN, *argv[1:]],
+                            preexec_fn=_die_with_parent)
 
 
 def wait_for_visualizer(executor, loop, proc, recorder=None,
@@ -234,7 +246,7 @@ def main(args=None):
     """Run the closed loop in one process until the plant's duration is reached."""
     argv = sys.argv if args is None else ['bringup', *args]
     opts = _parse(argv)
-    if not before_init():  # stopped while its modules loaded (..entry): an interrupted run
+    if not before_init(argv):  # stopped while its modules loaded (..entry): an interrupted run
         return 130
     visualizer = start_visualizer(argv) if opts.visualize else None
     with signals_to_the_main_thread():

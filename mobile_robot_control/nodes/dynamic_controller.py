@@ -88,6 +88,7 @@ REST_SPEED = 0.02  # |v| [m/s] and |w| [rad/s] below which a stopping robot is a
 # realtime: no odometry for this many control periods and the robot is blind: it is sent the
 # wrench that holds its predicted velocity, not left with the law's last one
 LATE_PERIODS = 3
+REST_ZEROS = 5  # realtime: a stop at rest is done once this many zeros have been sent
 ZERO = (0.0, 0.0)
 
 
@@ -114,6 +115,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                               ['cmd_vel', 'cmd_accel', 'odom'])
         self.mode = 'idle'
         self._stopped = None      # a Future, set when a stop has come to rest
+        self._zeros_sent = 0      # realtime: zeros sent since the stop came to rest
         self._blind = None        # realtime, odometry late: [predicted twist, stop start]
         self._sent = None         # (steady time [ns], wrench) of the last wrench published
         self._odom_arrival_ns = 0  # steady time of the last odometry taken
@@ -278,9 +280,20 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         return self.stop('stop signal')
 
     def _at_rest(self, now_ns, twist):
-        """End a stop that has come to rest: zero efforts from now on."""
+        """
+        End a stop that has come to rest: zero efforts from now on.
+
+        In real time the stop is done (its ``Future``) once :data:`REST_ZEROS` zeros have gone
+        out, one a control period: a process that ends then leaves the robot on zero even if
+        a message of them is lost.
+        """
         self.mode = 'idle'
+        self._zeros_sent = 0
         self._publish(now_ns, ZERO, None)
+        if self.lockstep:
+            self._stop_done()
+
+    def _stop_done(self):
         if self._stopped is not None and not self._stopped.done():
             self._stopped.set_result(True)
 
@@ -474,12 +487,15 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         if self.mode == 'idle':
             self._blind = None
             self._publish(stamp, ZERO, None)   # unconfigured, inactive, or at rest after a stop
+            self._zeros_sent += 1
+            if self._zeros_sent >= REST_ZEROS:
+                self._stop_done()
         elif self._odom_late(stale):
             wrench, twist, stopping = self._blind_wrench(stale)
             self._publish(stamp, wrench, None)
             if stopping and wrench == ZERO and self.mode == 'stopping':
                 self._at_rest(stamp, twist)
-            if 'odom' in stale and 'odom' in self.latest:
+            if 'odom' in stale and 'odom' in self.latest and self.mode == 'control':
                 reason = (f'odom older than {timeout:g} s (input_timeout_s): stopping open '
                           f'loop from {twist[0]:.2f} m/s, {twist[1]:.2f} rad/s, then zero '
                           'efforts')
@@ -490,7 +506,9 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             elif 'cmd_vel' in stale and self.mode == 'control':
                 reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to '
                           'rest (nominal model)')
-        self.watchdog.update(reason, now)
+        # a node that is not controlling (stopping on a stop signal or a deactivation,
+        # inactive) does not watch its inputs: no warning at its end when they stop first
+        self.watchdog.update(reason, now, say=self.mode == 'control')
 
     def _odom_late(self, stale):
         """Whether no odometry came for LATE_PERIODS periods (or ever); False: watchdog off."""
@@ -524,6 +542,9 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         twist, since = self._blind
         if since is None and (self.mode == 'stopping' or 'odom' in stale):
             since = self._blind[1] = steady
+            if self.mode == 'stopping':
+                self.get_logger().info(f'no odometry: stopping open loop from {twist[0]:.2f} '
+                                       f'm/s, {twist[1]:.2f} rad/s')
         if since is None:
             return self.controller.hold_wrench(twist), twist, False
         return self.controller.stop_wrench(twist, (steady - since) * 1e-9), twist, True

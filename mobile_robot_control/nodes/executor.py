@@ -18,17 +18,21 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
 import contextlib
 import faulthandler
 import os
+import re
 import sys
 import time
 
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import remove_ros_args
 
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
 from ..core.spec import EXECUTOR, EXECUTORS
+from ..dds import use_package_profile
 from ..shm import warn_half_built
 from ..signals import hold_signals, interrupt_once, interrupted, signals_to_the_main_thread
 
@@ -37,6 +41,7 @@ SLICE_S = 0.1   # longest time spin() stays in the executor without a look at si
 CLEANUP_S = 10.0  # longest clean-up of a node process (bounded_cleanup)
 DELIVER_S = 1.0  # longest wait, at a node's own end, for its last messages to be acknowledged
 STOP_S = 3.0  # longest a node takes, after a stop signal, to bring the robot to rest
+RCLInvalidROSArgsError = _rclpy.RCLInvalidROSArgsError  # rcl refused the ROS arguments
 
 
 def make_executor(kind=DEFAULT, context=None):
@@ -138,7 +143,7 @@ def run(node_factory, args=None):
     that the running callback's publish failed and the executor logged it as FATAL. The
     middleware's threads never take a signal (:func:`signals_to_the_main_thread`).
     """
-    if not before_init():
+    if not before_init(args):
         return 0
     with signals_to_the_main_thread():
         # without rclpy's handlers: they shut the context down from their own thread at
@@ -196,19 +201,44 @@ def stop_robot(executor, node, timeout_s=STOP_S):
         said_undelivered(node, deliver(node))
 
 
-def before_init():
+def before_init(argv=None):
     """
     Prepare a node process for ``rclpy.init``; return False if it was stopped already.
 
     Takes the stop signals (:func:`interrupt_once`): one taken while the executable still
-    loaded its modules (:mod:`..entry`) stops it here. Else warns of a half-built Fast DDS
-    segment that would hang ``rclpy.init`` (:func:`..shm.warn_half_built`).
+    loaded its modules (:mod:`..entry`) stops it here. Refuses ROS arguments that rcl cannot
+    parse, in one line (:func:`refuse_bad_ros_args`). Sets the package's Fast DDS profile
+    unless one is configured (:func:`..dds.use_package_profile`), and warns of a half-built
+    Fast DDS segment that would hang ``rclpy.init`` (:func:`..shm.warn_half_built`).
     """
     interrupt_once()
     if interrupted():
         return False
+    refuse_bad_ros_args(argv)
+    use_package_profile()
     warn_half_built()
     return True
+
+
+_RCL_WHERE = re.compile(r',? at [\w./-]+:\d+')  # the C source locations rcl appends
+
+
+def refuse_bad_ros_args(argv=None):
+    """
+    Exit with status 2 and one line on stderr if rcl cannot parse the ROS arguments.
+
+    rcl's own parser (``rcl_parse_arguments``, through ``rclpy.utilities.remove_ros_args``)
+    on ``argv`` (``sys.argv`` by default) before ``rclpy.init``: a ``--params-file`` that
+    does not exist or does not parse, a bad remap, ``-p`` or log level. ``rclpy.init`` would
+    raise a traceback after rcl's own ``[ERROR] [rcl]: Failed to parse global arguments``.
+    """
+    try:
+        remove_ros_args(sys.argv if argv is None else argv)
+    except RCLInvalidROSArgsError as e:
+        text = _RCL_WHERE.sub('', ' '.join(str(e).split()))
+        text = text.removeprefix('Failed to parse ROS arguments: ')
+        print(f'error: bad ROS argument: {text}', file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 def deliver(*nodes, timeout_s=DELIVER_S):

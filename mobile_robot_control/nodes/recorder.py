@@ -369,6 +369,10 @@ class RecorderNode(Node):
             raise ParameterError('output', str(e)) from None
         # after the binding's callbacks have checked them: apply what was set, and only that
         self.add_post_set_parameters_callback(self._post_set)
+        topics = ', '.join(v['topics']) if v['topics'] else 'every topic but hidden ones'
+        waits = f"; waits for {', '.join(v['wait_for_topics'])}" if v['wait_for_topics'] else ''
+        self.get_logger().info(f"recording to {v['output']}: {topics} (graph scanned every "
+                               f"{v['discovery_period_s']:g} s){waits}")
 
     def _post_set(self, params):
         for p in params:

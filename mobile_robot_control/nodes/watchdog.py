@@ -46,8 +46,13 @@ class Watchdog:
         """Whether the watchdog is fired now."""
         return self.reason is not None
 
-    def update(self, reason, now_ns):
-        """Set the watchdog's state: ``reason`` while inputs are stale, ``None`` when fresh."""
+    def update(self, reason, now_ns, say=True):
+        """
+        Set the watchdog's state: ``reason`` while inputs are stale, ``None`` when fresh.
+
+        ``say=False``: clear it without the line that the inputs are back (the node stopped
+        watching them: a controller that is not controlling).
+        """
         steady = time.monotonic_ns()
         last, self._last_check_ns = self._last_check_ns, steady
         if last is not None and steady - last > self._stall_ns:
@@ -56,8 +61,9 @@ class Watchdog:
         if reason == self.reason:
             return
         if reason is None:
-            self.logger.info(f'{self.what} back after {(now_ns - self._since_ns) * 1e-9:.1f} s: '
-                             'watchdog cleared')
+            if say:
+                self.logger.info(f'{self.what} back after '
+                                 f'{(now_ns - self._since_ns) * 1e-9:.1f} s: watchdog cleared')
         else:
             if self.reason is None:
                 self._since_ns = now_ns

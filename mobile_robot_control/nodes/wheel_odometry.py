@@ -55,6 +55,17 @@ class WheelOdometryNode(LoopNode):
         self.diagnostics.status = lambda: {'odometry_updates': self.odometry.samples,
                                            'published': self.published,
                                            'tf': self.tf_publisher.active}
+        self.announce(values['time_mode'], self._describe(values))
+
+    def _describe(self, values):
+        x, y, yaw = values['initial_pose']
+        right, left = self.wheel_joints
+        feedback = 'wheel angles' if values['position_feedback'] else 'wheel speeds'
+        return (f'odom ({values["world_frame_id"]} -> {values["base_frame_id"]}'
+                f'{", and /tf" if self.tf_publisher.active else ""}) from the {feedback} of '
+                f'{right} (right) and {left} (left) on joint_states; r = '
+                f'{values["wheel_radius"]:g} m, R = {values["half_axle_length"]:g} m; from '
+                f'({x:g}, {y:g}, {yaw:g})')
 
     def _apply(self, values):
         od = self.odometry

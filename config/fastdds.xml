@@ -1,0 +1,20 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  mobile_robot_control's Fast DDS profile (mobile_robot_control/dds.py), used by the package's
+  executables when no Fast DDS profile of your own is configured: reliable writers announce
+  what they have sent (a heartbeat) every 0.1 s instead of Fast DDS's default 3 s, so that a
+  subscriber acknowledges a node's last messages within about 0.1 s at its end (the node
+  waits for that: a lost message is sent again only while its publisher exists). Your own
+  profile (FASTRTPS_DEFAULT_PROFILES_FILE, or DEFAULT_FASTRTPS_PROFILES.xml in the working
+  folder) replaces this one.
+-->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <data_writer profile_name="mobile_robot_control_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod>
+        <sec>0</sec>
+        <nanosec>100000000</nanosec>
+      </heartbeatPeriod>
+    </times>
+  </data_writer>
+</profiles>
