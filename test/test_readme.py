@@ -36,8 +36,11 @@ BUILTIN_TOPICS = ('/parameter_events',)
 NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
          'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode,
          'wheel_odometry': WheelOdometryNode, 'path_visualizer': PathVisualizerNode}
-# endpoints that exist only when asked for: the ros2_control effort interface (issue 11)
+# endpoints that exist only when asked for: the ros2_control effort interface (issue 11), the
+# nav2 input (issue 21)
 VARIANTS = [(DynamicControllerNode, {'command_interface': 'both'}),
+            (DynamicControllerNode, {'time_mode': 'realtime', 'command_source': 'velocity',
+                                     'cmd_vel_stamped': False}),
             (PlantSimulatorNode, {'command_interface': 'effort'})]
 README = os.path.join(REPO, 'README.md')
 README_MAX_BYTES = 12_000

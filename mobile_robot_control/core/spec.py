@@ -335,12 +335,16 @@ CONTROLLER = COMMON + [
     _s('accel_filter_hz', 10.0, 'cut-off of the measured-acceleration filter',
        lo=1e-3, hi=1e4, unit='Hz'),
     _s('input_timeout_s', 0.5, 'realtime: an input older than this is stale: with cmd_vel '
-       'stale the controller brakes on the odometry, with odom stale it stops the robot open '
-       'loop from its last velocity and then sends zero efforts, at the control rate (0 '
-       'disables)', lo=0.0, hi=1e4, unit='s'),
-    _s('managed', False, 'a lifecycle node managed from outside (nav2, ros2 lifecycle): '
-       'starts unconfigured, sends zero efforts until activated; false: configures and '
-       'activates itself at start-up', read_only=True),
+       "stale the controller brakes on the odometry (at the envelope's deceleration), with "
+       'odom stale it stops the robot open loop from the velocity the nominal model predicts '
+       'and then sends zero efforts, at the control rate; before that, odometry (or the '
+       "commander's cmd_vel) 3 control periods late: it holds that velocity (the last "
+       'cmd_vel) instead of leaving the robot on its last torque (0 disables all of it)',
+       lo=0.0, hi=1e4, unit='s'),
+    _s('managed', False, 'a lifecycle node managed from outside (nav2 lifecycle_manager, ros2 '
+       'lifecycle): starts unconfigured; zero efforts until activate, deactivate brakes to '
+       'rest, then zero efforts; false: configures and activates itself at start-up',
+       read_only=True),
     _s('command_source', 'commander', 'commander: cmd_vel and cmd_accel answer each odometry '
        '(kinematic_commander), vdot_c from cmd_accel; velocity: cmd_vel alone, at its own '
        "rate (a nav2 controller_server, teleop), vdot_c the envelope's filtered rate of it, "
@@ -416,7 +420,9 @@ PLANT = COMMON + [
     _s('step_timeout_s', 2.0, 'lockstep: report a step whose command has not arrived after '
        'this wall time, and republish the state', lo=0.01, hi=1e4, unit='s'),
     _s('cmd_timeout_s', 0.5, 'realtime: apply the timeout action when no command arrived for '
-       'this long (0 disables)', lo=0.0, hi=1e4, unit='s'),
+       "this long, as a real robot's hardware interface or drives would (0 disables: the "
+       'last command is held, as a JointGroupEffortController holds it)', lo=0.0, hi=1e4,
+       unit='s'),
     _s('timeout_action', 'brake', 'realtime command timeout: brake (drive v, w to 0 with the '
        "robot's own inertia, time constant 0.5 s, as a motor driver would) or zero (a zero "
        'wrench: the robot coasts)', choices=TIMEOUT_ACTIONS),
