@@ -283,7 +283,10 @@ def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_pa
                 assert spin_until(executor, lambda: names() == want, 30.0), names()
                 assert all(len(m.data) == 2 and all(map(math.isfinite, m.data))
                            for m in efforts)
-                assert any(m.data[0] != 0.0 for m in efforts), 'the reference moves on'
+                # zeros until the first command (the controller's effort path never goes
+                # silent): a cart that starts late is seen a moment later
+                assert spin_until(executor, lambda: any(m.data[0] != 0.0 for m in efforts),
+                                  30.0), 'the reference moves on'
                 os.killpg(proc.pid, signal.SIGINT)
                 rc = proc.wait(timeout=60)
             finally:
