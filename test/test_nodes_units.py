@@ -305,6 +305,39 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
         assert len(got) == answered, 'a disabled watchdog acted'
 
 
+@pytest.mark.parametrize('odometry', ['moving', 'none'])
+def test_a_stop_ends_on_zeros_at_the_control_rate(harness_factory, odometry):
+    """
+    A stop (a signal, a deactivation) ends on zero wrenches, and its ``Future`` then.
+
+    ``moving``: the odometry goes on at 0.4 m/s whatever the brake does (a robot pushed, a
+    disturbance it is held against): braking wrenches, then after 2.5 s of the odometry's
+    time (STOP_LIMIT_S) zeros. ``none``: no odometry after the first: the stop goes open loop
+    from the last velocity (a negative force), then zeros. Either way the node then sends
+    zeros at the control rate and the stop is done.
+    """
+    h, cmd_pub, _, odom_pub = _controller_harness(
+        harness_factory, [('time_mode', 'realtime'), ('input_timeout_s', 0.5)])
+    now = h.node.get_clock().now().nanoseconds
+    odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.4, 0.0)))
+    assert h.spin_until(lambda: 'odom' in h.node.latest)
+    cmd_pub.publish(_cmd(now, 0.5, 0.0))
+    got = h.received['cmd_wrench']
+    assert h.spin_until(lambda: any(m.wrench.force.x > 0.0 for m in got))
+    if odometry == 'moving':
+        h.probe.create_timer(0.01, lambda: odom_pub.publish(_odom(
+            h.node.get_clock().now().nanoseconds, (0.0, 0.0, 0.0), (0.4, 0.0))))
+    start = len(got)
+    stopped = h.node.stop('test')
+    assert h.spin_until(stopped.done, 10.0), 'the stop ends'
+    after = [m.wrench.force.x for m in got[start:]]
+    assert any(f < 0.0 for f in after), 'it brakes first'
+    n = len(got)
+    assert h.spin_until(lambda: len(got) >= n + 10, 5.0), 'zeros at the control rate'
+    assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[n - 1:])
+    assert h.node.mode == 'idle'
+
+
 def test_incompatible_endpoints_are_reported(harness_factory):
     """
     Without rclpy's default QoS-event handlers (``loop_node.LoopNode``), a mismatch still shows.

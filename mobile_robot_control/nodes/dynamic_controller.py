@@ -89,6 +89,7 @@ REST_SPEED = 0.02  # |v| [m/s] and |w| [rad/s] below which a stopping robot is a
 # wrench that holds its predicted velocity, not left with the law's last one
 LATE_PERIODS = 3
 REST_ZEROS = 5  # realtime: a stop at rest is done once this many zeros have been sent
+STOP_LIMIT_S = 2.5  # a stop not at rest by then ends on zeros (within executor.STOP_S)
 ZERO = (0.0, 0.0)
 
 
@@ -116,6 +117,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         self.mode = 'idle'
         self._stopped = None      # a Future, set when a stop has come to rest
         self._zeros_sent = 0      # realtime: zeros sent since the stop came to rest
+        self._stop_since_ns = None  # the odometry stamp at which the stop began braking
         self._blind = None        # realtime, odometry late: [predicted twist, stop start]
         self._sent = None         # (steady time [ns], wrench) of the last wrench published
         self._odom_arrival_ns = 0  # steady time of the last odometry taken
@@ -265,6 +267,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         """
         if self.mode == 'control':
             self.mode = 'stopping'
+            self._stop_since_ns = None
             self.get_logger().info(f'{why}: braking to rest, then zero efforts')
         if self._stopped is None or self._stopped.done():
             self._stopped = Future()
@@ -392,9 +395,22 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                 self._step_realtime(stamp, hold_command=not self.velocity_source)
 
     def _not_controlling(self, stamp, twist):
-        """Answer an odometry while not controlling: brake while stopping, else zeros."""
+        """
+        Answer an odometry while not controlling: brake while stopping, else zeros.
+
+        A stop ends at rest (``REST_SPEED``), or after ``STOP_LIMIT_S`` of the odometry's
+        time whatever the speed (a disturbance the brake holds the robot against, a robot
+        pushed): it must end on zeros, not on a held torque.
+        """
         if self.mode == 'stopping':
+            if self._stop_since_ns is None:
+                self._stop_since_ns = stamp
             if abs(twist[0]) < REST_SPEED and abs(twist[1]) < REST_SPEED:
+                self._at_rest(stamp, twist)
+            elif stamp - self._stop_since_ns > STOP_LIMIT_S * 1e9:
+                self.get_logger().info(f'not at rest {STOP_LIMIT_S:g} s after the stop began '
+                                       f'({twist[0]:.2f} m/s, {twist[1]:.2f} rad/s): zero '
+                                       'efforts')
                 self._at_rest(stamp, twist)
             else:
                 self._brake(stamp)
@@ -511,8 +527,13 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         self.watchdog.update(reason, now, say=self.mode == 'control')
 
     def _odom_late(self, stale):
-        """Whether no odometry came for LATE_PERIODS periods (or ever); False: watchdog off."""
-        if self.params.values['input_timeout_s'] <= 0.0:
+        """
+        Whether no odometry came for LATE_PERIODS periods (or ever).
+
+        With the watchdog off (``input_timeout_s`` 0) only while stopping: a stop needs the
+        odometry to end, and ends open loop without it.
+        """
+        if self.params.values['input_timeout_s'] <= 0.0 and self.mode != 'stopping':
             return False
         if 'odom' not in self.latest or 'odom' in stale:
             return True
