@@ -255,10 +255,10 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
     One fresh pair of odometry and ``cmd_vel`` gets a forward wrench; then one input stops.
     Without ``cmd_vel`` (the commander gone) each odometry gets a braking wrench (negative
     force at a forward speed); without odometry (the plant or its link gone) the effort path
-    does not go silent: the controller stops the robot open loop from the last velocity it
-    trusted (a negative force), then sends zero wrenches at the control rate, and a new
-    ``cmd_vel`` is not followed. Both report the watchdog (ERROR) on ``/diagnostics``. With 0
-    (disabled) a new odometry gets nothing.
+    does not go silent: the controller holds the velocity the nominal model predicts (three
+    periods on), then stops the robot open loop from it (a negative force), then sends zero
+    wrenches at the control rate, and a new ``cmd_vel`` is not followed. Both report the
+    watchdog (ERROR) on ``/diagnostics``. With 0 (disabled) a new odometry gets nothing.
     """
     from diagnostic_msgs.msg import DiagnosticArray
     h, cmd_pub, _, odom_pub = _controller_harness(
@@ -286,8 +286,11 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
             h, diags, 'cmd_vel older', ERROR), 5.0)
     elif stale == 'odom':
         assert h.spin_until(lambda: _watchdog_reported(h, diags, 'odom older', ERROR), 3.0)
-        late = got[answered:]
-        assert late and late[0].wrench.force.x < 0.0, 'it stops the robot from 0.4 m/s'
+        late = [m.wrench for m in got[answered:]]
+        # blind: first the wrench that holds the velocity the nominal model predicts (no
+        # force on a straight line), not the law's forward one; once stale, the stop
+        assert late and late[0].force.x == 0.0 and late[0].torque.z == 0.0, late[:3]
+        assert any(w.force.x < 0.0 for w in late), 'it stops the robot from 0.4 m/s'
         # then zeros, at the control rate, whatever cmd_vel says
         cmds = accepted['cmd_vel']
         cmd_pub.publish(_cmd(h.node.get_clock().now().nanoseconds, 0.5, 0.0))
@@ -300,6 +303,39 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
         odom_pub.publish(_odom(now + 300_000_000, (0.0, 0.0, 0.0), (0.4, 0.0)))
         assert h.spin_until(lambda: accepted['odom'] == odoms + 1)
         assert len(got) == answered, 'a disabled watchdog acted'
+
+
+@pytest.mark.parametrize('odometry', ['moving', 'none'])
+def test_a_stop_ends_on_zeros_at_the_control_rate(harness_factory, odometry):
+    """
+    A stop (a signal, a deactivation) ends on zero wrenches, and its ``Future`` then.
+
+    ``moving``: the odometry goes on at 0.4 m/s whatever the brake does (a robot pushed, a
+    disturbance it is held against): braking wrenches, then after 2.5 s of the odometry's
+    time (STOP_LIMIT_S) zeros. ``none``: no odometry after the first: the stop goes open loop
+    from the last velocity (a negative force), then zeros. Either way the node then sends
+    zeros at the control rate and the stop is done.
+    """
+    h, cmd_pub, _, odom_pub = _controller_harness(
+        harness_factory, [('time_mode', 'realtime'), ('input_timeout_s', 0.5)])
+    now = h.node.get_clock().now().nanoseconds
+    odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.4, 0.0)))
+    assert h.spin_until(lambda: 'odom' in h.node.latest)
+    cmd_pub.publish(_cmd(now, 0.5, 0.0))
+    got = h.received['cmd_wrench']
+    assert h.spin_until(lambda: any(m.wrench.force.x > 0.0 for m in got))
+    if odometry == 'moving':
+        h.probe.create_timer(0.01, lambda: odom_pub.publish(_odom(
+            h.node.get_clock().now().nanoseconds, (0.0, 0.0, 0.0), (0.4, 0.0))))
+    start = len(got)
+    stopped = h.node.stop('test')
+    assert h.spin_until(stopped.done, 10.0), 'the stop ends'
+    after = [m.wrench.force.x for m in got[start:]]
+    assert any(f < 0.0 for f in after), 'it brakes first'
+    n = len(got)
+    assert h.spin_until(lambda: len(got) >= n + 10, 5.0), 'zeros at the control rate'
+    assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[n - 1:])
+    assert h.node.mode == 'idle'
 
 
 def test_incompatible_endpoints_are_reported(harness_factory):

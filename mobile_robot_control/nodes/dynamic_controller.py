@@ -86,6 +86,11 @@ STATS_WINDOW_S = 5.0  # diagnostics report latency percentiles over this last wi
 STATE_NAMES = ['e_v', 'e_w', 'mu_hat_0', 'mu_hat_1', 'mu_hat_2', 'mu_hat_3', 'rho_hat',
                'eps_eff', 'torque_demand', 'saturated', 'v_cmd', 'w_cmd']
 REST_SPEED = 0.02  # |v| [m/s] and |w| [rad/s] below which a stopping robot is at rest
+# realtime: no odometry for this many control periods and the robot is blind: it is sent the
+# wrench that holds its predicted velocity, not left with the law's last one
+LATE_PERIODS = 3
+REST_ZEROS = 5  # realtime: a stop at rest is done once this many zeros have been sent
+STOP_LIMIT_S = 2.5  # a stop not at rest by then ends on zeros (within executor.STOP_S)
 ZERO = (0.0, 0.0)
 
 
@@ -112,7 +117,12 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                               ['cmd_vel', 'cmd_accel', 'odom'])
         self.mode = 'idle'
         self._stopped = None      # a Future, set when a stop has come to rest
-        self._fault = None        # realtime, odom stale: (since [ns], last trusted twist)
+        self._zeros_sent = 0      # realtime: zeros sent since the stop came to rest
+        self._stop_since_ns = None  # the odometry stamp at which the stop began braking
+        self._blind = None        # realtime, odometry late: [predicted twist, stop start]
+        self._sent = None         # (steady time [ns], wrench) of the last wrench published
+        self._odom_arrival_ns = 0  # steady time of the last odometry taken
+        self._step_steady_ns = None  # steady time of the last control step
         interface = values['command_interface']
         self.pub_wrench = self.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS) \
             if interface in ('wrench', 'both') else None
@@ -198,17 +208,22 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         return P.controller_config(values)
 
     # --- lifecycle (rclpy.lifecycle): what each transition does to the effort path ---------
+    # The controller's publishers are ordinary ones, not rclpy's LifecyclePublisher: that one
+    # publishes nothing while inactive, and a silent effort path leaves a ros2_control robot
+    # on the last effort it received. Inactive, this node sends zeros instead.
     def on_configure(self, state):
         """Reset the adaptive state and the envelope; zero efforts until activated."""
         self.controller.reset()
-        self.mode = 'idle'
+        self._idle_unless_stopping()
+        self._say('configured: zero efforts until activated')
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state):
         """Start control (the envelope starts from the measured velocity)."""
         self.controller.envelope.reset()
+        self._blind = None
         self.mode = 'control'
-        self.get_logger().info('active: controlling')
+        self._say('active: controlling')
         return TransitionCallbackReturn.SUCCESS
 
     def on_deactivate(self, state):
@@ -217,13 +232,14 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_cleanup(self, state):
-        """Forget the adaptive state; zero efforts."""
+        """Forget the adaptive state; zero efforts (after a stop still under way)."""
         self.controller.reset()
-        self.mode = 'idle'
+        self._idle_unless_stopping()
+        self._say('cleaned up: unconfigured, zero efforts')
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state):
-        """Brake to rest, then zero efforts (the process may end meanwhile)."""
+        """Brake to rest, then zero efforts (finalized: zeros until the process ends)."""
         self.stop('shutting down')
         return TransitionCallbackReturn.SUCCESS
 
@@ -231,6 +247,16 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         """Brake to rest, then zero efforts; back to unconfigured."""
         self.stop('error')
         return TransitionCallbackReturn.SUCCESS
+
+    def _idle_unless_stopping(self):
+        """Zero efforts from now on, unless a stop still brakes the robot (it ends on them)."""
+        if self.mode != 'stopping':
+            self.mode = 'idle'
+
+    def _say(self, what):
+        """Log a transition's line once the node has started (not at its own start-up)."""
+        if self.params.values['managed']:
+            self.get_logger().info(what)
 
     def stop(self, why):
         """
@@ -242,6 +268,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         """
         if self.mode == 'control':
             self.mode = 'stopping'
+            self._stop_since_ns = None
             self.get_logger().info(f'{why}: braking to rest, then zero efforts')
         if self._stopped is None or self._stopped.done():
             self._stopped = Future()
@@ -257,9 +284,20 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         return self.stop('stop signal')
 
     def _at_rest(self, now_ns, twist):
-        """End a stop at rest: zero efforts from now on."""
+        """
+        End a stop that has come to rest: zero efforts from now on.
+
+        In real time the stop is done (its ``Future``) once :data:`REST_ZEROS` zeros have gone
+        out, one a control period: a process that ends then leaves the robot on zero even if
+        a message of them is lost.
+        """
         self.mode = 'idle'
+        self._zeros_sent = 0
         self._publish(now_ns, ZERO, None)
+        if self.lockstep:
+            self._stop_done()
+
+    def _stop_done(self):
         if self._stopped is not None and not self._stopped.done():
             self._stopped.set_result(True)
 
@@ -335,6 +373,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         if self.params.values['controller'] == 'kinematic':
             return
         if topic == 'odom':
+            self._odom_arrival_ns = time.monotonic_ns()
             self._check_rate(stamp)
             if self.mode != 'control':
                 self._not_controlling(stamp, value)
@@ -353,13 +392,26 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         elif topic == 'odom' and 'cmd_vel' in self.latest:
             if 'cmd_vel' in self._stale(self.now_ns()):
                 self._brake(stamp)  # the commander has gone
-            elif self.velocity_source:
-                self._step_realtime(stamp)
+            elif self.velocity_source or self._commander_late():
+                self._step_realtime(stamp, hold_command=not self.velocity_source)
 
     def _not_controlling(self, stamp, twist):
-        """Answer an odometry while not controlling: brake while stopping, else zeros."""
+        """
+        Answer an odometry while not controlling: brake while stopping, else zeros.
+
+        A stop ends at rest (``REST_SPEED``), or after ``STOP_LIMIT_S`` of the odometry's
+        time whatever the speed (a disturbance the brake holds the robot against, a robot
+        pushed): it must end on zeros, not on a held torque.
+        """
         if self.mode == 'stopping':
+            if self._stop_since_ns is None:
+                self._stop_since_ns = stamp
             if abs(twist[0]) < REST_SPEED and abs(twist[1]) < REST_SPEED:
+                self._at_rest(stamp, twist)
+            elif stamp - self._stop_since_ns > STOP_LIMIT_S * 1e9:
+                self.get_logger().info(f'not at rest {STOP_LIMIT_S:g} s after the stop began '
+                                       f'({twist[0]:.2f} m/s, {twist[1]:.2f} rad/s): zero '
+                                       'efforts')
                 self._at_rest(stamp, twist)
             else:
                 self._brake(stamp)
@@ -367,7 +419,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             self._publish(stamp, ZERO, None)  # realtime: the timer sends them
 
     def _brake(self, stamp):
-        self._publish(stamp, self.controller.brake(self.latest['odom'][1]), None)
+        self._publish(stamp, self.controller.brake(self.latest['odom'][1], self.period_s), None)
 
     def _check_rate(self, stamp):
         """Measure the odometry period; log and flag a mismatch with ours (and its end)."""
@@ -398,13 +450,30 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                                    'controlling')
             self.rate_mismatch = None
 
-    def _step_realtime(self, stamp):
+    def _commander_late(self):
+        """
+        Realtime, ``command_source: commander``: no control step for LATE_PERIODS periods.
+
+        The commander answers each odometry with ``cmd_vel``; when its answers stop coming
+        (it is gone, or starved), the controller steps on each odometry with the last
+        ``cmd_vel`` held (until it is stale: then it brakes), so that the robot follows the
+        last command rather than hold the law's last wrench, which may be an accelerating
+        one. Off with the watchdog (``input_timeout_s`` 0).
+        """
+        if self.params.values['input_timeout_s'] <= 0.0 or self._step_steady_ns is None:
+            return False
+        return time.monotonic_ns() - self._step_steady_ns > LATE_PERIODS * self.control_period_ns
+
+    def _step_realtime(self, stamp, hold_command=False):
         if 'odom' not in self.latest or self._stale(self.now_ns()):
             return  # a late command: the odometry's answer brakes
+        if self.last_step_ns is not None and stamp < self.last_step_ns:
+            return  # a late answer to an odometry stepped past (its stamp would go backwards)
         dt = self.period_s
         if self.last_step_ns is not None and stamp > self.last_step_ns:
             dt = min(max((stamp - self.last_step_ns) * 1e-9, 0.2 * dt), 5.0 * dt)
-        accel = None if self.velocity_source else \
+        # a held command (the commander late) has no acceleration: the envelope's rate of it
+        accel = None if self.velocity_source or hold_command else \
             self.latest.get('cmd_accel', (0, (0.0, 0.0)))[1]
         # The plant holds this wrench from its first tick after it arrives: whole periods of
         # latency beyond the first are dead time, which widens the boundary layer (core).
@@ -428,30 +497,79 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         now = self.now_ns()
         stale = self._stale(now)
         timeout = self.params.values['input_timeout_s']
-        odom_stale = 'odom' in stale or 'odom' not in self.latest
+        # stamped as the newest state known, as the law's answers are: a plant drops a
+        # command whose stamp goes backwards
+        stamp = self.latest['odom'][0] if 'odom' in self.latest else now
         reason = None
-        if odom_stale and self.mode != 'idle':
-            if self._fault is None:  # from the last velocity trusted, or from rest
-                self._fault = (now, self.latest.get('odom', (0, ZERO))[1])
-                self.controller.envelope.reset()
-            since, twist = self._fault
-            elapsed = (now - since) * 1e-9
-            wrench = self.controller.stop_wrench(twist, elapsed)
-            self._publish(now, wrench, None)
-            if wrench == ZERO and self.mode == 'stopping':
-                self._at_rest(now, twist)
-            if 'odom' in self.latest:
+        if self.mode == 'idle':
+            self._blind = None
+            self._publish(stamp, ZERO, None)   # unconfigured, inactive, or at rest after a stop
+            self._zeros_sent += 1
+            if self._zeros_sent >= REST_ZEROS:
+                self._stop_done()
+        elif self._odom_late(stale):
+            wrench, twist, stopping = self._blind_wrench(stale)
+            self._publish(stamp, wrench, None)
+            if stopping and wrench == ZERO and self.mode == 'stopping':
+                self._at_rest(stamp, twist)
+            if 'odom' in stale and 'odom' in self.latest and self.mode == 'control':
                 reason = (f'odom older than {timeout:g} s (input_timeout_s): stopping open '
                           f'loop from {twist[0]:.2f} m/s, {twist[1]:.2f} rad/s, then zero '
                           'efforts')
         else:
-            self._fault = None
-            if self.mode == 'idle' or 'cmd_vel' not in self.latest:
-                self._publish(now, ZERO, None)   # no command yet: zeros, not silence
-            elif 'cmd_vel' in stale and 'cmd_vel' in self.latest and self.mode == 'control':
+            self._blind = None
+            if 'cmd_vel' not in self.latest and self.mode == 'control':
+                self._publish(stamp, ZERO, None)   # no command yet: zeros, not silence
+            elif 'cmd_vel' in stale and self.mode == 'control':
                 reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to '
                           'rest (nominal model)')
-        self.watchdog.update(reason, now)
+        # a node that is not controlling (stopping on a stop signal or a deactivation,
+        # inactive) does not watch its inputs: no warning at its end when they stop first
+        self.watchdog.update(reason, now, say=self.mode == 'control')
+
+    def _odom_late(self, stale):
+        """
+        Whether no odometry came for LATE_PERIODS periods (or ever).
+
+        With the watchdog off (``input_timeout_s`` 0) only while stopping: a stop needs the
+        odometry to end, and ends open loop without it.
+        """
+        if self.params.values['input_timeout_s'] <= 0.0 and self.mode != 'stopping':
+            return False
+        if 'odom' not in self.latest or 'odom' in stale:
+            return True
+        return time.monotonic_ns() - self._odom_arrival_ns > LATE_PERIODS * self.control_period_ns
+
+    def _blind_wrench(self, stale):
+        """
+        Return ``(wrench, twist, stopping)`` while the odometry is late: the robot is blind.
+
+        From the velocity the nominal model predicts (the last odometry's, moved on by the
+        wrench sent since: :meth:`DynamicController.predict`) the controller holds it
+        (:meth:`DynamicController.hold_wrench`: no acceleration, where the robot would hold
+        the law's last wrench) until the odometry is stale (``input_timeout_s``), then stops
+        the robot open loop from it (:meth:`DynamicController.stop_wrench`) and ends on zeros;
+        while stopping (deactivated, a stop signal) it stops at once.
+        """
+        steady = time.monotonic_ns()
+        if self._blind is None:
+            if 'odom' in self.latest and self._sent is not None:
+                sent_ns, wrench = self._sent
+                twist = self.controller.predict(self.latest['odom'][1], wrench,
+                                                max(steady - sent_ns, 0) * 1e-9)
+            else:
+                twist = self.latest.get('odom', (0, ZERO))[1]
+            self._blind = [twist, None]   # the predicted twist, the stop's start [ns]
+            self.controller.envelope.reset()   # back: commands ramp from the measured velocity
+        twist, since = self._blind
+        if since is None and (self.mode == 'stopping' or 'odom' in stale):
+            since = self._blind[1] = steady
+            if self.mode == 'stopping':
+                self.get_logger().info(f'no odometry: stopping open loop from {twist[0]:.2f} '
+                                       f'm/s, {twist[1]:.2f} rad/s')
+        if since is None:
+            return self.controller.hold_wrench(twist), twist, False
+        return self.controller.stop_wrench(twist, (steady - since) * 1e-9), twist, True
 
     def _step(self, stamp, v_c, vdot_c, twist, dt, dead_time=0.0):
         if self.last_step_ns is not None and stamp == self.last_step_ns and self.cached:
@@ -465,6 +583,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             self.drops.drop('cmd_wrench', 'non-finite result withheld')
             return
         self.last_step_ns = stamp
+        self._step_steady_ns = time.monotonic_ns()
         self.steps += 1
         self.saturated_steps += int(saturated)
         if self.lockstep:
@@ -474,6 +593,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
 
     def _publish(self, t_ns, wrench, state, measure=False):
         frame = self.params.values['base_frame_id']
+        self._sent = (time.monotonic_ns(), wrench)
         if self.pub_wrench is not None:  # first: the plant waits for it
             self.pub_wrench.publish(self._writers.get(frame).pack(
                 t_ns, (float(wrench[0]), 0.0, 0.0, 0.0, 0.0, float(wrench[1]))))

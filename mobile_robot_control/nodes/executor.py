@@ -27,10 +27,12 @@ from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import remove_ros_args
 
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
 from ..core.spec import EXECUTOR, EXECUTORS
+from ..dds import use_package_profile
 from ..shm import warn_half_built
 from ..signals import hold_signals, interrupt_once, interrupted, signals_to_the_main_thread
 
@@ -76,6 +78,9 @@ def startup_error(error, argv=None):
     keystore = os.environ.get('ROS_SECURITY_KEYSTORE', '(unset)')
     strategy = os.environ.get('ROS_SECURITY_STRATEGY', 'Permissive')
     return f'{text} (SROS2: enclave {enclave}, keystore {keystore}, {strategy}: docs/security.md)'
+
+
+RCLInvalidROSArgsError = _rclpy.RCLInvalidROSArgsError  # rcl refused the ROS arguments
 
 
 def make_executor(kind=DEFAULT, context=None):
@@ -179,7 +184,7 @@ def run(node_factory, args=None):
     that the running callback's publish failed and the executor logged it as FATAL. The
     middleware's threads never take a signal (:func:`signals_to_the_main_thread`).
     """
-    if not before_init():
+    if not before_init(args):
         return 0
     try:
         with signals_to_the_main_thread():
@@ -247,19 +252,41 @@ def stop_robot(executor, node, timeout_s=STOP_S):
         said_undelivered(node, deliver(node))
 
 
-def before_init():
+def before_init(argv=None):
     """
     Prepare a node process for ``rclpy.init``; return False if it was stopped already.
 
     Takes the stop signals (:func:`interrupt_once`): one taken while the executable still
-    loaded its modules (:mod:`..entry`) stops it here. Else warns of a half-built Fast DDS
-    segment that would hang ``rclpy.init`` (:func:`..shm.warn_half_built`).
+    loaded its modules (:mod:`..entry`) stops it here. Refuses ROS arguments that rcl cannot
+    parse, in one line (:func:`refuse_bad_ros_args`). Sets the package's Fast DDS profile
+    unless one is configured (:func:`..dds.use_package_profile`), and warns of a half-built
+    Fast DDS segment that would hang ``rclpy.init`` (:func:`..shm.warn_half_built`).
     """
     interrupt_once()
     if interrupted():
         return False
+    refuse_bad_ros_args(argv)
+    use_package_profile()
     warn_half_built()
     return True
+
+
+def refuse_bad_ros_args(argv=None):
+    """
+    Exit with status 2 and one line on stderr if rcl cannot parse the ROS arguments.
+
+    rcl's own parser (``rcl_parse_arguments``, through ``rclpy.utilities.remove_ros_args``)
+    on ``argv`` (``sys.argv`` by default) before ``rclpy.init``: a ``--params-file`` that
+    does not exist or does not parse, a bad remap, ``-p`` or log level. ``rclpy.init`` would
+    raise a traceback after rcl's own ``[ERROR] [rcl]: Failed to parse global arguments``.
+    """
+    try:
+        remove_ros_args(sys.argv if argv is None else argv)
+    except RCLInvalidROSArgsError as e:
+        text = _WHERE.sub('', ' '.join(str(e).split()))
+        text = text.removeprefix('Failed to parse ROS arguments: ')
+        print(f'error: bad ROS argument: {text}', file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 def deliver(*nodes, timeout_s=DELIVER_S):
