@@ -11,14 +11,17 @@ optional; every node with ``params_file`` (default the installed
     ros2 launch mobile_robot_control controller.launch.py [params_file:=FILE]
         [namespace:=robot] [odom:=wheel_odom] [effort_topic:=effort_controller/commands]
         [joint_states:=/joint_states] [wheel_odometry:=true] [reference_cart:=true]
-        [use_sim_time:=false] [enclave:=/mobile_robot_control]
+        [use_sim_time:=false] [enclave:=/mobile_robot_control] [respawn:=false]
 
 ``odom``, ``joint_states`` and the effort topic are the robot's: ``odom`` is remapped on
 the commander, the controller and wheel_odometry (``wheel_odometry:=false`` when the robot
 has its own odometry on that topic), ``joint_states`` on wheel_odometry, and
 ``effort_topic`` (empty: the file's) is the controller's parameter of that name.
 ``use_sim_time:=true`` in Gazebo. Each node runs in the SROS2 enclave ``<enclave>/<node>``
-(docs/security.md). Runs until shut down (Ctrl-C).
+(docs/security.md). ``respawn:=true`` starts a node that died again after
+:data:`RESPAWN_DELAY_S` (the controller's adaptation then starts from ``mu_init``; what
+protects the robot meanwhile is the hardware interface's own command timeout: docs/usage.md).
+Runs until shut down (Ctrl-C).
 """
 
 import os
@@ -31,6 +34,7 @@ from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node, SetParameter, SetParametersFromFile
 
 PACKAGE = 'mobile_robot_control'
+RESPAWN_DELAY_S = 1.0   # a node that died starts again after this (respawn:=true)
 ARGUMENTS = {
     'params_file': (os.path.join(get_package_share_directory(PACKAGE), 'config',
                                  'ros2_control', 'robot.yaml'), 'parameter file of the nodes'),
@@ -45,6 +49,7 @@ ARGUMENTS = {
     'use_sim_time': ('false', 'true in Gazebo (its /clock)'),
     'enclave': ('/mobile_robot_control', 'SROS2 enclave root: each node runs in '
                 '<enclave>/<node>'),
+    'respawn': ('false', f'start a node that died again after {RESPAWN_DELAY_S:g} s'),
 }
 
 
@@ -53,6 +58,7 @@ def _node(name, **kwargs):
     return Node(package=PACKAGE, executable=name, name=name,
                 namespace=LaunchConfiguration('namespace'),
                 ros_arguments=['--enclave', [LaunchConfiguration('enclave'), '/', name]],
+                respawn=LaunchConfiguration('respawn'), respawn_delay=RESPAWN_DELAY_S,
                 output='screen', emulate_tty=True, **kwargs)
 
 

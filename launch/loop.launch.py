@@ -8,7 +8,7 @@ One process per node, each with the scenario file (``params_file``, default the 
 
     ros2 launch mobile_robot_control loop.launch.py [params_file:=FILE] [namespace:=robot_0]
         [time_mode:=lockstep|realtime] [duration_s:=60.0] [record:=true] [bag:=run.mcap]
-        [publish_tf:=true|false] [enclave:=/mobile_robot_control]
+        [publish_tf:=true|false] [enclave:=/mobile_robot_control] [respawn:=false]
 
 ``time_mode``, ``duration_s`` and ``publish_tf`` are left to the file when empty (the
 default). With ``duration_s`` (> 0) the launch ends by itself when the plant has reached it:
@@ -18,7 +18,11 @@ the ``recorder`` (every topic of the graph, ``/tf`` too, to ``bag``), and the lo
 then waits for it to subscribe to ``odom`` before ``t = 0``. A ``namespace`` puts the robot
 and its lockstep ``/clock`` (``<namespace>/clock``) in it, as ``bringup``'s namespaces do.
 Each node runs in the SROS2 enclave ``<enclave>/<node>`` (docs/security.md; it matters only
-with ``ROS_SECURITY_ENABLE=true``).
+with ``ROS_SECURITY_ENABLE=true``). ``respawn:=true``: a loop node that dies (a SIGKILL, a
+crash) is started again after :data:`RESPAWN_DELAY_S`, and the launch goes on (a controller
+that comes back starts its adaptation again from ``mu_init``; the lockstep plant re-sends
+its state until it is answered, a real-time plant brakes on its command timeout meanwhile);
+without it, a node that dies ends the launch with one line naming it.
 
 How it is built: the file and the overrides are ``SetParametersFromFile`` and
 ``SetParameter`` actions (an override given after the file wins), each override under an
@@ -39,6 +43,7 @@ from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node, SetParameter, SetParametersFromFile
 
 PACKAGE = 'mobile_robot_control'
+RESPAWN_DELAY_S = 1.0   # a loop node that died starts again after this (respawn:=true)
 LOOP_NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller')
 # the plant's odom subscribers in the loop: kinematic_commander and dynamic_controller
 LOOP_ODOM_SUBSCRIBERS = 2
@@ -59,6 +64,8 @@ ARGUMENTS = {
     'publish_tf': ('', "publish /tf (true or false); empty: the file's"),
     'enclave': ('/mobile_robot_control', 'SROS2 enclave root: each node runs in '
                 '<enclave>/<node>'),
+    'respawn': ('false', f'start a loop node that died again after {RESPAWN_DELAY_S:g} s '
+                '(false: a node that dies ends the launch)'),
 }
 
 
@@ -67,8 +74,10 @@ def _given(name):
     return IfCondition(PythonExpression(["'", LaunchConfiguration(name), "' != ''"]))
 
 
-def _node(name, **kwargs):
-    """Return the launch action of node ``name`` (its namespace, enclave, output)."""
+def _node(name, respawn=True, **kwargs):
+    """Return the launch action of node ``name`` (its namespace, enclave, output, respawn)."""
+    if respawn:
+        kwargs.update(respawn=LaunchConfiguration('respawn'), respawn_delay=RESPAWN_DELAY_S)
     return Node(package=PACKAGE, executable=name, name=name,
                 namespace=LaunchConfiguration('namespace'),
                 # each robot keeps its own lockstep time, as bringup's namespaces do (in the
@@ -87,8 +96,16 @@ def _scenario():
                          condition=_given('publish_tf'))]
 
 
+def _respawning(context):
+    return context.launch_configurations.get('respawn', 'false').lower() in ('true', '1')
+
+
 def _failed(event, context):
     """End the launch with exit 1 when a node fails (a bad parameter, an existing bag)."""
+    # exit status 2: it refused its start-up (one line said why), which respawning repeats
+    if event.returncode not in (0, 2) and _respawning(context):
+        return [LogInfo(msg=f'{event.action.name} died (exit status {event.returncode}): '
+                            f'starting it again in {RESPAWN_DELAY_S:g} s (respawn)')]
     if event.returncode != 0:
         # an exception in a handler makes launch shut everything down and exit 1; without
         # this a lockstep plant would wait for the missing node for ever
@@ -98,7 +115,9 @@ def _failed(event, context):
 
 def _plant_exited(event, context):
     """End the launch with the plant: exit 0 after its duration, 1 when it failed."""
-    _failed(event, context)
+    respawn = _failed(event, context)
+    if respawn:
+        return respawn
     return [LogInfo(msg='plant_simulator has finished: shutting the loop down'),
             EmitEvent(event=Shutdown(reason='plant_simulator finished'))]
 
@@ -106,7 +125,9 @@ def _plant_exited(event, context):
 def generate_launch_description():
     """Return the launch description of the simulated loop."""
     loop = [_node(name) for name in LOOP_NODES]
-    recorder = _node('recorder', condition=IfCondition(LaunchConfiguration('record')),
+    # the recorder is not respawned: a new one would refuse the bag the first one wrote
+    recorder = _node('recorder', respawn=False,
+                     condition=IfCondition(LaunchConfiguration('record')),
                      parameters=[{'output': LaunchConfiguration('bag'),
                                   'discovery_period_s': 0.01,
                                   'wait_for_topics': list(RECORDER_GATE)}])

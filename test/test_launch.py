@@ -16,6 +16,7 @@ import os
 import re
 import signal
 import subprocess
+import time
 import warnings
 
 from mcap_ros2.reader import read_ros2_messages
@@ -175,6 +176,89 @@ def test_a_failing_node_ends_the_loop_launch_with_exit_1(launch_env, tmp_path):
     assert 'refusing to overwrite' in out and 'recorder-4 failed (exit status 2)' in out, out
     assert _finished_cleanly(out, NODES), 'the others were shut down: ' + out
     assert bag.read_bytes() == b'kept'
+
+
+def _kill_node(ns, name):
+    """SIGKILL the node process ``name`` of the launch in namespace ``ns``; return its pid."""
+    out = subprocess.run(['pgrep', '-f', f'{name} .*__ns:=/{ns}'], capture_output=True,
+                         text=True).stdout.split()
+    pids = [int(p) for p in out]
+    assert len(pids) == 1, (name, ns, out)
+    os.kill(pids[0], signal.SIGKILL)
+    return pids[0]
+
+
+def _kill_the_controller_mid_run(launch_env, tmp_path, ros_context, respawn):
+    """Run the lockstep loop launch, SIGKILL its controller after 1 s simulated; return all."""
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    from mobile_robot_control.nodes.qos import LOOP_QOS
+
+    ns = f'launch_kill_{respawn}_{os.getpid()}'
+    probe = Node('launch_probe', namespace=ns, context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(probe)
+    odom, wrench = [], []
+    probe.create_subscription(Odometry, 'odom', odom.append, LOOP_QOS)
+    probe.create_subscription(WrenchStamped, 'cmd_wrench',
+                              lambda m: wrench.append((time.time(), m)), LOOP_QOS)
+    log_path = tmp_path / 'launch.log'
+    try:
+        with open(log_path, 'w') as log:
+            proc = _launch(launch_env, log, 'loop.launch.py', f'namespace:={ns}',
+                           'duration_s:=6.0', f'respawn:={respawn}')
+            try:
+                assert spin_until(executor, lambda: odom and odom[-1].header.stamp.sec >= 1
+                                  or proc.poll() is not None, 120.0), log_path.read_text()
+                assert proc.poll() is None, log_path.read_text()
+                killed_at, answers = time.time(), len(wrench)
+                _kill_node(ns, 'dynamic_controller')
+                assert spin_until(executor, lambda: proc.poll() is not None, 240.0), \
+                    log_path.read_text()
+                rc = proc.wait(timeout=60)
+            finally:
+                _stop(proc)
+    finally:
+        probe.destroy_node()
+        executor.shutdown()
+    return rc, log_path.read_text(), odom, wrench[answers:], killed_at
+
+
+def test_a_killed_controller_is_respawned_and_the_loop_goes_on(launch_env, tmp_path,
+                                                               ros_context):
+    """
+    respawn:=true: a SIGKILLed controller is started again and the loop runs to its end.
+
+    The lockstep plant re-sends its state until a controller answers: the new one does
+    (its adaptation from mu_init), and the robot tracks on to the run's end, exit 0.
+    """
+    rc, out, odom, after, killed_at = _kill_the_controller_mid_run(
+        launch_env, tmp_path, ros_context, 'true')
+    assert 'dynamic_controller-3 died (exit status -9): starting it again' in out, out
+    assert rc == 0 and 'plant_simulator has finished' in out, out
+    # the new process says it has started (its start-up line, with its ROS time stamp)
+    starts = [float(m.group(1)) for m in re.finditer(
+        r'^\[dynamic_controller-3\] .*?\[INFO\] \[(\d+\.\d+)\] \[[\w.]+\]: lockstep at '
+        r'100 Hz: controller ',
+        out, re.M)]
+    assert len(starts) == 2, out
+    print(f'the controller was back {starts[1] - killed_at:.2f} s after its SIGKILL '
+          f'(respawn delay 1 s)')
+    assert after, 'and answers the plant'
+    last = odom[-1]
+    assert (last.header.stamp.sec, last.header.stamp.nanosec) == (6, 0), 'the run went on'
+    assert math.hypot(last.pose.pose.position.x, last.pose.pose.position.y + 1.0) > 1.0, \
+        'the robot drove on'
+
+
+def test_a_killed_node_ends_the_launch_with_a_line_naming_it(launch_env, tmp_path,
+                                                             ros_context):
+    """Without respawn, a SIGKILLed controller ends the launch (exit 1), and says which."""
+    rc, out, _, _, _ = _kill_the_controller_mid_run(launch_env, tmp_path, ros_context, 'false')
+    assert rc == 1 and 'dynamic_controller-3 failed (exit status -9)' in out, out
 
 
 def test_sigint_stops_the_realtime_loop_launch_with_exit_0(launch_env, tmp_path, ros_context):
