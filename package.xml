@@ -13,6 +13,8 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <!-- the dynamic controller is a lifecycle node (rclpy.lifecycle) -->
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

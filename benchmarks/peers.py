@@ -31,7 +31,7 @@ import numpy as np
 from mobile_robot_control.core.dynamic import control_law
 from mobile_robot_control.core.frames import through_quaternion
 from mobile_robot_control.core.kinematic import commander_step
-from mobile_robot_control.core.model import base_link_pose, plant_rhs, point_c, \
+from mobile_robot_control.core.model import base_link_pose, plant_rhs, point_c, yaw_inertia, \
     saturate_wrench, wrap_angle
 from mobile_robot_control.core.simulate import build_loop, period_ns
 
@@ -53,7 +53,7 @@ class PlantModel:
         rob = plant_cfg.robot
         self.cfg = plant_cfg
         self.m, self.d = rob.mass, rob.com_offset
-        self.ic = rob.inertia + self.m * self.d * self.d
+        self.ic = yaw_inertia(self.m, rob.inertia, self.d)
         fr = plant_cfg.friction
         self.f = plant_rhs(self.m, self.ic, self.d, fr.viscous, fr.coulomb, fr.coulomb_speed)
         self.sub = max(1, int(math.ceil(control_dt * plant_cfg.physics_rate_hz - 1e-9)))

@@ -80,7 +80,7 @@ def _within(ident, totals):
 
 @pytest.fixture(scope='module')
 def shipped(tmp_path_factory):
-    """The shipped floor, 60 s offline: ``(identification, run, totals, scenario)``."""
+    """Identify the shipped floor, 60 s offline: ``(identification, run, totals, scenario)``."""
     scenario = _scenario()
     path = str(tmp_path_factory.mktemp('mujoco') / 'shipped.mcap')
     record_run(scenario, 2 * PERIOD_S, path, plant_factory=make_plant)
@@ -90,7 +90,7 @@ def shipped(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def slippery(tmp_path_factory):
-    """The model file's robot, 30 s over DDS (``bringup --record``): ``(bag, totals)``."""
+    """Record the model file's robot, 30 s over DDS (``bringup --record``): ``(bag, totals)``."""
     d = tmp_path_factory.mktemp('mujoco_dds')
     robot, bag = _model_file(d / 'robot.xml'), d / 'slippery.mcap'
     proc = subprocess.run(

@@ -33,6 +33,7 @@ KEY_OF_MODULE = {
     'rosgraph_msgs': 'rosgraph_msgs', 'diagnostic_msgs': 'diagnostic_msgs',
     'rcl_interfaces': 'rcl_interfaces', 'ament_index_python': 'ament_index_python',
     'tf2_msgs': 'tf2_msgs', 'launch': 'launch', 'launch_ros': 'launch_ros',
+    'lifecycle_msgs': 'lifecycle_msgs',
     'visualization_msgs': 'visualization_msgs',
     'numpy': 'python3-numpy', 'numba': 'python3-numba', 'yaml': 'python3-yaml',
     'scipy': 'python3-scipy',

@@ -61,7 +61,7 @@ UNFOLLOWABLE = {'spiral': 'its yaw rate `w_r t` grows past every limit (the pape
 
 
 def lost(result):
-    """Return whether the robot of ``result`` was lost (module docstring)."""
+    """Return whether ``result``'s robot is counted as lost: see the module docstring."""
     ep = np.hypot(result.ref_pose[:, 0] - result.pose[:, 0],
                   result.ref_pose[:, 1] - result.pose[:, 1])
     later = ep[result.t > LOST_AFTER_S]
@@ -249,7 +249,7 @@ def _skid_line(runs):
             if (f'mujoco{suffix}', c) not in runs:
                 continue
             agree = _skids(mj) == _skids(tr)
-            parts.append(f"{loop}, {c}: MuJoCo {_skids(mj)}, eq. 12 + traction {_skids(tr)}"
+            parts.append(f'{loop}, {c}: MuJoCo {_skids(mj)}, eq. 12 + traction {_skids(tr)}'
                          + ('' if agree else ' (**disagree**)'))
     return (f'Skid (peak lateral slip above {SKID_M_S:g} m/s): ' + '; '.join(parts) + '.')
 

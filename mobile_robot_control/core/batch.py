@@ -42,6 +42,7 @@ from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
     base_link_pose, casters_at, disturbance_params, disturbance_varies, LATERAL_TAU_STEPS,
     point_c, rhs_params, saturate_wrench, traction_params, wheel_loads, wrap_angle,
+    yaw_inertia,
 )
 from .reference import ReferenceCart
 from .simulate import closed_loop, period_ns, Result, SERIES
@@ -258,7 +259,7 @@ class BatchPlantSim:
         n = plants.n
         full = (lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n,)))
         self.p = np.array([full(x) for x in rhs_params(
-            m, plants.inertia + m * d * d, d,
+            m, yaw_inertia(m, plants.inertia, d), d,
             (a['friction.viscous'][:, 0], a['friction.viscous'][:, 1]),
             (a['friction.coulomb'][:, 0], a['friction.coulomb'][:, 1]),
             a['friction.coulomb_speed'])])

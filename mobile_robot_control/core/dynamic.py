@@ -34,7 +34,7 @@ import math
 
 from .envelope import Envelope, EnvelopeConfig
 from .errors import ParameterError
-from .model import wheel_torques
+from .model import wheel_torques, yaw_inertia
 from .spec import CONTROLLERS, default, LAWS, PSI3_SOURCES, spec_dataclass  # noqa: F401
 
 _C = 'dynamic_controller'
@@ -51,7 +51,7 @@ class NominalParams:
     @property
     def mbar_diag(self):
         """Diagonal of ``Mbar_o``."""
-        return (self.mass, self.inertia + self.mass * self.com_offset ** 2)
+        return (self.mass, yaw_inertia(self.mass, self.inertia, self.com_offset))
 
 
 @spec_dataclass(_C, ('k4', 'gamma', 'sigma', 'eps', 'mu_max', 'mu_init',
@@ -199,7 +199,7 @@ def control_law(v_c, w_c, vdot_c, wdot_c, v, w, a_norm, mu, nominal, gains, dt, 
       reduce then does not integrate into ``mu_hat``.
     """
     m_o, d_o = nominal.mass, nominal.com_offset
-    mi_o = nominal.inertia + m_o * d_o * d_o
+    mi_o = yaw_inertia(m_o, nominal.inertia, d_o)
     ev, ew = v_c - v, w_c - w
     # K4 e + Vbar_o(w) v_c + Mbar_o vdot_c
     force = gains.k4[0] * ev - m_o * d_o * w * w_c + m_o * vdot_c
@@ -322,7 +322,7 @@ class DynamicController:
         nom = self.config.nominal
         v, w = twist
         m, d = nom.mass, nom.com_offset
-        mi = nom.inertia + m * d * d
+        mi = yaw_inertia(m, nom.inertia, d)
         return (v + dt * (wrench[0] / m + d * w * w),
                 w + dt * (wrench[1] - m * d * v * w) / mi)
 
@@ -350,7 +350,7 @@ class DynamicController:
         """
         g, nom = self.config.gains, self.config.nominal
         self.envelope.reset()   # commands that come back start from the velocity then
-        mi = nom.inertia + nom.mass * nom.com_offset ** 2
+        mi = yaw_inertia(nom.mass, nom.inertia, nom.com_offset)
         out = []
         for x, inertia, lim in ((twist[0], nom.mass, self.envelope.linear),
                                 (twist[1], mi, self.envelope.angular)):
@@ -376,7 +376,7 @@ class DynamicController:
         is off (``inf``) brakes over 0.5 s. Shaped to the torque limit.
         """
         g, nom = self.config.gains, self.config.nominal
-        mi = nom.inertia + nom.mass * nom.com_offset ** 2
+        mi = yaw_inertia(nom.mass, nom.inertia, nom.com_offset)
         out, now = [], []
         for x, inertia, lim in ((twist0[0], nom.mass, self.envelope.linear),
                                 (twist0[1], mi, self.envelope.angular)):

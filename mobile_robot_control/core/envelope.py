@@ -35,6 +35,7 @@ The functions take plain floats (``xp=math``) or numpy arrays (``xp=numpy``, the
 from dataclasses import dataclass, replace
 import math
 
+from .model import yaw_inertia
 from .spec import spec_dataclass
 
 G = 9.80665   # standard gravity [m/s^2]
@@ -100,7 +101,7 @@ def resolve(cfg, nominal, wheel_torque_limit, xp=math):
     mu, margin = cfg.friction_coefficient, cfg.envelope_margin
     m, d, r, half = nominal.mass, nominal.com_offset, nominal.wheel_radius, \
         nominal.half_axle_length
-    mi = nominal.inertia + m * d * d
+    mi = yaw_inertia(m, nominal.inertia, d)
     accel = mu * G
     yaw_accel = half * mu * m * G / mi
     if wheel_torque_limit > 0.0:

@@ -13,6 +13,7 @@ the vectorised batch simulator calls the very same equations for N robots at onc
 from dataclasses import dataclass
 import math
 
+from .model import wrap_angle
 from .spec import spec_dataclass
 
 _K = 'kinematic_commander'
@@ -90,8 +91,7 @@ def tracking_error(pose, ref_pose, xp=math):
     xr, yr, thr = ref_pose
     c, s = xp.cos(th), xp.sin(th)
     dx, dy = xr - x, yr - y
-    atan2 = math.atan2 if xp is math else xp.arctan2
-    e3 = atan2(xp.sin(thr - th), xp.cos(thr - th))
+    e3 = wrap_angle(thr - th)
     return c * dx + s * dy, -s * dx + c * dy, e3
 
 

@@ -49,7 +49,7 @@ class RobotParams:
     @property
     def mbar_diag(self):
         """Diagonal of ``Mbar = diag(m, I + m d^2)`` (eq. 12)."""
-        return (self.mass, self.inertia + self.mass * self.com_offset ** 2)
+        return (self.mass, yaw_inertia(self.mass, self.inertia, self.com_offset))
 
 
 @spec_dataclass(_P, ('viscous', 'coulomb', 'coulomb_speed'), prefix='friction.')
@@ -129,9 +129,22 @@ class PlantConfig:
 
 # --- matrices of eq. 12 ------------------------------------------------------------------
 
+def yaw_inertia(m, inertia, d):
+    """
+    Return ``I + m d^2``: the yaw entry of ``Mbar`` (eq. 12), the inertia about the axle.
+
+    ``inertia`` is ``I`` about C, ``d`` C's distance ahead of the axle. The one place the
+    package writes it (floats or numpy arrays).
+
+    >>> yaw_inertia(50.0, 6.0, 0.1)
+    6.5
+    """
+    return inertia + m * d * d
+
+
 def mbar(m, inertia, d):
     """Return ``Mbar = diag(m, I + m d^2)`` (eq. 12), symmetric positive definite."""
-    return np.array([[m, 0.0], [0.0, inertia + m * d * d]])
+    return np.array([[m, 0.0], [0.0, yaw_inertia(m, inertia, d)]])
 
 
 def vbar(m, d, w):
@@ -216,7 +229,7 @@ def disturbance_params(constant, amplitude, frequency_hz, step, step_time_s):
 
 def kinetic_energy(v, w, m, inertia, d):
     """Return ``0.5 v^T Mbar v`` [J]."""
-    return 0.5 * (m * v * v + (inertia + m * d * d) * w * w)
+    return 0.5 * (m * v * v + yaw_inertia(m, inertia, d) * w * w)
 
 
 def dynamics(p, th, v, w, vy, force, torque):
@@ -624,7 +637,12 @@ def point_c(x, y, th, d, xp=math):
 
 
 def wrap_angle(a):
-    """Wrap an angle to ``(-pi, pi]``."""
+    """
+    Wrap an angle to ``(-pi, pi]``: the one wrapping of the package (floats or numpy arrays).
+
+    >>> wrap_angle(3.0 * math.pi / 2.0) == -math.pi / 2.0
+    True
+    """
     return math.pi - (math.pi - a) % (2.0 * math.pi)
 
 
@@ -658,7 +676,7 @@ class Plant:
         self._traction, self._tp = traction, tp
         rob, fr, dist = config.robot, config.friction, config.disturbance
         m, d = rob.mass, rob.com_offset
-        self._p = rhs_params(m, rob.inertia + m * d * d, d, fr.viscous, fr.coulomb,
+        self._p = rhs_params(m, yaw_inertia(m, rob.inertia, d), d, fr.viscous, fr.coulomb,
                              fr.coulomb_speed)
         self._c, self._varies = dist.params(), dist.varies
         self._bound = np.array(dist.noise_bound, dtype=float)

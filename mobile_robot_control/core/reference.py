@@ -29,7 +29,7 @@ Shapes:
 import math
 
 from .errors import check_finite, check_positive, ParameterError
-from .model import INTEGRATE_PROFILE, INTEGRATE_UNICYCLE, NO_NOISE, rhs_params
+from .model import INTEGRATE_PROFILE, INTEGRATE_UNICYCLE, NO_NOISE, rhs_params, wrap_angle
 from .spec import SHAPES, spec_dataclass  # noqa: F401 (SHAPES re-exported)
 
 _R = 'reference_cart'
@@ -150,7 +150,7 @@ def _waypoint_schedule(cfg):
         direction = dirs[min(i, len(dirs) - 1)]
         # a segment driven backwards: the robot faces away from where it goes
         target = math.atan2(direction * dy, direction * dx)
-        turn = math.atan2(math.sin(target - yaw), math.cos(target - yaw))
+        turn = wrap_angle(target - yaw)
         if abs(turn) > 1e-12:
             dur = abs(turn) / cfg.turn_rate
             schedule.append((t, dur, 0.0, math.copysign(cfg.turn_rate, turn)))
@@ -247,7 +247,7 @@ class ReferenceCart:
                                                        (b - a) / n, n,
                                                        self.profile(0.5 * (a + b))[:2], False,
                                                        NO_NOISE)
-        self.pose = (x, y, math.atan2(math.sin(th), math.cos(th)))
+        self.pose = (x, y, wrap_angle(th))
         self.t = t_new
         return self.state()
 
