@@ -33,6 +33,7 @@ import json
 import os
 import queue
 import signal
+import struct
 import subprocess
 import sys
 import threading
@@ -487,8 +488,16 @@ def _watch_odom(url, end_ns, states, subscribed, stop):
                     frame = await asyncio.wait_for(ws.recv(), 0.5)
                 except asyncio.TimeoutError:
                     continue
-                if isinstance(frame, bytes) and frame[0] == 0x01:  # Message Data
-                    states.append(json.loads(frame[13:]))
+                if not isinstance(frame, bytes) or frame[0] != 0x01:
+                    continue  # not Message Data
+                sub_id, log_time = struct.unpack_from('<IQ', frame, 1)
+                assert sub_id == 1, f'a frame of subscription {sub_id}: {frame[:64]!r}'
+                try:
+                    state = json.loads(frame[13:].decode('utf-8'))
+                except ValueError as e:
+                    raise AssertionError(f'not one JSON state ({e}): {frame!r}') from None
+                assert round(state['stamp'] * 1e9) == log_time, (state, log_time)
+                states.append(state)
     asyncio.run(watch())
 
 
