@@ -35,8 +35,8 @@ def _claim_environment():
 
     Called once before any ``rclpy.init`` of this process: the observer nodes of this
     process and every child process (which inherit the environment) then share one domain,
-    claimed by a file lock (``soak.claim_domain``) so that no test or other benchmark uses
-    it at the same time.
+    claimed by a file lock (``test/ros_helpers.claim_domain``, through ``soak``) so that no test
+    or other benchmark uses it at the same time.
     """
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     if 'ROS_DOMAIN_ID' not in os.environ:

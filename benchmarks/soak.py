@@ -28,43 +28,23 @@ where Python objects accumulate once the block count shows that they do.
 import argparse
 import csv
 import datetime
-import fcntl
 import gc
 import os
 import platform
 import sys
-import tempfile
 import time
 
 import run_all  # noqa: I100 (a sibling script: benchmarks/ is sys.path[0])
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+# the tests' domain claimer, so that a benchmark and a test run never share a ROS domain
+sys.path.insert(0, os.path.join(REPO, 'test'))
+from ros_helpers import claim_domain  # noqa: E402,I100
+
 FIELDS = ['steps', 'sim_time_s', 'wall_time_s', 'rss_kb', 'py_blocks', 'step_wall_ms',
           'step_cpu_ms']
 WARMUP_FRACTION = 0.05  # the first 5 % of the run (allocator and DDS warm-up) is not fitted
-_LOCK = None
-
-
-def claim_domain():
-    """
-    Take a ``ROS_DOMAIN_ID`` no test or other benchmark uses now (101..200), by a file lock.
-
-    The tests (``test/conftest.py``) lock ``mobile_robot_control_domain_<id>.lock`` for ids
-    1..100 in the temp directory; this takes the first free one above them the same way.
-    """
-    global _LOCK
-    for domain in range(101, 201):
-        path = os.path.join(tempfile.gettempdir(), f'mobile_robot_control_domain_{domain}.lock')
-        f = open(path, 'w')
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            f.close()
-            continue
-        _LOCK = f
-        return domain
-    raise RuntimeError('no free ROS_DOMAIN_ID in 101..200')
 
 
 def py_blocks():

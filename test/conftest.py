@@ -1,46 +1,26 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Test isolation: a ROS domain of our own, discovery on localhost only.
+Test isolation: a ROS domain of our own, a middleware on the loopback interface only.
 
-At import, before any test creates a ROS context, the session takes the first free
-``ROS_DOMAIN_ID`` in 1..100 by holding an exclusive lock on a file in the temp directory,
-so that two test runs on one machine never hear each other. Subprocesses inherit it. A test
-that SIGKILLs nodes takes another domain for itself (:func:`own_domain`).
+At import, before any test creates a ROS context, the session claims a free ``ROS_DOMAIN_ID``
+and sets the middleware of every participant of the run (:func:`ros_helpers.isolate`): the
+Fast DDS profile ``fastdds_localhost.xml``, UDP on 127.0.0.1 and no shared memory, so that
+two test runs on one machine never hear each other, nothing off the machine hears them, and a
+node the tests kill leaves nothing in ``/dev/shm`` (``test_isolation.py`` shows all three).
+Subprocesses inherit the environment. A test that SIGKILLs nodes takes another domain for
+itself (:func:`own_domain`).
 """
 
 import fcntl
 import os
 import subprocess
 import sys
-import tempfile
-import time
 
 import pytest
+from ros_helpers import claim_domain, isolate, MIDDLEWARE_KEYS, release_domains
 
-_LOCKS = []  # the domains this session holds, to its end
-
-
-def _claim_domain():
-    """Take the first free ``ROS_DOMAIN_ID`` in 1..100, held until the session ends."""
-    start = os.getpid() % 100
-    for i in range(100):
-        domain = 1 + (start + i) % 100
-        path = os.path.join(tempfile.gettempdir(), f'mobile_robot_control_domain_{domain}.lock')
-        f = open(path, 'w')
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            f.close()
-            continue
-        _LOCKS.append(f)
-        return domain
-    raise RuntimeError('no free ROS_DOMAIN_ID in 1..100')
-
-
-os.environ['ROS_DOMAIN_ID'] = str(_claim_domain())
-os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.pop('ROS_STATIC_PEERS', None)
+isolate()
 os.environ.setdefault('RCUTILS_LOGGING_BUFFERED_STREAM', '1')
 # the batch's compiled loop shares its robots among numba's threads (one per core): one here,
 # where two test workers share the two cores with DDS tests (a test runs it on two)
@@ -54,8 +34,7 @@ ROS2_TOOLS = os.path.join(os.path.dirname(REPO), 'shared', 'ros2-tools')
 
 def pytest_unconfigure(config):
     """Release the session's domains (their locks) as it ends."""
-    while _LOCKS:
-        _LOCKS.pop().close()
+    release_domains()
 
 
 @pytest.fixture
@@ -64,13 +43,13 @@ def own_domain(monkeypatch):
     Give the test a ROS domain of its own, used by no other test of the session; return it.
 
     For a test that must be alone on an absolute topic (``/clock``), and the tests that
-    SIGKILL a node: a process killed while it has Fast DDS's shared memory
-    open can leave that memory (``/dev/shm``, named after the domain's ports) in a state
-    that blocks other participants of its domain (eProsima/Fast-DDS#1144). The test's
+    SIGKILL a node: the endpoints of a killed process stay in its domain's graph until its
+    participant's lease ends (20 s), matched to the publishers of later tests. The test's
     subprocesses inherit the domain, and the contexts created after this fixture (list it
-    first) use it; the session's domain stays clean for the tests that follow.
+    first) use it; the session's domain stays clean for the tests that follow. Held to the
+    session's end.
     """
-    domain = _claim_domain()
+    domain = claim_domain()
     monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
     return domain
 
@@ -98,7 +77,7 @@ def ros2_cli_env():
                           timeout=60)
     assert proc.returncode == 0, proc.stderr.decode()
     env = dict(item.split('=', 1) for item in proc.stdout.decode().split('\0') if '=' in item)
-    for key in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
+    for key in MIDDLEWARE_KEYS:
         env[key] = os.environ[key]
     return env
 
@@ -132,34 +111,3 @@ def ros_context():
     rclpy.init(context=ctx)
     yield ctx
     rclpy.try_shutdown(context=ctx)
-
-
-def spin_until(executor, predicate, timeout_s=30.0):
-    """
-    Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` of wall time pass.
-
-    Returns the final value of ``predicate()``: a bounded wait, never a hang.
-    """
-    deadline = time.monotonic() + timeout_s
-    while not predicate():
-        if time.monotonic() > deadline:
-            return predicate()
-        executor.spin_once(timeout_sec=0.05)
-    return True
-
-
-@pytest.fixture(autouse=True)
-def _no_half_built_shared_memory():
-    """
-    Before each test, remove the Fast DDS segments a dead process left half-built.
-
-    One such segment hangs every participant created after it, in every domain, and so every
-    later test that starts a node (``mobile_robot_control.shm``); each removal is reported as
-    a warning.
-    """
-    import warnings
-    from mobile_robot_control.shm import remove_half_built_segments
-    for path in remove_half_built_segments():
-        warnings.warn(f'removed {path}: a Fast DDS shared-memory segment a dead process left '
-                      'half-built (it hangs every new participant: mobile_robot_control/shm.py)')
-    yield

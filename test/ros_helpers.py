@@ -1,54 +1,104 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Helpers of the bag, recorder and player tests: isolation, bounded waits, subprocesses.
+Helpers of the tests that run ROS: isolation, bounded waits, subprocesses, sample messages.
 
-Isolation: ``test/conftest.py`` claims a free ``ROS_DOMAIN_ID`` for the session when pytest
-imports it; :func:`isolate` keeps that one, and otherwise (these modules used without that
-conftest) picks one at random in 1..100 for the process. Discovery is limited to
-localhost; subprocesses inherit both variables.
+Isolation (:func:`isolate`, called by ``conftest.py`` when pytest imports it): a claimed
+``ROS_DOMAIN_ID`` (:func:`claim_domain`, shared with the benchmarks) and the middleware of
+``fastdds_localhost.xml`` for every participant of the run; subprocesses inherit both.
 """
 
+import fcntl
 import inspect
 import itertools
 import os
-import random
 import re
 import subprocess
 import sys
+import tempfile
 import time
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
 FIXTURES = os.path.join(os.path.dirname(REPO), 'shared', 'fixtures', 'external')
 FIXTURE_BAG = os.path.join(FIXTURES, 'replay_testing_cmd_vel_only.mcap')
 SEPARATOR = '\n' + '=' * 80 + '\n'
+PROFILE = os.path.join(HERE, 'fastdds_localhost.xml')
+# ROS's recommended domain ids on Linux are 0-101 (above, the ports of a domain's participants
+# can fall into the kernel's ephemeral range); 0 is everyone's default
+DOMAINS = range(1, 102)
+# the environment of the middleware that isolate() sets (and ros2_cli_env passes on)
+MIDDLEWARE_KEYS = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
+                   'FASTRTPS_DEFAULT_PROFILES_FILE')
+# what would override the profile: a transport list, static peers, the XML QoS of endpoints
+OVERRIDES = ('FASTDDS_BUILTIN_TRANSPORTS', 'ROS_STATIC_PEERS', 'ROS_LOCALHOST_ONLY',
+             'RMW_FASTRTPS_USE_QOS_FROM_XML', 'FASTDDS_DEFAULT_PROFILES_FILE')
 
-_DOMAIN = None
+_LOCKS = []  # the domains this process holds (claim_domain), to release_domains()
 _COUNTER = itertools.count()
 
 
-def isolate():
-    """Give this process a private domain and localhost discovery; return the domain id."""
-    global _DOMAIN
-    conf = sys.modules.get('conftest')
-    if conf is not None and hasattr(conf, '_claim_domain') and os.environ.get('ROS_DOMAIN_ID'):
-        domain = int(os.environ['ROS_DOMAIN_ID'])
-    else:
-        if _DOMAIN is None:
-            _DOMAIN = random.SystemRandom().randint(1, 100)
-        domain = _DOMAIN
-        os.environ['ROS_DOMAIN_ID'] = str(domain)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    return domain
+def claim_domain():
+    """
+    Take a free ``ROS_DOMAIN_ID`` of :data:`DOMAINS` and return it; held by this process.
+
+    Free: no other process holds its lock file (``mobile_robot_control_domain_<id>.lock`` in
+    the temp directory, an exclusive ``flock``), so that two test runs, or a test run and a
+    benchmark, never share a domain. Held until :func:`release_domains` or the process's end.
+    """
+    start = os.getpid() % len(DOMAINS)
+    for i in range(len(DOMAINS)):
+        domain = DOMAINS[(start + i) % len(DOMAINS)]
+        path = os.path.join(tempfile.gettempdir(), f'mobile_robot_control_domain_{domain}.lock')
+        f = open(path, 'w')
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _LOCKS.append((domain, f))
+        return domain
+    raise RuntimeError(f'no free ROS_DOMAIN_ID in {DOMAINS.start}..{DOMAINS.stop - 1}')
+
+
+def held_domains():
+    """Return the domains this process holds, in the order claimed."""
+    return [domain for domain, _ in _LOCKS]
+
+
+def release_domains():
+    """Release every domain this process holds."""
+    while _LOCKS:
+        _LOCKS.pop()[1].close()
+
+
+def isolate(env=None):
+    """
+    Put a claimed domain and the test middleware into ``env`` (``os.environ``); return the id.
+
+    The middleware: Fast DDS reads its participant from :data:`PROFILE` (UDP on the loopback
+    interface, no shared memory, unicast discovery of the machine's participants), and
+    ``SYSTEM_DEFAULT`` leaves it to that profile (``LOCALHOST`` would replace its transports
+    by rmw_fastrtps' own, shared memory among them). A domain already claimed by this process
+    is kept.
+    """
+    env = os.environ if env is None else env
+    held = held_domains()
+    if not held or env.get('ROS_DOMAIN_ID') not in {str(d) for d in held}:
+        env['ROS_DOMAIN_ID'] = str(claim_domain())
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SYSTEM_DEFAULT'
+    env['FASTRTPS_DEFAULT_PROFILES_FILE'] = PROFILE
+    for key in OVERRIDES:
+        env.pop(key, None)
+    return int(env['ROS_DOMAIN_ID'])
 
 
 def make_context():
-    """Return a private, initialised rclpy ``Context`` on the isolated domain."""
+    """Return a private, initialised rclpy ``Context`` on the process's domain."""
     import rclpy
     from rclpy.context import Context
-    domain = isolate()
     ctx = Context()
-    rclpy.init(context=ctx, domain_id=domain)
+    rclpy.init(context=ctx, domain_id=int(os.environ['ROS_DOMAIN_ID']))
     return ctx
 
 
@@ -58,8 +108,14 @@ def shutdown_context(ctx):
     rclpy.try_shutdown(context=ctx)
 
 
-def spin_until(executor, predicate, timeout_s=20.0):
-    """Spin ``executor`` until ``predicate()`` holds or ``timeout_s`` pass; return it."""
+def spin_until(executor, predicate, timeout_s=30.0):
+    """
+    Spin ``executor`` until ``predicate()`` holds or ``timeout_s`` of wall time pass.
+
+    Return the last value of ``predicate()``: a bounded wait, never a hang. The predicate is
+    evaluated after every callback (or every 20 ms when none runs): one that goes over much
+    data should throttle itself.
+    """
     deadline = time.monotonic() + timeout_s
     while not predicate():
         if time.monotonic() > deadline:
@@ -92,8 +148,7 @@ def node_command(module, *ros_args):
 
 
 def start_node(module, *ros_args):
-    """Start a node executable as a subprocess (text pipes, isolated environment)."""
-    isolate()
+    """Start a node executable as a subprocess (text pipes, the test environment)."""
     env = dict(os.environ, PYTHONUNBUFFERED='1')
     return subprocess.Popen(node_command(module, *ros_args), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env, cwd=REPO)

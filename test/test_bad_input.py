@@ -21,7 +21,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_system_default
 
-from conftest import spin_until
+from ros_helpers import spin_until
 from mobile_robot_control.nodes.conversions import ns_to_stamp
 from mobile_robot_control.nodes.diagnostics import status_values
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode

@@ -14,7 +14,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
+from ros_helpers import spin_until
 from mobile_robot_control.core import params as P
 from mobile_robot_control.core.reference import ReferenceCart
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp, odom_to_tuple, stamp_ns

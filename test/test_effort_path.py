@@ -31,7 +31,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
 from mobile_robot_control.core.errors import ParameterError
 from mobile_robot_control.core.model import wheel_torques
 from mobile_robot_control.core.scenario import load_scenario
@@ -42,7 +42,7 @@ from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.effort import effort_stamp_ns, EffortInterface
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
-from ros_helpers import unique
+from ros_helpers import spin_until, unique
 from ros_loop import Collector
 
 pytestmark = pytest.mark.ros

@@ -26,8 +26,8 @@ import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-from conftest import CONFIG, spin_until
-from ros_helpers import in_the_participant_deletion, isolate, start_node
+from conftest import CONFIG
+from ros_helpers import in_the_participant_deletion, spin_until, start_node
 from mobile_robot_control.core.spec import EXECUTOR, EXECUTORS
 from mobile_robot_control.nodes.executor import CLEANUP_S, DELIVER_S, make_executor, SLICE_S
 from mobile_robot_control.nodes.qos import LOOP_QOS
@@ -365,7 +365,6 @@ def test_a_signal_lets_the_running_callback_publish_then_ends_the_spin(sig):
     callback's publish failed ("publisher's context is invalid") and the executor logged
     it as FATAL, on every Ctrl-C that came in the middle of a step.
     """
-    isolate()
     proc = subprocess.Popen([sys.executable, '-c', PUBLISHING], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
@@ -436,7 +435,6 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
     listener, started meanwhile, wait 60 s in its start).
     """
     ns = f'/acked_{os.getpid()}'
-    isolate()
     listener = _dying_listener(ns)
     plant = None
     try:
@@ -466,7 +464,6 @@ def test_bringup_at_its_end_waits_for_its_last_messages_to_be_acknowledged():
     and never sent again, and waited for it until the test's 240 s bound.
     """
     ns = f'/bringup_acked_{os.getpid()}'
-    isolate()
     listener = _dying_listener(ns)
     proc = None
     try:
@@ -523,7 +520,6 @@ def test_bringup_stopped_by_a_signal_mid_run_exits_130_without_a_failed_callback
     of a fleet): a clean-clone CI run once saw both cases wait in vain for the run's
     ``sim time`` lines; should it again, the failure shows what bringup printed.
     """
-    isolate()
     ns = f'/mid_run_{os.getpid()}_{sig.name.lower()}'
     proc = subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.bringup',
                              '--duration', '60', '--no-visualize', '--ros-args',
@@ -567,7 +563,6 @@ def test_a_stop_signal_during_the_imports_ends_the_executable_quietly(name, stat
     module: the package loads numpy and rclpy with both signals blocked, so that the signal
     is taken, at the latest, as that block ends).
     """
-    isolate()
     exe = os.path.join(sys.prefix, 'bin', name)
     if not os.path.exists(exe):
         pytest.skip(f'{exe} is not installed (make venv links it)')

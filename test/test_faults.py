@@ -32,6 +32,7 @@ from conftest import CONFIG
 from lossy_relay import DROP_REASON, LossyRelay
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
+from ros_helpers import spin_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real time: alone
 
@@ -206,23 +207,6 @@ def rest_since(odom, stopped):
     """Return the first time of ``odom`` from which every sample is ``stopped`` (or None)."""
     last_moving = next((o[0] for o in reversed(odom) if not stopped(o)), None)
     return next((o[0] for o in odom if last_moving is None or o[0] > last_moving), None)
-
-
-def spin_until(executor, predicate, timeout_s, period_s=0.1):
-    """
-    Spin until ``predicate()`` holds or ``timeout_s`` pass; return its last value.
-
-    Like ``conftest.spin_until`` but ``predicate`` is evaluated every ``period_s`` only: the
-    error predicates go over all the data, and this process also runs the relay.
-    """
-    deadline = time.monotonic() + timeout_s
-    while not predicate():
-        if time.monotonic() > deadline:
-            return predicate()
-        check = min(deadline, time.monotonic() + period_s)
-        while time.monotonic() < check:
-            executor.spin_once(timeout_sec=0.02)
-    return True
 
 
 def _settled(observer, bound, since_s=-math.inf, every_s=0.2):

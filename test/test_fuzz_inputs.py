@@ -41,6 +41,7 @@ from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNod
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import CLOCK_QOS, LOOP_QOS
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+from ros_helpers import spin_until
 from ros_loop import OBSERVER_QOS
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -205,10 +206,12 @@ class Harness:
                 self.probe.create_subscription(
                     pub.msg_type, pub.topic_name,
                     lambda m, t=pub.topic_name: self.outputs.append((t, m)), OBSERVER_QOS)
-        assert self.spin_until(lambda: all(p.get_subscription_count() > 0
-                                           for p in self.pubs.values()))
+        assert spin_until(self.executor, lambda: all(p.get_subscription_count() > 0
+                                                     for p in self.pubs.values()),
+                          TAKE_TIMEOUT_S)
         if isinstance(self.node, PlantSimulatorNode) and self.lockstep:
-            self.spin_until(lambda: self.node.started, 1.0)  # the waiting one never starts
+            # the waiting one never starts
+            spin_until(self.executor, lambda: self.node.started, 1.0)
 
     def _counting(self, counter, callback):
         def counted(msg):
@@ -224,14 +227,6 @@ class Harness:
                 if took > self.slowest[0]:
                     self.slowest = (took, (counter, msg))
         return counted
-
-    def spin_until(self, predicate, timeout_s=TAKE_TIMEOUT_S):
-        deadline = time.monotonic() + timeout_s
-        while not predicate():
-            if time.monotonic() > deadline:
-                return predicate()
-            self.executor.spin_once(timeout_sec=0.01)
-        return True
 
     def base_ns(self):
         """Return the time 'now' stands for: the plant's step, the sim clock, or the clock."""
@@ -276,7 +271,8 @@ class Harness:
         before = self.taken[inp.counter]
         self.pubs[inp.counter].publish(msg)
         self.sent += 1
-        assert self.spin_until(lambda: self.taken[inp.counter] > before or self.error), \
+        assert spin_until(self.executor, lambda: self.taken[inp.counter] > before or self.error,
+                          TAKE_TIMEOUT_S), \
             f'{inp.counter}: the node did not take the message {msg}'
         if self.error is not None:
             raise self.error
@@ -320,7 +316,7 @@ def test_fuzzed_messages_neither_kill_nor_poison_a_node(harness, sequence):
             harness.send(spec)
     # the node is alive: a good message afterwards is still taken and counted
     harness.send((0, 'forward', 'right', [0.0] * 6 + [1.0] + [0.0] * (N_VALUES - 7)))
-    harness.spin_until(lambda: False, 0.02)  # outputs in flight arrive
+    spin_until(harness.executor, lambda: False, 0.02)  # outputs in flight arrive
     harness.check()
 
 
@@ -342,7 +338,7 @@ def test_reference_cart_clock_far_ahead_example(ros_context, kind):
         assert list(h.node.drops.counts) == ['/clock: time jumped ahead (> 10 s)']
         h.send((0, 'forward', 'right', zeros))
         assert h.node.drops.accepted == {'/clock': 1}
-        assert h.spin_until(lambda: any(t == '/reference' for t, _ in h.outputs), 5.0)
+        assert spin_until(h.executor, lambda: any(t == '/reference' for t, _ in h.outputs), 5.0)
         h.check()
     finally:
         h.close()
@@ -366,7 +362,7 @@ def test_plant_held_wrench_at_the_limits_lockstep_example(ros_context):
             h.send((0, 'now', 'right', LIMIT_WRENCH))
         assert h.node.drops.accepted == {'cmd_wrench': 30} and h.node.k == 30
         assert h.node.drops.counts.get('odom: diverged step withheld: state held', 0) > 0
-        assert h.spin_until(lambda: any(t == '/odom' for t, _ in h.outputs), 5.0)
+        assert spin_until(h.executor, lambda: any(t == '/odom' for t, _ in h.outputs), 5.0)
         h.check()
         assert h.node.plant.diverged() is False
     finally:
@@ -381,7 +377,7 @@ def test_plant_held_wrench_at_the_limits_realtime_example(ros_context):
         end = time.monotonic() + 0.6
         while time.monotonic() < end:
             h.send((0, 'now', 'right', LIMIT_WRENCH))
-            h.spin_until(lambda: False, 0.01)
+            spin_until(h.executor, lambda: False, 0.01)
         assert h.node.drops.counts.get('odom: diverged step withheld: state held', 0) > 0
         h.check()
     finally:

@@ -18,7 +18,7 @@ import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-from conftest import spin_until
+from ros_helpers import spin_until
 from mobile_robot_control.bag.reader import read_messages
 from mobile_robot_control.bag.writer import BagWriter
 from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns

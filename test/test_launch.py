@@ -21,8 +21,7 @@ import warnings
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 
-from conftest import spin_until
-from ros_helpers import in_the_participant_deletion
+from ros_helpers import in_the_participant_deletion, spin_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

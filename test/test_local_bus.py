@@ -20,7 +20,7 @@ import pytest
 import rclpy
 from rclpy.context import Context
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.core.spec import EXECUTORS
@@ -28,7 +28,7 @@ from mobile_robot_control.nodes.bringup import Loop
 from mobile_robot_control.nodes.executor import make_executor
 from mobile_robot_control.nodes.local_bus import LocalBus
 from mobile_robot_control.nodes.qos import LOOP_QOS
-from ros_helpers import isolate
+from ros_helpers import spin_until
 from ros_loop import run_bringup
 from test_nodes_equivalence import _compare, DURATION, TOL
 
@@ -143,7 +143,6 @@ def test_an_error_in_a_delivered_callback_comes_out_of_the_spin_loop(executor):
 
 def test_bringup_intra_process_records_every_step(tmp_path):
     """``bringup --intra-process --record``: the in-process recorder gets the whole run."""
-    isolate()
     bag = tmp_path / 'run.mcap'
     duration = 2.0
     proc = subprocess.run([sys.executable, '-m', 'mobile_robot_control.nodes.bringup',

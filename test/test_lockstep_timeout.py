@@ -18,7 +18,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from conftest import spin_until
+from ros_helpers import spin_until
 from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS

@@ -26,7 +26,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
+from ros_helpers import spin_until
 from mobile_robot_control.core.model import wheel_torques
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate

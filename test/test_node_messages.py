@@ -30,7 +30,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
+from ros_helpers import spin_until
 from mobile_robot_control.nodes.conversions import ns_to_stamp, stamp_ns
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.qos import CLOCK_QOS

@@ -73,7 +73,7 @@ def test_four_processes_equal_offline_simulation(ros_context):
 
     from rclpy.executors import SingleThreadedExecutor
 
-    from conftest import spin_until
+    from ros_helpers import spin_until
     from ros_loop import Collector
 
     path = os.path.join(CONFIG, 'uncertain.yaml')

@@ -15,7 +15,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
+from ros_helpers import spin_until
 from mobile_robot_control.core import params as P
 from mobile_robot_control.core.dynamic import DynamicController
 from mobile_robot_control.core.kinematic import commander_step
@@ -60,10 +61,6 @@ class Harness:
         """Wait until every publisher has a matched subscription (bounded)."""
         assert spin_until(self.executor,
                           lambda: all(p.get_subscription_count() > 0 for p in pubs), 10.0)
-
-    def spin_until(self, predicate, timeout_s=10.0):
-        """Spin until ``predicate()`` (bounded)."""
-        return spin_until(self.executor, predicate, timeout_s)
 
     def close(self):
         """Destroy both nodes."""
@@ -112,7 +109,7 @@ def test_commander_publishes_eq9_and_its_derivative(harness_factory):
         acc_pub.publish(a)
         odom_pub.publish(_odom(stamp, pose, twist))
         ref_pub.publish(_odom(stamp, rpose, rtwist, 'reference'))
-        assert h.spin_until(lambda: len(h.received['tracking_error']) > i)
+        assert spin_until(h.executor, lambda: len(h.received['tracking_error']) > i)
         # the expected values use the poses as they arrive (yaw through a quaternion)
         got_pose, _ = odom_to_tuple(_odom(stamp, pose, twist))
         got_rpose, _ = odom_to_tuple(_odom(stamp, rpose, rtwist))
@@ -139,12 +136,12 @@ def test_commander_drops_non_finite_and_backwards_input(harness_factory):
     h.wait_matched(ref_pub, odom_pub)
     odom_pub.publish(_odom(20_000_000, (math.nan, 0.0, 0.0), (0.0, 0.0)))
     ref_pub.publish(_odom(20_000_000, (1.0, 0.0, 0.0), (0.5, 0.0)))
-    assert h.spin_until(lambda: h.node.drops.total >= 1)
+    assert spin_until(h.executor, lambda: h.node.drops.total >= 1)
     odom_pub.publish(_odom(20_000_000, (0.0, 0.0, 0.0), (0.0, 0.0)))
-    assert h.spin_until(lambda: len(h.received['cmd_vel']) == 1)
+    assert spin_until(h.executor, lambda: len(h.received['cmd_vel']) == 1)
     ref_pub.publish(_odom(10_000_000, (1.0, 0.0, 0.0), (0.5, 0.0)))
-    assert h.spin_until(lambda: h.node.drops.total >= 2)
-    h.spin_until(lambda: False, 0.2)
+    assert spin_until(h.executor, lambda: h.node.drops.total >= 2)
+    spin_until(h.executor, lambda: False, 0.2)
     assert len(h.received['cmd_vel']) == 1
     assert all(math.isfinite(m.twist.linear.x) for m in h.received['cmd_vel'])
 
@@ -184,7 +181,7 @@ def test_controller_wrench_equals_core(harness_factory):
         odom_pub.publish(_odom(stamp, (0.0, 0.0, 0.0), tw))
         acc_pub.publish(a)
         cmd_pub.publish(c)
-        assert h.spin_until(lambda: len(h.received['cmd_wrench']) > i)
+        assert spin_until(h.executor, lambda: len(h.received['cmd_wrench']) > i)
     want = [core.step(vc, dvc, tw, 0.01).wrench for vc, dvc, tw in inputs[:2]]
     got = [(m.wrench.force.x, m.wrench.torque.z) for m in h.received['cmd_wrench']]
     assert got[0] == pytest.approx(want[0], abs=TOL)
@@ -210,7 +207,7 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
     t0 = h.node.get_clock().now().nanoseconds
     # the controller steps on cmd_vel with the newest odometry: let it have one first
     odom_pub.publish(_odom(t0 - 10_000_000, (0.0, 0.0, 0.0), (0.4, 0.1)))
-    assert h.spin_until(lambda: 'odom' in h.node.latest)
+    assert spin_until(h.executor, lambda: 'odom' in h.node.latest)
     stamps = [t0 + i * 10_000_000 for i in range(burst)]
     for stamp in stamps:  # published without spinning the node: they wait in its queues
         c = _cmd(stamp, 0.5, 0.1)
@@ -224,7 +221,7 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
     for pub in (odom_pub, acc_pub, cmd_pub):
         assert pub.wait_for_all_acked(Duration(seconds=10.0))
     got = h.received['cmd_wrench']
-    assert h.spin_until(lambda: any(stamp_ns(m.header.stamp) == stamps[-1] for m in got))
+    assert spin_until(h.executor, lambda: any(stamp_ns(m.header.stamp) == stamps[-1] for m in got))
     # the answer to the newest command is the node's last: delivery is reliable and in
     # order, so every earlier answer has arrived too, and no older command is left to take
     taken = h.node.drops.accepted['cmd_vel']
@@ -267,10 +264,10 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
     h.probe.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
     now = h.node.get_clock().now().nanoseconds
     odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.4, 0.0)))
-    assert h.spin_until(lambda: 'odom' in h.node.latest)
+    assert spin_until(h.executor, lambda: 'odom' in h.node.latest)
     cmd_pub.publish(_cmd(now, 0.5, 0.0))
     got = h.received['cmd_wrench']
-    assert h.spin_until(lambda: any(m.wrench.force.x > 0.0 for m in got))
+    assert spin_until(h.executor, lambda: any(m.wrench.force.x > 0.0 for m in got))
     answered = len(got)
     accepted = h.node.drops.accepted
 
@@ -282,23 +279,24 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
         def braking():
             return any(stamp_ns(m.header.stamp) >= now + timeout_s * 1e9
                        and m.wrench.force.x < 0.0 for m in got[answered:])
-        assert h.spin_until(lambda: braking() and _watchdog_reported(
+        assert spin_until(h.executor, lambda: braking() and _watchdog_reported(
             h, diags, 'cmd_vel older', ERROR), 5.0)
     elif stale == 'odom':
-        assert h.spin_until(lambda: _watchdog_reported(h, diags, 'odom older', ERROR), 3.0)
+        assert spin_until(h.executor,
+                          lambda: _watchdog_reported(h, diags, 'odom older', ERROR), 3.0)
         late = got[answered:]
         assert late and late[0].wrench.force.x < 0.0, 'it stops the robot from 0.4 m/s'
         # then zeros, at the control rate, whatever cmd_vel says
         cmds = accepted['cmd_vel']
         cmd_pub.publish(_cmd(h.node.get_clock().now().nanoseconds, 0.5, 0.0))
-        assert h.spin_until(lambda: accepted['cmd_vel'] == cmds + 1)
+        assert spin_until(h.executor, lambda: accepted['cmd_vel'] == cmds + 1)
         n = len(got)
-        assert h.spin_until(lambda: len(got) >= n + 20, 5.0), 'the effort path goes on'
+        assert spin_until(h.executor, lambda: len(got) >= n + 20, 5.0), 'the effort path goes on'
         assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[n:])
     else:
         odoms = accepted['odom']
         odom_pub.publish(_odom(now + 300_000_000, (0.0, 0.0, 0.0), (0.4, 0.0)))
-        assert h.spin_until(lambda: accepted['odom'] == odoms + 1)
+        assert spin_until(h.executor, lambda: accepted['odom'] == odoms + 1)
         assert len(got) == answered, 'a disabled watchdog acted'
 
 
@@ -338,7 +336,7 @@ def _check_incompatible(h, good):
     def both():
         found[:] = h.node.check_endpoints()
         return any('/probe' in f for f in found) and any('/other_type' in f for f in found)
-    assert h.spin_until(both, 10.0), found
+    assert spin_until(h.executor, both, 10.0), found
     assert any(f.startswith('/odom: publisher /probe: QoS RELIABILITY') for f in found), found
     assert any(f.startswith('/cmd_vel: subscription /other_type: type std_msgs/msg/String')
                for f in found), found
@@ -352,7 +350,7 @@ def _check_incompatible(h, good):
                         int(values.get('incompatible_endpoints', 0)) >= 2:
                     return True
         return False
-    assert h.spin_until(reported, 5.0)
+    assert spin_until(h.executor, reported, 5.0)
 
 
 def test_plant_odometry_after_known_wrenches(harness_factory):
@@ -367,24 +365,24 @@ def test_plant_odometry_after_known_wrenches(harness_factory):
                   twist=values['initial_twist'])
     wrenches = [(100.0, 5.0), (50.0, -2.0), (0.0, 0.0), (-30.0, 1.0), (10.0, 10.0)]
     for k, (f, n) in enumerate(wrenches):
-        assert h.spin_until(lambda: any(stamp_ns(m.header.stamp) == k * 10_000_000
-                                        for m in h.received['odom']))
+        assert spin_until(h.executor, lambda: any(stamp_ns(m.header.stamp) == k * 10_000_000
+                                                  for m in h.received['odom']))
         msg = WrenchStamped()
         msg.header.stamp = ns_to_stamp(k * 10_000_000)
         msg.wrench.force.x, msg.wrench.torque.z = f, n
         w_pub.publish(msg)
         plant.step((f, n), 0.01)
-    assert h.spin_until(lambda: h.node.done.done())
-    assert h.spin_until(lambda: any(stamp_ns(m.header.stamp) == 50_000_000
-                                    for m in h.received['odom']))
+    assert spin_until(h.executor, lambda: h.node.done.done())
+    assert spin_until(h.executor, lambda: any(stamp_ns(m.header.stamp) == 50_000_000
+                                              for m in h.received['odom']))
     last = [m for m in h.received['odom'] if stamp_ns(m.header.stamp) == 50_000_000][-1]
     pose, twist = odom_to_tuple(last)
     x, y, yaw, v, w = plant.odometry()
     assert pose == pytest.approx((x, y, yaw), abs=TOL)
     assert twist == pytest.approx((v, w), abs=TOL)
     assert last.header.frame_id == 'odom' and last.child_frame_id == 'base_link'
-    assert h.spin_until(lambda: any(stamp_ns(m.clock) == 50_000_000
-                                    for m in h.received['/clock']))
+    assert spin_until(h.executor, lambda: any(stamp_ns(m.clock) == 50_000_000
+                                              for m in h.received['/clock']))
 
 
 def test_reference_cart_follows_clock(harness_factory):
@@ -400,14 +398,14 @@ def test_reference_cart_follows_clock(harness_factory):
     ticks = [0, 10_000_000, 20_000_000, 500_000_000, 2_000_000_000]
     for i, t in enumerate(ticks):
         clock_pub.publish(Clock(clock=ns_to_stamp(t)))
-        assert h.spin_until(lambda: len(h.received['reference']) > i)
+        assert spin_until(h.executor, lambda: len(h.received['reference']) > i)
     for msg, t in zip(h.received['reference'], ticks):
         pose, twist, accel = cart.advance(t * 1e-9)
         got_pose, got_twist = odom_to_tuple(msg)
         assert stamp_ns(msg.header.stamp) == t
         assert got_pose == pytest.approx(pose, abs=1e-12)
         assert got_twist == pytest.approx(twist, abs=1e-12)
-    assert h.spin_until(lambda: len(h.received['reference/accel']) == len(ticks))
+    assert spin_until(h.executor, lambda: len(h.received['reference/accel']) == len(ticks))
     acc = [a for a in h.received['reference/accel'] if stamp_ns(a.header.stamp) == ticks[-1]][0]
     assert acc.accel.angular.z == pytest.approx(cart.profile(2.0)[3], abs=1e-12)
 

@@ -19,7 +19,6 @@ from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
 from std_msgs.msg import String
 
-from conftest import spin_until
 from mobile_robot_control.bag.writer import BagWriter
 from mobile_robot_control.core import params as P
 from mobile_robot_control.core.spec import ALL_SPECS, NameListSpec
@@ -33,7 +32,7 @@ from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.recorder import RecorderNode
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
 from mobile_robot_control.nodes.wheel_odometry import WheelOdometryNode
-from ros_helpers import unique
+from ros_helpers import spin_until, unique
 from viewer_process import Viewer
 
 pytestmark = pytest.mark.ros

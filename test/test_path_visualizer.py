@@ -26,13 +26,13 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from visualization_msgs.msg import Marker, MarkerArray
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
 from entry_points import command, source_env
 from mobile_robot_control.nodes.bringup import Loop
 from mobile_robot_control.nodes.conversions import fill_odom, stamp_ns
 from mobile_robot_control.nodes.path_visualizer import PathVisualizerNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
-from ros_helpers import unique
+from ros_helpers import spin_until, unique
 
 pytestmark = pytest.mark.ros
 

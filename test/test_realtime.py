@@ -12,7 +12,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
+from ros_helpers import spin_until
 from mobile_robot_control.nodes.conversions import odom_to_tuple
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS

@@ -21,7 +21,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from conftest import CONFIG, REPO, spin_until
+from conftest import CONFIG, REPO
+from ros_helpers import spin_until
 from mobile_robot_control.bag.reader import read_messages
 from mobile_robot_control.nodes.conversions import stamp_ns
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode

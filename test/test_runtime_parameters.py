@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
-from conftest import spin_until
+from ros_helpers import spin_until
 from mobile_robot_control.core import params as P
 from mobile_robot_control.core.model import Plant
 from mobile_robot_control.core.spec import NODE_SPECS
@@ -60,13 +60,9 @@ class Bench:
         self.diags = []
         self.probe.create_subscription(DiagnosticArray, '/diagnostics', self.diags.append, 10)
 
-    def spin_until(self, predicate, timeout_s=10.0):
-        """Spin until ``predicate()`` holds (bounded); return it."""
-        return spin_until(self.executor, predicate, timeout_s)
-
     def matched(self, *pubs):
         """Wait until every probe publisher has a subscription (bounded)."""
-        assert self.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs))
+        assert spin_until(self.executor, lambda: all(p.get_subscription_count() > 0 for p in pubs))
 
     def status(self, predicate):
         """Return the first of the node's ``/diagnostics`` statuses that satisfies it."""
@@ -139,7 +135,7 @@ def test_the_parameter_service_gives_the_reason(bench):
     assert client.wait_for_services(timeout_sec=10.0)
     future = client.set_parameters([Parameter('mode', value='kinematic'),
                                     Parameter('mass', value=60.0)])
-    assert b.spin_until(future.done)
+    assert spin_until(b.executor, future.done)
     refused, accepted = future.result().results
     assert not refused.successful and refused.reason == f"'mode' is read-only: {STARTUP_ONLY}"
     assert accepted.successful
@@ -176,7 +172,8 @@ def test_plant_change_takes_effect_at_once_without_reseeding(bench):
     wrenches = [(100.0, 5.0), (50.0, -2.0), (20.0, 4.0), (-30.0, 1.0), (10.0, 10.0)]
     for k, (f, n) in enumerate(wrenches):
         stamp = k * 10_000_000
-        assert b.spin_until(lambda: any(stamp_ns(m.header.stamp) == stamp for m in odoms))
+        assert spin_until(b.executor,
+                          lambda: any(stamp_ns(m.header.stamp) == stamp for m in odoms))
         if k == 2:
             pose_before = odom_to_tuple(odoms[-1])[0]
             result = b.node.set_parameters_atomically([Parameter(name, value=v)
@@ -188,7 +185,8 @@ def test_plant_change_takes_effect_at_once_without_reseeding(bench):
                 'a new com_offset does not move base_link'
         w_pub.publish(_wrench(stamp, f, n))
         core.step((f, n), 0.01)
-    assert b.spin_until(lambda: any(stamp_ns(m.header.stamp) == 50_000_000 for m in odoms))
+    assert spin_until(b.executor,
+                      lambda: any(stamp_ns(m.header.stamp) == 50_000_000 for m in odoms))
     last = [m for m in odoms if stamp_ns(m.header.stamp) == 50_000_000][-1]
     pose, twist = odom_to_tuple(last)
     x, y, yaw, v, w = core.odometry()
@@ -221,7 +219,7 @@ def test_controller_gain_change_keeps_mu_hat_and_refuses_kinematic(bench):
                                    'odom', 'base_link'))
         acc_pub.publish(a)
         cmd_pub.publish(c)
-        assert b.spin_until(lambda: len(wrenches) > k)
+        assert spin_until(b.executor, lambda: len(wrenches) > k)
     mu = b.node.controller.mu_hat
     assert any(m > 0.0 for m in mu), 'adapted'
     assert b.node.set_parameters([Parameter('k4', value=[80.0, 70.0]),
@@ -243,7 +241,7 @@ def test_cart_keeps_its_teleop_command_and_its_waypoint_plan(bench):
     t = Twist()
     t.linear.x, t.angular.z = 0.4, -0.2
     pub.publish(t)
-    assert b.spin_until(lambda: b.node.cart.command == (0.4, -0.2))
+    assert spin_until(b.executor, lambda: b.node.cart.command == (0.4, -0.2))
     assert b.node.set_parameters([Parameter('teleop_timeout_s', value=2.0),
                                   Parameter('child_frame_id', value='cart')])[1].successful
     assert b.node.cart.command == (0.4, -0.2), 'the teleop command survives a change'
@@ -286,7 +284,7 @@ def test_controller_refuses_odometry_at_another_rate(bench, time_mode):
         stamp = t0 + k * 10_000_000
         odom_pub.publish(fill_odom(Odometry(), ns_to_stamp(stamp), (0.0, 0.0, 0.0), (0.1, 0.0),
                                    'odom', 'base_link'))
-        assert b.spin_until(lambda: b.node.latest.get('odom', (None,))[0] == stamp)
+        assert spin_until(b.executor, lambda: b.node.latest.get('odom', (None,))[0] == stamp)
         c = TwistStamped()
         c.header.stamp = ns_to_stamp(stamp)
         c.header.frame_id = 'base_link'
@@ -296,15 +294,17 @@ def test_controller_refuses_odometry_at_another_rate(bench, time_mode):
         acc_pub.publish(a)
         cmd_pub.publish(c)
         if k == 0:
-            assert b.spin_until(lambda: any(stamp_ns(w.header.stamp) == stamp
-                                            for w in wrenches)), 'no period measured yet'
-    assert b.spin_until(lambda: b.node.drops.accepted.get('cmd_vel', 0) == steps)
+            assert spin_until(b.executor, lambda: any(stamp_ns(w.header.stamp) == stamp
+                                                      for w in wrenches)), \
+                'no period measured yet'
+    assert spin_until(b.executor, lambda: b.node.drops.accepted.get('cmd_vel', 0) == steps)
     assert b.node.rate_mismatch is not None and '10.000 ms' in b.node.rate_mismatch
-    assert b.spin_until(lambda: _mismatch_reported(b), 5.0)
+    assert spin_until(b.executor, lambda: _mismatch_reported(b), 5.0)
     if time_mode == 'lockstep':
         assert len(wrenches) == 1, 'no wrench while the rates disagree'
     else:
         # the answers to the odometry (the effort path's zeros before it came are not)
         stamps = {t0 + k * 10_000_000 for k in range(steps)}
-        assert b.spin_until(lambda: len([w for w in wrenches if stamp_ns(w.header.stamp)
-                                         in stamps]) == steps), 'reported, not refused'
+        assert spin_until(b.executor, lambda: len(
+            [w for w in wrenches if stamp_ns(w.header.stamp) in stamps]) == steps), \
+            'reported, not refused'

@@ -45,7 +45,8 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import _claim_domain, CONFIG, REPO, spin_until
+from conftest import CONFIG, REPO
+from ros_helpers import claim_domain, spin_until
 from entry_points import command
 from mobile_robot_control import security
 from mobile_robot_control.core.scenario import load_scenario
@@ -163,7 +164,7 @@ def test_a_robots_policy_names_its_namespace_and_topics(capsys):
 @pytest.fixture(scope='module')
 def keystore(ros2_cli_env, tmp_path_factory):
     """Make a keystore from the shipped policy (``generate_artifacts``), in a domain of its own."""
-    domain = _claim_domain()
+    domain = claim_domain()
     env = dict(ros2_cli_env, ROS_DOMAIN_ID=str(domain))
     path = tmp_path_factory.mktemp('sros2') / 'keystore'
     proc = subprocess.run(['ros2', 'security', 'generate_artifacts', '-k', str(path),
@@ -338,7 +339,7 @@ def test_the_live_graph_uses_exactly_what_the_policy_grants(launch_env, tmp_path
     """
     params = _held_params(tmp_path)
     ns_a, ns_b = f'/sros2_a_{os.getpid()}', f'/sros2_b_{os.getpid()}'
-    domain_b = _claim_domain()
+    domain_b = claim_domain()
     env_a, env_b = dict(launch_env), dict(launch_env, ROS_DOMAIN_ID=str(domain_b))
     procs = Processes(tmp_path)
     stand_ins = []

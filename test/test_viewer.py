@@ -32,11 +32,11 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 import websockets
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
 from entry_points import command, source_env
 from mobile_robot_control.core.spec import default
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
-from ros_helpers import unique
+from ros_helpers import spin_until, unique
 from ros_loop import OBSERVER_QOS
 from viewer_process import Viewer
 

@@ -24,8 +24,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from conftest import CONFIG, spin_until
-from ros_helpers import WarningLogger
+from conftest import CONFIG
+from ros_helpers import spin_until, WarningLogger
 from mobile_robot_control.core.model import wheel_speeds
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate

@@ -24,7 +24,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
+from ros_helpers import spin_until
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.nodes.bringup import Loop

@@ -31,7 +31,6 @@ from rclpy.signals import SignalHandlerOptions
 from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
 from ..core.spec import EXECUTOR, EXECUTORS
-from ..shm import warn_half_built
 from ..signals import hold_signals, interrupt_once, interrupted, signals_to_the_main_thread
 
 DEFAULT = EXECUTOR.default
@@ -252,14 +251,10 @@ def before_init():
     Prepare a node process for ``rclpy.init``; return False if it was stopped already.
 
     Takes the stop signals (:func:`interrupt_once`): one taken while the executable still
-    loaded its modules (:mod:`..entry`) stops it here. Else warns of a half-built Fast DDS
-    segment that would hang ``rclpy.init`` (:func:`..shm.warn_half_built`).
+    loaded its modules (:mod:`..entry`) stops it here.
     """
     interrupt_once()
-    if interrupted():
-        return False
-    warn_half_built()
-    return True
+    return not interrupted()
 
 
 def deliver(*nodes, timeout_s=DELIVER_S):
