@@ -14,9 +14,11 @@ One process per node, each with the scenario file (``params_file``, default the 
 default). With ``duration_s`` (> 0) the launch ends by itself when the plant has reached it:
 the plant's exit shuts the others down, and ``ros2 launch`` exits 0. A node that fails (a
 bad parameter, a bag that exists) ends the launch with exit status 1. ``record:=true`` adds
-the ``recorder`` (every topic of the graph, ``/tf`` too, to ``bag``), and the lockstep plant
-then waits for it to subscribe to ``odom`` before ``t = 0``. A ``namespace`` puts the robot
-and its lockstep ``/clock`` (``<namespace>/clock``) in it, as ``bringup``'s namespaces do.
+the ``recorder`` (every topic of the graph, ``/tf`` too, to ``bag``), and every lockstep
+node's publishers then hold their messages until they have matched the recorder's
+subscription (``wait_for_subscribers``): the bag has every step from ``t = 0``. A
+``namespace`` puts the robot and its lockstep ``/clock`` (``<namespace>/clock``) in it, as
+``bringup``'s namespaces do.
 Each node runs in the SROS2 enclave ``<enclave>/<node>`` (docs/security.md; it matters only
 with ``ROS_SECURITY_ENABLE=true``).
 
@@ -42,11 +44,7 @@ PACKAGE = 'mobile_robot_control'
 LOOP_NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller')
 # the plant's odom subscribers in the loop: kinematic_commander and dynamic_controller
 LOOP_ODOM_SUBSCRIBERS = 2
-# The recorder subscribes to nothing before each node's last-created publisher is there
-# (then its others are: discovery announces a node's endpoints in order), and to odom last:
-# the lockstep plant, waiting for the recorder's subscription of odom, starts once every
-# topic of the loop is recorded.
-RECORDER_GATE = ('reference/accel', 'tracking_error', 'controller_state', '/clock', 'odom')
+RECORDER = 'recorder'
 ARGUMENTS = {
     'params_file': (os.path.join(get_package_share_directory(PACKAGE), 'config', 'paper.yaml'),
                     'scenario: a ROS parameter file of the four nodes'),
@@ -84,7 +82,10 @@ def _scenario():
             SetParameter('time_mode', LaunchConfiguration('time_mode'),
                          condition=_given('time_mode')),
             SetParameter('publish_tf', LaunchConfiguration('publish_tf'),
-                         condition=_given('publish_tf'))]
+                         condition=_given('publish_tf')),
+            # recorded: each node's messages wait until the recorder is matched
+            SetParameter('wait_for_subscribers', f'[{RECORDER}]',
+                         condition=IfCondition(LaunchConfiguration('record')))]
 
 
 def _failed(event, context):
@@ -106,16 +107,16 @@ def _plant_exited(event, context):
 def generate_launch_description():
     """Return the launch description of the simulated loop."""
     loop = [_node(name) for name in LOOP_NODES]
-    recorder = _node('recorder', condition=IfCondition(LaunchConfiguration('record')),
+    recorder = _node(RECORDER, condition=IfCondition(LaunchConfiguration('record')),
                      parameters=[{'output': LaunchConfiguration('bag'),
-                                  'discovery_period_s': 0.01,
-                                  'wait_for_topics': list(RECORDER_GATE)}])
+                                  'discovery_period_s': 0.01}])
     plant = _node('plant_simulator')
     plant_only = [
         SetParameter('duration_s',
                      PythonExpression(['float(', LaunchConfiguration('duration_s'), ')']),
                      condition=_given('duration_s')),
-        # the recorder is one more subscriber of odom, which the plant waits for
+        # the recorder is one more subscriber of odom, which the plant waits for (with both of
+        # the loop's)
         SetParameter('start_min_subscribers', LOOP_ODOM_SUBSCRIBERS + 1,
                      condition=IfCondition(LaunchConfiguration('record'))),
     ]

@@ -5,16 +5,18 @@
 import time
 
 import numpy as np
-from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
+from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import rclpy
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
+from ros_helpers import spin_until
 
 # A test's subscriber that must not lose what it was sent keeps it all. An observer of nodes
 # in other processes is not in the loop's pacing, so a test process slower than the nodes
@@ -32,10 +34,13 @@ class Collector(Node):
     it is sent); on the nodes' own executor it is paced with them, and keep-last 100 bounds
     the work of a test that floods the loop with re-sent states. ``odom_delay_s`` makes it a
     slow observer: it sleeps that long on every odometry message, so that the loop runs ahead
-    of it (a recorder on a loaded machine).
+    of it (a recorder on a loaded machine). ``every_output``: it subscribes to every output of
+    the loop's nodes, as a recorder does (the nodes may then wait for it:
+    ``wait_for_subscribers``).
     """
 
-    def __init__(self, namespace='', odom_delay_s=0.0, keep_all=False, **kwargs):
+    def __init__(self, namespace='', odom_delay_s=0.0, keep_all=False, every_output=False,
+                 **kwargs):
         super().__init__('collector', namespace=namespace, **kwargs)
         self.odom_delay_s = odom_delay_s
         self.qos = qos = OBSERVER_QOS if keep_all else LOOP_QOS
@@ -51,6 +56,11 @@ class Collector(Node):
             'tracking_error': self.create_subscription(Vector3Stamped, 'tracking_error',
                                                        self._err, qos),
         }
+        if every_output:  # the loop's other outputs too, taken and set aside (a recorder)
+            for cls, topic in ((AccelStamped, 'reference/accel'), (AccelStamped, 'cmd_accel'),
+                               (Clock, '/clock'), (JointState, 'joint_states')):
+                self.subs[topic] = self.create_subscription(cls, topic, lambda _: None, qos,
+                                                            raw=True)
 
     def matched(self, *names):
         """Whether the named subscriptions have a matched publisher each."""
@@ -86,7 +96,7 @@ class Collector(Node):
 
 
 def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executor='single',
-                intra_process=False, collect=True, namespace=None):
+                intra_process=False, collect=True, namespace=None, until=None):
     """
     Run the in-process loop for ``duration_s`` of sim time; return the collector's data.
 
@@ -94,7 +104,8 @@ def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executo
     ``intra_process``: the loop's nodes hand each other their messages (``nodes.local_bus``);
     ``collect``: with the collector (else it is ``None``, and the loop has no subscriber
     outside itself); ``namespace``: the loop's and the collector's (with its own ``clock``).
-    Returns ``(finished, collector, loop)``.
+    After the run the executor spins until the collector has the last step and
+    ``until(loop)`` holds (bounded). Returns ``(finished, collector, loop)``.
     """
     from mobile_robot_control.nodes.bringup import Loop
     from mobile_robot_control.nodes.executor import make_executor
@@ -112,10 +123,16 @@ def run_bringup(params_file, duration_s, extra_args=(), timeout_s=300.0, executo
             executor.spin_once(timeout_sec=0.1)
             loop.raise_if_failed()
         finished = loop.plant.done.done()
-        # let the last messages arrive
-        end = time.monotonic() + 0.3
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+        # lockstep, the last messages on their way: until the collector has the last state
+        # and the answers to the one before it (the last the plant took)
+        last, before = loop.plant.t_ns, loop.plant.t_ns - loop.plant.dt_ns
+        waits = collector is not None and loop.plant.lockstep
+
+        def arrived():
+            return (not waits or last in collector.odom and all(
+                before in getattr(collector, s) for s in ('wrench', 'state', 'cmd'))) and (
+                until is None or until(loop))
+        spin_until(executor, arrived, 30.0)
         loop.destroy()
         if collector is not None:
             collector.destroy_node()

@@ -92,13 +92,12 @@ def _stamp(msg):
     return t.sec, t.nanosec
 
 
-# Alone, in make test's first phase: under the other worker's load, a node process's discovery
-# matched the recorder's subscriptions more than the recorder's 0.5 s settle after it made
-# them (three of six clean-clone runs on 2026-12-17 lost steps of a topic; alone, none of 9)
-@pytest.mark.serial
 def test_loop_launch_runs_to_its_end_and_records_the_bag(launch_env, tmp_path):
     """
     duration_s set: the plant's end ends the launch, exit 0; the bag has the whole run.
+
+    Every node's publishers wait until they have matched the recorder's subscriptions
+    (``wait_for_subscribers``, from the publisher's side, which a loaded machine makes last).
 
     Read back with the independent mcap_ros2 reader: every loop topic in the namespace has
     one message per step, and ``/tf`` the plant's and the cart's transforms, each at the pose
@@ -258,8 +257,11 @@ def test_controller_launch_runs_the_pair_on_the_robots_topics(launch_env, tmp_pa
                            'odom:=wheel_odom', 'effort_topic:=wheels/commands',
                            f'joint_states:=/{ns}_robot/joint_states')
             try:
-                assert spin_until(executor, lambda: len(efforts) > 10 and len(odom) > 10
-                                  or proc.poll() is not None, 120.0), log_path.read_text()
+                # the controller sends zeros until the commander's first command: wait for
+                # a moving one (the reference moves on), not for a count
+                assert spin_until(executor, lambda: len(odom) > 10 and any(
+                    m.data[0] != 0.0 for m in efforts) or proc.poll() is not None, 120.0), \
+                    log_path.read_text()
                 assert proc.poll() is None, log_path.read_text()
                 # each in its SROS2 enclave (the launch's default root; security is not on)
                 want = {(n, f'/mobile_robot_control/{n}') for n in (

@@ -42,15 +42,16 @@ ROUTED = {'/clock', '/reference', '/reference/accel', '/odom', '/cmd_vel', '/cmd
 @pytest.mark.parametrize('executor', EXECUTORS)
 def test_intra_process_bringup_equals_offline_simulation(executor):
     """The bus carries the loop; the collector outside it gets every step over DDS."""
-    finished, collector, loop = run_bringup(UNCERTAIN, DURATION, executor=executor,
-                                            intra_process=True)
+    steps = int(round(DURATION * 100)) + 1
+    finished, collector, loop = run_bringup(
+        UNCERTAIN, DURATION, executor=executor, intra_process=True,
+        until=lambda loop: loop.bus.ignored.get('/odom', 0) >= 2 * steps)
     assert finished, 'the lockstep run reached its duration'
     assert set(loop.bus.routes) == ROUTED
     assert loop.bus.routes['/odom'] == 2, 'odom feeds the commander and the controller'
     # the collector listens to odom: the plant published it over DDS too, and the
     # commander's and the controller's own subscriptions set aside both copies of each step
     # (and of each state re-sent, should a step have waited on a loaded machine)
-    steps = int(round(DURATION * 100)) + 1
     assert loop.bus.ignored['/odom'] >= 2 * steps and loop.bus.ignored['/odom'] % 2 == 0
     result = simulate(load_scenario(UNCERTAIN), DURATION)
     assert np.max(result.mu_hat) > 0.0, 'the adaptation is exercised'
@@ -121,10 +122,12 @@ def test_an_error_in_a_delivered_callback_comes_out_of_the_spin_loop(executor):
             got.append(data)
             if len(got) == 2:
                 raise ValueError('the second message')
-        receiver.create_subscription(WrenchStamped, 'w', on_message, LOOP_QOS, raw=True)
-        pub = sender.create_publisher(WrenchStamped, 'w', LOOP_QOS)
-        bus = LocalBus().wire([sender, receiver])
-        bus.executor = ex
+        bus = LocalBus()   # the transport, given explicitly to two plain rclpy nodes
+        inp = bus.input(receiver, on_message)
+        inp.attach(receiver.create_subscription(WrenchStamped, 'w', inp.from_middleware,
+                                                LOOP_QOS, raw=True))
+        pub = bus.output(sender, sender.create_publisher(WrenchStamped, 'w', LOOP_QOS))
+        bus.start(ex)
         for node in (sender, receiver):
             ex.add_node(node)
         for _ in range(3):

@@ -55,10 +55,6 @@ def test_in_process_bringup_equals_offline_simulation(executor):
     _compare(collector, result)
 
 
-# Alone, in make test's first phase: under the other worker's load the plant's process matched
-# the observer's subscription after the observer had matched it, and the observer missed the
-# first 14 of 501 steps (a clean-clone run of 2026-12-17)
-@pytest.mark.serial
 def test_four_processes_equal_offline_simulation(ros_context):
     """
     The four nodes as four processes reproduce simulate() too, seen by a slow observer.
@@ -66,7 +62,9 @@ def test_four_processes_equal_offline_simulation(ros_context):
     The observer sleeps 5 ms on every odometry message, longer than a lockstep step of the
     four nodes takes: it falls behind the loop by hundreds of steps and must still hear each
     one (it keeps all it is sent). With keep-last 100 it lost steps and the run never reached
-    its count (CI, a loaded machine).
+    its count (CI, a loaded machine). Every node waits for the observer's subscriptions
+    (``wait_for_subscribers``): its own side of the match comes first, and without the wait
+    a loaded machine's plant matched it after starting (the first 14 of 501 steps lost).
     """
     import subprocess
     import sys
@@ -78,21 +76,23 @@ def test_four_processes_equal_offline_simulation(ros_context):
 
     path = os.path.join(CONFIG, 'uncertain.yaml')
     executor = SingleThreadedExecutor(context=ros_context)
-    collector = Collector(context=ros_context, odom_delay_s=0.005, keep_all=True)
+    collector = Collector(context=ros_context, odom_delay_s=0.005, keep_all=True,
+                          every_output=True)
     executor.add_node(collector)
     procs = []
     try:
+        held = ['-p', f'wait_for_subscribers:=[{collector.get_name()}]']
         for node in ('reference_cart', 'kinematic_commander', 'dynamic_controller'):
             procs.append(subprocess.Popen(
                 [sys.executable, '-m', f'mobile_robot_control.nodes.{node}',
-                 '--ros-args', '--params-file', path]))
+                 '--ros-args', '--params-file', path, *held]))
         # the observer must hear every step: wait until it is matched to the three nodes
         assert spin_until(executor, lambda: collector.matched(
             'reference', 'cmd_vel', 'cmd_wrench', 'controller_state', 'tracking_error'), 60.0)
         plant = subprocess.Popen(
             [sys.executable, '-m', 'mobile_robot_control.nodes.plant_simulator',
              '--ros-args', '--params-file', path, '-p', f'duration_s:={DURATION}',
-             '-p', 'start_min_subscribers:=3'])
+             '-p', 'start_min_subscribers:=3', *held])
         procs.append(plant)
         n_expected = int(round(DURATION * 100)) + 1
         heard = spin_until(executor, lambda: len(collector.odom) >= n_expected, 90.0)

@@ -16,6 +16,7 @@ import os
 import re
 
 import pytest
+from rclpy.parameter import Parameter
 
 from conftest import REPO
 from entry_points import console_scripts
@@ -124,7 +125,11 @@ def test_parameter_tables_match_declared_parameters(ros_context, node):
             desc = declared.description
             assert description == desc, name
             assert at_run_time == ('no (start-up)' if declared.read_only else 'yes'), name
-            assert default == _fmt(n.get_parameter(name).value), name
+            # a list of names declared by type and not set has no ROS value: its default
+            value = n.params.values[name] \
+                if n._parameters[name].type_ == Parameter.Type.NOT_SET \
+                else n.get_parameter(name).value
+            assert default == _fmt(value), name
             assert desc, f'{name} has no description'
     finally:
         n.destroy_node()

@@ -27,7 +27,7 @@ from mobile_robot_control.bag import reader
 from mobile_robot_control.bag.reader import parse_qos_profiles
 from mobile_robot_control.bag.schema import message_class
 from mobile_robot_control.core.errors import ParameterError
-from mobile_robot_control.nodes.recorder import GATE_SETTLE_S, Recorder, RecorderNode
+from mobile_robot_control.nodes.recorder import Recorder, RecorderNode
 
 pytestmark = pytest.mark.ros
 
@@ -367,13 +367,8 @@ def test_recorder_node_parameters(ctx, tmp_path):
         RecorderNode(context=ctx, output=str(path))
 
 
-def test_wait_for_topics_subscribes_all_at_once_the_gate_last(ctx, tmp_path):
-    """
-    wait_for_topics: nothing is recorded until each listed topic has a publisher.
-
-    Then every topic at once, the listed ones last and in their order: a lockstep plant
-    waiting for a subscriber of the last one (loop.launch.py: odom) misses nothing.
-    """
+def test_wait_for_topics_subscribes_nothing_until_each_has_a_publisher(ctx, tmp_path):
+    """wait_for_topics: nothing is recorded until each listed topic has a publisher, then all."""
     ns = '/' + unique('gate')
     executor = SingleThreadedExecutor(context=ctx)
     talker = Node('talker', namespace=ns, context=ctx)
@@ -393,98 +388,9 @@ def test_wait_for_topics_subscribes_all_at_once_the_gate_last(ctx, tmp_path):
         assert rec.topics == {}
         b = talker.create_publisher(String, 'b', PUB_QOS)
         c = talker.create_publisher(String, 'c', PUB_QOS)
-        assert spin_until(executor, lambda: len(rec.topics) == 3 and all(
-            rec.hears(f'{ns}/{t}') for t in 'abc'))
-        matched = time.monotonic()   # this side's matches of a, b and c: at the latest now
-        assert spin_until(executor, lambda: len(rec.topics) == 4)
-        # odom, on which a lockstep plant starts, GATE_SETTLE_S after them at the earliest:
-        # time for the publishers' processes to match the subscriptions from their side
-        assert time.monotonic() - matched >= GATE_SETTLE_S - 0.05
-        assert list(rec.topics) == [f'{ns}/a', f'{ns}/b', f'{ns}/c', f'{ns}/odom']
+        assert spin_until(executor, lambda: len(rec.topics) == 4 and all(
+            rec.hears(f'{ns}/{t}') for t in ('a', 'b', 'c', 'odom')))
         assert all(p.get_subscription_count() == 1 for p in (a, b, c, odom))
-    finally:
-        rec.close()
-        for n in (talker, node):
-            n.destroy_node()
-        executor.shutdown()
-
-
-def test_the_gates_last_topic_waits_for_a_gate_topic_discovery_has_not_described(
-        ctx, tmp_path, monkeypatch):
-    """
-    A gate topic counted but not yet described (no publisher info): the last waits for it.
-
-    Discovery can count a publisher before the graph describes it (``count_publishers`` 1,
-    ``get_publishers_info_by_topic`` empty): that topic's subscription fails in that scan.
-    The gate's last topic (odom, which a lockstep plant starts on) must not be subscribed in
-    that scan (seen in CI: a loop launch's bag lacked the first 146 ``reference/accel``
-    messages): it is subscribed after every other gate topic is, and is matched.
-    """
-    ns = '/' + unique('race')
-    executor = SingleThreadedExecutor(context=ctx)
-    talker = Node('talker', namespace=ns, context=ctx)
-    pubs = [talker.create_publisher(String, t, PUB_QOS) for t in ('a', 'c', 'odom')]
-    node = Node('recorder', namespace=ns, context=ctx)
-    executor.add_node(talker)
-    executor.add_node(node)
-    assert spin_until(executor, lambda: all(
-        node.count_publishers(f'{ns}/{t}') == 1 and node.get_publishers_info_by_topic(
-            f'{ns}/{t}') for t in ('a', 'c', 'odom')))
-    described = node.get_publishers_info_by_topic
-    undescribed = [f'{ns}/c']   # c: counted, not described, in the first scan only
-    monkeypatch.setattr(node, 'get_publishers_info_by_topic', lambda topic: [] if (
-        topic in undescribed and not undescribed.remove(topic)) else described(topic))
-    rec = Recorder(node, tmp_path / 'race.mcap', topics=['a', 'c', 'odom'],
-                   discovery_period_s=3600.0, wait_for_topics=['c', 'odom'])
-    try:   # the constructor's scan: a recorded, c not (no info), so odom not either
-        assert list(rec.topics) == [f'{ns}/a'], rec.topics
-        # later scans: c, then odom once c's subscription is matched (the same scan or later)
-        assert spin_until(executor, lambda: rec.scan() is not None and len(rec.topics) == 3)
-        assert list(rec.topics) == [f'{ns}/a', f'{ns}/c', f'{ns}/odom']
-        assert all(p.get_subscription_count() == 1 for p in pubs)
-    finally:
-        rec.close()
-        for n in (talker, node):
-            n.destroy_node()
-        executor.shutdown()
-
-
-def test_the_gates_last_topic_waits_after_the_newest_subscription_not_the_first(ctx, tmp_path):
-    """
-    The gate's settling time counts from the newest subscription's match.
-
-    A topic subscribed while the gate's last was already settling (here ``b``, whose
-    publisher appears then; in a CI run, a topic that failed in one scan) restarts it: odom
-    comes ``GATE_SETTLE_S`` after ``b`` at the earliest. Counted from the first match
-    instead, odom came right after ``b``, before ``b``'s publisher could match it, and the
-    bag had none of a short run's steps on that topic.
-    """
-    ns = '/' + unique('settle')
-    executor = SingleThreadedExecutor(context=ctx)
-    talker = Node('talker', namespace=ns, context=ctx)
-    for t in ('a', 'c', 'odom'):
-        talker.create_publisher(String, t, PUB_QOS)
-    node = Node('recorder', namespace=ns, context=ctx)
-    executor.add_node(talker)
-    executor.add_node(node)
-    assert spin_until(executor, lambda: all(node.get_publishers_info_by_topic(f'{ns}/{t}')
-                                            for t in ('a', 'c', 'odom')))
-    rec = Recorder(node, tmp_path / 'settle.mcap', discovery_period_s=3600.0,
-                   topics=['a', 'b', 'c', 'odom'], wait_for_topics=['c', 'odom'])
-    try:
-        assert spin_until(executor, lambda: rec.hears(f'{ns}/a') and rec.hears(f'{ns}/c'))
-        started = time.monotonic()
-        rec.scan()   # a and c matched: the gate's last starts settling, not subscribed yet
-        assert list(rec.topics) == [f'{ns}/a', f'{ns}/c']
-        spin_until(executor, lambda: False, 0.8 * GATE_SETTLE_S)  # most of the settling
-        talker.create_publisher(String, 'b', PUB_QOS)
-        assert spin_until(executor, lambda: node.get_publishers_info_by_topic(f'{ns}/b'))
-        rec.scan()
-        assert f'{ns}/b' in rec.topics and f'{ns}/odom' not in rec.topics, rec.topics
-        subscribed = time.monotonic()
-        assert spin_until(executor, lambda: rec.scan() is not None and len(rec.topics) == 4)
-        assert time.monotonic() - subscribed >= GATE_SETTLE_S - 0.05, \
-            (time.monotonic() - subscribed, time.monotonic() - started)
     finally:
         rec.close()
         for n in (talker, node):

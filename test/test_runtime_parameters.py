@@ -28,7 +28,7 @@ from rclpy.parameter_client import AsyncParameterClient
 from ros_helpers import spin_until
 from mobile_robot_control.core import params as P
 from mobile_robot_control.core.model import Plant
-from mobile_robot_control.core.spec import NODE_SPECS
+from mobile_robot_control.core.spec import NameListSpec, NODE_SPECS
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp, odom_to_tuple, \
     stamp_ns
 from mobile_robot_control.nodes.diagnostics import status_values
@@ -112,14 +112,14 @@ def test_start_up_parameters_are_refused_with_the_reason(ros_context, node_name)
         for s in startup:
             assert node.describe_parameter(s.name).read_only, s.name
             assert STARTUP_ONLY in node.describe_parameter(s.name).additional_constraints
-            before = node.get_parameter(s.name).value
-            for result in (node.set_parameters([Parameter(s.name, value=s.default)])[0],
-                           node.set_parameters_atomically([Parameter(s.name, value=s.default)])):
+            before = node.params.values[s.name]
+            # a list of names is declared by type: an empty one has no ROS value to set again
+            value = ['name'] if isinstance(s, NameListSpec) else s.default
+            for result in (node.set_parameters([Parameter(s.name, value=value)])[0],
+                           node.set_parameters_atomically([Parameter(s.name, value=value)])):
                 assert not result.successful, s.name
                 assert result.reason == f"'{s.name}' is read-only: {STARTUP_ONLY}"
-            after = node.get_parameter(s.name).value
-            assert list(after) == list(before) if isinstance(s.default, list) else \
-                after == before
+            assert node.params.values[s.name] == before, s.name
         # a change that may happen at run time still does
         changeable = next(s for s in NODE_SPECS[node_name] if not s.read_only)
         assert node.set_parameters([Parameter(changeable.name,

@@ -80,7 +80,8 @@ STEPS = int(round(DURATION * 100)) + 1  # paper.yaml: 100 Hz, t = 0 .. DURATION
 LOOP_TOPICS = ('odom', 'joint_states', 'clock', 'reference', 'reference/accel', 'cmd_vel',
                'cmd_accel', 'cmd_wrench', 'controller_state', 'tracking_error')
 # as loop.launch.py records: odom last, once every other topic is recorded
-RECORDER_GATE = "['reference/accel', 'tracking_error', 'controller_state', '/clock', 'odom']"
+# the loop's nodes wait for the recorder's subscriptions: the bag has every step
+RECORDED = ['-p', 'wait_for_subscribers:=[recorder]']
 TOL = 1e-9
 
 
@@ -553,11 +554,11 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
                                  capture_output=True, text=True, timeout=120)
         for name in LOOP[:3]:
             procs.start(name, command(name) + ['--ros-args', '--params-file', PAPER,
-                                               '--enclave', f'{ROOT}/{name}'], secured)
+                                               '--enclave', f'{ROOT}/{name}', *RECORDED],
+                        secured)
         procs.start('recorder', command('recorder') + [
             '--ros-args', '--enclave', f'{ROOT}/recorder', '-p', f'output:={bag}',
-            '-p', 'discovery_period_s:=0.01', '-p', f'wait_for_topics:={RECORDER_GATE}'],
-            secured)
+            '-p', 'discovery_period_s:=0.01'], secured)
         viewer = Viewer('/', 'publish_rate_hz:=100.0', env=secured,
                         ros_args=['--enclave', f'{ROOT}/viewer'])
         watcher = threading.Thread(target=_watch_odom, daemon=True, args=(
@@ -568,7 +569,8 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
         # commander, controller, recorder, viewer: the plant waits for all four
         plant = procs.start('plant_simulator', command('plant_simulator') + [
             '--ros-args', '--params-file', PAPER, '--enclave', f'{ROOT}/plant_simulator',
-            '-p', f'duration_s:={DURATION}', '-p', 'start_min_subscribers:=4'], secured)
+            '-p', f'duration_s:={DURATION}', '-p', 'start_min_subscribers:=4', *RECORDED],
+            secured)
         assert plant.wait(timeout=240) == 0, procs.outputs()
         watcher.join(timeout=30)
         procs.stop('recorder')

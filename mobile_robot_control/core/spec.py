@@ -219,6 +219,24 @@ ENVELOPE = (_limits('linear.x', 'speed v_c', 'm/s', 1.0)
 ])
 
 
+@dataclass(frozen=True)
+class NameListSpec(ParamSpec):
+    """
+    A list of names (topics), empty by default; each name a non-empty string.
+
+    The node declares it by type (``STRING_ARRAY``): an empty list has no ROS type.
+    """
+
+    def check(self, value):
+        """Raise :class:`ParameterError` unless ``value`` is a list of non-empty strings."""
+        if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
+            raise ParameterError(self.name, f'expected a list of names, got {value!r}')
+        for v in value:
+            if not isinstance(v, str) or not v:
+                raise ParameterError(self.name, f'names must be non-empty strings, got {v!r}')
+        return list(value)
+
+
 COMMON = [
     EXECUTOR,
     REALTIME_PRIORITY,
@@ -231,6 +249,10 @@ COMMON = [
        'messages in another frame are dropped'),
     _s('base_frame_id', 'base_link', 'robot frame (REP 105) of twists, commands and wrenches; '
        'commands with an empty frame_id are taken as in this frame'),
+    NameListSpec('wait_for_subscribers', [], 'lockstep: each publisher of the node holds its '
+                 'messages until each of these nodes (a recorder) subscribes to its topic and '
+                 'the publisher has matched it, so that they get every step from t = 0 (30 s '
+                 'at most, then a warning)', read_only=True),
 ]
 
 REFERENCE = COMMON + [
@@ -530,24 +552,6 @@ def spec_dataclass(node, names, prefix=''):
 
 # --- the bag executables -------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class NameListSpec(ParamSpec):
-    """
-    A list of names (topics), empty by default; each name a non-empty string.
-
-    The node declares it by type (``STRING_ARRAY``): an empty list has no ROS type.
-    """
-
-    def check(self, value):
-        """Raise :class:`ParameterError` unless ``value`` is a list of non-empty strings."""
-        if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
-            raise ParameterError(self.name, f'expected a list of names, got {value!r}')
-        for v in value:
-            if not isinstance(v, str) or not v:
-                raise ParameterError(self.name, f'names must be non-empty strings, got {v!r}')
-        return list(value)
-
-
 RECORDER = [
     EXECUTOR,
     REALTIME_PRIORITY,
@@ -559,10 +563,8 @@ RECORDER = [
     _s('discovery_period_s', 0.1, 'period of the graph scan for new topics', lo=0.001,
        hi=3600.0, unit='s'),
     NameListSpec('wait_for_topics', [], 'subscribe to nothing until each of these topics has '
-                 'a publisher, then to every topic recorded, these last, in this order: list '
-                 "each node's last-created publisher and odom last, and a lockstep plant "
-                 'waiting for a subscriber of odom (start_min_subscribers) misses nothing',
-                 read_only=True),
+                 'a publisher, then to every topic recorded (the lockstep nodes that must not '
+                 'start without the recorder: their wait_for_subscribers)', read_only=True),
 ]
 
 PLAYER = [

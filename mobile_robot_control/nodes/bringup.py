@@ -95,6 +95,11 @@ class Loop:
             kw['namespace'] = namespace
             kw['cli_args'] = ['--ros-args', '-r', '/clock:=clock']
         overrides = overrides or {}
+        # intra_process: the nodes are built on a local bus, which carries their messages to
+        # each other without the middleware once started (add_to)
+        self.bus = LocalBus() if intra_process else None
+        if self.bus is not None:
+            kw['bus'] = self.bus
 
         def extra(node):
             return [Parameter(k, value=v) for k, v in overrides.get(node, {}).items()]
@@ -125,8 +130,6 @@ class Loop:
             if not r.successful:
                 raise ParameterError('controller', f'{true_cfg.kind}: {r.reason}')
         self.nodes = [self.reference, self.commander, self.controller, self.plant]
-        # intra_process: the nodes hand each other their messages without the middleware
-        self.bus = LocalBus().wire(self.nodes) if intra_process else None
         if executor is not None:
             self.add_to(executor)
 
@@ -138,7 +141,7 @@ class Loop:
     def add_to(self, executor):
         """Add every node of the loop to ``executor`` (which runs the bus's tasks too)."""
         if self.bus is not None:
-            self.bus.executor = executor
+            self.bus.start(executor)
         for n in self.nodes:
             executor.add_node(n)
 

@@ -7,25 +7,29 @@ rclpy has no intra-process communication (rclcpp's ``use_intra_process_comms``):
 two nodes of one process every message goes through the middleware, which on the
 EventsExecutor takes some 30 us a hop, 226 us for the seven messages of a lockstep step
 (``benchmarks/RESULTS.md``, a ring of seven hops), more than half of the step.
-:class:`LocalBus` hands a loop node's CDR bytes to its sibling nodes' raw subscription
-callbacks directly: a publisher's :meth:`publish` appends ``(callbacks, bytes)`` to one
-queue and, unless one is due, gives the executor a task (``create_task``) that delivers
-them (:meth:`drain`). The executor runs it as it runs any other callback, one at a time, so
-that the loop's nodes run as they would on DDS messages. A drain delivers at most
-:data:`DRAIN_MAX` messages; what it publishes makes the next task, which the executor runs
-after what it has ready meanwhile (a timer, a subscriber outside the loop in the same
-process, a stop signal): both executors queue a task made inside a callback behind the
-messages published before it.
 
-What stays on DDS: everything a subscriber outside the loop listens to. A routed
-publisher still publishes through the middleware whenever its topic has more subscribers
-than the siblings fed by the bus (a recorder, a viewer, ``ros2 topic echo``, a
-``use_sim_time`` node's ``/clock``); the siblings' own subscriptions stay in the graph (the
-plant's start, the endpoint checks and ``ros2 topic info`` see them as before) but ignore
-what the middleware brings them: the bus delivered it already. Hence, in this mode, the
-loop's topics between its own nodes take no message from a publisher outside the loop
-(each such message is counted in :attr:`LocalBus.ignored`). Pure Python, no middleware
-call but ``get_subscription_count``: tested with the nodes (test_local_bus.py).
+A :class:`LocalBus` is a transport the loop's nodes are given when they are built
+(``LoopNode(bus=...)``): each of their publishers is then an :class:`Output` of the bus
+and each raw subscription an :class:`Input`. Once every node is built, :meth:`LocalBus.start`
+routes each output to the inputs of the other nodes on its topic and type. An output's
+:meth:`~Output.publish` appends ``(callbacks, bytes)`` to one queue and, unless one is due,
+gives the executor a task (``create_task``) that delivers them (:meth:`LocalBus.drain`). The
+executor runs it as it runs any other callback, one at a time, so that the loop's nodes run
+as they would on DDS messages. A drain delivers at most :data:`DRAIN_MAX` messages; what it
+publishes makes the next task, which the executor runs after what it has ready meanwhile
+(a timer, a subscriber outside the loop in the same process, a stop signal): both executors
+queue a task made inside a callback behind the messages published before it.
+
+What stays on DDS: everything a subscriber outside the loop listens to. An output still
+publishes through its middleware publisher whenever its topic has more subscribers than the
+inputs it feeds (a recorder, a viewer, ``ros2 topic echo``, a ``use_sim_time`` node's
+``/clock``); an input fed by the bus keeps its middleware subscription (the plant's start,
+the endpoint checks and ``ros2 topic info`` see it as before) but sets aside what the
+middleware brings it: the bus delivered it already. Hence, in this mode, the loop's topics
+between its own nodes take no message from a publisher outside the loop (each such message
+is counted in :attr:`LocalBus.ignored`). Nothing of rclpy is replaced: the outputs and inputs
+hold the publishers and subscriptions they were built with. Tested with the nodes
+(test_local_bus.py).
 """
 
 from collections import deque
@@ -35,66 +39,117 @@ from rclpy.serialization import serialize_message
 DRAIN_MAX = 8   # messages one callback of the bus delivers: a lockstep step's seven and /clock
 
 
+class Output:
+    """
+    A publisher of a node on the bus: to the inputs it feeds, and over DDS when needed.
+
+    Until :meth:`LocalBus.start` it publishes over DDS only. ``publisher`` is the rclpy
+    publisher; the attributes the nodes read of it (``topic_name``, ``msg_type``,
+    ``get_subscription_count``) are passed on.
+    """
+
+    def __init__(self, bus, node, publisher):
+        self.bus, self.node, self.publisher = bus, node, publisher
+        self.topic_name, self.msg_type = publisher.topic_name, publisher.msg_type
+        self.get_subscription_count = publisher.get_subscription_count
+        self.callbacks = ()   # the inputs' callbacks it feeds (LocalBus.start)
+        self.publish = publisher.publish
+
+    def _route(self, callbacks):
+        self.callbacks = tuple(callbacks)
+        if not self.callbacks:
+            return   # no input of the loop on this topic: DDS only
+        bus, queue, callbacks = self.bus, self.bus.queue, self.callbacks
+        local = len(callbacks)
+        count, through_dds = self.get_subscription_count, self.publisher.publish
+
+        def publish(msg):
+            queue.append((callbacks, msg if isinstance(msg, bytes) else serialize_message(msg)))
+            bus.due()
+            if count() > local:  # a subscriber outside the loop
+                through_dds(msg)
+        self.publish = publish
+
+
+class Input:
+    """
+    A raw subscription of a node on the bus: ``callback`` takes its messages' CDR bytes.
+
+    ``from_middleware`` is what the middleware subscription calls: it hands the bytes on,
+    unless the bus feeds this input (then it counts them in :attr:`LocalBus.ignored`).
+    """
+
+    def __init__(self, bus, node, callback):
+        self.bus, self.node, self.callback = bus, node, callback
+        self.fed = False   # by an output of another node (LocalBus.start)
+        self.subscription = self.topic_name = self.msg_type = None
+
+    def attach(self, subscription):
+        """Take the middleware subscription made with :meth:`from_middleware` as callback."""
+        self.subscription = subscription
+        self.topic_name, self.msg_type = subscription.topic_name, subscription.msg_type
+
+    def from_middleware(self, data):
+        """Take the bytes the middleware delivered (set aside when the bus feeds this input)."""
+        if self.fed:
+            ignored = self.bus.ignored
+            ignored[self.topic_name] = ignored.get(self.topic_name, 0) + 1
+        else:
+            self.callback(data)
+
+
 class LocalBus:
     """The loop's messages between its nodes, in one process, in the order published."""
 
     def __init__(self):
-        self._queue = deque()
+        self.queue = deque()
         self.error = None        # what a delivery raised (raise_if_failed)
-        self.executor = None     # the executor the loop's nodes spin on (Loop.add_to)
+        self.executor = None     # the executor the loop's nodes spin on (start)
         self._due = False        # a drain task is given to the executor and has not run
-        self.routes = {}    # topic -> number of sibling subscriptions it feeds
-        self.ignored = {}   # topic -> messages the middleware brought to a routed subscription
+        self.outputs, self.inputs = [], []
+        self.routes = {}    # topic -> number of inputs of other nodes it feeds
+        self.ignored = {}   # topic -> messages the middleware brought to an input the bus feeds
 
-    def wire(self, nodes):
-        """
-        Route every publisher of ``nodes`` to the raw subscriptions of ``nodes`` on its topic.
+    def output(self, node, publisher):
+        """Return the :class:`Output` of ``node``'s rclpy ``publisher`` (routed at start)."""
+        out = Output(self, node, publisher)
+        self.outputs.append(out)
+        return out
 
-        A subscription and a publisher of the same node are not routed to each other. Set
-        :attr:`executor` before the first message. Return ``self``.
+    def input(self, node, callback):
         """
-        subscriptions = {}
-        for node in nodes:
-            for sub in node.subscriptions:
-                if sub.raw:
-                    subscriptions.setdefault(sub.topic_name, []).append((node, sub))
-        callbacks = {}  # subscription -> its own callback, taken before it is replaced
-        for node in nodes:
-            for pub in node.publishers:
-                siblings = [sub for owner, sub in subscriptions.get(pub.topic_name, ())
-                            if owner is not node and sub.msg_type is pub.msg_type]
-                if not siblings:
-                    continue
-                for sub in siblings:
-                    if sub not in callbacks:
-                        callbacks[sub] = sub.callback
-                        sub.callback = self._ignore(sub.topic_name)
-                self._route(pub, tuple(callbacks[s] for s in siblings))
+        Return an :class:`Input` of ``node`` that hands its bytes to ``callback``.
+
+        Make its raw subscription with :meth:`Input.from_middleware` as the callback, then
+        :meth:`Input.attach` it.
+        """
+        inp = Input(self, node, callback)
+        self.inputs.append(inp)
+        return inp
+
+    def start(self, executor):
+        """
+        Route every output to the inputs of the other nodes on its topic and type.
+
+        ``executor`` runs the deliveries (the one the loop's nodes spin on). Return ``self``.
+        """
+        self.executor = executor
+        for out in self.outputs:
+            fed = [i for i in self.inputs if i.subscription is not None and
+                   i.node is not out.node and i.topic_name == out.topic_name and
+                   i.msg_type is out.msg_type]
+            if fed:
+                for i in fed:
+                    i.fed = True
+                self.routes[out.topic_name] = len(fed)
+            out._route(i.callback for i in fed)
         return self
 
-    def _ignore(self, topic):
-        ignored = self.ignored
-
-        def ignore(_data):
-            ignored[topic] = ignored.get(topic, 0) + 1
-        return ignore
-
-    def _route(self, pub, callbacks):
-        queue = self._queue
-        through_dds = pub.publish
-        local = len(callbacks)
-        count = pub.get_subscription_count
-        self.routes[pub.topic_name] = local
-
-        def publish(msg):
-            data = msg if isinstance(msg, bytes) else serialize_message(msg)
-            queue.append((callbacks, data))
-            if not self._due:
-                self._due = True
-                self.executor.create_task(self.drain)
-            if count() > local:  # a subscriber outside the loop
-                through_dds(msg)
-        pub.publish = publish
+    def due(self):
+        """Make sure a drain task is given to the executor (one at a time)."""
+        if not self._due:
+            self._due = True
+            self.executor.create_task(self.drain)
 
     def drain(self, limit=DRAIN_MAX):
         """
@@ -106,7 +161,7 @@ class LocalBus:
         self._due = False
         if self.error is not None:  # a callback raised: no more deliveries
             return 0
-        queue = self._queue
+        queue = self.queue
         done = 0
         try:
             while queue and done < limit:
@@ -120,9 +175,8 @@ class LocalBus:
             self.error = e
             queue.clear()
             return done
-        if queue and not self._due:
-            self._due = True
-            self.executor.create_task(self.drain)
+        if queue:
+            self.due()
         return done
 
     def raise_if_failed(self):

@@ -3,8 +3,11 @@
 """
 The base of the loop's four nodes: input accounting, ``/diagnostics``, an endpoint check.
 
-And the node's time (:meth:`LoopNode.time_msg`) and its start-up line
-(:meth:`LoopNode.announce`).
+And the node's time (:meth:`LoopNode.time_msg`), its start-up line
+(:meth:`LoopNode.announce`) and its transport: its endpoints are the middleware's, or
+those of the loop's local bus when it is given one (:mod:`.local_bus`), and in lockstep its
+publishers hold their first messages for the subscribers of ``wait_for_subscribers``
+(:mod:`.handshake`).
 """
 
 import struct
@@ -12,9 +15,11 @@ import time
 
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy
 
 from .conversions import ns_to_stamp
 from .diagnostics import Diagnostics
+from .handshake import HeldOutput
 from .inputs import DropCounter
 from .parameters import StartupParameters
 from .qos import endpoint_mismatch, endpoint_node, type_name
@@ -35,12 +40,17 @@ class LoopNode(StartupParameters, Node):
     diagnostics timer), ask the ROS graph for the endpoints on their topics: an endpoint
     with an incompatible QoS or another message type gets one warning and is listed on
     ``/diagnostics``, as rclpy's handler would have warned.
+
+    ``bus``: a :class:`~.local_bus.LocalBus` the node's publishers and raw subscriptions are
+    made on (``bringup --intra-process``), or None: the middleware's only.
     """
 
     _incompatible_seen = frozenset()  # endpoint gids already warned about
+    _bus = None   # rclpy's Node.__init__ makes /parameter_events before ours runs
 
-    def __init__(self, node_name, **kwargs):
+    def __init__(self, node_name, bus=None, **kwargs):
         super().__init__(node_name, **kwargs)
+        self._bus = bus
         self.drops = DropCounter.for_node(self)
         # lockstep: the simulated time this node has reached (the stamp of its last step)
         self.sim_time_ns = None
@@ -97,15 +107,45 @@ class LoopNode(StartupParameters, Node):
         self.get_logger().info(f'{timing}{clock}: {what}')
 
     def create_publisher(self, *args, **kwargs):
-        """Create a publisher without rclpy's default event handlers (see the class)."""
-        kwargs.setdefault('event_callbacks', PublisherEventCallbacks(use_default_callbacks=False))
-        return super().create_publisher(*args, **kwargs)
+        """
+        Create a publisher without rclpy's default event handlers (see the class).
 
-    def create_subscription(self, *args, **kwargs):
-        """Create a subscription without rclpy's default event handlers (see the class)."""
+        On the node's bus, its :class:`~.local_bus.Output`; in lockstep with
+        ``wait_for_subscribers``, a :class:`~.handshake.HeldOutput` of it (not a
+        transient-local one: a late subscriber gets what it keeps). Both publish as the
+        rclpy publisher does (a message or its CDR bytes).
+        """
+        kwargs.setdefault('event_callbacks', PublisherEventCallbacks(use_default_callbacks=False))
+        pub = super().create_publisher(*args, **kwargs)
+        latched = pub.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        if self._bus is not None:
+            pub = self._bus.output(self, pub)
+        names = () if latched else self._held_for()
+        return HeldOutput(self, pub, names) if names else pub
+
+    def _held_for(self):
+        """Return the nodes this node's publishers wait for (lockstep, wait_for_subscribers)."""
+        binding = getattr(self, 'params', None)   # the node's ParamBinding, once bound
+        values = binding.values if binding is not None else {}
+        if values.get('time_mode') != 'lockstep':
+            return ()
+        return tuple(values.get('wait_for_subscribers') or ())
+
+    def create_subscription(self, msg_type, topic, callback, *args, **kwargs):
+        """
+        Create a subscription without rclpy's default event handlers (see the class).
+
+        A raw one on the node's bus takes its messages from the bus's :class:`~.local_bus.Input`
+        (which the middleware subscription feeds while no output of the loop does).
+        """
         kwargs.setdefault('event_callbacks',
                           SubscriptionEventCallbacks(use_default_callbacks=False))
-        return super().create_subscription(*args, **kwargs)
+        if self._bus is None or not kwargs.get('raw', False):
+            return super().create_subscription(msg_type, topic, callback, *args, **kwargs)
+        inp = self._bus.input(self, callback)
+        sub = super().create_subscription(msg_type, topic, inp.from_middleware, *args, **kwargs)
+        inp.attach(sub)
+        return sub
 
     def check_endpoints(self):
         """

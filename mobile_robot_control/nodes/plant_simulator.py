@@ -104,8 +104,6 @@ class PlantSimulatorNode(LoopNode):
         self._prev_odom_ns = None
         self.done = Future()
         self.diagnostics.status = self._status
-        # /tf first and /clock last: a recorder that waits for /clock (loop.launch.py) has
-        # seen every other publisher of the plant by then
         self.tf_publisher = TfPublisher(self, values['publish_tf'])
         # the robot's own description, latched for a recorder started at any time: what
         # identify takes the wheel geometry and the motor limit from (nodes/description.py)

@@ -22,7 +22,6 @@ import functools
 import struct
 import sys
 import threading
-import time
 
 from rclpy.exceptions import InvalidTopicNameException
 from rclpy.node import Node
@@ -41,8 +40,6 @@ from ..core.spec import default, RECORDER
 from ..text import one_line
 
 DEFAULT_DISCOVERY_PERIOD_S = default('recorder', 'discovery_period_s')
-# the gate's last topic is subscribed once every other subscription has been matched this long
-GATE_SETTLE_S = 0.5
 FLUSH_POLL_PERIOD_S = 0.25
 _HEADER_TYPE = 'std_msgs/Header'
 
@@ -94,9 +91,10 @@ class Recorder:
         ``None``: every topic discovered, hidden ones (a ``_`` token) excepted.
     :param overwrite: replace an existing file instead of raising.
     :param discovery_period_s: how often the graph is scanned for new topics.
-    :param wait_for_topics: subscribe to nothing until each of these topics has a publisher,
-        then to every topic recorded, these last, in their order (see the parameter); the
-        last one only once every other subscription is matched to its publishers.
+    :param wait_for_topics: subscribe to nothing until each of these topics has a publisher
+        (see the parameter). A recorder that must have every message of a lockstep loop from
+        ``t = 0`` is named in the loop nodes' ``wait_for_subscribers``: their publishers wait
+        until they have matched its subscriptions (:mod:`.handshake`).
     :raises BagWriteError: the file exists (and not ``overwrite``) or cannot be written.
     """
 
@@ -119,8 +117,7 @@ class Recorder:
         self._types = {}
         self._skipped = set()
         self._wanted = None
-        self._gate = list(dict.fromkeys(node.resolve_topic_name(t) for t in wait_for_topics))
-        self._settled_since = None  # since when every subscription is matched (_settled)
+        self._gate = [node.resolve_topic_name(t) for t in wait_for_topics]
         self.set_topics(topics)
         self._discovery_timer = None
         self._flush_timer = node.create_timer(FLUSH_POLL_PERIOD_S, self._writer.poll,
@@ -158,11 +155,6 @@ class Recorder:
         self._discovery_timer = self.node.create_timer(float(period_s), self.scan,
                                                        callback_group=self.callback_group)
 
-    def _all_matched(self):
-        """Whether every subscription so far is matched to all its topic's publishers."""
-        return all(sub.get_publisher_count() >= self.node.count_publishers(topic)
-                   for topic, sub in self._subscriptions.items())
-
     def _warn_once(self, topic, text):
         if topic not in self._skipped:
             self._skipped.add(topic)
@@ -173,24 +165,11 @@ class Recorder:
         if self.closed:
             return []
         new = []
-        graph = self.node.get_topic_names_and_types()
-        if self._gate:
-            if not self._subscriptions and not all(
-                    self.node.count_publishers(t) > 0 for t in self._gate):
-                return new
-            # the gate topics last, in their order: a plant waiting for the last one's
-            # subscriber starts once every other topic is subscribed
-            rank = {t: i + 1 for i, t in enumerate(self._gate)}
-            graph = sorted(graph, key=lambda g: rank.get(g[0], 0))
-        failed = False   # a topic of this scan that could not be subscribed yet
-        for topic, types in graph:
+        if self._gate and not self._subscriptions and not all(
+                self.node.count_publishers(t) > 0 for t in self._gate):
+            return new
+        for topic, types in self.node.get_topic_names_and_types():
             if topic in self._subscriptions or topic in self._skipped:
-                continue
-            if self._gate and topic == self._gate[-1] and (failed or not self._settled()):
-                # a plant that starts on this subscription must find every other one made
-                # and matched to its publishers, or their first messages go to nobody: a
-                # topic whose publisher discovery has counted but not yet described fails
-                # its subscription in this scan (seen in CI): next scan
                 continue
             if self._wanted is not None:
                 if topic not in self._wanted:
@@ -202,35 +181,7 @@ class Recorder:
                 continue
             if self._subscribe(topic, types[0]):
                 new.append(topic)
-                self._settled_since = None  # the gate's last waits for this one's match too
-            elif self.node.count_publishers(topic) > 0:
-                failed = True   # counted, not yet described (a topic only subscribed is not)
         return new
-
-    def _settled(self):
-        """
-        Whether every subscription has been made and matched GATE_SETTLE_S ago, or longer.
-
-        The match seen here is this side's; the publisher's process matches our subscription
-        when its own discovery hears of it, later (under load, tens of milliseconds: a CI run's
-        loop launch had a bag without the first 38 steps of ``tracking_error``, whose
-        publisher matched the recorder after the plant, which had matched odom's, started).
-        Nothing in the graph shows the other side's match; the gate's last topic waits that
-        long after this side's instead, counted from the newest subscription's (a topic that
-        failed in one scan and was subscribed in the next, just before odom, had lost all of
-        a short run's 201 steps in another CI run).
-        """
-        if not (self._gate_ready() and self._all_matched()):
-            self._settled_since = None
-            return False
-        now = time.monotonic()
-        if self._settled_since is None:
-            self._settled_since = now
-        return now - self._settled_since >= GATE_SETTLE_S
-
-    def _gate_ready(self):
-        """Whether every gate topic but the last is subscribed (or skipped, with a warning)."""
-        return all(t in self._subscriptions or t in self._skipped for t in self._gate[:-1])
 
     def _subscribe(self, topic, msgtype):
         cls = message_class(msgtype)

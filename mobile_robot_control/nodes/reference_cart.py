@@ -47,7 +47,6 @@ class ReferenceCartNode(LoopNode):
                                    builder=self._build, apply=self._apply,
                                    runtime_check=self._runtime_check)
         self.cart = ReferenceCart(self._build(self.params.values))
-        # /tf first: a recorder that waits for reference/accel has seen it by then
         self.tf_publisher = TfPublisher(self, self.params.values['publish_tf'])
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
