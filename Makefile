@@ -6,7 +6,8 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.stamp-deps
 PKG_STAMP := $(VENV)/.stamp-pkg
 PKG_SOURCES := $(shell find mobile_robot_control -name '*.py') setup.py setup.cfg
-# Keep ROS nodes of concurrent runs apart; tests choose their own domain ids on top of this.
+# Keep the demo's ROS nodes on this machine; the tests set their own domain and middleware
+# (test/conftest.py: UDP on 127.0.0.1, no shared memory).
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 # Bytecode, and pytest's rewritten test modules, are cached (in __pycache__, ignored by git):
 # without the cache every pytest run and every node process a test starts compiled the

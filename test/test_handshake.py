@@ -57,7 +57,10 @@ def test_held_until_the_named_subscriber_listens_then_all_in_order(graph):
     out = HeldOutput(talker, talker.create_publisher(String, 'chatter', LOOP_QOS),
                      ['recorder'])
     _, early = _listener(make, 'viewer')
-    assert spin_until(executor, lambda: out.get_subscription_count() == 1)
+    assert spin_until(executor, lambda: out.publisher.get_subscription_count() == 1)
+    # the recorder it waits for counts as a subscriber already: it will get every message
+    # (the plant builds joint_states only while someone listens)
+    assert out.get_subscription_count() == 2
     msg = String()
     for i in range(5):
         msg.data = f'step {i}'   # one message object, reused: held as bytes
@@ -70,6 +73,7 @@ def test_held_until_the_named_subscriber_listens_then_all_in_order(graph):
     assert spin_until(executor, lambda: len(recorded) == 6 and len(early) == 6)
     assert recorded == early == [f'step {i}' for i in range(6)]
     assert out.held is None and out.publish == out.inner.publish, 'direct from then on'
+    assert out.get_subscription_count() == 2, 'the viewer and the recorder'
 
 
 def test_a_subscription_it_cannot_serve_does_not_hold_it(graph):
@@ -93,7 +97,7 @@ def test_a_named_subscriber_that_never_comes_holds_for_the_timeout_then_one_warn
     out = HeldOutput(talker, talker.create_publisher(String, 'chatter', LOOP_QOS),
                      ['recorder'], timeout_s=0.3)
     _, got = _listener(make, 'viewer')
-    assert spin_until(executor, lambda: out.get_subscription_count() == 1)
+    assert spin_until(executor, lambda: out.publisher.get_subscription_count() == 1)
     out.publish(String(data='first'))
     assert spin_until(executor, lambda: got == ['first'], 10.0)
     assert len(talker_logger.warnings) == 1 and 'wait_for_subscribers' in \

@@ -26,6 +26,7 @@ import pytest
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
 
 from conftest import CONFIG
 from mobile_robot_control.core import params as P
@@ -48,7 +49,11 @@ IDS = [f'{os.path.basename(f)}-{n}' for f, n in CASES]
 
 
 def _declared(node):
-    return {name: ros_value(node.get_parameter(name).value) for name in node.params.specs}
+    """Return the node's parameters as rcl has them; one declared by type and never set (a
+    list of names), as the node took it (its default)."""
+    return {name: ros_value(node.get_parameter(name).value)
+            if node._parameters[name].type_ != Parameter.Type.NOT_SET
+            else node.params.values[name] for name in node.params.specs}
 
 
 @contextmanager

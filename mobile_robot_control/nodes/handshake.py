@@ -60,11 +60,25 @@ class HeldOutput:
         self.node, self.inner, self.names = node, inner, tuple(names)
         self.publisher = getattr(inner, 'publisher', inner)   # the rclpy publisher
         self.topic_name, self.msg_type = inner.topic_name, inner.msg_type
-        self.get_subscription_count = inner.get_subscription_count
         self.timeout_s = timeout_s
         self.held = []     # None once released
         self._timer = None
         self._since = None
+
+    def get_subscription_count(self):
+        """
+        Return the publisher's matched subscriptions; while held, the named ones it waits for too.
+
+        They will get every message: a node that builds a message only while someone listens
+        (the plant's ``joint_states``), or that starts once enough listen (the plant's
+        ``start_min_subscribers``), counts them before they are matched.
+        """
+        count = self.inner.get_subscription_count()
+        if self.held is None:
+            return count
+        infos = self.node.get_subscriptions_info_by_topic(self.topic_name)
+        present = {i.node_name for i in infos} | {endpoint_node(i) for i in infos}
+        return count + sum(1 for name in self.names if name not in present)
 
     def publish(self, msg):
         """Send ``msg`` now if the named subscribers listen, else hold it (in order)."""
@@ -92,6 +106,7 @@ class HeldOutput:
             self.node.destroy_timer(self._timer)
             self._timer = None
         self.publish = self.inner.publish
+        self.get_subscription_count = self.inner.get_subscription_count
         for data in held:
             self.inner.publish(data)
         return True
