@@ -39,11 +39,12 @@ $(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
 	touch $@
 
 # first the real-time tests with load-sensitive bounds (marked serial) alone, on a quiet
-# machine; then all the rest on two workers (pytest-xdist; an idle one takes tests from the
-# busy one); both must pass
+# machine; then all the rest on two workers (pytest-xdist, one test at a time to whichever is
+# free; the tests of a module with a shared set-up on one of them: test/conftest.py); both
+# must pass
 test: $(PKG_STAMP)
 	$(PY) -m pytest -q --durations=10 -m serial test; a=$$?; \
-	$(PY) -m pytest -q -n 2 --dist worksteal --durations=30 -m "not serial" test; b=$$?; \
+	$(PY) -m pytest -q -n 2 --dist loadgroup --durations=30 -m "not serial" test; b=$$?; \
 	test $$a -eq 0 && test $$b -eq 0
 
 test-fast: $(PKG_STAMP)

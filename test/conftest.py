@@ -32,6 +32,23 @@ FIXTURES = os.path.join(os.path.dirname(REPO), 'shared', 'fixtures', 'external')
 ROS2_TOOLS = os.path.join(os.path.dirname(REPO), 'shared', 'ros2-tools')
 
 
+def pytest_collection_modifyitems(config, items):
+    """
+    Keep on one test worker the tests of a module that share an expensive set-up.
+
+    A module-scoped fixture of the module, or a module that marks itself
+    ``xdist_group`` (a per-process cache of recorded runs): under ``make test``'s
+    ``-n 2 --dist loadgroup`` its set-up then runs once, where spread over both workers it
+    ran on each (a 30 s recording twice).
+    """
+    for item in items:
+        module = item.nodeid.split('::', 1)[0]
+        shared = any(fd.scope in ('module', 'package', 'session') and fd.baseid == module
+                     for defs in item._fixtureinfo.name2fixturedefs.values() for fd in defs)
+        if shared and item.get_closest_marker('xdist_group') is None:
+            item.add_marker(pytest.mark.xdist_group(module))
+
+
 def pytest_unconfigure(config):
     """Release the session's domains (their locks) as it ends."""
     release_domains()

@@ -27,7 +27,9 @@ import numpy as np
 import pytest
 from std_msgs.msg import String
 
-pytestmark = [pytest.mark.slow, pytest.mark.timeout(300)]
+# the recorded runs are cached per process (_bag): one test worker records them all
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(300),
+              pytest.mark.xdist_group('test/test_identify_bags.py')]
 
 NOISE = (0.01, 0.02)   # odometry twist noise std [m/s, rad/s]
 # what the issue asks: m within 3 %, I + m d^2 within 5 %, friction within 15 %
