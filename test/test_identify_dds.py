@@ -16,7 +16,7 @@ from rclpy.qos import DurabilityPolicy
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(600)]
 
 SCENARIO = os.path.join(CONFIG, 'excitation.yaml')
-DURATION_S = 30.0   # half a period of the excitation: every parameter identified, no warning
+DURATION_S = 60.0   # one period of the excitation
 
 
 @pytest.fixture(scope='module')
