@@ -95,8 +95,14 @@ def _stop(procs):
 
 
 @pytest.mark.slow
-def test_four_processes_say_what_they_do(tmp_path):
-    """One start-up line each; the plant waits (said once), starts and finishes, exit 0."""
+def test_four_processes_say_what_they_do(own_domain, tmp_path):
+    """
+    One start-up line each; the plant waits (said once), starts and finishes, exit 0.
+
+    In a domain of its own: the plant counts the subscribers of the absolute ``/odom``, and
+    those of an earlier test's processes still leaving the session's domain were counted
+    (``now 3``).
+    """
     procs, logs = [], {}
     try:
         p, logs['plant_simulator'] = _start('plant_simulator', str(tmp_path),
@@ -131,8 +137,12 @@ def test_four_processes_say_what_they_do(tmp_path):
 
 
 @pytest.mark.slow
-def test_lockstep_rate_mismatch_is_said_and_not_run(tmp_path):
-    """``-p control_rate_hz:=200.0`` to the controller alone: it refuses, the plant says why."""
+def test_lockstep_rate_mismatch_is_said_and_not_run(own_domain, tmp_path):
+    """
+    ``-p control_rate_hz:=200.0`` to the controller alone: it refuses, the plant says why.
+
+    In a domain of its own, as the test above: no other test's controller answers ``/odom``.
+    """
     procs, logs = [], {}
     try:
         for node in NODES:
