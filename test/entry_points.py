@@ -44,3 +44,28 @@ def command(name):
 def source_env():
     """Return an environment in which the source tree comes first on ``PYTHONPATH``."""
     return dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
+
+
+def run_in_process(name, args):
+    """
+    Run executable ``name``'s entry function here, as ``sys.exit(function(args))`` would.
+
+    Return a ``subprocess.CompletedProcess`` (``returncode``, ``stdout``, ``stderr``). For
+    the cases of one executable after one of them has run as a real process (``command``):
+    what differs from case to case is the entry function's work, not the process's start.
+    """
+    import contextlib
+    import importlib
+    import io
+    import subprocess
+    module, function = console_scripts()[name]
+    entry = getattr(importlib.import_module(module), function)
+    out, err = io.StringIO(), io.StringIO()
+    argv = [str(a) for a in args]
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = entry(argv)
+        except SystemExit as e:   # argparse, or an entry that exits
+            code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+    return subprocess.CompletedProcess([name, *argv], code or 0, out.getvalue(),
+                                       err.getvalue())

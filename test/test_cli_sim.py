@@ -8,7 +8,7 @@ import os
 import subprocess
 import sys
 
-from entry_points import command, source_env
+from entry_points import command, run_in_process, source_env
 from mobile_robot_control import cli
 from mobile_robot_control.core.metrics import metrics_of
 from mobile_robot_control.core.scenario import load_scenario
@@ -94,10 +94,11 @@ def test_wildcard_set_applies_to_every_node(capsys):
     ('{}\n', ['--duration', '-1'], '--duration must be > 0'),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, content, args, fragment):
+    """Through the entry function (test_unknown_scenario_name_is_one_line: the process)."""
     path = tmp_path / 'scenario.yaml'
     if content is not None:
         path.write_text(content, encoding='utf-8')
-    line = _one_error_line(_run([str(path)] + args, cwd=tmp_path))
+    line = _one_error_line(run_in_process('simulate', [str(path)] + args))
     assert fragment in line
     if content is None or 'YAML' in fragment:
         assert str(path) in line

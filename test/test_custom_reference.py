@@ -20,6 +20,7 @@ from mobile_robot_control.core import params as P
 from mobile_robot_control.core.reference import ReferenceCart
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp, odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
+from mobile_robot_control.nodes.executor import make_executor
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import CLOCK_QOS, LOOP_QOS
@@ -118,7 +119,8 @@ def test_robot_tracks_a_reference_published_by_another_node(ros_context):
     import rclpy
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', path], context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
+    # the nodes' own default executor (rclpy's EventsExecutor): 30 s of lockstep, 2x faster
+    ex = make_executor('events', context=ctx)
     nodes = []
     try:
         ref = LaneChangeReference(context=ctx)

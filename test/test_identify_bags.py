@@ -14,7 +14,7 @@ import os
 import subprocess
 
 from conftest import CONFIG
-from entry_points import command, source_env
+from entry_points import command, run_in_process, source_env
 from ident_runs import EXCITATION, record_run, scenario_for, truth
 from mobile_robot_control.analysis.identify import identify_bag, window
 from mobile_robot_control.bag.writer import BagWriter
@@ -186,16 +186,17 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path):
             w.write_message(topic, String(data='x'), 1000)
     text = tmp_path / 'not.mcap'
     text.write_text('hello')
-    for args, message in (([chatter], 'no /joint_states, nor /odom with /cmd_wrench'),
-                          ([wrong, '--source', 'odom'],
-                           '/odom is std_msgs/msg/String, not nav_msgs/msg/Odometry'),
-                          ([wrong],
-                           '/joint_states is std_msgs/msg/String, not sensor_msgs/msg/JointState'),
-                          ([chatter, '--source', 'odom'], 'no /odom or /cmd_wrench messages'),
-                          ([text], 'not an MCAP file'),
-                          ([tmp_path / 'missing.mcap'], 'no such file'),
-                          ([chatter, '--cutoff', '0'], '--cutoff must be > 0')):
-        proc = _run(*args)
+    # the first case as a process (the executable), the others through its entry function
+    for i, (args, message) in enumerate((
+            ([chatter], 'no /joint_states, nor /odom with /cmd_wrench'),
+            ([wrong, '--source', 'odom'],
+             '/odom is std_msgs/msg/String, not nav_msgs/msg/Odometry'),
+            ([wrong], '/joint_states is std_msgs/msg/String, not sensor_msgs/msg/JointState'),
+            ([chatter, '--source', 'odom'], 'no /odom or /cmd_wrench messages'),
+            ([text], 'not an MCAP file'),
+            ([tmp_path / 'missing.mcap'], 'no such file'),
+            ([chatter, '--cutoff', '0'], '--cutoff must be > 0'))):
+        proc = _run(*args) if i == 0 else run_in_process('identify', args)
         assert proc.returncode == 2, (args, proc.stderr)
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith('error: '), proc.stderr
