@@ -40,6 +40,7 @@ from mobile_robot_control.nodes.bringup import Loop
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.effort import effort_stamp_ns, EffortInterface
+from mobile_robot_control.nodes.executor import make_executor
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from ros_helpers import spin_until, unique
@@ -115,7 +116,9 @@ def test_lockstep_effort_loop_equals_offline_simulation(plant_interface, resend)
     path = os.path.join(CONFIG, 'uncertain.yaml')
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', path], context=ctx)
-    executor = SingleThreadedExecutor(context=ctx)
+    # the nodes' own default executor: the loop equals the offline one on either
+    # (test_nodes_equivalence.py), and runs faster on this one
+    executor = make_executor('events', context=ctx)
     # 10 N m motors: the shipped 20 N m are not reached within the envelope's start
     effort = {'command_interface': 'both', 'effort_joints': LEFT_FIRST,
               'wheel_torque_limit': WEAK_MOTORS}

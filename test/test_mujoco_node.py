@@ -32,6 +32,7 @@ from mobile_robot_control.core.model import wheel_torques
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.nodes.conversions import odom_to_tuple, stamp_ns
+from mobile_robot_control.nodes.executor import make_executor
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.physics import make_plant
@@ -72,7 +73,9 @@ def _lockstep(extra_args=()):
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', UNCERTAIN, '-p',
                      'plant_simulator:engine:=mujoco', *extra_args], context=ctx)
-    executor = SingleThreadedExecutor(context=ctx)
+    # the nodes' own default executor: the loop equals the offline one on either
+    # (test_nodes_equivalence.py), and runs faster on this one
+    executor = make_executor('events', context=ctx)
     try:
         collector, wheels = Collector(context=ctx), Wheels(context=ctx)
         executor.add_node(collector)

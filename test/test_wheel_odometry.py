@@ -32,6 +32,7 @@ from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.nodes import tf
 from mobile_robot_control.nodes.conversions import ns_to_stamp, odom_to_tuple, stamp_ns
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
+from mobile_robot_control.nodes.executor import make_executor
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
@@ -58,7 +59,9 @@ def test_loop_closed_on_wheel_odometry_tracks_like_the_loop_on_the_plant_pose():
     plant_values = scenario.values['plant_simulator']
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', path], context=ctx)
-    executor = SingleThreadedExecutor(context=ctx)
+    # the nodes' own default executor: the loop equals the offline one on either
+    # (test_nodes_equivalence.py), and runs faster on this one
+    executor = make_executor('events', context=ctx)
     truth = {}
     nodes = []
     try:
