@@ -49,8 +49,11 @@ IDS = [f'{os.path.basename(f)}-{n}' for f, n in CASES]
 
 
 def _declared(node):
-    """Return the node's parameters as rcl has them; one declared by type and never set (a
-    list of names), as the node took it (its default)."""
+    """
+    Return the node's parameters as rcl has them.
+
+    One declared by type and never set (a list of names): as the node took it, its default.
+    """
     return {name: ros_value(node.get_parameter(name).value)
             if node._parameters[name].type_ != Parameter.Type.NOT_SET
             else node.params.values[name] for name in node.params.specs}
