@@ -14,6 +14,7 @@ itself (:func:`own_domain`).
 
 import fcntl
 import os
+import re
 import subprocess
 import sys
 
@@ -71,6 +72,42 @@ def own_domain(monkeypatch):
     return domain
 
 
+def _install_ros2_tools(*packages):
+    """
+    Run ``ros2-tools/install.sh`` into this venv, unless it ran already with these arguments.
+
+    One at a time (the test workers of ``make test`` share the venv). Not again when its
+    stamp says it ran: ``install.sh`` replaces ``ros2msgs`` (``rm -rf`` then ``mv``), and a
+    node process of the other worker that loaded ``tf2_msgs``' type support meanwhile failed
+    (``libtf2_msgs__rosidl_typesupport_fastrtps_c.so: cannot open shared object file``: a
+    recorder without ``/tf``, in a ``make test`` run).
+    """
+    install = os.path.join(ROS2_TOOLS, 'install.sh')
+    tarball = os.path.join(ROS2_TOOLS, 'msgs', 'ros2msgs.tar.gz')
+    key = repr([(p, os.stat(p).st_mtime_ns, os.stat(p).st_size) for p in (install, tarball)]
+               + sorted(os.listdir(os.path.join(ROS2_TOOLS, 'wheels'))) + list(packages))
+    stamp = os.path.join(sys.prefix, '.ros2-tools.stamp' + ''.join(
+        f'-{os.path.basename(p)}' for p in packages))
+    with open(os.path.join(sys.prefix, '.ros2-tools.lock'), 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        installed = [os.path.join(sys.prefix, 'ros2-tools.bash')] + [
+            os.path.join(sys.prefix, 'share', _package_name(p), 'package.xml') for p in packages]
+        if os.path.isfile(stamp) and open(stamp, encoding='utf-8').read() == key and \
+                all(os.path.exists(p) for p in installed):
+            return
+        proc = subprocess.run(['bash', install, sys.prefix, *packages], capture_output=True,
+                              text=True, timeout=600)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        with open(stamp, 'w', encoding='utf-8') as f:
+            f.write(key)
+
+
+def _package_name(checkout):
+    """Return the ``<name>`` of the ``package.xml`` of an ament package ``checkout``."""
+    with open(os.path.join(checkout, 'package.xml'), encoding='utf-8') as f:
+        return re.search(r'<name>\s*([^<\s]+)\s*</name>', f.read()).group(1)
+
+
 @pytest.fixture(scope='session')
 def ros2_cli_env():
     """
@@ -80,15 +117,9 @@ def ros2_cli_env():
     ``install.sh`` puts it into this test's venv (idempotent, a few seconds) and writes
     ``ros2-tools.bash``, whose environment is returned, with this session's domain.
     """
-    install = os.path.join(ROS2_TOOLS, 'install.sh')
-    if not os.path.isfile(install):
+    if not os.path.isfile(os.path.join(ROS2_TOOLS, 'install.sh')):
         pytest.skip(f'no ros2 command line here ({ROS2_TOOLS} is absent)')
-    # one install at a time: the test workers of `make test` (pytest-xdist) share the venv
-    with open(os.path.join(sys.prefix, '.ros2-tools.lock'), 'w') as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        proc = subprocess.run(['bash', install, sys.prefix], capture_output=True, text=True,
-                              timeout=600)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
+    _install_ros2_tools()
     script = os.path.join(sys.prefix, 'ros2-tools.bash')
     proc = subprocess.run(['bash', '-c', f'source "{script}" && env -0'], capture_output=True,
                           timeout=60)
@@ -109,11 +140,7 @@ def launch_env(ros2_cli_env):
     """
     if not os.path.isdir(os.path.join(sys.prefix, 'lib', 'mobile_robot_control')):
         pytest.skip(f'mobile_robot_control is not pip -e installed in {sys.prefix}')
-    with open(os.path.join(sys.prefix, '.ros2-tools.lock'), 'w') as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        proc = subprocess.run(['bash', os.path.join(ROS2_TOOLS, 'install.sh'), sys.prefix, REPO],
-                              capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
+    _install_ros2_tools(REPO)
     env = dict(ros2_cli_env)
     env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
     return env
