@@ -50,7 +50,6 @@ def _summary(path):
     return s
 
 
-@pytest.mark.slow
 def _numba_threads():
     import numba
     return numba.get_num_threads()
@@ -65,6 +64,7 @@ def test_each_worker_of_a_local_cluster_runs_the_compiled_loop_on_one_thread(mon
     assert list(threads.values()) == [1, 1]
 
 
+@pytest.mark.slow
 def test_montecarlo_on_a_two_worker_cluster_equals_the_in_process_run(tmp_path):
     """``montecarlo --workers 2`` and ``--no-dask``: the same summary, number for number."""
     runs = {}
@@ -112,10 +112,10 @@ def http_server():
 
 @pytest.mark.slow
 @pytest.mark.parametrize('name, address, reason', [
-    (name, address, reason) for name in ('montecarlo', 'tune') for address, reason in (
-        ('tcp://127.0.0.1:9', 'cannot connect to tcp://127.0.0.1:9'),
-        ('localhost', 'is not an address like tcp://host:8786'))] + [
-    # the same connection in tune (distributed.BatchRunner): once
+    (name, 'localhost', 'is not an address like tcp://host:8786')
+    for name in ('montecarlo', 'tune')] + [
+    # the connection is the same in tune (distributed.BatchRunner): each failing one once
+    ('montecarlo', 'tcp://127.0.0.1:9', 'cannot connect to tcp://127.0.0.1:9'),
     ('montecarlo', 'http', 'no Dask scheduler answered within 5 s')])
 def test_a_bad_scheduler_address_is_one_line_and_exit_2(tmp_path, name, address, reason,
                                                         request):
