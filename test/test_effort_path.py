@@ -31,7 +31,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from conftest import CONFIG, spin_until
+from conftest import CONFIG
 from mobile_robot_control.core.errors import ParameterError
 from mobile_robot_control.core.model import wheel_torques
 from mobile_robot_control.core.scenario import load_scenario
@@ -40,9 +40,10 @@ from mobile_robot_control.nodes.bringup import Loop
 from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.effort import effort_stamp_ns, EffortInterface
+from mobile_robot_control.nodes.executor import make_executor
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
 from mobile_robot_control.nodes.qos import LOOP_QOS
-from ros_helpers import unique
+from ros_helpers import spin_until, unique
 from ros_loop import Collector
 
 pytestmark = pytest.mark.ros
@@ -115,7 +116,9 @@ def test_lockstep_effort_loop_equals_offline_simulation(plant_interface, resend)
     path = os.path.join(CONFIG, 'uncertain.yaml')
     ctx = Context()
     rclpy.init(args=['--ros-args', '--params-file', path], context=ctx)
-    executor = SingleThreadedExecutor(context=ctx)
+    # the nodes' own default executor: the loop equals the offline one on either
+    # (test_nodes_equivalence.py), and runs faster on this one
+    executor = make_executor('events', context=ctx)
     # 10 N m motors: the shipped 20 N m are not reached within the envelope's start
     effort = {'command_interface': 'both', 'effort_joints': LEFT_FIRST,
               'wheel_torque_limit': WEAK_MOTORS}

@@ -46,7 +46,8 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import _claim_domain, CONFIG, REPO, spin_until
+from conftest import CONFIG, REPO
+from ros_helpers import claim_domain, spin_until
 from entry_points import command
 from mobile_robot_control import security
 from mobile_robot_control.core.scenario import load_scenario
@@ -80,7 +81,8 @@ STEPS = int(round(DURATION * 100)) + 1  # paper.yaml: 100 Hz, t = 0 .. DURATION
 LOOP_TOPICS = ('odom', 'joint_states', 'clock', 'reference', 'reference/accel', 'cmd_vel',
                'cmd_accel', 'cmd_wrench', 'controller_state', 'tracking_error')
 # as loop.launch.py records: odom last, once every other topic is recorded
-RECORDER_GATE = "['reference/accel', 'tracking_error', 'controller_state', '/clock', 'odom']"
+# the loop's nodes wait for the recorder's subscriptions: the bag has every step
+RECORDED = ['-p', 'wait_for_subscribers:=[recorder]']
 TOL = 1e-9
 
 
@@ -164,7 +166,7 @@ def test_a_robots_policy_names_its_namespace_and_topics(capsys):
 @pytest.fixture(scope='module')
 def keystore(ros2_cli_env, tmp_path_factory):
     """Make a keystore from the shipped policy (``generate_artifacts``), in a domain of its own."""
-    domain = _claim_domain()
+    domain = claim_domain()
     env = dict(ros2_cli_env, ROS_DOMAIN_ID=str(domain))
     path = tmp_path_factory.mktemp('sros2') / 'keystore'
     proc = subprocess.run(['ros2', 'security', 'generate_artifacts', '-k', str(path),
@@ -339,7 +341,7 @@ def test_the_live_graph_uses_exactly_what_the_policy_grants(launch_env, tmp_path
     """
     params = _held_params(tmp_path)
     ns_a, ns_b = f'/sros2_a_{os.getpid()}', f'/sros2_b_{os.getpid()}'
-    domain_b = _claim_domain()
+    domain_b = claim_domain()
     env_a, env_b = dict(launch_env), dict(launch_env, ROS_DOMAIN_ID=str(domain_b))
     procs = Processes(tmp_path)
     stand_ins = []
@@ -561,11 +563,11 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
                                  capture_output=True, text=True, timeout=120)
         for name in LOOP[:3]:
             procs.start(name, command(name) + ['--ros-args', '--params-file', PAPER,
-                                               '--enclave', f'{ROOT}/{name}'], secured)
+                                               '--enclave', f'{ROOT}/{name}', *RECORDED],
+                        secured)
         procs.start('recorder', command('recorder') + [
             '--ros-args', '--enclave', f'{ROOT}/recorder', '-p', f'output:={bag}',
-            '-p', 'discovery_period_s:=0.01', '-p', f'wait_for_topics:={RECORDER_GATE}'],
-            secured)
+            '-p', 'discovery_period_s:=0.01'], secured)
         viewer = Viewer('/', 'publish_rate_hz:=100.0', env=secured,
                         ros_args=['--enclave', f'{ROOT}/viewer'])
         watcher = threading.Thread(target=_watch_odom, daemon=True, args=(
@@ -576,7 +578,8 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
         # commander, controller, recorder, viewer: the plant waits for all four
         plant = procs.start('plant_simulator', command('plant_simulator') + [
             '--ros-args', '--params-file', PAPER, '--enclave', f'{ROOT}/plant_simulator',
-            '-p', f'duration_s:={DURATION}', '-p', 'start_min_subscribers:=4'], secured)
+            '-p', f'duration_s:={DURATION}', '-p', 'start_min_subscribers:=4', *RECORDED],
+            secured)
         assert plant.wait(timeout=240) == 0, procs.outputs()
         watcher.join(timeout=30)
         procs.stop('recorder')

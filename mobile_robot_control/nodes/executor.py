@@ -33,7 +33,6 @@ from ..core.errors import ParameterError
 from ..core.scenario import ScenarioError
 from ..core.spec import EXECUTOR, EXECUTORS
 from ..dds import use_package_profile
-from ..shm import warn_half_built
 from ..signals import hold_signals, interrupt_once, interrupted, signals_to_the_main_thread
 
 DEFAULT = EXECUTOR.default
@@ -259,15 +258,13 @@ def before_init(argv=None):
     Takes the stop signals (:func:`interrupt_once`): one taken while the executable still
     loaded its modules (:mod:`..entry`) stops it here. Refuses ROS arguments that rcl cannot
     parse, in one line (:func:`refuse_bad_ros_args`). Sets the package's Fast DDS profile
-    unless one is configured (:func:`..dds.use_package_profile`), and warns of a half-built
-    Fast DDS segment that would hang ``rclpy.init`` (:func:`..shm.warn_half_built`).
+    unless one is configured (:func:`..dds.use_package_profile`).
     """
     interrupt_once()
     if interrupted():
         return False
     refuse_bad_ros_args(argv)
     use_package_profile()
-    warn_half_built()
     return True
 
 
