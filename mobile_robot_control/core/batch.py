@@ -53,6 +53,7 @@ PER_ROBOT = {
     'disturbance.constant': 2, 'disturbance.amplitude': 2, 'disturbance.frequency_hz': 1,
     'disturbance.step': 2, 'disturbance.step_time_s': 1, 'disturbance.noise_bound': 2,
     'disturbance.seed': 1, 'wheel_torque_limit': 1, 'initial_pose': 3, 'initial_twist': 2,
+    'floor_friction': 1,
 }
 SHARED_SERIES = ('t', 'ref_pose', 'ref_twist', 'ref_accel')
 NOISE_BLOCK_BYTES = 64_000_000
@@ -308,7 +309,7 @@ class BatchResult:
 
 
 def simulate_batch(scenario, duration_s, plants=None, controller=None, record=False,
-                   progress=None, steady_from_s=None, motor_limit=None):
+                   progress=None, steady_from_s=None, motor_limit=None, plant_factory=None):
     """
     Run N closed loops at once for ``duration_s`` seconds; return a :class:`BatchResult`.
 
@@ -320,6 +321,9 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     flagged in ``diverged`` (the others go on). ``motor_limit`` [N m]: the motors' limit
     that the demand of a controller without a limit of its own is measured against
     (:class:`BatchResult`; default: each plant's ``wheel_torque_limit``).
+    ``plant_factory(plants, total_steps, sub)`` makes the batch plant (default
+    :class:`BatchPlantSim`, eq. 12; ``mobile_robot_control.physics.batch_plant`` for every
+    engine: the core knows no other, as :func:`~.simulate.simulate`'s ``plant_factory``).
     """
     if plants is None:
         plants = PlantBatch(scenario.values['plant_simulator'], 1)
@@ -337,7 +341,7 @@ def simulate_batch(scenario, duration_s, plants=None, controller=None, record=Fa
     if steady_from_s is None:
         steady_from_s = STEADY_FRACTION * t_end
     sub = max(1, int(math.ceil(dt_ns * 1e-9 * plants.physics_rate_hz - 1e-9)))
-    sim = BatchPlantSim(plants, total_steps=steps * sub, sub=sub)
+    sim = (plant_factory or BatchPlantSim)(plants, total_steps=steps * sub, sub=sub)
     ctrl = DynamicController(cfg, xp=np)
     ctrl.mu_hat = tuple(np.full(n, x) for x in cfg.gains.mu_init)
     names = list(SERIES) if record is True else list(record or ())

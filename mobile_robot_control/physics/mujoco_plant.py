@@ -28,10 +28,11 @@ import math
 import mujoco
 import numpy as np
 
+from . import mujoco_forces as forces
 from .mjcf import need_dynamic, robot_mjcf
 from ..core.errors import ParameterError
-from ..core.model import disturbance_at, dynamics, generalized_force, rhs_params, \
-    RobotParams, wheel_torques, wrap_angle
+from ..core.model import generalized_force, rhs_params, RobotParams, wheel_torques, \
+    wrap_angle
 from ..text import one_line
 
 SETTLE_S = 0.3          # the robot comes to rest on its wheels for this long, once per model
@@ -39,7 +40,11 @@ SLIP_SPEED_FLOOR = 0.1  # m/s: the slip ratio's denominator at least this (no 0 
 DIVERGED_SPEED = 1e6    # m/s or rad/s: beyond any physical robot's
 BASE_BODY = 'base_link'
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # what a snapshot holds: all that a step reads
-BADQACC = mujoco.mjtWarning.mjWARN_BADQACC  # an unstable step: MuJoCo reset the simulation
+# an unstable step, which MuJoCo answers by resetting the simulation: a bad position,
+# velocity or acceleration
+UNSTABLE = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS,
+                                  mujoco.mjtWarning.mjWARN_BADQVEL,
+                                  mujoco.mjtWarning.mjWARN_BADQACC))
 # the fields of a PlantConfig that the generated MJCF is made of (a model file has its own)
 MODEL_FIELDS = ('wheel_width', 'wheel_mass', 'com_height', 'caster_positions',
                 'floor_friction')
@@ -70,9 +75,9 @@ def _heading_and_rates(q, vel):
     frame), both lists of floats. ``(c, s)`` is the unit heading, the body's x axis in the
     ground plane (``yaw = atan2(s, c)``), ``w`` the yaw rate about the world vertical.
     """
-    qw, qx, qy, qz = q
+    qw, qx, qy, qz = q[0], q[1], q[2], q[3]
     hx, hy = 1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qw * qz + qx * qy)
-    norm = math.hypot(hx, hy)
+    norm = math.sqrt(hx * hx + hy * hy)
     c, s = hx / norm, hy / norm
     vx, vy = vel[0], vel[1]
     w = (2.0 * (qx * qz - qw * qy) * vel[3] + 2.0 * (qy * qz + qw * qx) * vel[4]
@@ -96,17 +101,21 @@ class MujocoPlant:
 
     def __init__(self, config, pose=(0.0, 0.0, 0.0), twist=(0.0, 0.0), t=0.0):
         need_dynamic(config)
+        forces.install()
         self._rng = np.random.default_rng(config.disturbance.seed)
         self._build(config)
         self.reset(pose, twist, t)
 
     # --- the model ---------------------------------------------------------------------
     def _load(self, config):
-        if not config.model_file:
-            return mujoco.MjModel.from_xml_string(robot_mjcf(config))
+        """Return the compiled model of ``config``, with room for the forces' block."""
         try:
-            return mujoco.MjModel.from_xml_path(config.model_file)
+            spec = (mujoco.MjSpec.from_file(config.model_file) if config.model_file else
+                    mujoco.MjSpec.from_string(robot_mjcf(config)))
+            return forces.add_block(spec).compile()
         except ValueError as e:
+            if not config.model_file:
+                raise   # a bug of mjcf.py
             raise ParameterError('model_file', f'{config.model_file}: '
                                                f'{one_line(str(e).strip())}') from None
 
@@ -128,10 +137,9 @@ class MujocoPlant:
         model.opt.timestep = self._h = 1.0 / config.physics_rate_hz
         # views into the data that the steps read and write (MuJoCo updates them in place)
         data = self.data
-        self._quat = data.qpos[self._qadr + 3:self._qadr + 7]
-        self._vel = data.qvel[self._dadr:self._dadr + 6]
         self._xfrc = data.xfrc_applied[self._base]
         self._ctrl = data.ctrl
+        self._block = data.userdata[model.nuserdata - forces.SIZE:]   # the forces' block
         self._state_size = mujoco.mj_stateSize(model, STATE)
         self._rest = self._settle()
         if config.model_file:
@@ -261,6 +269,30 @@ class MujocoPlant:
         self._noisy = dist.has_noise
         self._r, self._big_r = rob.wheel_radius, rob.half_axle_length
         self._limit = config.wheel_torque_limit
+        self._write_block()
+
+    def block(self):
+        """
+        Return the forces' block of this robot and its configuration (:mod:`.mujoco_forces`).
+
+        Switched off: :meth:`step` switches it on for each call that needs the forces.
+        """
+        block = np.zeros(forces.SIZE)
+        block[forces.AT_MARK] = forces.MARK
+        block[forces.AT_FRICTION] = 0.0 if self._frictionless else 1.0
+        block[forces.AT_QPOS], block[forces.AT_DOF] = self._qadr, self._dadr
+        block[forces.AT_BODY] = self._base
+        block[forces.AT_UNIT:forces.AT_UNIT + 8] = self._unit
+        block[forces.AT_C:forces.AT_C + 8] = self._c
+        return block
+
+    @property
+    def forced(self):
+        """Whether a step needs the forces (friction, a disturbance or noise)."""
+        return not (self._frictionless and self._undisturbed and not self._noisy)
+
+    def _write_block(self):
+        self._block[:] = self.block()
 
     def check_config(self, config):
         """
@@ -354,8 +386,9 @@ class MujocoPlant:
         for qa, da, angle, speed in zip(self._wheel_q, self._wheel_dof, angles, speeds):
             data.qpos[qa] = angle
             data.qvel[da] = speed
+        self._write_block()   # the reset cleared it
         mujoco.mj_forward(model, data)
-        self._bad_at_start = data.warning[BADQACC].number
+        self._bad_at_start = self._unstable_steps()
         self._sensed = None
 
     def _sense(self):
@@ -411,9 +444,10 @@ class MujocoPlant:
         """Put the plant back as :meth:`snapshot` found it (the noise stream goes on)."""
         state, self.t, self.applied, self._efforts = snap
         mujoco.mj_setState(self.model, self.data, state, STATE)
+        self._write_block()   # this configuration's, not the snapshot's
         mujoco.mj_forward(self.model, self.data)
         self._sensed = None
-        self._bad_at_start = self.data.warning[BADQACC].number
+        self._bad_at_start = self._unstable_steps()
 
     # --- stepping ----------------------------------------------------------------------
     def step(self, command, duration):
@@ -434,59 +468,39 @@ class MujocoPlant:
             if limit > 0.0:
                 tau = min(max(tau, -limit), limit)
             ctrl[a] = tau / gain
-        noisy = self._noisy
         self._sensed = None
-        if self._frictionless and self._undisturbed and not noisy:
+        if not self.forced:
             self._xfrc[:] = 0.0
             mujoco.mj_step(model, data, n)
         else:
-            noise = None
-            if noisy:
-                # the same stream as the eq. 12 plant's: n draws of uniform(-1, 1, 2)
-                noise = (self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound).tolist()
-            self._step_forced(n, h, noise)
+            # the same stream as the eq. 12 plant's: n draws of uniform(-1, 1, 2)
+            noise = self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound if self._noisy \
+                else None
+            block = self._block
+            block[forces.AT_ON], block[forces.AT_T0], block[forces.AT_H] = 1.0, self.t, h
+            for k0 in range(0, n, forces.CHUNK):
+                m = min(forces.CHUNK, n - k0)
+                block[forces.AT_TIME0], block[forces.AT_K0], block[forces.AT_N] = \
+                    data.time, k0, m
+                if noise is not None:
+                    block[forces.AT_NOISE:forces.AT_NOISE + 2 * m] = noise[k0:k0 + m].ravel()
+                mujoco.mj_step(model, data, m)
+            block[forces.AT_ON] = 0.0
         self.t = self.t + duration
         efforts = tuple(data.qfrc_actuator.take(self._wheel_dof).tolist())
         self._efforts = efforts
         self.applied = generalized_force(efforts[0], efforts[1], self._r, self._big_r)
         return self.odometry()
 
-    def _step_forced(self, n, h, noise):
-        """``n`` steps with eq. 12's friction and disturbance as a wrench on the base."""
-        model, data = self.model, self.data
-        quat, vel, xfrc = self._quat, self._vel, self._xfrc
-        unit, c, t0, varies = self._unit, self._c, self.t, self._varies
-        friction = not self._frictionless
-        step, hypot = mujoco.mj_step, math.hypot
-        fd, nd = disturbance_at(c, t0)  # the whole time, unless it varies
-        force = torque = 0.0
-        for k in range(n):
-            # _heading_and_rates, written out: this loop is the plant's cost in Python
-            qw, qx, qy, qz = quat.tolist()
-            vx, vy, _, ox, oy, oz = vel.tolist()
-            hx, hy = 1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qw * qz + qx * qy)
-            norm = hypot(hx, hy)
-            hc, hs = hx / norm, hy / norm
-            if friction:
-                v = vx * hc + vy * hs
-                w = (2.0 * (qx * qz - qw * qy) * ox + 2.0 * (qy * qz + qw * qx) * oy
-                     + (1.0 - 2.0 * (qx * qx + qy * qy)) * oz)
-                _, _, _, force, torque = dynamics(unit, 0.0, v, w, 0.0, 0.0)  # -Fbar(v, w)
-            if varies:
-                fd, nd = disturbance_at(c, t0 + k * h)
-            f, tz = force - fd, torque - nd
-            if noise is not None:
-                f -= noise[k][0]
-                tz -= noise[k][1]
-            xfrc[0] = f * hc
-            xfrc[1] = f * hs
-            xfrc[5] = tz
-            step(model, data)
+    def _unstable_steps(self):
+        """Return how many steps MuJoCo found unstable (and reset) so far."""
+        warning = self.data.warning
+        return sum(warning[w].number for w in UNSTABLE)
 
     def diverged(self):
         """Whether the simulation blew up (MuJoCo reset it, or a non-finite or huge speed)."""
         data = self.data
-        if data.warning[BADQACC].number != self._bad_at_start:
+        if self._unstable_steps() != self._bad_at_start:
             return True
         # a NaN fails both comparisons, an infinity the first or the second
         return not (math.isfinite(float(data.qpos.sum()))
