@@ -85,6 +85,22 @@ def test_montecarlo_on_a_two_worker_cluster_equals_the_in_process_run(tmp_path):
 
 
 @pytest.mark.slow
+def test_montecarlo_on_mujoco_on_a_two_worker_cluster_equals_the_in_process_run(tmp_path):
+    """``--engine mujoco``: the MuJoCo robots' summary is the same here and on 2 workers."""
+    runs = {}
+    for name, opts in (('here', ['--no-dask']), ('cluster', ['--workers', '2'])):
+        out = tmp_path / name
+        proc = subprocess.run(command('montecarlo') + MC + opts + [
+            '--engine', 'mujoco', '--out', str(out)], capture_output=True, text=True,
+            env=source_env(), timeout=300)
+        assert proc.returncode == 0, proc.stderr
+        runs[name] = _summary(out)
+    assert runs['here'] == runs['cluster']
+    assert runs['here']['engine'] == 'mujoco'
+    assert 'floor_friction' in runs['here']['ranges']
+
+
+@pytest.mark.slow
 def test_tuning_on_a_two_worker_cluster_equals_the_in_process_run(tmp_path):
     """The same seed, in-process or on 2 workers: the same trials, the same gains."""
     tiny = ['--trials', '3', '--plants', '4', '--duration', '1', '--holdout', '4',

@@ -330,8 +330,8 @@ def test_the_offline_loop_runs_on_mujoco_and_records_what_the_wheels_did():
     np.testing.assert_allclose(eq12.applied_torque[1:], np.clip(eq12.wheel_torque[:-1], -20, 20))
 
 
-def test_mujoco_is_imported_by_the_mujoco_plant_only():
-    """The one import of mujoco; core and the eq. 12 path never load it."""
+def test_mujoco_is_imported_by_the_mujoco_plants_only():
+    """The MuJoCo plants' modules import mujoco; core and the eq. 12 path never load it."""
     importers = []
     for folder, _, files in os.walk(os.path.join(REPO, 'mobile_robot_control')):
         for name in files:
@@ -345,7 +345,9 @@ def test_mujoco_is_imported_by_the_mujoco_plant_only():
                              node.level == 0 else [])
                     if any(n.split('.')[0] == 'mujoco' for n in names):
                         importers.append(os.path.relpath(path, REPO))
-    assert importers == [os.path.join('mobile_robot_control', 'physics', 'mujoco_plant.py')]
+    physics = os.path.join('mobile_robot_control', 'physics')
+    assert sorted(set(importers)) == [os.path.join(physics, name) for name in (
+        'mujoco_batch.py', 'mujoco_compiled.py', 'mujoco_plant.py')]
 
 
 def test_simulate_takes_the_engine_and_says_a_bad_robot_in_one_line(capsys, tmp_path):

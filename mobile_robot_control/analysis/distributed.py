@@ -7,13 +7,14 @@ Every plant is drawn up front from the seed (:func:`.montecarlo.draw_plants`); a
 hands the whole :class:`~..core.batch.PlantBatch` to :meth:`BatchRunner.simulate`, which cuts
 it into consecutive batches of ``batch_size`` plants (:func:`split`: the same cut for the
 same ``n`` and ``batch_size``, whoever runs it), runs
-:func:`~..core.batch.simulate_batch` on each, and joins the results in the plants' order.
+:func:`~..core.batch.simulate_batch` on each (on the plants' engine, eq. 12 or MuJoCo:
+:func:`~..physics.batch_plant`), and joins the results in the plants' order.
 Each robot of a batch is computed by element-wise numpy operations of its own, so that the
 numbers do not depend on where a batch runs: in this process (``workers=0``), on a
 ``distributed.LocalCluster`` of ``workers`` processes with one thread each (the default: one
-per core; the batch's compiled loop, which shares the robots among every core in this
-process, is given one thread in each worker), or on a running scheduler given by address
-(``tcp://host:8786``), whose workers must have this package installed. A line on stderr
+per core; the batch's compiled loop, and MuJoCo's batch, which share the robots among every
+core in this process, are given one thread in each worker), or on a running scheduler given by
+address (``tcp://host:8786``), whose workers must have this package installed. A line on stderr
 reports each finished batch.
 
 Faults are lines, not hangs. An address where no Dask scheduler answers (nothing listens,
@@ -109,10 +110,16 @@ def split(n, batch_size):
 
 
 def run_one(scenario, duration_s, base, arrays, controller, motor_limit=None):
-    """Run :func:`simulate_batch` on one batch (a worker's task); return its result."""
+    """
+    Run :func:`simulate_batch` on one batch (a worker's task); return its result.
+
+    On the plants' engine (:func:`~..physics.batch_plant`: eq. 12's batch, or MuJoCo's).
+    """
+    from ..physics import batch_plant
     n = len(arrays['mass'])
     return simulate_batch(scenario, duration_s, PlantBatch(base, n, overrides=arrays),
-                          controller=controller, motor_limit=motor_limit)
+                          controller=controller, motor_limit=motor_limit,
+                          plant_factory=batch_plant)
 
 
 def join(parts):

@@ -3,13 +3,18 @@
 """
 Monte Carlo study: N randomly perturbed plants per controller, with the batch simulator.
 
-``montecarlo --n 1000 --seed 1 --out docs/results``
+``montecarlo --n 1000 --seed 1 --out docs/results [--engine mujoco]``
 draws N plants (mass, inertia, viscous and Coulomb friction, constant, sinusoidal and noise
 disturbance: the ranges of :data:`RANGES` scaled to the scenario's nominal model, or those
-of a ``--ranges`` file, :func:`load_ranges`; uniform) from ``numpy.random.default_rng(seed)``,
+of a ``--ranges`` file, :func:`load_ranges`; then the floor's friction coefficient,
+:data:`FLOOR_RANGES`; uniform) from ``numpy.random.default_rng(seed)``,
 runs every controller on the same N plants with
 :func:`~mobile_robot_control.core.batch.simulate_batch` (reference, gains and nominal model
-of the base scenario, ``uncertain.yaml`` by default), and writes into ``--out``:
+of the base scenario, ``uncertain.yaml`` by default) on the physics of ``--engine`` (the
+scenario's, eq12 for every shipped one; ``mujoco``: the MuJoCo robot of each plant's
+parameters, :mod:`~mobile_robot_control.physics.mujoco_batch`, where the floor's friction
+acts; the ``kinematic`` baseline, an ideal velocity plant, is eq. 12's only), and writes into
+``--out``:
 
 * ``montecarlo.md``: the seed and ranges, the distribution of the steady-window errors per
   controller (median, 90th and 99th percentiles, worst case), the paired ratio robust
@@ -50,6 +55,7 @@ from ..core.errors import ParameterError  # noqa: E402
 from ..core.metrics import metrics_of  # noqa: E402
 from ..core.scenario import load_scenario, ScenarioError  # noqa: E402
 from ..core.simulate import simulate  # noqa: E402
+from ..physics import make_plant  # noqa: E402
 
 # plant_simulator parameter -> (low, high) per component, drawn uniformly, for the reference
 # robot of uncertain.yaml (nominal m_o = 50 kg, I_o = 6 kg m^2, Mbar_o = diag(50, 6.5): mass
@@ -64,7 +70,12 @@ RANGES = {
     'disturbance.frequency_hz': ((0.05, 0.5),),
     'disturbance.noise_bound': ((0.0, 5.0), (0.0, 1.0)),
 }
+# the floor under each plant (drawn after the seed, so that the plants' other draws are those
+# of a study without it): from a smooth indoor floor to dry concrete; it acts on the MuJoCo
+# robot's wheel contacts (engine mujoco) and on eq. 12's traction limit, when on
+FLOOR_RANGES = {'floor_friction': ((0.5, 1.0),)}
 UNITS = {
+    'floor_friction': '-',
     'mass': 'kg', 'inertia': 'kg m^2', 'friction.viscous': 'N s/m, N m s',
     'friction.coulomb': 'N, N m', 'disturbance.constant': 'N, N m',
     'disturbance.amplitude': 'N, N m', 'disturbance.frequency_hz': 'Hz',
@@ -155,14 +166,29 @@ def load_ranges(path):
 
 
 def draw_plants(base, n, seed, ranges=None):
-    """Return a :class:`PlantBatch` of ``n`` plants drawn from ``ranges`` with ``seed``."""
+    """
+    Return a :class:`PlantBatch` of ``n`` plants drawn from ``ranges`` with ``seed``.
+
+    In the order of ``ranges`` (default :data:`RANGES`), then each plant's noise seed, then
+    what :data:`FLOOR_RANGES` has that ``ranges`` has not.
+    """
     rng = np.random.default_rng(seed)
     over = {}
-    for name, comps in (ranges or RANGES).items():
-        cols = [rng.uniform(lo, hi, n) for lo, hi in comps]
-        over[name] = cols[0] if len(cols) == 1 else np.column_stack(cols)
+
+    def draw(ranges):
+        for name, comps in ranges.items():
+            cols = [rng.uniform(lo, hi, n) for lo, hi in comps]
+            over[name] = cols[0] if len(cols) == 1 else np.column_stack(cols)
+    ranges = ranges or RANGES
+    draw(ranges)
     over['disturbance.seed'] = rng.integers(0, 2 ** 31 - 1, n)
+    draw({k: v for k, v in FLOOR_RANGES.items() if k not in ranges})
     return PlantBatch(base, n, overrides=over)
+
+
+def drawn(ranges):
+    """Return every range :func:`draw_plants` draws from (``ranges``, then the floor's)."""
+    return {**ranges, **{k: v for k, v in FLOOR_RANGES.items() if k not in ranges}}
 
 
 def log(msg):
@@ -192,7 +218,7 @@ def _yaml_of(values):
     """Return the perturbed parameters as a ROS parameter file section (nested keys)."""
     lines = ['plant_simulator:', '  ros__parameters:']
     group = None
-    for name in list(RANGES) + ['disturbance.seed']:
+    for name in list(RANGES) + ['disturbance.seed'] + list(FLOOR_RANGES):
         v = values[name]
         text = f'[{_double(v[0])}, {_double(v[1])}]' if isinstance(v, list) else \
             (str(v) if isinstance(v, int) else _double(v))
@@ -310,7 +336,8 @@ def extra_section(scenario, path, args, summary, runner):
     """Paired ratios on more scenarios and at other control rates (same seed, same n)."""
     rows = []
     for name in args.extra_scenarios:
-        sc = load_scenario(os.path.join(os.path.dirname(path), f'{name}.yaml'))
+        sc = on_engine(load_scenario(os.path.join(os.path.dirname(path), f'{name}.yaml')),
+                       args.engine)
         plants = draw_plants(sc.values['plant_simulator'], args.n, args.seed,
                              scaled_ranges(sc))
         rows.append((f'`{name}`, 100 Hz' if sc.control_rate_hz == 100.0 else
@@ -341,6 +368,35 @@ def extra_section(scenario, path, args, summary, runner):
                   f"{st['mu_hat_max']:.3g} ({max(c['mu_max']):g}) | {st['diverged']} |")
         summary['extra'][label.replace('`', '')] = st
     return md + ['']
+
+
+def add_engine_option(ap, what):
+    """Add ``--engine`` (``what`` runs on it; default: the scenario's plant engine)."""
+    ap.add_argument('--engine', choices=('eq12', 'mujoco'), default=None,
+                    help=f'{what}: eq12 (the reduced model) or mujoco (the MuJoCo robot of '
+                         'each plant\'s parameters, with floor contacts); default: the '
+                         'scenario\'s engine (eq12 for every shipped one)')
+
+
+def on_engine(scenario, engine):
+    """
+    Return ``scenario`` with its plants on ``engine`` (None: as it is).
+
+    :raises ParameterError: mujoco with a ``model_file`` (the robot is then the file's, whose
+        mass and geometry cannot be drawn per plant), or in mode kinematic.
+    """
+    if engine is None:
+        return scenario
+    scenario = scenario.with_values('plant_simulator', engine=engine)
+    plant = scenario.values['plant_simulator']
+    if engine == 'mujoco':
+        if plant['model_file']:
+            raise ParameterError('model_file', f"{plant['model_file']}: a study draws the "
+                                               'robot\'s parameters per plant; a model file\'s '
+                                               'robot is the file\'s (the generated robot only)')
+        if plant['mode'] != 'dynamic':
+            raise ParameterError('mode', 'the mujoco engine needs mode dynamic')
+    return scenario
 
 
 def add_cluster_options(ap):
@@ -378,8 +434,10 @@ def main(argv=None):
     ap.add_argument('--duration', type=float, default=30.0, help='simulated time [s]')
     ap.add_argument('--scenario', default=None,
                     help='base scenario file (default: config/uncertain.yaml)')
-    ap.add_argument('--controllers', nargs='+', default=list(CONTROLLERS),
-                    choices=CONTROLLERS)
+    ap.add_argument('--controllers', nargs='+', default=None, choices=CONTROLLERS,
+                    help='default: every one (on mujoco every one but kinematic, whose ideal '
+                         'velocity plant is eq. 12\'s)')
+    add_engine_option(ap, 'the plants\' physics')
     ap.add_argument('--out', default=os.path.join('docs', 'results'), help='output folder')
     ap.add_argument('--no-check', action='store_true',
                     help='skip the scalar re-run of the worst case')
@@ -399,6 +457,14 @@ def main(argv=None):
         args.ranges_values = load_ranges(args.ranges) if args.ranges else None
         path = args.scenario or os.path.join(config_dir(), 'uncertain.yaml')
         scenario = load_scenario(path)
+        args.engine = args.engine or scenario.values['plant_simulator']['engine']
+        scenario = on_engine(scenario, args.engine)
+        if args.controllers is None:
+            args.controllers = [c for c in CONTROLLERS
+                                if args.engine == 'eq12' or c != 'kinematic']
+        elif args.engine != 'eq12' and 'kinematic' in args.controllers:
+            raise ParameterError('controllers', 'kinematic drives an ideal velocity plant, '
+                                                f'eq. 12\'s: not the {args.engine} robot')
         with runner:
             return _study(args, path, scenario, runner)
     except (ClusterError, RangesError, ScenarioError, ParameterError) as e:
@@ -412,8 +478,10 @@ def main(argv=None):
 def _study(args, path, scenario, runner):
     ranges = args.ranges_values or scaled_ranges(scenario)
     plants = draw_plants(scenario.values['plant_simulator'], args.n, args.seed, ranges)
+    ranges = drawn(ranges)
     os.makedirs(args.out, exist_ok=True)
-    log(f'{args.n} plants in batches of {args.batch_size} on {runner.describe()}')
+    log(f'{args.n} plants on {args.engine}, in batches of {args.batch_size} on '
+        f'{runner.describe()}')
     results, wall = {}, {}
     for c in args.controllers:
         log(f'{c}: {args.n} plants, {args.duration:g} s')
@@ -428,26 +496,34 @@ def _study(args, path, scenario, runner):
     figure(results, ratio, args.n, args.seed, args.duration,
            os.path.join(args.out, 'montecarlo.png'))
     summary = {'n': args.n, 'seed': args.seed, 'duration_s': args.duration,
-               'scenario': os.path.basename(path), 'ranges': ranges,
+               'scenario': os.path.basename(path), 'ranges': ranges, 'engine': args.engine,
                'controllers': {}}
     rel = os.path.relpath(path) if not os.path.isabs(args.scenario or '') else path
     md = ['# Monte Carlo over perturbed plants', '',
           f'{args.n} plants drawn with `numpy.random.default_rng({args.seed})` (seed '
           f'**{args.seed}**), each controller on the same {args.n} plants, {args.duration:g} s '
           f'simulated (steady window t >= {args.duration / 2:g} s), with the batch simulator '
-          f'(`core.batch.simulate_batch`). Base scenario `{os.path.basename(path)}` '
+          f'(`core.batch.simulate_batch`) on '
+          + ('eq. 12 (`engine: eq12`)' if args.engine == 'eq12' else
+             'MuJoCo (`engine: mujoco`: each plant the MuJoCo robot of its parameters, with '
+             'floor contacts; `physics.mujoco_batch`)')
+          + f'. Base scenario `{os.path.basename(path)}` '
           '(reference, gains, nominal model `m_o = 50 kg, I_o = 6 kg m^2, d_o = 0.1 m`); every '
           'plant has its own noise seed. Written by '
           f'`montecarlo --n {args.n} --seed {args.seed} '
-          f'--duration {args.duration:g} --out {args.out}`'
+          f'--duration {args.duration:g} --out {args.out}'
+          + (f' --engine {args.engine}' if args.engine != 'eq12' else '') + '`'
           + (f' with `--scenario {rel}`' if args.scenario else '') + '.', '',
           '## Ranges (uniform, per plant)', '', '| parameter | unit | range |', '|---|---|---|']
     for name, comps in ranges.items():
         rng_text = ', '.join(f'[{lo:.3g}, {hi:.3g}]' for lo, hi in comps)
         md.append(f'| `{name}` | {UNITS[name]} | {rng_text} |')
-    md += ['', 'Centre of mass offset, wheel radius and axle: as the base scenario. '
-           'The `kinematic` controller drives an ideal velocity plant: it does not see the '
-           'perturbations (its spread is zero; it is the floor of the kinematic law).', '',
+    md += ['', 'Centre of mass offset, wheel radius and axle: as the base scenario; the '
+           'floor\'s friction coefficient acts on the MuJoCo robot\'s wheels (and on eq. 12\'s '
+           'traction limit, when on).'
+           + (' The `kinematic` controller drives an ideal velocity plant: it does not see the '
+              'perturbations (its spread is zero; it is the floor of the kinematic law).'
+              if 'kinematic' in args.controllers else ''), '',
            '## Steady-window errors', '',
            '| controller | metric | median | 90 % | 99 % | worst | diverged | wall time [s] |',
            '|---|---|---|---|---|---|---|---|']
@@ -485,14 +561,14 @@ def _study(args, path, scenario, runner):
                f"{res.metrics['pos_err_rms_steady'][i]:.4g} m"]
         if not args.no_check:
             sc = scenario.with_values('plant_simulator', **vals)
-            m = metrics_of(simulate(sc, args.duration, controller=c))
+            m = metrics_of(simulate(sc, args.duration, controller=c, plant_factory=make_plant))
             checks[c] = m['vel_err_rms_steady']
             md[-1] += (f" (scalar `simulate()` re-run: {m['vel_err_rms_steady']:.4g}, "
                        f"relative difference {abs(m['vel_err_rms_steady'] - v[i]) / v[i]:.1e})")
         md += ['', 'Its parameters (6 digits; exact values in `montecarlo.json`):', '',
                '```yaml', _yaml_of(vals), '```', '']
         summary['controllers'][c]['worst_plant'] = {'index': i, 'values': {
-            k: vals[k] for k in list(RANGES) + ['disturbance.seed']}}
+            k: vals[k] for k in list(RANGES) + ['disturbance.seed'] + list(FLOOR_RANGES)}}
     if args.extra_scenarios or args.rates:
         md += extra_section(scenario, path, args, summary, runner)
     md += ['![Monte Carlo: steady errors per controller and the paired ratio](montecarlo.png)',

@@ -9,7 +9,8 @@ Usage::
          [--trials 40] [--plants 128] [--duration 20] [--seed 1]
          [--holdout 500] [--holdout-seed 1001] [--quantile 95]
          [--metric vel_err_rms_steady] [--max-saturated 0.05] [--torque-limit NM]
-         [--out tuned.yaml] [--report DIR] [--workers N | --no-dask | --scheduler ADDR]
+         [--engine eq12|mujoco] [--out tuned.yaml] [--report DIR]
+         [--workers N | --no-dask | --scheduler ADDR]
 
 The objective, minimised by Optuna's TPE sampler (seeded: the same seed gives the same
 trials and the same result), is
@@ -38,8 +39,12 @@ the scenario's. The scenario's own gains are the first trial. Each trial's value
 to 4 significant digits before they are simulated, so that the file holds what was evaluated.
 
 The result is checked on a held-out set (``--holdout`` plants drawn with ``--holdout-seed``),
-the scenario's gains against the tuned ones: median, 95th percentile and worst case of the
-metric, the applied and the demanded torque peaks, the saturated fraction. ``--out`` gets the
+the scenario's gains against the tuned ones, on the physics of ``--engine``: eq12 (the
+scenario's engine by default: eq12 for every shipped one) or mujoco (each held-out plant the
+MuJoCo robot of its parameters, with floor contacts: what the tuned gains do on a robot that
+is not eq. 12; the trials run on eq. 12, whose batch is the fast one); median, 95th
+percentile and worst case of the metric, the applied and the demanded torque peaks, the
+saturated fraction. ``--out`` gets the
 gains as a ROS parameter file (``/**: ros__parameters:``, to give after the scenario:
 ``--params-file scenario.yaml --params-file tuned.yaml``); ``--report DIR`` writes
 ``tuning.md``, ``tuning.png`` (the optimiser's history, the held-out distributions) and
@@ -59,8 +64,8 @@ import numpy as np
 
 from .distributed import ClusterError, ClusterLost, log
 from .files import UsageError, write_text
-from .montecarlo import add_cluster_options, draw_plants, load_ranges, RangesError, \
-    runner_of, scaled_ranges
+from .montecarlo import add_cluster_options, add_engine_option, draw_plants, load_ranges, \
+    on_engine, RangesError, runner_of, scaled_ranges
 from ..core.errors import ParameterError
 from ..core.scenario import load_scenario, ScenarioError
 from ..paths import config_dir
@@ -293,7 +298,8 @@ def report(args, path, history, best, held, wall, runner, limit):
         f'--plants {args.plants} --duration {args.duration:g} --seed {args.seed} '
         f'--holdout {args.holdout} --holdout-seed {args.holdout_seed} --quantile {q:g} '
         f"--gains {' '.join(args.gains)} --max-saturated {args.max_saturated:g}"
-        + (f' --ranges {args.ranges}' if args.ranges else '') + '`'
+        + (f' --ranges {args.ranges}' if args.ranges else '')
+        + (f' --engine {args.engine}' if args.engine != 'eq12' else '') + '`'
         f' ({wall:.0f} s wall on {runner.describe()}).', '',
         f'Objective: `J = Q{q:g}({args.metric}) * (1 + {SATURATION_WEIGHT:g} * '
         f'max(0, max(saturated fraction) - {args.max_saturated:g}))` over {args.plants} '
@@ -307,8 +313,10 @@ def report(args, path, history, best, held, wall, runner, limit):
         '; the saturated fraction is the share of control instants at which the controller '
         'asked more (in the steady window for J, its largest value over the plants; the '
         'start-up transient, from an initial pose off the reference, saturates with any '
-        'gains). The result, checked on a held-out set of '
-        f'{args.holdout} plants drawn with seed {args.holdout_seed}:', '',
+        'gains). The trials run on eq. 12; the result, checked on a held-out set of '
+        f'{args.holdout} plants drawn with seed {args.holdout_seed}, on '
+        + ('eq. 12:' if args.engine == 'eq12' else
+           'MuJoCo (each plant the MuJoCo robot of its parameters, with floor contacts):'), '',
         f'| gains | median | p{q:g} | worst | applied torque peak [N m] | demanded peak / '
         'limit | saturated, steady: p95 / worst | saturated, whole run: p95 | diverged |',
         '|---|---|---|---|---|---|---|---|---|']
@@ -359,6 +367,7 @@ def _parser():
                     help="the motors' torque limit per wheel [N m] for the saturation "
                          "penalty (default: the controller's wheel_torque_limit, else the "
                          "plant's)")
+    add_engine_option(ap, 'the held-out check')
     ap.add_argument('--out', default='tuned.yaml', help='parameter file of the tuned gains')
     ap.add_argument('--report', default=None,
                     help='folder for tuning.md, tuning.png and tuning.json')
@@ -390,13 +399,16 @@ def run(args):
     """Tune; write the outputs; return the result dict (also what ``tuning.json`` holds)."""
     _check(args)
     path = args.scenario or os.path.join(config_dir(), 'uncertain.yaml')
-    scenario = load_scenario(path)
+    scenario = on_engine(load_scenario(path), 'eq12')   # the trials: eq. 12's fast batch
+    args.engine = args.engine or load_scenario(path).values['plant_simulator']['engine']
+    checked = on_engine(scenario, args.engine)   # the held-out check: the engine asked for
     args.limit = limit = motor_limit(scenario, args.torque_limit)
     ranges = load_ranges(args.ranges) if args.ranges else scaled_ranges(scenario)
     space = search_space(scenario, args.gains)
     base = scenario.values['plant_simulator']
     train = draw_plants(base, args.plants, args.seed, ranges)
-    holdout = draw_plants(base, args.holdout, args.holdout_seed, ranges)
+    holdout = draw_plants(checked.values['plant_simulator'], args.holdout, args.holdout_seed,
+                          ranges)
     runner = runner_of(args)
     t0 = time.perf_counter()
     with runner:
@@ -406,7 +418,7 @@ def run(args):
         best, history = optimise(runner, scenario, train, args, space)
         held = {}
         for name, values in (('scenario', None), ('tuned', best['values'])):
-            sc = scenario if values is None else with_gains(scenario, values)
+            sc = checked if values is None else with_gains(checked, values)
             ev = evaluate(runner, sc, holdout, args.duration, args.metric, args.quantile,
                           f'held-out {name}', limit)
             gains = {'dynamic_controller': {k: sc.values['dynamic_controller'][k]
@@ -430,6 +442,7 @@ def run(args):
               'holdout_seed': args.holdout_seed, 'trials': args.trials, 'plants': args.plants,
               'holdout': args.holdout, 'duration_s': args.duration, 'metric': args.metric,
               'quantile': args.quantile, 'max_saturated': args.max_saturated,
+              'holdout_engine': args.engine,
               'gains': args.gains, 'space': space, 'ranges': ranges, 'motor_limit': limit,
               'best': best, 'history': history, 'wall_s': wall,
               'held_out': {k: {'summary': v['summary'], 'gains': v['gains']}

@@ -33,39 +33,15 @@ import mujoco.batch
 import numpy as np
 
 from . import mujoco_forces as forces
-from .mujoco_plant import _heading_and_rates, MujocoPlant, UNSTABLE
+from .mujoco_plant import MujocoPlant, UNSTABLE
 from ..core.batch import _Noise
 from ..core.errors import ParameterError
-from ..core.model import generalized_force, wheel_torques, wrap_angle
+from ..core.model import generalized_force, wheel_torques
 from ..core.params import plant_config
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 DIVERGED_SPEED = 1e6   # m/s or rad/s, as the scalar plant's
 SLIP_SPEED_FLOOR = 0.1
-_SENSE = []
-
-
-def _sense_kernel():
-    """Return the compiled odometry of N robots (compiled once per process)."""
-    if not _SENSE:
-        import numba
-        heading = numba.njit(_heading_and_rates)
-        wrap = numba.njit(wrap_angle)
-
-        @numba.njit(nogil=True)
-        def sense(qpos, qvel, qa, da, out):
-            """Fill ``out`` (6, N): x, y, yaw, v, w, lateral of each robot's base_link."""
-            for i in range(qpos.shape[0]):
-                c, s, v, w, lateral = heading(qpos[i, qa + 3:qa + 7], qvel[i, da:da + 6])
-                out[0, i] = qpos[i, qa]
-                out[1, i] = qpos[i, qa + 1]
-                out[2, i] = wrap(math.atan2(s, c))
-                out[3, i] = v
-                out[4, i] = w
-                out[5, i] = lateral
-
-        _SENSE.append(sense)
-    return _SENSE[0]
 
 
 def default_threads():
@@ -130,7 +106,8 @@ class MujocoBatchPlant:
         self._efforts = (np.zeros(n), np.zeros(n))
         self._sensed = None
         self._unstable_at_start = self._unstable()
-        self._sense_all = _sense_kernel()
+        from .mujoco_compiled import sense   # loaded by the plants' forces (install)
+        self._sense_all = sense
 
     def _unstable(self):
         """Return each robot's count of unstable steps (MuJoCo reset it) so far."""

@@ -9,8 +9,8 @@ heading and a torque about the vertical on the base, evaluated at the start of e
 step. It is not computed in Python between two ``mj_step`` calls: MuJoCo calls
 ``mjcb_control`` in every ``mj_forward`` (so in every step), after the position and velocity
 stages and before the actuators and the accelerations, and :func:`install` puts there a C
-function compiled by numba (``numba.cfunc``) from the package's own functions:
-:func:`.mujoco_plant.wrench_function` with :func:`~..core.model.dynamics`, and
+function compiled by numba from the package's own functions (:mod:`.mujoco_compiled`):
+:func:`wrench_function` with :func:`~..core.model.dynamics`, and
 :func:`~..core.model.disturbance_at`. One ``mj_step(model, data, n)`` then takes ``n`` steps
 with the forces, and MuJoCo's batch (``mujoco.batch.Batch``, :mod:`.mujoco_batch`) steps N
 robots so, the same function for one robot and for N.
@@ -21,20 +21,16 @@ a mark (:data:`MARK`; a model without the block, or a block not switched on, is 
 where the base is, the robot's friction and disturbance, and, written by the plant before
 each call, the time of the control period, the physics step ``h``, and the noise of up to
 :data:`CHUNK` steps. The callback reads and writes the state through MuJoCo's own
-``mj_getState`` and ``mj_setState`` (through ctypes: no layout of MuJoCo's structs here), and
+``mj_getState`` and ``mj_setState`` (no layout of MuJoCo's structs in this package), and
 computes physics step ``k`` of a call from MuJoCo's time, so that a step outside a plant's
 call (an ``mj_forward``) changes nothing that the next step keeps.
 
-numba and this module are loaded with the first MuJoCo plant; the nodes and the eq. 12 path
-never load them.
+numba (and :mod:`.mujoco_compiled`) is loaded by :func:`install`, with the first MuJoCo
+plant; the nodes and the eq. 12 path never load it.
 """
 
 import ctypes
-import glob
 import math
-import os
-
-import mujoco
 
 CHUNK = 20          # physics steps per call at most (their noise is in the block)
 MARK = 20260120.5   # the block's first number: a block of this package
@@ -44,7 +40,6 @@ AT_C = 14           # 8 numbers: disturbance_params
 AT_T0, AT_H, AT_TIME0, AT_K0, AT_N = range(22, 27)
 AT_NOISE = 27       # 2 * CHUNK numbers: (F, N) noise of each step of the call
 SIZE = AT_NOISE + 2 * CHUNK
-_STATE = mujoco.mjtState
 _INSTALLED = []
 
 
@@ -84,76 +79,10 @@ def add_block(spec):
     return spec
 
 
-def _library():
-    """Return MuJoCo's C library (the one the Python bindings are linked with)."""
-    folder = os.path.dirname(mujoco.__file__)
-    found = sorted(glob.glob(os.path.join(folder, 'libmujoco.so*'))
-                   + glob.glob(os.path.join(folder, 'libmujoco*.dylib'))
-                   + glob.glob(os.path.join(folder, 'mujoco.dll')))
-    if not found:
-        raise ImportError(f'no MuJoCo C library in {folder}')
-    return ctypes.CDLL(found[0])
-
-
-def _compile(lib):
-    """Return the compiled callback (a ``numba.cfunc``) over ``lib``'s state functions."""
-    import numba
-    import numpy as np
-    from numba import types
-    from ..core.model import disturbance_at, dynamics
-
-    size = lib.mj_stateSize
-    size.argtypes, size.restype = [ctypes.c_size_t, ctypes.c_int], ctypes.c_int
-    get = lib.mj_getState
-    get.argtypes, get.restype = [ctypes.c_size_t] * 3 + [ctypes.c_int], None
-    put = lib.mj_setState
-    put.argtypes, put.restype = [ctypes.c_size_t] * 3 + [ctypes.c_int], None
-    userdata, qpos, qvel = (int(_STATE.mjSTATE_USERDATA), int(_STATE.mjSTATE_QPOS),
-                            int(_STATE.mjSTATE_QVEL))
-    clock, xfrc = int(_STATE.mjSTATE_TIME), int(_STATE.mjSTATE_XFRC_APPLIED)
-    wrench = numba.njit(wrench_function(numba.njit(dynamics)))
-    disturbance = numba.njit(disturbance_at)
-
-    @numba.cfunc(types.void(types.uintp, types.uintp))
-    def control(m, d):
-        nu = size(m, userdata)
-        if nu < SIZE:
-            return
-        nq, nv, nx = size(m, qpos), size(m, qvel), size(m, xfrc)
-        # one copy of what the step reads: time, qpos, qvel, xfrc_applied, userdata
-        state = np.empty(1 + nq + nv + nx + nu)
-        get(m, d, state.ctypes.data, clock | qpos | qvel | xfrc | userdata)
-        b = 1 + nq + nv + nx + nu - SIZE
-        if state[b + AT_MARK] != MARK or state[b + AT_ON] != 1.0:
-            return
-        h = state[b + AT_H]
-        k = int(math.floor((state[0] - state[b + AT_TIME0]) / h + 0.5))
-        k = min(max(k, 0), int(state[b + AT_N]) - 1)
-        c = b + AT_C
-        fd, nd = disturbance((state[c], state[c + 1], state[c + 2], state[c + 3],
-                              state[c + 4], state[c + 5], state[c + 6], state[c + 7]),
-                             state[b + AT_T0] + (state[b + AT_K0] + k) * h)
-        u = b + AT_UNIT
-        qa, da = 1 + int(state[b + AT_QPOS]), 1 + nq + int(state[b + AT_DOF])
-        fx, fy, tz = wrench(state[qa + 3:qa + 7], state[da:da + 6],
-                            (state[u], state[u + 1], state[u + 2], state[u + 3], state[u + 4],
-                             state[u + 5], state[u + 6], state[u + 7]),
-                            state[b + AT_FRICTION] != 0.0, fd, nd,
-                            state[b + AT_NOISE + 2 * k], state[b + AT_NOISE + 2 * k + 1])
-        x = 1 + nq + nv
-        body = x + 6 * int(state[b + AT_BODY])
-        state[body] = fx
-        state[body + 1] = fy
-        state[body + 5] = tz
-        put(m, d, state[x:x + nx].ctypes.data, xfrc)
-
-    return control
-
-
 def install():
-    """Compile the callback and make it MuJoCo's ``mjcb_control`` (once per process)."""
+    """Make the compiled callback MuJoCo's ``mjcb_control`` (once per process)."""
     if not _INSTALLED:
-        lib = _library()
-        control = _compile(lib)
-        ctypes.c_void_p.in_dll(lib, 'mjcb_control').value = control.address
-        _INSTALLED.append((lib, control))   # kept alive: MuJoCo calls it from now on
+        from . import mujoco_compiled
+        lib = mujoco_compiled.library()
+        ctypes.c_void_p.in_dll(lib, 'mjcb_control').value = mujoco_compiled.control.address
+        _INSTALLED.append(lib)

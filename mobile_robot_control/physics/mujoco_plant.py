@@ -3,7 +3,8 @@
 """
 A MuJoCo robot as the plant: the interface of :class:`~..core.model.Plant`, real contacts.
 
-The only module of the package that imports ``mujoco``. The robot is the MJCF made from the
+With :mod:`.mujoco_compiled` and :mod:`.mujoco_batch`, the only modules of the
+package that import ``mujoco``. The robot is the MJCF made from the
 parameters (:mod:`.mjcf`) or the user's own file (``model_file``). Where eq. 12 puts the
 input ``taubar = (F, N)`` straight into the reduced dynamics, here it becomes the two wheel
 torques ``tau = Bbar^-1 taubar`` with the robot's true ``r`` and ``R`` (eq. 12's ``Bbar``),
@@ -14,6 +15,10 @@ about the vertical on the base (``xfrc_applied``): the friction ``Fbar(v)`` (vis
 smooth Coulomb, per channel) and the disturbance ``taubar_d(t)``, both with the functions of
 :mod:`~..core.model`, evaluated at the start of every physics step, and the bounded noise
 drawn from the same seeded stream as the eq. 12 plant draws it (one pair per physics step).
+They are computed inside MuJoCo's step, by a compiled control callback that reads them from
+the robot's ``userdata`` (:mod:`.mujoco_forces`): ``mj_step(model, data, n)`` takes a control
+period's steps at once, with no Python between them, as the batch of N robots does
+(:mod:`.mujoco_batch`).
 
 The odometry is the body's true motion: ``base_link``'s position and yaw, its forward speed
 ``v`` and yaw rate ``w``; :meth:`MujocoPlant.slip` says how far that is from rolling
