@@ -29,6 +29,16 @@ def test_message_round_trip_in_the_joint_order(order):
     assert iface.wrong_length(msg) is None
 
 
+@pytest.mark.parametrize('order', [WHEELS, WHEELS[::-1]])
+def test_the_published_bytes_are_the_message(order):
+    """What the controller publishes (CDR bytes) reads back as :meth:`message`, field for field."""
+    from rclpy.serialization import deserialize_message
+    iface = _interface(order)
+    data = iface.message_bytes(4.0, -2.0, 1_230_000_000)
+    assert deserialize_message(data, Float64MultiArray) == iface.message(4.0, -2.0,
+                                                                         1_230_000_000)
+
+
 def test_commands_of_other_publishers_have_no_stamp():
     assert effort_stamp_ns(Float64MultiArray(data=[1.0, 2.0])) is None
     for label in ('joints', f'{STAMP_LABEL}soon', f'{STAMP_LABEL}-5'):

@@ -277,3 +277,21 @@ class Writers:
 def clock_bytes(stamp_ns):
     """Return the CDR bytes of a ``rosgraph_msgs/Clock`` at ``stamp_ns``."""
     return _LE + _STAMP[True].pack(*divmod(int(stamp_ns), NS_PER_S))
+
+
+def float64_multi_array_bytes(label, data):
+    """
+    Return the CDR bytes of a ``std_msgs/Float64MultiArray`` of ``data`` (doubles).
+
+    Its layout has one dimension, ``label``, of the size and stride of ``data``, and
+    ``data_offset`` 0: what a ``JointGroupEffortController`` takes (``nodes/effort.py``).
+    """
+    n = len(data)
+    buf = bytearray(_LE + _U32[True].pack(1))
+    buf += _string_bytes(len(buf), label)
+    buf += b'\x00' * (_pad(len(buf), 4) - len(buf))
+    buf += struct.pack('<III', n, n, 0) + _U32[True].pack(n)   # size, stride, offset; count
+    if n:
+        buf += b'\x00' * (_pad(len(buf), 8) - len(buf))
+        buf += struct.pack(f'<{n}d', *data)
+    return bytes(buf)

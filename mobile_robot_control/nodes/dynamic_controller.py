@@ -479,7 +479,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                 t_ns, (float(wrench[0]), 0.0, 0.0, 0.0, 0.0, float(wrench[1]))))
         if self.pub_effort is not None:
             nominal = self.controller.config.nominal
-            self.pub_effort.publish(self.effort.message(*wheel_torques(
+            self.pub_effort.publish(self.effort.message_bytes(*wheel_torques(
                 float(wrench[0]), float(wrench[1]), nominal.wheel_radius,
                 nominal.half_axle_length), t_ns))
         if measure:  # real time: odometry stamp -> wrench publish

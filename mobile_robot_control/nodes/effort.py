@@ -23,6 +23,7 @@ from rclpy.validate_topic_name import validate_topic_name
 from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
 
 from .inputs import MAX_WRENCH
+from ..bag.cdr import float64_multi_array_bytes
 from ..core.errors import ParameterError
 from ..core.wheels import efforts_in_order, joint_permutation, wheel_torques_from_efforts
 from ..text import one_line
@@ -64,6 +65,11 @@ class EffortInterface:
         dim = MultiArrayDimension(label=f'{STAMP_LABEL}{int(t_ns)}', size=n, stride=n)
         return Float64MultiArray(layout=MultiArrayLayout(dim=[dim]),
                                  data=efforts_in_order(tau_right, tau_left, self.permutation))
+
+    def message_bytes(self, tau_right, tau_left, t_ns):
+        """Return :meth:`message` as its CDR bytes (what the controller publishes)."""
+        return float64_multi_array_bytes(
+            f'{STAMP_LABEL}{int(t_ns)}', efforts_in_order(tau_right, tau_left, self.permutation))
 
     def groups(self, msg):
         """Return the numbers of ``msg`` to check, with their magnitude limit (DropCounter)."""

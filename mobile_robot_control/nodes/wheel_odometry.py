@@ -14,7 +14,10 @@ transform on ``/tf``. The integration (exact arc, trapezoid of the wheel speeds 
 change of the wheel angles) is :class:`~mobile_robot_control.core.wheels.WheelOdometry`.
 
 A repeated stamp (a lockstep plant re-sent its state) is answered with the same odometry,
-without integrating again.
+without integrating again. The joint state is read from its CDR bytes and the odometry
+written as bytes into a template of its frames (``bag/cdr.py``): at a ros2_control rate
+(500 Hz, 1 kHz) building message objects was most of this node's cost per step
+(benchmarks/RESULTS.md, the effort chain).
 """
 
 import sys
@@ -22,7 +25,8 @@ import sys
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from .conversions import fill_odom, stamp_ns
+from ..bag.cdr import joint_state_from_cdr, OdometryWriter, Writers
+from ..core.frames import yaw_to_quaternion
 from .executor import run
 from .loop_node import LoopNode
 from .parameters import ParamBinding
@@ -49,9 +53,11 @@ class WheelOdometryNode(LoopNode):
         self.wheel_joints = list(values['wheel_joints'])
         self.published = 0
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
+        self._writers = Writers(OdometryWriter)
         self.tf_publisher = TfPublisher(self, values['publish_tf'])
+        # raw: the numbers read from the CDR bytes, no message objects (bag/cdr.py)
         self.create_subscription(JointState, 'joint_states', self._on_joints,
-                                 input_qos(self.lockstep))
+                                 input_qos(self.lockstep), raw=True)
         self.diagnostics.status = lambda: {'odometry_updates': self.odometry.samples,
                                            'published': self.published,
                                            'tf': self.tf_publisher.active}
@@ -61,8 +67,11 @@ class WheelOdometryNode(LoopNode):
         od.r, od.half_axle = values['wheel_radius'], values['half_axle_length']
         od.position_feedback = values['position_feedback']
 
-    def _on_joints(self, msg):
+    def _on_joints(self, data):
         topic = 'joint_states'
+        msg = self.read_cdr(topic, joint_state_from_cdr, data)
+        if msg is None:
+            return
         try:
             idx = [list(msg.name).index(j) for j in self.wheel_joints]
         except ValueError:
@@ -79,24 +88,23 @@ class WheelOdometryNode(LoopNode):
         groups = [(speeds, MAX_WHEEL_SPEED)]
         if angles is not None:
             groups.append((angles, MAX_WHEEL_ANGLE))
-        if not self.drops.accept(topic, msg.header, groups, realtime=not self.lockstep):
+        if not self.drops.accept_stamped(topic, msg.stamp_ns, msg.frame_id, groups,
+                                         realtime=not self.lockstep):
             return
-        stamp = stamp_ns(msg.header.stamp)
-        self.odometry.update(stamp, speeds, angles)
-        self._publish(msg.header.stamp)
+        self.odometry.update(msg.stamp_ns, speeds, angles)
+        self._publish(msg.stamp_ns)
 
     def _publish(self, stamp):
         values = self.params.values
-        pose, twist = self.odometry.pose, self.odometry.twist
+        (x, y, yaw), (v, w) = self.odometry.pose, self.odometry.twist
         world, base = values['world_frame_id'], values['base_frame_id']
-        msg = fill_odom(Odometry(), stamp, pose, twist, world, base)
-        for i, c in enumerate(values['pose_covariance_diag']):
-            msg.pose.covariance[7 * i] = float(c)
-        for i, c in enumerate(values['twist_covariance_diag']):
-            msg.twist.covariance[7 * i] = float(c)
-        self.pub_odom.publish(msg)
+        writer = self._writers.get(world, base, tuple(values['pose_covariance_diag']),
+                                   tuple(values['twist_covariance_diag']))
+        pose = (float(x), float(y), 0.0, *yaw_to_quaternion(yaw))
+        self.pub_odom.publish(writer.pack(stamp, pose, (float(v), 0.0, 0.0, 0.0, 0.0,
+                                                        float(w))))
         self.published += 1
-        self.tf_publisher.publish(msg)
+        self.tf_publisher.publish_pose(stamp, world, base, pose)
 
 
 def main(args=None):

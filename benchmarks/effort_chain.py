@@ -1,0 +1,55 @@
+# Copyright 2026 mobile_robot_control contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The controller side of a ros2_control robot in one process: the effort chain composed.
+
+``effort_chain.py --ros-args --params-file config/ros2_control/robot.yaml [-p ...]``:
+reference_cart, kinematic_commander, dynamic_controller and wheel_odometry on one executor
+(the file's ``executor``, the EventsExecutor by default), as a robot's bring-up composes
+them: ``joint_states`` -> wheel_odometry -> ``odom`` -> commander -> ``cmd_vel`` ->
+controller -> ``effort_controller/commands``. Runs until SIGINT or SIGTERM.
+"""
+
+import signal
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.signals import SignalHandlerOptions
+
+from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
+from mobile_robot_control.nodes.executor import executor_kind, make_executor, set_priority
+from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
+from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
+from mobile_robot_control.nodes.wheel_odometry import WheelOdometryNode
+
+
+def main():
+    """Compose the four nodes on one executor and spin until stopped."""
+    signal.signal(signal.SIGTERM, signal.default_int_handler)   # SIGTERM ends it as SIGINT
+    rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    nodes = []
+    executor = None
+    try:
+        nodes = [ReferenceCartNode(), KinematicCommanderNode(), DynamicControllerNode(),
+                 WheelOdometryNode()]
+        executor = make_executor(executor_kind(nodes[0]))
+        for node in nodes:
+            executor.add_node(node)
+        executor.spin_once(timeout_sec=0.0)
+        set_priority(nodes[0])
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
