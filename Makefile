@@ -51,9 +51,11 @@ test-fast: $(PKG_STAMP)
 demo: $(PKG_STAMP)
 	$(VENV)/bin/demo
 
+# one run writes benchmarks/RESULTS.md whole (<= 20 min on 2 cores); FULL=1 adds the long
+# runs (Dask over 100,000 plants: about 70 min more) and the rows without a goal
 bench: $(PKG_STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r benchmarks/requirements.txt
-	$(PY) benchmarks/run_all.py
+	$(PY) benchmarks/run_all.py $(if $(FULL),--full)
 
 # the generated page of parameter tables (test_readme.py fails when it is out of date)
 docs: $(PKG_STAMP)

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-(e) Monte Carlo on Dask distributed: plants per second on one process, one and two workers.
+Monte Carlo on Dask distributed: plants per second on one process, one and two workers.
 
 The Monte Carlo's plants (``montecarlo.draw_plants``: uncertain.yaml's ranges, seed 1) are
 run with the robust adaptive controller, ``--duration`` seconds each, in batches of
@@ -10,13 +10,13 @@ process, then on a ``LocalCluster`` of one and of two single-thread worker proce
 cluster is started before its clock starts (its start-up time is given apart). The table
 gives the wall time, plants per second, the scaling ratio two workers / one worker, and
 whether every metric of every plant equals the single-process run's (the largest absolute
-difference). Markdown on stdout, progress on stderr; other arguments (``--repeats``, given
-by run_all.py to every script) are ignored: each configuration runs once (a run is long).
+difference). Markdown on stdout, progress on stderr; each configuration runs once.
 
-The default, 10,000 plants of 30 s (3e8 robot-steps per configuration), takes some 10 min
-on the 2-core machine; ``--n 100000 --batch-size 10000 --side-by-side`` is issue 13's size
+The default (``make bench``), 2,000 plants of 30 s in batches of 500 (6e7 robot-steps per
+configuration), takes about a minute on the 2-core machine; ``--full`` (``make bench
+FULL=1``) is issue 13's size, 100,000 plants in batches of 10,000 with ``--side-by-side``
 (70 min here: 45 for the single process beside one worker, 25 for two workers). The section
-says which size ran.
+says which size ran. Goals: the same numbers everywhere, bit for bit.
 """
 
 import argparse
@@ -31,7 +31,9 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
+sys.path.insert(0, HERE)
 
+from run_all import write_goals  # noqa: E402
 from mobile_robot_control.analysis.distributed import BatchRunner  # noqa: E402
 from mobile_robot_control.analysis.montecarlo import draw_plants, scaled_ranges  # noqa: E402
 from mobile_robot_control.core.scenario import load_scenario  # noqa: E402
@@ -86,15 +88,20 @@ def largest_difference(a, b):
 def main(argv=None):
     """Run the three configurations; print the markdown section."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    ap.add_argument('--n', type=int, default=10_000, help='plants')
+    ap.add_argument('--n', type=int, default=2_000, help='plants')
     ap.add_argument('--duration', type=float, default=30.0, help='simulated time [s]')
-    ap.add_argument('--batch-size', type=int, default=1000, help='plants per batch')
+    ap.add_argument('--batch-size', type=int, default=500, help='plants per batch')
     ap.add_argument('--seed', type=int, default=1)
     ap.add_argument('--side-by-side', action='store_true',
                     help='run the single-process study in a child process at the same time '
                          'as the one-worker cluster (each on one of two cores), then two '
                          'workers alone')
+    ap.add_argument('--full', action='store_true',
+                    help='100,000 plants in batches of 10,000, side by side')
+    ap.add_argument('--goals', default=None, help='append the goals met/missed (JSON lines)')
     args, _ = ap.parse_known_args(argv)
+    if args.full:
+        args.n, args.batch_size, args.side_by_side = 100_000, 10_000, True
     scenario, plants = _study(args.n, args.seed)
     load_before = _load()
     rows = {}
@@ -117,7 +124,7 @@ def main(argv=None):
     base = rows[0][0]
     steps = args.n * args.duration * scenario.values['plant_simulator']['physics_rate_hz']
     lines = [
-        '## (e) Monte Carlo on Dask distributed', '',
+        '## Monte Carlo on Dask distributed (eq. 12)', '',
         f'{args.n:,} plants of the Monte Carlo (uncertain.yaml\'s ranges, seed {args.seed}), '
         f'{args.duration:g} s each with the robust adaptive controller '
         f'({steps:.3g} robot-steps), in batches of {args.batch_size} '
@@ -130,10 +137,12 @@ def main(argv=None):
         '| run | wall time [s] | plants per second | speed-up over 1 worker | cluster start-up '
         '[s] | largest difference from the single-process run |',
         '|---|---|---|---|---|---|']
-    for workers, label in ((0, 'single process (no Dask)'), (1, 'Dask, 1 worker'),
-                           (2, 'Dask, 2 workers')):
+    same = True
+    for workers, label in ((0, 'single process (no Dask; the compiled loop on every core)'),
+                           (1, 'Dask, 1 worker'), (2, 'Dask, 2 workers')):
         res, wall, start = rows[workers]
         diff = largest_difference(base, res)
+        same &= diff == 0.0
         speed = '-' if workers == 0 else f'{rows[1][1] / wall:.2f}x'
         start_text = '-' if workers == 0 else f'{start:.1f}'
         diff_text = '0 (bit for bit)' if diff == 0.0 else f'{diff:.1e}'
@@ -143,6 +152,8 @@ def main(argv=None):
     lines += ['', f'Scaling ratio two workers / one worker: **{ratio:.2f}** (ideal 2 on the 2 '
               'cores; what the other work on the machine takes comes off it).', '']
     print('\n'.join(lines))
+    write_goals(args.goals, 'Dask', [('Monte Carlo on 1 and 2 Dask workers = in one process, '
+                                      'bit for bit', same)])
     return 0
 
 

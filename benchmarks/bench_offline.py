@@ -1,53 +1,135 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Offline benchmarks (issue 5, item 5): our simulate() against peers, and the batch's cost.
+Offline: the closed loop against its peers and a baseline, and the batch's cost per robot-step.
 
-(a) The uncertain scenario, 30 s, physics RK4 at 1 kHz, control at 100 Hz, the robust
-adaptive controller. Peers (``peers.py``): the same loop with the plant integrated by
-``control.input_output_response`` (a ``control.nlsys`` plant, a discrete ``control.nlsys``
-controller stepped once per period) or by ``scipy.integrate.solve_ivp``, both RK45 at
-``rtol = 1e-6, atol = 1e-9``. A peer's result counts only if its trajectory stays within
-1e-4 m / 1e-4 rad / 1e-3 (m/s, rad/s) of ours at every control instant. Goals: >= 10x
-faster than python-control, >= 3x faster than scipy.
+(a) ``simulate()`` of the uncertain scenario (its file as shipped: motor limit, per-channel
+robust weighting, the command envelope in the loop), 30 s, physics RK4 at 1 kHz, control at
+100 Hz, robust adaptive. Peers (``peers.py``): the same loop (the same controller, envelope
+included) with the plant integrated by ``control.input_output_response`` or by
+``scipy.integrate.solve_ivp`` per control period, RK45 at ``peers.RTOL``/``peers.ATOL``; a
+peer's time counts only if its trajectory stays within ``peers.POSE_TOL``/``TWIST_TOL`` of
+ours. Baseline: the same study on the tree of ``--baseline`` (``git archive``, before the
+equations were written once; its own uncertain.yaml, which had no envelope). Goals: >= 10x
+faster than python-control, >= 3x faster than scipy, within 10 % of the baseline.
 
-(b) :func:`~mobile_robot_control.core.batch.simulate_batch` on the uncertain scenario with
-N randomly perturbed plants (each with its own noise seed), N = 1, 100, 10,000.
-A *robot-step* is one physics RK4 step of one robot (1 ms of simulated time at 1 kHz); a
-control period (10 ms) is 10 robot-steps plus one controller evaluation, and its cost is
-included. Goal: < 0.5 us per robot-step at N = 10,000.
+(b) :func:`~mobile_robot_control.core.batch.simulate_batch` of the uncertain scenario with N
+perturbed plants (each its own mass, inertia, friction and noise seed), N = 1, 100, 10,000,
+and the baseline's at N = 10,000. A robot-step is one physics RK4 step of one robot (1 ms);
+a control period is 10 robot-steps plus one controller evaluation, included. Goal: < 0.3 us
+per robot-step at N = 10,000.
 
-Wall times are the median of ``--repeats`` runs, measured side by side in one process.
-Writes a markdown section to stdout (``run_all.py`` collects it); progress goes to stderr.
+Ours and the baseline run in fresh processes (``--processes`` each, alternating), each the
+best of three calls: on this shared machine interference only adds time, so the fastest
+process is the figure (the median is given beside it). The peers, 50-150 times slower, run
+once each in this process (``--full``: ``--repeats`` times, and the peers at our own
+accuracy). Markdown on stdout, progress on stderr.
 """
 
 import argparse
 import cProfile
 import io
+import json
 import os
 import pstats
 import statistics
+import subprocess
 import sys
+import tarfile
+import tempfile
 import time
 
-import numpy as np
-
 HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 
 import peers  # noqa: E402  (benchmarks/ is not a package)
-from mobile_robot_control.core.batch import PlantBatch, simulate_batch  # noqa: E402
+from run_all import write_goals  # noqa: E402
 from mobile_robot_control.core.scenario import load_scenario  # noqa: E402
 
-CONFIG = os.path.join(os.path.dirname(HERE), 'config')
-GOAL_PC = 10.0
-GOAL_SCIPY = 3.0
-GOAL_BATCH_US = 0.5
+CONFIG = os.path.join(REPO, 'config')
+BASELINE = 'c6213c6'
+GOAL_PC, GOAL_SCIPY, GOAL_BASELINE = 10.0, 3.0, 1.10
+GOAL_BATCH_US = 0.3
+
+# runs in a fresh process on one tree (PYTHONPATH); prints one JSON line
+SNIPPET = r'''
+import json, sys, time
+import numpy as np
+from mobile_robot_control.core.scenario import load_scenario
+from mobile_robot_control.core.simulate import simulate
+from mobile_robot_control.core.batch import PlantBatch, simulate_batch
+sc = load_scenario(sys.argv[1])
+if sys.argv[2] == 'a':
+    best = float('inf')
+    for _ in range(3):  # the best of three in this process
+        t0 = time.perf_counter()
+        simulate(sc, 30.0)
+        best = min(best, time.perf_counter() - t0)
+    print(json.dumps({'s': best}))
+else:
+    n, duration = int(sys.argv[3]), float(sys.argv[4])
+    rng = np.random.default_rng(1)
+    plants = PlantBatch(sc.values['plant_simulator'], n, mass=rng.uniform(50.0, 100.0, n),
+                        inertia=rng.uniform(6.0, 12.0, n),
+                        friction__viscous=rng.uniform(0.0, 10.0, (n, 2)),
+                        disturbance__seed=np.arange(n))
+    threads = 1
+    try:   # loading the compiled loop (numba's import, its cache) is not the batch's work
+        import mobile_robot_control.core.kernels as kernels
+        import numba
+        if getattr(kernels.integrate_batch, 'targetoptions', {}).get('parallel'):
+            threads = numba.get_num_threads()
+        simulate_batch(sc, 0.02, PlantBatch(sc.values['plant_simulator'], 2))
+    except ImportError:   # a tree from before the compiled loop
+        pass
+    best = float('inf')
+    for _ in range(3):
+        t0 = time.perf_counter()
+        res = simulate_batch(sc, duration, plants)
+        best = min(best, time.perf_counter() - t0)
+    assert not res.diverged.any()
+    print(json.dumps({'s': best, 'us': best / (n * round(duration * 1000.0)) * 1e6,
+                      'threads': threads}))
+'''
 
 
 def log(msg):
     """Print a progress line on stderr."""
     print(msg, file=sys.stderr, flush=True)
+
+
+def extract(rev, dest):
+    """Extract the package and config of commit ``rev`` into ``dest``; return ``dest``."""
+    archive = subprocess.run(['git', '-C', REPO, 'archive', rev, 'mobile_robot_control',
+                              'config'], check=True, capture_output=True).stdout
+    path = os.path.join(dest, 'tree.tar')
+    with open(path, 'wb') as f:
+        f.write(archive)
+    with tarfile.open(path) as tar:
+        tar.extractall(dest, filter='data')
+    os.remove(path)
+    return dest
+
+
+def fresh(tree, args):
+    """Run the snippet in a fresh process on ``tree`` (its own uncertain.yaml); return JSON."""
+    env = dict(os.environ, PYTHONPATH=tree)
+    scenario = os.path.join(tree, 'config', 'uncertain.yaml')
+    out = subprocess.run([sys.executable, '-c', SNIPPET, scenario] + [str(a) for a in args],
+                         check=True, capture_output=True, text=True, env=env,
+                         cwd=tree).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def side_by_side(trees, args, processes, label, key='s'):
+    """Run every tree ``processes`` times, alternating; return ``{name: [values]}``."""
+    out = {name: [] for name in trees}
+    for i in range(processes):
+        for name, tree in trees.items():
+            out[name].append(fresh(tree, args)[key])
+            log(f'  {label} {name} process {i + 1}/{processes}: {out[name][-1]:.3f}')
+    return out
 
 
 def timed(fn, repeats, label):
@@ -61,14 +143,13 @@ def timed(fn, repeats, label):
     return statistics.median(times), out
 
 
-def profile_top(fn, n=10):
+def profile_top(fn, n=8):
     """Return the ``n`` most expensive functions (own time) of one ``fn()`` as markdown."""
     prof = cProfile.Profile()
     prof.enable()
     fn()
     prof.disable()
-    buf = io.StringIO()
-    stats = pstats.Stats(prof, stream=buf)
+    stats = pstats.Stats(prof, stream=io.StringIO())
     total = sum(v[2] for v in stats.stats.values())
     rows = sorted(stats.stats.items(), key=lambda kv: kv[1][2], reverse=True)[:n]
     lines = ['| function | calls | own time [s] | share |', '|---|---|---|---|']
@@ -78,166 +159,144 @@ def profile_top(fn, n=10):
     return '\n'.join(lines)
 
 
-def bench_peers(duration, repeats):
+def _met(ok):
+    return '**met**' if ok else '**missed**'
+
+
+def part_a(trees, args, goals):
     """Part (a): return markdown."""
     scenario = load_scenario(os.path.join(CONFIG, 'uncertain.yaml'))
-    log(f'(a) uncertain scenario, {duration:g} s, robust_adaptive')
-    t_ours, ref = timed(lambda: peers.ours(scenario, duration), repeats, 'ours (simulate)')
-    # Our own discretisation error, without the noise (whose process depends on the rate).
-    quiet = scenario.with_values('plant_simulator', **{'disturbance.noise_bound': [0.0, 0.0]})
-    own_err = peers.deviation(peers.ours(quiet, duration), peers.ours(
-        quiet.with_values('plant_simulator', physics_rate_hz=8000.0), duration))
-    rows, notes, missed = [], [], []
-    runs = [('python-control (`input_output_response` per period)', 'pc',
-             lambda: peers.run_python_control(scenario, duration), GOAL_PC),
+    log('(a) simulate(), uncertain, 30 s: this tree and the baseline, fresh processes')
+    a = side_by_side(trees, ['a'], args.processes, '(a)')
+    ours, base = min(a['current']), min(a['baseline'])
+    med = {k: statistics.median(v) for k, v in a.items()}
+    ref = peers.ours(scenario, args.duration)
+    own_err = peers.deviation(ref, peers.ours(scenario.with_values(
+        'plant_simulator', physics_rate_hz=8000.0), args.duration))
+    ratio = ours / base
+    goals.append(('offline loop within 10 % of the baseline', ratio <= GOAL_BASELINE))
+    rows = [f'| ours (`core.simulate.simulate`) | {ours:.3f} ({med["current"]:.3f}) | 1x | | '
+            '- | |',
+            f'| baseline `{args.baseline}` (its own uncertain.yaml, no envelope then) | '
+            f'{base:.3f} ({med["baseline"]:.3f}) | {base / ours:.2f}x | ours <= '
+            f'{GOAL_BASELINE:.2f}x its time | - | {_met(ratio <= GOAL_BASELINE)} '
+            f'({ratio:.2f}x) |']
+    repeats = args.repeats if args.full else 1
+    for label, key, fn, goal in (
+            ('python-control (`input_output_response` per period)', 'python-control',
+             lambda: peers.run_python_control(scenario, args.duration), GOAL_PC),
             ('scipy (`solve_ivp` per period)', 'scipy',
-             lambda: peers.run_scipy(scenario, duration), GOAL_SCIPY)]
-    for label, key, fn, goal in runs:
-        t_peer, res = timed(fn, repeats, key)
+             lambda: peers.run_scipy(scenario, args.duration), GOAL_SCIPY)):
+        t, res = timed(fn, repeats, key)
         dev = peers.deviation(ref, res)
-        ok = peers.agrees(dev)
-        speedup = t_peer / t_ours
-        met = ok and speedup >= goal
-        rows.append(f'| {label} | {t_peer:.3f} | {speedup:.1f}x | >= {goal:g}x | '
-                    f'{dev[0]:.1e} / {dev[1]:.1e} / {dev[2]:.1e} | '
-                    f"{'yes' if ok else 'NO'} | {'met' if met else 'MISSED'} |")
-        if not met:
-            missed.append((label, speedup, goal, ok))
-    short = duration / 3.0
-    log(f'  scipy at rtol 1e-9, atol 1e-12 (our own accuracy), {short:g} s')
-    t_short, ref_short = timed(lambda: peers.ours(scenario, short), repeats, 'ours, short')
-    t_tight, res = timed(lambda: peers.run_scipy(scenario, short, 1e-9, 1e-12), 1,
-                         'scipy tight')
-    dev = peers.deviation(ref_short, res)
-    notes.append(f'- At `rtol = 1e-9, atol = 1e-12` scipy reaches our own accuracy (its '
-                 f'deviation from us: {dev[0]:.1e} m; {short:g} s simulated) in '
-                 f'{t_tight:.2f} s, {t_tight / t_short:.0f}x our time for the same run.')
-    log('  without the noise: ours and scipy')
-    t_q, ref_q = timed(lambda: peers.ours(quiet, duration), repeats, 'ours, no noise')
-    t_qs, res = timed(lambda: peers.run_scipy(quiet, duration), repeats, 'scipy, no noise')
-    dev = peers.deviation(ref_q, res)
-    notes.append(f'- Without the noise (`disturbance.noise_bound: [0, 0]`, same tolerances) '
-                 f'scipy takes {t_qs:.3f} s against our {t_q:.3f} s ({t_qs / t_q:.1f}x; '
-                 f'deviation {dev[0]:.1e} m): its RK45 then takes steps longer than our '
-                 f'1 ms. The 1 kHz noise (a jump every step) is what makes it slow.')
-    if t_qs / t_q < GOAL_SCIPY:
-        notes.append(f'  On this noise-free variant (not the benchmark\'s scenario) the '
-                     f'{GOAL_SCIPY:g}x margin over scipy would be missed by '
-                     f'{GOAL_SCIPY * t_q / t_qs:.2f}x. What limits us there is the '
-                     f'interpreted RK4 (fixed 1 ms steps, 4 stages of scalar Python '
-                     f'arithmetic) against scipy\'s longer adaptive steps; profile of our run '
-                     f'(own time):\n\n' + profile_top(lambda: peers.ours(quiet, duration), 8))
-    out = [
-        '## (a) Offline closed loop: ours against python-control and scipy',
-        '',
-        f'Uncertain scenario (`config/uncertain.yaml`: +30 % mass and inertia, friction, '
-        f'sinusoidal disturbance and 1 kHz noise), {duration:g} s simulated, physics RK4 '
-        f'1 kHz (ours) / RK45 rtol = {peers.RTOL:g}, atol = {peers.ATOL:g} (peers), '
-        f'control 100 Hz, robust adaptive controller. Median of {repeats} runs.',
-        '',
-        '| implementation | wall time [s] | our speed-up | goal | max deviation from ours: '
-        'position [m] / yaw [rad] / twist | within tolerance | goal |',
-        '|---|---|---|---|---|---|---|',
-        f'| ours (`core.simulate.simulate`) | {t_ours:.3f} | 1x | | - | - | |',
-    ] + rows + [
-        '',
-        f'Tolerance: position and yaw within {peers.POSE_TOL:g} (m, rad), twist within '
-        f'{peers.TWIST_TOL:g} (m/s, rad/s) at every control instant. Our own discretisation '
-        f'error (RK4 at 1 kHz against RK4 at 8 kHz, without the noise): {own_err[0]:.1e} m, '
-        f'{own_err[1]:.1e} rad, {own_err[2]:.1e}. The peers use the same noise sequence, '
-        f'held per 1 ms, so their adaptive steps must resolve a jump every millisecond '
-        f'(see the notes below for a run without the noise).',
-        '',
-    ] + notes
-    if missed:
-        out += ['', '**Goals missed.**', '']
-        for label, speedup, goal, ok in missed:
-            why = '' if ok else ' (and the peer did not reach the tolerance)'
-            out.append(f'- {label}: {speedup:.1f}x instead of >= {goal:g}x, '
-                       f'{goal / speedup:.1f}x short{why}.')
-        out += ['', 'Profile of our `simulate()` over the same run (own time):', '',
-                profile_top(lambda: peers.ours(scenario, duration))]
-    return '\n'.join(out), not missed
+        ok = peers.agrees(dev) and t / ours >= goal
+        goals.append((f'offline loop >= {goal:g}x faster than {key}', ok))
+        rows.append(f'| {label} | {t:.3f} | {t / ours:.1f}x | >= {goal:g}x | '
+                    f'{dev[0]:.1e} / {dev[1]:.1e} / {dev[2]:.1e}'
+                    f"{'' if peers.agrees(dev) else ' (outside the tolerance)'} | "
+                    f'{_met(ok)} |')
+    quiet = scenario.with_values('plant_simulator', **{'disturbance.noise_bound': [0.0, 0.0]})
+    t_q, ref_q = timed(lambda: peers.ours(quiet, args.duration), 3, 'ours, no noise')
+    t_qs, res = timed(lambda: peers.run_scipy(quiet, args.duration), 1, 'scipy, no noise')
+    notes = [f'- Without the noise (`disturbance.noise_bound: [0, 0]`) scipy takes {t_qs:.3f} s '
+             f'against our {t_q:.3f} s ({t_qs / t_q:.1f}x; deviation '
+             f'{peers.deviation(ref_q, res)[0]:.1e} m): its RK45 then takes steps longer than '
+             'our 1 ms; the noise, a jump every millisecond, is what slows the peers.']
+    if args.full:
+        short = args.duration / 3.0
+        t_s, ref_s = timed(lambda: peers.ours(scenario, short), 3, 'ours, short')
+        t_t, res = timed(lambda: peers.run_scipy(scenario, short, 1e-9, 1e-12), 1,
+                         'scipy at our accuracy')
+        notes.append(f'- At `rtol = 1e-9, atol = 1e-12` scipy reaches our own accuracy '
+                     f'(deviation {peers.deviation(ref_s, res)[0]:.1e} m, {short:g} s '
+                     f'simulated) in {t_t:.2f} s, {t_t / t_s:.0f}x our time.')
+    out = ['## Offline closed loop: ours against python-control, scipy and the baseline', '',
+           f'Uncertain scenario as shipped (`config/uncertain.yaml`: +30 % mass and inertia, '
+           f'friction, sinusoidal disturbance and 1 kHz noise, 20 N m motors, the command '
+           f'envelope in the loop), {args.duration:g} s simulated, physics RK4 1 kHz (ours) / '
+           f'RK45 rtol = {peers.RTOL:g}, atol = {peers.ATOL:g} (peers), control 100 Hz, '
+           f'robust adaptive. Ours and the baseline: the best of 3 calls in each of '
+           f'{args.processes} fresh processes, alternating, the fastest process (median in '
+           f'brackets); the peers: {repeats} run(s) in one process.', '',
+           '| implementation | wall time [s] | time / ours | goal | deviation from ours: '
+           'position [m] / yaw [rad] / twist | |', '|---|---|---|---|---|---|'] + rows + [
+           '', f'Tolerance: position and yaw within {peers.POSE_TOL:g}, twist within '
+           f'{peers.TWIST_TOL:g}, at every control instant. Our own discretisation error (RK4 '
+           f'at 1 kHz against 8 kHz): {own_err[0]:.1e} m, {own_err[1]:.1e} rad, '
+           f'{own_err[2]:.1e}.', ''] + notes
+    if ratio > GOAL_BASELINE:
+        out += ['', f'Profile of our `simulate()` (own time), against the baseline\'s '
+                f'{base:.3f} s:', '', profile_top(lambda: peers.ours(scenario, args.duration))]
+    return '\n'.join(out)
 
 
 def _plants(scenario, n, seed=1):
+    import numpy as np
+    from mobile_robot_control.core.batch import PlantBatch
     rng = np.random.default_rng(seed)
-    base = scenario.values['plant_simulator']
-    return PlantBatch(base, n, mass=rng.uniform(50.0, 100.0, n),
+    return PlantBatch(scenario.values['plant_simulator'], n, mass=rng.uniform(50.0, 100.0, n),
                       inertia=rng.uniform(6.0, 12.0, n),
                       friction__viscous=rng.uniform(0.0, 10.0, (n, 2)),
                       disturbance__seed=np.arange(n))
 
 
-def bench_batch(sizes, repeats):
+def part_b(trees, args, goals):
     """Part (b): return markdown."""
-    scenario = load_scenario(os.path.join(CONFIG, 'uncertain.yaml'))
-    target = 1e7   # robot-steps per run, at most
-    rows, results = [], {}
+    from mobile_robot_control.core.batch import simulate_batch
     from mobile_robot_control.core.simulate import simulate
+    scenario = load_scenario(os.path.join(CONFIG, 'uncertain.yaml'))
+    rows = []
     log('(b) scalar simulate(), 10 s')
-    t, _ = timed(lambda: simulate(scenario, 10.0), repeats, 'scalar')
+    t, _ = timed(lambda: simulate(scenario, 10.0), 3, 'scalar')
     scalar_us = t / 10000 * 1e6
-    rows.append(f'| 1 (scalar `simulate()`) | 10 | 10,000 | {t:.3f} | {1e4 / t:,.0f} | '
-                f'{scalar_us:.3f} | {10 * scalar_us:.2f} |')
-    for n in sizes:
-        duration = min(10.0, max(0.2, round(target / (n * 1000.0), 1)))
-        plants = _plants(scenario, n)
-        log(f'(b) batch N = {n}, {duration:g} s')
-        t, res = timed(lambda: simulate_batch(scenario, duration, plants), repeats,
-                       f'N = {n}')
-        steps = n * round(duration * 1000.0)
-        us = t / steps * 1e6
-        results[n] = us
-        assert not res.diverged.any()
-        rows.append(f'| {n:,} | {duration:g} | {steps:,} | {t:.3f} | {steps / t:,.0f} | '
-                    f'{us:.3f} | {10 * us:.2f} |')
-    big = max(sizes)
-    met = results[big] < GOAL_BATCH_US
-    out = [
-        '## (b) Batch simulator: cost per robot-step',
-        '',
-        'A robot-step is one physics RK4 step of one robot (1 ms simulated at 1 kHz; the '
-        'controller evaluation of each 10 ms control period is included). Uncertain '
-        'scenario, every robot with its own mass, inertia, viscous friction and noise seed. '
-        f'Median of {repeats} runs.',
-        '',
-        '| N | simulated [s] | robot-steps | wall time [s] | robot-steps per second | '
-        'us per robot-step | us per robot and control period |',
-        '|---|---|---|---|---|---|---|',
-    ] + rows + [
-        '',
-        f'Goal at N = {big:,}: < {GOAL_BATCH_US} us per robot-step: '
-        f"**{'met' if met else 'MISSED'}** ({results[big]:.3f} us, "
-        f'{scalar_us / results[big]:.0f}x cheaper than the scalar loop). At small N the '
-        f'batch pays numpy\'s per-call overhead (about 150 array operations per RK4 step).',
-    ]
-    if not met:
-        plants = _plants(scenario, big)
-        out += ['', f'Missed by {results[big] / GOAL_BATCH_US:.2f}x. Profile at N = {big:,} '
-                '(own time):', '',
-                profile_top(lambda: simulate_batch(scenario, 0.5, plants))]
-    return '\n'.join(out), met
+    rows.append(f'| 1 (scalar `simulate()`) | 10 | {t:.3f} | {scalar_us:.3f} | |')
+    plants = _plants(scenario, 100)
+    simulate_batch(scenario, 0.02, plants)   # numba's import and cache: not the batch's work
+    t, _ = timed(lambda: simulate_batch(scenario, 10.0, plants), 3, 'N = 100')
+    rows.append(f'| 100 | 10 | {t:.3f} | {t / (100 * 10_000) * 1e6:.3f} | |')
+    n, duration = 10_000, 1.0
+    log(f'(b) N = {n:,}, {duration:g} s: this tree and the baseline, fresh processes')
+    b = side_by_side(trees, ['b', n, duration], args.processes, '(b)', key='us')
+    us, base = min(b['current']), min(b['baseline'])
+    ok = us < GOAL_BATCH_US
+    goals.append((f'batch < {GOAL_BATCH_US} us per robot-step at N = 10,000', ok))
+    rows.append(f'| {n:,} | {duration:g} | {us * n * duration * 1e3 * 1e-6:.3f} | {us:.3f} '
+                f"({statistics.median(b['current']):.3f}) | baseline `{args.baseline}`: "
+                f"{base:.3f} ({statistics.median(b['baseline']):.3f}); ours "
+                f'{us / base:.2f}x its cost |')
+    out = ['## Batch simulator: cost per robot-step', '',
+           'A robot-step is one physics RK4 step of one robot (1 ms simulated at 1 kHz; the '
+           'controller of each 10 ms control period, the envelope included, is counted in). '
+           'Uncertain scenario, every robot with its own mass, inertia, viscous friction and '
+           'noise seed. N = 1 and 100: median of 3 runs in this process; N = 10,000: as (a), '
+           f'the best of 3 in each of {args.processes} fresh processes (median in brackets), '
+           'this tree\'s compiled loop on every core (numba\'s threads), the baseline\'s '
+           'numpy one.', '',
+           '| N | simulated [s] | wall time [s] | us per robot-step | baseline |',
+           '|---|---|---|---|---|'] + rows + [
+           '', f'Goal at N = 10,000: < {GOAL_BATCH_US} us per robot-step: {_met(ok)} '
+           f'({us:.3f} us, {scalar_us / us:.0f}x cheaper than the scalar loop).']
+    return '\n'.join(out)
 
 
 def main(argv=None):
     """Run the offline benchmarks and print their markdown section."""
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--duration', type=float, default=30.0, help='simulated time of (a) [s]')
-    ap.add_argument('--repeats', type=int, default=3, help='runs per measurement (median)')
-    ap.add_argument('--sizes', type=int, nargs='+', default=[1, 100, 10000],
-                    help='batch sizes of (b)')
-    ap.add_argument('--skip-peers', action='store_true', help='only part (b)')
-    args = ap.parse_args(argv)
-    parts, ok = [], True
-    if not args.skip_peers:
-        text, met = bench_peers(args.duration, args.repeats)
-        parts.append(text)
-        ok &= met
-    text, met = bench_batch(args.sizes, args.repeats)
-    parts.append(text)
-    ok &= met
+    ap.add_argument('--processes', type=int, default=3,
+                    help='fresh processes per tree (ours and the baseline)')
+    ap.add_argument('--repeats', type=int, default=3, help='peer runs with --full')
+    ap.add_argument('--baseline', default=BASELINE, help='git revision of the baseline')
+    ap.add_argument('--full', action='store_true', help='the peers --repeats times, and at '
+                                                        'our accuracy')
+    ap.add_argument('--goals', default=None, help='append the goals met/missed (JSON lines)')
+    args, _ = ap.parse_known_args(argv)
+    goals = []
+    with tempfile.TemporaryDirectory() as tmp:
+        trees = {'current': REPO, 'baseline': extract(args.baseline, tmp)}
+        parts = [part_a(trees, args, goals), part_b(trees, args, goals)]
     print('\n\n'.join(parts))
+    write_goals(args.goals, 'offline', goals)
     return 0
 
 

@@ -1,16 +1,22 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmarks over ROS 2 (issue 5, items 4c and 4d); prints a markdown section.
+The simulated plant's loop over ROS 2: lockstep and real time; prints a markdown section.
 
-(c) lockstep: control steps per second of the four-node loop, in one process and as four
-    processes, against a bare rclpy ring with the same four hops and processes (the floor),
-    measured in the same run.
-(d) real time: odometry-stamp to wrench-publish latency (p50, p99, measured in the
-    controller) and missed control periods (counted by the plant) at 100, 200, 1000 Hz,
-    the four nodes as four processes.
+Lockstep: control steps per second of the four nodes (paper scenario, the command envelope
+in the loop) in one process (SingleThreadedExecutor, EventsExecutor, and with
+``bringup --intra-process``) and as four processes, each against a bare rclpy ring with the
+same four hops and processes (the floor; in one process on the EventsExecutor also a ring
+of seven hops, one per message of a step); the CPU each process uses per step; the CPU of a
+lockstep plant waiting for its loop. Real time: odometry-stamp to wrench-publish latency
+(p50, p99, the controller's) and missed periods (the plant's) in one process at 1 kHz and as
+four processes at 200 Hz (also under ``SCHED_FIFO``), against a bare timer and relay with
+the same hops, processes and QoS. Every figure is the median of ``--repeats`` runs, each in a
+fresh process, the loop and its floor alternating; ``--full`` adds the rows without a goal.
+The measuring functions are also bench_mujoco.py's and bench_security.py's.
 """
 
+import json
 import os
 import statistics
 import subprocess
@@ -505,175 +511,212 @@ def profile_one_process(steps=500, top=8):
     return out
 
 
-def profile_commander_process(steps=1500, top=6):
-    """
-    Profile the commander's process in the 4-process loop; return markdown lines.
+# name -> python expression over this module (``b``), evaluated in a fresh process
+MEASURE = {
+    'lockstep 1 single': "b.lockstep_one_process(executor='single')",
+    'lockstep 1 events': "b.lockstep_one_process(executor='events')",
+    'lockstep 1 events intra': "b.lockstep_one_process(executor='events', intra_process=True)",
+    'lockstep 1 single intra': "b.lockstep_one_process(executor='single', intra_process=True)",
+    'ring 1 single': 'b.ring(False, seconds=5.0)',
+    'ring 1 events': "b.ring(False, seconds=5.0, executor='events')",
+    'ring 1 events 7': "b.ring(False, seconds=5.0, hops=7, executor='events')",
+    'lockstep 4': "(lambda c: {'rate': b.lockstep_four_processes(cpu=c), 'cpu': c})({})",
+    'lockstep 4 single': "(lambda c: {'rate': b.lockstep_four_processes("
+                         "cpu=c, extra_args=['-p', 'executor:=single']), 'cpu': c})({})",
+    'ring 4': 'b.ring(True, seconds=5.0)',
+    'rt 1 1000': 'b.realtime_one_process(1000, seconds=8.0)',
+    'rt 1 1000 single': "b.realtime_one_process(1000, seconds=8.0, executor='single')",
+    'rt floor 1000': 'b.realtime_floor(1000, seconds=8.0)',
+    'waiting plant': 'b.waiting_plant_cpu_pct()',
+}
+for _rate in (100, 200, 500, 1000):
+    MEASURE[f'rt 4 {_rate}'] = f'b.realtime({_rate}, seconds=8.0)'
+    MEASURE[f'rt floor {_rate}'] = f'b.realtime_floor({_rate}, seconds=8.0)'
+    MEASURE[f'rt 4 {_rate} fifo'] = (f"b.realtime({_rate}, seconds=8.0, "
+                                     "extra_args=['-p', 'realtime_priority:=20'])")
+    MEASURE[f'rt floor {_rate} fifo'] = f'b.realtime_floor({_rate}, seconds=8.0, priority=20)'
+# (label, loop, floor, goal ratio of loop / floor at least); full: rows without a goal
+LOCKSTEP = [('1 process, SingleThreadedExecutor', 'lockstep 1 single', 'ring 1 single', 0.9),
+            ('1 process, EventsExecutor', 'lockstep 1 events', 'ring 1 events', 0.5),
+            ('1 process, EventsExecutor, against a ring of 7 hops (a step\'s messages)',
+             'lockstep 1 events', 'ring 1 events 7', None),
+            ('1 process, EventsExecutor, `bringup --intra-process`',
+             'lockstep 1 events intra', 'ring 1 events', 0.5),
+            ('4 processes (EventsExecutor)', 'lockstep 4', 'ring 4', 0.5)]
+LOCKSTEP_FULL = [('1 process, SingleThreadedExecutor, `bringup --intra-process`',
+                  'lockstep 1 single intra', 'ring 1 single', None),
+                 ('4 processes, SingleThreadedExecutor', 'lockstep 4 single', 'ring 4', None)]
+# (label, rate, loop, floor, goal: (p99 / floor's p99 at most, missed % below))
+REALTIME = [('1 process, EventsExecutor', 1000, 'rt 1 1000', 'rt floor 1000', (None, 0.5)),
+            ('4 processes', 200, 'rt 4 200', 'rt floor 200', (1.3, 0.1)),
+            ('4 processes, realtime_priority 20 (floor: SCHED_FIFO 20 too)', 200,
+             'rt 4 200 fifo', 'rt floor 200 fifo', (1.3, 0.1))]
+REALTIME_FULL = [('1 process, SingleThreadedExecutor', 1000, 'rt 1 1000 single',
+                  'rt floor 1000', None),
+                 ('4 processes', 100, 'rt 4 100', 'rt floor 100', None),
+                 ('4 processes', 500, 'rt 4 500', 'rt floor 500', None),
+                 ('4 processes', 1000, 'rt 4 1000', 'rt floor 1000', None),
+                 ('4 processes, realtime_priority 20 (floor: SCHED_FIFO 20 too)', 500,
+                  'rt 4 500 fifo', 'rt floor 500 fifo', None)]
 
-    Gives its CPU per step (own time of everything but rclpy's blocking wait) against the
-    time it spends blocked in the wait, and the largest own times.
-    """
-    import pstats
-    import tempfile
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, 'commander.prof')
-        rate = lockstep_four_processes(steps, profile=path)
-        st = pstats.Stats(path)
-    total = sum(v[2] for v in st.stats.values())
-    waited = sum(v[2] for k, v in st.stats.items()
-                 if k[2] == '<built-in method rclpy._rclpy_pybind11.wait>')
-    rows = sorted(st.stats.items(), key=lambda kv: kv[1][2], reverse=True)[:top]
-    out = [f'({rate:.0f} steps/s under the profiler, which slows Python code.) The '
-           f'commander spent {waited:.2f} s blocked in rclpy\'s wait and {total - waited:.2f} s '
-           'working (start-up included); its largest own times:', '',
-           '| function | calls | own time [s] | share of the process |', '|---|---|---|---|']
-    for (path_, line, name), (cc, nc, tt, ct, _) in rows:
-        where = f'{os.path.basename(path_)}:{line}({name})' if path_ != '~' else name
-        out.append(f'| `{where}` | {nc} | {tt:.3f} | {100 * tt / total:.0f} % |')
+
+def log(msg):
+    """Print a progress line on stderr."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+def measure(name, timeout_s=300):
+    """Run measurement ``name`` of :data:`MEASURE` in a fresh process; return its value."""
+    code = ('import json, sys; sys.path.insert(0, %r); import bench_ros as b; '
+            'b._claim_environment(); print(json.dumps(%s)); sys.stdout.flush(); '
+            'import os; os._exit(0)' % (HERE, MEASURE[name]))
+    # os._exit: an EventsExecutor keeps a thread that never ends after its shutdown
+    proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=timeout_s, env=_env(), cwd=REPO)
+    if proc.returncode != 0:
+        tail = proc.stderr.strip().splitlines()[-1:] or ['(no output)']
+        raise RuntimeError(f'{name}: {tail[0]}')
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _median(values):
+    if isinstance(values[0], dict):
+        out = {}
+        for k in values[0]:
+            if isinstance(values[0][k], dict):
+                out[k] = _median([v[k] for v in values])
+            elif isinstance(values[0][k], (int, float)):
+                out[k] = statistics.median(v[k] for v in values)
+        if 'missed_pct' in values[0]:
+            out['missed_range'] = [v['missed_pct'] for v in values]
+        return out
+    return statistics.median(values)
+
+
+def run_plan(names, repeats):
+    """Measure every name ``repeats`` times, in rounds; return ``{name: median}``."""
+    runs = {n: [] for n in names}
+    for r in range(repeats):
+        for n in names:
+            try:
+                runs[n].append(measure(n))
+            except (RuntimeError, subprocess.TimeoutExpired) as e:
+                log(f'  {n}: not measured: {e}')
+            log(f'  run {r + 1}/{repeats}: {n} done')
+    return {n: _median(v) for n, v in runs.items() if v}
+
+
+def _rate(m):
+    return m['rate'] if isinstance(m, dict) else m
+
+
+def _met(ok):
+    return '**met**' if ok else '**missed**'
+
+
+def lockstep_section(m, rows, repeats, goals):
+    """Return the markdown of the lockstep rows."""
+    out = ['## Lockstep over ROS 2: control steps per second (the simulated plant\'s loop)', '',
+           'Paper scenario (the command envelope in the loop), 1500 steps, four hops per step '
+           '(plant -> /clock -> reference_cart -> reference -> commander -> cmd_vel -> '
+           'controller -> cmd_wrench -> plant); the floor is a bare rclpy ring of relay nodes '
+           f'with the same hops and processes. Median of {repeats} runs, each in a fresh '
+           'process, loops and rings alternating.', '',
+           '| loop | steps/s | floor [laps/s] | loop / floor | goal |', '|---|---|---|---|---|']
+    for label, loop, floor, goal in rows:
+        if loop not in m or floor not in m:
+            out.append(f'| {label} | n/a | n/a | | not measured (see the progress log) |')
+            if goal is not None:
+                goals.append((f'lockstep {label}: >= {goal:g} of the floor', False))
+            continue
+        ratio = _rate(m[loop]) / _rate(m[floor])
+        text = ''
+        if goal is not None:
+            text = f'>= {goal:g}: {_met(ratio >= goal)}'
+            goals.append((f'lockstep {label}: >= {goal:g} of the floor', ratio >= goal))
+        out.append(f'| {label} | {_rate(m[loop]):.0f} | {_rate(m[floor]):.0f} | '
+                   f'{ratio:.2f} | {text} |')
+    if 'lockstep 4' in m and 'cpu' in m['lockstep 4']:
+        cpu = m['lockstep 4']['cpu']
+        out += ['', 'CPU per step of each process, four processes in lockstep [ms] (from /proc '
+                'between step 300 and 200 steps before the end): '
+                + ', '.join(f'{k} {v:.2f}' for k, v in cpu.items()) + '.']
+    if 'waiting plant' in m:
+        out += ['', f"A lockstep plant waiting for its loop uses {m['waiting plant']:.2f} % of "
+                'a core.']
     return out
 
 
-MEASUREMENTS = {
-    'loop, 1 process': lockstep_one_process,
-    'bare ring, 1 process': lambda: ring(False),
-    'loop, 1 process, EventsExecutor': lambda: lockstep_one_process(executor='events'),
-    'bare ring, 1 process, EventsExecutor': lambda: ring(False, executor='events'),
-    'loop, 4 processes': lockstep_four_processes,
-    'bare ring, 4 processes': lambda: ring(True),
-}
+def realtime_section(m, rows, repeats, goals):
+    """Return the markdown of the real-time rows."""
+    out = ['## Real time over ROS 2: latency and missed periods (the simulated plant\'s loop)',
+           '', 'Paper scenario in real time (wall timers), the command envelope in the loop; '
+           'latency = wrench publish time minus the stamp of the odometry it answers (the '
+           'controller\'s: odom -> commander -> cmd_vel -> controller); missed = a plant '
+           'tick with no answer yet to the previous odometry; the nodes\' own statistics '
+           'over their last 5 s of an 8 s run. Floor: a bare rclpy timer stamps a '
+           '`std_msgs/Header` and gets it back through a relay in another process (two hops, '
+           f'the same QoS). Median of {repeats} runs, loop and floor alternating; the missed '
+           'share also gives each run\'s.', '',
+           '| loop | rate [Hz] | p50 [ms] | p99 [ms] | missed [%] (runs) | floor p99 [ms] | '
+           'floor missed [%] | goal |', '|---|---|---|---|---|---|---|---|']
+    for label, rate, loop, floor, goal in rows:
+        if loop not in m or floor not in m:
+            out.append(f'| {label} | {rate} | n/a | n/a | n/a | n/a | n/a | not measured |')
+            if goal is not None:
+                goals.append((f'real time {label}, {rate} Hz', False))
+            continue
+        r, f = m[loop], m[floor]
+        text = ''
+        if goal is not None:
+            ratio_max, missed_max = goal
+            ok = r['missed_pct'] < missed_max
+            parts = []
+            if ratio_max is not None:
+                ratio = r['p99_ms'] / f['p99_ms']
+                ok &= ratio <= ratio_max
+                parts.append(f'p99 {ratio:.2f}x the floor\'s (<= {ratio_max:g}x)')
+            parts.append(f'< {missed_max:g} % missed')
+            text = f"{_met(ok)}: {', '.join(parts)}"
+            goals.append((f'real time {label}, {rate} Hz: ' + ', '.join(parts), ok))
+        runs = ', '.join(f'{x:.2f}' for x in r.get('missed_range', [r['missed_pct']]))
+        out.append(f"| {label} | {rate} | {r['p50_ms']:.3f} | {r['p99_ms']:.3f} | "
+                   f"{r['missed_pct']:.2f} ({runs}) | {f['p99_ms']:.3f} | "
+                   f"{f['missed_pct']:.2f} | {text} |")
+    return out
 
 
-def _measure_in_subprocess(name):
-    proc = subprocess.run([sys.executable, os.path.abspath(__file__), '--measure', name],
-                          capture_output=True, text=True, timeout=300, env=_env())
-    if proc.returncode != 0:
-        raise RuntimeError(f'{name}: {proc.stderr.strip().splitlines()[-1:]}')
-    return float(proc.stdout.strip().splitlines()[-1])
-
-
-def main():
-    """Run (c) and (d) side by side and print the markdown section."""
+def main(argv=None):
+    """Run the lockstep and real-time rows side by side; print the markdown sections."""
+    import argparse
+    from run_all import write_goals
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    ap.add_argument('--repeats', type=int, default=2, help='runs per figure (median)')
+    ap.add_argument('--full', action='store_true', help='also the rows without a goal')
+    ap.add_argument('--goals', default=None, help='append the goals met/missed (JSON lines)')
+    args, _ = ap.parse_known_args(argv)
+    repeats = max(args.repeats, 3) if args.full else args.repeats
     _claim_environment()
-    repeats = 3
-    c = {}
-    for name in MEASUREMENTS:
-        # each measurement in a fresh process: an executor left behind (the EventsExecutor
-        # keeps a thread spinning after shutdown) must not slow the next one
-        runs = [_measure_in_subprocess(name) for _ in range(repeats)]
-        c[name] = statistics.median(runs)
-        print(f'  {name}: {c[name]:.0f} steps/s (median of {repeats})', file=sys.stderr)
-    lines = ['## (c) Lockstep over ROS 2: control steps per second', '',
-             'Paper scenario, four hops per step (plant -> /clock -> reference_cart -> '
-             'reference -> commander -> cmd_vel -> controller -> cmd_wrench -> plant), '
-             f'median of {repeats} runs; the floor is a bare rclpy ring of four relay nodes '
-             'with the same hops and processes, measured in the same run.', '',
-             '| processes | loop [steps/s] | floor [laps/s] | loop / floor | goal >= 0.5 |',
-             '|---|---|---|---|---|']
-    for procs in ('1 process', '1 process, EventsExecutor', '4 processes'):
-        loop, floor = c[f'loop, {procs}'], c[f'bare ring, {procs}']
-        ratio = loop / floor
-        lines.append(f'| {procs} | {loop:.0f} | {floor:.0f} | {ratio:.2f} | '
-                     f"{'met' if ratio >= 0.5 else f'missed by {0.5 - ratio:.2f}'} |")
-    lines += ['', 'What limits the loop (a profile of the in-process loop, 500 steps, own time):',
-              '']
-    lines += profile_one_process()
-    lines += ['', 'In one process most of the time is rclpy\'s executor rebuilding its wait '
-              'set for every entity of every node on each wake-up (`_wait_for_ready_callbacks`, '
-              '`callback_groups.can_execute`, the context managers), then taking and '
-              'publishing messages; our code (the core and the message conversions) is a few '
-              'percent. A step of the loop wakes 8 message callbacks (clock; reference, '
-              'reference/accel, odom; cmd_vel, cmd_accel, odom; cmd_wrench) and publishes 10 '
-              'messages, where the ring wakes 4 and publishes 4, and each of our nodes carries '
-              'more entities (parameter services, /diagnostics, timers). The loop nodes are '
-              'built without rclpy\'s default QoS-event handlers (`loop_node.LoopNode`): with '
-              'them, two more waitables per publisher and subscription, this row measured '
-              'about 440 steps/s (0.4 of the floor). rclpy\'s experimental EventsExecutor '
-              'removes the wait-set cost (the EventsExecutor row; the bare ring gains far more '
-              'from it), but it missed timers and ignored SIGTERM here, so the nodes do not '
-              'use it.', '',
-              'As four processes, the CPU each process uses per step (the four node processes '
-              'and the observer share 2 cores):', '']
-    cpu = {}
-    rate4 = lockstep_four_processes(cpu=cpu)
-    total_ms = sum(cpu.values())
-    lines += ['| process | CPU per step [ms] |', '|---|---|']
-    lines += [f'| {name} | {ms:.2f} |' for name, ms in cpu.items()]
-    lines += [f'| all | {total_ms:.2f} |', '',
-              f'(a run of {rate4:.0f} steps/s, i.e. {1e3 / rate4:.2f} ms of wall time per step; '
-              f'CPU from /proc between step 300 and 200 steps before the end.) The processes '
-              f'use {total_ms:.2f} ms of CPU per step together, '
-              f'{total_ms / 2:.2f} ms on each of 2 cores if perfectly spread: '
-              f'{100 * total_ms / 2 / (1e3 / rate4):.0f} % of the wall time per step. Each '
-              'node process pays an executor pass and a message take for each of its 2-3 '
-              'inputs and 2-4 publishes per step, where a relay of the ring takes one message '
-              'and publishes one. The profile of the commander process under cProfile:', '']
-    lines += profile_commander_process()
-    hop_loop_ms = 1e3 / (4 * c['loop, 4 processes'])
-    hop_ring_ms = 1e3 / (4 * c['bare ring, 4 processes'])
-    lines += ['', '## (d) Real time over ROS 2: latency and missed periods', '',
-              'Four processes, wall timers; latency = wrench publish time minus the stamp of '
-              'the odometry it answers (measured in the controller: odom -> commander -> '
-              'cmd_vel -> controller, two hops between processes); a missed period = a plant '
-              'tick with no answer yet to the previous odometry. Each rate runs 9 s; the '
-              "statistics are the nodes' own over the last 5 s (start-up excluded), read from "
-              '/diagnostics. The floor, measured in the same run: a bare rclpy timer stamps a '
-              '`std_msgs/Header` at the same rate and gets it back through a relay in another '
-              'process (two hops, two process boundaries), same QoS, same 5 s window.', '',
-              f'Each cell is the median of {repeats} runs (loop and floor alternating); the '
-              'missed share also gives the range over the runs, and the plant tick interval '
-              '(p1-p99) shows how well the timer itself keeps the period.', '',
-              '| rate [Hz] | loop p50 [ms] | loop p99 [ms] | loop periods | loop missed [%] '
-              '(range) | plant tick interval p1-p99 [ms] | floor p50 [ms] | floor p99 [ms] '
-              '| floor missed [%] | goal (200 Hz: p99 < 2 ms, < 0.1 % missed) |',
-              '|---|---|---|---|---|---|---|---|---|---|']
-    d = {}
-    for rate in (100, 200, 1000):
-        # alternate loop and floor runs, so that both see the same machine
-        pairs = [(realtime(rate), realtime_floor(rate)) for _ in range(repeats)]
-        r, f = (_median_run([p[i] for p in pairs]) for i in (0, 1))
-        d[rate] = (r, f)
-        print(f'  realtime {rate} Hz: {r}; floor: {f}', file=sys.stderr)
-        goal = ''
-        if rate == 200:
-            p99_ok, missed_ok = r['p99_ms'] < 2.0, r['missed_pct'] < 0.1
-            goal = ('met' if p99_ok and missed_ok else 'missed: ' + '; '.join(
-                ([] if p99_ok else [f"p99 {r['p99_ms'] - 2.0:.2f} ms over"])
-                + ([] if missed_ok else [f"{r['missed_pct']:.2f} % missed, not < 0.1 %"])))
-        lines.append(f"| {rate} | {r['p50_ms']:.3f} | {r['p99_ms']:.3f} | {r['steps']} | "
-                     f"{r['missed_pct']:.2f} "
-                     f"({r['missed_pct_min']:.2f}-{r['missed_pct_max']:.2f}) "
-                     f"| {r['tick_p1_ms']:.2f}-{r['tick_p99_ms']:.2f} "
-                     f"| {f['p50_ms']:.3f} | {f['p99_ms']:.3f} | "
-                     f"{f['missed_pct']:.2f} | {goal} |")
-    r200, f200 = d[200]
+    lock = LOCKSTEP + (LOCKSTEP_FULL if args.full else [])
+    rt = REALTIME + (REALTIME_FULL if args.full else [])
+    names = list(dict.fromkeys([n for row in lock for n in row[1:3]]
+                               + [n for row in rt for n in row[2:4]] + ['waiting plant']))
+    m = run_plan(names, repeats)
+    goals = []
+    lines = lockstep_section(m, lock, repeats, goals)
+    if any(not met for g, met in goals if g.startswith('lockstep')):
+        lines += ['', 'What the in-process loop spends its time on (a profile of 500 steps on '
+                  'the SingleThreadedExecutor, own time):', ''] + profile_one_process()
+    lines += [''] + realtime_section(m, rt, repeats, goals)
     us_cmd, us_ctrl = compute_cost_us()
-    lines += ['', 'What limits the latency, from the numbers of this page: the computation is '
-              f'not it (the commander step takes {us_cmd:.1f} us and the controller step '
-              f'{us_ctrl:.1f} us here, measured in this run). A hop between our nodes costs '
-              f'{hop_loop_ms:.2f} ms in the 4-process lockstep loop of (c) '
-              '(1 / (4 hops x steps/s)), against '
-              f'{hop_ring_ms:.2f} ms between bare relays: the same rclpy wait-set cost per '
-              'wake-up that the profile of (c) shows, paid by nodes that carry parameter '
-              'services, /diagnostics and timers. The two hops of the real-time path at that '
-              f'cost take about {2 * hop_loop_ms:.1f} ms before any scheduling delay, and the '
-              'four node processes share the 2 cores with each other and with the observer, so '
-              'the tail adds whole scheduler slices. The bare floor at 200 Hz, '
-              f"p50 {f200['p50_ms']:.2f} ms and p99 {f200['p99_ms']:.2f} ms, is what rclpy "
-              'itself allows here; our loop is at '
-              f"{r200['p99_ms'] / f200['p99_ms']:.1f}x the floor's p99. A period is missed "
-              'when its answer comes back after the next tick: at 200 Hz that takes a latency '
-              'above the 5 ms period (beyond the p99) or a wrench that arrives as the tick is '
-              "due (rclpy's executor serves a node's ready timers before its ready "
-              'subscriptions, `executors.py`), so the share moves between runs with what else '
-              'the two cores do (the range column). At 1 kHz the period (1 ms) is shorter than '
-              'two of our hops, so nearly every period is missed by construction (even the '
-              'bare floor misses some); the loop stays stable because the controller counts '
-              'the dead time in its boundary layer (docs/theory.md, sampled-loop safeguards).']
+    lines += ['', f'The computation is not what limits either: a commander step takes '
+              f'{us_cmd:.1f} us and a controller step (the envelope included) {us_ctrl:.1f} us '
+              'here (measured in this run); a step is mostly the middleware\'s hops and '
+              'rclpy\'s executor.']
     print('\n'.join(lines))
+    write_goals(args.goals, 'ROS 2 loop', goals)
+    return 0
 
 
 if __name__ == '__main__':
-    if len(sys.argv) == 3 and sys.argv[1] == '--measure':
-        _claim_environment()
-        print(MEASUREMENTS[sys.argv[2]]())
-        os._exit(0)  # do not wait for an executor thread that never stops
-    main()
+    sys.exit(main())

@@ -29,7 +29,6 @@ POLICY = os.path.join(REPO, 'security', 'policy.xml')
 NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller', 'plant_simulator')
 ROOT = '/mobile_robot_control'
 STEPS = 1500
-REPEATS = 3
 RATE = re.compile(r'finished after [\d.]+ s simulated \((\d+) steps in [\d.]+ s of wall '
                   r'time, (\d+) steps/s\)')
 sys.path.insert(0, HERE)
@@ -123,8 +122,14 @@ def one_process(env, secured):
     return _rate(proc.stdout + proc.stderr)
 
 
-def main():
+def main(argv=None):
     """Measure each way, alternating, and print the markdown section."""
+    import argparse
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    ap.add_argument('--repeats', type=int, default=2, help='runs of each way (median)')
+    ap.add_argument('--full', action='store_true', help='three runs of each way')
+    args, _ = ap.parse_known_args(argv)
+    repeats = max(3, args.repeats) if args.full else args.repeats
     lines = ['## SROS2: the cost of security (lockstep control steps per second)', '']
     with tempfile.TemporaryDirectory() as folder:
         try:
@@ -136,14 +141,14 @@ def main():
         for label, measure in (('4 processes', four_processes), ('1 process (bringup)',
                                                                  one_process)):
             runs = {way: [] for way in envs}
-            for i in range(REPEATS):
+            for i in range(repeats):
                 for way, env in envs.items():
                     rate = measure(env, way.startswith('secured'))
                     runs[way].append(rate)
                     print(f'  {label}, {way}, run {i + 1}: {rate} steps/s', file=sys.stderr)
             rows[label] = {way: statistics.median(r) for way, r in runs.items()}
     ways = list(envs)
-    lines += [f'Paper scenario, {STEPS} steps, median of {REPEATS} runs (the three ways '
+    lines += [f'Paper scenario, {STEPS} steps, median of {repeats} runs (the three ways '
               'alternating); the rate is the plant\'s own, from `t = 0` to the last step. '
               '"secure-dds build": `../shared/secure-dds`\'s Fast DDS 2.14.5 built with '
               'DDS-Security, security off; secured: `ROS_SECURITY_ENABLE=true`, '

@@ -8,9 +8,7 @@ cart, commander eqs. 8-9, robust adaptive controller eqs. 17-20: the same core f
 and differ from it only in how the plant (eqs. 4 and 12, friction, disturbance) is
 integrated over each 10 ms control period with the wrench held:
 
-* ``python_control``: the plant is a ``control.nlsys`` and the controller a discrete-time
-  ``control.nlsys`` (state ``mu_hat``, ``dt`` = the control period) whose ``dynamics`` and
-  ``output`` are called once per period; the plant is advanced with
+* ``python_control``: the plant is a ``control.nlsys`` advanced with
   ``control.input_output_response`` over ``[t_k, t_k+1]``, as a python-control user steps
   a sampled-data loop (python-control cannot interconnect a discrete controller with a
   continuous plant in one simulation).
@@ -20,15 +18,16 @@ Both integrate with RK45 (adaptive; ``rtol``/``atol`` below). The disturbance no
 very same sequence as the core plant's (``default_rng(seed).uniform(-1, 1, 2)`` once per
 1 ms physics step), held piecewise constant in time, so the three simulate the same plant.
 ``control`` and ``scipy`` are benchmark-only dependencies (benchmarks/requirements.txt).
-The peers step eqs. 17-20 as the paper writes them, without the command envelope of
-``core/envelope.py``; all three run the scenario without it (``Scenario.without_envelope``).
+The controller of all three is the core's :class:`~mobile_robot_control.core.dynamic.
+DynamicController`, stepped once per period: eqs. 17-20 with the command envelope of
+``core/envelope.py`` in the loop, as the nodes run it.
 """
 
 import math
 
 import numpy as np
 
-from mobile_robot_control.core.dynamic import control_law
+from mobile_robot_control.core.dynamic import DynamicController
 from mobile_robot_control.core.frames import through_quaternion
 from mobile_robot_control.core.kinematic import commander_step
 from mobile_robot_control.core.model import base_link_pose, plant_rhs, point_c, \
@@ -79,7 +78,6 @@ class PlantModel:
 
 
 def _setup(scenario, duration_s):
-    scenario = scenario.without_envelope()
     cart, gains, ctrl_cfg, plant = build_loop(scenario, 'robust_adaptive')
     dt_ns = period_ns(scenario.control_rate_hz)
     dt = dt_ns * 1e-9
@@ -99,37 +97,19 @@ def _measure(model, x, cart, t):
     return (bx, by, through_quaternion(yaw)), (v, w), ref_pose, ref_twist, ref_accel
 
 
-def _controller_nlsys(control, gains, ctrl_cfg, dt):
-    """Return the commander and robust adaptive law as a discrete-time ``control.nlsys``."""
-    g = ctrl_cfg.gains
-
-    def law(t, x, u):
-        pose, twist = (u[0], u[1], u[2]), (u[3], u[4])
-        cmd = commander_step(pose, twist, (u[5], u[6], u[7]), (u[8], u[9]), (u[10], u[11]),
-                             gains)
-        a_norm = math.hypot(cmd.vdot_c[0], cmd.vdot_c[1])
-        return control_law(cmd.v_c[0], cmd.v_c[1], cmd.vdot_c[0], cmd.vdot_c[1], twist[0],
-                           twist[1], a_norm, tuple(x), ctrl_cfg.nominal, g, dt, True)
-
-    def update(t, x, u, params):
-        return np.array(law(t, x, u)[2])
-
-    def output(t, x, u, params):
-        force, torque = law(t, x, u)[:2]
-        return np.array([force, torque])
-
-    inputs = ['x', 'y', 'yaw', 'v', 'w', 'x_r', 'y_r', 'yaw_r', 'v_r', 'w_r', 'vdot_r',
-              'wdot_r']
-    return control.nlsys(update, output, inputs=inputs, outputs=['F', 'N'],
-                         states=['mu1', 'mu2', 'mu3', 'mu4'], dt=dt, name='controller')
+def _wrench(ctrl, gains, model, dt, pose, twist, ref_pose, ref_twist, ref_accel):
+    """Return the wrench of one period: commander (eqs. 8-9), controller, motor limit."""
+    cmd = commander_step(pose, twist, ref_pose, ref_twist, ref_accel, gains)
+    wrench = ctrl.step(cmd.v_c, cmd.vdot_c, twist, dt).wrench
+    rob = model.cfg.robot
+    return saturate_wrench(wrench[0], wrench[1], rob.wheel_radius, rob.half_axle_length,
+                           model.cfg.wheel_torque_limit)
 
 
 def run_python_control(scenario, duration_s, rtol=RTOL, atol=ATOL):
     """Run the loop with python-control; return ``(t, odometry)``, arrays (K,), (K, 5)."""
     import control
     cart, gains, ctrl_cfg, model, x, dt, dt_ns, steps = _setup(scenario, duration_s)
-    rob = model.cfg.robot
-    limit = model.cfg.wheel_torque_limit
 
     def plant_update(t, x, u, params):
         return np.array(model.rhs(t, x, u, params['k'], params['t_k']))
@@ -137,8 +117,7 @@ def run_python_control(scenario, duration_s, rtol=RTOL, atol=ATOL):
     plant = control.nlsys(plant_update, None, inputs=['F', 'N'],
                           states=['x_c', 'y_c', 'theta', 'v', 'w'], name='plant',
                           params={'k': 0, 't_k': 0.0})
-    ctrl = _controller_nlsys(control, gains, ctrl_cfg, dt)
-    mu = np.array(ctrl_cfg.gains.mu_init, dtype=float)
+    ctrl = DynamicController(ctrl_cfg)
     ts, odo = np.zeros(steps + 1), np.zeros((steps + 1, 5))
     for k in range(steps + 1):
         t = k * dt_ns * 1e-9
@@ -146,11 +125,7 @@ def run_python_control(scenario, duration_s, rtol=RTOL, atol=ATOL):
         ts[k], odo[k] = t, pose + twist
         if k == steps:
             break
-        u = np.array(pose + twist + ref_pose + ref_twist + ref_accel)
-        wrench = ctrl.output(t, mu, u)
-        mu = ctrl.dynamics(t, mu, u)
-        wrench = saturate_wrench(wrench[0], wrench[1], rob.wheel_radius,
-                                 rob.half_axle_length, limit)
+        wrench = _wrench(ctrl, gains, model, dt, pose, twist, ref_pose, ref_twist, ref_accel)
         resp = control.input_output_response(
             plant, [t, t + dt], np.array([[wrench[0]] * 2, [wrench[1]] * 2]), x,
             params={'k': k, 't_k': t}, solve_ivp_kwargs={'rtol': rtol, 'atol': atol})
@@ -162,9 +137,7 @@ def run_scipy(scenario, duration_s, rtol=RTOL, atol=ATOL):
     """Run the loop with ``scipy.integrate.solve_ivp``; return ``(t, odometry)``."""
     from scipy.integrate import solve_ivp
     cart, gains, ctrl_cfg, model, x, dt, dt_ns, steps = _setup(scenario, duration_s)
-    rob = model.cfg.robot
-    limit = model.cfg.wheel_torque_limit
-    mu = tuple(ctrl_cfg.gains.mu_init)
+    ctrl = DynamicController(ctrl_cfg)
     ts, odo = np.zeros(steps + 1), np.zeros((steps + 1, 5))
     for k in range(steps + 1):
         t = k * dt_ns * 1e-9
@@ -172,13 +145,7 @@ def run_scipy(scenario, duration_s, rtol=RTOL, atol=ATOL):
         ts[k], odo[k] = t, pose + twist
         if k == steps:
             break
-        cmd = commander_step(pose, twist, ref_pose, ref_twist, ref_accel, gains)
-        a_norm = math.hypot(cmd.vdot_c[0], cmd.vdot_c[1])
-        force, torque, mu, _, _, _ = control_law(cmd.v_c[0], cmd.v_c[1], cmd.vdot_c[0],
-                                                 cmd.vdot_c[1], twist[0], twist[1], a_norm,
-                                                 mu, ctrl_cfg.nominal, ctrl_cfg.gains, dt,
-                                                 True)
-        wrench = saturate_wrench(force, torque, rob.wheel_radius, rob.half_axle_length, limit)
+        wrench = _wrench(ctrl, gains, model, dt, pose, twist, ref_pose, ref_twist, ref_accel)
         sol = solve_ivp(model.rhs, (t, t + dt), x, method='RK45', rtol=rtol, atol=atol,
                         args=(wrench, k, t))
         x = sol.y[:, -1]
@@ -188,7 +155,7 @@ def run_scipy(scenario, duration_s, rtol=RTOL, atol=ATOL):
 def ours(scenario, duration_s):
     """Run :func:`~mobile_robot_control.core.simulate.simulate`; return ``(t, odometry)``."""
     from mobile_robot_control.core.simulate import simulate
-    r = simulate(scenario.without_envelope(), duration_s, controller='robust_adaptive')
+    r = simulate(scenario, duration_s, controller='robust_adaptive')
     return r.t, np.column_stack([r.pose, r.twist])
 
 
