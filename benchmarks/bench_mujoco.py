@@ -134,8 +134,9 @@ def node_rows(repeats, goals):
         ok = x >= GOAL_REAL_TIME
         goals.append((f'MuJoCo plant >= {GOAL_REAL_TIME:g}x real time: {label}', ok))
         eq = f'{m[a]:.0f}' if a in m else 'n/a'
-        out.append(f"| {label} | {eq} | {m[b]:.0f} | {x:.1f} | >= {GOAL_REAL_TIME:g}x: "
-                   f"{'**met**' if ok else '**missed**'} |")
+        verdict = '**met**' if ok else '**missed**'
+        out.append(f'| {label} | {eq} | {m[b]:.0f} | {x:.1f} | >= {GOAL_REAL_TIME:g}x: '
+                   f'{verdict} |')
     if 'mj step' in m:
         out += ['', f"One `mujoco.mj_step` of the robot: {m['mj step']['mj_step']:.2f} us; a "
                 f"physics step of the plant (eq. 12's friction, disturbance and noise added "
@@ -167,8 +168,8 @@ def cost_rows(n, duration, repeats, goals):
             f'{repeats} fresh processes (ratio of each).', '',
             '| | us per robot-step | / floor | goal |', '|---|---|---|---|',
             f'| the Monte Carlo, MuJoCo batch | {us:.2f} | {ratio:.2f} (runs: '
-            + ', '.join(f'{x:.2f}' for x in ratios) + f") | <= {GOAL_FLOOR:g}x: "
-            f"{'**met**' if ok else '**missed**'} |",
+            + ', '.join(f'{x:.2f}' for x in ratios) + f') | <= {GOAL_FLOOR:g}x: '
+            + ('**met**' if ok else '**missed**') + ' |',
             f'| floor: `mj_step` alone | {floor:.2f} | 1 | |', '',
             f'Making a robot (its MJCF compiled, settled on its wheels, placed): {build:.1f} ms. '
             'What the batch adds to a step: the compiled callback of the friction, '

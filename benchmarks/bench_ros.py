@@ -532,7 +532,7 @@ MEASURE = {
 for _rate in (100, 200, 500, 1000):
     MEASURE[f'rt 4 {_rate}'] = f'b.realtime({_rate}, seconds=8.0)'
     MEASURE[f'rt floor {_rate}'] = f'b.realtime_floor({_rate}, seconds=8.0)'
-    MEASURE[f'rt 4 {_rate} fifo'] = (f"b.realtime({_rate}, seconds=8.0, "
+    MEASURE[f'rt 4 {_rate} fifo'] = (f'b.realtime({_rate}, seconds=8.0, '
                                      "extra_args=['-p', 'realtime_priority:=20'])")
     MEASURE[f'rt floor {_rate} fifo'] = f'b.realtime_floor({_rate}, seconds=8.0, priority=20)'
 # (label, loop, floor, goal ratio of loop / floor at least); full: rows without a goal

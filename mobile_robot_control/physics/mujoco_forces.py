@@ -49,7 +49,7 @@ def wrench_function(friction_of):
 
     What eq. 12 adds to the wheels' input, as a force along the heading in the ground plane
     and a torque about the vertical on the base: the friction ``-Fbar(v, w)``
-    (``friction_of(unit, 0, v, w, 0, 0)``, :func:`~..core.model.dynamics` with the unit
+    (``friction_of(unit, 0, v, w, 0, 0, 0)``, :func:`~..core.model.dynamics` with the unit
     parameters of :meth:`.mujoco_plant.MujocoPlant.block`; 0 unless ``friction``), minus the
     disturbance ``(fd, nd)``, minus the noise ``(n0, n1)``. ``q`` and ``vel`` are as in
     :func:`.mujoco_plant._heading_and_rates`; ``wrench`` returns ``(f_x, f_y, tau_z)`` in the
@@ -67,7 +67,7 @@ def wrench_function(friction_of):
             v = vel[0] * hc + vel[1] * hs
             w = (2.0 * (qx * qz - qw * qy) * vel[3] + 2.0 * (qy * qz + qw * qx) * vel[4]
                  + (1.0 - 2.0 * (qx * qx + qy * qy)) * vel[5])
-            _, _, _, force, torque = friction_of(unit, 0.0, v, w, 0.0, 0.0)  # -Fbar(v, w)
+            _, _, _, force, torque, _ = friction_of(unit, 0.0, v, w, 0.0, 0.0, 0.0)  # -Fbar
         f = force - fd - n0
         return f * hc, f * hs, torque - nd - n1
     return wrench
