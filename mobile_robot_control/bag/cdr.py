@@ -12,7 +12,7 @@ Python objects field by field (a ``nav_msgs/Odometry`` with its two 36-element c
 builds 17 objects and sets some 60 attributes: about 40 times the cost of reading its
 numbers with ``struct``), and converts every published message back the same way; a control
 step of the loop moves eight messages in and seven out, so that this conversion, not the
-middleware, was most of a step's cost (``benchmarks/RESULTS.md``, (e)).
+middleware, was most of a step's cost (``benchmarks/RESULTS.md``, lockstep).
 
 The layout is the OMG CDR (XCDR1) one that ROS 2's rmw implementations write and read: a
 4-byte encapsulation header (its second byte: 1 little-endian, 0 big-endian), then the fields

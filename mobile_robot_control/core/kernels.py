@@ -16,7 +16,7 @@ checks whole closed loops against ``simulate()`` to 1e-9.
 Why compiled: as numpy array operations over the robots, each RK4 stage of 10,000 robots was
 some twenty passes over memory, each with its own temporary array; compiled, a robot's state
 stays in registers over its steps, and what is left is the C library's ``sin``, ``cos`` and
-``tanh`` (benchmarks/RESULTS.md, bench_baseline, before and after); the robots are shared
+``tanh`` (benchmarks/RESULTS.md, the batch against its baseline); the robots are shared
 among the machine's cores (:func:`integrate_batch`). numba is imported only by
 this module, which only the batch simulator imports: the nodes and the scalar simulator run
 the same loop in Python and never load it (test_kernels.py). Compiled code is

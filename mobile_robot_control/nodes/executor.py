@@ -8,7 +8,7 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
 - ``events``: rclpy's ``rclpy.experimental.EventsExecutor``. Its middleware events queue
   replaces the wait set that ``SingleThreadedExecutor`` rebuilds from every entity of every
   node on each wake-up, which is most of a step's cost in one process
-  (benchmarks/RESULTS.md). Its ``spin()`` runs in C++ and never returns to the interpreter,
+  (benchmarks/RESULTS.md, lockstep). Its ``spin()`` runs in C++ and never returns to the interpreter,
   so that SIGINT and SIGTERM were not served (measured: both ignored); :func:`spin` spins it
   in slices of at most :data:`SLICE_S` instead, between which the interpreter runs the
   signal handlers: the first SIGINT or SIGTERM ends the spin (:func:`interrupt_once`).
@@ -98,7 +98,7 @@ def set_priority(node):
     set, or 0: none asked for (0, or a node without the parameter), or refused (no
     ``CAP_SYS_NICE`` and an ``rtprio`` limit below it): one warning, and the process stays on
     the default scheduler. A real-time loop under load then keeps its period: the kernel runs
-    its callbacks before any ordinary process (benchmarks/RESULTS.md, bench_nodes).
+    its callbacks before any ordinary process (benchmarks/RESULTS.md, real time).
     """
     prio = node.get_parameter('realtime_priority').value \
         if node.has_parameter('realtime_priority') else 0

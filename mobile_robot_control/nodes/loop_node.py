@@ -30,7 +30,7 @@ class LoopNode(StartupParameters, Node):
 
     rclpy gives every publisher and subscription two event handlers (incompatible QoS and
     incompatible type) by default, and its executor adds each to the wait set on every
-    wake-up: they doubled the cost of a lockstep step (``benchmarks/RESULTS.md``, (c)).
+    wake-up: they doubled the cost of a lockstep step (``benchmarks/RESULTS.md``, lockstep).
     These nodes create their endpoints without them and instead, once a second (from the
     diagnostics timer), ask the ROS graph for the endpoints on their topics: an endpoint
     with an incompatible QoS or another message type gets one warning and is listed on
