@@ -59,27 +59,30 @@ sc = on_engine(load_scenario(sys.argv[1]), 'mujoco')
 plants = draw_plants(sc.values['plant_simulator'], n, 1, scaled_ranges(sc))
 built = {}
 def one_thread(p, total_steps, sub):
-    t0 = time.perf_counter()
+    c0 = time.process_time()
     plant = MujocoBatchPlant(p, total_steps, sub, threads=1)
-    built['s'] = time.perf_counter() - t0
-    built['model'] = plant.models[0]
+    built['cpu'] = time.process_time() - c0
     return plant
 simulate_batch(sc, 0.05, draw_plants(sc.values['plant_simulator'], 2, 1, scaled_ranges(sc)),
                plant_factory=one_thread)   # compiled code loaded: not the batch's work
-t0 = time.perf_counter()
+def floor_us(model, n=20000):   # robot 0's model alone, its steps in one call [CPU us]
+    data = mujoco.MjData(model)
+    mujoco.mj_resetData(model, data)
+    mujoco.mj_step(model, data, 300)
+    c0 = time.process_time()
+    mujoco.mj_step(model, data, n)
+    return (time.process_time() - c0) / n * 1e6
+model = MujocoBatchPlant(draw_plants(sc.values['plant_simulator'], 1, 1, scaled_ranges(sc)),
+                         10, 10, threads=1).models[0]
+before = floor_us(model)
+c0 = time.process_time()
 res = simulate_batch(sc, duration, plants, plant_factory=one_thread)
-wall = time.perf_counter() - t0 - built['s']
+cpu = time.process_time() - c0 - built['cpu']
 assert not res.diverged.any()
 steps = n * round(duration * 1000.0)
-model = built['model']   # the floor: robot 0's model alone, its steps in one call
-data = mujoco.MjData(model)
-mujoco.mj_resetData(model, data)
-mujoco.mj_step(model, data, 300)
-t0 = time.perf_counter()
-mujoco.mj_step(model, data, 20000)
-floor = (time.perf_counter() - t0) / 20000 * 1e6
-print(json.dumps({'us': wall / steps * 1e6, 'floor_us': floor,
-                  'build_ms': built['s'] / n * 1e3}))
+floor = min(before, floor_us(model))
+print(json.dumps({'us': cpu / steps * 1e6, 'floor_us': floor,
+                  'build_ms': built['cpu'] / n * 1e3}))
 '''
 
 
@@ -164,9 +167,11 @@ def cost_rows(n, duration, repeats, goals):
             f'{duration:g} s, robust adaptive, on one thread (`simulate_batch` with the MuJoCo '
             'batch: the commander, the controller and the envelope of each 10 ms period '
             'included, the robots\' making not); the floor is `mujoco.mj_step(model, data, '
-            '20000)` of robot 0\'s model alone, in the same process, right after. Median of '
+            '20000)` of robot 0\'s model alone, in the same process, just before and just '
+            'after (the faster). CPU time of the process (both on one thread: what other work '
+            'on the machine takes does not count). Median of '
             f'{repeats} fresh processes (ratio of each).', '',
-            '| | us per robot-step | / floor | goal |', '|---|---|---|---|',
+            '| | CPU us per robot-step | / floor | goal |', '|---|---|---|---|',
             f'| the Monte Carlo, MuJoCo batch | {us:.2f} | {ratio:.2f} (runs: '
             + ', '.join(f'{x:.2f}' for x in ratios) + f') | <= {GOAL_FLOOR:g}x: '
             + ('**met**' if ok else '**missed**') + ' |',

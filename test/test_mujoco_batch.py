@@ -52,17 +52,19 @@ def _scalar(plants, i):
     return MujocoPlant(plant_config(v), pose=v['initial_pose'], twist=v['initial_twist'])
 
 
-def test_each_robot_takes_the_steps_of_its_scalar_plant():
+@pytest.mark.parametrize('dt', [DT, 0.025])   # 25 physics steps: more than a call's
+def test_each_robot_takes_the_steps_of_its_scalar_plant(dt):
     """Open loop, random wheel commands: odometry, wheels, applied wrench and slip, bit for bit."""
     plants = _plants()
-    batch = MujocoBatchPlant(plants, total_steps=3000, sub=10)
+    sub = int(round(dt * 1000))
+    batch = MujocoBatchPlant(plants, total_steps=150 * sub, sub=sub)
     scalar = [_scalar(plants, i) for i in range(plants.n)]
     assert len(set(plants.arrays['floor_friction'])) == plants.n   # each its own floor
     rng = np.random.default_rng(0)
     for _ in range(150):
         f, n = rng.uniform(-150.0, 150.0, plants.n), rng.uniform(-30.0, 30.0, plants.n)
-        got = np.array(batch.step((f, n), DT))
-        want = np.array([p.step((f[i], n[i]), DT) for i, p in enumerate(scalar)]).T
+        got = np.array(batch.step((f, n), dt))
+        want = np.array([p.step((f[i], n[i]), dt) for i, p in enumerate(scalar)]).T
         assert np.array_equal(got, want)
     assert np.array_equal(np.array(batch.applied).T, np.array([p.applied for p in scalar]))
     joints = batch.joint_state()
@@ -101,12 +103,13 @@ def test_the_batch_does_not_depend_on_the_number_of_threads():
     assert runs[0].batch.nthread == 1 and runs[1].batch.nthread == 2
 
 
-def test_the_forces_inside_mujocos_step_are_the_wrench_function_in_python():
+@pytest.mark.parametrize('n', [10, 25])   # one call of the callback's, and three
+def test_the_forces_inside_mujocos_step_are_the_wrench_function_in_python(n):
     """The compiled callback's forces equal eq. 12's wrench evaluated in Python, step by step."""
     cfg = _scenario().plant()
     a, b = make_plant(cfg), make_plant(cfg)
     wrench = forces.wrench_function(dynamics)
-    h, n = a._h, 10
+    h = a._h
     rng = np.random.default_rng(2)
     for _ in range(30):
         command = (rng.uniform(-100.0, 100.0), rng.uniform(-20.0, 20.0))

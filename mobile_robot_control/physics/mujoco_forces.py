@@ -32,7 +32,7 @@ plant; the nodes and the eq. 12 path never load it.
 import ctypes
 import math
 
-CHUNK = 20          # physics steps per call at most (their noise is in the block)
+CHUNK = 10          # physics steps per call at most (their noise is in the block)
 MARK = 20260120.5   # the block's first number: a block of this package
 AT_MARK, AT_ON, AT_FRICTION, AT_QPOS, AT_DOF, AT_BODY = range(6)
 AT_UNIT = 6         # 8 numbers: rhs_params with unit mass, unit inertia, no offset
