@@ -7,9 +7,9 @@ Two executors, chosen by the read-only ``executor`` parameter at start-up:
 
 - ``events``: rclpy's ``rclpy.experimental.EventsExecutor``. Its middleware events queue
   replaces the wait set that ``SingleThreadedExecutor`` rebuilds from every entity of every
-  node on each wake-up, which is most of a step's cost in one process
-  (benchmarks/RESULTS.md, lockstep). Its ``spin()`` runs in C++ and never returns to the interpreter,
-  so that SIGINT and SIGTERM were not served (measured: both ignored); :func:`spin` spins it
+  node on each wake-up, which is most of a step's cost in one process (benchmarks/RESULTS.md,
+  lockstep). Its ``spin()`` runs in C++ and never returns to the interpreter, so that
+  SIGINT and SIGTERM were not served (measured: both ignored); :func:`spin` spins it
   in slices of at most :data:`SLICE_S` instead, between which the interpreter runs the
   signal handlers: the first SIGINT or SIGTERM ends the spin (:func:`interrupt_once`).
 - ``single``: ``rclpy.executors.SingleThreadedExecutor``, the classic one.
