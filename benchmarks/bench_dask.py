@@ -12,7 +12,7 @@ gives the wall time, plants per second, the scaling ratio two workers / one work
 whether every metric of every plant equals the single-process run's (the largest absolute
 difference). Markdown on stdout, progress on stderr; each configuration runs once.
 
-The default (``make bench``), 2,000 plants of 30 s in batches of 500 (6e7 robot-steps per
+The default (``make bench``), 1,000 plants of 30 s in batches of 250 (3e7 robot-steps per
 configuration), takes about a minute on the 2-core machine; ``--full`` (``make bench
 FULL=1``) is issue 13's size, 100,000 plants in batches of 10,000 with ``--side-by-side``
 (70 min here: 45 for the single process beside one worker, 25 for two workers). The section
@@ -88,9 +88,9 @@ def largest_difference(a, b):
 def main(argv=None):
     """Run the three configurations; print the markdown section."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    ap.add_argument('--n', type=int, default=2_000, help='plants')
+    ap.add_argument('--n', type=int, default=1_000, help='plants')
     ap.add_argument('--duration', type=float, default=30.0, help='simulated time [s]')
-    ap.add_argument('--batch-size', type=int, default=500, help='plants per batch')
+    ap.add_argument('--batch-size', type=int, default=250, help='plants per batch')
     ap.add_argument('--seed', type=int, default=1)
     ap.add_argument('--side-by-side', action='store_true',
                     help='run the single-process study in a child process at the same time '

@@ -36,12 +36,12 @@ UNCERTAIN = os.path.join(REPO, 'config', 'uncertain.yaml')
 GOAL_REAL_TIME = 20.0
 GOAL_FLOOR = 1.5
 MEASURE = {
-    'plant alone eq12': "b.plant_alone('eq12')",
-    'plant alone mujoco': "b.plant_alone('mujoco')",
-    'loop eq12': "b.lockstep_one_process(executor='events', intra_process=True, steps=3000, "
+    'plant alone eq12': "b.plant_alone('eq12', steps=2000)",
+    'plant alone mujoco': "b.plant_alone('mujoco', steps=2000)",
+    'loop eq12': "b.lockstep_one_process(executor='events', intra_process=True, steps=2000, "
                  'config=b.UNCERTAIN)',
     'loop mujoco': "b.lockstep_one_process(executor='events', intra_process=True, "
-                   "steps=3000, engine='mujoco', config=b.UNCERTAIN)",
+                   "steps=2000, engine='mujoco', config=b.UNCERTAIN)",
     'mj step': 'b.mj_step_us()',
 }
 
@@ -234,7 +234,7 @@ def main(argv=None):
     ap.add_argument('--repeats', type=int, default=2, help='runs of (a) and (b) (median)')
     ap.add_argument('--n', type=int, default=1000, help='robots of (c)')
     ap.add_argument('--duration', type=float, default=30.0, help='simulated time of (c) [s]')
-    ap.add_argument('--batch-size', type=int, default=250, help='robots per batch of (c)')
+    ap.add_argument('--batch-size', type=int, default=125, help='robots per batch of (c)')
     ap.add_argument('--cost-n', type=int, default=300, help='robots of (b)')
     ap.add_argument('--cost-duration', type=float, default=2.0, help='simulated time of (b)')
     ap.add_argument('--full', action='store_true', help='three runs of (a) and (b)')

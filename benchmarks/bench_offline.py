@@ -60,7 +60,9 @@ from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from mobile_robot_control.core.batch import PlantBatch, simulate_batch
 sc = load_scenario(sys.argv[1])
-if sys.argv[2] == 'a':
+if sys.argv[2] == 'a0':   # the paper's loop: without the command envelope
+    sc = sc.without_envelope()
+if sys.argv[2] in ('a', 'a0'):
     best = float('inf')
     for _ in range(3):  # the best of three in this process
         t0 = time.perf_counter()
@@ -171,7 +173,9 @@ def part_a(trees, args, goals):
     ours, base = min(a['current']), min(a['baseline'])
     med = {k: statistics.median(v) for k, v in a.items()}
     ref = peers.ours(scenario, args.duration)
-    own_err = peers.deviation(ref, peers.ours(scenario.with_values(
+    # our own discretisation error, without the noise (whose process depends on the rate)
+    quiet = scenario.with_values('plant_simulator', **{'disturbance.noise_bound': [0.0, 0.0]})
+    own_err = peers.deviation(peers.ours(quiet, args.duration), peers.ours(quiet.with_values(
         'plant_simulator', physics_rate_hz=8000.0), args.duration))
     ratio = ours / base
     goals.append(('offline loop within 10 % of the baseline', ratio <= GOAL_BASELINE))
@@ -195,7 +199,6 @@ def part_a(trees, args, goals):
                     f'{dev[0]:.1e} / {dev[1]:.1e} / {dev[2]:.1e}'
                     f"{'' if peers.agrees(dev) else ' (outside the tolerance)'} | "
                     f'{_met(ok)} |')
-    quiet = scenario.with_values('plant_simulator', **{'disturbance.noise_bound': [0.0, 0.0]})
     t_q, ref_q = timed(lambda: peers.ours(quiet, args.duration), 3, 'ours, no noise')
     t_qs, res = timed(lambda: peers.run_scipy(quiet, args.duration), 1, 'scipy, no noise')
     notes = [f'- Without the noise (`disturbance.noise_bound: [0, 0]`) scipy takes {t_qs:.3f} s '
@@ -222,11 +225,18 @@ def part_a(trees, args, goals):
            'position [m] / yaw [rad] / twist | |', '|---|---|---|---|---|---|'] + rows + [
            '', f'Tolerance: position and yaw within {peers.POSE_TOL:g}, twist within '
            f'{peers.TWIST_TOL:g}, at every control instant. Our own discretisation error (RK4 '
-           f'at 1 kHz against 8 kHz): {own_err[0]:.1e} m, {own_err[1]:.1e} rad, '
-           f'{own_err[2]:.1e}.', ''] + notes
+           f'at 1 kHz against 8 kHz, without the noise): {own_err[0]:.1e} m, '
+           f'{own_err[1]:.1e} rad, {own_err[2]:.1e}.', ''] + notes
     if ratio > GOAL_BASELINE:
-        out += ['', f'Profile of our `simulate()` (own time), against the baseline\'s '
-                f'{base:.3f} s:', '', profile_top(lambda: peers.ours(scenario, args.duration))]
+        bare = side_by_side({'current': REPO}, ['a0'], args.processes, '(a) no envelope')
+        paper = min(bare['current'])
+        out += ['', f'What limits (a): the same study without the command envelope (the '
+                f'paper\'s loop, `Scenario.without_envelope()`, the baseline\'s) takes '
+                f'{paper:.3f} s ({paper / base:.2f}x the baseline\'s): the envelope costs '
+                f'{ours - paper:.3f} s of the {ours:.3f} s, the rest is the plant\'s Python RK4 '
+                '(now of a six-state model, for the traction limit) and the controller. Profile '
+                'of our `simulate()` (own time):', '',
+                profile_top(lambda: peers.ours(scenario, args.duration))]
     return '\n'.join(out)
 
 
