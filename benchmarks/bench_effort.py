@@ -36,10 +36,13 @@ ROBOT = os.path.join(REPO, 'config', 'ros2_control', 'robot.yaml')
 NODES = ('reference_cart', 'kinematic_commander', 'dynamic_controller', 'wheel_odometry')
 ROLES = ('reference', 'commander', 'controller', 'odometry')
 sys.path.insert(0, HERE)
-# (label, processes of the chain, rate [Hz], goal: (p99 / floor's at most, missed % below))
-ROWS = [('one process', 1, 500, (1.3, 0.1)),
-        ('one process', 1, 1000, (None, 0.5)),
-        ('three processes', 3, 200, (1.3, 0.1))]
+# (label, processes of the chain, rate [Hz], goal: (p99 / floor's at most, missed % below),
+# SCHED_FIFO priority of every process, the stand-in's and the floor's too: 0 none)
+ROWS = [('one process', 1, 500, (1.3, 0.1), 0),
+        ('one process', 1, 1000, (None, 0.5), 0),
+        ('three processes', 3, 200, (1.3, 0.1), 0),
+        ('one process, realtime_priority 20', 1, 1000, None, 20)]
+FIFO = 20
 
 
 def log(msg):
@@ -69,31 +72,33 @@ def _stop(procs):
             p.wait()
 
 
-def commands(kind, processes, rate):
+def commands(kind, processes, rate, priority=0):
     """Return the command lines of the chain (``loop``) or of its floor, as processes."""
     py = sys.executable
     if kind == 'loop':
         ros = ['--ros-args', '--params-file', ROBOT, '-p', f'control_rate_hz:={float(rate)}',
-               '--log-level', 'fatal']
+               '--log-level', 'fatal', '-p', f'realtime_priority:={priority}']
         if processes == 1:
             return [[py, os.path.join(HERE, 'effort_chain.py'), *ros]]
         return [[py, '-m', f'mobile_robot_control.nodes.{n}', *ros] for n in NODES]
-    ring = [py, os.path.join(HERE, 'effort_ring.py')]
+    ring = (['chrt', '-f', str(priority)] if priority else []) + [
+        py, os.path.join(HERE, 'effort_ring.py')]
     if processes == 1:
         return [ring + ['all', '--rate', str(rate)]]
     return [ring + [role, '--rate', str(rate)] for role in ROLES]
 
 
-def run(kind, processes, rate, seconds, warmup):
+def run(kind, processes, rate, seconds, warmup, priority=0):
     """Run the chain or its floor once, driven by the stand-in; return what it measured."""
     from bench_ros import _env
     env = _env()
     procs = [subprocess.Popen(c, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-             for c in commands(kind, processes, rate)]
+             for c in commands(kind, processes, rate, priority)]
     try:
+        chrt = ['chrt', '-f', str(priority)] if priority else []
         standin = subprocess.Popen(
-            [sys.executable, os.path.join(HERE, 'hardware_standin.py'), '--rate', str(rate),
-             '--seconds', str(seconds), '--warmup', str(warmup)],
+            chrt + [sys.executable, os.path.join(HERE, 'hardware_standin.py'), '--rate',
+                    str(rate), '--seconds', str(seconds), '--warmup', str(warmup)],
             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         # the window starts when the stand-in says so: the CPU of every process from there
         line = ''
@@ -131,6 +136,13 @@ def pooled(runs):
             'cpu': [float(statistics.median(c)) for c in cpu.T]}
 
 
+def _goal_name(label, rate, goal):
+    ratio_max, missed_max = goal
+    return (f'effort chain, {label}, {rate} Hz: '
+            + (f'p99 <= {ratio_max:g}x the floor\'s, ' if ratio_max is not None else '')
+            + f'< {missed_max:g} % missed')
+
+
 def goal_text(loop, floor, goal):
     """Return ``(met, text)`` of a row's goal."""
     ratio_max, missed_max = goal
@@ -154,18 +166,19 @@ def main(argv=None):
     ap.add_argument('--repeats', type=int, default=2, help='runs per cell (pooled)')
     ap.add_argument('--seconds', type=float, default=10.0, help='measured time of a run [s]')
     ap.add_argument('--warmup', type=float, default=2.0, help='unmeasured time first [s]')
+    ap.add_argument('--goals', default=None, help='append the goals met/missed (JSON lines)')
     args, _ = ap.parse_known_args(argv)
     from bench_ros import _claim_environment
     _claim_environment()
     cells = {}
-    for label, processes, rate, _ in ROWS:
+    for label, processes, rate, _, prio in ROWS:
         for kind in ('loop', 'floor'):
-            cells[(processes, rate, kind)] = []
+            cells[(processes, rate, prio, kind)] = []
     for r in range(args.repeats):
-        for label, processes, rate, _ in ROWS:
+        for label, processes, rate, _, prio in ROWS:
             for kind in ('loop', 'floor'):
-                res = run(kind, processes, rate, args.seconds, args.warmup)
-                cells[(processes, rate, kind)].append(res)
+                res = run(kind, processes, rate, args.seconds, args.warmup, prio)
+                cells[(processes, rate, prio, kind)].append(res)
                 log(f'  run {r + 1}: {label}, {rate} Hz, {kind}: {res["missed"]} of '
                     f'{res["periods"]} missed, p99 '
                     f'{np.percentile(res["latencies_ms"], 99):.3f} ms')
@@ -184,17 +197,23 @@ def main(argv=None):
              '| chain | rate [Hz] | p50 [ms] | p99 [ms] | missed [%] (runs) | floor p50 [ms] | '
              'floor p99 [ms] | floor missed [%] | stand-in tick p1-p99 [ms] | goal |',
              '|---|---|---|---|---|---|---|---|---|---|']
-    cpu_rows = []
-    for label, processes, rate, goal in ROWS:
-        loop = pooled(cells[(processes, rate, 'loop')])
-        floor = pooled(cells[(processes, rate, 'floor')])
-        met, text = goal_text(loop, floor, goal)
+    cpu_rows, goals = [], []
+    for label, processes, rate, goal, prio in ROWS:
+        loop = pooled(cells[(processes, rate, prio, 'loop')])
+        floor = pooled(cells[(processes, rate, prio, 'floor')])
+        if goal is None:
+            met, text = None, (f"{loop['missed_pct']:.2f} % missed, p99 "
+                               f"{loop['p99'] / floor['p99']:.2f}x the floor's")
+        else:
+            met, text = goal_text(loop, floor, goal)
+            goals.append((_goal_name(label, rate, goal), met))
         runs = ', '.join(f'{x:.2f}' for x in loop['missed_range'])
         lines.append(f"| {label} | {rate} | {loop['p50']:.3f} | {loop['p99']:.3f} | "
                      f"{loop['missed_pct']:.2f} ({runs}) | {floor['p50']:.3f} | "
                      f"{floor['p99']:.3f} | {floor['missed_pct']:.2f} | "
                      f"{loop['tick_p1']:.2f}-{loop['tick_p99']:.2f} | "
-                     f"{'**met**' if met else '**missed**'}: {text} |")
+                     + ('' if met is None else '**met**: ' if met else '**missed**: ')
+                     + f'{text} |')
         cpu_rows.append((label, rate, loop['cpu'], floor['cpu']))
     lines += ['', 'CPU per period of each process over the measured window [ms] (the chain\'s, '
               'then the floor\'s; the last number is the stand-in\'s):', '',
@@ -202,7 +221,12 @@ def main(argv=None):
     for label, rate, a, b in cpu_rows:
         fmt = (lambda xs: ' + '.join(f'{x:.3f}' for x in xs[:-1]) + f' (stand-in {xs[-1]:.3f})')
         lines.append(f'| {label} | {rate} | {fmt(a)} | {fmt(b)} |')
+    lines += ['', f'`realtime_priority {FIFO}`: every thread of the chain\'s process under '
+              f'`SCHED_FIFO` {FIFO} (`nodes/executor.py`), and of the stand-in\'s and the '
+              'floor\'s (`chrt`), as ros2_control runs its controller manager.']
     print('\n'.join(lines))
+    from run_all import write_goals
+    write_goals(args.goals, 'effort chain', goals)
     return 0
 
 

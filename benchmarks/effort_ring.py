@@ -6,7 +6,9 @@ The floor of the effort chain: bare rclpy relays with its hops, processes and Qo
 ``effort_ring.py ROLE [ROLE ...] --rate HZ``: the roles given, on one EventsExecutor in this
 process (``all``: the four). Each relay takes the message of the hop before and publishes the
 next one with its stamp, doing nothing else, with the chain's message types, topics and QoS
-(publishers ``LOOP_QOS``, subscriptions the real-time ``REALTIME_INPUT_QOS``):
+(publishers ``LOOP_QOS``, subscriptions the real-time ``REALTIME_INPUT_QOS``), and as little
+of rclpy as a relay can use: the bytes it takes are not deserialized, the bytes it sends are a
+template of the message (the chain's frames) with the stamp copied in:
 
 * ``odometry`` (wheel_odometry's place): ``joint_states`` -> ``odom``;
 * ``commander`` (kinematic_commander's): ``odom`` -> ``cmd_vel``, and it takes ``reference``;
@@ -19,6 +21,7 @@ Runs until SIGINT or SIGTERM.
 
 import argparse
 import signal
+import struct
 import sys
 
 from geometry_msgs.msg import TwistStamped
@@ -29,16 +32,23 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
+from std_msgs.msg import Float64MultiArray
 
+from rclpy.serialization import serialize_message
+
+from mobile_robot_control.bag.cdr import float64_multi_array_bytes
 from mobile_robot_control.nodes.effort import STAMP_LABEL
 from mobile_robot_control.nodes.qos import LOOP_QOS, REALTIME_INPUT_QOS
 
 ROLES = ('reference', 'controller', 'commander', 'odometry')
 
 
-def _ns(stamp):
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
+STAMP = slice(4, 12)   # a Header first: its stamp right after the 4-byte encapsulation
+
+
+def _template(msg):
+    """Return the CDR bytes of ``msg`` as a bytearray (its stamp to be written in)."""
+    return bytearray(serialize_message(msg))
 
 
 class Relay(Node):
@@ -47,49 +57,53 @@ class Relay(Node):
     def __init__(self, role, rate_hz, **kw):
         super().__init__(f'floor_{role}', **kw)
         self.role = role
+        odom = Odometry()
+        odom.header.frame_id, odom.child_frame_id = 'odom', 'base_link'
+        twist = TwistStamped()
+        twist.header.frame_id = 'base_link'
         if role == 'odometry':
-            self.out = Odometry()
+            self.out = _template(odom)
             self.pub = self.create_publisher(Odometry, 'odom', LOOP_QOS)
-            self.create_subscription(JointState, 'joint_states', self._odometry,
-                                     REALTIME_INPUT_QOS)
+            self.create_subscription(JointState, 'joint_states', self._relay,
+                                     REALTIME_INPUT_QOS, raw=True)
         elif role == 'commander':
-            self.out = TwistStamped()
+            self.out = _template(twist)
             self.pub = self.create_publisher(TwistStamped, 'cmd_vel', LOOP_QOS)
-            self.create_subscription(Odometry, 'odom', self._commander, REALTIME_INPUT_QOS)
-            self.create_subscription(Odometry, 'reference', self._keep, REALTIME_INPUT_QOS)
+            self.create_subscription(Odometry, 'odom', self._relay, REALTIME_INPUT_QOS,
+                                     raw=True)
+            self.create_subscription(Odometry, 'reference', self._keep, REALTIME_INPUT_QOS,
+                                     raw=True)
         elif role == 'controller':
             self.pub = self.create_publisher(Float64MultiArray, 'effort_controller/commands',
                                              LOOP_QOS)
             self.create_subscription(TwistStamped, 'cmd_vel', self._controller,
-                                     REALTIME_INPUT_QOS)
-            self.create_subscription(Odometry, 'odom', self._keep, REALTIME_INPUT_QOS)
+                                     REALTIME_INPUT_QOS, raw=True)
+            self.create_subscription(Odometry, 'odom', self._keep, REALTIME_INPUT_QOS,
+                                     raw=True)
         else:
-            self.out = Odometry()
+            odom.header.frame_id, odom.child_frame_id = 'odom', 'reference'
+            self.out = _template(odom)
             self.pub = self.create_publisher(Odometry, 'reference', LOOP_QOS)
             self.create_timer(1.0 / rate_hz, self._reference,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.kept = None
 
-    def _keep(self, msg):
-        self.kept = msg
+    def _keep(self, data):
+        self.kept = data
 
-    def _odometry(self, msg):
-        self.out.header.stamp = msg.header.stamp
-        self.pub.publish(self.out)
+    def _relay(self, data):
+        self.out[STAMP] = data[STAMP]
+        self.pub.publish(bytes(self.out))
 
-    def _commander(self, msg):
-        self.out.header.stamp = msg.header.stamp
-        self.pub.publish(self.out)
-
-    def _controller(self, msg):
-        dim = MultiArrayDimension(label=f'{STAMP_LABEL}{_ns(msg.header.stamp)}', size=2,
-                                  stride=2)
-        self.pub.publish(Float64MultiArray(layout=MultiArrayLayout(dim=[dim]),
-                                           data=[0.0, 0.0]))
+    def _controller(self, data):
+        sec, nanosec = struct.unpack_from('<iI', data, 4)
+        self.pub.publish(float64_multi_array_bytes(
+            f'{STAMP_LABEL}{sec * 1_000_000_000 + nanosec}', (0.0, 0.0)))
 
     def _reference(self):
-        self.out.header.stamp = self.get_clock().now().to_msg()
-        self.pub.publish(self.out)
+        sec, nanosec = divmod(self.get_clock().now().nanoseconds, 1_000_000_000)
+        struct.pack_into('<iI', self.out, 4, sec, nanosec)
+        self.pub.publish(bytes(self.out))
 
 
 def main(argv=None):
