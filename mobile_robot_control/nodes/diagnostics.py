@@ -4,7 +4,8 @@
 ``/diagnostics`` of a node: what it accepted and dropped, its own state, bad endpoints.
 
 :func:`node_status` builds the ``diagnostic_msgs/DiagnosticStatus`` (plain Python, tested
-without ROS); :class:`Diagnostics` publishes it once a second on a steady timer.
+without ROS); :class:`Diagnostics` publishes it once a second on a steady timer, while
+``/diagnostics`` has a subscriber.
 """
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -96,7 +97,15 @@ class Diagnostics:
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def publish(self):
-        """Publish one ``DiagnosticStatus`` for this node on ``/diagnostics``."""
+        """
+        Publish one ``DiagnosticStatus`` for this node on ``/diagnostics``, if anyone listens.
+
+        Nobody listening, nothing is built: a report asks the graph about every endpoint of
+        the node (0.7 ms), which stalls a loop at 1 kHz (benchmarks/RESULTS.md, the effort
+        chain). New drops are those since the last report sent.
+        """
+        if self.pub.get_subscription_count() == 0:
+            return
         node = self.node
         st = node_status(node.get_fully_qualified_name(), self.drops,
                          self.status() if self.status is not None else None,

@@ -483,8 +483,12 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                 float(wrench[0]), float(wrench[1]), nominal.wheel_radius,
                 nominal.half_axle_length), t_ns))
         if measure:  # real time: odometry stamp -> wrench publish
-            self.latencies_ns.append((time.monotonic_ns(),
-                                      self.now_ns() - t_ns))
+            now, latencies = time.monotonic_ns(), self.latencies_ns
+            latencies.append((now, self.now_ns() - t_ns))
+            # only the last window is kept: /diagnostics sorts it once a second, and at 1 kHz
+            # a deque of the last 100,000 took 3 ms to sift, a missed period each second
+            while now - latencies[0][0] >= STATS_WINDOW_S * 1e9:
+                latencies.popleft()
         if state is not None and self.pub_state.get_subscription_count() > 0:  # only if heard
             st = self._state_msg
             st.header.frame_id = frame
