@@ -14,10 +14,14 @@ effort that answers it and the missed periods (a tick whose previous state has n
 
 Rows: the four nodes in one process on one executor (``effort_chain.py``, the way a robot's
 bring-up composes them) at 500 Hz and 1 kHz, and as processes of their own (the three of the
-chain, and the reference source) at 200 Hz. The floor, measured in the same run, alternating
-with the chain: bare rclpy relays with the same hops, message types, topics, processes and
-QoS (``effort_ring.py``), driven by the same stand-in. Each cell pools ``--repeats`` runs of
-``--seconds`` each (after a warm-up); the missed share also gives the range over the runs.
+chain, and the reference source) at 200 Hz, each with its goal; without a goal, the one
+process with the nodes' messages on the intra-process bus (``--intra-process``) at 500 Hz,
+and at 1 kHz under ``SCHED_FIFO`` (``realtime_priority``; the stand-in and the floor too),
+as ros2_control runs its controller manager. The floor, measured in the same run,
+alternating with the chain: bare rclpy relays with the same hops, message types, topics,
+processes and QoS (``effort_ring.py``), driven by the same stand-in. Each cell pools
+``--repeats`` runs of ``--seconds`` each (after a warm-up); the missed share also gives each
+run's.
 """
 
 import argparse
@@ -41,6 +45,7 @@ sys.path.insert(0, HERE)
 ROWS = [('one process', 1, 500, (1.3, 0.1), 0),
         ('one process', 1, 1000, (None, 0.5), 0),
         ('three processes', 3, 200, (1.3, 0.1), 0),
+        ('one process, `--intra-process`', 'intra', 500, None, 0),
         ('one process, realtime_priority 20', 1, 1000, None, 20)]
 FIFO = 20
 
@@ -78,12 +83,13 @@ def commands(kind, processes, rate, priority=0):
     if kind == 'loop':
         ros = ['--ros-args', '--params-file', ROBOT, '-p', f'control_rate_hz:={float(rate)}',
                '--log-level', 'fatal', '-p', f'realtime_priority:={priority}']
-        if processes == 1:
-            return [[py, os.path.join(HERE, 'effort_chain.py'), *ros]]
+        if processes in (1, 'intra'):
+            intra = ['--intra-process'] if processes == 'intra' else []
+            return [[py, os.path.join(HERE, 'effort_chain.py'), *intra, *ros]]
         return [[py, '-m', f'mobile_robot_control.nodes.{n}', *ros] for n in NODES]
     ring = (['chrt', '-f', str(priority)] if priority else []) + [
         py, os.path.join(HERE, 'effort_ring.py')]
-    if processes == 1:
+    if processes in (1, 'intra'):
         return [ring + ['all', '--rate', str(rate)]]
     return [ring + [role, '--rate', str(rate)] for role in ROLES]
 
@@ -164,7 +170,7 @@ def main(argv=None):
     """Measure every row, the chain and its floor alternating; print the markdown section."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     ap.add_argument('--repeats', type=int, default=2, help='runs per cell (pooled)')
-    ap.add_argument('--seconds', type=float, default=10.0, help='measured time of a run [s]')
+    ap.add_argument('--seconds', type=float, default=8.0, help='measured time of a run [s]')
     ap.add_argument('--warmup', type=float, default=2.0, help='unmeasured time first [s]')
     ap.add_argument('--goals', default=None, help='append the goals met/missed (JSON lines)')
     args, _ = ap.parse_known_args(argv)
@@ -177,7 +183,11 @@ def main(argv=None):
     for r in range(args.repeats):
         for label, processes, rate, _, prio in ROWS:
             for kind in ('loop', 'floor'):
-                res = run(kind, processes, rate, args.seconds, args.warmup, prio)
+                try:
+                    res = run(kind, processes, rate, args.seconds, args.warmup, prio)
+                except (RuntimeError, subprocess.TimeoutExpired, ValueError) as e:
+                    log(f'  run {r + 1}: {label}, {rate} Hz, {kind}: not measured: {e}')
+                    continue
                 cells[(processes, rate, prio, kind)].append(res)
                 log(f'  run {r + 1}: {label}, {rate} Hz, {kind}: {res["missed"]} of '
                     f'{res["periods"]} missed, p99 '
@@ -199,6 +209,13 @@ def main(argv=None):
              '|---|---|---|---|---|---|---|---|---|---|']
     cpu_rows, goals = [], []
     for label, processes, rate, goal, prio in ROWS:
+        if not cells[(processes, rate, prio, 'loop')] or not cells[(processes, rate, prio,
+                                                                    'floor')]:
+            lines.append(f'| {label} | {rate} | n/a | | | | | | | not measured (see the '
+                         'progress log) |')
+            if goal is not None:
+                goals.append((_goal_name(label, rate, goal), False))
+            continue
         loop = pooled(cells[(processes, rate, prio, 'loop')])
         floor = pooled(cells[(processes, rate, prio, 'floor')])
         if goal is None:

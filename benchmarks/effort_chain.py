@@ -3,11 +3,14 @@
 """
 The controller side of a ros2_control robot in one process: the effort chain composed.
 
-``effort_chain.py --ros-args --params-file config/ros2_control/robot.yaml [-p ...]``:
-reference_cart, kinematic_commander, dynamic_controller and wheel_odometry on one executor
-(the file's ``executor``, the EventsExecutor by default), as a robot's bring-up composes
-them: ``joint_states`` -> wheel_odometry -> ``odom`` -> commander -> ``cmd_vel`` ->
-controller -> ``effort_controller/commands``. Runs until SIGINT or SIGTERM.
+``effort_chain.py [--intra-process] --ros-args --params-file config/ros2_control/robot.yaml
+[-p ...]``: reference_cart, kinematic_commander, dynamic_controller and wheel_odometry on one
+executor (the file's ``executor``, the EventsExecutor by default), as a robot's bring-up
+composes them: ``joint_states`` -> wheel_odometry -> ``odom`` -> commander -> ``cmd_vel`` ->
+controller -> ``effort_controller/commands``. ``--intra-process``: the four nodes hand each
+other their messages without the middleware, as ``bringup --intra-process`` does
+(``nodes/local_bus.py``); the joint states and the efforts cross it still. Runs until
+SIGINT or SIGTERM.
 """
 
 import signal
@@ -27,13 +30,18 @@ from mobile_robot_control.nodes.wheel_odometry import WheelOdometryNode
 def main():
     """Compose the four nodes on one executor and spin until stopped."""
     signal.signal(signal.SIGTERM, signal.default_int_handler)   # SIGTERM ends it as SIGINT
-    rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    intra = '--intra-process' in sys.argv
+    rclpy.init(args=[a for a in sys.argv if a != '--intra-process'],
+               signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
     executor = None
     try:
         nodes = [ReferenceCartNode(), KinematicCommanderNode(), DynamicControllerNode(),
                  WheelOdometryNode()]
         executor = make_executor(executor_kind(nodes[0]))
+        if intra:
+            from mobile_robot_control.nodes.local_bus import LocalBus
+            LocalBus().wire(nodes).executor = executor
         for node in nodes:
             executor.add_node(node)
         executor.spin_once(timeout_sec=0.0)
