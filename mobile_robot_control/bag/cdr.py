@@ -12,7 +12,7 @@ Python objects field by field (a ``nav_msgs/Odometry`` with its two 36-element c
 builds 17 objects and sets some 60 attributes: about 40 times the cost of reading its
 numbers with ``struct``), and converts every published message back the same way; a control
 step of the loop moves eight messages in and seven out, so that this conversion, not the
-middleware, was most of a step's cost (``benchmarks/RESULTS.md``, (e)).
+middleware, was most of a step's cost (``benchmarks/RESULTS.md``, lockstep).
 
 The layout is the OMG CDR (XCDR1) one that ROS 2's rmw implementations write and read: a
 4-byte encapsulation header (its second byte: 1 little-endian, 0 big-endian), then the fields
@@ -277,3 +277,21 @@ class Writers:
 def clock_bytes(stamp_ns):
     """Return the CDR bytes of a ``rosgraph_msgs/Clock`` at ``stamp_ns``."""
     return _LE + _STAMP[True].pack(*divmod(int(stamp_ns), NS_PER_S))
+
+
+def float64_multi_array_bytes(label, data):
+    """
+    Return the CDR bytes of a ``std_msgs/Float64MultiArray`` of ``data`` (doubles).
+
+    Its layout has one dimension, ``label``, of the size and stride of ``data``, and
+    ``data_offset`` 0: what a ``JointGroupEffortController`` takes (``nodes/effort.py``).
+    """
+    n = len(data)
+    buf = bytearray(_LE + _U32[True].pack(1))
+    buf += _string_bytes(len(buf), label)
+    buf += b'\x00' * (_pad(len(buf), 4) - len(buf))
+    buf += struct.pack('<III', n, n, 0) + _U32[True].pack(n)   # size, stride, offset; count
+    if n:
+        buf += b'\x00' * (_pad(len(buf), 8) - len(buf))
+        buf += struct.pack(f'<{n}d', *data)
+    return bytes(buf)
