@@ -24,7 +24,7 @@
       inertia: 52.0
       com_offset: 0.15
       wheel_radius: 0.2
-      half_axle_length: 0.35
+      wheel_separation: 0.7
     k4: [1200.0, 200.0]
     gamma: [500.0, 500.0, 500.0, 500.0]
     mu_max: [5000.0, 5000.0, 5000.0, 5000.0]
@@ -35,7 +35,7 @@
     inertia: 67.6
     com_offset: 0.15
     wheel_radius: 0.2
-    half_axle_length: 0.35
+    wheel_separation: 0.7
     # the robot as a MuJoCo body (engine: mujoco): wheels of 2 % of the mass each
     wheel_mass: 7.8
     com_height: 0.3

@@ -35,7 +35,7 @@
       inertia: 0.01
       com_offset: 0.02
       wheel_radius: 0.033
-      half_axle_length: 0.08
+      wheel_separation: 0.16
     k4: [5.0, 0.05]
     gamma: [500.0, 500.0, 500.0, 500.0]
     mu_max: [20.0, 20.0, 20.0, 20.0]
@@ -46,7 +46,7 @@
     inertia: 0.013
     com_offset: 0.02
     wheel_radius: 0.033
-    half_axle_length: 0.08
+    wheel_separation: 0.16
     # the robot as a MuJoCo body (engine: mujoco): TurtleBot3-sized wheels and height
     wheel_mass: 0.026
     wheel_width: 0.018

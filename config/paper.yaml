@@ -35,7 +35,7 @@
     inertia: 6.0
     com_offset: 0.1
     wheel_radius: 0.165
-    half_axle_length: 0.28
+    wheel_separation: 0.56
     physics_rate_hz: 1000.0
     initial_pose: [-0.5, -0.5, 0.0]
     initial_twist: [0.0, 0.0]

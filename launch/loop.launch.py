@@ -8,9 +8,9 @@ One process per node, each with the scenario file (``params_file``, default the 
 
     ros2 launch mobile_robot_control loop.launch.py [params_file:=FILE] [namespace:=robot_0]
         [time_mode:=lockstep|realtime] [duration_s:=60.0] [record:=true] [bag:=run.mcap]
-        [publish_tf:=true|false] [enclave:=/mobile_robot_control] [respawn:=false]
+        [enable_odom_tf:=true|false] [enclave:=/mobile_robot_control] [respawn:=false]
 
-``time_mode``, ``duration_s`` and ``publish_tf`` are left to the file when empty (the
+``time_mode``, ``duration_s`` and ``enable_odom_tf`` are left to the file when empty (the
 default). With ``duration_s`` (> 0) the launch ends by itself when the plant has reached it:
 the plant's exit shuts the others down, and ``ros2 launch`` exits 0. A node that fails (a
 bad parameter, a bag that exists) ends the launch with exit status 1. ``record:=true`` adds
@@ -59,7 +59,7 @@ ARGUMENTS = {
                    "the file's (0: until shut down)"),
     'record': ('false', 'record every topic to bag (MCAP)'),
     'bag': ('run.mcap', 'the MCAP file record writes (must not exist)'),
-    'publish_tf': ('', "publish /tf (true or false); empty: the file's"),
+    'enable_odom_tf': ('', "publish /tf (true or false); empty: the file's"),
     'enclave': ('/mobile_robot_control', 'SROS2 enclave root: each node runs in '
                 '<enclave>/<node>'),
     'respawn': ('false', f'start a loop node that died again after {RESPAWN_DELAY_S:g} s '
@@ -90,8 +90,8 @@ def _scenario():
     return [SetParametersFromFile(LaunchConfiguration('params_file')),
             SetParameter('time_mode', LaunchConfiguration('time_mode'),
                          condition=_given('time_mode')),
-            SetParameter('publish_tf', LaunchConfiguration('publish_tf'),
-                         condition=_given('publish_tf')),
+            SetParameter('enable_odom_tf', LaunchConfiguration('enable_odom_tf'),
+                         condition=_given('enable_odom_tf')),
             # recorded: each node's messages wait until the recorder is matched
             SetParameter('wait_for_subscribers', f'[{RECORDER}]',
                          condition=IfCondition(LaunchConfiguration('record')))]

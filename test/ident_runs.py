@@ -144,7 +144,7 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics
     plant = own if plant is None else plant
     noisy = NoisyOdometry(plant, np.asarray(odom_noise, dtype=float), seed)
     values = scenario.values['plant_simulator']
-    r, half = values['wheel_radius'], values['half_axle_length']
+    r, half = values['wheel_radius'], 0.5 * values['wheel_separation']
     own_joints = not any(odom_noise) and hasattr(plant, 'joint_state')
     if hasattr(plant, 'config'):   # the robot as made (a model file's: measured from it)
         rob = plant.config.robot
@@ -180,8 +180,7 @@ def record_run(scenario, duration_s, path, odom_noise=(0.0, 0.0), seed=0, topics
             v, w = row['twist']
             joint = JointState()
             joint.header.stamp = ns_to_stamp(t_ns)
-            joint.name = list(values.get('wheel_joints', ('right_wheel_joint',
-                                                          'left_wheel_joint')))
+            joint.name = [*values['right_wheel_names'], *values['left_wheel_names']]
             if own_joints:
                 angles, speeds, efforts = plant.joint_state()
             else:

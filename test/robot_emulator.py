@@ -44,9 +44,9 @@ START = '[0.0, 0.0, 0.0]'  # the robot where the cart starts: no start-up transi
 ROBOT_ARGS = {
     # the robot: holds the last effort forever, its true motion and its wheels elsewhere
     'plant_simulator': ['-p', 'command_interface:=effort', '-p', 'cmd_timeout_s:=0.0',
-                        '-p', 'publish_tf:=false', '-p', f'initial_pose:={START}',
+                        '-p', 'enable_odom_tf:=false', '-p', f'initial_pose:={START}',
                         '-r', 'joint_states:=hardware/joint_states', '-r', 'odom:=true/odom'],
-    'wheel_odometry': ['-p', 'publish_tf:=false', '-p', f'initial_pose:={START}'],
+    'wheel_odometry': ['-p', 'enable_odom_tf:=false', '-p', f'initial_pose:={START}'],
     'dynamic_controller': ['-p', 'command_interface:=effort'],
     'kinematic_commander': [],
 }
@@ -198,7 +198,7 @@ def emulated_robot(context, log_dir, extra=None, cart_args=(), wait_moving=True)
             60.0), logs(processes)
         cart = ReferenceCartNode(context=context, cli_args=[
             '--ros-args', '--params-file', PARAMS, '-p', 'time_mode:=realtime',
-            '-p', 'publish_tf:=false', '-r', f'__ns:={NAMESPACE}', *cart_args])
+            '-p', 'enable_odom_tf:=false', '-r', f'__ns:={NAMESPACE}', *cart_args])
         executor.add_node(cart)
         robot = Robot(executor, observer, cable, efforts, processes, cart)
         if wait_moving:

@@ -255,7 +255,7 @@ def test_kinematic_mode_follows_the_command_exactly():
     ({'inertia': -2.0}, 'inertia'),
     ({'wheel_radius': 0.0}, 'wheel_radius'),
     ({'wheel_radius': float('inf')}, 'wheel_radius'),
-    ({'half_axle_length': -0.1}, 'half_axle_length'),
+    ({'half_axle_length': -0.1}, 'wheel_separation'),
     ({'com_offset': -0.1}, 'com_offset'),
     ({'mass': 'heavy'}, 'mass'),
 ])

@@ -421,12 +421,12 @@ def test_quoted_values_and_bool_words(tmp_path):
         plant_simulator:
           ros__parameters:
             publish_clock: Off
-            world_frame_id: "on"
+            odom_frame_id: "on"
         """)
     s = load_scenario(path)
     assert s.values['reference_cart']['teleop_stamped'] is True
     assert s.values['plant_simulator']['publish_clock'] is False
-    assert s.values['plant_simulator']['world_frame_id'] == 'on'
+    assert s.values['plant_simulator']['odom_frame_id'] == 'on'
 
 
 @pytest.mark.parametrize('key, namespace, applies', [

@@ -32,7 +32,7 @@ def test_joint_order_names_each_wheel_once():
                 ['right_wheel_joint', 'caster'], ['a', 'b', 'c']):
         with pytest.raises(ParameterError, match='effort_joints'):
             joint_permutation(R_L, bad)
-    with pytest.raises(ParameterError, match='wheel_joints'):
+    with pytest.raises(ParameterError, match='right_wheel_names'):
         joint_permutation(('w', 'w'), ['w', 'w'])
 
 

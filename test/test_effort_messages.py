@@ -12,7 +12,8 @@ WHEELS = ['right_wheel_joint', 'left_wheel_joint']
 
 
 def _interface(order=WHEELS, topic='effort_controller/commands'):
-    return EffortInterface({'effort_topic': topic, 'wheel_joints': WHEELS,
+    return EffortInterface({'effort_topic': topic, 'right_wheel_names': WHEELS[:1],
+                            'left_wheel_names': WHEELS[1:],
                             'effort_joints': list(order)})
 
 

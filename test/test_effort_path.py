@@ -302,7 +302,8 @@ def test_lockstep_plant_matches_effort_commands_to_its_steps(ros_context):
     odom = []
     h.probe.create_subscription(Odometry, 'odom', odom.append, LOOP_QOS)
     efforts = EffortInterface({'effort_topic': EFFORT_TOPIC,
-                               'wheel_joints': ['right_wheel_joint', 'left_wheel_joint'],
+                               'right_wheel_names': ['right_wheel_joint'],
+                               'left_wheel_names': ['left_wheel_joint'],
                                'effort_joints': ['right_wheel_joint', 'left_wheel_joint']})
     try:
         assert spin_until(h.executor, lambda: plant.started

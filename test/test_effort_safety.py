@@ -33,7 +33,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real tim
 
 REST_WITHIN_S = 1.5   # the bound: at rest this long after the fault
 HOLD_S = 1.0          # and so for this long after it
-TIMEOUT_S = 0.5       # the controller's input_timeout_s (default)
+TIMEOUT_S = 0.5       # the controller's cmd_vel_timeout (default)
 
 
 @pytest.fixture

@@ -46,7 +46,7 @@ plant_simulator:
     inertia: 40.0
     com_offset: 0.1
     wheel_radius: 0.25
-    half_axle_length: 0.4
+    wheel_separation: 0.8
     wheel_torque_limit: 150.0
     friction:
       viscous: [30.0, 6.0]
@@ -59,7 +59,7 @@ WHEELS_ONLY = '''
 wheel_odometry:
   ros__parameters:
     wheel_radius: 0.25
-    half_axle_length: 0.4
+    wheel_separation: 0.8
 '''
 CONTROLLER_ONLY = '''
 dynamic_controller:
@@ -149,7 +149,7 @@ def test_the_scenario_gives_the_robots_own_geometry_not_the_controllers(
     _close(out, true_model)
     # and the explicit options
     code, text, err = _identify(capsys, files['joints_undescribed'], '--wheel-radius', '0.25',
-                                '--half-axle-length', '0.4', '--out', out)
+                                '--wheel-separation', '0.8', '--out', out)
     assert code == 0, err
     _close(out, true_model)
 

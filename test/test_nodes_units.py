@@ -202,7 +202,7 @@ def test_controller_answers_the_newest_input_in_real_time(harness_factory, time_
     keep-last 100 had made the answered odometry 70 ms old); lockstep keeps every sample.
     """
     h, cmd_pub, acc_pub, odom_pub = _controller_harness(
-        harness_factory, [('time_mode', time_mode), ('input_timeout_s', 0.0)])
+        harness_factory, [('time_mode', time_mode), ('cmd_vel_timeout', 0.0)])
     burst = 20
     t0 = h.node.get_clock().now().nanoseconds
     # the controller steps on cmd_vel with the newest odometry: let it have one first
@@ -259,7 +259,7 @@ def test_controller_watchdog_in_real_time(harness_factory, stale, timeout_s):
     """
     from diagnostic_msgs.msg import DiagnosticArray
     h, cmd_pub, _, odom_pub = _controller_harness(
-        harness_factory, [('time_mode', 'realtime'), ('input_timeout_s', timeout_s)])
+        harness_factory, [('time_mode', 'realtime'), ('cmd_vel_timeout', timeout_s)])
     diags = []
     h.probe.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
     now = h.node.get_clock().now().nanoseconds
@@ -315,7 +315,7 @@ def test_a_stop_ends_on_zeros_at_the_control_rate(harness_factory, odometry):
     zeros at the control rate and the stop is done.
     """
     h, cmd_pub, _, odom_pub = _controller_harness(
-        harness_factory, [('time_mode', 'realtime'), ('input_timeout_s', 0.5)])
+        harness_factory, [('time_mode', 'realtime'), ('cmd_vel_timeout', 0.5)])
     now = h.node.get_clock().now().nanoseconds
     odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.4, 0.0)))
     assert h.spin_until(lambda: 'odom' in h.node.latest)

@@ -75,9 +75,9 @@ def test_the_papers_spiral_skids_on_mujoco_and_the_envelope_does_not():
 
 UNSEEN = {   # robots this project has not seen, built from their numbers as a user would
     'a 20 kg indoor cart': dict(mass=20.0, inertia=1.2, com_offset=0.05, wheel_radius=0.08,
-                                half_axle_length=0.2, wheel_mass=0.4, com_height=0.12),
+                                wheel_separation=0.4, wheel_mass=0.4, com_height=0.12),
     'a 120 kg yard robot': dict(mass=120.0, inertia=18.0, com_offset=0.2, wheel_radius=0.25,
-                                half_axle_length=0.4, wheel_mass=2.5, com_height=0.35),
+                                wheel_separation=0.8, wheel_mass=2.5, com_height=0.35),
 }
 
 
@@ -93,7 +93,7 @@ def test_robots_it_has_not_seen_keep_their_tyres_on_the_road(robot):
     nominal = {'nominal.mass': 0.75 * plant['mass'], 'nominal.inertia': 0.75 * plant['inertia'],
                'nominal.com_offset': plant['com_offset'],
                'nominal.wheel_radius': plant['wheel_radius'],
-               'nominal.half_axle_length': plant['half_axle_length']}
+               'nominal.wheel_separation': plant['wheel_separation']}
     limit = 0.25 * plant['mass'] * 9.81 * plant['wheel_radius']  # motors of mu g / 4 each
     sc = _both_limits(_scenario(**plant), limit).with_values('dynamic_controller', **nominal)
     rows = {c: row(run(sc, 'mujoco', c, 40.0)) for c in ('robust_adaptive', 'computed_torque')}

@@ -261,7 +261,7 @@ def test_a_model_file_is_the_robot_and_its_parameters_are_measured(tmp_path):
      '</body></worldbody></mujoco>', "0 actuators on joint 'right_wheel_joint'"),
     ('<mujoco><worldbody><body name="base_link"><freejoint/><geom size="0.1"/>'
      '<body><joint name="right_wheel_joint" type="slide"/><geom size="0.1"/></body>'
-     '</body></worldbody></mujoco>', "joint 'right_wheel_joint' (wheel_joints) is not a "
+     '</body></worldbody></mujoco>', "joint 'right_wheel_joint' (a wheel) is not a "
                                      'hinge'),
     ('<mujoco><worldbody><body name="base_link"><freejoint/><geom size="0.1"/>'
      '</body></worldbody></mujoco>', "no joint 'right_wheel_joint'"),

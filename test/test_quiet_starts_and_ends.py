@@ -95,7 +95,7 @@ def test_a_lockstep_bringup_run_with_its_bag_ends_without_a_warning(tmp_path):
     bag = tmp_path / 'run.mcap'
     (status, out, err), = _run_all([command('bringup') + [
         '--duration', '2', '--quiet', '--record', str(bag), '--ros-args', '--params-file',
-        PARAMS, '-p', 'publish_tf:=false']])
+        PARAMS, '-p', 'enable_odom_tf:=false']])
     assert status == 0, err
     assert not _warnings(out + err), err
     assert bag.stat().st_size > 0
@@ -107,7 +107,7 @@ class _Loop:
     def __init__(self, log_dir, realtime):
         self.log_dir, self.procs, self.paths = log_dir, {}, {}
         mode = ['-p', 'time_mode:=realtime'] if realtime else []
-        self.args = ['--ros-args', '--params-file', PARAMS, *mode, '-p', 'publish_tf:=false',
+        self.args = ['--ros-args', '--params-file', PARAMS, *mode, '-p', 'enable_odom_tf:=false',
                      '-r', f'__ns:=/quiet_{os.getpid()}_{int(realtime)}']
 
     def start(self, node, *extra):

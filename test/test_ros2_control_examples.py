@@ -41,7 +41,8 @@ def test_controllers_file_has_an_effort_group_and_a_joint_state_broadcaster():
     assert values['effort_topic'] == 'effort_controller/commands'
     assert effort['joints'] == values['effort_joints']
     jsb = doc['joint_state_broadcaster']['ros__parameters']
-    assert sorted(jsb['joints']) == sorted(values['wheel_joints'])
+    assert sorted(jsb['joints']) == sorted(values['right_wheel_names']
+                                           + values['left_wheel_names'])
     assert {'position', 'velocity'} <= set(jsb['interfaces'])
 
 
@@ -52,7 +53,8 @@ def test_urdf_block_gives_each_wheel_an_effort_command_interface():
     values = _robot_values()
     limit = values['wheel_torque_limit']
     joints = block.findall('joint')
-    assert [j.get('name') for j in joints] == values['wheel_joints']
+    assert [j.get('name') for j in joints] == values['right_wheel_names'] + \
+        values['left_wheel_names']
     for j in joints:
         commands = j.findall('command_interface')
         assert [c.get('name') for c in commands] == ['effort'], j.get('name')
@@ -72,5 +74,5 @@ def test_robot_parameters_are_accepted_by_the_nodes():
                                                  if k in names})
     assert odometry['time_mode'] == 'realtime'
     nominal = scenario.controller().nominal
-    assert (odometry['wheel_radius'], odometry['half_axle_length']) == \
-        (nominal.wheel_radius, nominal.half_axle_length)
+    assert (odometry['wheel_radius'], odometry['wheel_separation']) == \
+        (nominal.wheel_radius, 2.0 * nominal.half_axle_length)

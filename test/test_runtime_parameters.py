@@ -269,7 +269,7 @@ def test_controller_refuses_odometry_at_another_rate(bench, time_mode):
     measures the median of the last intervals, from 20 on, and goes on controlling.
     """
     b = bench(DynamicControllerNode, [('time_mode', time_mode), ('control_rate_hz', 200.0),
-                                      ('input_timeout_s', 0.0)])
+                                      ('cmd_vel_timeout', 0.0)])
     pubs = (b.probe.create_publisher(TwistStamped, 'cmd_vel', LOOP_QOS),
             b.probe.create_publisher(AccelStamped, 'cmd_accel', LOOP_QOS),
             b.probe.create_publisher(Odometry, 'odom', LOOP_QOS))

@@ -4,7 +4,7 @@
 /tf of the plant, the reference cart and wheel_odometry (issue 12, item 5).
 
 With tf2_msgs: ``tf_cases.py`` (a real ``tf2_msgs/TFMessage`` subscriber: the transforms
-are the odometry poses, the loop is unchanged, ``publish_tf: false`` leaves no publisher,
+are the odometry poses, the loop is unchanged, ``enable_odom_tf: false`` leaves no publisher,
 the bag has /tf and the player republishes it), and wheel_odometry's own /tf test, run in a
 pytest of their own in the environment of ``../shared/ros2-tools`` (the PyPI index has no
 tf2_msgs, so this process may lack it). Without tf2_msgs: the nodes run as before and say
@@ -60,8 +60,8 @@ def test_without_tf2_msgs_the_node_says_so_once_and_has_no_tf(cls, ros_context, 
     node.destroy_node()
 
 
-def test_publish_tf_false_says_nothing(ros_context, monkeypatch):
-    """publish_tf: false asks for no /tf: no warning, even without tf2_msgs."""
+def test_enable_odom_tf_false_says_nothing(ros_context, monkeypatch):
+    """enable_odom_tf: false asks for no /tf: no warning, even without tf2_msgs."""
     monkeypatch.setattr(tf, 'tf_message_class', lambda: None)
     node = Node('tf_off', context=ros_context)
     logger = WarningLogger(node.get_logger())

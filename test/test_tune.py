@@ -193,7 +193,7 @@ dynamic_controller:
       inertia: 35.0
       com_offset: 0.1
       wheel_radius: 0.25
-      half_axle_length: 0.4
+      wheel_separation: 0.8
     k4: [1000.0, 150.0]
 plant_simulator:
   ros__parameters:
@@ -201,7 +201,7 @@ plant_simulator:
     inertia: 40.0
     com_offset: 0.1
     wheel_radius: 0.25
-    half_axle_length: 0.4
+    wheel_separation: 0.8
     wheel_torque_limit: 150.0
     initial_pose: [-0.5, -0.5, 0.0]
 '''

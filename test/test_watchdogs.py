@@ -36,7 +36,7 @@ from test_faults import NAMESPACE, NodeProcesses, Observer, rest_since, spin_unt
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.serial]  # real time: alone
 
 MOVING_M_S = 0.3         # the cart drives at 0.5 m/s: the robot follows it
-TIMEOUT_S = 0.5          # the default cmd_timeout_s and input_timeout_s
+TIMEOUT_S = 0.5          # the default cmd_timeout_s, cmd_vel_timeout and reference_timeout
 STOP_SPEED = 0.05        # |v| [m/s] and |w| [rad/s] at rest
 # The plant and the controller brake with a time constant of 0.5 s from ~0.5 m/s; the
 # commander's v_c = 0 is faster. At rest (and 0.5 s so) measured 1.9-3.2 s after the kill

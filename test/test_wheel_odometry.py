@@ -79,7 +79,7 @@ def test_loop_closed_on_wheel_odometry_tracks_like_the_loop_on_the_plant_pose():
             WheelOdometryNode(context=ctx, parameter_overrides=[
                 Parameter('initial_pose', value=plant_values['initial_pose']),
                 Parameter('wheel_radius', value=plant_values['wheel_radius']),
-                Parameter('half_axle_length', value=plant_values['half_axle_length'])]),
+                Parameter('wheel_separation', value=plant_values['wheel_separation'])]),
             PlantSimulatorNode(context=ctx, cli_args=['--ros-args', '-r',
                                                       'odom:=ground_truth/odom'],
                                parameter_overrides=[effort,
@@ -148,8 +148,8 @@ def test_odometry_from_joint_states_with_other_joints(ros_context):
     """The wheels are picked by name; a repeated stamp is answered alike; bad ones dropped."""
     r, half_axle = 0.1, 0.25
     node = WheelOdometryNode(context=ros_context, parameter_overrides=[
-        Parameter('wheel_radius', value=r), Parameter('half_axle_length', value=half_axle),
-        Parameter('publish_tf', value=False)])
+        Parameter('wheel_radius', value=r), Parameter('wheel_separation', value=2.0 * half_axle),
+        Parameter('enable_odom_tf', value=False)])
     h = _Probe(ros_context, node)
     names = ['caster_joint', 'left_wheel_joint', 'arm_joint', 'right_wheel_joint']
     right, left = wheel_speeds(0.5, 0.4, r, half_axle)
@@ -185,7 +185,7 @@ def test_odometry_from_joint_states_with_other_joints(ros_context):
 
 def test_position_feedback_integrates_the_wheel_angles(ros_context):
     node = WheelOdometryNode(context=ros_context, parameter_overrides=[
-        Parameter('position_feedback', value=True), Parameter('publish_tf', value=False),
+        Parameter('position_feedback', value=True), Parameter('enable_odom_tf', value=False),
         Parameter('initial_pose', value=[1.0, 2.0, 0.0])])
     h = _Probe(ros_context, node)
     names = ['right_wheel_joint', 'left_wheel_joint']

@@ -118,9 +118,9 @@ def test_loop_tf_is_the_odometry_and_the_loop_is_unchanged():
     np.testing.assert_allclose(wrench, result.wrench[:len(wrench)], atol=TOL, rtol=0)
 
 
-def test_publish_tf_false_creates_no_tf_publisher(ros_context):
-    """publish_tf: false on each of the three nodes: no /tf publisher in the graph."""
-    off = [Parameter('publish_tf', value=False)]
+def test_enable_odom_tf_false_creates_no_tf_publisher(ros_context):
+    """enable_odom_tf: false on each of the three nodes: no /tf publisher in the graph."""
+    off = [Parameter('enable_odom_tf', value=False)]
     probe = TfProbe(context=ros_context)
     executor = SingleThreadedExecutor(context=ros_context)
     executor.add_node(probe)

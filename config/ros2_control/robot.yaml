@@ -13,8 +13,10 @@
     shape: circle
     v_r: 0.5
     w_r: 0.125
-    # kinematic_commander and dynamic_controller: the real-time watchdog
-    input_timeout_s: 0.2        # s: zero commands when odom or cmd_vel is older
+    # the real-time watchdogs: kinematic_commander (reference or odom older: zero v_c) and
+    # dynamic_controller (cmd_vel or odom older: brake, then zero efforts)
+    reference_timeout: 0.2      # s
+    cmd_vel_timeout: 0.2        # s
     # dynamic_controller: the identified model (m_o, I_o about C, d_o, r_o, R_o)
     controller: robust_adaptive
     nominal:
@@ -22,14 +24,15 @@
       inertia: 6.0
       com_offset: 0.1
       wheel_radius: 0.165
-      half_axle_length: 0.28
+      wheel_separation: 0.56
     wheel_torque_limit: 20.0    # N m: the effort interfaces' max
     # dynamic_controller: the ros2_control effort interface
     command_interface: effort
     effort_topic: effort_controller/commands
-    wheel_joints: [right_wheel_joint, left_wheel_joint]     # right, left
+    left_wheel_names: [left_wheel_joint]
+    right_wheel_names: [right_wheel_joint]
     effort_joints: [right_wheel_joint, left_wheel_joint]    # the effort controller's joints
     # wheel_odometry: the wheels (as measured or identified)
     wheel_radius: 0.165
-    half_axle_length: 0.28
-    publish_tf: true
+    wheel_separation: 0.56
+    enable_odom_tf: true

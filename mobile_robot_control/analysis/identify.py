@@ -6,7 +6,7 @@
 Usage::
 
     identify RUN.mcap [--out identified.yaml] [--namespace NS] [--coulomb-speed S]
-             [--source auto|odom|joint_states] [--wheel-radius M --half-axle-length M]
+             [--source auto|odom|joint_states] [--wheel-radius M --wheel-separation M]
              [--torque-limit NM] [--scenario FILE [--merged FILE]] ...
 
 The bag is read with the package's reader and its CDR codec (no ROS needed), as the report
@@ -38,7 +38,7 @@ creep and skid); a robot whose ``odom`` is its wheel odometry never slips by thi
 
 The robot's geometry (wheel radius, half axle length: ``joint_states`` needs them, and the
 limit test of ``cmd_wrench``) and its motors' limit are never guessed: they come from
-``--wheel-radius`` with ``--half-axle-length`` (``--torque-limit``), else from the plant's
+``--wheel-radius`` with ``--wheel-separation`` (``--torque-limit``), else from the plant's
 description recorded in the bag (``plant_description``, :mod:`..core.description`), else
 from ``--scenario``'s robot (its ``plant_simulator`` values, or its ``wheel_odometry``'s;
 not the controller's ``nominal.*``). Without any, a source that needs them is refused in one
@@ -85,7 +85,7 @@ STRING = 'std_msgs/msg/String'
 AT_LIMIT = 1.0 - 1e-3
 NO_GEOMETRY = ('the wheel radius and half axle length are not known (no {topic} in the bag, '
                'no --scenario with the robot\'s plant_simulator or wheel_odometry values): '
-               'give --wheel-radius and --half-axle-length')
+               'give --wheel-radius and --wheel-separation')
 
 
 def _topic(namespace, name):
@@ -140,25 +140,25 @@ def bag_geometry(path, namespace=''):
     return geometry_of(values, f'{topic} in the bag')
 
 
-def robot_geometry(path, namespace='', wheel_radius=None, half_axle_length=None,
+def robot_geometry(path, namespace='', wheel_radius=None, wheel_separation=None,
                    torque_limit=None, scenario=None):
     """
     Return the run's robot as a :class:`~..core.description.Geometry`, or ``None``.
 
-    The explicit values first (a radius and a half axle length, or neither), then the bag's
+    The explicit values first (a radius and a wheel separation, or neither), then the bag's
     description, then ``scenario``'s robot (:func:`~..core.description.file_geometry`);
     ``torque_limit`` (when given) replaces the limit of whichever gives the geometry; a
     geometry from the options alone takes the limit of the first other source that has one.
     """
-    if (wheel_radius is None) != (half_axle_length is None):
-        raise UsageError('give both --wheel-radius and --half-axle-length, or neither')
+    if (wheel_radius is None) != (wheel_separation is None):
+        raise UsageError('give both --wheel-radius and --wheel-separation, or neither')
     found = [bag_geometry(path, namespace)]
     if scenario:
         found.append(file_geometry(scenario, namespace))
     found = [g for g in found if g is not None]
     if wheel_radius is not None:
         limit = next((g.wheel_torque_limit for g in found if g.wheel_torque_limit), 0.0)
-        found.insert(0, Geometry(wheel_radius, half_axle_length, limit, 'the options'))
+        found.insert(0, Geometry(wheel_radius, 0.5 * wheel_separation, limit, 'the options'))
     if not found:
         return None
     geometry = found[0]
@@ -404,15 +404,15 @@ def _parser():
                    help='joint_states (the torque the wheels received) or odom with cmd_wrench '
                         '(what was commanded); auto: joint_states when the bag has it')
     p.add_argument('--wheel-radius', type=float, metavar='M',
-                   help="the robot's wheel radius r [m] (with --half-axle-length; default: "
+                   help="the robot's wheel radius r [m] (with --wheel-separation; default: "
                         "the plant's description in the bag, else --scenario's robot)")
-    p.add_argument('--half-axle-length', type=float, metavar='M',
-                   help="half the distance between the robot's wheels R [m]")
+    p.add_argument('--wheel-separation', type=float, metavar='M',
+                   help="the distance between the robot's wheels 2 R [m]")
     p.add_argument('--torque-limit', type=float, metavar='NM',
                    help="the motors' torque limit per wheel [N m], 0 for none (default: the "
                         "plant's description, else --scenario's plant)")
     p.add_argument('--scenario', metavar='FILE', help="scenario file: the robot's wheel "
-                   'radius, half axle and motor limit when the bag has no description (its '
+                   'radius, wheel separation and motor limit when the bag has no description (its '
                    'plant_simulator values, or its wheel_odometry\'s; never the controller\'s '
                    'nominal ones), and the base of --merged')
     p.add_argument('--merged', metavar='FILE', help='with --scenario: write the scenario with '
@@ -443,7 +443,7 @@ def _positive(name, value):
 
 
 def _run(args):
-    for name in ('coulomb_speed', 'cutoff', 'block', 'wheel_radius', 'half_axle_length'):
+    for name in ('coulomb_speed', 'cutoff', 'block', 'wheel_radius', 'wheel_separation'):
         _positive('--' + name.replace('_', '-'), getattr(args, name))
     if args.torque_limit is not None and not (math.isfinite(args.torque_limit)
                                               and args.torque_limit >= 0.0):
@@ -458,7 +458,7 @@ def _run(args):
     if args.scenario:
         scenario = load_scenario(args.scenario, namespace=args.namespace)
     geometry = robot_geometry(args.bag, args.namespace, args.wheel_radius,
-                              args.half_axle_length, args.torque_limit, args.scenario)
+                              args.wheel_separation, args.torque_limit, args.scenario)
     try:
         run = window(read_run(args.bag, args.namespace, args.source, geometry, args.max_slip),
                      args.start, args.end)

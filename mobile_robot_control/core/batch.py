@@ -49,7 +49,7 @@ from .simulate import closed_loop, period_ns, Result, SERIES
 
 # plant_simulator parameters that may differ between robots, and their widths
 PER_ROBOT = {
-    'mass': 1, 'inertia': 1, 'com_offset': 1, 'wheel_radius': 1, 'half_axle_length': 1,
+    'mass': 1, 'inertia': 1, 'com_offset': 1, 'wheel_radius': 1, 'wheel_separation': 1,
     'friction.viscous': 2, 'friction.coulomb': 2, 'friction.coulomb_speed': 1,
     'disturbance.constant': 2, 'disturbance.amplitude': 2, 'disturbance.frequency_hz': 1,
     'disturbance.step': 2, 'disturbance.step_time_s': 1, 'disturbance.noise_bound': 2,
@@ -117,7 +117,8 @@ class PlantBatch:
         self.traction_limit = bool(base.get('traction_limit', False))
         a = self.arrays
         self.mass, self.inertia, self.com_offset = a['mass'], a['inertia'], a['com_offset']
-        self.wheel_radius, self.half_axle_length = a['wheel_radius'], a['half_axle_length']
+        self.wheel_radius = a['wheel_radius']
+        self.half_axle_length = 0.5 * a['wheel_separation']  # R
 
     @classmethod
     def from_values(cls, values_list):

@@ -12,7 +12,7 @@ convention it holds URDF, which the tools that subscribe to it (``robot_state_pu
 RViz) would try to parse. The text is the plant's section of a parameter file
 (:func:`~.param_file.sections_text`: every value typed as rcl reads it), with the plant's
 engine in a comment line; any plant (another physics engine, a robot's driver) that
-publishes its ``wheel_radius``, ``half_axle_length`` and ``wheel_torque_limit`` so is read
+publishes its ``wheel_radius``, ``wheel_separation`` and ``wheel_torque_limit`` so is read
 the same way.
 """
 
@@ -41,7 +41,7 @@ def describe(values, engine='eq12'):
     """
     Return the description text of a plant with parameter ``values`` (``{name: value}``).
 
-    >>> text = describe({'wheel_radius': 0.25, 'half_axle_length': 0.4,
+    >>> text = describe({'wheel_radius': 0.25, 'wheel_separation': 0.8,
     ...                  'wheel_torque_limit': 150.0})
     >>> read_description(text)['wheel_radius']
     0.25
@@ -76,7 +76,7 @@ def geometry_of(values, source):
     """
     try:
         r = float(values['wheel_radius'])
-        half = float(values['half_axle_length'])
+        half = 0.5 * float(values['wheel_separation'])
     except (KeyError, TypeError, ValueError):
         return None
     if not (r > 0.0 and half > 0.0):
@@ -90,7 +90,7 @@ def geometry_of(values, source):
 
 # the parameters that say a file describes that node's robot (not the controller's beliefs)
 _OWN = {'plant_simulator': tuple(s.name for s in S.PLANT if s not in S.COMMON),
-        'wheel_odometry': ('wheel_radius', 'half_axle_length')}
+        'wheel_odometry': ('wheel_radius', 'wheel_separation')}
 
 
 def file_geometry(path, namespace=''):

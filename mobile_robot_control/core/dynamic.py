@@ -35,7 +35,7 @@ import math
 from .envelope import Envelope, EnvelopeConfig
 from .errors import ParameterError
 from .model import wheel_torques, yaw_inertia
-from .spec import CONTROLLERS, default, LAWS, PSI3_SOURCES, spec_dataclass  # noqa: F401
+from .spec import CONTROLLERS, default, HALF_AXLE, LAWS, PSI3_SOURCES, spec_dataclass  # noqa: F401
 
 _C = 'dynamic_controller'
 # the controller's brake (DynamicController.brake): below the envelope's deceleration limit
@@ -43,7 +43,7 @@ _C = 'dynamic_controller'
 BRAKE_TAU_S = 0.1
 
 
-@spec_dataclass(_C, ('mass', 'inertia', 'com_offset', 'wheel_radius', 'half_axle_length'),
+@spec_dataclass(_C, ('mass', 'inertia', 'com_offset', 'wheel_radius', HALF_AXLE),
                 prefix='nominal.')
 class NominalParams:
     """The controller's belief about the robot: ``m_o, I_o, d_o`` (no friction, no disturbance)."""

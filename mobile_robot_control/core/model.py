@@ -31,19 +31,19 @@ from math import copysign, cos, sin, sqrt, tanh
 import numpy as np
 
 from .errors import ParameterError
-from .spec import PLANT_MODES, spec_dataclass  # noqa: F401 (PLANT_MODES re-exported)
+from .spec import HALF_AXLE, PLANT_MODES, spec_dataclass, wheel_joints  # noqa: F401 (PLANT_MODES)
 
 _P = 'plant_simulator'
 
 
-@spec_dataclass(_P, ('mass', 'inertia', 'com_offset', 'wheel_radius', 'half_axle_length'))
+@spec_dataclass(_P, ('mass', 'inertia', 'com_offset', 'wheel_radius', HALF_AXLE))
 class RobotParams:
     """
     Physical parameters of the robot (SI units).
 
     Defaults describe a mid-size outdoor platform (about a Clearpath Husky: 50 kg, 1 m long);
     the paper gives no numbers. ``com_offset`` is the paper's ``d``, ``half_axle_length`` its
-    ``R``, ``inertia`` is about C.
+    ``R`` (half of the parameter ``wheel_separation``), ``inertia`` is about C.
     """
 
     @property
@@ -104,7 +104,8 @@ class Disturbance:
 
 @spec_dataclass(_P, ('wheel_torque_limit', 'physics_rate_hz', 'mode', 'engine', 'model_file',
                      'wheel_width', 'wheel_mass', 'com_height', 'caster_positions',
-                     'floor_friction', 'wheel_joints', 'traction_limit'))
+                     'floor_friction', 'left_wheel_names', 'right_wheel_names',
+                     'traction_limit'))
 class PlantConfig:
     """
     Everything the plant simulator needs; none of it is known to the controller.
@@ -114,13 +115,22 @@ class PlantConfig:
     ``wheel_torque_limit`` [N m] saturates each wheel (0 = no limit). ``engine`` chooses the
     physics (:func:`mobile_robot_control.physics.make_plant`); ``model_file`` to
     ``floor_friction`` describe the MuJoCo robot (:mod:`mobile_robot_control.physics.mjcf`),
-    ``wheel_joints`` its wheels. ``traction_limit`` gives eq. 12 the friction circle of
+    ``left_wheel_names`` and ``right_wheel_names`` its wheels (:attr:`wheel_joints`).
+    ``traction_limit`` gives eq. 12 the friction circle of
     ``floor_friction`` on the loads of the wheels and casters (:class:`Plant`).
     """
 
     robot: RobotParams = field(default_factory=RobotParams)
     friction: Friction = field(default_factory=Friction)
     disturbance: Disturbance = field(default_factory=Disturbance)
+
+    def __post_init__(self):
+        wheel_joints(self.__dict__)
+
+    @property
+    def wheel_joints(self):
+        """Return ``(right, left)``: the names of the wheel joints."""
+        return wheel_joints(self.__dict__)
 
     def with_robot(self, **changes):
         """Return a copy with some robot parameters changed."""

@@ -432,6 +432,8 @@ def check_sections(sections, path=''):
         node = key.rsplit('/', 1)[-1]
         if _is_wildcard(key):
             for name in values:
+                if name not in every and S.renamed(name) is not None:
+                    raise S.renamed(name)
                 if name not in every:
                     raise ParameterError(name, f'not a parameter of any node (section {key!r})'
                                                f'{_did_you_mean(name, every)}')
@@ -442,9 +444,9 @@ def check_sections(sections, path=''):
                                 f"{', '.join(nodes)} (or /** for every node)")
         for name in values:
             if name not in names[node] and name not in ROS_OWN:
-                raise ParameterError(name, f'unknown parameter of {node}'
-                                           f'{_did_you_mean(name, names[node])}; its parameters '
-                                           f"are {', '.join(names[node])}")
+                raise S.renamed(name, node) or ParameterError(
+                    name, f'unknown parameter of {node}{_did_you_mean(name, names[node])}; its '
+                          f"parameters are {', '.join(names[node])}")
 
 
 def _hint(value, got, want):

@@ -37,7 +37,25 @@ KINEMATIC_LAWS = ('reversible', 'printed')
 COMMAND_INTERFACES = ('wrench', 'effort', 'both')
 EXECUTORS = ('events', 'single')
 COMMAND_SOURCES = ('commander', 'velocity')
-WHEEL_JOINTS = ['right_wheel_joint', 'left_wheel_joint']
+LEFT_WHEEL, RIGHT_WHEEL = 'left_wheel_joint', 'right_wheel_joint'
+# the robot of the shipped scenarios: the defaults of the robot's and the controller's geometry
+WHEEL_RADIUS = 0.165     # m, r
+WHEEL_SEPARATION = 0.56  # m, 2 R: the distance between the wheels, as diff_drive_controller's
+# Names the package used before it took diff_drive_controller's (issue 21): refused, with
+# the new name; the core keeps the paper's symbols (half_axle_length is R, half of
+# wheel_separation).
+RENAMED = {
+    'half_axle_length': 'wheel_separation (the distance between the wheels: twice it)',
+    'nominal.half_axle_length': 'nominal.wheel_separation (the distance between the wheels: '
+                                'twice it)',
+    'wheel_joints': 'left_wheel_names and right_wheel_names (a list of one joint each)',
+    'world_frame_id': 'odom_frame_id',
+    'publish_tf': 'enable_odom_tf',
+    'input_timeout_s': {'dynamic_controller': 'cmd_vel_timeout',
+                        'kinematic_commander': 'reference_timeout'},
+    'pose_covariance_diag': 'pose_covariance_diagonal',
+    'twist_covariance_diag': 'twist_covariance_diagonal',
+}
 SHAPES = ('circle', 'spiral', 'line', 'figure_eight', 'lane_change', 'waypoints', 'teleop',
           'excitation')
 
@@ -137,6 +155,51 @@ class JointNamesSpec(ParamSpec):
 _s = ParamSpec
 
 
+def renamed(name, node=None):
+    """
+    Return the :class:`ParameterError` of a name in :data:`RENAMED`, else ``None``.
+
+    A name renamed differently in two nodes: ``node``'s new name, or both when ``node`` is
+    ``None`` (a section for every node).
+    """
+    new = RENAMED.get(name)
+    if new is None:
+        return None
+    if isinstance(new, dict):
+        new = new[node] if node in new else \
+            ' or '.join(f'{n} ({where})' for where, n in new.items())
+    return ParameterError(name, f"renamed {new} (diff_drive_controller's names)")
+
+
+def _wheel_geometry(prefix='', whose='', what=''):
+    """Return the specs ``wheel_radius`` and ``wheel_separation`` (diff_drive_controller's)."""
+    return [_s(f'{prefix}wheel_radius', WHEEL_RADIUS, f'{whose}wheel radius r{what}', lo=1e-4,
+               hi=10.0, unit='m'),
+            _s(f'{prefix}wheel_separation', WHEEL_SEPARATION, f'{whose}distance between the '
+               f"wheels' contact centres, 2 R (R: the paper's half axle){what}", lo=2e-4,
+               hi=20.0, unit='m')]
+
+
+def _wheel_names(where):
+    """Return the specs of the wheels' joint names, as diff_drive_controller's."""
+    return [JointNamesSpec(f'{side}_wheel_names', [joint], f'name of the {side} wheel joint '
+                           f'{where} (a list of one: one driven wheel a side)', length=1,
+                           read_only=True)
+            for side, joint in (('left', LEFT_WHEEL), ('right', RIGHT_WHEEL))]
+
+
+def wheel_joints(values):
+    """
+    Return ``(right, left)``: the joints of ``right_wheel_names`` and ``left_wheel_names``.
+
+    :raises ParameterError: when the two name the same joint.
+    """
+    (right,), (left,) = values['right_wheel_names'], values['left_wheel_names']
+    if right == left:
+        raise ParameterError('right_wheel_names', f'the left wheel is joint {left!r} too')
+    return right, left
+
+
 def _effort_specs(what):
     """Return the specs of the ros2_control effort interface (controller and plant)."""
     return [
@@ -144,11 +207,11 @@ def _effort_specs(what):
         _s('effort_topic', 'effort_controller/commands', 'effort interface: topic of the wheel '
            'efforts (std_msgs/Float64MultiArray, as effort_controllers/'
            'JointGroupEffortController takes on <controller>/commands)', read_only=True),
-        JointNamesSpec('wheel_joints', list(WHEEL_JOINTS), 'names of the right and the left '
-                       'wheel joint, in this order', length=2, read_only=True),
-        JointNamesSpec('effort_joints', list(WHEEL_JOINTS), 'effort interface: the joint order '
-                       "of the efforts' data (the JointGroupEffortController's joints): each "
-                       'of wheel_joints once', length=2, read_only=True),
+        *_wheel_names('(joint_states, the effort interface)'),
+        JointNamesSpec('effort_joints', [RIGHT_WHEEL, LEFT_WHEEL], 'effort interface: the joint '
+                       "order of the efforts' data (the JointGroupEffortController's joints): "
+                       'the joints of right_wheel_names and left_wheel_names, each once',
+                       length=2, read_only=True),
     ]
 
 
@@ -162,9 +225,9 @@ REALTIME_PRIORITY = _s('realtime_priority', 0, "SCHED_FIFO priority of the proce
                        'one warning and the default scheduler', lo=0, hi=99, read_only=True)
 
 
-def _publish_tf(what, more=''):
-    """Return the spec of ``publish_tf``: ``what`` (a transform and its pose) on /tf."""
-    return _s('publish_tf', True, f'also publish {what}, with its stamp, on /tf (needs '
+def _enable_odom_tf(what, more=''):
+    """Return the spec of ``enable_odom_tf``: ``what`` (a transform and its pose) on /tf."""
+    return _s('enable_odom_tf', True, f'also publish {what}, with its stamp, on /tf (needs '
               'tf2_msgs; without it the node says so once and publishes no /tf)' + more,
               read_only=True)
 
@@ -245,7 +308,7 @@ COMMON = [
     _s('control_rate_hz', 100.0, 'control (and lockstep step) rate, the same in every node: '
        'the controller reports odometry at another rate, and in lockstep sends no wrench',
        lo=1.0, hi=10000.0, unit='Hz', read_only=True),
-    _s('world_frame_id', 'odom', 'world frame (REP 105) of poses: odometry and reference '
+    _s('odom_frame_id', 'odom', 'world frame (REP 105) of poses: odometry and reference '
        'messages in another frame are dropped'),
     _s('base_frame_id', 'base_link', 'robot frame (REP 105) of twists, commands and wrenches; '
        'commands with an empty frame_id are taken as in this frame'),
@@ -293,7 +356,7 @@ REFERENCE = COMMON + [
     _s('teleop_stamped', False, 'teleop: reference/cmd_vel carries geometry_msgs/TwistStamped '
        '(true) or geometry_msgs/Twist (false)', read_only=True),
     _s('child_frame_id', 'reference', 'frame of the reference twist (the cart itself)'),
-    _publish_tf('the transform world_frame_id -> child_frame_id: the pose of reference'),
+    _enable_odom_tf('the transform odom_frame_id -> child_frame_id: the pose of reference'),
 ]
 
 COMMANDER = COMMON + [
@@ -308,7 +371,7 @@ COMMANDER = COMMON + [
     _s('reference_accel_required', False, 'lockstep: wait for reference/accel with the '
        "reference's stamp (true with reference_cart; false for references that send none)",
        read_only=True),
-    _s('input_timeout_s', 0.5, 'realtime: publish zero v_c when reference or odom is older '
+    _s('reference_timeout', 0.5, 'realtime: publish zero v_c when reference or odom is older '
        'than this (0 disables)', lo=0.0, hi=1e4, unit='s'),
 ]
 
@@ -325,10 +388,7 @@ CONTROLLER = COMMON + [
        unit='kg m^2'),
     _s('nominal.com_offset', 0.1, 'nominal distance d_o of C ahead of the axle',
        lo=0.0, hi=10.0, unit='m'),
-    _s('nominal.wheel_radius', 0.165, 'nominal wheel radius r_o (wheel torques = Bbar_o^-1 '
-       'taubar)', lo=1e-4, hi=10.0, unit='m'),
-    _s('nominal.half_axle_length', 0.28, 'nominal half distance between the wheels R_o',
-       lo=1e-4, hi=10.0, unit='m'),
+    *_wheel_geometry('nominal.', 'nominal ', ' (the wheel torques Bbar_o^-1 taubar)'),
     _s('wheel_torque_limit', 0.0, 'largest torque a wheel motor gives: every command is '
        'shaped to it (0 = no limit)', lo=0.0, hi=1e6, unit='N m'),
     _s('saturation', 'scale', 'shaping of a command beyond wheel_torque_limit: scale (both '
@@ -356,8 +416,9 @@ CONTROLLER = COMMON + [
        '(filtered derivative of odometry)', choices=PSI3_SOURCES),
     _s('accel_filter_hz', 10.0, 'cut-off of the measured-acceleration filter',
        lo=1e-3, hi=1e4, unit='Hz'),
-    _s('input_timeout_s', 0.5, 'realtime: an input older than this is stale: with cmd_vel '
-       "stale the controller brakes on the odometry (at the envelope's deceleration), with "
+    _s('cmd_vel_timeout', 0.5, 'realtime: cmd_vel (as in diff_drive_controller) or odom older '
+       'than this is stale: with cmd_vel stale the controller brakes on the odometry (at the '
+       "envelope's deceleration), with "
        'odom stale it stops the robot open loop from the velocity the nominal model predicts '
        'and then sends zero efforts, at the control rate; before that, odometry (or the '
        "commander's cmd_vel) 3 control periods late: it holds that velocity (the last "
@@ -388,14 +449,13 @@ PLANT = COMMON + [
        'mode dynamic and the mujoco package)', choices=ENGINES, read_only=True),
     _s('model_file', '', "mujoco: the robot's MJCF file instead of the one made from the "
        'parameters (empty): a body with a free joint (base_link, or the only one), the '
-       'hinges named by wheel_joints with an actuator each; the robot parameters below then '
+       'hinges named by left_wheel_names and right_wheel_names with an actuator each; the '
+       'robot parameters below then '
        'come from the file', read_only=True),
     _s('mass', 50.0, 'true mass m', lo=1e-3, hi=1e5, unit='kg'),
     _s('inertia', 6.0, 'true inertia I about C', lo=1e-6, hi=1e5, unit='kg m^2'),
     _s('com_offset', 0.1, 'true distance d of C ahead of the axle', lo=0.0, hi=10.0, unit='m'),
-    _s('wheel_radius', 0.165, 'wheel radius r', lo=1e-4, hi=10.0, unit='m'),
-    _s('half_axle_length', 0.28, 'half the distance between the wheels R', lo=1e-4,
-       hi=10.0, unit='m'),
+    *_wheel_geometry(),
     _s('wheel_width', 0.04, 'mujoco: width of a driven wheel (a cylinder: a wide wheel scrubs '
        'when it turns)', lo=1e-4, hi=10.0, unit='m'),
     _s('wheel_mass', 1.0, 'mujoco: mass of a driven wheel, part of mass (the wheels spin: '
@@ -404,7 +464,7 @@ PLANT = COMMON + [
        hi=100.0, unit='m'),
     _s('caster_positions', [0.0], 'mujoco and traction_limit: frictionless caster spheres, '
        'flat list x0, y0, x1, y1, ... in base_link; [0.0]: one, on the centre line '
-       'half_axle_length ahead of the centre of mass (which must lie inside the wheels and '
+       'wheel_separation / 2 ahead of the centre of mass (which must lie inside the wheels and '
        'casters)', lo=-100.0, hi=100.0, unit='m'),
     _s('floor_friction', 1.0, 'friction coefficient mu between the wheels and the floor '
        '(mujoco: of the contacts; eq12: of the traction limit, when on)', lo=0.0, hi=10.0),
@@ -453,14 +513,14 @@ PLANT = COMMON + [
     _s('timeout_action', 'brake', 'realtime command timeout: brake (drive v, w to 0 with the '
        "robot's own inertia, time constant 0.5 s, as a motor driver would) or zero (a zero "
        'wrench: the robot coasts)', choices=TIMEOUT_ACTIONS),
-    _s('pose_covariance_diag', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
+    _s('pose_covariance_diagonal', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
        'odometry pose covariance diagonal x, y, z, roll, pitch, yaw', lo=0.0, hi=1e9,
        length=6),
-    _s('twist_covariance_diag', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
+    _s('twist_covariance_diagonal', [1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6],
        'odometry twist covariance diagonal', lo=0.0, hi=1e9, length=6),
     _s('publish_clock', True, 'publish /clock (lockstep: always; realtime: when true)'),
-    _publish_tf('the transform world_frame_id -> base_frame_id: the pose of odom',
-                '; false where another node publishes it (wheel_odometry closing the loop)'),
+    _enable_odom_tf('the transform odom_frame_id -> base_frame_id: the pose of odom',
+                    '; false where another node publishes it (wheel_odometry closing the loop)'),
 ] + _effort_specs('dynamic mode, the input: wrench (taubar on cmd_wrench), effort (wheel '
                   'torques on effort_topic, through Bbar, as the wheels of a gz_ros2_control '
                   'robot) or both (either; lockstep: the first command of a step counts)')
@@ -505,60 +565,94 @@ def check_values(node, values):
         if name == 'use_sim_time':
             continue
         if name not in specs:
-            raise ParameterError(name, f'unknown parameter of {node}')
+            raise renamed(name, node) or ParameterError(name, f'unknown parameter of {node}')
         out[name] = specs[name].check(value)
     return out
 
 
+@dataclass(frozen=True)
+class Scaled:
+    """
+    A core field that is ``scale`` times a parameter: the paper's symbol, the ROS name.
+
+    ``Scaled('half_axle_length', 'wheel_separation', 0.5)``: the core's ``R`` is half of
+    diff_drive_controller's ``wheel_separation``. ``scale`` should be a power of two, so that
+    the field and the parameter convert exactly.
+    """
+
+    field: str
+    parameter: str
+    scale: float
+
+
+def _as_scaled(name):
+    return name if isinstance(name, Scaled) else Scaled(name, name, 1.0)
+
+
 def check_fields(obj, node, fields, prefix=''):
     """
-    Check the dataclass ``obj``'s ``fields`` against ``node``'s specs, in place.
+    Check the dataclass ``obj``'s ``fields`` (:class:`Scaled`) against ``node``'s specs.
 
-    Field ``f`` is parameter ``prefix + f`` (``Friction.viscous`` is ``friction.viscous``);
-    a list comes back as a tuple. The core's frozen dataclasses call this from
-    ``__post_init__``, so that their bounds are the parameters' bounds.
+    Field ``f.field`` is ``f.scale`` times parameter ``prefix + f.parameter``
+    (``Friction.viscous`` is ``friction.viscous``); a list comes back as a tuple. In place:
+    the core's frozen dataclasses call this from ``__post_init__``, so that their bounds are
+    the parameters' bounds.
     """
     for f in fields:
-        value = _INDEX[node][prefix + f].check(getattr(obj, f))
-        object.__setattr__(obj, f, tuple(value) if isinstance(value, list) else value)
+        spec_ = _INDEX[node][prefix + f.parameter]
+        value = getattr(obj, f.field)
+        if f.scale != 1.0:
+            value = f.scale * spec_.check(value / f.scale)
+        else:
+            value = spec_.check(value)
+        object.__setattr__(obj, f.field, tuple(value) if isinstance(value, list) else value)
 
 
 def spec_dataclass(node, names, prefix=''):
     """
     Make a frozen dataclass whose fields ``names`` are ``node``'s parameters ``prefix + name``.
 
-    Each such field gets the parameter's default (a list as a tuple) and is checked against
-    the parameter's spec after construction (:func:`check_fields`, before the class's own
-    ``__post_init__``, if any). They come first, in the order given; fields the class
-    annotates itself follow. ``cls.from_values(values)`` builds one from a ``{parameter:
-    value}`` dict. So a core configuration states no default and no bound of its own.
+    A name is a field and its parameter, or a :class:`Scaled` field (the core's symbol for a
+    multiple of the parameter). Each such field gets the parameter's default (a list as a
+    tuple) and is checked against the parameter's spec after construction
+    (:func:`check_fields`, before the class's own ``__post_init__``, if any). They come
+    first, in the order given; fields the class annotates itself follow.
+    ``cls.from_values(values)`` builds one from a ``{parameter: value}`` dict. So a core
+    configuration states no default and no bound of its own.
     """
-    names = tuple(names)
+    fields_ = tuple(_as_scaled(n) for n in names)
 
     def wrap(cls):
         own = dict(cls.__dict__.get('__annotations__', {}))
         fields = {}
-        for name in names:
-            d = default(node, prefix + name)
-            fields[name] = type(d)
-            setattr(cls, name, d)
+        for f in fields_:
+            d = default(node, prefix + f.parameter)
+            if f.scale != 1.0:
+                d = f.scale * d
+            fields[f.field] = type(d)
+            setattr(cls, f.field, d)
         cls.__annotations__ = {**fields, **own}
         post = cls.__dict__.get('__post_init__')
 
         def __post_init__(self):
-            check_fields(self, node, names, prefix)
+            check_fields(self, node, fields_, prefix)
             if post is not None:
                 post(self)
 
         def from_values(klass, values, **more):
-            return klass(**{n: values[prefix + n] for n in names}, **more)
+            return klass(**{f.field: (f.scale * values[prefix + f.parameter] if f.scale != 1.0
+                                      else values[prefix + f.parameter]) for f in fields_},
+                         **more)
 
         cls.__post_init__ = __post_init__
         cls.from_values = classmethod(from_values)
-        cls.spec_fields = (node, prefix, names)
+        cls.spec_fields = (node, prefix, fields_)
         return dataclass(frozen=True)(cls)
 
     return wrap
+
+
+HALF_AXLE = Scaled('half_axle_length', 'wheel_separation', 0.5)
 
 
 # --- the bag executables -------------------------------------------------------------------
@@ -609,23 +703,19 @@ WHEEL_ODOMETRY = [
     _s('time_mode', 'lockstep', "the loop's time mode: lockstep (joint_states keep the last 100, "
        'every sample answered) or realtime (the newest sample only)', choices=TIME_MODES,
        read_only=True),
-    _s('world_frame_id', 'odom', 'frame of the published pose (header.frame_id of odom)'),
+    _s('odom_frame_id', 'odom', 'frame of the published pose (header.frame_id of odom)'),
     _s('base_frame_id', 'base_link', 'frame of the robot (child_frame_id of odom, twist in it)'),
-    _s('wheel_radius', 0.165, 'wheel radius r (the identified or nominal one)', lo=1e-4,
-       hi=10.0, unit='m'),
-    _s('half_axle_length', 0.28, 'half the distance between the wheels R', lo=1e-4, hi=10.0,
-       unit='m'),
-    JointNamesSpec('wheel_joints', list(WHEEL_JOINTS), 'names of the right and the left wheel '
-                   'joint in joint_states, in this order', length=2, read_only=True),
+    *_wheel_geometry(what=' (the identified or nominal one)'),
+    *_wheel_names('in joint_states'),
     _s('position_feedback', False, 'integrate the change of the wheel angles (joint_states '
        'position) instead of the mean of two samples of the wheel speeds (velocity)'),
     _s('initial_pose', [0.0, 0.0, 0.0], 'pose x, y, yaw of base_link in odom at the first '
        'joint_states', lo=-1e6, hi=1e6, length=3, unit='m, m, rad', read_only=True),
-    _publish_tf('the transform world_frame_id -> base_frame_id: the pose of odom'),
-    _s('pose_covariance_diag', [1e-3, 1e-3, 1e-6, 1e-6, 1e-6, 1e-3],
+    _enable_odom_tf('the transform odom_frame_id -> base_frame_id: the pose of odom'),
+    _s('pose_covariance_diagonal', [1e-3, 1e-3, 1e-6, 1e-6, 1e-6, 1e-3],
        'odometry pose covariance diagonal x, y, z, roll, pitch, yaw', lo=0.0, hi=1e9,
        length=6),
-    _s('twist_covariance_diag', [1e-3, 1e-6, 1e-6, 1e-6, 1e-6, 1e-3],
+    _s('twist_covariance_diagonal', [1e-3, 1e-6, 1e-6, 1e-6, 1e-6, 1e-3],
        'odometry twist covariance diagonal', lo=0.0, hi=1e9, length=6),
 ]
 
@@ -642,10 +732,7 @@ def _view_specs():
            'last one kept (0: every pose)', lo=0.0, hi=1e3, unit='m'),
         _s('max_path_poses', 5000, 'the newest poses a path keeps (older ones are dropped)',
            lo=1, hi=1_000_000),
-        _s('wheel_radius', 0.165, 'wheel radius r: the size of the drawn robot', lo=1e-4,
-           hi=10.0, unit='m'),
-        _s('half_axle_length', 0.28, 'half the distance between the wheels R: the size of the '
-           'drawn robot and cart', lo=1e-4, hi=10.0, unit='m'),
+        *_wheel_geometry(what=': the size of the drawn robot (and cart)'),
     ]
 
 

@@ -38,7 +38,7 @@ def joint_permutation(wheel_joints, command_joints, name='effort_joints'):
     """
     right, left = wheel_joints
     if right == left:
-        raise ParameterError('wheel_joints', f'the right and left wheel joint are both {right!r}')
+        raise ParameterError('right_wheel_names', f'the left wheel is joint {right!r} too')
     if sorted(command_joints) != sorted((right, left)):
         raise ParameterError(name, f'must name {right!r} and {left!r} once each, in the order '
                                    f'of the effort controller; got {list(command_joints)}')

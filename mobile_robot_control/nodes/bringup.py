@@ -132,8 +132,9 @@ class Loop:
         if true_cfg.nominal != cfg.nominal:
             nominal = true_cfg.nominal
             changes += [Parameter(f'nominal.{k}', value=getattr(nominal, k))
-                        for k in ('mass', 'inertia', 'com_offset', 'wheel_radius',
-                                  'half_axle_length')]
+                        for k in ('mass', 'inertia', 'com_offset', 'wheel_radius')]
+            changes.append(Parameter('nominal.wheel_separation',
+                                     value=2.0 * nominal.half_axle_length))
         for r in self.controller.set_parameters(changes):
             if not r.successful:
                 raise ParameterError('controller', f'{true_cfg.kind}: {r.reason}')

@@ -21,7 +21,7 @@ Realtime: a step on each new ``cmd_vel`` (``command_source: velocity``, a nav2
 ``controller_server`` or teleop at its own rate: a step on each ``odom`` with the newest
 ``cmd_vel``, its ``vdot_c`` the command envelope's filtered rate). The effort path never goes
 silent: a ros2_control ``JointGroupEffortController`` holds the last command it received, and
-a real robot has no simulated plant's command timeout. Its watchdog (``input_timeout_s``):
+a real robot has no simulated plant's command timeout. Its watchdog (``cmd_vel_timeout``):
 with ``cmd_vel`` older than that (the commander gone) it answers each ``odom`` with the
 braking wrench of its nominal model (``DynamicController.brake``), bringing the robot to rest
 without adapting; with ``odom`` older than that (a sensor or its driver stopped) it stops the
@@ -193,7 +193,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             text += ('; velocity commands on cmd_vel' +
                      ('' if values['cmd_vel_stamped'] else ' (Twist)'))
         if not self.lockstep:
-            timeout = values['input_timeout_s']
+            timeout = values['cmd_vel_timeout']
             text += (f'; input timeout {timeout:g} s' if timeout > 0.0
                      else '; no input timeout')
         if values['managed']:
@@ -363,7 +363,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         view = self.read_cdr('odom', odometry_from_cdr, data)
         if view is not None:
             self._input('odom', view.stamp_ns, view.frame_id, view_groups(view),
-                        (self.params.values['world_frame_id'],), view.twist)
+                        (self.params.values['odom_frame_id'],), view.twist)
 
     def _input(self, topic, stamp, frame_id, groups, frames, value):
         if not self.drops.accept_stamped(topic, stamp, frame_id, groups, frames,
@@ -458,9 +458,9 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         (it is gone, or starved), the controller steps on each odometry with the last
         ``cmd_vel`` held (until it is stale: then it brakes), so that the robot follows the
         last command rather than hold the law's last wrench, which may be an accelerating
-        one. Off with the watchdog (``input_timeout_s`` 0).
+        one. Off with the watchdog (``cmd_vel_timeout`` 0).
         """
-        if self.params.values['input_timeout_s'] <= 0.0 or self._step_steady_ns is None:
+        if self.params.values['cmd_vel_timeout'] <= 0.0 or self._step_steady_ns is None:
             return False
         return time.monotonic_ns() - self._step_steady_ns > LATE_PERIODS * self.control_period_ns
 
@@ -483,8 +483,8 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
                    periods_late * self.period_s)
 
     def _stale(self, now):
-        """Return the inputs (of odom, cmd_vel) older than ``input_timeout_s`` or never seen."""
-        timeout = self.params.values['input_timeout_s']
+        """Return the inputs (of odom, cmd_vel) older than ``cmd_vel_timeout`` or never seen."""
+        timeout = self.params.values['cmd_vel_timeout']
         if timeout <= 0.0:
             return ()
         return tuple(t for t in ('odom', 'cmd_vel')
@@ -496,7 +496,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             return
         now = self.now_ns()
         stale = self._stale(now)
-        timeout = self.params.values['input_timeout_s']
+        timeout = self.params.values['cmd_vel_timeout']
         # stamped as the newest state known, as the law's answers are: a plant drops a
         # command whose stamp goes backwards
         stamp = self.latest['odom'][0] if 'odom' in self.latest else now
@@ -513,7 +513,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             if stopping and wrench == ZERO and self.mode == 'stopping':
                 self._at_rest(stamp, twist)
             if 'odom' in stale and 'odom' in self.latest and self.mode == 'control':
-                reason = (f'odom older than {timeout:g} s (input_timeout_s): stopping open '
+                reason = (f'odom older than {timeout:g} s (cmd_vel_timeout): stopping open '
                           f'loop from {twist[0]:.2f} m/s, {twist[1]:.2f} rad/s, then zero '
                           'efforts')
         else:
@@ -521,7 +521,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
             if 'cmd_vel' not in self.latest and self.mode == 'control':
                 self._publish(stamp, ZERO, None)   # no command yet: zeros, not silence
             elif 'cmd_vel' in stale and self.mode == 'control':
-                reason = (f'cmd_vel older than {timeout:g} s (input_timeout_s): braking to '
+                reason = (f'cmd_vel older than {timeout:g} s (cmd_vel_timeout): braking to '
                           'rest (nominal model)')
         # a node that is not controlling (stopping on a stop signal or a deactivation,
         # inactive) does not watch its inputs: no warning at its end when they stop first
@@ -531,10 +531,10 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         """
         Whether no odometry came for LATE_PERIODS periods (or ever).
 
-        With the watchdog off (``input_timeout_s`` 0) only while stopping: a stop needs the
+        With the watchdog off (``cmd_vel_timeout`` 0) only while stopping: a stop needs the
         odometry to end, and ends open loop without it.
         """
-        if self.params.values['input_timeout_s'] <= 0.0 and self.mode != 'stopping':
+        if self.params.values['cmd_vel_timeout'] <= 0.0 and self.mode != 'stopping':
             return False
         if 'odom' not in self.latest or 'odom' in stale:
             return True
@@ -547,7 +547,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         From the velocity the nominal model predicts (the last odometry's, moved on by the
         wrench sent since: :meth:`DynamicController.predict`) the controller holds it
         (:meth:`DynamicController.hold_wrench`: no acceleration, where the robot would hold
-        the law's last wrench) until the odometry is stale (``input_timeout_s``), then stops
+        the law's last wrench) until the odometry is stale (``cmd_vel_timeout``), then stops
         the robot open loop from it (:meth:`DynamicController.stop_wrench`) and ends on zeros;
         while stopping (deactivated, a stop signal) it stops at once.
         """

@@ -6,8 +6,8 @@ The ros2_control effort interface of the controller and the plant: messages <-> 
 ``effort_controllers/JointGroupEffortController`` takes a ``std_msgs/Float64MultiArray`` on
 ``<controller>/commands``: one effort per joint, in the order of its ``joints`` parameter,
 and no header. :class:`EffortInterface` holds that order (``effort_joints``) against the
-right and left wheel joints (``wheel_joints``), checks the topic name, and converts wheel
-torques to messages and back (the math: ``core/wheels.py``).
+right and left wheel joints (``right_wheel_names``, ``left_wheel_names``), checks the topic
+name, and converts wheel torques to messages and back (the math: ``core/wheels.py``).
 
 The stamp of the step: the controller describes the array in its layout, one dimension
 labelled ``wheel_efforts t_ns=<stamp>`` (size and stride the number of joints), where
@@ -25,6 +25,7 @@ from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension, MultiAr
 from .inputs import MAX_WRENCH
 from ..bag.cdr import float64_multi_array_bytes
 from ..core.errors import ParameterError
+from ..core.spec import wheel_joints
 from ..core.wheels import efforts_in_order, joint_permutation, wheel_torques_from_efforts
 from ..text import one_line
 
@@ -57,7 +58,7 @@ class EffortInterface:
             raise ParameterError('effort_topic', one_line(e)) from None
         self.topic = topic
         self.joints = list(values['effort_joints'])
-        self.permutation = joint_permutation(values['wheel_joints'], self.joints)
+        self.permutation = joint_permutation(wheel_joints(values), self.joints)
 
     def message(self, tau_right, tau_left, t_ns):
         """Return the ``Float64MultiArray`` of the wheel torques, in the joint order."""

@@ -11,7 +11,7 @@ Subscribes ``reference`` (any publisher: nav_msgs/Odometry), ``reference/accel``
 Lockstep: computes once ``reference`` and ``odom`` of the same stamp have arrived (and
 ``reference/accel`` too when ``reference_accel_required``), stamping outputs with it.
 Realtime: computes on each ``odom`` with the newest reference. Its watchdog
-(``input_timeout_s``): with ``reference`` older than that, each ``odom`` gets a zero
+(``reference_timeout``): with ``reference`` older than that, each ``odom`` gets a zero
 ``v_c``; with ``odom`` older than that (the plant or its link gone), a zero ``v_c`` goes out
 20 times a second, stamped now. One warning when it fires, WARN on ``/diagnostics`` until
 the inputs are back.
@@ -79,7 +79,7 @@ class KinematicCommanderNode(LoopNode):
         if self.lockstep:
             return text + ('; waits for reference/accel' if values['reference_accel_required']
                            else '; reference/accel optional')
-        timeout = values['input_timeout_s']
+        timeout = values['reference_timeout']
         return text + (f'; input timeout {timeout:g} s' if timeout > 0.0
                        else '; no input timeout')
 
@@ -101,7 +101,7 @@ class KinematicCommanderNode(LoopNode):
         view = self.read_cdr('reference', odometry_from_cdr, data)
         if view is None or not self._accept('reference', view.stamp_ns, view.frame_id,
                                             view_groups(view),
-                                            (self.params.values['world_frame_id'],)):
+                                            (self.params.values['odom_frame_id'],)):
             return
         self._input('reference', view.stamp_ns, view_to_tuple(view))
 
@@ -119,7 +119,7 @@ class KinematicCommanderNode(LoopNode):
         view = self.read_cdr('odom', odometry_from_cdr, data)
         if view is None or not self._accept('odom', view.stamp_ns, view.frame_id,
                                             view_groups(view),
-                                            (self.params.values['world_frame_id'],)):
+                                            (self.params.values['odom_frame_id'],)):
             return
         self._input('odom', view.stamp_ns, view_to_tuple(view))
         if not self.lockstep:
@@ -135,8 +135,8 @@ class KinematicCommanderNode(LoopNode):
                 self._compute(stamp, vals['odom'], vals['reference'], vals.get('accel'))
 
     def _stale(self, now):
-        """Return the inputs (of reference, odom) older than ``input_timeout_s``."""
-        timeout = self.params.values['input_timeout_s']
+        """Return the inputs (of reference, odom) older than ``reference_timeout``."""
+        timeout = self.params.values['reference_timeout']
         if timeout <= 0.0:
             return ()
         return tuple(t for t in ('reference', 'odom')
@@ -145,13 +145,13 @@ class KinematicCommanderNode(LoopNode):
     def _check_watchdog(self):
         now = self.now_ns()
         stale = self._stale(now)
-        timeout = self.params.values['input_timeout_s']
+        timeout = self.params.values['reference_timeout']
         reason = None
         if 'odom' in stale:
-            reason = f'odom older than {timeout:g} s (input_timeout_s): zero v_c, 20 Hz'
+            reason = f'odom older than {timeout:g} s (reference_timeout): zero v_c, 20 Hz'
             self._publish_zero(now)  # no odometry comes to answer
         elif 'reference' in stale:
-            reason = f'reference older than {timeout:g} s (input_timeout_s): zero v_c'
+            reason = f'reference older than {timeout:g} s (reference_timeout): zero v_c'
         self.watchdog.update(reason, now)
 
     def _compute_realtime(self):

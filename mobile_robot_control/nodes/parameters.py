@@ -20,7 +20,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.parameter import Parameter
 
 from ..core.errors import ParameterError
-from ..core.spec import check_values, NameListSpec
+from ..core.spec import check_values, NameListSpec, renamed
 from ..text import one_line
 
 # why a start-up parameter cannot change: the reason ``ros2 param set`` prints
@@ -133,6 +133,10 @@ class ParamBinding:
         self.builder = builder
         self.apply = apply
         self.runtime_check = runtime_check
+        # a name the package has renamed (diff_drive_controller's): refused, with the new one
+        for name in getattr(node, '_parameter_overrides', {}):
+            if name not in self.specs and renamed(name) is not None:
+                raise renamed(name, node_key)
         values = {}
         for spec in specs:
             try:

@@ -10,7 +10,7 @@ cart's poses); publishes, at ``publish_rate_hz`` on the node's clock and only wh
   arrived (frame and stamp of its message), thinned to ``path_min_distance`` and bounded to
   the newest ``max_path_poses`` (:class:`~mobile_robot_control.core.view.Trail`);
 * ``markers`` (visualization_msgs/MarkerArray): namespace ``robot`` (a body box, two wheels
-  and a heading arrow, sized by ``wheel_radius`` and ``half_axle_length``) at the newest
+  and a heading arrow, sized by ``wheel_radius`` and ``wheel_separation``) at the newest
   ``odom`` pose, namespace ``reference`` (an arrow on a small box) at the newest ``reference``
   pose, each in the frame and with the stamp of its odometry.
 
@@ -193,10 +193,10 @@ class PathVisualizerNode(DrawingNode):
         if self.views['odom'] is not None:
             markers += shape_markers(
                 robot_shapes(self.trails['odom'].last, v['wheel_radius'],
-                             v['half_axle_length']), 'robot', header(self.views['odom']))
+                             0.5 * v['wheel_separation']), 'robot', header(self.views['odom']))
         if self.views['reference'] is not None:
             markers += shape_markers(
-                cart_shapes(self.trails['reference'].last, v['half_axle_length']),
+                cart_shapes(self.trails['reference'].last, 0.5 * v['wheel_separation']),
                 'reference', header(self.views['reference']))
         return MarkerArray(markers=markers)
 

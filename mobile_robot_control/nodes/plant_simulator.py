@@ -19,7 +19,7 @@ as the wheels of a gz_ros2_control robot do: a ``std_msgs/Float64MultiArray`` on
 ``effort_topic`` in the ``effort_joints`` order (what a ``JointGroupEffortController``
 listens to), mapped to ``taubar = Bbar tau`` with the true wheel radius and half axle.
 
-``odom`` -> ``base_link`` goes on ``/tf`` too (``publish_tf``, when tf2_msgs is installed:
+``odom`` -> ``base_link`` goes on ``/tf`` too (``enable_odom_tf``, when tf2_msgs is installed:
 ``nodes/tf.py``), the pose of ``odom`` with its stamp.
 
 Lockstep: the plant owns time. It publishes its state at ``t_k``, waits for the command
@@ -104,13 +104,13 @@ class PlantSimulatorNode(LoopNode):
         self._prev_odom_ns = None
         self.done = Future()
         self.diagnostics.status = self._status
-        self.tf_publisher = TfPublisher(self, values['publish_tf'])
+        self.tf_publisher = TfPublisher(self, values['enable_odom_tf'])
         # the robot's own description, latched for a recorder started at any time: what
         # identify takes the wheel geometry and the motor limit from (nodes/description.py)
         # (a model file's robot: the mass, inertia and geometry measured from it)
         rob = self.plant.config.robot
         measured = dict(values, mass=rob.mass, inertia=rob.inertia, com_offset=rob.com_offset,
-                        wheel_radius=rob.wheel_radius, half_axle_length=rob.half_axle_length,
+                        wheel_radius=rob.wheel_radius, wheel_separation=2.0 * rob.half_axle_length,
                         wheel_torque_limit=self.plant.config.wheel_torque_limit)
         self.pub_description = publish_description(self, measured, values['engine'])
         # lockstep start: on the middleware's matched events (a subscriber of odom, a
@@ -125,7 +125,7 @@ class PlantSimulatorNode(LoopNode):
         inputs = input_qos(self.lockstep)
         events = SubscriptionEventCallbacks(matched=self._on_matched,
                                             use_default_callbacks=False)
-        self.wheel_joints = list(values['wheel_joints'])
+        self.wheel_joints = list(self.plant.config.wheel_joints)
         self.effort = None
         interface = values['command_interface']
         if values['mode'] == 'kinematic':
@@ -484,9 +484,9 @@ class PlantSimulatorNode(LoopNode):
         if self.lockstep:
             self.sim_time_ns = header_ns
         x, y, yaw, v, w = self.plant.odometry()
-        writer = self._odom_writers.get(values['world_frame_id'], values['base_frame_id'],
-                                        tuple(values['pose_covariance_diag']),
-                                        tuple(values['twist_covariance_diag']))
+        writer = self._odom_writers.get(values['odom_frame_id'], values['base_frame_id'],
+                                        tuple(values['pose_covariance_diagonal']),
+                                        tuple(values['twist_covariance_diagonal']))
         odom_pose = (float(x), float(y), 0.0, *yaw_to_quaternion(yaw))
         odom = writer.pack(header_ns, odom_pose, (float(v), 0.0, 0.0, 0.0, 0.0, float(w)))
         # joint_states is built and sent only while someone listens (wheel_odometry, a
@@ -512,7 +512,7 @@ class PlantSimulatorNode(LoopNode):
                 self.pub_joint.publish(self._joint_msg)
             if values['publish_clock']:
                 self.pub_clock.publish(clock)
-        self.tf_publisher.publish_pose(header_ns, values['world_frame_id'],
+        self.tf_publisher.publish_pose(header_ns, values['odom_frame_id'],
                                        values['base_frame_id'], odom_pose)
 
 

@@ -3,7 +3,7 @@
 """
 reference_cart: publishes the moving reference (a unicycle) on ``reference``.
 
-And its pose on ``/tf``, ``odom`` -> ``child_frame_id`` (``publish_tf``, when tf2_msgs is
+And its pose on ``/tf``, ``odom`` -> ``child_frame_id`` (``enable_odom_tf``, when tf2_msgs is
 installed: ``nodes/tf.py``).
 
 Lockstep: on every new ``/clock`` time the cart is advanced to it and published with that
@@ -47,7 +47,7 @@ class ReferenceCartNode(LoopNode):
                                    builder=self._build, apply=self._apply,
                                    runtime_check=self._runtime_check)
         self.cart = ReferenceCart(self._build(self.params.values))
-        self.tf_publisher = TfPublisher(self, self.params.values['publish_tf'])
+        self.tf_publisher = TfPublisher(self, self.params.values['enable_odom_tf'])
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOOP_QOS)
         self.pub_accel = self.create_publisher(AccelStamped, 'reference/accel',
                                                LOOP_QOS)
@@ -174,7 +174,7 @@ class ReferenceCartNode(LoopNode):
         pose, twist, accel = self.cart.advance(t)
         self._last_ns = t_ns
         values = self.params.values
-        world, child = values['world_frame_id'], values['child_frame_id']
+        world, child = values['odom_frame_id'], values['child_frame_id']
         # accel first: a commander waiting for both finds it when the reference arrives.
         quaternion = yaw_to_quaternion(pose[2])
         self.pub_accel.publish(self._accel_writers.get(child).pack(

@@ -36,7 +36,7 @@ class TfPublisher:
     Publishes one transform on ``/tf`` from the pose of an ``Odometry`` message.
 
     :param node: the node that publishes (its ``create_publisher`` is used).
-    :param enabled: the node's ``publish_tf`` parameter; false: no publisher, nothing said.
+    :param enabled: the node's ``enable_odom_tf`` parameter; false: no publisher, nothing said.
     :param message_class: the ``TFMessage`` class, or ``None`` (tf2_msgs not installed);
         by default :func:`tf_message_class`.
 
@@ -52,7 +52,7 @@ class TfPublisher:
         cls = tf_message_class() if message_class is False else message_class
         if cls is None:
             node.get_logger().warning('tf2_msgs is not installed: /tf is off (odom carries '
-                                      'the same pose); publish_tf:=false silences this')
+                                      'the same pose); enable_odom_tf:=false silences this')
             return
         self._writers = Writers(TransformWriter)  # CDR bytes, packed per transform
         self.publisher = node.create_publisher(cls, TF_TOPIC, TF_QOS)

@@ -163,8 +163,8 @@ class ViewerNode(DrawingNode):
             if view is None:
                 continue
             pose = self.trails[s].last
-            shapes = robot_shapes(pose, v['wheel_radius'], v['half_axle_length']) \
-                if s == 'odom' else cart_shapes(pose, v['half_axle_length'])
+            shapes = robot_shapes(pose, v['wheel_radius'], 0.5 * v['wheel_separation']) \
+                if s == 'odom' else cart_shapes(pose, 0.5 * v['wheel_separation'])
             entities.append(scene_entity(ENTITIES[s], view.frame_id, view.stamp_ns, shapes))
             transforms.append(FrameTransform(
                 timestamp=_timestamp(view.stamp_ns), parent_frame_id=view.frame_id,

@@ -6,10 +6,11 @@ wheel_odometry: ``nav_msgs/Odometry`` (and ``/tf``) from the wheel joints' ``joi
 What diff_drive_controller's odometry does, for a robot whose wheels a torque controller
 drives (a ros2_control robot with a ``JointGroupEffortController`` and a
 ``joint_state_broadcaster``, or the plant simulator in ``effort`` mode), so that the loop
-closes on any such robot. Subscribes ``joint_states`` (sensor_msgs/JointState: the two
-``wheel_joints`` are picked by name, other joints are ignored); publishes ``odom``
-(``world_frame_id`` -> ``base_frame_id``, twist in ``base_frame_id``, stamped with the
-joint state it answers) and, when ``publish_tf`` and ``tf2_msgs`` is installed, the same
+closes on any such robot. Subscribes ``joint_states`` (sensor_msgs/JointState: the joints
+of ``left_wheel_names`` and ``right_wheel_names`` are picked by name, other joints are
+ignored); publishes ``odom``
+(``odom_frame_id`` -> ``base_frame_id``, twist in ``base_frame_id``, stamped with the
+joint state it answers) and, when ``enable_odom_tf`` and ``tf2_msgs`` is installed, the same
 transform on ``/tf``. The integration (exact arc, trapezoid of the wheel speeds or the
 change of the wheel angles) is :class:`~mobile_robot_control.core.wheels.WheelOdometry`.
 
@@ -32,7 +33,7 @@ from .loop_node import LoopNode
 from .parameters import ParamBinding
 from .qos import input_qos, LOOP_QOS
 from .tf import TfPublisher
-from ..core.spec import WHEEL_ODOMETRY
+from ..core.spec import WHEEL_ODOMETRY, wheel_joints
 from ..core.wheels import WheelOdometry
 
 # Magnitudes beyond these are not a wheel's: such a joint state is dropped as absurd.
@@ -47,14 +48,14 @@ class WheelOdometryNode(LoopNode):
         super().__init__(name, **kwargs)
         self.params = ParamBinding(self, 'wheel_odometry', WHEEL_ODOMETRY, apply=self._apply)
         values = self.params.values
-        self.odometry = WheelOdometry(values['wheel_radius'], values['half_axle_length'],
+        self.odometry = WheelOdometry(values['wheel_radius'], 0.5 * values['wheel_separation'],
                                       values['initial_pose'], values['position_feedback'])
         self.lockstep = values['time_mode'] == 'lockstep'
-        self.wheel_joints = list(values['wheel_joints'])
+        self.wheel_joints = list(wheel_joints(values))
         self.published = 0
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOOP_QOS)
         self._writers = Writers(OdometryWriter)
-        self.tf_publisher = TfPublisher(self, values['publish_tf'])
+        self.tf_publisher = TfPublisher(self, values['enable_odom_tf'])
         # raw: the numbers read from the CDR bytes, no message objects (bag/cdr.py)
         self.create_subscription(JointState, 'joint_states', self._on_joints,
                                  input_qos(self.lockstep), raw=True)
@@ -67,15 +68,16 @@ class WheelOdometryNode(LoopNode):
         x, y, yaw = values['initial_pose']
         right, left = self.wheel_joints
         feedback = 'wheel angles' if values['position_feedback'] else 'wheel speeds'
-        return (f'odom ({values["world_frame_id"]} -> {values["base_frame_id"]}'
+        return (f'odom ({values["odom_frame_id"]} -> {values["base_frame_id"]}'
                 f'{", and /tf" if self.tf_publisher.active else ""}) from the {feedback} of '
                 f'{right} (right) and {left} (left) on joint_states; r = '
-                f'{values["wheel_radius"]:g} m, R = {values["half_axle_length"]:g} m; from '
+                f'{values["wheel_radius"]:g} m, wheel separation '
+                f'{values["wheel_separation"]:g} m; from '
                 f'({x:g}, {y:g}, {yaw:g})')
 
     def _apply(self, values):
         od = self.odometry
-        od.r, od.half_axle = values['wheel_radius'], values['half_axle_length']
+        od.r, od.half_axle = values['wheel_radius'], 0.5 * values['wheel_separation']
         od.position_feedback = values['position_feedback']
 
     def _on_joints(self, data):
@@ -108,9 +110,9 @@ class WheelOdometryNode(LoopNode):
     def _publish(self, stamp):
         values = self.params.values
         (x, y, yaw), (v, w) = self.odometry.pose, self.odometry.twist
-        world, base = values['world_frame_id'], values['base_frame_id']
-        writer = self._writers.get(world, base, tuple(values['pose_covariance_diag']),
-                                   tuple(values['twist_covariance_diag']))
+        world, base = values['odom_frame_id'], values['base_frame_id']
+        writer = self._writers.get(world, base, tuple(values['pose_covariance_diagonal']),
+                                   tuple(values['twist_covariance_diagonal']))
         pose = (float(x), float(y), 0.0, *yaw_to_quaternion(yaw))
         self.pub_odom.publish(writer.pack(stamp, pose, (float(v), 0.0, 0.0, 0.0, 0.0,
                                                         float(w))))

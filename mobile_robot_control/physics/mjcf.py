@@ -12,8 +12,9 @@ The robot of eq. 12 (DESIGN.md, sections 1 and 11) as rigid bodies on a floor:
   at ``com_height`` above the floor: ``x_c = m d / m_c``, ``z_c = m (h - r) / m_c``.
 * Two driven wheels, cylinders of ``wheel_radius`` ``r``, ``wheel_width`` ``b`` and
   ``wheel_mass`` ``m_w``, at ``y = -R`` (right) and ``+R`` (left) on hinges with
-  ``axis="0 1 0"`` (a positive torque rolls a wheel forward), named by ``wheel_joints``,
-  each driven by a ``motor`` limited to ``wheel_torque_limit`` (0: unlimited).
+  ``axis="0 1 0"`` (a positive torque rolls a wheel forward), named by
+  ``right_wheel_names`` and ``left_wheel_names``, each driven by a ``motor`` limited to
+  ``wheel_torque_limit`` (0: unlimited).
 * Frictionless caster spheres at ``caster_positions`` (``condim="1"``, no friction, and a
   ``priority`` above the floor's, or the pair would take the floor's friction).
 * A floor plane; wheel-floor contacts have the friction coefficient ``floor_friction``.

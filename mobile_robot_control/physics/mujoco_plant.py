@@ -178,14 +178,14 @@ class MujocoPlant:
     def _wheel_joint(self, model, name, bad):
         j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         if j < 0:
-            raise bad(f'no joint {name!r} (wheel_joints)')
+            raise bad(f'no joint {name!r} (left_wheel_names, right_wheel_names)')
         if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
-            raise bad(f'joint {name!r} (wheel_joints) is not a hinge')
+            raise bad(f'joint {name!r} (a wheel) is not a hinge')
         body = model.jnt_bodyid[j]
         while body not in (0, self._base):
             body = model.body_parentid[body]
         if body != self._base:
-            raise bad(f'joint {name!r} (wheel_joints) is not on the body of the free joint')
+            raise bad(f'joint {name!r} (a wheel) is not on the body of the free joint')
         return j
 
     @staticmethod
@@ -317,7 +317,7 @@ class MujocoPlant:
         """
         Raise :class:`ParameterError` if ``config`` cannot replace the current one.
 
-        ``mode``, ``engine``, ``model_file``, ``wheel_joints`` and ``disturbance.seed`` are
+        ``mode``, ``engine``, ``model_file``, the wheels' names and ``disturbance.seed`` are
         the start-up ones; with a model file the robot is the file's (its parameters are not
         used, a change is refused); a generated robot must be possible
         (:func:`.mjcf.layout`).
@@ -326,16 +326,16 @@ class MujocoPlant:
         need_dynamic(config)
         for name, a, b in (('engine', old.engine, config.engine),
                            ('model_file', old.model_file, config.model_file),
-                           ('wheel_joints', old.wheel_joints, config.wheel_joints),
+                           ('right_wheel_names', old.wheel_joints, config.wheel_joints),
                            ('disturbance.seed', old.disturbance.seed,
                             config.disturbance.seed)):
             if a != b:
                 raise ParameterError(name, f'fixed when the plant is made ({a!r}, not {b!r})')
         if old.model_file:
             given = self._given
-            for name in ('mass', 'inertia', 'com_offset', 'wheel_radius',
-                         'half_axle_length'):
-                if getattr(config.robot, name) != getattr(given.robot, name):
+            for name, field in (('mass',) * 2, ('inertia',) * 2, ('com_offset',) * 2,
+                                ('wheel_radius',) * 2, ('wheel_separation', 'half_axle_length')):
+                if getattr(config.robot, field) != getattr(given.robot, field):
                     raise ParameterError(name, f'the robot is {old.model_file}\'s (model_file): '
                                                'change the file')
             for name in MODEL_FIELDS:
