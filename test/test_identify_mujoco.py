@@ -29,7 +29,7 @@ from dataclasses import replace
 import os
 import subprocess
 
-from conftest import CONFIG, REPO, spin_until
+from conftest import CONFIG, REPO
 from entry_points import command, source_env
 from ident_runs import mujoco_totals, record_run, scenario_for, truth
 from mobile_robot_control.analysis.identify import bag_geometry, identify_bag
@@ -42,6 +42,7 @@ from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import build_loop, simulate
 from mobile_robot_control.physics import make_plant
 from mobile_robot_control.physics.mjcf import robot_mjcf
+from ros_helpers import spin_until
 import pytest
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(300)]

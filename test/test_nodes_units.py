@@ -318,20 +318,20 @@ def test_a_stop_ends_on_zeros_at_the_control_rate(harness_factory, odometry):
         harness_factory, [('time_mode', 'realtime'), ('cmd_vel_timeout', 0.5)])
     now = h.node.get_clock().now().nanoseconds
     odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.4, 0.0)))
-    assert h.spin_until(lambda: 'odom' in h.node.latest)
+    assert spin_until(h.executor, lambda: 'odom' in h.node.latest)
     cmd_pub.publish(_cmd(now, 0.5, 0.0))
     got = h.received['cmd_wrench']
-    assert h.spin_until(lambda: any(m.wrench.force.x > 0.0 for m in got))
+    assert spin_until(h.executor, lambda: any(m.wrench.force.x > 0.0 for m in got))
     if odometry == 'moving':
         h.probe.create_timer(0.01, lambda: odom_pub.publish(_odom(
             h.node.get_clock().now().nanoseconds, (0.0, 0.0, 0.0), (0.4, 0.0))))
     start = len(got)
     stopped = h.node.stop('test')
-    assert h.spin_until(stopped.done, 10.0), 'the stop ends'
+    assert spin_until(h.executor, stopped.done, 10.0), 'the stop ends'
     after = [m.wrench.force.x for m in got[start:]]
     assert any(f < 0.0 for f in after), 'it brakes first'
     n = len(got)
-    assert h.spin_until(lambda: len(got) >= n + 10, 5.0), 'zeros at the control rate'
+    assert spin_until(h.executor, lambda: len(got) >= n + 10, 5.0), 'zeros at the control rate'
     assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[n - 1:])
     assert h.node.mode == 'idle'
 

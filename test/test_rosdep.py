@@ -36,6 +36,7 @@ KEY_OF_MODULE = {
     'lifecycle_msgs': 'lifecycle_msgs',
     'visualization_msgs': 'visualization_msgs',
     'numpy': 'python3-numpy', 'numba': 'python3-numba', 'yaml': 'python3-yaml',
+    'llvmlite': 'python3-numba',  # numba's compiler (Ubuntu's python3-numba depends on it)
     'scipy': 'python3-scipy',
     'matplotlib': 'python3-matplotlib', 'mujoco': 'python3-mujoco-pip',
     'PIL': 'python3-matplotlib',  # optional (compare.py); Ubuntu's matplotlib depends on it
