@@ -14,7 +14,7 @@ difference). Markdown on stdout, progress on stderr; each configuration runs onc
 
 The default (``make bench``), 1,000 plants of 30 s in batches of 250 (3e7 robot-steps per
 configuration), takes about a minute on the 2-core machine; ``--full`` (``make bench
-FULL=1``) is issue 13's size, 100,000 plants in batches of 10,000 with ``--side-by-side``
+FULL=1``) is the full size, 100,000 plants in batches of 10,000 with ``--side-by-side``
 (70 min here: 45 for the single process beside one worker, 25 for two workers). The section
 says which size ran. Goals: the same numbers everywhere, bit for bit.
 """

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The effort chain at the robot's rate (issue 24, item 1); prints a markdown section.
+The effort chain at the robot's rate; prints a markdown section.
 
 A ros2_control robot closes the loop through ``joint_states`` -> wheel_odometry -> ``odom``
 -> kinematic_commander -> ``cmd_vel`` -> dynamic_controller -> ``effort_controller/commands``

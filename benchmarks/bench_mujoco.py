@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The MuJoCo plant: as a node, and under the Monte Carlo (issue 24, item 2); a markdown section.
+The MuJoCo plant: as a node, and under the Monte Carlo; a markdown section.
 
 (a) The plant node in lockstep on the uncertain scenario (friction, disturbance, noise,
 20 N m motors; physics at 1 kHz), MuJoCo beside eq. 12: alone, answered by a bare wrench

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Soak test (issue 6, item 7): an hour of simulated time in lockstep, memory and step time.
+Soak test: an hour of simulated time in lockstep, memory and step time.
 
 Runs the in-process four-node loop (:class:`mobile_robot_control.nodes.bringup.Loop`) on one
 executor with a private context, for ``--duration`` simulated seconds (default 3600 s at

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Which shipped manoeuvres skid: MuJoCo against eq. 12 with its traction limit (issue 20, 3).
+Which shipped manoeuvres skid: MuJoCo against eq. 12 with its traction limit.
 
 Every ``config/*.yaml`` scenario, with its envelope and with the paper's loop
 (``Scenario.without_envelope()``, which drives harder), ``--duration`` seconds (60) on the

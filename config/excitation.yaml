@@ -3,32 +3,19 @@
 # v and w, speed changes and turning) for two periods: record it, then `identify` the model.
 # Every parameter is under /** (a name means the same in every node that declares it), so
 # that a `-p name:=value` given after --params-file wins (docs/usage.md#parameters).
+# The file sets only what differs from the defaults (docs/parameters.md).
 /**:
   ros__parameters:
-    # every node
-    time_mode: lockstep
-    control_rate_hz: 100.0
     # reference_cart
     shape: excitation
     v_r: 0.0                   # m/s, mean speed: 0 closes the path after each period
-    speed_amplitude: 0.6       # m/s, |v_r| bound
-    yaw_rate_amplitude: 0.8    # rad/s, |w_r| bound
-    period_s: 60.0
-    initial_pose_r: [0.0, 0.0, 0.0]
     # kinematic_commander
     reference_accel_required: true
-    # dynamic_controller
-    controller: robust_adaptive
-    nominal:
-      mass: 50.0
-      inertia: 6.0
-      com_offset: 0.1
     # dynamic_controller and plant_simulator: the motors (per wheel)
     wheel_torque_limit: 20.0   # N m
     # plant_simulator
     mass: 65.0
     inertia: 7.8
-    com_offset: 0.1
     friction:
       viscous: [5.0, 1.0]
       coulomb: [10.0, 2.0]

@@ -5,20 +5,12 @@
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file
 # (docs/usage.md#parameters).
+# The file sets only what differs from the defaults (docs/parameters.md).
 /**:
   ros__parameters:
-    # every node
-    time_mode: lockstep
-    control_rate_hz: 100.0
-    # reference_cart
-    shape: circle
-    v_r: 0.5
-    w_r: 0.125
-    initial_pose_r: [0.0, 0.0, 0.0]
     # kinematic_commander
     reference_accel_required: true
     # dynamic_controller
-    controller: robust_adaptive
     nominal:
       mass: 300.0
       inertia: 52.0
@@ -26,7 +18,6 @@
       wheel_radius: 0.2
       wheel_separation: 0.7
     k4: [1200.0, 200.0]
-    gamma: [500.0, 500.0, 500.0, 500.0]
     mu_max: [5000.0, 5000.0, 5000.0, 5000.0]
     # dynamic_controller and plant_simulator: the motors (per wheel)
     wheel_torque_limit: 150.0   # N m

@@ -7,20 +7,15 @@
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file
 # (docs/usage.md#parameters).
+# The file sets only what differs from the defaults (docs/parameters.md).
 /**:
   ros__parameters:
-    # every node
-    time_mode: lockstep
-    control_rate_hz: 100.0
     # reference_cart
-    shape: circle
     v_r: 0.15
     w_r: 0.3
-    initial_pose_r: [0.0, 0.0, 0.0]
     # kinematic_commander
     k1: 5.0
     k2: 40.0
-    k3: 20.0
     linear:
       x:
         max_velocity: 0.22
@@ -29,7 +24,6 @@
         max_velocity: 2.84
     reference_accel_required: true
     # dynamic_controller
-    controller: robust_adaptive
     nominal:
       mass: 1.0
       inertia: 0.01
@@ -37,7 +31,6 @@
       wheel_radius: 0.033
       wheel_separation: 0.16
     k4: [5.0, 0.05]
-    gamma: [500.0, 500.0, 500.0, 500.0]
     mu_max: [20.0, 20.0, 20.0, 20.0]
     # dynamic_controller and plant_simulator: the motors (per wheel)
     wheel_torque_limit: 0.3   # N m

@@ -3,30 +3,16 @@
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file
 # (docs/usage.md#parameters).
+# The file sets only what differs from the defaults (docs/parameters.md).
 /**:
   ros__parameters:
-    # every node
-    time_mode: lockstep
-    control_rate_hz: 100.0
-    # reference_cart
-    shape: circle
-    v_r: 0.5
-    w_r: 0.125
-    initial_pose_r: [0.0, 0.0, 0.0]
     # kinematic_commander
     reference_accel_required: true
-    # dynamic_controller
-    controller: robust_adaptive
-    nominal:
-      mass: 50.0
-      inertia: 6.0
-      com_offset: 0.1
     # dynamic_controller and plant_simulator: the motors (per wheel)
     wheel_torque_limit: 20.0   # N m
     # plant_simulator
     mass: 100.0
     inertia: 12.0
-    com_offset: 0.1
     friction:
       viscous: [10.0, 2.0]
       coulomb: [20.0, 4.0]

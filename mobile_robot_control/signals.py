@@ -81,9 +81,9 @@ def interrupt_once():
 
     It only marks the process interrupted: :func:`spin` (a node process) and
     :func:`spin_slice` (``bringup``) end between two callbacks. A ``KeyboardInterrupt``
-    raised by the handler fell wherever the interpreter was, inside rclpy's executor too:
-    seen once in about 220 node processes given a burst, a half-built ``rclpy.task.Task``
-    whose ``__del__`` printed a traceback at exit; and it broke a callback off midway.
+    raised by the handler falls wherever the interpreter is, inside rclpy's executor too
+    (a half-built ``rclpy.task.Task`` whose ``__del__`` prints a traceback at exit), and
+    breaks a callback off midway.
 
     Called before ``rclpy.init``, which is then told to install no handler of its own:
     rclpy's handlers shut the context down at once, from their own thread, under the

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-A robot emulator for the effort-path tests (issue 21): what a ros2_control robot does.
+A robot emulator for the effort-path tests: what a ros2_control robot does.
 
 A ros2_control robot whose wheels an ``effort_controllers/JointGroupEffortController``
 drives keeps applying the last effort it received, for as long as nothing else arrives: it

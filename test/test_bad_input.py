@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Bad messages at every subscription of every node (issue 6, item 1).
+Bad messages at every subscription of every node.
 
 NaN, Inf, absurd magnitudes, a wrong or empty frame_id, stamps going backwards, from the
 future and zero (real time) are each dropped and counted with their reason, good messages

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The batch simulator equals the scalar one, robot by robot (issue 5, item 2).
+The batch simulator equals the scalar one, robot by robot.
 
 Tolerance: 1e-9 absolute plus 1e-9 relative on every recorded series. The batch calls the
 same equation functions in the same arithmetic order; only numpy's and ``math``'s

@@ -1,6 +1,6 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The colcon install tree: what ``ros2 run`` would exec on a Jazzy machine (issue 3, item 7)."""
+"""The colcon install tree: what ``ros2 run`` would exec on a Jazzy machine."""
 
 from concurrent.futures import ThreadPoolExecutor
 import glob
@@ -117,7 +117,7 @@ def test_installed_executable_runs_to_completion(install_tree):
     assert str(install_tree) in probe.stdout, 'the install tree, not the source, was run'
 
 
-# ros2 run with the shipped file and one -p each (issue 11, items 2 and 4): (parameter,
+# ros2 run with the shipped file and one -p each: (parameter,
 # -p value, what `ros2 param get` prints, what the node's start-up line says)
 CLI_OVERRIDES = {
     'reference_cart': ('shape', 'teleop', 'String value is: teleop',

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The comparison and Monte Carlo studies produce their tables and figures (issue 5, 3-4).
+The comparison and Monte Carlo studies produce their tables and figures.
 
 Short runs (20 s, a few plants): the content, not the published numbers, is checked, plus
 the headline claim on the uncertain scenario: the robust adaptive controller's steady

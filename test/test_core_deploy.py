@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-A controller one can put on a robot (issue 10): actuator limits, reverse driving, any size.
+A controller one can put on a robot: actuator limits, reverse driving, any size.
 
 Each test reproduces a finding against the printed paper or the earlier controller (the
 option that restores it is still selectable) and shows the remedy.
@@ -232,7 +232,7 @@ def test_one_scalar_robust_gain_leaves_the_heavy_channel_without_gain():
                                        ('indoor', 100.0), ('heavy', 100.0),
                                        ('reverse', 100.0), ('uncertain', 50.0)])
 def test_robust_adaptive_beats_computed_torque_five_times(name, rate):
-    """The goal of issue 10: robust adaptive / computed torque <= 1/5, within the limits."""
+    """The goal: robust adaptive / computed torque <= 1/5, within the limits."""
     sc = _scenario(name)
     for node in sc.values:
         sc = sc.with_values(node, control_rate_hz=rate)

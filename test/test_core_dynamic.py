@@ -304,7 +304,7 @@ def test_no_delay_is_the_plain_loop(paper):
     assert np.array_equal(a.pose, b.pose) and np.array_equal(a.wrench, b.wrench)
 
 
-# --- stopping a robot: hold, predict, brake, open-loop stop (issue 21) ----------------------
+# --- stopping a robot: hold, predict, brake, open-loop stop ----------------------
 
 def _paper_controller():
     """Return the controller of paper.yaml's robot: 20 N m motors, the envelope of them."""

@@ -40,6 +40,49 @@ def test_every_scenario_in_config_loads(path):
                                           'kinematic')
 
 
+def _restated(path):
+    """Return the names ``path`` sets to the default of every node that declares them."""
+    tables = node_tables()
+    found = []
+    for key, values in read_param_file(path).items():
+        owners = list(tables) if '*' in key else [key.rsplit('/', 1)[-1]]
+        for name, value in values.items():
+            defaults = [s.default for n in owners for s in tables.get(n, []) if s.name == name]
+            if defaults and all(_same(d, value) for d in defaults):
+                found.append(name)
+    return found
+
+
+def _same(a, b):
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return list(a) == list(b)
+    return type(a) is type(b) and a == b
+
+
+@pytest.mark.parametrize('path', SCENARIOS, ids=os.path.basename)
+def test_a_scenario_sets_only_what_differs_from_the_defaults(path):
+    """
+    A shipped scenario states what makes it itself; a default restated would hide that.
+
+    (``config/ros2_control/robot.yaml`` is not a scenario but the template of a real robot:
+    it lists the numbers a user replaces by their robot's.)
+    """
+    assert _restated(path) == [], 'these restate a default: remove them'
+
+
+def test_the_restated_check_finds_a_restated_default(tmp_path):
+    path = _write(tmp_path, """\
+        /**:
+          ros__parameters:
+            k1: 10.0
+            nominal:
+              mass: 50.0
+            mass: 60.0
+            shape: circle
+        """)
+    assert _restated(path) == ['k1', 'nominal.mass', 'shape']
+
+
 def test_paper_scenario_has_the_paper_values():
     s = load_scenario(os.path.join(CONFIG, 'paper.yaml'))
     g = s.commander()

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-diff_drive_controller's names for the quantities it shares with the nodes (issue 21, item 6).
+diff_drive_controller's names for the quantities it shares with the nodes.
 
 Every node that has one of diff_drive_controller's quantities takes it by that controller's
 name (``wheel_separation``, ``left_wheel_names``, ``odom_frame_id``, ``enable_odom_tf``,

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The ros2_control effort path (issue 11, item 1): wheel efforts instead of the wrench.
+The ros2_control effort path: wheel efforts instead of the wrench.
 
 The controller publishes ``Bbar_o^-1 taubar`` as a ``std_msgs/Float64MultiArray`` in the
 ``effort_joints`` order (what a ``JointGroupEffortController`` takes); the plant takes it as

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The effort path never goes silent (issue 21, item 1), on a robot that holds its last effort.
+The effort path never goes silent, on a robot that holds its last effort.
 
 The robot is :mod:`robot_emulator`'s: a real-time plant driven by wheel efforts that it
 keeps applying until another comes (a ros2_control ``JointGroupEffortController``), the loop

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The nodes on either executor (issue 14, item 2): timers on both clocks, SIGINT, SIGTERM.
+The nodes on either executor: timers on both clocks, SIGINT, SIGTERM.
 
 rclpy's EventsExecutor runs its ``spin()`` in C++ and never serves a signal; the nodes spin
 it in slices (``nodes.executor.spin``). Here the four loop nodes run as four processes in
@@ -111,8 +111,8 @@ def test_loop_runs_on_the_executor_and_every_node_exits_0_on_the_signal(ros_cont
     steady-clock timer), and each process exits within ``EXIT_S`` of the signal, with no
     traceback, and with status 0; except at most one process of the four, and only if the
     clean-up watchdog ended it (status 1) inside the middleware's participant deletion
-    (``ros_helpers.in_the_participant_deletion``: a Fast DDS livelock, seen once in about 200
-    processes, which the test reports as a warning). The burst (a first SIGINT, then 19
+    (``ros_helpers.in_the_participant_deletion``: a rare Fast DDS livelock, which the test
+    reports as a warning). The burst (a first SIGINT, then 19
     more 5 ms apart, which cover a single one) is Ctrl-C on ``ros2 launch``: the terminal
     interrupts the whole process group, then launch signals each node again; with
     Python's own handler, a second interrupt broke the clean-up off (exit -2, or a node
@@ -427,12 +427,11 @@ def test_a_node_that_ends_by_itself_waits_for_its_last_messages_to_be_acknowledg
 
     A subscriber that died as it heard the first message (SIGKILL: it acknowledges nothing,
     and stays matched until its participant's lease ends) holds the plant :data:`DELIVER_S`
-    at most; the plant says which topic was not acknowledged and exits 0. Before, the plant
-    left at once: a reliable message lost on its way (an overflowing queue under load) was
-    never sent again, and a recording of the run lacked its last step. Not a stopped
-    process (SIGSTOP, as before): it can be stopped holding a lock of the shared-memory
-    transport that every participant of the machine takes (a clean-clone run had a
-    listener, started meanwhile, wait 60 s in its start).
+    at most; the plant says which topic was not acknowledged and exits 0: a reliable message
+    lost on its way (an overflowing queue under load) is sent again only while its publisher
+    exists, or a recording of the run would lack its last step. A dead process, not a
+    stopped one (SIGSTOP): a process stopped in the middleware can hold what other
+    participants wait for.
     """
     ns = f'/acked_{os.getpid()}'
     listener = _dying_listener(ns)
@@ -458,10 +457,9 @@ def test_bringup_at_its_end_waits_for_its_last_messages_to_be_acknowledged():
 
     As :func:`run` does for a node that ends by itself (the test above): a subscriber of
     ``odom`` in another process that died as it heard the first message holds bringup
-    :data:`DELIVER_S` at most, bringup says which topic was not acknowledged and exits 0.
-    Before, bringup destroyed its nodes at once: a clean-clone CI run's viewer
-    (``test_viewer``) never received the run's last odometry, lost on its way under load
-    and never sent again, and waited for it until the test's 240 s bound.
+    :data:`DELIVER_S` at most, bringup says which topic was not acknowledged and exits 0:
+    destroyed at once, its nodes would never send again a last odometry lost on its way
+    under load, and a viewer would wait for it in vain.
     """
     ns = f'/bringup_acked_{os.getpid()}'
     listener = _dying_listener(ns)
@@ -514,11 +512,11 @@ def test_bringup_stopped_by_a_signal_mid_run_exits_130_without_a_failed_callback
     """
     ``bringup`` (the four nodes on one executor, always busy in lockstep) stopped mid-run.
 
-    It exits 130 (an interrupted run) after the callback that runs; before, rclpy's handler
-    shut the context down under it and the callback's publish failed, logged as FATAL. The
-    loop runs in a namespace of its own, with its own ``clock`` (as ``Loop`` puts each robot
-    of a fleet): a clean-clone CI run once saw both cases wait in vain for the run's
-    ``sim time`` lines; should it again, the failure shows what bringup printed.
+    It exits 130 (an interrupted run) after the callback that runs (rclpy's own handler
+    would shut the context down under it, and the callback's publish fail, logged as
+    FATAL). The loop runs in a namespace of its own, with its own ``clock`` (as ``Loop``
+    puts each robot of a fleet), so that no other test's clock reaches it; a failure shows
+    what bringup printed.
     """
     ns = f'/mid_run_{os.getpid()}_{sig.name.lower()}'
     proc = subprocess.Popen([sys.executable, '-m', 'mobile_robot_control.nodes.bringup',

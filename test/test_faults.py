@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Faults survived, with the four nodes as four processes in real time (issue 6, item 3).
+Faults survived, with the four nodes as four processes in real time.
 
 Each node is a ``python -m mobile_robot_control.nodes.<node>`` process on
 ``config/paper.yaml`` with ``time_mode:=realtime``; the test observes from a node on a
@@ -67,9 +67,9 @@ LOSSY_OBSERVE_S = 10.0
 # m) and its last second is below 0.1 m (measured 0.004-0.045 m); |v|, |w| stay below 2
 # (measured 0.52-1.02 m/s, 0.15-0.26 rad/s; the cart runs at 0.5 m/s, 0.125 rad/s).
 LOSSY_ERROR_BOUND_M = 0.3
-# the observation starts once the last second's error is below 0.2 m: a clean-clone run whose
-# reference cart started 3.4 s after the loop (a loaded machine) had the last second just below
-# 0.3 m (0.2998) in the middle of its transient, which then rose to 0.327 m
+# the observation starts once the last second's error is below 0.2 m, past the start-up
+# transient: on a loaded machine the reference cart can start seconds after the loop, and a
+# last second just below 0.3 m can still be in the middle of that transient
 LOSSY_SETTLED_M = 0.2
 LOSSY_FINAL_BOUND_M = 0.1
 LOSSY_SPEED_BOUND = 2.0

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-``identify`` on the MuJoCo robot (issue 23, item 4): what the wheels applied, the body's truth.
+``identify`` on the MuJoCo robot: what the wheels applied, the body's truth.
 
 Two runs along the excitation (``config/excitation.yaml`` with a 30 s period: twice the
 shipped period's accelerations) on ``engine: mujoco``, each identified with the defaults

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-A recorder killed mid-run leaves a file whose complete chunks play (issue 6, item 5).
+A recorder killed mid-run leaves a file whose complete chunks play.
 
 A real SIGKILL of the recorder is in test_recorder.py (the complete chunks read back); here
 the state such a kill leaves (chunks on disk, no summary) is the input of the player, which

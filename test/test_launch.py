@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The launch files with the real ``ros2 launch`` (issue 12, item 4).
+The launch files with the real ``ros2 launch``.
 
 ``ros2 launch`` comes from ``../shared/ros2-tools`` (on a Jazzy machine, from the ROS
 install); its ``install.sh`` registers this checkout in the venv's ament index, so that

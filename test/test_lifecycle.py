@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The managed dynamic_controller (issue 21, item 2), driven by the real ``ros2 lifecycle``.
+The managed dynamic_controller, driven by the real ``ros2 lifecycle``.
 
 ``managed: true``: the controller starts unconfigured and its effort path sends zeros; the
 transitions go through its lifecycle services with ``ros2 lifecycle set`` (ros2lifecycle of

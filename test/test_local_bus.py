@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-``bringup --intra-process`` (issue 14): the loop's nodes hand each other their messages.
+``bringup --intra-process``: the loop's nodes hand each other their messages.
 
 Real nodes on a real executor: the bus (``nodes/local_bus.py``) carries the loop's messages
 between its four nodes, and whatever listens from outside the loop (the test's collector,
@@ -63,8 +63,7 @@ def test_without_a_subscriber_outside_the_loop_nothing_goes_through_the_middlewa
     No outside subscriber: no routed message is published over DDS, and the run is the same.
 
     In a namespace of its own: the readers of a process an earlier test killed (a recorder)
-    stay matched until their lease ends, and a clean-clone run's loop published 72 steps
-    over DDS for them.
+    stay matched until their lease ends, and the loop would publish over DDS for them.
     """
     finished, _, loop = run_bringup(UNCERTAIN, DURATION, executor='events',
                                     intra_process=True, collect=False,

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-A lockstep step whose command never comes is reported, not waited for forever (issue 6, 3).
+A lockstep step whose command never comes is reported, not waited for forever.
 
 The plant runs in-process with ``step_timeout_s = 0.3``; a probe answers every odometry
 with a ``cmd_wrench`` of the same stamp, then falls silent. The plant must keep publishing

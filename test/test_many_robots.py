@@ -6,8 +6,7 @@ Five robots, each with its four nodes in its own namespace, in one domain and on
 Each robot tracks its own reference (a different start, speed and disturbance seed); there
 is no cross-talk: each finishes with the metrics it has when run alone (the offline run of
 its own parameters, which a lockstep run alone equals, test_nodes_equivalence.py). All five
-are recorded to one MCAP with namespaced topics, and the report handles the namespaces
-(issue 6, item 6).
+are recorded to one MCAP with namespaced topics, and the report handles the namespaces.
 """
 
 import json

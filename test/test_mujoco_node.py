@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-``plant_simulator`` with ``engine: mujoco`` over DDS (issue 20, item 1).
+``plant_simulator`` with ``engine: mujoco`` over DDS.
 
 The loop of ``config/uncertain.yaml`` in lockstep around the MuJoCo plant equals the
 offline MuJoCo run (``simulate`` with ``physics.make_plant``) to rounding, on either command

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-nav2 drives the torque controller (issue 21, item 4): ``cmd_vel`` alone, unstamped, 20 Hz.
+nav2 drives the torque controller: ``cmd_vel`` alone, unstamped, 20 Hz.
 
 A nav2 ``controller_server`` publishes ``geometry_msgs/Twist`` on ``cmd_vel`` at its
 ``controller_frequency`` (20 Hz by default) and no acceleration. A nav2-like publisher (a node

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Nodes that say what they do (issue 11, item 4).
+Nodes that say what they do.
 
 * each node logs one start-up line: its time mode, rate and key parameters, with the
   values it runs with (a ``-p`` override included);

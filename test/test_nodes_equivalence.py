@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-A lockstep run over DDS equals the offline simulator (issue 3, item 4).
+A lockstep run over DDS equals the offline simulator.
 
 Tolerance: 1e-9 absolute on every published number. Both worlds call the same core objects
 in the same order, and the offline run passes yaw through the same quaternion conversion

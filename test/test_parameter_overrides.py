@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Overrides as a ROS user expects them, through rcl's own parsing (issue 11, item 2).
+Overrides as a ROS user expects them, through rcl's own parsing.
 
 The nodes get their arguments as ``ros2 run`` gives them: the process's (global) ROS
 arguments ``--ros-args --params-file F -p name:=value``, parsed by rcl at ``rclpy.init``

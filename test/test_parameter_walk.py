@@ -5,7 +5,7 @@ Every declared parameter of every node refuses out-of-range and wrong-typed valu
 
 The nine nodes with parameters: the loop's four, the recorder, the player,
 wheel_odometry, path_visualizer and viewer. Each refusal carries a reason, and the node
-keeps its old value and keeps working (issue 6, item 4).
+keeps its old value and keeps working.
 """
 
 import math

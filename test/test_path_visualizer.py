@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-path_visualizer over DDS (issue 12, item 7): the paths and markers RViz and Foxglove draw.
+path_visualizer over DDS: the paths and markers RViz and Foxglove draw.
 
 A lockstep loop runs in-process with two visualizers: one keeping every pose, one with the
 default thinning. Their paths grow with the odometry and equal its poses (every one, or the

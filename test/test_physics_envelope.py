@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The command envelope on a physics engine's robot (MuJoCo): the finding of issue 20 and its fix.
+The command envelope on a physics engine's robot (MuJoCo): what skids, and the fix.
 
 On eq. 12 (wheels that cannot slip) the paper's loop looks fine; on a MuJoCo robot its
 ``V_max = 10 m/s``, ``W_max = 5 rad/s`` and unlimited command rate let the start-up transient

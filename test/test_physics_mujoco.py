@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The MuJoCo plant (issue 20, item 1): the robot it builds, and how close it is to eq. 12.
+The MuJoCo plant: the robot it builds, and how close it is to eq. 12.
 
 The robot is that of ``config/uncertain.yaml`` (the paper's scenario with the true plant off
 the nominal one: friction, a sinusoidal disturbance with noise, 20 N m motors). Open loop,

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-``realtime_priority``: a node process's threads under ``SCHED_FIFO``, or one warning (issue 14).
+``realtime_priority``: a node process's threads under ``SCHED_FIFO``, or one warning.
 
 A node process started with ``-p realtime_priority:=N`` runs every thread (the executor's,
 the middleware's, the EventsExecutor's timers') under ``SCHED_FIFO`` at ``N``, as the kernel

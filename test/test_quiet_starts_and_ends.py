@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-One line for every bad start, quiet normal ends (issue 21, item 5).
+One line for every bad start, quiet normal ends.
 
 Bad starts, with the executables as a user runs them: a ``--params-file`` that does not
 exist or does not parse, on every node and on ``bringup`` (rcl's parser raised a traceback,

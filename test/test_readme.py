@@ -37,8 +37,8 @@ BUILTIN_TOPICS = ('/parameter_events',)
 NODES = {'reference_cart': ReferenceCartNode, 'kinematic_commander': KinematicCommanderNode,
          'dynamic_controller': DynamicControllerNode, 'plant_simulator': PlantSimulatorNode,
          'wheel_odometry': WheelOdometryNode, 'path_visualizer': PathVisualizerNode}
-# endpoints that exist only when asked for: the ros2_control effort interface (issue 11), the
-# nav2 input (issue 21)
+# endpoints that exist only when asked for: the ros2_control effort interface, the
+# nav2 input
 VARIANTS = [(DynamicControllerNode, {'command_interface': 'both'}),
             (DynamicControllerNode, {'time_mode': 'realtime', 'command_source': 'velocity',
                                      'cmd_vel_stamped': False}),
@@ -52,7 +52,7 @@ VENV_TOOLS = ('python', 'python3', 'pip', 'pytest', 'colcon')
 # how the docs tell users to start one of our executables
 RUN_PATTERNS = (r'ros2 run mobile_robot_control ([\w-]+)', r'\.venv/bin/([\w-]+)',
                 r'lib/mobile_robot_control/([\w-]+)', r'\$\(VENV\)/bin/([\w-]+)')
-# the styles of start-up that are gone (issue 5, item 6)
+# the styles of start-up that are gone
 OLD_STYLES = ('mobile-robot-', 'python -m mobile_robot_control', 'cli demo')
 
 

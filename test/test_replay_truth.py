@@ -6,7 +6,7 @@ A bag is a record of truth: replaying its inputs into a fresh controller gives i
 A lockstep run of the uncertain scenario is recorded (in-process bringup with the recorder);
 then the player replays ``cmd_vel``, ``cmd_accel`` and ``odom`` with ``/clock`` from the bag
 into a new ``dynamic_controller`` (``use_sim_time``), whose ``cmd_wrench`` must equal the
-recorded one stamp for stamp (issue 4, item 4).
+recorded one stamp for stamp.
 """
 
 import os

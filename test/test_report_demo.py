@@ -1,6 +1,6 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The demo's pipeline over ROS 2 and the report from an MCAP (issue 4, items 5 and 6)."""
+"""The demo's pipeline over ROS 2 and the report from an MCAP."""
 
 import json
 import os

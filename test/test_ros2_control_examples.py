@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The ros2_control examples (issue 11, item 3) agree with each other and with the nodes.
+The ros2_control examples agree with each other and with the nodes.
 
 ``config/ros2_control/``: the URDF ``<ros2_control>`` block, the ``controller_manager``
 file and the nodes' parameter file name the same joints in the same order, the same torque

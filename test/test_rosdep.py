@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-``rosdep install --from-paths src`` resolves every key of package.xml on Jazzy (issue 11).
+``rosdep install --from-paths src`` resolves every key of package.xml on Jazzy.
 
 Against ``../shared/rosdep/jazzy-noble-keys.tsv`` (the keys of ros/rosdistro for Jazzy, with
 whether each has an Ubuntu rule; the tests skip with a reason when it is absent): every

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Parameters that mean what they say at run time (issue 11, item 1).
+Parameters that mean what they say at run time.
 
 * every start-up parameter of every loop node is read-only in its descriptor, and a change
   is refused, through the node and through its parameter service, with the reason

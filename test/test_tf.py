@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-/tf of the plant, the reference cart and wheel_odometry (issue 12, item 5).
+/tf of the plant, the reference cart and wheel_odometry.
 
 With tf2_msgs: ``tf_cases.py`` (a real ``tf2_msgs/TFMessage`` subscriber: the transforms
 are the odometry poses, the loop is unchanged, ``enable_odom_tf: false`` leaves no publisher,

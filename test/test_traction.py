@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Traction in the fast plant (issue 20, item 3): eq. 12 with a friction circle per wheel.
+Traction in the fast plant: eq. 12 with a friction circle per wheel.
 
 ``traction_limit`` replaces eq. 12 by a planar rigid body on two tyres (a sixth state, the
 lateral speed ``v_y`` of the axle midpoint): while the tyres grip it is eq. 12 (to rounding),

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The fast plant's traction limit against MuJoCo (issue 20, item 3): who skids, and where.
+The fast plant's traction limit against MuJoCo: who skids, and where.
 
 Open loop, the grip the model computes (friction circles on the static loads, moved by the
 braking, accelerating and turning forces) is MuJoCo's: a straight stop from 2 m/s locks the

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-viewer (issue 12, item 7): the live run served to Foxglove over its WebSocket protocol.
+viewer: the live run served to Foxglove over its WebSocket protocol.
 
 The real ``viewer`` executable runs as a subprocess; a real WebSocket client (the
 ``websockets`` package) connects with the Foxglove SDK's subprotocol, reads ``serverInfo``
@@ -150,7 +150,7 @@ async def _watch_the_run(viewer, ns, start_loop, end_ns, received):
 
 
 def _no_end(bringup, received, collector):
-    """Say what came of a run whose end the client did not receive (a CI run once)."""
+    """Say what came of a run whose end the client did not receive."""
     said = 'bringup did not start'
     if bringup:
         p = bringup[0]

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Watchdogs that stop the robot, with their defaults (issue 11, item 3).
+Watchdogs that stop the robot, with their defaults.
 
 The four nodes run as four processes in real time on ``config/paper.yaml`` (the helpers of
 ``test_faults.py``), each with its output in a file; one of them is SIGKILLed:

@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-wheel_odometry over DDS (issue 11, item 2): the loop closed on the wheels' joint_states.
+wheel_odometry over DDS: the loop closed on the wheels' joint_states.
 
 The plant publishes ``joint_states`` as joint_state_broadcaster does and its own pose on
 ``ground_truth/odom`` (remapped away from ``odom``); ``wheel_odometry`` turns the wheel

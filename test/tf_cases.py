@@ -1,7 +1,7 @@
 # Copyright 2026 mobile_robot_control contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-/tf with a real ``tf2_msgs/TFMessage`` subscriber (issue 12, item 5).
+/tf with a real ``tf2_msgs/TFMessage`` subscriber.
 
 Not collected by itself (no ``test_`` prefix): tf2_msgs is not on the PyPI index, so
 ``test_tf.py`` runs this module in a pytest of its own, in the environment of
@@ -200,7 +200,7 @@ def test_tf_helper_sends_one_transform_per_stamp(ros_context):
         pub = TfPublisher(node, True)
         # matched both ways (one process: at once); not "exactly one subscriber": the
         # reader of a killed process (a recorder of an earlier test) stays matched until its
-        # lease ends, and a clean-clone run waited 30 s in vain for a count of 1
+        # lease ends
         assert spin_until(executor, lambda: pub.publisher.get_subscription_count() >= 1
                           and probe.sub.get_publisher_count() >= 1, 30.0)
         for k, x in ((0, 1.0), (0, 1.5), (1, 2.0)):

@@ -4,8 +4,8 @@
 The ``viewer`` executable as a subprocess, for the tests that talk to it.
 
 The tests never start a Foxglove server in their own process: the SDK's runtime threads stay
-behind after the server stops, and a later test's rclpy node could then hang in its destroy
-(seen twice: a test's node, and the whole CI run, stuck in C code).
+behind after the server stops, and a later test's rclpy node can then hang in its destroy,
+in C code.
 """
 
 import queue

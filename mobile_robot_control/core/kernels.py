@@ -56,9 +56,8 @@ _inner = numba.njit             # what they call: compiled into them, never cach
 # model.integrator's loop of eqs. 4 and 12 and of the velocity plant, compiled: robot i's
 # steps in integrate_batch, the one function Python calls. The closures are not cached:
 # numba names a closure's code by its name and a per-process counter, so that rk4(dynamics)
-# and rk4(unicycle) (one closure, the same argument types) were confused when a process
-# compiled one and loaded the other from the cache (seen in a clean-clone CI run, with a
-# scalar plant compiled beside the batch kernel: wrong steps)
+# and rk4(unicycle) (one closure, the same argument types) can be confused when a process
+# compiles one and loads the other from the cache: wrong steps
 integrate_dynamics = _inner(model.integrator(
     _inner(model.rk4(_inner(model.dynamics))),
     _inner(model.net_input(_inner(model.disturbance_at)))))

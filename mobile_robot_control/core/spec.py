@@ -41,7 +41,7 @@ LEFT_WHEEL, RIGHT_WHEEL = 'left_wheel_joint', 'right_wheel_joint'
 # the robot of the shipped scenarios: the defaults of the robot's and the controller's geometry
 WHEEL_RADIUS = 0.165     # m, r
 WHEEL_SEPARATION = 0.56  # m, 2 R: the distance between the wheels, as diff_drive_controller's
-# Names the package used before it took diff_drive_controller's (issue 21): refused, with
+# Names the package used before it took diff_drive_controller's: refused, with
 # the new name; the core keeps the paper's symbols (half_axle_length is R, half of
 # wheel_separation).
 RENAMED = {

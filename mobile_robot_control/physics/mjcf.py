@@ -3,7 +3,7 @@
 """
 The MJCF of a differential-drive robot, made from the plant's parameters (no mujoco here).
 
-The robot of eq. 12 (DESIGN.md, sections 1 and 11) as rigid bodies on a floor:
+The robot of eq. 12 (docs/theory.md) as rigid bodies on a floor:
 
 * ``base_link``, a body with a free joint whose frame is the axle midpoint at the height
   of the wheel centres (x forward, z up). It carries the chassis: mass
