@@ -22,7 +22,6 @@ import numpy as np
 
 from ..bag.cdr import joint_state_from_cdr, odometry_from_cdr, vectors_from_cdr
 from ..bag.reader import channels, normalize_topic, read_parsed
-from ..core.frames import quaternion_to_yaw
 from ..core.metrics import compute_metrics, format_table
 from ..core.model import RobotParams, wheel_torques
 
@@ -31,8 +30,7 @@ LOOP_TOPICS = ('odom', 'reference', 'cmd_vel', 'cmd_wrench', 'controller_state')
 
 def _pose_twist(data):
     view = odometry_from_cdr(data)
-    (x, y, _), q = view.position, view.orientation
-    return view.stamp_ns, (x, y, quaternion_to_yaw(*q), *view.twist)
+    return view.stamp_ns, (*view.pose2d, *view.twist)
 
 
 def _planar(data):

@@ -28,7 +28,9 @@ happen between ROS nodes).
 import struct
 from typing import NamedTuple
 
-NS_PER_S = 1_000_000_000
+from ..core.frames import quaternion_to_yaw
+from ..core.stamps import split_ns, to_ns
+
 _LE = b'\x00\x01\x00\x00'  # encapsulation: CDR, little-endian (what this machine writes)
 
 _STAMP = {True: struct.Struct('<iI'), False: struct.Struct('>iI')}
@@ -63,7 +65,7 @@ def _header(data):
     end = 16 + n
     if n == 0 or end > len(data):
         raise ValueError('CDR string runs past the data')
-    return le, sec * NS_PER_S + nanosec, bytes(data[16:end - 1]).decode('utf-8'), end
+    return le, to_ns(sec, nanosec), bytes(data[16:end - 1]).decode('utf-8'), end
 
 
 class OdometryView(NamedTuple):
@@ -76,6 +78,11 @@ class OdometryView(NamedTuple):
     orientation: tuple  # quaternion (x, y, z, w)
     linear: tuple       # twist.twist.linear (x, y, z) [m/s]
     angular: tuple      # twist.twist.angular (x, y, z) [rad/s]
+
+    @property
+    def pose2d(self):
+        """Return the planar pose ``(x, y, yaw)`` [m, m, rad], the yaw of the quaternion."""
+        return self.position[0], self.position[1], quaternion_to_yaw(*self.orientation)
 
     @property
     def twist(self):
@@ -169,7 +176,7 @@ def clock_from_cdr(data):
     if len(data) < 12:
         raise ValueError('CDR data shorter than a rosgraph_msgs/Clock')
     sec, nanosec = _STAMP[bool(data[1] & 1)].unpack_from(data, 4)
-    return sec * NS_PER_S + nanosec
+    return to_ns(sec, nanosec)
 
 
 def _string_bytes(pos, text):
@@ -192,7 +199,7 @@ class _Template:
         self.buf = buf
 
     def _stamp(self, stamp_ns):
-        _STAMP[True].pack_into(self.buf, self.stamp_at, *divmod(int(stamp_ns), NS_PER_S))
+        _STAMP[True].pack_into(self.buf, self.stamp_at, *split_ns(stamp_ns))
 
 
 class OdometryWriter(_Template):
@@ -276,7 +283,7 @@ class Writers:
 
 def clock_bytes(stamp_ns):
     """Return the CDR bytes of a ``rosgraph_msgs/Clock`` at ``stamp_ns``."""
-    return _LE + _STAMP[True].pack(*divmod(int(stamp_ns), NS_PER_S))
+    return _LE + _STAMP[True].pack(*split_ns(stamp_ns))
 
 
 def float64_multi_array_bytes(label, data):

@@ -39,6 +39,7 @@ import yaml
 
 from .schema import DURABILITY_NAMES, HISTORY_NAMES, LIVELINESS_NAMES, message_class, \
     normalize_type_name, RELIABILITY_NAMES, RMW_DURATION_INFINITE_NS, SchemaError
+from ..core.stamps import to_ns
 from ..text import one_line
 
 MCAP_MAGIC = b'\x89MCAP0\r\n'
@@ -175,7 +176,7 @@ def _duration(value, key):
         raise ValueError(f'{key}: expected {{sec, nsec}}, got {value!r}')
     sec = int(value.get('sec', 0))
     nsec = int(value.get('nsec', 0))
-    ns = sec * 1_000_000_000 + nsec
+    ns = to_ns(sec, nsec)
     if (sec, nsec) in _FOXY_INFINITE or ns >= RMW_DURATION_INFINITE_NS:
         ns = RMW_DURATION_INFINITE_NS
     return max(ns, 0)

@@ -21,6 +21,8 @@ import re
 import sys
 from typing import NamedTuple
 
+from ..core.stamps import split_ns
+
 SEPARATOR = '=' * 80
 
 # What rosbag2 counts as a primitive: any other first word of a line is a dependency.
@@ -243,7 +245,7 @@ def _duration_ns(value):
 
 def _time_yaml(ns, indent):
     ns = max(0, min(int(ns), RMW_DURATION_INFINITE_NS))
-    sec, nsec = divmod(ns, 1_000_000_000)
+    sec, nsec = split_ns(ns)
     pad = ' ' * indent
     return f'\n{pad}sec: {sec}\n{pad}nsec: {nsec}'
 

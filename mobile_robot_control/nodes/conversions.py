@@ -10,25 +10,27 @@ ROS graph (the message classes are plain Python), so that they are tested direct
 import math
 
 from builtin_interfaces.msg import Time
+from rclpy.serialization import serialize_message
 
-from ..core.frames import quaternion_to_yaw, yaw_to_quaternion
-
-NS_PER_S = 1_000_000_000
+from ..bag.cdr import odometry_from_cdr
+from ..core.frames import yaw_to_quaternion
+from ..core.stamps import split_ns, to_ns
 
 
 def stamp_ns(stamp):
     """Return a ``builtin_interfaces/Time`` as integer nanoseconds."""
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+    return to_ns(stamp.sec, stamp.nanosec)
 
 
 def ns_to_stamp(ns):
     """Return integer nanoseconds as a ``builtin_interfaces/Time``."""
-    return Time(sec=int(ns // NS_PER_S), nanosec=int(ns % NS_PER_S))
+    sec, nanosec = split_ns(ns)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def set_stamp(stamp, ns):
     """Set a ``builtin_interfaces/Time`` in place to integer nanoseconds; return it."""
-    stamp.sec, stamp.nanosec = divmod(int(ns), NS_PER_S)
+    stamp.sec, stamp.nanosec = split_ns(ns)
     return stamp
 
 
@@ -38,18 +40,14 @@ def finite(*values):
 
 
 def odom_to_tuple(msg):
-    """Return ``((x, y, yaw), (v, w))`` of a ``nav_msgs/Odometry``."""
-    p = msg.pose.pose.position
-    q = msg.pose.pose.orientation
-    t = msg.twist.twist
-    return (p.x, p.y, quaternion_to_yaw(q.x, q.y, q.z, q.w)), (t.linear.x, t.angular.z)
+    """
+    Return ``((x, y, yaw), (v, w))`` of a ``nav_msgs/Odometry``.
 
-
-def view_to_tuple(view):
-    """:func:`odom_to_tuple` of a :class:`~.cdr.OdometryView`: ``((x, y, yaw), (v, w))``."""
-    p, q = view.position, view.orientation
-    return (p[0], p[1], quaternion_to_yaw(q[0], q[1], q[2], q[3])), \
-        (view.linear[0], view.angular[2])
+    Through its CDR bytes and :class:`~..bag.cdr.OdometryView` (``pose2d``, ``twist``), the
+    one reading of an odometry the nodes use.
+    """
+    view = odometry_from_cdr(serialize_message(msg))
+    return view.pose2d, view.twist
 
 
 def fill_odom(msg, stamp, pose, twist, frame_id, child_frame_id):

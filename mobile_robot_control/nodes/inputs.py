@@ -10,7 +10,7 @@ the inputs of one lockstep step by stamp. Plain Python: tested without ``rclpy.i
 
 import math
 
-from .conversions import NS_PER_S
+from .conversions import stamp_ns
 
 _isfinite = math.isfinite
 
@@ -71,7 +71,7 @@ class DropCounter:
         in magnitude by its limit; ``frames`` the accepted ``header.frame_id`` values (None:
         any).
         """
-        stamp = header.stamp.sec * NS_PER_S + header.stamp.nanosec
+        stamp = stamp_ns(header.stamp)
         return self.accept_stamped(topic, stamp, header.frame_id, groups, frames, realtime)
 
     def accept_stamped(self, topic, stamp, frame_id, groups, frames=None, realtime=False):
@@ -86,7 +86,7 @@ class DropCounter:
 
     def drop_reason(self, topic, header, groups, frames=None, realtime=False):
         """Return why :meth:`accept` would drop a message, or ``None``; count nothing."""
-        stamp = header.stamp.sec * NS_PER_S + header.stamp.nanosec
+        stamp = stamp_ns(header.stamp)
         return self._check(topic, stamp, header.frame_id, groups, frames, realtime)
 
     def _check(self, topic, stamp, frame_id, groups, frames, realtime):

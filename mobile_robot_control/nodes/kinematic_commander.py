@@ -24,7 +24,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 
 from ..bag.cdr import odometry_from_cdr, vectors_from_cdr, VectorsWriter, Writers
-from .conversions import finite, set_stamp, view_to_tuple
+from .conversions import finite, set_stamp
 from .diagnostics import merge_status
 from .executor import run
 from .inputs import MAX_ACCEL, StampSync, view_groups
@@ -103,7 +103,7 @@ class KinematicCommanderNode(LoopNode):
                                             view_groups(view),
                                             (self.params.values['odom_frame_id'],)):
             return
-        self._input('reference', view.stamp_ns, view_to_tuple(view))
+        self._input('reference', view.stamp_ns, (view.pose2d, view.twist))
 
     def _on_accel(self, data):
         got = self.read_cdr('reference/accel', vectors_from_cdr, data)
@@ -121,7 +121,7 @@ class KinematicCommanderNode(LoopNode):
                                             view_groups(view),
                                             (self.params.values['odom_frame_id'],)):
             return
-        self._input('odom', view.stamp_ns, view_to_tuple(view))
+        self._input('odom', view.stamp_ns, (view.pose2d, view.twist))
         if not self.lockstep:
             self._compute_realtime()
 

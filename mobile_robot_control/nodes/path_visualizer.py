@@ -23,7 +23,6 @@ the list of the kept messages, never rebuilt.
 import math
 import sys
 
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
 from nav_msgs.msg import Odometry, Path
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -32,12 +31,11 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..bag.cdr import odometry_from_cdr
-from .conversions import NS_PER_S
+from .conversions import ns_to_stamp
 from .executor import run
 from .inputs import MAX_POSITION_M
 from .parameters import ParamBinding, StartupParameters
 from .qos import LOOP_QOS
-from ..core.frames import quaternion_to_yaw
 from ..core.spec import PATH_VISUALIZER
 from ..core.view import cart_shapes, robot_shapes, Trail
 
@@ -58,7 +56,7 @@ def usable_pose(view):
 
 def header(view):
     """Return the ``std_msgs/Header`` of an :class:`~.cdr.OdometryView`."""
-    return Header(stamp=Time(sec=view.stamp_ns // NS_PER_S, nanosec=view.stamp_ns % NS_PER_S),
+    return Header(stamp=ns_to_stamp(view.stamp_ns),
                   frame_id=view.frame_id)
 
 
@@ -140,9 +138,7 @@ class DrawingNode(StartupParameters, Node):
         if why is not None:
             self._drop(stream, why)
             return
-        yaw = quaternion_to_yaw(*view.orientation)
-        self.trails[stream].offer(view.stamp_ns, (view.position[0], view.position[1], yaw),
-                                  lambda: self.make_item(view))
+        self.trails[stream].offer(view.stamp_ns, view.pose2d, lambda: self.make_item(view))
         self.views[stream] = view
 
     def make_item(self, view):

@@ -37,6 +37,7 @@ from ..bag.schema import message_class, SchemaError
 from ..bag.writer import BagWriteError, BagWriter
 from ..core.errors import ParameterError
 from ..core.spec import default, RECORDER
+from ..core.stamps import to_ns
 from ..text import one_line
 
 DEFAULT_DISCOVERY_PERIOD_S = default('recorder', 'discovery_period_s')
@@ -71,7 +72,7 @@ def cdr_header_stamp_ns(data):
     sec, nanosec = struct.unpack_from(fmt, data, 4)
     if sec < 0:
         return None
-    return sec * 1_000_000_000 + nanosec
+    return to_ns(sec, nanosec)
 
 
 def _hidden(topic):

@@ -13,7 +13,8 @@ A repeated stamp (a lockstep plant re-sending its state while it waits, wheel_od
 answering it) is not sent again: tf2 would drop it with a ``TF_REPEATED_DATA`` warning.
 """
 
-from ..bag.cdr import NS_PER_S, TransformWriter, Writers
+from ..bag.cdr import TransformWriter, Writers
+from .conversions import stamp_ns
 from .qos import LOOP_QOS
 
 # what tf2_ros's TransformBroadcaster offers (DynamicBroadcasterQoS): reliable, volatile,
@@ -71,7 +72,7 @@ class TfPublisher:
         if self.publisher is None:
             return
         h, p = odom.header, odom.pose.pose
-        self.publish_pose(h.stamp.sec * NS_PER_S + h.stamp.nanosec, h.frame_id,
+        self.publish_pose(stamp_ns(h.stamp), h.frame_id,
                           odom.child_frame_id,
                           (p.position.x, p.position.y, p.position.z, p.orientation.x,
                            p.orientation.y, p.orientation.z, p.orientation.w))

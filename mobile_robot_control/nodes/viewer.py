@@ -42,6 +42,7 @@ from .executor import run
 from .path_visualizer import DrawingNode, PATH_TOPICS, STREAMS
 from ..core.errors import ParameterError
 from ..core.spec import VIEWER
+from ..core.stamps import split_ns
 from ..core.view import cart_shapes, robot_shapes
 
 ENTITIES = {'odom': 'robot', 'reference': 'reference'}
@@ -62,7 +63,7 @@ def check_host(host):
 
 
 def _timestamp(ns):
-    return Timestamp(int(ns // 1_000_000_000), int(ns % 1_000_000_000))
+    return Timestamp(*split_ns(ns))
 
 
 def _quaternion(q):
