@@ -42,7 +42,7 @@ from .metrics import MetricsAccumulator, STEADY_FRACTION
 from .model import (
     base_link_pose, casters_at, disturbance_params, disturbance_varies, LATERAL_TAU_STEPS,
     point_c, rhs_params, saturate_wrench, traction_params, wheel_loads, wrap_angle,
-    yaw_inertia,
+    uniform_noise, yaw_inertia,
 )
 from .reference import ReferenceCart
 from .simulate import closed_loop, period_ns, Result, SERIES
@@ -186,10 +186,7 @@ class _Noise:
             buf[:, :kept] = left
             new = buf[:, kept:] if self.all else np.empty((self.idx.size, fresh, 2))
             for k, rng in enumerate(self.rngs):   # each robot's stream goes on where it was
-                rng.random((fresh, 2), out=new[k])
-            new *= 2.0   # uniform(-1, 1) is -1 + 2 u of the same u (numpy's own formula)
-            new -= 1.0
-            new *= self.bound
+                uniform_noise(rng, self.bound[k], fresh, out=new[k])
             if not self.all:
                 buf[self.idx, kept:] = new
             self.buf, self.j = buf, 0

@@ -636,6 +636,24 @@ INTEGRATE_PROFILE = integrator(RK4_UNICYCLE, called)
 NO_NOISE = ()
 
 
+def uniform_noise(rng, bound, n, out=None):
+    """
+    Return the disturbance noise of the next ``n`` physics steps: ``(n, 2)``, ``|x| <= bound``.
+
+    Uniform draws from the robot's own ``numpy.random.default_rng(disturbance.seed)``, one
+    pair per physics step, the stream going on where it was: the one formula of the eq. 12
+    plant, the MuJoCo plant and each robot of the batch plant (``out``: into its buffer), so
+    that they draw the same numbers. ``-1 + 2 u`` of ``rng.random``'s ``u`` is numpy's own
+    ``uniform(-1, 1)``.
+    """
+    out = np.empty((n, 2)) if out is None else out
+    rng.random(out.shape, out=out)
+    out *= 2.0
+    out -= 1.0
+    out *= bound
+    return out
+
+
 def base_link_pose(x_c, y_c, th, d, xp=math):
     """Return the ``base_link`` (axle midpoint) pose from point C: ``C - d (cos, sin)``."""
     return x_c - d * xp.cos(th), y_c - d * xp.sin(th), th
@@ -771,8 +789,7 @@ class Plant:
         self.applied = (force, torque)
         noise = NO_NOISE
         if cfg.disturbance.has_noise:
-            # the same stream as n draws of uniform(-1, 1, 2), one per physics step
-            noise = (self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound).tolist()
+            noise = uniform_noise(self._rng, self._bound, n).tolist()
         if self._traction:
             self.state = INTEGRATE_TRACTION(self._tp, self.state, self.t, h, n,
                                             (force, torque, self._c), self._varies, noise)

@@ -37,7 +37,7 @@ from . import mujoco_forces as forces
 from .mjcf import need_dynamic, robot_mjcf
 from ..core.errors import ParameterError
 from ..core.model import generalized_force, rhs_params, RobotParams, wheel_torques, \
-    wrap_angle
+    uniform_noise, wrap_angle
 from ..text import one_line
 
 SETTLE_S = 0.3          # the robot comes to rest on its wheels for this long, once per model
@@ -492,9 +492,7 @@ class MujocoPlant:
             self._xfrc[:] = 0.0
             mujoco.mj_step(model, data, n)
         else:
-            # the same stream as the eq. 12 plant's: n draws of uniform(-1, 1, 2)
-            noise = self._rng.uniform(-1.0, 1.0, (n, 2)) * self._bound if self._noisy \
-                else None
+            noise = uniform_noise(self._rng, self._bound, n) if self._noisy else None
             block = self._block
             block[forces.AT_ON], block[forces.AT_T0], block[forces.AT_H] = 1.0, self.t, h
             for k0 in range(0, n, forces.CHUNK):
