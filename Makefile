@@ -14,7 +14,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 # package and the tests afresh (collection alone took 12 s of each pytest run)
 unexport PYTHONDONTWRITEBYTECODE
 
-.PHONY: venv test test-fast demo bench lint docs clean
+.PHONY: venv test test-fast demo bench lint docs results results-check clean
 
 venv: $(PKG_STAMP)
 
@@ -44,11 +44,20 @@ $(PKG_STAMP): $(STAMP) $(PKG_SOURCES)
 # must pass
 test: $(PKG_STAMP)
 	$(PY) -m pytest -q --durations=10 -m serial test; a=$$?; \
-	$(PY) -m pytest -q -n 2 --dist loadgroup --durations=30 -m "not serial" test; b=$$?; \
+	$(PY) -m pytest -q -n 2 --dist loadgroup --durations=30 -m "not serial and not results" test; b=$$?; \
 	test $$a -eq 0 && test $$b -eq 0
 
 test-fast: $(PKG_STAMP)
-	$(PY) -m pytest -q -m "not ros and not slow" test
+	$(PY) -m pytest -q -m "not ros and not slow and not results" test
+
+# the pages of docs/results/ (and config/studies/uncertain_tuned.yaml) written afresh
+# (about 25 min on 2 cores); results-check writes them into a temporary folder and fails
+# where a committed page is not what the code gives today
+results: $(PKG_STAMP)
+	$(PY) -m mobile_robot_control.analysis.results --out docs/results
+
+results-check: $(PKG_STAMP)
+	$(PY) -m pytest -q -m results test/test_results_pages.py
 
 demo: $(PKG_STAMP)
 	$(VENV)/bin/demo

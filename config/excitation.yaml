@@ -1,6 +1,7 @@
 # Excitation for identification: the uncertain plant (mass and inertia +30 %, friction, a
 # sinusoidal disturbance plus noise) driven along a multi-sine in v_r and w_r (both signs of
 # v and w, speed changes and turning) for two periods: record it, then `identify` the model.
+#
 # Every parameter is under /** (a name means the same in every node that declares it), so
 # that a `-p name:=value` given after --params-file wins (docs/usage.md#parameters).
 # The file sets only what differs from the defaults (docs/parameters.md).

@@ -1,6 +1,7 @@
 # Heavy: a 300 kg platform (1.2 m x 0.8 m, 0.2 m wheels), torque-limited at 150 N m per wheel.
 # The plant is 30 % off the nominal model (mass and inertia), with friction, a sinusoidal
 # disturbance and noise. K4 scaled to its inertia (K4 / Mbar of a few 1/s).
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

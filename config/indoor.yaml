@@ -3,6 +3,7 @@
 # inertia), with friction, a sinusoidal disturbance and noise; the wheel torque is limited.
 # Its own reference (a 0.5 m circle at 0.15 m/s) and gains: K4 scaled to its inertia
 # (K4 / Mbar of a few 1/s), lateral gains for its small speed.
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

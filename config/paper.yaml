@@ -3,6 +3,7 @@
 # the controller knows the robot exactly (nominal = true, the default robot), no friction, no
 # disturbance; motors give 20 N m per wheel.
 # Robot parameters and the initial condition are ours (the paper gives none): see docs/theory.md.
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

@@ -1,6 +1,7 @@
 # Driving backwards: the circle of uncertain.yaml with v_r = -0.5 m/s, on the same plant
 # (+30 % mass and inertia, friction, disturbance, 20 N m motors). Needs the reversible
 # kinematic law (kinematic_law: reversible, the default): the printed eq. 9 diverges here.
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

@@ -1,5 +1,6 @@
 # Lane changes driven backwards (v_r = -0.5 m/s, heading excursions of 0.3 rad, one lane
 # change every 20 s, left and back) on the plant of uncertain.yaml.
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

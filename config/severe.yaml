@@ -1,4 +1,5 @@
 # Severe: mass and inertia +100 %, friction, a step disturbance at 20 s, wheel torques <= 20 N m.
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

@@ -1,4 +1,5 @@
 # The paper's literal spiral th' = w_r t (w_r = 0.125 rad/s^2) on the plant of uncertain.yaml.
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

@@ -1,6 +1,7 @@
 # A three-point turn from waypoints: forward 3 m, backwards to the left, forward out the other
 # way (segment_directions 1, -1, 1), at 0.5 m/s, turning in place at 0.5 rad/s between the
 # segments, on the plant of uncertain.yaml, started on the path. About 22 s long: run 30 s.
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

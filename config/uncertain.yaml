@@ -1,6 +1,7 @@
 # The paper's reference and gains, but the plant is not what the controller believes:
 # true mass and inertia +30 %, viscous and Coulomb friction, a bounded sinusoidal disturbance;
 # the wheel motors give 20 N m each.
+#
 # Every parameter is under /** (a name means the same in every node that declares it): a
 # `-p name:=value` given after --params-file then wins, where a section named after a node
 # would beat it. One node's own value: `-p plant_simulator:mass:=60.0` after the file

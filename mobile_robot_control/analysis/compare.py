@@ -101,14 +101,20 @@ def scenario_files(folder):
 
 
 def description(path):
-    """Return the leading comment of a scenario file (what it is), as one line."""
+    """
+    Return the first paragraph of a scenario file's leading comment (what it is), one line.
+
+    The paragraph ends at an empty comment line (``#``); what follows (how the file is laid
+    out) is the same in every shipped file.
+    """
     lines = []
     with open(path, encoding='utf-8') as f:
         for line in f:
-            if not line.startswith('#'):
+            text = line.lstrip('#').strip()
+            if not line.startswith('#') or not text:
                 break
-            lines.append(line.lstrip('#').strip())
-    return ' '.join(x for x in lines if x)
+            lines.append(text)
+    return ' '.join(lines)
 
 
 def log(msg):
@@ -380,8 +386,9 @@ def main(argv=None):
           f'Every controller on every scenario of `config/`, offline '
           f'(`core.simulate.simulate`), {args.duration:g} s simulated, control 100 Hz, '
           f'physics RK4 1 kHz. Steady window: the second half of the run '
-          f'(t >= {args.duration / 2:g} s). Written by '
-          f'`compare_controllers --out {args.out}`.', '',
+          f'(t >= {args.duration / 2:g} s). Written by `compare_controllers'
+          + (f' --duration {args.duration:g}' if args.duration != 60.0 else '')
+          + '` (`make results`).', '',
           '- position error: `||(x_r, y_r) - (x, y)||` of `base_link` [m];',
           '- velocity error: `||v_c - v||`, the paper\'s `e` (m/s and rad/s mixed);',
           '- IAE, ISE: integrals of the position error and its square over the whole run;',

@@ -511,7 +511,7 @@ def _study(args, path, scenario, runner):
           '(reference, gains, nominal model `m_o = 50 kg, I_o = 6 kg m^2, d_o = 0.1 m`); every '
           'plant has its own noise seed. Written by '
           f'`montecarlo --n {args.n} --seed {args.seed} '
-          f'--duration {args.duration:g} --out {args.out}'
+          f'--duration {args.duration:g}'
           + (f' --engine {args.engine}' if args.engine != 'eq12' else '') + '`'
           + (f' with `--scenario {rel}`' if args.scenario else '') + '.', '',
           '## Ranges (uniform, per plant)', '', '| parameter | unit | range |', '|---|---|---|']

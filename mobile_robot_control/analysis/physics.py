@@ -263,7 +263,7 @@ def _page(args, folder, files, md_runs, limits):
           'eq12` (the paper\'s reduced model: wheels that never slip), and `eq12 + traction` '
           '(eq. 12 with `traction_limit: true`: a friction circle per tyre, the fast plant that '
           'skids). Written by '
-          f'`compare_physics --out {args.out}`. Steady window: the second half of the run. '
+          '`compare_physics` (`make results`). Steady window: the second half of the run. '
           'Torques per wheel; *applied* is what the motors gave (after their limit). *Lost*: '
           f'after {LOST_AFTER_S:g} s the position error is not below its start value (or '
           f'{LOST_FLOOR_M:g} m for a start on the path). The controllers run with the shipped '

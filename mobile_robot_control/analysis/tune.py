@@ -288,7 +288,7 @@ def figure(history, held, args, path):
     save_png(fig, path)
 
 
-def report(args, path, history, best, held, wall, runner, limit):
+def report(args, path, history, best, held, runner, limit):
     """Return the markdown report."""
     q = args.quantile
     s0, s1 = held['scenario']['summary'], held['tuned']['summary']
@@ -300,7 +300,7 @@ def report(args, path, history, best, held, wall, runner, limit):
         f"--gains {' '.join(args.gains)} --max-saturated {args.max_saturated:g}"
         + (f' --ranges {args.ranges}' if args.ranges else '')
         + (f' --engine {args.engine}' if args.engine != 'eq12' else '') + '`'
-        f' ({wall:.0f} s wall on {runner.describe()}).', '',
+        f' (on {runner.describe()}; `make results`).', '',
         f'Objective: `J = Q{q:g}({args.metric}) * (1 + {SATURATION_WEIGHT:g} * '
         f'max(0, max(saturated fraction) - {args.max_saturated:g}))` over {args.plants} '
         f'plants drawn with seed {args.seed}, {args.duration:g} s each (steady window: the '
@@ -451,7 +451,7 @@ def run(args):
         os.makedirs(args.report, exist_ok=True)
         figure(history, held, args, os.path.join(args.report, 'tuning.png'))
         write_text(os.path.join(args.report, 'tuning.md'),
-                   report(args, path, history, best, held, wall, runner, limit))
+                   report(args, path, history, best, held, runner, limit))
         buf = io.StringIO()
         json.dump({k: v for k, v in result.items() if k != 'wall_s'}, buf, indent=1,
                   sort_keys=True)
