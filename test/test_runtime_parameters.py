@@ -293,18 +293,19 @@ def test_controller_refuses_odometry_at_another_rate(bench, time_mode):
         a.header = c.header
         acc_pub.publish(a)
         cmd_pub.publish(c)
-        if k == 0:
+        if k == 0 or time_mode == 'realtime':
+            # each step answered before the next odometry (in real time the controller keeps
+            # the newest sample of each input: a later odometry must not overtake this one)
             assert spin_until(b.executor, lambda: any(stamp_ns(w.header.stamp) == stamp
                                                       for w in wrenches)), \
-                'no period measured yet'
+                'no period measured yet' if k == 0 else f'step {k} not answered'
     assert spin_until(b.executor, lambda: b.node.drops.accepted.get('cmd_vel', 0) == steps)
     assert b.node.rate_mismatch is not None and '10.000 ms' in b.node.rate_mismatch
     assert spin_until(b.executor, lambda: _mismatch_reported(b), 5.0)
     if time_mode == 'lockstep':
         assert len(wrenches) == 1, 'no wrench while the rates disagree'
     else:
-        # the answers to the odometry (the effort path's zeros before it came are not)
+        # every odometry answered, the later ones after the mismatch was measured too (the
+        # effort path's zeros before the first one came are not answers)
         stamps = {t0 + k * 10_000_000 for k in range(steps)}
-        assert spin_until(b.executor, lambda: len(
-            [w for w in wrenches if stamp_ns(w.header.stamp) in stamps]) == steps), \
-            'reported, not refused'
+        assert stamps <= {stamp_ns(w.header.stamp) for w in wrenches}, 'reported, not refused'
