@@ -44,10 +44,7 @@ def test_batches_in_process_equal_one_whole_batch():
 
 
 def _summary(path):
-    s = json.loads((path / 'montecarlo.json').read_text())
-    for c in s['controllers'].values():
-        c.pop('wall_s')
-    return s
+    return json.loads((path / 'montecarlo.json').read_text())
 
 
 def _numba_threads():

@@ -64,11 +64,6 @@ LABELS = {'robust_adaptive': 'robust adaptive (eqs. 17-20)',
           'kinematic': 'kinematic (ideal velocity plant)'}
 DPI = 80
 NOTES = {
-    'spiral': "From t = 40 s the spiral's yaw rate `w_r t` exceeds `W_max = 5 rad/s`: the "
-              'commanded `w_c` saturates and every controller, the ideal velocity plant '
-              'included, falls behind the cart; the steady window (t >= 30 s) mostly measures '
-              'that saturation, not the dynamic controllers. Before 40 s the ranking is the '
-              'one of the circle (see the figure).',
     'severe': 'The motors give 20 N m per wheel, and the controllers know it: every command '
               'is shaped to the limit (`saturation: scale`), so the peak commanded torque is '
               'the limit; while saturated the adaptation only leaks (`anti_windup`).',
@@ -90,6 +85,18 @@ TUNINGS = [
     ('control at 1 kHz', {}, 1000.0),
     ('control at 1 kHz, Gamma = 5000 I', {'gamma': [5000.0] * 4}, 1000.0),
 ]
+
+
+def spiral_note(scenario, duration):
+    """Return what the spiral's steady window measures: the commander's yaw-rate limit."""
+    w_max = scenario.values['kinematic_commander']['angular.z.max_velocity']
+    t = w_max / scenario.values['reference_cart']['w_r']
+    return (f"From t = {t:g} s the spiral's yaw rate `w_r t` exceeds the commander's "
+            f'`angular.z.max_velocity` ({w_max:g} rad/s): the commanded `w_c` saturates and '
+            'every controller, the ideal velocity plant included, falls behind the cart; the '
+            f'steady window (t >= {duration / 2:g} s) measures that saturation, not the '
+            f'dynamic controllers. Before {t:g} s the ranking is the one of the circle (see '
+            'the figure).')
 
 
 def scenario_files(folder):
@@ -425,6 +432,8 @@ def main(argv=None):
             md += [line, '']
         if name in NOTES:
             md += [NOTES[name], '']
+        if name == 'spiral':
+            md += [spiral_note(scenario, args.duration), '']
         md += [f'![{name}: errors and torques over time]({png})', '']
     if not args.no_tuning and 'severe' in files:
         log('tuning study on severe')

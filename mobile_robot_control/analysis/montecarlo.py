@@ -525,16 +525,15 @@ def _study(args, path, scenario, runner):
               'perturbations (its spread is zero; it is the floor of the kinematic law).'
               if 'kinematic' in args.controllers else ''), '',
            '## Steady-window errors', '',
-           '| controller | metric | median | 90 % | 99 % | worst | diverged | wall time [s] |',
-           '|---|---|---|---|---|---|---|---|']
-    for c, res in results.items():
-        entry = {'wall_s': wall[c], 'diverged': int(res.diverged.sum())}
+           '| controller | metric | median | 90 % | 99 % | worst | diverged |',
+           '|---|---|---|---|---|---|---|']
+    for c, res in results.items():   # the wall times: the log (and benchmarks/RESULTS.md)
+        entry = {'diverged': int(res.diverged.sum())}
         for key, label in KEYS:
             st = _stats(res.metrics[key])
             entry[key] = st
             md.append(f'| {c} | {label} | {_fmt(st["median"])} | {_fmt(st["p90"])} | '
-                      f'{_fmt(st["p99"])} | {_fmt(st["max"])} | {entry["diverged"]} | '
-                      f'{wall[c]:.1f} |')
+                      f'{_fmt(st["p99"])} | {_fmt(st["max"])} | {entry["diverged"]} |')
         summary['controllers'][c] = entry
     if ratio is not None:
         r = ratio[np.isfinite(ratio)]
