@@ -13,15 +13,15 @@ JointGroupEffortController do); it measures the latency from a joint state's sta
 effort that answers it and the missed periods (a tick whose previous state has no answer).
 
 Rows: the four nodes in one process on one executor (``effort_chain.py``, the way a robot's
-bring-up composes them) at 500 Hz and 1 kHz, and as processes of their own (the three of the
+bring-up composes them) at 500 Hz and 1 kHz, their messages through the middleware and on
+the intra-process bus (``--intra-process``), and as processes of their own (the three of the
 chain, and the reference source) at 200 Hz, each with its goal; without a goal, the one
-process with the nodes' messages on the intra-process bus (``--intra-process``) at 500 Hz,
-and at 1 kHz under ``SCHED_FIFO`` (``realtime_priority``; the stand-in and the floor too),
-as ros2_control runs its controller manager. The floor, measured in the same run,
-alternating with the chain: bare rclpy relays with the same hops, message types, topics,
-processes and QoS (``effort_ring.py``), driven by the same stand-in. Each cell pools
-``--repeats`` runs of ``--seconds`` each (after a warm-up); the missed share also gives each
-run's.
+process through the middleware at 1 kHz under ``SCHED_FIFO`` (``realtime_priority``; the
+stand-in and the floor too), as ros2_control runs its controller manager. The floor,
+measured in the same run, alternating with the chain: bare rclpy relays with the same hops,
+message types, topics, processes and QoS (``effort_ring.py``), driven by the same stand-in.
+Each cell pools ``--repeats`` runs of ``--seconds`` each (after a warm-up); the missed share
+also gives each run's.
 """
 
 import argparse
@@ -44,8 +44,9 @@ sys.path.insert(0, HERE)
 # SCHED_FIFO priority of every process, the stand-in's and the floor's too: 0 none)
 ROWS = [('one process', 1, 500, (1.3, 0.1), 0),
         ('one process', 1, 1000, (None, 0.5), 0),
+        ('one process, `--intra-process`', 'intra', 500, (1.3, 0.1), 0),
+        ('one process, `--intra-process`', 'intra', 1000, (None, 0.5), 0),
         ('three processes', 3, 200, (1.3, 0.1), 0),
-        ('one process, `--intra-process`', 'intra', 500, None, 0),
         ('one process, realtime_priority 20', 1, 1000, None, 20)]
 FIFO = 20
 

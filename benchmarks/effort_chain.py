@@ -34,20 +34,26 @@ def main():
     rclpy.init(args=[a for a in sys.argv if a != '--intra-process'],
                signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
-    executor = None
+    executor = bus = None
     try:
-        nodes = [ReferenceCartNode(), KinematicCommanderNode(), DynamicControllerNode(),
-                 WheelOdometryNode()]
-        executor = make_executor(executor_kind(nodes[0]))
+        bus = None
         if intra:
             from mobile_robot_control.nodes.local_bus import LocalBus
-            LocalBus().wire(nodes).executor = executor
+            bus = LocalBus()
+        kw = {} if bus is None else {'bus': bus}
+        nodes = [ReferenceCartNode(**kw), KinematicCommanderNode(**kw),
+                 DynamicControllerNode(**kw), WheelOdometryNode(**kw)]
+        executor = make_executor(executor_kind(nodes[0]))
+        if bus is not None:
+            bus.start(executor)
         for node in nodes:
             executor.add_node(node)
         executor.spin_once(timeout_sec=0.0)
         set_priority(nodes[0])
         while rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
+            if bus is not None:
+                bus.raise_if_failed()   # what a callback the bus delivered raised
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
