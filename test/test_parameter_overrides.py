@@ -141,11 +141,20 @@ def test_rcl_and_the_offline_loader_read_the_same_values(path, node_name):
         assert _declared(node) == load_scenario(path).values[node_name]
 
 
-@pytest.mark.parametrize('path, node_name', CASES, ids=IDS)
+# the files state only what differs from the defaults: some set nothing of a node
+SETTING = [(f, n) for f, n in CASES if _file_names(f, n)]
+
+
+def test_the_override_cases_cover_every_node():
+    """Every node has a shipped file that sets some of its parameters (the next test's)."""
+    assert {n for _, n in SETTING} == set(NODES)
+
+
+@pytest.mark.parametrize('path, node_name', SETTING,
+                         ids=[f'{os.path.basename(f)}-{n}' for f, n in SETTING])
 def test_p_after_the_file_wins_for_every_parameter_it_sets(path, node_name):
     """``--params-file F -p name:=value ...`` for every name of F the node declares."""
     names = _file_names(path, node_name)
-    assert names, 'the file sets some of its parameters'
     values = load_scenario(path).values[node_name]
     wanted = other_values(node_name, values, names)
     args = ['--params-file', path]
@@ -175,12 +184,13 @@ def test_order_and_node_sections_as_rcl_has_them(tmp_path):
     match a node the later ones win, and a value for a section already there replaces the
     old one. So a ``-p`` before the file loses to it, and a file with ``/**`` first and a
     section named after the node next (the old shipped files) beats a plain ``-p`` given
-    anywhere: the issue's ``k1 = 10.0``.
+    anywhere.
     """
-    paper = os.path.join(CONFIG, 'paper.yaml')
+    new = tmp_path / 'new_style.yaml'
+    new.write_text('/**:\n  ros__parameters:\n    k1: 12.5\n')
     for before in ('k1:=20.0', 'kinematic_commander:k1:=20.0'):
-        with launched('kinematic_commander', '-p', before, '--params-file', paper) as node:
-            assert node.gains.k1 == 10.0, before
+        with launched('kinematic_commander', '-p', before, '--params-file', str(new)) as node:
+            assert node.gains.k1 == 12.5, before
     old = tmp_path / 'old_style.yaml'
     old.write_text('/**:\n  ros__parameters:\n    time_mode: lockstep\n'
                    'kinematic_commander:\n  ros__parameters:\n    k1: 10.0\n')

@@ -30,6 +30,7 @@ SROS2: the shipped policy, least privilege, checked against the live graph, and 
 import asyncio
 import fnmatch
 import json
+import math
 import os
 import queue
 import signal
@@ -516,9 +517,15 @@ def _stamp_ns(msg):
     return t.sec * 1_000_000_000 + t.nanosec
 
 
+def _pose_twist(odom):
+    """Return ``((x, y, yaw), (v, w))`` of an odometry decoded by mcap_ros2 (planar pose)."""
+    p, q, t = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
+    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return (p.x, p.y, yaw), (t.linear.x, t.angular.z)
+
+
 def _equals_offline(messages):
     """Check a recorded run: every loop topic at each step, the odometry the simulator's."""
-    from mobile_robot_control.nodes.conversions import odom_to_tuple
     for topic in LOOP_TOPICS:
         stamps = {_stamp_ns(m) for m in messages.get(f'/{topic}', [])}
         assert len(stamps) == STEPS, (topic, sorted(messages))
@@ -526,7 +533,7 @@ def _equals_offline(messages):
     result = simulate(load_scenario(PAPER), DURATION)
     stamps = sorted(odom)
     assert stamps == list(np.round(result.t * 1e9).astype(np.int64))
-    pose_twist = [odom_to_tuple(odom[t]) for t in stamps]
+    pose_twist = [_pose_twist(odom[t]) for t in stamps]
     np.testing.assert_allclose([p for p, _ in pose_twist], result.pose, atol=TOL, rtol=0)
     np.testing.assert_allclose([w for _, w in pose_twist], result.twist, atol=TOL, rtol=0)
     return odom
