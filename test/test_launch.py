@@ -21,7 +21,9 @@ import warnings
 
 from mcap_ros2.reader import read_ros2_messages
 import pytest
+import yaml
 
+from conftest import CONFIG
 from ros_helpers import in_the_participant_deletion, spin_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -203,11 +205,18 @@ def _kill_the_controller_mid_run(launch_env, tmp_path, ros_context, respawn):
     probe.create_subscription(Odometry, 'odom', odom.append, LOOP_QOS)
     probe.create_subscription(WrenchStamped, 'cmd_wrench',
                               lambda m: wrench.append((time.time(), m)), LOOP_QOS)
+    # the plant starts once the probe hears odom too (the commander's, the controller's and
+    # the probe's subscriptions): else a fast loop can end before the probe has matched
+    scenario = yaml.safe_load(open(os.path.join(CONFIG, 'paper.yaml'), encoding='utf-8'))
+    scenario['/**']['ros__parameters']['start_min_subscribers'] = 3
+    params = tmp_path / 'paper_probed.yaml'
+    params.write_text(yaml.safe_dump(scenario))
     log_path = tmp_path / 'launch.log'
     try:
         with open(log_path, 'w') as log:
             proc = _launch(launch_env, log, 'loop.launch.py', f'namespace:={ns}',
-                           'duration_s:=6.0', f'respawn:={respawn}')
+                           f'params_file:={params}', 'duration_s:=6.0',
+                           f'respawn:={respawn}')
             try:
                 assert spin_until(executor, lambda: odom and odom[-1].header.stamp.sec >= 1
                                   or proc.poll() is not None, 120.0), log_path.read_text()
