@@ -206,9 +206,13 @@ def _kill_the_controller_mid_run(launch_env, tmp_path, ros_context, respawn):
     probe.create_subscription(WrenchStamped, 'cmd_wrench',
                               lambda m: wrench.append((time.time(), m)), LOOP_QOS)
     # the plant starts once the probe hears odom too (the commander's, the controller's and
-    # the probe's subscriptions): else a fast loop can end before the probe has matched
+    # the probe's subscriptions), and each controller process holds its wrenches until the
+    # probe hears them: else a fast loop can end before the probe has matched the plant, or
+    # the respawned controller
     scenario = yaml.safe_load(open(os.path.join(CONFIG, 'paper.yaml'), encoding='utf-8'))
     scenario['/**']['ros__parameters']['start_min_subscribers'] = 3
+    scenario['/**/dynamic_controller'] = {
+        'ros__parameters': {'wait_for_subscribers': ['launch_probe']}}
     params = tmp_path / 'paper_probed.yaml'
     params.write_text(yaml.safe_dump(scenario))
     log_path = tmp_path / 'launch.log'
