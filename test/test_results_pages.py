@@ -57,8 +57,14 @@ def test_the_comparison_page_is_current_for_its_first_scenarios(tmp_path):
 def test_a_results_page_regenerates_equal_to_the_committed_one(tmp_path, page):
     subprocess.run(command(page, str(tmp_path), BIN, also_in_folder=True), check=True,
                    cwd=REPO, capture_output=True, timeout=3600)
+    # a page names where its other file went: here the temporary folder, committed its place
+    moved = ({os.path.join(str(tmp_path), os.path.basename(ALSO[page][1])): ALSO[page][1]}
+             if page in ALSO else {})
     for name in PAGES[page][2]:
-        assert _read(os.path.join(tmp_path, name)) == _read(os.path.join(RESULTS, name)), \
+        got = _read(os.path.join(tmp_path, name))
+        for here, committed in moved.items():
+            got = got.replace(here, committed)
+        assert got == _read(os.path.join(RESULTS, name)), \
             f'docs/results/{name} is stale: run `make results`'
     if page in ALSO:
         path = ALSO[page][1]
