@@ -66,18 +66,6 @@ def _cpu_s(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-def _stop(procs):
-    for p in procs:
-        if p.poll() is None:
-            p.terminate()
-    for p in procs:
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
-
-
 def commands(kind, processes, rate, priority=0):
     """Return the command lines of the chain (``loop``) or of its floor, as processes."""
     py = sys.executable
@@ -97,7 +85,7 @@ def commands(kind, processes, rate, priority=0):
 
 def run(kind, processes, rate, seconds, warmup, priority=0):
     """Run the chain or its floor once, driven by the stand-in; return what it measured."""
-    from bench_ros import _env
+    from bench_ros import _env, _stop
     env = _env()
     procs = [subprocess.Popen(c, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
              for c in commands(kind, processes, rate, priority)]

@@ -75,18 +75,6 @@ def _bin(name):
     return os.path.join(os.path.dirname(sys.executable), name)
 
 
-def _stop(procs):
-    for p in procs:
-        if p.poll() is None:
-            p.terminate()
-    for p in procs:
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
-
-
 def _rate(output):
     m = RATE.search(output)
     if m is None:
@@ -96,6 +84,7 @@ def _rate(output):
 
 def four_processes(env, secured):
     """Return the plant's steps per second of the four nodes as four processes."""
+    from bench_ros import _stop
     procs = []
     try:
         for node in NODES[:3]:

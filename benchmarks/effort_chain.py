@@ -23,6 +23,7 @@ from rclpy.signals import SignalHandlerOptions
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.executor import executor_kind, make_executor, set_priority
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
+from mobile_robot_control.nodes.local_bus import LocalBus
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
 from mobile_robot_control.nodes.wheel_odometry import WheelOdometryNode
 
@@ -34,15 +35,11 @@ def main():
     rclpy.init(args=[a for a in sys.argv if a != '--intra-process'],
                signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
-    executor = bus = None
+    executor = None
+    bus = LocalBus() if intra else None
     try:
-        bus = None
-        if intra:
-            from mobile_robot_control.nodes.local_bus import LocalBus
-            bus = LocalBus()
-        kw = {} if bus is None else {'bus': bus}
-        nodes = [ReferenceCartNode(**kw), KinematicCommanderNode(**kw),
-                 DynamicControllerNode(**kw), WheelOdometryNode(**kw)]
+        nodes = [ReferenceCartNode(bus=bus), KinematicCommanderNode(bus=bus),
+                 DynamicControllerNode(bus=bus), WheelOdometryNode(bus=bus)]
         executor = make_executor(executor_kind(nodes[0]))
         if bus is not None:
             bus.start(executor)

@@ -30,7 +30,6 @@ SROS2: the shipped policy, least privilege, checked against the live graph, and 
 import asyncio
 import fnmatch
 import json
-import math
 import os
 import queue
 import signal
@@ -51,6 +50,7 @@ from conftest import CONFIG, REPO
 from ros_helpers import claim_domain, spin_until
 from entry_points import command
 from mobile_robot_control import security
+from mobile_robot_control.core.frames import quaternion_to_yaw
 from mobile_robot_control.core.scenario import load_scenario
 from mobile_robot_control.core.simulate import simulate
 from sros2_probe import FORCE, result_of
@@ -520,8 +520,7 @@ def _stamp_ns(msg):
 def _pose_twist(odom):
     """Return ``((x, y, yaw), (v, w))`` of an odometry decoded by mcap_ros2 (planar pose)."""
     p, q, t = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
-    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-    return (p.x, p.y, yaw), (t.linear.x, t.angular.z)
+    return (p.x, p.y, quaternion_to_yaw(q.x, q.y, q.z, q.w)), (t.linear.x, t.angular.z)
 
 
 def _equals_offline(messages):
