@@ -209,7 +209,8 @@ def _kill_the_controller_mid_run(launch_env, tmp_path, ros_context, respawn):
     # the probe's subscriptions), and each controller process holds its wrenches until the
     # probe hears them: else a fast loop can end before the probe has matched the plant, or
     # the respawned controller
-    scenario = yaml.safe_load(open(os.path.join(CONFIG, 'paper.yaml'), encoding='utf-8'))
+    with open(os.path.join(CONFIG, 'paper.yaml'), encoding='utf-8') as f:
+        scenario = yaml.safe_load(f)
     scenario['/**']['ros__parameters']['start_min_subscribers'] = 3
     scenario['/**/dynamic_controller'] = {
         'ros__parameters': {'wait_for_subscribers': ['launch_probe']}}
