@@ -263,6 +263,12 @@ def test_bringup_records_the_drawings_and_an_independent_reader_decodes_them(tmp
         assert (robot[0].pose.position.x, robot[0].pose.position.y) == \
             (pose.position.x, pose.position.y)
         assert robot[0].type == Marker.CUBE and robot[0].color.a > 0.0
+    # the last drawing is of the last step: the visualizer, stopped, sends what it still had
+    def stamp(msg):
+        return msg.header.stamp.sec, msg.header.stamp.nanosec
+    last = max(odom)
+    robot = [m for m in got[f'{ns}/markers'][-1].ros_msg.markers if m.ns == 'robot']
+    assert stamp(robot[0]) == last and stamp(last_path) == last, (stamp(robot[0]), last)
 
 
 def _children(pid):

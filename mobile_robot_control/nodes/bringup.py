@@ -14,7 +14,8 @@ path_visualizer (``path``, ``reference_path``, ``markers`` for RViz and Foxglove
 with ``--record``) runs beside them as a child process with the same ROS arguments: on the
 loop's executor its two subscriptions' wake-ups cost each step about 30 % more CPU
 (measured), in a process of its own nothing measurable. The plant holds ``t = 0`` until it
-listens. ``controller: oracle`` gets the
+listens; when the run has ended, the path_visualizer is stopped first and sends its last
+drawing (recorded). ``controller: oracle`` gets the
 plant's true ``mass, inertia, com_offset`` as its nominal model; ``controller: kinematic``
 switches the plant to the ideal velocity plant. ``--intra-process``: the four nodes hand
 each other their messages directly (:mod:`.local_bus`), not through the middleware.
@@ -239,13 +240,22 @@ def wait_for_visualizer(executor, loop, proc, recorder=None,
     return None
 
 
-def stop_visualizer(proc, timeout_s=10.0):
-    """Stop the path_visualizer: SIGINT, then SIGKILL if it has not exited in time."""
+def stop_visualizer(proc, timeout_s=10.0, executor=None):
+    """
+    Stop the path_visualizer: SIGINT, then SIGKILL if it has not exited in time.
+
+    On SIGINT it sends its last drawing (:meth:`~.path_visualizer.PathVisualizerNode.send_last`)
+    and waits for it to be acknowledged; ``executor`` (the recorder's) is spun meanwhile.
+    """
     if proc.poll() is None:
         proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
+        deadline = time.monotonic() + timeout_s
+        while proc.poll() is None and time.monotonic() < deadline:
+            if executor is None:
+                time.sleep(0.05)
+            else:
+                executor.spin_once(timeout_sec=0.05)
+        if proc.poll() is None:
             proc.kill()
             proc.wait()
 
@@ -335,6 +345,8 @@ def main(args=None):
         # as run() does for a node that ends by itself: the last step, lost on its way, is
         # sent again only while its publisher exists
         said_undelivered(loop.plant, deliver(*loop.nodes))
+        if visualizer is not None:  # its last drawing, after the loop's last step
+            stop_visualizer(visualizer, executor=executor)
         if recorder is not None:
             _drain(executor, recorder)
         return 0

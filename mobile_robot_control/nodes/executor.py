@@ -209,6 +209,7 @@ def run(node_factory, args=None):
         if done is not None and done.done() and rclpy.ok():
             said_undelivered(node, deliver(node))
         stop_robot(executor, node)
+        send_last(executor, node)
     except (ParameterError, ScenarioError) as e:
         print(f'error: {e}', file=sys.stderr)
         return 2
@@ -248,6 +249,20 @@ def stop_robot(executor, node, timeout_s=STOP_S):
     while rclpy.ok() and not future.done() and time.monotonic() < deadline:
         executor.spin_once(timeout_sec=SLICE_S)
     if rclpy.ok():
+        said_undelivered(node, deliver(node))
+
+
+def send_last(executor, node):
+    """
+    Let a node that sends what it has received (the path_visualizer) send it before it ends.
+
+    A node with ``send_last(executor)`` takes what is still waiting for it and publishes it;
+    its subscribers (a recorder) then get :data:`DELIVER_S` to acknowledge it: without this
+    a run's last drawing waited for the next tick of its timer, which never came.
+    """
+    last = getattr(node, 'send_last', None)
+    if last is not None and rclpy.ok():
+        last(executor)
         said_undelivered(node, deliver(node))
 
 

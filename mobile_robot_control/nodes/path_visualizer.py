@@ -14,6 +14,9 @@ cart's poses); publishes, at ``publish_rate_hz`` on the node's clock and only wh
   ``odom`` pose, namespace ``reference`` (an arrow on a small box) at the newest ``reference``
   pose, each in the frame and with the stamp of its odometry.
 
+Stopped (SIGINT, SIGTERM), it draws once more what it received since its last drawing, so
+that a recording ends with the robot where the odometry ended.
+
 The loop does not wait for it: it only listens. It reads the odometry from the raw CDR
 bytes (:mod:`.cdr`: about 15 us, where rclpy's deserialisation of an Odometry takes about
 15 times as long) and makes a message only for a pose it keeps; a path is published as
@@ -22,6 +25,7 @@ the list of the kept messages, never rebuilt.
 
 import math
 import sys
+import time
 
 from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
 from nav_msgs.msg import Odometry, Path
@@ -32,7 +36,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from ..bag.cdr import odometry_from_cdr
 from .conversions import ns_to_stamp
-from .executor import run
+from .executor import DELIVER_S, run
+from .handshake import listened
 from .inputs import MAX_POSITION_M
 from .parameters import ParamBinding, StartupParameters
 from .qos import LOOP_QOS
@@ -98,6 +103,7 @@ class DrawingNode(StartupParameters, Node):
         self.trails = {s: Trail(v['path_min_distance'], v['max_path_poses']) for s in STREAMS}
         self.views = {s: None for s in STREAMS}  # the newest accepted OdometryView per stream
         self.dropped = {}
+        self.received = 0   # the poses drawn so far
         # without rclpy's default QoS-event handlers: each joins the wait set of every
         # wake-up of the executor (see loop_node.LoopNode)
         sub_events = SubscriptionEventCallbacks(use_default_callbacks=False)
@@ -140,6 +146,7 @@ class DrawingNode(StartupParameters, Node):
             return
         self.trails[stream].offer(view.stamp_ns, view.pose2d, lambda: self.make_item(view))
         self.views[stream] = view
+        self.received += 1
 
     def make_item(self, view):
         """Return what a path keeps of a pose: a ``geometry_msgs/PoseStamped``."""
@@ -195,6 +202,26 @@ class PathVisualizerNode(DrawingNode):
                 cart_shapes(self.trails['reference'].last, 0.5 * v['wheel_separation']),
                 'reference', header(self.views['reference']))
         return MarkerArray(markers=markers)
+
+    def send_last(self, executor, idle_spins=5, timeout_s=DELIVER_S):
+        """
+        At the node's end (:func:`~.executor.send_last`): draw the poses still waiting.
+
+        Takes them (``executor``'s zero-timeout spins, until ``idle_spins`` in a row have
+        brought none), waits (``timeout_s`` at most) until each publisher has matched every
+        subscription the graph shows, then draws: the paths and markers end where the
+        odometry did.
+        """
+        idle = 0
+        while idle < idle_spins:
+            before = self.received
+            executor.spin_once(timeout_sec=0.0)
+            idle = idle + 1 if self.received == before else 0
+        pubs = [*self.pub_path.values(), self.pub_markers]
+        deadline = time.monotonic() + timeout_s
+        while not all(listened(self, p, ()) for p in pubs) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.01)
+        self.draw()
 
     def draw(self):
         """Publish the paths and markers that changed since the last call."""
