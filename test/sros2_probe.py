@@ -8,17 +8,20 @@ participant that publishes plausible ``cmd_wrench`` commands (force ``FORCE``, s
 through the run's steps, so that a lockstep plant would take them) and a second participant
 (another context) that listens to ``cmd_wrench`` and ``odom``. It prints ``ready`` once its
 publisher matches its own listener (unsecured DDS works), then publishes until SIGINT or
-SIGTERM and prints one JSON line: the most subscriptions its publisher ever matched, the
-forces its listener heard, the odometry messages it heard (:func:`result_of` reads it).
+SIGTERM and writes its result, as JSON, to ``RESULT``: the most subscriptions its publisher
+ever matched, the forces its listener heard, the odometry messages it heard.
 
-``python sros2_probe.py refused ENCLAVE``: a secured process in the valid ``ENCLAVE`` (its
-keystore from the environment) that tries to create a ``cmd_wrench`` publisher and a
-``cmd_vel`` one; prints one JSON line: what became of each.
+``python sros2_probe.py refused ENCLAVE RESULT``: a secured process in the valid ``ENCLAVE``
+(its keystore from the environment) that tries to create a ``cmd_wrench`` publisher and a
+``cmd_vel`` one; writes what became of each to ``RESULT``.
 
-Both print which ``libfastrtps`` the process loaded.
+Both say which ``libfastrtps`` the process loaded. The result goes to a file written whole
+(:func:`result_of` reads it), not to stdout: Fast DDS's logging thread writes its errors
+there too, and one of its lines landed inside the JSON line (a refused writer's).
 """
 
 import json
+import os
 import signal
 import sys
 import time
@@ -34,14 +37,19 @@ FORCE = 123.0
 PERIOD_NS = 10_000_000  # paper.yaml: 100 Hz
 STEPS = 201
 PUBLISH_PERIOD_S = 0.005  # 200 wrenches a second
-MARK = '\nRESULT '  # before the JSON line (Fast DDS writes its own errors to stdout too)
 
 
-def result_of(output):
-    """Return the JSON result in a probe's output."""
-    head = MARK.strip() + ' '
-    assert head in output, f'the probe said no result:\n{output[-3000:]}'
-    return json.loads(output.rsplit(head, 1)[1].splitlines()[0])
+def result_of(path, output=''):
+    """Return the JSON result a probe wrote to ``path`` (``output``: what it printed)."""
+    assert os.path.exists(path), f'the probe wrote no result:\n{output[-3000:]}'
+    with open(path, encoding='utf-8') as f:
+        return json.load(f)
+
+
+def _write(path, result):
+    with open(path + '.part', 'w', encoding='utf-8') as f:
+        json.dump(result, f)
+    os.replace(path + '.part', path)
 
 
 def _libs():
@@ -56,7 +64,7 @@ def _node(name, ctx):
                                                             value=False)])
 
 
-def plain():
+def plain(path):
     """Publish wrenches unsecured; listen unsecured; report, on a stop signal, as JSON."""
     stop = []
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
@@ -91,14 +99,14 @@ def plain():
             print('ready', flush=True)
     result = {'matched_max': matched, 'forces': sorted(heard['forces']), 'odom': heard['odom'],
               'published': k, 'libs': _libs()}
-    print(MARK + json.dumps(result), flush=True)
+    _write(path, result)
     for ex in executors:
         ex.shutdown()
     for ctx in contexts:
         rclpy.try_shutdown(context=ctx)
 
 
-def refused(enclave):
+def refused(enclave, path):
     """Try to create the publishers in ``enclave``; report what happened as JSON."""
     ctx = Context()
     rclpy.init(args=['--ros-args', '--enclave', enclave], context=ctx)
@@ -110,13 +118,13 @@ def refused(enclave):
             result[topic] = 'created'
         except Exception as e:  # rclpy's RCLError: the permissions refused the writer
             result[topic] = f'refused: {str(e).splitlines()[0]}'
-    print(MARK + json.dumps(result), flush=True)
+    _write(path, result)
     node.destroy_node()
     rclpy.try_shutdown(context=ctx)
 
 
 if __name__ == '__main__':
     if sys.argv[1] == 'plain':
-        plain()
+        plain(sys.argv[2])
     else:
-        refused(sys.argv[2])
+        refused(sys.argv[2], sys.argv[3])

@@ -264,6 +264,7 @@ def test_bringup_records_the_drawings_and_an_independent_reader_decodes_them(tmp
             (pose.position.x, pose.position.y)
         assert robot[0].type == Marker.CUBE and robot[0].color.a > 0.0
     # the last drawing is of the last step: the visualizer, stopped, sends what it still had
+
     def stamp(msg):
         return msg.header.stamp.sec, msg.header.stamp.nanosec
     last = max(odom)

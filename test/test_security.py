@@ -556,16 +556,19 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
     plain_env = keystore.env  # the wheels' middleware, no security: a plain ROS process
     procs = Processes(tmp_path)
     bag = tmp_path / 'secured.mcap'
+    plain_result, refused_result = tmp_path / 'plain.json', tmp_path / 'refused.json'
     viewer, watcher, stop = None, None, threading.Event()
     states, subscribed = [], threading.Event()
     intruder = None
     try:
-        intruder = subprocess.Popen([sys.executable, PROBE, 'plain'], env=plain_env,
+        intruder = subprocess.Popen([sys.executable, PROBE, 'plain', str(plain_result)],
+                                    env=plain_env,
                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                     text=True)
         said = _Lines(intruder)
         refused = subprocess.run([sys.executable, PROBE, 'refused',
-                                  f'{ROOT}/kinematic_commander'], env=secured,
+                                  f'{ROOT}/kinematic_commander', str(refused_result)],
+                                 env=secured,
                                  capture_output=True, text=True, timeout=120)
         for name in LOOP[:3]:
             procs.start(name, command(name) + ['--ros-args', '--params-file', PAPER,
@@ -601,12 +604,12 @@ def test_the_secured_loop_runs_and_intruders_are_refused(keystore, secured, tmp_
             intruder.wait(timeout=30)
     out = said.text()
     # a valid enclave without the permission: its writer is refused, an allowed one is made
-    result = result_of(refused.stdout)
+    result = result_of(refused_result, refused.stdout + refused.stderr)
     assert result['cmd_wrench'].startswith('refused: ') and result['cmd_vel'] == 'created', \
         result
     assert any('secure-dds' in lib for lib in result['libs']), result['libs']
     # the unsecured process: its wrenches reached its own listener only; it heard nothing
-    plain = result_of(out)
+    plain = result_of(plain_result, out)
     assert plain['matched_max'] == 1 and plain['forces'] == [FORCE], plain
     assert plain['odom'] == 0, 'the unsecured listener heard no odometry'
 
