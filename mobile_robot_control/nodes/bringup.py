@@ -42,6 +42,7 @@ from .dynamic_controller import DynamicControllerNode
 from .executor import (before_init, clean_up, deliver, executor_kind, make_executor, RCLError,
                        refuse_bad_ros_args, said_undelivered, security_enabled,
                        set_priority, spin_slice, startup_error)
+from .handshake import listened
 from .kinematic_commander import KinematicCommanderNode
 from .local_bus import LocalBus
 from .plant_simulator import PlantSimulatorNode
@@ -218,15 +219,17 @@ def wait_for_visualizer(executor, loop, proc, recorder=None,
     """
     Spin until the path_visualizer listens to ``odom`` and ``reference`` (and is recorded).
 
-    Return ``None``, or why it did not come (it exited, or the time ran out).
+    It listens once the plant's and the cart's publishers have matched its subscriptions
+    (:func:`.handshake.listened`, the publisher's side): from ``t = 0`` it then gets every
+    pose, the robot's with the cart's. Return ``None``, or why it did not come (it exited,
+    or the time ran out).
     """
     plant = loop.plant
-    inputs = [plant.resolve_topic_name(t) for t in ('odom', 'reference')]
+    inputs = [getattr(p, 'publisher', p) for p in (plant.pub_odom, loop.reference.pub_ref)]
     outputs = [plant.resolve_topic_name(t) for t in ('path', 'reference_path', 'markers')]
 
     def ready():
-        listens = all(any(i.node_name == VISUALIZER for i in
-                          plant.get_subscriptions_info_by_topic(t)) for t in inputs)
+        listens = all(listened(plant, pub, [VISUALIZER]) for pub in inputs)
         recorded = recorder is None or set(outputs) <= set(recorder.recorder.topics)
         return listens and recorded
 
