@@ -14,16 +14,11 @@
   - no shared-memory transport: a process killed while it builds a segment in /dev/shm can no
     longer leave one half-built that every later participant of the machine waits for;
   - discovery by unicast to 127.0.0.1 (no multicast): the initial peers are the ports of the
-    first 32 participants of the domain, as LOCALHOST's (rmw_fastrtps' maxInitialPeersRange),
-    and each participant announces itself every 0.25 s, not Fast DDS's 3 s: a participant
-    does not answer a late joiner's announcements, which learnt of it only from its next one
-    (measured: a process started 1-2 s after another matched its endpoints 1.5-2.5 s later,
-    0.35 s at most with 0.25 s; multicast discovery, a user's default, takes 0.4 s at most).
-    A loop started in that gap lost its first steps for over 2 s (CI: a lockstep plant's
-    step timed out at t = 0).
+    first 32 participants of the domain, as LOCALHOST's (rmw_fastrtps' maxInitialPeersRange).
   The domain (ROS_DOMAIN_ID, claimed per test run by conftest.py) keeps runs apart.
-  Its writers are the package profile's (config/fastdds.xml, which a profile of one's own
-  replaces: test_isolation.py checks that this one keeps them).
+  Its writers and its participants' announcement period are the package profile's
+  (config/fastdds.xml, which a profile of one's own replaces: test_isolation.py checks that
+  this one keeps them).
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>

@@ -213,13 +213,14 @@ def test_two_test_runs_do_not_hear_each_other(ros_context):
         node.destroy_node()
 
 
-def test_the_test_profile_keeps_the_package_profiles_writers():
+def test_the_test_profile_keeps_the_package_profiles_writers_and_announcements():
     """
-    The tests' profile replaces the package's (a configured profile does): it keeps its writers.
+    The tests' profile replaces the package's (a configured profile does): it keeps its timing.
 
     ``config/fastdds.xml`` (``mobile_robot_control/dds.py``) gives every writer a 0.1 s
-    heartbeat, which quiet normal ends rely on; tested under another writer profile the nodes
-    would not be the nodes users run.
+    heartbeat, which quiet normal ends rely on, and every participant a 0.25 s announcement
+    period, which a late joiner's discovery relies on (unicast discovery: 1.5-2.6 s with
+    Fast DDS's 3 s); tested under other timing the nodes would not be the nodes users run.
     """
     import xml.etree.ElementTree as ET
     ns = {'p': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
@@ -228,5 +229,10 @@ def test_the_test_profile_keeps_the_package_profiles_writers():
 
     def writers(path):
         return [ET.tostring(w) for w in ET.parse(path).getroot().findall('p:data_writer', ns)]
+    def announcements(path):
+        return [ET.tostring(a) for a in ET.parse(path).getroot().findall(
+            'p:participant/p:rtps/p:builtin/p:discovery_config/p:leaseAnnouncement', ns)]
     assert writers(package), 'the package profile sets its writers'
     assert writers(PROFILE) == writers(package)
+    assert announcements(package), 'the package profile sets its announcement period'
+    assert announcements(PROFILE) == announcements(package)
