@@ -229,6 +229,7 @@ def test_the_test_profile_keeps_the_package_profiles_writers_and_announcements()
 
     def writers(path):
         return [ET.tostring(w) for w in ET.parse(path).getroot().findall('p:data_writer', ns)]
+
     def announcements(path):
         return [ET.tostring(a) for a in ET.parse(path).getroot().findall(
             'p:participant/p:rtps/p:builtin/p:discovery_config/p:leaseAnnouncement', ns)]
