@@ -4,13 +4,17 @@
 
 import contextlib
 import math
+import os
 import pathlib
 import signal
+import subprocess
 import time
 import warnings
 
+from geometry_msgs.msg import WrenchStamped
 from mcap.reader import NonSeekingReader
 from mcap_ros2.reader import read_ros2_messages
+from nav_msgs.msg import Odometry
 import pytest
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
@@ -19,14 +23,18 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, \
     ReliabilityPolicy
 from rosbags.highlevel import AnyReader
-from ros_helpers import hand_schema, make_context, plain, sample_message, sample_stamp_ns, \
-    SAMPLE_TYPES, shutdown_context, spin_until, STAMPED, start_node, unique, wait_until
+from ros_helpers import hand_schema, make_context, node_command, plain, sample_message, \
+    sample_stamp_ns, SAMPLE_TYPES, shutdown_context, spin_until, STAMPED, start_node, unique, \
+    wait_until
 from std_msgs.msg import String
 
+from conftest import CONFIG
 from mobile_robot_control.bag import reader
+from mobile_robot_control.bag.cdr import odometry_from_cdr
 from mobile_robot_control.bag.reader import parse_qos_profiles
 from mobile_robot_control.bag.schema import message_class
 from mobile_robot_control.core.errors import ParameterError
+from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.recorder import Recorder, RecorderNode
 
 pytestmark = pytest.mark.ros
@@ -402,3 +410,78 @@ def test_wait_for_topics_names_are_checked(ctx, tmp_path):
     with pytest.raises(ParameterError, match='wait_for_topics'):
         RecorderNode(context=ctx, output=str(tmp_path / 'x.mcap'), parameter_overrides=[
             Parameter('wait_for_topics', value=['bad name'])])
+
+
+@pytest.mark.slow
+def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
+    """
+    A recorder process stopped (SIGSTOP) for 60 steps of a lockstep plant loses none of them.
+
+    The plant (a process, ``wait_for_subscribers: [recorder]``) is answered by a wrench node in
+    this process; the recorder is stopped after step 10 and continued after step 70, while the
+    loop runs on without it. Every step's ``clock`` and ``odom`` is in the bag: each reliable
+    writer of the loop keeps the steps a subscriber has not acknowledged (keep-last 100), not
+    the last 10 (``/clock``'s keep-last 10 lost them when a loaded, secured recorder fell
+    behind).
+    """
+    ns = '/' + unique('behind')
+    steps = 100
+    path = tmp_path / 'behind.mcap'
+    node = Node('wrench', namespace=ns, context=ctx)
+    pub = node.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS)
+    stamps = []
+
+    def answer(data):
+        t_ns = odometry_from_cdr(data).stamp_ns
+        stamps.append(t_ns)
+        msg = WrenchStamped()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t_ns, 1_000_000_000)
+        msg.header.frame_id = 'base_link'
+        pub.publish(msg)
+    node.create_subscription(Odometry, 'odom', answer, LOOP_QOS, raw=True)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    common = ['-r', f'__ns:={ns}', '-r', '/clock:=clock']
+    # a small socket buffer: what arrives while it is stopped overflows it, as a loaded
+    # recorder's did; each lost step must be sent again from its writer's history
+    with open(os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'], encoding='utf-8') as f:
+        profile = f.read().replace('<type>UDPv4</type>',
+                                   '<type>UDPv4</type><maxMessageSize>8192</maxMessageSize>'
+                                   '<receiveBufferSize>8192</receiveBufferSize>')
+    (tmp_path / 'small_buffer.xml').write_text(profile)
+    recorder = subprocess.Popen(
+        node_command('recorder', *common, '-p', f'output:={path}', '-p',
+                     f'topics:=[{ns}/clock, {ns}/odom]'),
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=dict(os.environ, FASTRTPS_DEFAULT_PROFILES_FILE=str(tmp_path / 'small_buffer.xml')))
+    plant = start_node('plant_simulator', *common, '--params-file',
+                       os.path.join(CONFIG, 'paper.yaml'), '-p', 'enable_odom_tf:=false',
+                       '-p', f'duration_s:={steps / 100.0}', '-p', 'start_min_subscribers:=2',
+                       '-p', 'wait_for_subscribers:=[recorder]')
+    try:
+        assert spin_until(executor, lambda: len(stamps) > 10 or plant.poll() is not None,
+                          60.0), 'the loop runs'
+        os.kill(recorder.pid, signal.SIGSTOP)
+        assert spin_until(executor, lambda: len(stamps) > 70 or plant.poll() is not None,
+                          60.0), 'the loop runs on without the recorder'
+        os.kill(recorder.pid, signal.SIGCONT)
+        assert spin_until(executor, lambda: plant.poll() is not None, 60.0)
+        assert plant.returncode == 0, plant.communicate()[1]
+        recorder.send_signal(signal.SIGINT)
+        assert recorder.wait(timeout=60) == 0, recorder.communicate()[1]
+    finally:
+        for proc in (plant, recorder):
+            if proc.poll() is None:
+                os.kill(proc.pid, signal.SIGCONT)
+                proc.kill()
+            proc.communicate(timeout=30)
+        node.destroy_node()
+        executor.shutdown()
+    got = {}
+    for m in read_ros2_messages(str(path)):
+        msg = m.ros_msg
+        t = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+        got.setdefault(m.channel.topic, set()).add(t.sec * 1_000_000_000 + t.nanosec)
+    every = {k * 10_000_000 for k in range(steps + 1)}
+    assert got == {f'{ns}/clock': every, f'{ns}/odom': every}, \
+        {topic: sorted(every - s)[:5] for topic, s in got.items()}

@@ -22,9 +22,12 @@ LOOP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
 REALTIME_INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                                 reliability=ReliabilityPolicy.RELIABLE,
                                 durability=DurabilityPolicy.VOLATILE)
-# /clock as rosbag2 and the simulators publish it: reliable publisher (matches the
-# best-effort subscription of rclpy's time source), keep-last 10.
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+# /clock: a reliable publisher (it matches the best-effort subscription of rclpy's time
+# source too), keep-last as deep as the loop's topics: in lockstep each step's clock is a
+# loop message, and a subscriber that fell behind (a loaded recorder) gets the steps it
+# missed again from this history; with rosbag2's keep-last 10 a bag lost the clock of steps
+# whose odometry it kept (test_recorder.py).
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOOP_QOS.depth,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 RECORD_DEPTH = 100  # the recorder's keep-last depth of a best-effort topic
