@@ -127,3 +127,37 @@ def test_a_refused_priority_is_one_warning_and_the_node_runs_on(tmp_path):
     finally:
         rc = _stop(proc)
     assert rc == 0, log.read_text()
+
+
+CLEAN_UP_CHILD = """
+import os, sys, threading
+from mobile_robot_control.nodes.executor import default_scheduler
+stop = threading.Event()
+threads = [threading.Thread(target=stop.wait) for _ in range(3)]
+for t in threads:
+    t.start()
+for tid in os.listdir('/proc/self/task'):
+    os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(3))
+before = {os.sched_getscheduler(int(t)) for t in os.listdir('/proc/self/task')}
+default_scheduler()
+after = {os.sched_getscheduler(int(t)) for t in os.listdir('/proc/self/task')}
+stop.set()
+print(len(os.listdir('/proc/self/task')), sorted(before), sorted(after))
+"""
+
+
+def test_the_clean_up_runs_on_the_default_scheduler():
+    """
+    clean_up's first step puts every SCHED_FIFO thread of the process back on SCHED_OTHER.
+
+    In a child process of four threads or more (numpy's too), all under SCHED_FIFO 3: a
+    teardown under FIFO hung in destroy_node (a middleware thread that waits busily never
+    gives way without time slices).
+    """
+    if not _fifo_allowed():
+        pytest.skip('SCHED_FIFO is not permitted here (no CAP_SYS_NICE, rtprio limit 0)')
+    out = subprocess.run([sys.executable, '-c', CLEAN_UP_CHILD], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    count, policies = out.stdout.split(maxsplit=1)
+    assert int(count) >= 4 and policies == f'[{os.SCHED_FIFO}] [{os.SCHED_OTHER}]\n', out.stdout

@@ -131,6 +131,21 @@ def set_priority(node):
     return prio
 
 
+def default_scheduler():
+    """
+    Put every thread of the process back on the default scheduler (``SCHED_OTHER``).
+
+    :func:`clean_up` calls it first: a teardown is not real-time work, and under
+    ``SCHED_FIFO`` (no time slices) a middleware thread that waits busily for another while
+    the participant is deleted can keep it from ever running; a commander at priority 3 hung
+    in ``destroy_node`` until its clean-up timed out (CI, a loaded 2-core machine).
+    """
+    for tid in os.listdir('/proc/self/task'):
+        with contextlib.suppress(OSError):   # a thread that ended meanwhile
+            if os.sched_getscheduler(int(tid)) != os.SCHED_OTHER:
+                os.sched_setscheduler(int(tid), os.SCHED_OTHER, os.sched_param(0))
+
+
 def executor_kind(node):
     """Return the ``executor`` parameter of ``node`` (the default if it has none)."""
     if node.has_parameter('executor'):
@@ -333,11 +348,14 @@ def clean_up(executor, *steps):
     """
     End a node process: the executor first, then ``steps`` (None: skipped), then rclpy.
 
+    On the default scheduler (:func:`default_scheduler`), whatever ``realtime_priority`` was.
+
     Bounded (:func:`bounded_cleanup`). SIGINT and SIGTERM are held from its start
     (:func:`hold_signals`): a signal that arrives during the clean-up neither breaks it off
     nor interrupts the middleware's teardown; the process exits without taking it.
     """
     hold_signals()
+    default_scheduler()
     with bounded_cleanup():
         if executor is not None:
             executor.shutdown()
