@@ -103,7 +103,7 @@ class DrawingNode(StartupParameters, Node):
         self.trails = {s: Trail(v['path_min_distance'], v['max_path_poses']) for s in STREAMS}
         self.views = {s: None for s in STREAMS}  # the newest accepted OdometryView per stream
         self.dropped = {}
-        self.received = 0   # the poses drawn so far
+        self.received = 0   # the poses accepted so far (send_last waits for the last)
         # without rclpy's default QoS-event handlers: each joins the wait set of every
         # wake-up of the executor (see loop_node.LoopNode)
         sub_events = SubscriptionEventCallbacks(use_default_callbacks=False)
@@ -208,17 +208,17 @@ class PathVisualizerNode(DrawingNode):
         At the node's end (:func:`~.executor.send_last`): draw the poses still waiting.
 
         Takes them (``executor``'s zero-timeout spins, until ``idle_spins`` in a row have
-        brought none), waits (``timeout_s`` at most) until each publisher has matched every
-        subscription the graph shows, then draws: the paths and markers end where the
-        odometry did.
+        brought none), waits until each publisher has matched every subscription the graph
+        shows, then draws: the paths and markers end where the odometry did. Both within
+        ``timeout_s``: poses that go on arriving (a loop still running) do not hold it.
         """
+        deadline = time.monotonic() + timeout_s
         idle = 0
-        while idle < idle_spins:
+        while idle < idle_spins and time.monotonic() < deadline:
             before = self.received
             executor.spin_once(timeout_sec=0.0)
             idle = idle + 1 if self.received == before else 0
         pubs = [*self.pub_path.values(), self.pub_markers]
-        deadline = time.monotonic() + timeout_s
         while not all(listened(self, p, ()) for p in pubs) and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.01)
         self.draw()
