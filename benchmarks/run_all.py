@@ -37,6 +37,7 @@ BENCHMARKS = [
     'bench_mujoco.py',     # the MuJoCo plant: node, Monte Carlo against mj_step, Dask
     'bench_dask.py',       # Monte Carlo on Dask: scaling over workers, bit for bit
     'bench_security.py',   # SROS2: secured against unsecured
+    'bench_discovery.py',  # a late joiner's discovery: the package profile against the default
 ]
 
 
