@@ -7,7 +7,7 @@ Prints a markdown section (progress on stderr). Two node processes, each with a 
 that the other subscribes to, ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (unicast
 discovery): the second is started ``DELAYS`` seconds after the first, and says how long after
 its node was made both of its endpoints matched. Under the package's Fast DDS profile
-(``config/fastdds.xml``: participants announce themselves every 0.25 s) and under a profile
+(``config/fastdds.xml``: participants announce themselves every 1 s) and under a profile
 with Fast DDS's defaults (every 3 s) but the same writers, alternating. A lockstep loop
 whose nodes are started one by one waits for this before its first step is answered.
 """
@@ -23,7 +23,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 PACKAGE_PROFILE = os.path.join(REPO, 'config', 'fastdds.xml')
 DELAYS = (1.0, 1.2, 1.4, 1.6, 1.8, 2.0)
-GOAL_S = 1.0   # the package profile: every late joiner matched within this
+GOAL_S = 1.5   # the package profile: every late joiner matched within this (its period + 0.5)
 WAIT_S = 6.0   # a probe gives up after this (the default's 3 s period and some)
 sys.path.insert(0, HERE)
 
@@ -84,7 +84,7 @@ def main(argv=None):
     base = dict(os.environ, ROS_DOMAIN_ID=str(claim_domain()),
                 ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     with tempfile.TemporaryDirectory() as folder:
-        profiles = {'package profile (0.25 s)': PACKAGE_PROFILE,
+        profiles = {'package profile (1 s)': PACKAGE_PROFILE,
                     "Fast DDS's default (3 s)": default_profile(folder)}
         times = {name: [] for name in profiles}
         for delay in DELAYS:
@@ -95,7 +95,7 @@ def main(argv=None):
 
     def cell(t):
         return f'> {WAIT_S:g}' if t is None else f'{t:.2f}'
-    package = times['package profile (0.25 s)']
+    package = times['package profile (1 s)']
     worst = None if None in package else max(package)
     met = worst is not None and worst <= GOAL_S
     goal = f'a late joiner matched within {GOAL_S:g} s (package profile)'

@@ -13,11 +13,11 @@ node warned that a subscriber had stopped; a real-time plant that ends a run wen
 meanwhile, and the controller and the commander, still running, warned that its odometry had
 stopped. The profile sets the heartbeat period of every writer to 0.1 s: acknowledged in
 about 0.04 s (measured), at the cost of a small message per writer and subscriber every 0.1 s.
-And it has every participant announce itself every 0.25 s, not every 3 s: with unicast
+And it has every participant announce itself every 1 s, not every 3 s: with unicast
 discovery (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) a participant does not answer a late
 joiner, which learnt of it only from its next announcement (measured: 1.5-2.6 s for a node
-started 1-2 s after another; 0.6 s at most with 0.25 s), and a lockstep loop started by hand
-timed out its first step meanwhile.
+started 1-2 s after another; 1 s at most with 1 s), and a lockstep loop started by hand
+timed out its first step meanwhile. A shorter period (0.25 s) slowed a 1 kHz effort chain.
 
 Only where the user has not configured Fast DDS: neither ``FASTRTPS_DEFAULT_PROFILES_FILE``
 nor ``FASTDDS_DEFAULT_PROFILES_FILE`` is set, no ``DEFAULT_FASTRTPS_PROFILES.xml`` in the

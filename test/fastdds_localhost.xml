@@ -40,8 +40,8 @@
       <builtin>
         <discovery_config>
           <leaseAnnouncement>
-            <sec>0</sec>
-            <nanosec>250000000</nanosec>
+            <sec>1</sec>
+            <nanosec>0</nanosec>
           </leaseAnnouncement>
         </discovery_config>
         <metatrafficUnicastLocatorList>

@@ -218,7 +218,7 @@ def test_the_test_profile_keeps_the_package_profiles_writers_and_announcements()
     The tests' profile replaces the package's (a configured profile does): it keeps its timing.
 
     ``config/fastdds.xml`` (``mobile_robot_control/dds.py``) gives every writer a 0.1 s
-    heartbeat, which quiet normal ends rely on, and every participant a 0.25 s announcement
+    heartbeat, which quiet normal ends rely on, and every participant a 1 s announcement
     period, which a late joiner's discovery relies on (unicast discovery: 1.5-2.6 s with
     Fast DDS's 3 s); tested under other timing the nodes would not be the nodes users run.
     """
