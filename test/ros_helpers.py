@@ -147,9 +147,9 @@ def node_command(module, *ros_args):
     return cmd
 
 
-def start_node(module, *ros_args):
-    """Start a node executable as a subprocess (text pipes, the test environment)."""
-    env = dict(os.environ, PYTHONUNBUFFERED='1')
+def start_node(module, *ros_args, env=None):
+    """Start a node executable as a subprocess (text pipes, the test environment + ``env``)."""
+    env = dict(os.environ, PYTHONUNBUFFERED='1', **(env or {}))
     return subprocess.Popen(node_command(module, *ros_args), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env, cwd=REPO)
 

@@ -7,7 +7,6 @@ import math
 import os
 import pathlib
 import signal
-import subprocess
 import time
 import warnings
 
@@ -23,9 +22,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, \
     ReliabilityPolicy
 from rosbags.highlevel import AnyReader
-from ros_helpers import hand_schema, make_context, node_command, plain, sample_message, \
-    sample_stamp_ns, SAMPLE_TYPES, shutdown_context, spin_until, STAMPED, start_node, unique, \
-    wait_until
+from ros_helpers import hand_schema, make_context, plain, sample_message, sample_stamp_ns, \
+    SAMPLE_TYPES, shutdown_context, spin_until, STAMPED, start_node, unique, wait_until
 from std_msgs.msg import String
 
 from conftest import CONFIG
@@ -34,6 +32,7 @@ from mobile_robot_control.bag.cdr import odometry_from_cdr
 from mobile_robot_control.bag.reader import parse_qos_profiles
 from mobile_robot_control.bag.schema import message_class
 from mobile_robot_control.core.errors import ParameterError
+from mobile_robot_control.nodes.conversions import set_stamp, stamp_ns
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.recorder import Recorder, RecorderNode
 
@@ -435,7 +434,7 @@ def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
         t_ns = odometry_from_cdr(data).stamp_ns
         stamps.append(t_ns)
         msg = WrenchStamped()
-        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t_ns, 1_000_000_000)
+        set_stamp(msg.header.stamp, t_ns)
         msg.header.frame_id = 'base_link'
         pub.publish(msg)
     node.create_subscription(Odometry, 'odom', answer, LOOP_QOS, raw=True)
@@ -448,12 +447,11 @@ def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
         profile = f.read().replace('<type>UDPv4</type>',
                                    '<type>UDPv4</type><maxMessageSize>8192</maxMessageSize>'
                                    '<receiveBufferSize>8192</receiveBufferSize>')
-    (tmp_path / 'small_buffer.xml').write_text(profile)
-    recorder = subprocess.Popen(
-        node_command('recorder', *common, '-p', f'output:={path}', '-p',
-                     f'topics:=[{ns}/clock, {ns}/odom]'),
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env=dict(os.environ, FASTRTPS_DEFAULT_PROFILES_FILE=str(tmp_path / 'small_buffer.xml')))
+    small = tmp_path / 'small_buffer.xml'
+    small.write_text(profile)
+    recorder = start_node('recorder', *common, '-p', f'output:={path}', '-p',
+                          f'topics:=[{ns}/clock, {ns}/odom]',
+                          env={'FASTRTPS_DEFAULT_PROFILES_FILE': str(small)})
     plant = start_node('plant_simulator', *common, '--params-file',
                        os.path.join(CONFIG, 'paper.yaml'), '-p', 'enable_odom_tf:=false',
                        '-p', f'duration_s:={steps / 100.0}', '-p', 'start_min_subscribers:=2',
@@ -480,8 +478,8 @@ def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
     got = {}
     for m in read_ros2_messages(str(path)):
         msg = m.ros_msg
-        t = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
-        got.setdefault(m.channel.topic, set()).add(t.sec * 1_000_000_000 + t.nanosec)
+        got.setdefault(m.channel.topic, set()).add(
+            stamp_ns(msg.clock if hasattr(msg, 'clock') else msg.header.stamp))
     every = {k * 10_000_000 for k in range(steps + 1)}
     assert got == {f'{ns}/clock': every, f'{ns}/odom': every}, \
         {topic: sorted(every - s)[:5] for topic, s in got.items()}
