@@ -140,9 +140,10 @@ for tid in os.listdir('/proc/self/task'):
     os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(3))
 before = {os.sched_getscheduler(int(t)) for t in os.listdir('/proc/self/task')}
 default_scheduler()
-after = {os.sched_getscheduler(int(t)) for t in os.listdir('/proc/self/task')}
+tasks = os.listdir('/proc/self/task')   # counted while the threads still wait
+after = {os.sched_getscheduler(int(t)) for t in tasks}
 stop.set()
-print(len(os.listdir('/proc/self/task')), sorted(before), sorted(after))
+print(len(tasks), sorted(before), sorted(after))
 """
 
 
