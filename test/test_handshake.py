@@ -10,17 +10,25 @@ case, a recorder in its own process, is ``test_launch.py``'s loop launch with
 ``test_nodes_equivalence.py``'s four processes.
 """
 
+import os
+
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from conftest import CONFIG
+from mobile_robot_control.nodes.conversions import stamp_ns
 from mobile_robot_control.nodes.handshake import HeldOutput, listened
 from mobile_robot_control.nodes.qos import LOOP_QOS
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
-from ros_helpers import spin_until, unique, WarningLogger
+from ros_helpers import spin_until, start_node, unique, WarningLogger
 
 pytestmark = pytest.mark.ros
 
@@ -115,3 +123,51 @@ def test_a_loop_nodes_publishers_are_held_in_lockstep_only(graph, time_mode, hel
     plain = make('other_cart', ReferenceCartNode,
                  parameter_overrides=[Parameter('time_mode', value=time_mode)])
     assert not isinstance(plain.pub_ref, HeldOutput), 'no wait_for_subscribers: plain'
+
+
+@pytest.mark.slow
+def test_a_run_that_ends_while_an_output_is_held_sends_it_before_its_process_ends(graph):
+    """
+    A lockstep plant's ``/clock``, held for a recorder that subscribed to ``odom`` only, waits.
+
+    The run (21 steps) ends while the recorder (here: the node that answers ``odom`` with the
+    wrench) has not subscribed to ``/clock`` and ``joint_states``; it subscribes after the
+    last ``odom``, and gets every step of both from ``t = 0``: the plant's process ended with
+    them unsent (CI: a bag whose ``/clock`` was empty, its recorder stopped before it had
+    subscribed).
+    """
+    executor, make = graph
+    recorder = make('recorder')
+    pub = recorder.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS)
+    odom, clock, joints = [], [], []
+
+    def answer(msg):
+        odom.append(stamp_ns(msg.header.stamp))
+        wrench = WrenchStamped()
+        wrench.header.stamp, wrench.header.frame_id = msg.header.stamp, 'base_link'
+        pub.publish(wrench)
+    recorder.create_subscription(Odometry, 'odom', answer, LOOP_QOS)
+    ns = recorder.get_namespace()
+    plant = start_node('plant_simulator', '-r', f'__ns:={ns}', '-r', '/clock:=clock',
+                       '--params-file', os.path.join(CONFIG, 'paper.yaml'),
+                       '-p', 'enable_odom_tf:=false', '-p', 'duration_s:=0.2',
+                       '-p', 'wait_for_subscribers:=[recorder]')
+    try:
+        assert spin_until(executor, lambda: 200_000_000 in odom or plant.poll() is not None,
+                          60.0), 'the run reaches its end'
+        recorder.create_subscription(Clock, 'clock', lambda m: clock.append(m.clock), LOOP_QOS)
+        recorder.create_subscription(JointState, 'joint_states',
+                                     lambda m: joints.append(m.header.stamp), LOOP_QOS)
+        every = [k * 10_000_000 for k in range(21)]
+        assert spin_until(executor, lambda: len(clock) == len(joints) == 21
+                          or plant.poll() is not None, 60.0)
+        # acknowledged before it ended (run's deliver): in this process's reader by now
+        assert spin_until(executor, lambda: len(clock) == len(joints) == 21, 5.0), \
+            (len(clock), len(joints), plant.poll())
+        assert [stamp_ns(t) for t in clock] == [stamp_ns(t) for t in joints] == every
+        assert plant.wait(timeout=60) == 0
+    finally:
+        if plant.poll() is None:
+            plant.kill()
+        err = plant.communicate(timeout=30)[1]
+    assert 'ending: waiting for recorder to subscribe to' in err, err

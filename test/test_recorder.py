@@ -418,10 +418,11 @@ def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
 
     The plant (a process, ``wait_for_subscribers: [recorder]``) is answered by a wrench node in
     this process; the recorder is stopped after step 10 and continued after step 70, while the
-    loop runs on without it. Every step's ``clock`` and ``odom`` is in the bag: each reliable
-    writer of the loop keeps the steps a subscriber has not acknowledged (keep-last 100), not
-    the last 10 (``/clock``'s keep-last 10 lost them when a loaded, secured recorder fell
-    behind).
+    loop runs on without it. Every step's ``clock``, ``odom`` and ``joint_states`` is in the
+    bag: each reliable writer of the loop keeps the steps a subscriber has not acknowledged
+    (keep-last 100), not the last 10 (``/clock``'s keep-last 10 lost them when a loaded,
+    secured recorder fell behind), and a run that ends while one of them waits for the
+    recorder's subscription sends what it holds first (``test_handshake.py``).
     """
     ns = '/' + unique('behind')
     steps = 100
@@ -450,7 +451,7 @@ def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
     small = tmp_path / 'small_buffer.xml'
     small.write_text(profile)
     recorder = start_node('recorder', *common, '-p', f'output:={path}', '-p',
-                          f'topics:=[{ns}/clock, {ns}/odom]',
+                          f'topics:=[{ns}/clock, {ns}/odom, {ns}/joint_states]',
                           env={'FASTRTPS_DEFAULT_PROFILES_FILE': str(small)})
     plant = start_node('plant_simulator', *common, '--params-file',
                        os.path.join(CONFIG, 'paper.yaml'), '-p', 'enable_odom_tf:=false',
@@ -481,5 +482,5 @@ def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
         got.setdefault(m.channel.topic, set()).add(
             stamp_ns(msg.clock if hasattr(msg, 'clock') else msg.header.stamp))
     every = {k * 10_000_000 for k in range(steps + 1)}
-    assert got == {f'{ns}/clock': every, f'{ns}/odom': every}, \
+    assert got == {f'{ns}/{topic}': every for topic in ('clock', 'odom', 'joint_states')}, \
         {topic: sorted(every - s)[:5] for topic, s in got.items()}

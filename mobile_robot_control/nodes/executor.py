@@ -183,7 +183,8 @@ def run(node_factory, args=None):
     Jazzy ``main()`` body: init, construct, spin, clean up; bad parameters exit 2.
 
     A node that finishes by itself sets a ``done`` future (``rclpy.task.Future``); it then
-    gives its subscribers :data:`DELIVER_S` at most to acknowledge its last messages
+    sends what its outputs still hold for ``wait_for_subscribers`` (:func:`release_held`)
+    and gives its subscribers :data:`DELIVER_S` at most to acknowledge its last messages
     (:func:`deliver`). A node that moves a robot stops it first (:func:`stop_robot`). The
     executor is the node's ``executor`` parameter.
 
@@ -222,6 +223,7 @@ def run(node_factory, args=None):
         done = getattr(node, 'done', None)
         spin(executor, done)
         if done is not None and done.done() and rclpy.ok():
+            release_held(executor, node)
             said_undelivered(node, deliver(node))
         stop_robot(executor, node)
         send_last(executor, node)
@@ -265,6 +267,29 @@ def stop_robot(executor, node, timeout_s=STOP_S):
         executor.spin_once(timeout_sec=SLICE_S)
     if rclpy.ok():
         said_undelivered(node, deliver(node))
+
+
+def release_held(executor, node):
+    """
+    Spin a node that ended by itself until its held outputs have sent what they hold.
+
+    A lockstep node's outputs wait for the subscribers of its ``wait_for_subscribers``
+    (:class:`~.handshake.HeldOutput`), each one on its own: a recorder that has subscribed
+    to ``odom`` but not yet to ``/clock`` gets the run's ``odom`` while its ``/clock``
+    waits. A run that ends meanwhile must not take the waiting messages with it: spun until
+    each output has let them go, when the named subscriber listens, or after the output's
+    own time-out with its warning (:data:`~.handshake.HOLD_TIMEOUT_S`); a stop signal ends
+    the wait.
+    """
+    held = [out for out in getattr(node, 'held_outputs', ()) if out.held]
+    if not held or not rclpy.ok():
+        return
+    node.get_logger().info(
+        'ending: waiting for ' + ', '.join(sorted({n for out in held for n in out.names}))
+        + ' to subscribe to ' + ', '.join(out.topic_name for out in held)
+        + f' ({sum(len(out.held) for out in held)} messages held: wait_for_subscribers)')
+    while rclpy.ok() and not interrupted() and any(out.held for out in held):
+        executor.spin_once(timeout_sec=SLICE_S)
 
 
 def send_last(executor, node):

@@ -15,7 +15,8 @@ made apart, each when its own process's discovery describes the other endpoint. 
 subscriber's side comes first for a recorder (it subscribes to publishers it has seen) and
 nothing in its graph shows the other side; only the publisher's process can tell, from the
 publisher's own matched count. A named node that never subscribes to a topic holds that
-output for :data:`HOLD_TIMEOUT_S` at most: then one warning, and the held messages go.
+output for :data:`HOLD_TIMEOUT_S` at most: then one warning, and the held messages go. A node
+that ends by itself first sends what its outputs hold (``executor.release_held``).
 """
 
 import time

@@ -47,6 +47,7 @@ class LoopNode(StartupParameters, Node):
 
     _incompatible_seen = frozenset()  # endpoint gids already warned about
     _bus = None   # rclpy's Node.__init__ makes /parameter_events before ours runs
+    held_outputs = ()  # its HeldOutputs (wait_for_subscribers): the end sends what they hold
 
     def __init__(self, node_name, bus=None, **kwargs):
         super().__init__(node_name, **kwargs)
@@ -121,7 +122,11 @@ class LoopNode(StartupParameters, Node):
         if self._bus is not None:
             pub = self._bus.output(self, pub)
         names = () if latched else self._held_for()
-        return HeldOutput(self, pub, names) if names else pub
+        if not names:
+            return pub
+        held = HeldOutput(self, pub, names)
+        self.held_outputs = (*self.held_outputs, held)
+        return held
 
     def _held_for(self):
         """Return the nodes this node's publishers wait for (lockstep, wait_for_subscribers)."""
