@@ -245,6 +245,47 @@ def test_plant_takes_efforts_in_the_joint_order(ros_context):
         h.close()
 
 
+def test_a_realtime_controllers_stamps_never_go_back_after_its_first_zeros(ros_context):
+    """
+    Zeros sent before any odometry are stamped with the time; what follows never goes back.
+
+    A plant drops a command whose stamp goes backwards (CI: a real-time loop's plant dropped
+    one at its start, the loop's only warning). The zeros of the periods before the first
+    odometry carry the controller's clock, and the first odometry is older than the last of
+    them (it was sampled before and travelled since): its answers, and the zeros stamped
+    with it, are stamped as that last zero until the odometry's stamps pass it.
+    """
+    ctrl = DynamicControllerNode(context=ros_context, parameter_overrides=[
+        Parameter('time_mode', value='realtime'), Parameter('control_rate_hz', value=50.0)])
+    h = _Probe(ros_context, ctrl)
+    stamps = []
+    h.probe.create_subscription(
+        WrenchStamped, 'cmd_wrench',
+        lambda m: stamps.append(m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec),
+        LOOP_QOS)
+    cmd, _, odom = pubs = _inputs(h)
+    try:
+        assert spin_until(h.executor, lambda: len(stamps) >= 2
+                          and all(p.get_subscription_count() for p in pubs), 10.0)
+        old = stamps[-1] - 5_000_000   # sampled 5 ms before the last zero was sent
+        stamp = ns_to_stamp(old)
+        odom.publish(fill_odom(Odometry(), stamp, (0.0, 0.0, 0.0), (0.0, 0.0), 'odom',
+                               'base_link'))
+        assert spin_until(h.executor, lambda: 'odom' in ctrl.latest, 10.0)
+        m = TwistStamped()
+        m.header.stamp, m.header.frame_id = stamp, 'base_link'
+        m.twist.linear.x = 0.5
+        cmd.publish(m)
+        assert spin_until(h.executor, lambda: ctrl.last_step_ns is not None, 10.0)
+        n = len(stamps)
+        assert spin_until(h.executor, lambda: len(stamps) >= n + 2, 10.0), 'the answers came'
+        assert all(b >= a for a, b in zip(stamps, stamps[1:])), \
+            [(b - a) * 1e-6 for a, b in zip(stamps, stamps[1:])]
+        assert ctrl.last_step_ns == old, 'the law stepped on the odometry it was given'
+    finally:
+        h.close()
+
+
 def _inputs(h):
     return (h.probe.create_publisher(TwistStamped, 'cmd_vel', LOOP_QOS),
             h.probe.create_publisher(AccelStamped, 'cmd_accel', LOOP_QOS),
