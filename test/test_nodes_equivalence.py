@@ -96,8 +96,10 @@ def test_four_processes_equal_offline_simulation(ros_context):
         procs.append(plant)
         n_expected = int(round(DURATION * 100)) + 1
         heard = spin_until(executor, lambda: len(collector.odom) >= n_expected, 90.0)
-        assert heard, (f'{len(collector.odom)} of {n_expected} odometry steps heard; exit '
-                       f'codes (None: running): {[p.poll() for p in procs]}')
+        missing = sorted(set(range(0, n_expected * 10_000_000, 10_000_000)) - set(collector.odom))
+        assert heard, (f'{len(collector.odom)} of {n_expected} odometry steps heard (missing: '
+                       f'{[t * 1e-9 for t in missing[:5]]} s); exit codes (None: running): '
+                       f'{[p.poll() for p in procs]}')
         assert plant.wait(timeout=30) == 0, 'the plant exits 0 at its duration'
         spin_until(executor, lambda: False, 0.3)
     finally:
