@@ -245,29 +245,29 @@ def test_plant_takes_efforts_in_the_joint_order(ros_context):
         h.close()
 
 
-def test_a_realtime_controllers_stamps_never_go_back_after_its_first_zeros(ros_context):
+def test_a_realtime_controllers_first_answers_are_not_stamped_before_its_zeros(ros_context):
     """
-    Zeros sent before any odometry are stamped with the time; what follows never goes back.
+    Zeros before any odometry are stamped as the oldest odometry it would still act on.
 
     A plant drops a command whose stamp goes backwards (CI: a real-time loop's plant dropped
-    one at its start, the loop's only warning). The zeros of the periods before the first
-    odometry carry the controller's clock, and the first odometry is older than the last of
-    them (it was sampled before and travelled since): its answers, and the zeros stamped
-    with it, are stamped as that last zero until the odometry's stamps pass it.
+    one at its start, the loop's only warning). The first odometry was sampled before the
+    last of the zeros went out: stamped with their sending time, they were newer than its
+    answers. Stamped ``cmd_vel_timeout`` (0.5 s) before it, they are older than any odometry
+    the controller acts on.
     """
     ctrl = DynamicControllerNode(context=ros_context, parameter_overrides=[
         Parameter('time_mode', value='realtime'), Parameter('control_rate_hz', value=50.0)])
     h = _Probe(ros_context, ctrl)
-    stamps = []
+    got = []   # (receive time, stamp) [ns]
     h.probe.create_subscription(
-        WrenchStamped, 'cmd_wrench',
-        lambda m: stamps.append(m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec),
+        WrenchStamped, 'cmd_wrench', lambda m: got.append(
+            (time.time_ns(), m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec)),
         LOOP_QOS)
     cmd, _, odom = pubs = _inputs(h)
     try:
-        assert spin_until(h.executor, lambda: len(stamps) >= 2
+        assert spin_until(h.executor, lambda: len(got) >= 2
                           and all(p.get_subscription_count() for p in pubs), 10.0)
-        old = stamps[-1] - 5_000_000   # sampled 5 ms before the last zero was sent
+        old = got[-1][0] - 10_000_000   # sampled 10 ms before the last zero arrived
         stamp = ns_to_stamp(old)
         odom.publish(fill_odom(Odometry(), stamp, (0.0, 0.0, 0.0), (0.0, 0.0), 'odom',
                                'base_link'))
@@ -277,11 +277,14 @@ def test_a_realtime_controllers_stamps_never_go_back_after_its_first_zeros(ros_c
         m.twist.linear.x = 0.5
         cmd.publish(m)
         assert spin_until(h.executor, lambda: ctrl.last_step_ns is not None, 10.0)
-        n = len(stamps)
-        assert spin_until(h.executor, lambda: len(stamps) >= n + 2, 10.0), 'the answers came'
+        n = len(got)
+        assert spin_until(h.executor, lambda: len(got) >= n + 2, 10.0), 'the answers came'
+        stamps = [t for _, t in got]
         assert all(b >= a for a, b in zip(stamps, stamps[1:])), \
             [(b - a) * 1e-6 for a, b in zip(stamps, stamps[1:])]
-        assert ctrl.last_step_ns == old, 'the law stepped on the odometry it was given'
+        assert ctrl.last_step_ns == old and old in stamps, 'answered with its stamp'
+        assert all(r - t == pytest.approx(0.5e9, abs=0.1e9) for r, t in got[:2]), \
+            'the zeros: 0.5 s before they were sent'
     finally:
         h.close()
 

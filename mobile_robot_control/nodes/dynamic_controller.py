@@ -121,8 +121,6 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         self._stop_since_ns = None  # the odometry stamp at which the stop began braking
         self._blind = None        # realtime, odometry late: [predicted twist, stop start]
         self._sent = None         # (steady time [ns], wrench) of the last wrench published
-        # realtime: the stamp of the last zeros sent before any odometry (their clock's time)
-        self._unanswered_ns = None
         self._odom_arrival_ns = 0  # steady time of the last odometry taken
         self._step_steady_ns = None  # steady time of the last control step
         interface = values['command_interface']
@@ -500,11 +498,13 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         stale = self._stale(now)
         timeout = self.params.values['cmd_vel_timeout']
         # stamped as the newest state known, as the law's answers are: a plant drops a
-        # command whose stamp goes backwards; before any state, the time (see _publish)
+        # command whose stamp goes backwards. Before any state, as the oldest odometry this
+        # node would still act on (cmd_vel_timeout): the first one, sampled before these
+        # zeros went out, is then not answered with a stamp older than theirs
         if 'odom' in self.latest:
             stamp = self.latest['odom'][0]
         else:
-            stamp = self._unanswered_ns = now
+            stamp = max(now - round(max(timeout, 0.0) * 1e9), 1) if now > 0 else now
         reason = None
         if self.mode == 'idle':
             self._blind = None
@@ -597,14 +597,6 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         self._publish(stamp, out.wrench, state, measure=not self.lockstep)
 
     def _publish(self, t_ns, wrench, state, measure=False):
-        if self._unanswered_ns is not None:
-            # Realtime: zeros went out before any odometry, stamped with this node's time; the
-            # first odometry was sampled before the last of them. Until its stamps pass that
-            # one, what answers them is stamped as it (a plant drops a stamp that goes back).
-            if t_ns <= self._unanswered_ns:
-                t_ns = self._unanswered_ns
-            else:
-                self._unanswered_ns = None
         frame = self.params.values['base_frame_id']
         self._sent = (time.monotonic_ns(), wrench)
         if self.pub_wrench is not None:  # first: the plant waits for it
