@@ -412,20 +412,21 @@ def test_wait_for_topics_names_are_checked(ctx, tmp_path):
 
 
 @pytest.mark.slow
-def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
+@pytest.mark.parametrize('steps, stopped', [(100, 60), (400, 300)])
+def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path, steps, stopped):
     """
-    A recorder process stopped (SIGSTOP) for 60 steps of a lockstep plant loses none of them.
+    A recorder process stopped (SIGSTOP) for many steps of a lockstep plant loses none of them.
 
     The plant (a process, ``wait_for_subscribers: [recorder]``) is answered by a wrench node in
-    this process; the recorder is stopped after step 10 and continued after step 70, while the
-    loop runs on without it. Every step's ``clock``, ``odom`` and ``joint_states`` is in the
-    bag: each reliable writer of the loop keeps the steps a subscriber has not acknowledged
-    (keep-last 100), not the last 10 (``/clock``'s keep-last 10 lost them when a loaded,
-    secured recorder fell behind), and a run that ends while one of them waits for the
-    recorder's subscription sends what it holds first (``test_handshake.py``).
+    this process; the recorder is stopped after step 10 and continued ``stopped`` steps later,
+    while the loop runs on without it. Every step's ``clock``, ``odom`` and ``joint_states`` is
+    in the bag: the writers of a node told to wait for the recorder keep every step it has not
+    acknowledged (keep-all), not the last 100 (a starved observer of four processes lost a step
+    so, in CI) nor the last 10 (``/clock``'s keep-last 10 lost them when a loaded, secured
+    recorder fell behind); and a run that ends while one of them waits for the recorder's
+    subscription sends what it holds first (``test_handshake.py``).
     """
     ns = '/' + unique('behind')
-    steps = 100
     path = tmp_path / 'behind.mcap'
     node = Node('wrench', namespace=ns, context=ctx)
     pub = node.create_publisher(WrenchStamped, 'cmd_wrench', LOOP_QOS)
@@ -461,8 +462,8 @@ def test_a_stopped_recorder_loses_no_step_of_a_lockstep_loop(ctx, tmp_path):
         assert spin_until(executor, lambda: len(stamps) > 10 or plant.poll() is not None,
                           60.0), 'the loop runs'
         os.kill(recorder.pid, signal.SIGSTOP)
-        assert spin_until(executor, lambda: len(stamps) > 70 or plant.poll() is not None,
-                          60.0), 'the loop runs on without the recorder'
+        assert spin_until(executor, lambda: len(stamps) > 10 + stopped
+                          or plant.poll() is not None, 60.0), 'the loop runs on without it'
         os.kill(recorder.pid, signal.SIGCONT)
         assert spin_until(executor, lambda: plant.poll() is not None, 60.0)
         assert plant.returncode == 0, plant.communicate()[1]

@@ -15,14 +15,14 @@ import time
 
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile
 
 from .conversions import ns_to_stamp
 from .diagnostics import Diagnostics
 from .handshake import HeldOutput
 from .inputs import DropCounter
 from .parameters import StartupParameters
-from .qos import endpoint_mismatch, endpoint_node, type_name
+from .qos import endpoint_mismatch, endpoint_node, held_qos, type_name
 
 
 class LoopNode(StartupParameters, Node):
@@ -113,15 +113,26 @@ class LoopNode(StartupParameters, Node):
 
         On the node's bus, its :class:`~.local_bus.Output`; in lockstep with
         ``wait_for_subscribers``, a :class:`~.handshake.HeldOutput` of it (not a
-        transient-local one: a late subscriber gets what it keeps). Both publish as the
-        rclpy publisher does (a message or its CDR bytes).
+        transient-local one: a late subscriber gets what it keeps), whose history is
+        :func:`~.qos.held_qos`'s. Both publish as the rclpy publisher does (a message or its
+        CDR bytes).
         """
         kwargs.setdefault('event_callbacks', PublisherEventCallbacks(use_default_callbacks=False))
+        args = list(args)
+        qos = args[2] if len(args) > 2 else kwargs['qos_profile']
+        if not isinstance(qos, QoSProfile):
+            qos = QoSProfile(depth=qos)   # a depth, as rclpy takes it
+        latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        names = () if latched else self._held_for()
+        if names:  # what the named subscribers have not acknowledged is kept (HELD_DEPTH)
+            qos = held_qos(qos)
+            if len(args) > 2:
+                args[2] = qos
+            else:
+                kwargs['qos_profile'] = qos
         pub = super().create_publisher(*args, **kwargs)
-        latched = pub.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
         if self._bus is not None:
             pub = self._bus.output(self, pub)
-        names = () if latched else self._held_for()
         if not names:
             return pub
         held = HeldOutput(self, pub, names)

@@ -31,6 +31,24 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOOP_QOS.depth,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 RECORD_DEPTH = 100  # the recorder's keep-last depth of a best-effort topic
+HELD_DEPTH = 5000   # a lockstep output's history for its wait_for_subscribers (held_qos)
+
+
+def held_qos(qos):
+    """
+    Return ``qos`` with a history of :data:`HELD_DEPTH`: a lockstep output's, for a recorder.
+
+    A reliable writer sends again what a subscriber has lost (a socket buffer that overflowed
+    while its process was starved or stopped) only while the message is in its history. A
+    lockstep loop is not paced by its recorder, and at hundreds of steps a second keep-last
+    100 is a fraction of a second of it: a recorder starved longer lost steps for good
+    (``test_recorder.py``). 5000 messages (Fast DDS's own resource limit) are tens of
+    seconds of a lockstep loop, and at most that many messages in memory; a keep-last
+    history never blocks the publisher (keep-all does, then fails, once a stopped subscriber
+    has filled it).
+    """
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(qos.depth, HELD_DEPTH),
+                      reliability=qos.reliability, durability=qos.durability)
 
 
 def input_qos(lockstep):
