@@ -329,7 +329,8 @@ def test_a_stop_ends_on_zeros_at_the_control_rate(harness_factory, odometry):
     stopped = h.node.stop('test')
     assert spin_until(h.executor, stopped.done, 10.0), 'the stop ends'
     after = [m.wrench.force.x for m in got[start:]]
-    assert any(f < 0.0 for f in after), 'it brakes first'
+    assert any(f < 0.0 for f in after), ('it brakes first', after[:20], len(got) - start,
+                                         [m.wrench.force.x for m in got[max(0, start - 5):start]])
     n = len(got)
     assert spin_until(h.executor, lambda: len(got) >= n + 10, 5.0), 'zeros at the control rate'
     assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[n - 1:])
