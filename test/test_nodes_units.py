@@ -16,7 +16,7 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
 from conftest import CONFIG
-from ros_helpers import spin_until
+from ros_helpers import spin_until, unique
 from mobile_robot_control.core import params as P
 from mobile_robot_control.core.dynamic import DynamicController
 from mobile_robot_control.core.kinematic import commander_step
@@ -26,7 +26,7 @@ from mobile_robot_control.nodes.conversions import fill_odom, ns_to_stamp, odom_
 from mobile_robot_control.nodes.dynamic_controller import DynamicControllerNode
 from mobile_robot_control.nodes.kinematic_commander import KinematicCommanderNode
 from mobile_robot_control.nodes.plant_simulator import PlantSimulatorNode
-from mobile_robot_control.nodes.qos import LOOP_QOS
+from mobile_robot_control.nodes.qos import endpoint_node, LOOP_QOS
 from mobile_robot_control.nodes.reference_cart import ReferenceCartNode
 
 pytestmark = pytest.mark.ros
@@ -42,7 +42,7 @@ class Harness:
     def __init__(self, ctx, node):
         from rclpy.node import Node
         self.node = node
-        self.probe = Node('probe', context=ctx)
+        self.probe = Node('probe', namespace=node.get_namespace(), context=ctx)
         self.executor = SingleThreadedExecutor(context=ctx)
         self.executor.add_node(node)
         self.executor.add_node(self.probe)
@@ -73,8 +73,8 @@ class Harness:
 def harness_factory(ros_context):
     made = []
 
-    def make(node_cls, overrides=()):
-        node = node_cls(context=ros_context,
+    def make(node_cls, overrides=(), namespace=''):
+        node = node_cls(context=ros_context, namespace=namespace,
                         parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
         h = Harness(ros_context, node)
         made.append(h)
@@ -146,9 +146,9 @@ def test_commander_drops_non_finite_and_backwards_input(harness_factory):
     assert all(math.isfinite(m.twist.linear.x) for m in h.received['cmd_vel'])
 
 
-def _controller_harness(harness_factory, overrides=()):
+def _controller_harness(harness_factory, overrides=(), namespace=''):
     """Return a controller under test and the probe's cmd_vel, cmd_accel, odom publishers."""
-    h = harness_factory(DynamicControllerNode, overrides)
+    h = harness_factory(DynamicControllerNode, overrides, namespace)
     pubs = (h.pub(TwistStamped, 'cmd_vel'), h.pub(AccelStamped, 'cmd_accel'),
             h.pub(Odometry, 'odom'))
     h.sub(WrenchStamped, 'cmd_wrench')
@@ -314,8 +314,11 @@ def test_a_stop_ends_on_zeros_at_the_control_rate(harness_factory, odometry):
     from the last velocity (a negative force), then zeros. Either way the node then sends
     zeros at the control rate and the stop is done.
     """
+    # in a namespace of its own: an odometry at rest from anything else (CI: a stop that
+    # ended at once on zeros, without a log line) would end the stop
     h, cmd_pub, _, odom_pub = _controller_harness(
-        harness_factory, [('time_mode', 'realtime'), ('cmd_vel_timeout', 0.5)])
+        harness_factory, [('time_mode', 'realtime'), ('cmd_vel_timeout', 0.5)],
+        namespace='/' + unique('stop'))
     now = h.node.get_clock().now().nanoseconds
     odom_pub.publish(_odom(now, (0.0, 0.0, 0.0), (0.4, 0.0)))
     assert spin_until(h.executor, lambda: 'odom' in h.node.latest)
@@ -328,12 +331,18 @@ def test_a_stop_ends_on_zeros_at_the_control_rate(harness_factory, odometry):
     start = len(got)
     stopped = h.node.stop('test')
     assert spin_until(h.executor, stopped.done, 10.0), 'the stop ends'
+
+    def zero(m):
+        return m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0
+    # the zeros come after the braking, in order: once ten of them are here, so is the rest
+    # (read at the stop's end, the braking wrenches could still be on their way)
+    assert spin_until(h.executor, lambda: len(got) >= start + 10 and all(
+        zero(m) for m in got[-10:]), 5.0), 'zeros at the control rate'
     after = [m.wrench.force.x for m in got[start:]]
-    assert any(f < 0.0 for f in after), ('it brakes first', after[:20], len(got) - start,
-                                         [m.wrench.force.x for m in got[max(0, start - 5):start]])
-    n = len(got)
-    assert spin_until(h.executor, lambda: len(got) >= n + 10, 5.0), 'zeros at the control rate'
-    assert all(m.wrench.force.x == 0.0 and m.wrench.torque.z == 0.0 for m in got[n - 1:])
+    assert any(f < 0.0 for f in after), (
+        'it brakes first', after[:20], len(after),
+        [m.wrench.force.x for m in got[max(0, start - 5):start]],
+        [endpoint_node(i) for i in h.node.get_publishers_info_by_topic(odom_pub.topic_name)])
     assert h.node.mode == 'idle'
 
 
