@@ -57,8 +57,9 @@ class Collector(Node):
                                                        self._err, qos),
         }
         if every_output:  # the loop's other outputs too, taken and set aside (a recorder)
+            clock = 'clock' if namespace else '/clock'   # a namespaced loop's own clock
             for cls, topic in ((AccelStamped, 'reference/accel'), (AccelStamped, 'cmd_accel'),
-                               (Clock, '/clock'), (JointState, 'joint_states')):
+                               (Clock, clock), (JointState, 'joint_states')):
                 self.subs[topic] = self.create_subscription(cls, topic, lambda _: None, qos,
                                                             raw=True)
 

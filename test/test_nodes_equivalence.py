@@ -71,17 +71,21 @@ def test_four_processes_equal_offline_simulation(ros_context):
 
     from rclpy.executors import SingleThreadedExecutor
 
-    from ros_helpers import spin_until
+    from ros_helpers import spin_until, unique
     from ros_loop import Collector
 
     path = os.path.join(CONFIG, 'uncertain.yaml')
     executor = SingleThreadedExecutor(context=ros_context)
-    collector = Collector(context=ros_context, odom_delay_s=0.005, keep_all=True,
+    # in a namespace of its own, with its own clock: the nodes wait for a subscriber named
+    # collector, and one elsewhere on the domain's /odom (CI) let the plant's t = 0 go first
+    ns = '/' + unique('equivalence')
+    collector = Collector(context=ros_context, namespace=ns, odom_delay_s=0.005, keep_all=True,
                           every_output=True)
     executor.add_node(collector)
     procs = []
     try:
-        held = ['-p', f'wait_for_subscribers:=[{collector.get_name()}]']
+        held = ['-r', f'__ns:={ns}', '-r', '/clock:=clock',
+                '-p', f'wait_for_subscribers:=[{collector.get_name()}]']
         for node in ('reference_cart', 'kinematic_commander', 'dynamic_controller'):
             procs.append(subprocess.Popen(
                 [sys.executable, '-m', f'mobile_robot_control.nodes.{node}',
