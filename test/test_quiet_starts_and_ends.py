@@ -27,7 +27,7 @@ import pytest
 
 from conftest import CONFIG
 from entry_points import command, source_env
-from ros_helpers import FIXTURE_BAG
+from ros_helpers import FIXTURE_BAG, wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -134,7 +134,10 @@ def test_a_loop_of_processes_run_to_its_duration_ends_without_a_warning(tmp_path
     """
     The plant finishes, the others get SIGINT at once (as ``ros2 launch`` sends): no WARN.
 
-    In real time the cart starts last, the plant first (it runs on its own wall timer).
+    In real time the cart starts last, the plant first (it runs on its own wall timer). The
+    others get SIGINT when the plant says it has finished, not when its process has ended:
+    its end (acknowledgements, clean-up) took over 0.5 s on a loaded machine (CI), and a
+    real-time controller whose odometry stops that long warns, rightly (its watchdog).
     """
     loop = _Loop(str(tmp_path), realtime)
     plant = 'plant_simulator'
@@ -143,9 +146,11 @@ def test_a_loop_of_processes_run_to_its_duration_ends_without_a_warning(tmp_path
             if realtime else LOOP
         for node in order:
             loop.start(node, *(['-p', 'duration_s:=3.0'] if node == plant else []))
-        status = loop.procs[plant].wait(timeout=180)
+        assert wait_until(lambda: 'finished after' in loop.log(plant)
+                          or loop.procs[plant].poll() is not None, 180.0), loop.log(plant)
         for node in LOOP[:-1]:
             loop.procs[node].send_signal(signal.SIGINT)
+        status = loop.procs[plant].wait(timeout=180)
         statuses = {n: loop.procs[n].wait(timeout=60) for n in LOOP[:-1]}
     finally:
         loop.stop_all()
