@@ -504,7 +504,7 @@ class DynamicControllerNode(LifecycleNodeMixin, LoopNode):
         if 'odom' in self.latest:
             stamp = self.latest['odom'][0]
         else:
-            stamp = max(now - round(max(timeout, 0.0) * 1e9), 1) if now > 0 else now
+            stamp = max(now - round(timeout * 1e9), 1) if now > 0 else now
         reason = None
         if self.mode == 'idle':
             self._blind = None
